@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.22)
+project(pendubench VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+
+option(PENDUBENCH_WERROR "Treat warnings as errors (on in CI)" OFF)
+option(PENDUBENCH_NATIVE "Tune for the build machine (-march=native)" OFF)
+
+include(cmake/Dependencies.cmake)
+
+add_library(pendubench_warnings INTERFACE)
+target_compile_options(pendubench_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+if(PENDUBENCH_WERROR)
+  target_compile_options(pendubench_warnings INTERFACE -Werror)
+endif()
+if(PENDUBENCH_NATIVE)
+  target_compile_options(pendubench_warnings INTERFACE -march=native)
+endif()
+
+# core/: model, controller, integrators, problem, objective, observer, case loading.
+file(GLOB CORE_SOURCES CONFIGURE_DEPENDS core/*.cc)
+add_library(pendubench_core STATIC ${CORE_SOURCES})
+target_include_directories(pendubench_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(pendubench_core PUBLIC PENDUBENCH_VERSION="${PROJECT_VERSION}")
+target_link_libraries(pendubench_core
+  PUBLIC Eigen3::Eigen Ceres::ceres tomlplusplus::tomlplusplus Threads::Threads
+  PRIVATE pendubench::sundials pendubench_warnings)
+
+# optimizers/: the interface, the registry and one file per backend.
+file(GLOB OPTIMIZER_SOURCES CONFIGURE_DEPENDS optimizers/*.cc)
+add_library(pendubench_optimizers STATIC ${OPTIMIZER_SOURCES})
+target_link_libraries(pendubench_optimizers
+  PUBLIC pendubench_core
+  PRIVATE Pagmo::pagmo pendubench::nlopt pendubench::ipopt pendubench_warnings)
+
+# experiments/: suites, runner, statistics, reports; main.cc is the CLI.
+file(GLOB EXPERIMENT_SOURCES CONFIGURE_DEPENDS experiments/*.cc)
+list(FILTER EXPERIMENT_SOURCES EXCLUDE REGEX ".*/main\\.cc$")
+add_library(pendubench_experiments STATIC ${EXPERIMENT_SOURCES})
+target_link_libraries(pendubench_experiments
+  PUBLIC pendubench_optimizers nlohmann_json::nlohmann_json pendubench::cli11
+  PRIVATE pendubench_warnings)
+
+string(TOUPPER "${CMAKE_BUILD_TYPE}" BUILD_TYPE_UPPER)
+target_compile_definitions(pendubench_experiments PRIVATE
+  PENDUBENCH_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
+  PENDUBENCH_CXX_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${BUILD_TYPE_UPPER}}"
+  PENDUBENCH_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
+  PENDUBENCH_LIBRARY_VERSIONS="SUNDIALS ${SUNDIALS_VERSION}, NLopt ${NLopt_VERSION}, pagmo ${Pagmo_VERSION}, Ipopt ${IPOPT_VERSION}, toml++ ${tomlplusplus_VERSION}")
+
+add_executable(pendubench experiments/main.cc)
+target_link_libraries(pendubench PRIVATE pendubench_experiments pendubench_warnings)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()
+add_subdirectory(bench)

@@ -1,0 +1,82 @@
+// A Case: everything that defines one steering problem, loaded from a TOML case file
+// (experiments/cases/*.toml) and validated once. Immutable after loading.
+#pragma once
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/fourier.h"
+#include "core/model.h"
+#include <toml++/toml.hpp>
+
+
+namespace pendubench {
+
+// One additive term of the joint-1 disturbance d1(t), N m. Zero before start_s.
+struct DisturbanceTerm {
+  enum class Kind { kConstant, kStep, kSinusoid };
+  Kind kind = Kind::kConstant;
+  double value = 0;        // constant and step: the level
+  double amplitude = 0;    // sinusoid: amplitude * sin(omega t + phase)
+  double omega_rad_s = 0;  // sinusoid
+  double phase_rad = 0;    // sinusoid
+  double start_s = 0;      // the term is zero for t < start_s (for a step: the step time)
+};
+
+struct Disturbance {
+  std::vector<DisturbanceTerm> terms;  // empty: no disturbance
+  double operator()(double t) const;
+  bool empty() const { return terms.empty(); }
+};
+
+// The nonlinear disturbance observer of eqs. 20-22.
+struct ObserverSettings {
+  std::optional<double> gain;  // c; unset: c = margin * a3 * max|q2'| over the nominal trajectory
+  double margin = 2.0;         // for the rule c > a3 max|q2'|
+};
+
+struct IntegratorSettings {
+  int steps = 0;               // fixed RK4 steps over [0, tf]; 0: the built-in default (kDefaultSteps)
+  double rtol = 1e-12;         // CVODES reference: relative tolerance (at most 1e-12 for verification)
+  double atol = 1e-14;         // CVODES reference: absolute tolerance
+  static constexpr int kDefaultSteps = 400;
+  int resolved_steps() const { return steps > 0 ? steps : kDefaultSteps; }
+};
+
+struct Case {
+  std::string name;                // short id, e.g. "case_a"
+  std::string title;               // one line for reports
+  std::string source;              // file it came from ("<inline>" for suite-generated cases)
+  std::vector<std::string> notes;  // assumptions, each labelled as ours or the paper's
+
+  ModelParams model;
+  State<double> start;             // (q1, q2, q1', q2') at t = 0
+  Angles target;                   // qd; a tip target is resolved to angles at load time
+
+  ControllerLayout layout = ControllerLayout::Paper(4);
+  double beta1 = 1e-3, beta2 = 1e-3;  // eq. 19
+  double eps0 = 1e-10;                // stop and success threshold on ft
+  IntegratorSettings integrator;
+
+  Disturbance disturbance;            // Case C
+  ObserverSettings observer;
+  double horizon_s = 0;               // simulated horizon for closed-loop reports; 0: tf only
+
+  std::optional<std::vector<double>> paper_solution;  // full (w, A1..AD, phi1..phiD), as printed
+  std::optional<double> paper_tf_s;                   // the paper's stated control time
+};
+
+// Loads and validates a case file. Throws CaseError whose message starts with "FILE: key: ",
+// says what is wrong and what is allowed.
+Case LoadCase(const std::string& path);
+// The same from an already-parsed table; `source` names it in messages.
+Case ParseCase(const toml::table& table, const std::string& source);
+
+class CaseError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+}  // namespace pendubench

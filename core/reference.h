@@ -1,0 +1,59 @@
+// The SUNDIALS CVODES reference integrator (BDF, Newton with a dense linear solver, tight
+// tolerances). It verifies every reported result and simulates horizons past tf. Each call creates
+// its own SUNContext, so calls from several threads are safe.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/case.h"
+#include "core/fourier.h"
+#include "core/model.h"
+
+namespace pendubench {
+
+struct ReferenceOptions {
+  double rtol = 1e-12;       // relative tolerance
+  double atol = 1e-14;       // absolute tolerance, every component
+  long max_steps = 2000000;  // internal steps over the whole horizon before giving up
+};
+
+// One sampled point of a simulated trajectory.
+struct Sample {
+  double t = 0;
+  State<double> x;
+  double tau1 = 0;    // torque applied at joint 1 by the controller (open loop: u(t); with the
+                      // observer: u(t) - d_hat1)
+  double d1 = 0;      // the true disturbance
+  double d_hat1 = 0;  // observer estimates (0 when the observer is off)
+  double d_hat2 = 0;
+};
+
+struct ReferenceRun {
+  bool ok = false;
+  std::string message;          // why it failed (CVODES flag name and time), empty when ok
+  State<double> at_tf;          // state at t = tf
+  State<double> at_end;         // state at the end of the horizon
+  std::vector<Sample> samples;  // every sample_dt from 0, plus exactly tf and the end
+  double max_abs_dq2 = 0;       // max |q2'| over the sampled points
+};
+
+// Open loop, no disturbance: tau1 = u(t) of eq. 9 (zero from tf on), from x0 over
+// [0, max(horizon_s, tf)]. Integration stops exactly at tf (the torque jumps there) and restarts.
+// sample_dt <= 0: only tf and the end are sampled.
+ReferenceRun SimulateReference(const PendubotModel& model, const Harmonics<double>& h, const State<double>& x0,
+                               double horizon_s, double sample_dt, const ReferenceOptions& options);
+
+// Closed loop with the disturbance of the case and, when `observer_gain` > 0, the nonlinear
+// disturbance observer of eqs. 20-22 (state z integrated with the plant; tau1' = tau1 - d_hat1, also
+// after tf, where it is the only torque). observer_gain <= 0: observer off, tau1 = u(t) + nothing.
+ReferenceRun SimulateClosedLoop(const PendubotModel& model, const Harmonics<double>& h, const State<double>& x0,
+                                const Disturbance& d, double observer_gain, double horizon_s, double sample_dt,
+                                const ReferenceOptions& options);
+
+// The gain rule of the paper: c = margin * a3 * max|q2'| over the nominal (open-loop, undisturbed)
+// trajectory up to the horizon.
+double ObserverGainByRule(const PendubotModel& model, const Harmonics<double>& h, const State<double>& x0,
+                          double horizon_s, double margin, const ReferenceOptions& options);
+
+}  // namespace pendubench

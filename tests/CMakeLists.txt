@@ -1,0 +1,15 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test binary per folder, mirroring core/, optimizers/ and experiments/.
+foreach(area core optimizers experiments)
+  file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${area}/*_test.cc)
+  if(TEST_SOURCES)
+    add_executable(${area}_tests ${TEST_SOURCES})
+    target_link_libraries(${area}_tests PRIVATE pendubench_experiments GTest::gtest_main pendubench_warnings)
+    target_compile_definitions(${area}_tests PRIVATE
+      PENDUBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PENDUBENCH_BINARY="$<TARGET_FILE:pendubench>")
+    add_dependencies(${area}_tests pendubench)
+    gtest_discover_tests(${area}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endif()
+endforeach()
