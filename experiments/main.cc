@@ -1,1 +1,32 @@
-int main() { return 0; }
+// pendubench: the command-line entry point. Bad input (a case file, an option, a flag) prints one
+// line on stderr and exits with code 2; a failure while running exits with code 1.
+#include <iostream>
+
+#include "experiments/build_info.h"
+#include "experiments/cli.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"pendubench: rest-to-rest steering of the planar Pendubot, and optimizers compared on it"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", [] {
+    const auto& b = pendubench::GetBuildInfo();
+    return "pendubench " + b.version + " (" + b.compiler + ", " + b.build_type + "; " + b.libraries + ")";
+  });
+  pendubench::AddSimulateCommand(app);
+  pendubench::AddSolveCommand(app);
+  pendubench::AddOptimizersCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "pendubench: " << e.what() << "\n";
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "pendubench: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "pendubench: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,147 @@
+#include "core/objective.h"
+
+#include <climits>
+#include <cmath>
+#include <ctime>
+
+namespace pendubench {
+namespace {
+
+double ProcessCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+double SumSquares(std::span<const double> r) {
+  double s = 0;
+  for (double v : r) s += v * v;
+  return std::isfinite(s) ? s : SteeringProblem::kFailureFitness;
+}
+
+}  // namespace
+
+const char* ToString(StopReason r) {
+  switch (r) {
+    case StopReason::kNone: return "none";
+    case StopReason::kTargetReached: return "target_reached";
+    case StopReason::kCostExhausted: return "cost_exhausted";
+    case StopReason::kWallTimeExhausted: return "wall_time_exhausted";
+  }
+  return "?";
+}
+
+Objective::Objective(const SteeringProblem& problem, Budget budget, ThreadPool* pool)
+    : problem_(problem),
+      budget_(budget),
+      pool_(pool),
+      derivative_weight_(problem.num_parameters() + 1),
+      start_(std::chrono::steady_clock::now()),
+      cpu_start_s_(ProcessCpuSeconds()) {
+  trace_.reserve(64);
+}
+
+double Objective::wall_s() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
+double Objective::cpu_s() const { return ProcessCpuSeconds() - cpu_start_s_; }
+
+StopReason Objective::stop_reason() const {
+  if (budget_.target_ft > 0 && best_ft_ <= budget_.target_ft) return StopReason::kTargetReached;
+  if (budget_.max_cost > 0 && cost() >= budget_.max_cost) return StopReason::kCostExhausted;
+  if (budget_.max_wall_s > 0 && wall_s() >= budget_.max_wall_s) return StopReason::kWallTimeExhausted;
+  return StopReason::kNone;
+}
+
+long Objective::remaining_cost() const {
+  if (budget_.max_cost <= 0) return LONG_MAX;
+  return std::max(0L, budget_.max_cost - cost());
+}
+
+void Objective::Record(std::span<const double> theta, double ft) {
+  if (!(ft < best_ft_) && has_best()) return;
+  best_ft_ = ft;
+  best_theta_.assign(theta.begin(), theta.end());
+  if (trace_.empty() || (ft < 0.9 * trace_.back().ft && trace_.size() < kMaxTrace - 1))
+    trace_.push_back({rollouts_, derivative_rollouts_, cost(), wall_s(), ft});
+}
+
+void Objective::CloseTrace() {
+  if (!has_best()) return;
+  if (!trace_.empty() && trace_.back().cost == cost()) {
+    trace_.back().ft = best_ft_;
+    return;
+  }
+  trace_.push_back({rollouts_, derivative_rollouts_, cost(), wall_s(), best_ft_});
+}
+
+double Objective::Evaluate(std::span<const double> theta) {
+  const double ft = problem_.Fitness(theta);
+  ++rollouts_;
+  Record(theta, ft);
+  return ft;
+}
+
+void Objective::EvaluateBatch(std::span<const std::vector<double>> thetas, std::span<double> ft) {
+  const int n = static_cast<int>(thetas.size());
+  auto one = [&](int i) { ft[i] = problem_.Fitness(thetas[i]); };
+  if (pool_) {
+    pool_->ParallelFor(n, one);
+  } else {
+    for (int i = 0; i < n; ++i) one(i);
+  }
+  for (int i = 0; i < n; ++i) {
+    ++rollouts_;
+    Record(thetas[i], ft[i]);
+  }
+}
+
+bool Objective::Residuals(std::span<const double> theta, std::span<double> r) {
+  const bool ok = problem_.Residuals(theta, r);
+  ++rollouts_;
+  Record(theta, ok ? SumSquares(r) : SteeringProblem::kFailureFitness);
+  return ok;
+}
+
+bool Objective::Jacobian(std::span<const double> theta, std::span<double> r, std::span<double> jacobian) {
+  const bool ok = problem_.Jacobian(theta, r, jacobian);
+  ++derivative_rollouts_;
+  Record(theta, ok ? SumSquares(r) : SteeringProblem::kFailureFitness);
+  return ok;
+}
+
+bool Objective::Constraints(std::span<const double> theta, std::span<double> c) {
+  // ft from the same terminal state: the constraints are (q - qd, q'), so ft follows from them.
+  State<double> x;
+  const bool ok = problem_.Terminal(theta, &x);
+  ++rollouts_;
+  if (!ok) {
+    std::fill(c.begin(), c.end(), std::nan(""));
+    Record(theta, SteeringProblem::kFailureFitness);
+    return false;
+  }
+  const Case& k = problem_.problem_case();
+  c[0] = x.q1 - k.target.q1;
+  c[1] = x.q2 - k.target.q2;
+  c[2] = x.dq1;
+  c[3] = x.dq2;
+  Record(theta, problem_.model().KineticEnergy(x) + k.beta1 * c[0] * c[0] + k.beta2 * c[1] * c[1]);
+  return true;
+}
+
+bool Objective::ConstraintJacobian(std::span<const double> theta, std::span<double> c,
+                                   std::span<double> jacobian) {
+  const bool ok = problem_.ConstraintJacobian(theta, c, jacobian);
+  ++derivative_rollouts_;
+  if (ok) {
+    const Case& k = problem_.problem_case();
+    State<double> x{c[0] + k.target.q1, c[1] + k.target.q2, c[2], c[3]};
+    Record(theta, problem_.model().KineticEnergy(x) + k.beta1 * c[0] * c[0] + k.beta2 * c[1] * c[1]);
+  } else {
+    Record(theta, SteeringProblem::kFailureFitness);
+  }
+  return ok;
+}
+
+}  // namespace pendubench

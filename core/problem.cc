@@ -1,0 +1,273 @@
+#include "core/problem.h"
+
+#include <ceres/jet.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace pendubench {
+namespace {
+
+double Scalar(double v) { return v; }
+template <int N>
+double Scalar(const ceres::Jet<double, N>& v) {
+  return v.a;
+}
+
+template <typename T>
+bool FiniteState(const State<T>& x) {
+  return std::isfinite(Scalar(x.q1)) && std::isfinite(Scalar(x.q2)) && std::isfinite(Scalar(x.dq1)) &&
+         std::isfinite(Scalar(x.dq2));
+}
+
+// The fixed Jet widths the Jacobian is compiled for; a problem uses the smallest that fits.
+template <int N>
+using JetN = ceres::Jet<double, N>;
+
+}  // namespace
+
+double TerminalReport::max_angle_error() const { return std::max(std::abs(err_q1), std::abs(err_q2)); }
+double TerminalReport::max_speed() const { return std::max(std::abs(x.dq1), std::abs(x.dq2)); }
+
+SteeringProblem::SteeringProblem(Case c)
+    : case_(std::move(c)),
+      model_(case_.model),
+      grid_(case_.integrator.resolved_steps(), case_.layout.harmonics()),
+      sqrt_beta1_(std::sqrt(case_.beta1)),
+      sqrt_beta2_(std::sqrt(case_.beta2)) {
+  if (num_parameters() > 2 * kMaxHarmonics + 1) throw std::invalid_argument("too many free parameters");
+}
+
+bool SteeringProblem::CheckTheta(std::span<const double> theta) const {
+  if (static_cast<int>(theta.size()) != num_parameters()) return false;
+  for (double v : theta)
+    if (!std::isfinite(v)) return false;
+  // w must stay positive: tf = 2 pi / w. Bounds keep it so; a caller outside them gets a failure.
+  const ParameterSpec& w = layout().parameters()[0];
+  return !w.free || theta[0] > 0;
+}
+
+Harmonics<double> SteeringProblem::HarmonicsOf(std::span<const double> theta) const {
+  return layout().Expand(theta.data());
+}
+
+bool SteeringProblem::Terminal(std::span<const double> theta, State<double>* x) const {
+  if (!CheckTheta(theta)) return false;
+  *x = RolloutRK4(model_, grid_, layout().Expand(theta.data()), case_.start);
+  return FiniteState(*x);
+}
+
+double SteeringProblem::Fitness(std::span<const double> theta) const {
+  State<double> x;
+  if (!Terminal(theta, &x)) return kFailureFitness;
+  const double e1 = x.q1 - case_.target.q1, e2 = x.q2 - case_.target.q2;
+  const double ft = model_.KineticEnergy(x) + case_.beta1 * e1 * e1 + case_.beta2 * e2 * e2;
+  return std::isfinite(ft) ? std::min(ft, kFailureFitness) : kFailureFitness;
+}
+
+// With M = R R^T (Cholesky, R lower triangular), E = 1/2 |R^T q'|^2, so |r|^2 = ft exactly.
+template <typename T>
+void SteeringProblem::ResidualsFromState(const State<T>& x, T* r) const {
+  using std::cos;
+  using std::sqrt;
+  const T c2 = cos(x.q2);
+  const T m11 = case_.model.a1 + case_.model.a2 + 2.0 * case_.model.a3 * c2;
+  const T m12 = case_.model.a2 + case_.model.a3 * c2;
+  const T l11 = sqrt(m11);
+  const T l21 = m12 / l11;
+  const T l22 = sqrt(case_.model.a2 - l21 * l21);
+  r[0] = sqrt_beta1_ * (x.q1 - case_.target.q1);
+  r[1] = sqrt_beta2_ * (x.q2 - case_.target.q2);
+  r[2] = (l11 * x.dq1 + l21 * x.dq2) * M_SQRT1_2;
+  r[3] = (l22 * x.dq2) * M_SQRT1_2;
+}
+
+bool SteeringProblem::Residuals(std::span<const double> theta, std::span<double> r) const {
+  State<double> x;
+  if (r.size() != kNumResiduals) throw std::invalid_argument("Residuals: r must have 4 entries");
+  if (!Terminal(theta, &x)) {
+    std::fill(r.begin(), r.end(), std::nan(""));
+    return false;
+  }
+  ResidualsFromState(x, r.data());
+  return std::all_of(r.begin(), r.end(), [](double v) { return std::isfinite(v); });
+}
+
+namespace {
+
+// One forward-mode rollout with N dual components; fills out (4 values) and d_out (4 x n).
+// kind 0: residuals, 1: constraints.
+template <int N, typename Residual>
+bool JetRollout(const PendubotModel& model, const TimeGrid& grid, const ControllerLayout& layout,
+                const State<double>& x0, std::span<const double> theta, const Residual& residual,
+                std::span<double> out, std::span<double> d_out) {
+  using J = JetN<N>;
+  const int n = static_cast<int>(theta.size());
+  J th[N];
+  for (int j = 0; j < n; ++j) th[j] = J(theta[j], j);
+  const State<J> x = RolloutRK4(model, grid, layout.Expand(th), x0);
+  if (!FiniteState(x)) return false;
+  J r[4];
+  residual(x, r);
+  for (int i = 0; i < 4; ++i) {
+    out[i] = r[i].a;
+    for (int j = 0; j < n; ++j) d_out[i * n + j] = r[i].v[j];
+    if (!std::isfinite(r[i].a) || !r[i].v.allFinite()) return false;
+  }
+  return true;
+}
+
+template <typename Residual>
+bool DispatchJet(const PendubotModel& model, const TimeGrid& grid, const ControllerLayout& layout,
+                 const State<double>& x0, std::span<const double> theta, const Residual& residual,
+                 std::span<double> out, std::span<double> d_out) {
+  const size_t n = theta.size();
+  if (n <= 4) return JetRollout<4>(model, grid, layout, x0, theta, residual, out, d_out);
+  if (n <= 8) return JetRollout<8>(model, grid, layout, x0, theta, residual, out, d_out);
+  if (n <= 12) return JetRollout<12>(model, grid, layout, x0, theta, residual, out, d_out);
+  if (n <= 16) return JetRollout<16>(model, grid, layout, x0, theta, residual, out, d_out);
+  if (n <= 24) return JetRollout<24>(model, grid, layout, x0, theta, residual, out, d_out);
+  return JetRollout<2 * kMaxHarmonics + 1>(model, grid, layout, x0, theta, residual, out, d_out);
+}
+
+}  // namespace
+
+bool SteeringProblem::Jacobian(std::span<const double> theta, std::span<double> r,
+                               std::span<double> jacobian) const {
+  const size_t n = num_parameters();
+  if (r.size() != kNumResiduals || jacobian.size() != kNumResiduals * n)
+    throw std::invalid_argument("Jacobian: r must have 4 entries and the Jacobian 4 x n");
+  bool ok = CheckTheta(theta) &&
+            DispatchJet(model_, grid_, layout(), case_.start, theta,
+                        [this](const auto& x, auto* out) { ResidualsFromState(x, out); }, r, jacobian);
+  if (!ok) {
+    std::fill(r.begin(), r.end(), std::nan(""));
+    std::fill(jacobian.begin(), jacobian.end(), std::nan(""));
+  }
+  return ok;
+}
+
+bool SteeringProblem::Constraints(std::span<const double> theta, std::span<double> c) const {
+  State<double> x;
+  if (c.size() != kNumConstraints) throw std::invalid_argument("Constraints: c must have 4 entries");
+  if (!Terminal(theta, &x)) {
+    std::fill(c.begin(), c.end(), std::nan(""));
+    return false;
+  }
+  c[0] = x.q1 - case_.target.q1;
+  c[1] = x.q2 - case_.target.q2;
+  c[2] = x.dq1;
+  c[3] = x.dq2;
+  return true;
+}
+
+bool SteeringProblem::ConstraintJacobian(std::span<const double> theta, std::span<double> c,
+                                         std::span<double> jacobian) const {
+  const size_t n = num_parameters();
+  if (c.size() != kNumConstraints || jacobian.size() != kNumConstraints * n)
+    throw std::invalid_argument("ConstraintJacobian: c must have 4 entries and the Jacobian 4 x n");
+  const Angles qd = case_.target;
+  bool ok = CheckTheta(theta) && DispatchJet(model_, grid_, layout(), case_.start, theta,
+                                             [qd](const auto& x, auto* out) {
+                                               out[0] = x.q1 - qd.q1;
+                                               out[1] = x.q2 - qd.q2;
+                                               out[2] = x.dq1;
+                                               out[3] = x.dq2;
+                                             },
+                                             c, jacobian);
+  if (!ok) {
+    std::fill(c.begin(), c.end(), std::nan(""));
+    std::fill(jacobian.begin(), jacobian.end(), std::nan(""));
+  }
+  return ok;
+}
+
+TerminalReport SteeringProblem::ReportFrom(const State<double>& x, std::span<const double> theta,
+                                           const char* integrator) const {
+  TerminalReport rep;
+  rep.integrator = integrator;
+  rep.x = x;
+  const Harmonics<double> h = HarmonicsOf(theta);
+  rep.tf_s = 2 * M_PI / h.w;
+  // Over one full period the harmonics are orthogonal: integral of u^2 = tf/2 sum A_i^2.
+  double sum_a2 = 0;
+  for (int i = 0; i < h.d; ++i) sum_a2 += h.a[i] * h.a[i];
+  rep.effort = 0.5 * rep.tf_s * sum_a2;
+  // Peak |u| on a fine grid of the period (u is smooth, the grid resolves the highest harmonic).
+  const int samples = 256 * h.d;
+  for (int k = 0; k < samples; ++k) {
+    const double th = 2 * M_PI * k / samples;
+    double u = 0;
+    for (int i = 0; i < h.d; ++i) u += h.a[i] * std::sin((i + 1) * th + h.phi[i]);
+    rep.peak_torque_nm = std::max(rep.peak_torque_nm, std::abs(u));
+  }
+  rep.err_q1 = x.q1 - case_.target.q1;
+  rep.err_q2 = x.q2 - case_.target.q2;
+  rep.energy = model_.KineticEnergy(x);
+  rep.ft = rep.energy + case_.beta1 * rep.err_q1 * rep.err_q1 + case_.beta2 * rep.err_q2 * rep.err_q2;
+  rep.ok = FiniteState(x) && std::isfinite(rep.ft);
+  if (!rep.ok) rep.message = "non-finite terminal state";
+  return rep;
+}
+
+TerminalReport SteeringProblem::Evaluate(std::span<const double> theta) const {
+  State<double> x;
+  if (!CheckTheta(theta)) {
+    TerminalReport rep;
+    rep.integrator = "rk4";
+    rep.ft = kFailureFitness;
+    rep.message = "theta has the wrong size, a non-finite entry, or w <= 0";
+    return rep;
+  }
+  Terminal(theta, &x);
+  TerminalReport rep = ReportFrom(x, theta, "rk4");
+  if (!rep.ok) rep.ft = kFailureFitness;
+  return rep;
+}
+
+ReferenceOptions SteeringProblem::reference_options() const {
+  ReferenceOptions o;
+  o.rtol = case_.integrator.rtol;
+  o.atol = case_.integrator.atol;
+  return o;
+}
+
+TerminalReport SteeringProblem::Verify(std::span<const double> theta, const ReferenceOptions* options) const {
+  if (!CheckTheta(theta)) {
+    TerminalReport rep;
+    rep.integrator = "cvodes";
+    rep.ft = kFailureFitness;
+    rep.message = "theta has the wrong size, a non-finite entry, or w <= 0";
+    return rep;
+  }
+  const ReferenceRun run =
+      SimulateReference(model_, HarmonicsOf(theta), case_.start, 0.0, 0.0, options ? *options : reference_options());
+  TerminalReport rep = ReportFrom(run.at_tf, theta, "cvodes");
+  if (!run.ok) {
+    rep.ok = false;
+    rep.message = run.message;
+  }
+  if (!rep.ok) rep.ft = kFailureFitness;
+  return rep;
+}
+
+std::vector<Sample> SteeringProblem::Trajectory(std::span<const double> theta, bool reference, double horizon_s,
+                                                double sample_dt) const {
+  if (!CheckTheta(theta)) throw std::invalid_argument("theta has the wrong size, a non-finite entry, or w <= 0");
+  const Harmonics<double> h = HarmonicsOf(theta);
+  if (reference) {
+    ReferenceRun run = SimulateReference(model_, h, case_.start, horizon_s, sample_dt, reference_options());
+    if (!run.ok) throw std::runtime_error("reference integration failed: " + run.message);
+    return std::move(run.samples);
+  }
+  std::vector<Sample> out;
+  out.reserve(grid_.steps() + 1);
+  out.push_back({0.0, case_.start, FourierTorque(h, 0.0), 0, 0, 0});
+  RolloutRK4(model_, grid_, h, case_.start, [&](int, double t, const State<double>& x, double u) {
+    out.push_back({t, x, u, 0, 0, 0});
+  });
+  return out;
+}
+
+}  // namespace pendubench

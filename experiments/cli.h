@@ -1,0 +1,13 @@
+// The subcommands of the `pendubench` binary. Each Add...Command registers one subcommand on the
+// app; its callback runs the command. Bad input throws std::invalid_argument (exit code 2).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace pendubench {
+
+void AddSimulateCommand(CLI::App& app);    // cli_simulate.cc
+void AddSolveCommand(CLI::App& app);       // cli_solve.cc
+void AddOptimizersCommand(CLI::App& app);  // cli_solve.cc
+
+}  // namespace pendubench

@@ -1,0 +1,94 @@
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "core/case.h"
+#include "core/objective.h"
+#include "core/problem.h"
+#include "experiments/cli.h"
+#include "experiments/io.h"
+#include "optimizers/optimizer.h"
+
+namespace pendubench {
+namespace {
+
+OptionMap ParseSets(const std::vector<std::string>& sets) {
+  OptionMap m;
+  for (const std::string& s : sets) {
+    const size_t eq = s.find('=');
+    if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--set '" + s + "': expected key=value");
+    m[s.substr(0, eq)] = s.substr(eq + 1);
+  }
+  return m;
+}
+
+}  // namespace
+
+void AddSolveCommand(CLI::App& app) {
+  struct Args {
+    std::string case_file, optimizer = "pso", out, start;
+    std::vector<std::string> sets;
+    uint64_t seed = 1;
+    long budget = 200000;
+    double wall_s = 0;
+    int threads = 1;
+    bool json = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("solve", "run one optimizer on a case and verify its best point");
+  cmd->add_option("case", args->case_file, "case file (TOML)")->required();
+  cmd->add_option("--optimizer", args->optimizer, "registered optimizer (see `pendubench optimizers`)");
+  cmd->add_option("--set", args->sets, "optimizer option key=value (repeatable)");
+  cmd->add_option("--seed", args->seed, "random seed");
+  cmd->add_option("--budget", args->budget, "rollout cost budget (Jacobians count n + 1); 0 = none")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--wall", args->wall_s, "wall-time budget in s; 0 = none")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--threads", args->threads, "threads for population evaluation")->check(CLI::Range(1, 256));
+  cmd->add_option("--start", args->start, "starting point for local methods (free parameters, comma-separated)");
+  cmd->add_option("--out", args->out, "folder for solution.toml, report.json and trajectory.csv");
+  cmd->add_flag("--json", args->json, "print the result as one JSON object");
+  cmd->callback([args] {
+    const Case c = LoadCase(args->case_file);
+    const SteeringProblem problem(c);
+    const std::unique_ptr<Optimizer> optimizer = MakeOptimizer(args->optimizer, ParseSets(args->sets));
+    if (args->budget == 0 && args->wall_s == 0)
+      throw std::invalid_argument("solve: give a --budget or a --wall limit (both 0 would never stop)");
+    RunContext run;
+    run.seed = args->seed;
+    if (!args->start.empty()) run.start = ParseThetaList(args->start, c.layout);
+    ThreadPool pool(args->threads);
+    Objective objective(problem, Budget{args->budget, args->wall_s, c.eps0}, &pool);
+    const Result result = optimizer->Minimize(objective, run);
+    if (!args->out.empty() && !result.theta.empty()) {
+      namespace fs = std::filesystem;
+      const fs::path dir(args->out);
+      WriteFileAtomic((dir / "solution.toml").string(),
+                      SolutionToml(c, args->optimizer, args->seed, result.theta, result.verified));
+      WriteFileAtomic((dir / "report.json").string(), ResultJson(result, c.layout).dump(2) + "\n");
+      WriteFileAtomic((dir / "trajectory.csv").string(),
+                      TrajectoryCsv(problem.Trajectory(result.theta, true, 0.0, 0.005), problem.model()));
+    }
+    if (args->json) {
+      std::cout << ResultJson(result, c.layout).dump() << "\n";
+    } else {
+      std::cout << args->optimizer << " on " << c.name << " (seed " << args->seed << ")\n"
+                << result.BriefReport() << "\n";
+    }
+  });
+}
+
+void AddOptimizersCommand(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand("optimizers", "list the registered optimizers and their options");
+  cmd->callback([] {
+    for (const OptimizerInfo& o : RegisteredOptimizers()) {
+      std::cout << o.name << "  [" << o.family << "]  " << o.description << "\n    needs: bounds "
+                << (o.needs_bounds ? "yes" : "no") << ", gradient " << (o.uses_gradient ? "yes" : "no")
+                << ", constraints " << (o.uses_constraints ? "yes" : "no") << (o.local ? ", local (uses --start)" : "")
+                << (o.serial_only ? ", one solve at a time per process" : "") << "\n";
+      for (const OptionDoc& d : o.options)
+        std::cout << "    " << d.name << " (" << d.type << ", default " << d.default_value << "): " << d.help << "\n";
+    }
+  });
+}
+
+}  // namespace pendubench

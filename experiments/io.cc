@@ -1,0 +1,198 @@
+#include "experiments/io.h"
+
+#include <toml++/toml.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace pendubench {
+namespace {
+
+std::string Num(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+}  // namespace
+
+nlohmann::json ReportJson(const TerminalReport& r) {
+  nlohmann::json j;
+  j["ok"] = r.ok;
+  j["integrator"] = r.integrator;
+  j["q1"] = r.x.q1;
+  j["q2"] = r.x.q2;
+  j["dq1"] = r.x.dq1;
+  j["dq2"] = r.x.dq2;
+  j["E"] = r.energy;
+  j["ft"] = r.ft;
+  j["err_q1"] = r.err_q1;
+  j["err_q2"] = r.err_q2;
+  j["tf_s"] = r.tf_s;
+  j["peak_torque_nm"] = r.peak_torque_nm;
+  j["effort"] = r.effort;
+  if (!r.message.empty()) j["message"] = r.message;
+  return j;
+}
+
+std::string ReportText(const TerminalReport& r, const Case& c) {
+  char buf[1024];
+  std::snprintf(buf, sizeof buf,
+                "case        %s (%s)\n"
+                "integrator  %s%s%s\n"
+                "q(tf)       %+.10f %+.10f rad   (target %+.6f %+.6f)\n"
+                "q'(tf)      %+.3e %+.3e rad/s\n"
+                "errors      %+.3e %+.3e rad\n"
+                "E(tf)       %.3e J\n"
+                "ft          %.3e   (eps0 %.0e: %s)\n"
+                "tf          %.6f s\n"
+                "peak |u|    %.4f N m\n"
+                "int u^2 dt  %.4f N^2 m^2 s\n",
+                c.name.c_str(), c.source.c_str(), r.integrator.c_str(), r.ok ? "" : "  FAILED: ", r.message.c_str(),
+                r.x.q1, r.x.q2, c.target.q1, c.target.q2, r.x.dq1, r.x.dq2, r.err_q1, r.err_q2, r.energy, r.ft,
+                c.eps0, r.ok && r.ft <= c.eps0 ? "met" : "not met", r.tf_s, r.peak_torque_nm, r.effort);
+  return buf;
+}
+
+void WriteFileAtomic(const std::string& path, const std::string& content) {
+  namespace fs = std::filesystem;
+  const fs::path target(path);
+  if (target.has_parent_path()) fs::create_directories(target.parent_path());
+  const fs::path tmp = target.string() + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+    out << content;
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw std::runtime_error("cannot write " + tmp.string());
+    }
+  }
+  fs::rename(tmp, target);
+}
+
+std::string TrajectoryCsv(const std::vector<Sample>& samples, const PendubotModel& model) {
+  std::ostringstream s;
+  s << "t_s,q1,q2,dq1,dq2,tau1_nm,d1_nm,d_hat1_nm,d_hat2_nm,energy_j,momentum\n";
+  for (const Sample& p : samples) {
+    s << Num(p.t) << ',' << Num(p.x.q1) << ',' << Num(p.x.q2) << ',' << Num(p.x.dq1) << ',' << Num(p.x.dq2) << ','
+      << Num(p.tau1) << ',' << Num(p.d1) << ',' << Num(p.d_hat1) << ',' << Num(p.d_hat2) << ','
+      << Num(model.KineticEnergy(p.x)) << ',' << Num(model.AngularMomentum(p.x)) << '\n';
+  }
+  return s.str();
+}
+
+std::string SolutionToml(const Case& c, const std::string& optimizer, uint64_t seed, std::span<const double> theta,
+                         const TerminalReport& verified) {
+  std::ostringstream s;
+  s << "# pendubench solution: load with `pendubench simulate CASE --theta-file FILE`\n";
+  s << "case = \"" << c.name << "\"\n";
+  s << "optimizer = \"" << optimizer << "\"\n";
+  s << "seed = " << seed << "\n\n[theta]\n";
+  const std::vector<double> full = c.layout.FullValues(theta);
+  for (size_t j = 0; j < full.size(); ++j) {
+    s << c.layout.parameters()[j].name << " = " << Num(full[j]);
+    if (!c.layout.parameters()[j].free) s << "  # fixed by the case";
+    s << "\n";
+  }
+  s << "\n[verified]  # " << verified.integrator << " integrator\n";
+  s << "ft = " << Num(verified.ft) << "\ntf_s = " << Num(verified.tf_s) << "\nerr_q1 = " << Num(verified.err_q1)
+    << "\nerr_q2 = " << Num(verified.err_q2) << "\ndq1 = " << Num(verified.x.dq1) << "\ndq2 = " << Num(verified.x.dq2)
+    << "\npeak_torque_nm = " << Num(verified.peak_torque_nm) << "\neffort = " << Num(verified.effort) << "\n";
+  return s.str();
+}
+
+std::vector<double> ReadSolutionTheta(const std::string& path, const ControllerLayout& layout) {
+  toml::table t;
+  try {
+    t = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream s;
+    s << path << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
+    throw std::invalid_argument(s.str());
+  }
+  const toml::table* th = t["theta"].as_table();
+  if (!th) throw std::invalid_argument(path + ": theta: missing table [theta] of parameter values");
+  for (const auto& [key, node] : *th) {
+    bool known = false;
+    for (const ParameterSpec& p : layout.parameters()) known = known || p.name == key.str();
+    if (!known) throw std::invalid_argument(path + ": theta." + std::string(key.str()) + ": not a parameter of this case's layout");
+  }
+  std::vector<double> full;
+  for (const ParameterSpec& p : layout.parameters()) {
+    const toml::node* node = th->get(p.name);
+    if (!node) {
+      if (p.free) throw std::invalid_argument(path + ": theta." + p.name + ": missing (a free parameter)");
+      full.push_back(p.value);
+      continue;
+    }
+    std::optional<double> v = node->value<double>();
+    if (!v) throw std::invalid_argument(path + ": theta." + p.name + ": must be a number");
+    full.push_back(*v);
+  }
+  try {
+    return layout.ThetaFromFull(full);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(path + ": theta: " + e.what());
+  }
+}
+
+std::vector<double> ParseThetaList(const std::string& text, const ControllerLayout& layout) {
+  std::vector<double> theta;
+  std::stringstream s(text);
+  std::string item;
+  while (std::getline(s, item, ',')) {
+    size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) ++used;
+    if (used == 0 || used != item.size() || !std::isfinite(v))
+      throw std::invalid_argument("--theta: '" + item + "' is not a finite number");
+    theta.push_back(v);
+  }
+  if (static_cast<int>(theta.size()) != layout.num_free()) {
+    std::string names;
+    for (const auto& n : layout.free_names()) names += (names.empty() ? "" : ",") + n;
+    throw std::invalid_argument("--theta: expected " + std::to_string(layout.num_free()) + " values (" + names +
+                                "), got " + std::to_string(theta.size()));
+  }
+  return theta;
+}
+
+nlohmann::json ThetaJson(const ControllerLayout& layout, std::span<const double> theta) {
+  nlohmann::json j = nlohmann::json::object();
+  if (static_cast<int>(theta.size()) != layout.num_free()) return j;
+  const std::vector<double> full = layout.FullValues(theta);
+  for (size_t k = 0; k < full.size(); ++k) j[layout.parameters()[k].name] = full[k];
+  return j;
+}
+
+nlohmann::json ResultJson(const Result& r, const ControllerLayout& layout) {
+  nlohmann::json j;
+  j["status"] = ToString(r.status);
+  j["message"] = r.message;
+  j["success"] = r.success;
+  j["ft"] = r.ft;
+  j["theta"] = ThetaJson(layout, r.theta);
+  j["verified"] = ReportJson(r.verified);
+  j["rollouts"] = r.rollouts;
+  j["derivative_rollouts"] = r.derivative_rollouts;
+  j["cost"] = r.cost;
+  j["wall_s"] = r.wall_s;
+  j["cpu_s"] = r.cpu_s;
+  j["backend_code"] = r.backend_code;
+  j["backend_reason"] = r.backend_reason;
+  return j;
+}
+
+}  // namespace pendubench
