@@ -9,7 +9,7 @@
 
 #include "core/fourier.h"
 #include "core/model.h"
-#include <toml++/toml.hpp>
+#include <toml++/toml.h>  // Debian ships the split headers, not the single toml.hpp
 
 
 namespace pendubench {

@@ -1,0 +1,537 @@
+// Case files: TOML, validated once at load time so that nothing downstream has to second-guess a
+// Case. Every error names the file and the dotted key, says what is wrong and what is allowed.
+//
+// Schema (experiments/cases/README.md has the same list with examples). Integers are accepted
+// wherever a number is expected; a number is never accepted where an integer is expected. Unknown
+// keys are errors at every level. Defaults marked "ours" are assumptions of this project, not the
+// paper's.
+//
+//   name         string, required. Short id: letters, digits, '_' or '-'.
+//   title        string, default "". One line for reports.
+//   notes        array of strings, default []. Each starts with "ours:" or "paper:" so that every
+//                assumption is labelled by who made it.
+//   [model]      required. Exactly one of two forms:
+//     a          [a1, a2, a3] kg m^2 (eq. 4), with
+//     l1, l2     link lengths, m, > 0; required with `a` (used only by the kinematics).
+//   or
+//     [model.link1], [model.link2]   each with
+//       m        kg, > 0
+//       L        m, joint to joint, > 0
+//       Lc       m, joint to centre of mass
+//       I        kg m^2, >= 0
+//       inertia_about  "com" | "joint", required: where I is taken about (Case A hinges on it).
+//     The model must satisfy a2 > 0 and a1 a2 > a3^2 (M positive definite for every q2).
+//   [start]      required.
+//     q          [q1, q2] rad, required.
+//     dq         [dq1, dq2] rad/s, default [0, 0].
+//   [target]     required. Exactly one of
+//     q          [q1d, q2d] rad, or
+//     tip        [x, y] m, with
+//     elbow      "up" (the branch with q2 >= 0) | "down" (q2 <= 0); required with `tip`.
+//   [controller] default: the paper's layout with our bounds (ControllerLayout::Paper(4)).
+//     harmonics  integer D in 1..kMaxHarmonics, default 4.
+//     w          [lo, hi] rad/s, lo > 0, default [2, 10] (ours).
+//     amplitude  [lo, hi] N m for every A_i, default [-10, 10] (ours).
+//     phase      [lo, hi] rad for every phi_i, default [0, 2 pi].
+//     fixed      inline table name = value for any of w, A1..AD, phi1..phiD; default { phi1 = 0 }
+//                (the paper). Given explicitly it replaces that default entirely: fixed = {}
+//                frees phi1.
+//     bounds     inline table name = [lo, hi]: per-parameter overrides of w/amplitude/phase for
+//                free parameters.
+//     A free parameter's default starting point is the midpoint of its bounds.
+//   [fitness]
+//     beta1, beta2  >= 0, default 0.001 (eq. 19).
+//     eps0       > 0, default 1e-10.
+//   [integrator]
+//     steps      integer >= 0, fixed RK4 steps over [0, tf]; 0 or absent: the built-in default.
+//     rtol       0 < rtol <= 1e-12, default 1e-12 (the CVODES reference verifies results).
+//     atol       > 0, default 1e-14.
+//   [disturbance]
+//     terms      array of tables, default []; d1(t) is their sum. Each term:
+//       kind     "constant" | "step" | "sinusoid", required.
+//       constant: value (N m, required), start (s, >= 0, default 0).
+//       step:     value (N m, required), start (s, >= 0, required: the step time).
+//       sinusoid: amplitude (N m, required), omega (rad/s, required), phase (rad, default 0),
+//                 start (s, >= 0, default 0): amplitude sin(omega t + phase) for t >= start.
+//   [observer]
+//     gain       c > 0; absent: c = margin * a3 * max|q2'| over the nominal trajectory.
+//     margin     > 1, default 2.0.
+//   [simulation]
+//     horizon    s, > 0; absent: simulate to tf only. Goes to Case::horizon_s.
+//   [paper]      what the paper printed; never used as an input to the optimisers.
+//     solution   1 + 2 D numbers (w, A1..AD, phi1..phiD); must agree with the fixed parameters.
+//     tf         s, > 0.
+#include "core/case.h"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <initializer_list>
+#include <set>
+#include <sstream>
+#include <string_view>
+#include <utility>
+
+namespace pendubench {
+
+double Disturbance::operator()(double t) const {
+  double d = 0;
+  for (const DisturbanceTerm& term : terms) {
+    if (t < term.start_s) continue;
+    switch (term.kind) {
+      case DisturbanceTerm::Kind::kConstant:
+      case DisturbanceTerm::Kind::kStep:
+        d += term.value;
+        break;
+      case DisturbanceTerm::Kind::kSinusoid:
+        d += term.amplitude * std::sin(term.omega_rad_s * t + term.phase_rad);
+        break;
+    }
+  }
+  return d;
+}
+
+namespace {
+
+// Shortest text that reads back to the same double, so messages show what the file said.
+std::string Fmt(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+  return std::string(buf, r.ptr);
+}
+
+// "got ..." text for a node of the wrong kind or value.
+std::string Describe(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::string: return "string \"" + std::string(n.as_string()->get()) + "\"";
+    case toml::node_type::integer: return "integer " + std::to_string(n.as_integer()->get());
+    case toml::node_type::floating_point: return "float " + Fmt(n.as_floating_point()->get());
+    case toml::node_type::boolean: return n.as_boolean()->get() ? "boolean true" : "boolean false";
+    case toml::node_type::array: return "an array of " + std::to_string(n.as_array()->size());
+    case toml::node_type::table: return "a table";
+    case toml::node_type::date: return "a date";
+    case toml::node_type::time: return "a time";
+    case toml::node_type::date_time: return "a date-time";
+    default: return "nothing";
+  }
+}
+
+std::string Join(const std::vector<std::string>& names) {
+  std::string s;
+  for (size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];
+  return s;
+}
+
+// A number with the constraint that it must meet and a phrase for messages ("a finite number > 0").
+struct Rule {
+  const char* what;
+  std::function<bool(double)> ok;
+};
+const Rule kFinite{"a finite number", [](double v) { return std::isfinite(v); }};
+const Rule kPositive{"a finite number > 0", [](double v) { return std::isfinite(v) && v > 0; }};
+const Rule kNonNegative{"a finite number >= 0", [](double v) { return std::isfinite(v) && v >= 0; }};
+
+// A view of one table of the case file at a dotted path; all reads go through it so every message
+// carries the file and the full key.
+class Table {
+ public:
+  Table(const toml::table& t, std::string path, const std::string& source)
+      : t_(t), path_(std::move(path)), source_(source) {}
+
+  std::string Key(std::string_view k) const { return path_.empty() ? std::string(k) : path_ + "." + std::string(k); }
+  [[noreturn]] void Fail(std::string_view k, const std::string& what) const { FailAt(Key(k), what); }
+  [[noreturn]] void FailAt(const std::string& key, const std::string& what) const {
+    throw CaseError(source_ + ": " + key + ": " + what);
+  }
+  const std::string& source() const { return source_; }
+  bool Has(std::string_view k) const { return t_.get(k) != nullptr; }
+  const toml::node* Get(std::string_view k) const { return t_.get(k); }
+  const toml::table& raw() const { return t_; }
+
+  // Every key present must be one of `allowed`.
+  void AllowOnly(const std::vector<std::string>& allowed) const {
+    for (const auto& [k, v] : t_) {
+      const std::string_view name = k.str();
+      bool known = false;
+      for (const auto& a : allowed) known = known || a == name;
+      if (!known) {
+        const std::string where = path_.empty() ? "top-level keys" : "keys in [" + path_ + "]";
+        Fail(name, "unknown key; allowed " + where + ": " + Join(allowed));
+      }
+    }
+  }
+
+  // A number from a node (integers widen), checked against `rule`.
+  double NumberAt(const toml::node& n, const std::string& key, const Rule& rule) const {
+    double v;
+    if (const auto* i = n.as_integer()) {
+      v = static_cast<double>(i->get());
+    } else if (const auto* f = n.as_floating_point()) {
+      v = f->get();
+    } else {
+      FailAt(key, std::string("must be ") + rule.what + ", got " + Describe(n));
+    }
+    if (!rule.ok(v)) FailAt(key, std::string("must be ") + rule.what + ", got " + Fmt(v));
+    return v;
+  }
+
+  std::optional<double> OptNumber(std::string_view k, const Rule& rule) const {
+    const toml::node* n = Get(k);
+    if (!n) return std::nullopt;
+    return NumberAt(*n, Key(k), rule);
+  }
+  double Number(std::string_view k, const Rule& rule) const {
+    if (!Has(k)) Fail(k, std::string("missing; required: ") + rule.what);
+    return *OptNumber(k, rule);
+  }
+  double Number(std::string_view k, const Rule& rule, double fallback) const {
+    return OptNumber(k, rule).value_or(fallback);
+  }
+
+  std::optional<long long> OptInteger(std::string_view k, const std::string& what, long long lo, long long hi) const {
+    const toml::node* n = Get(k);
+    if (!n) return std::nullopt;
+    const auto* i = n->as_integer();
+    if (!i) Fail(k, "must be " + what + ", got " + Describe(*n));
+    if (i->get() < lo || i->get() > hi) Fail(k, "must be " + what + ", got " + std::to_string(i->get()));
+    return i->get();
+  }
+
+  std::optional<std::string> OptString(std::string_view k) const {
+    const toml::node* n = Get(k);
+    if (!n) return std::nullopt;
+    if (!n->is_string()) Fail(k, "must be a string, got " + Describe(*n));
+    return std::string(n->as_string()->get());
+  }
+  // A string that must be one of `choices`.
+  std::optional<std::string> OptChoice(std::string_view k, const std::vector<std::string>& choices) const {
+    const toml::node* n = Get(k);
+    if (!n) return std::nullopt;
+    std::string allowed;
+    for (size_t i = 0; i < choices.size(); ++i) allowed += (i ? " | \"" : "\"") + choices[i] + "\"";
+    if (!n->is_string()) Fail(k, "must be one of " + allowed + ", got " + Describe(*n));
+    const std::string s(n->as_string()->get());
+    for (const auto& c : choices)
+      if (c == s) return s;
+    Fail(k, "must be one of " + allowed + ", got \"" + s + "\"");
+  }
+
+  // An array of numbers; `size` 0 accepts any length. `shape` describes it ("[q1, q2] in rad").
+  std::vector<double> NumbersAt(const toml::node& n, const std::string& key, size_t size, const std::string& shape,
+                                const Rule& element) const {
+    const auto* a = n.as_array();
+    const std::string expect = size ? "an array of " + std::to_string(size) + " numbers " + shape : "an array of numbers " + shape;
+    if (!a) FailAt(key, "must be " + expect + ", got " + Describe(n));
+    if (size && a->size() != size) FailAt(key, "must be " + expect + ", got " + Describe(n));
+    std::vector<double> out;
+    for (size_t i = 0; i < a->size(); ++i) out.push_back(NumberAt(*a->get(i), key + "[" + std::to_string(i) + "]", element));
+    return out;
+  }
+  std::optional<std::vector<double>> OptNumbers(std::string_view k, size_t size, const std::string& shape,
+                                                const Rule& element = kFinite) const {
+    const toml::node* n = Get(k);
+    if (!n) return std::nullopt;
+    return NumbersAt(*n, Key(k), size, shape, element);
+  }
+  std::vector<double> Numbers(std::string_view k, size_t size, const std::string& shape,
+                              const Rule& element = kFinite) const {
+    if (!Has(k)) Fail(k, "missing; required: an array of " + std::to_string(size) + " numbers " + shape);
+    return *OptNumbers(k, size, shape, element);
+  }
+
+  // [lo, hi] with lo < hi, both finite, lo checked against `lower`.
+  std::pair<double, double> IntervalAt(const toml::node& n, const std::string& key, const Rule& lower) const {
+    const auto v = NumbersAt(n, key, 2, "[lo, hi]", kFinite);
+    if (!lower.ok(v[0])) FailAt(key + "[0]", std::string("lower bound must be ") + lower.what + ", got " + Fmt(v[0]));
+    if (!(v[0] < v[1])) FailAt(key, "must have lo < hi, got [" + Fmt(v[0]) + ", " + Fmt(v[1]) + "]");
+    return {v[0], v[1]};
+  }
+
+  std::optional<Table> OptTable(std::string_view k) const {
+    const toml::node* n = Get(k);
+    if (!n) return std::nullopt;
+    if (!n->is_table()) Fail(k, "must be a table, got " + Describe(*n));
+    return Table(*n->as_table(), Key(k), source_);
+  }
+  Table RequiredTable(std::string_view k, const std::string& what) const {
+    if (!Has(k)) Fail(k, "missing; required: a table with " + what);
+    return *OptTable(k);
+  }
+
+ private:
+  const toml::table& t_;
+  std::string path_;
+  const std::string& source_;
+};
+
+// Runs `f`, turning the std::invalid_argument of the model and layout validators into a CaseError
+// under `key`.
+template <typename F>
+auto Rethrow(const Table& t, const std::string& key, F&& f) {
+  try {
+    return f();
+  } catch (const CaseError&) {
+    throw;
+  } catch (const std::invalid_argument& e) {
+    t.FailAt(key, e.what());
+  }
+}
+
+ModelParams ParseModel(const Table& root) {
+  const Table m = root.RequiredTable("model", "either a = [a1, a2, a3], l1, l2 or [model.link1] and [model.link2]");
+  m.AllowOnly({"a", "l1", "l2", "link1", "link2"});
+  const bool lumped = m.Has("a"), physical = m.Has("link1") || m.Has("link2");
+  if (lumped && physical)
+    m.FailAt("model", "give either a = [a1, a2, a3] with l1, l2 or [model.link1] and [model.link2], not both");
+  if (!lumped && !physical)
+    m.FailAt("model", "give either a = [a1, a2, a3] with l1, l2 or [model.link1] and [model.link2]; found neither");
+  if (lumped) {
+    ModelParams p;
+    const auto a = m.Numbers("a", 3, "[a1, a2, a3] in kg m^2");
+    p.a1 = a[0];
+    p.a2 = a[1];
+    p.a3 = a[2];
+    // No default lengths: a silent 1 m would be an unlabelled assumption.
+    p.l1 = m.Number("l1", kPositive);
+    p.l2 = m.Number("l2", kPositive);
+    Rethrow(m, "model", [&] { ValidateModel(p); });
+    return p;
+  }
+  for (const char* k : {"l1", "l2"})
+    if (m.Has(k)) m.Fail(k, "not allowed with [model.link1] and [model.link2]; the lengths are link1.L and link2.L");
+  LinkParams links[2];
+  const char* names[2] = {"link1", "link2"};
+  for (int k = 0; k < 2; ++k) {
+    const Table l = m.RequiredTable(names[k], "m, L, Lc, I and inertia_about (the physical form needs both links)");
+    l.AllowOnly({"m", "L", "Lc", "I", "inertia_about"});
+    links[k].m = l.Number("m", kPositive);
+    links[k].l = l.Number("L", kPositive);
+    links[k].lc = l.Number("Lc", kFinite);
+    links[k].i = l.Number("I", kNonNegative);
+    const auto about = l.OptChoice("inertia_about", {"com", "joint"});
+    // Required: whether I is about the centre of mass or the joint changes a1 and a2 (Case A).
+    if (!about) l.Fail("inertia_about", "missing; required: \"com\" (I about the centre of mass) or \"joint\"");
+    links[k].about = *about == "joint" ? InertiaAbout::kJoint : InertiaAbout::kCentreOfMass;
+  }
+  return Rethrow(m, "model", [&] { return FromPhysical(links[0], links[1]); });
+}
+
+State<double> ParseStart(const Table& root) {
+  const Table s = root.RequiredTable("start", "q = [q1, q2] (rad) and optionally dq = [dq1, dq2] (rad/s)");
+  s.AllowOnly({"q", "dq"});
+  const auto q = s.Numbers("q", 2, "[q1, q2] in rad");
+  const auto dq = s.OptNumbers("dq", 2, "[dq1, dq2] in rad/s").value_or(std::vector<double>{0.0, 0.0});
+  return {q[0], q[1], dq[0], dq[1]};
+}
+
+Angles ParseTarget(const Table& root, const ModelParams& model) {
+  const Table t = root.RequiredTable("target", "either q = [q1d, q2d] or tip = [x, y] with elbow");
+  t.AllowOnly({"q", "tip", "elbow"});
+  const bool by_angles = t.Has("q"), by_tip = t.Has("tip");
+  if (by_angles == by_tip)
+    t.FailAt("target", std::string("give either q = [q1d, q2d] (rad) or tip = [x, y] (m) with elbow; found ") +
+                           (by_angles ? "both" : "neither"));
+  if (by_angles) {
+    if (t.Has("elbow")) t.Fail("elbow", "only allowed with tip; q gives the angles directly");
+    const auto q = t.Numbers("q", 2, "[q1d, q2d] in rad");
+    return {q[0], q[1]};
+  }
+  const auto xy = t.Numbers("tip", 2, "[x, y] in m");
+  const auto elbow = t.OptChoice("elbow", {"up", "down"});
+  if (!elbow) t.Fail("elbow", "missing; required with tip: \"up\" (q2 >= 0) or \"down\" (q2 <= 0)");
+  const auto branches = Rethrow(t, t.Key("tip"), [&] { return PendubotModel(model).InverseKinematics({xy[0], xy[1]}); });
+  return branches[*elbow == "up" ? 0 : 1];
+}
+
+ControllerLayout ParseController(const Table& root) {
+  const toml::table empty;
+  const auto given = root.OptTable("controller");
+  const Table c = given ? *given : Table(empty, "controller", root.source());
+  c.AllowOnly({"harmonics", "w", "amplitude", "phase", "fixed", "bounds"});
+  const int d = static_cast<int>(
+      c.OptInteger("harmonics", "an integer from 1 to " + std::to_string(kMaxHarmonics), 1, kMaxHarmonics).value_or(4));
+
+  auto interval = [&](std::string_view k, const Rule& lower, std::pair<double, double> fallback) {
+    const toml::node* n = c.Get(k);
+    return n ? c.IntervalAt(*n, c.Key(k), lower) : fallback;
+  };
+  const auto w = interval("w", kPositive, {2.0, 10.0});
+  const auto amplitude = interval("amplitude", kFinite, {-10.0, 10.0});
+  const auto phase = interval("phase", kFinite, {0.0, 2 * M_PI});
+
+  std::vector<ParameterSpec> full;
+  full.push_back({"w", true, 0, w.first, w.second});
+  for (int i = 1; i <= d; ++i) full.push_back({"A" + std::to_string(i), true, 0, amplitude.first, amplitude.second});
+  for (int i = 1; i <= d; ++i) full.push_back({"phi" + std::to_string(i), true, 0, phase.first, phase.second});
+  auto find = [&](std::string_view name) -> ParameterSpec* {
+    for (auto& p : full)
+      if (p.name == name) return &p;
+    return nullptr;
+  };
+  const std::string names_allowed =
+      "w, A1.." + std::string("A") + std::to_string(d) + ", phi1..phi" + std::to_string(d) + " (harmonics = " + std::to_string(d) + ")";
+
+  // The paper fixes phi1 = 0; an explicit `fixed` replaces that default entirely.
+  if (const auto fixed = c.OptTable("fixed")) {
+    for (const auto& [k, v] : fixed->raw()) {
+      ParameterSpec* p = find(k.str());
+      if (!p) fixed->Fail(k.str(), "no such parameter; allowed: " + names_allowed);
+      p->free = false;
+      p->value = fixed->NumberAt(v, fixed->Key(k.str()), kFinite);
+    }
+  } else {
+    ParameterSpec* phi1 = find("phi1");
+    phi1->free = false;
+    phi1->value = 0.0;
+  }
+  if (const auto bounds = c.OptTable("bounds")) {
+    for (const auto& [k, v] : bounds->raw()) {
+      ParameterSpec* p = find(k.str());
+      if (!p) bounds->Fail(k.str(), "no such parameter; allowed: " + names_allowed);
+      if (!p->free) bounds->Fail(k.str(), "is fixed by controller.fixed; bounds apply only to free parameters");
+      const auto b = bounds->IntervalAt(v, bounds->Key(k.str()), p->name == "w" ? kPositive : kFinite);
+      p->lower = b.first;
+      p->upper = b.second;
+    }
+  }
+  // A free parameter starts at the middle of its box (as ControllerLayout::Paper does).
+  for (auto& p : full)
+    if (p.free) p.value = 0.5 * (p.lower + p.upper);
+  return Rethrow(c, "controller", [&] { return ControllerLayout(std::move(full)); });
+}
+
+Disturbance ParseDisturbance(const Table& root) {
+  Disturbance dist;
+  const auto t = root.OptTable("disturbance");
+  if (!t) return dist;
+  t->AllowOnly({"terms"});
+  const toml::node* n = t->Get("terms");
+  if (!n) return dist;
+  const auto* terms = n->as_array();
+  if (!terms) t->Fail("terms", "must be an array of tables { kind = ..., ... }, got " + Describe(*n));
+  for (size_t i = 0; i < terms->size(); ++i) {
+    const std::string key = t->Key("terms") + "[" + std::to_string(i) + "]";
+    const toml::node& e = *terms->get(i);
+    if (!e.is_table()) t->FailAt(key, "must be a table { kind = ..., ... }, got " + Describe(e));
+    const Table term(*e.as_table(), key, root.source());
+    const auto kind = term.OptChoice("kind", {"constant", "step", "sinusoid"});
+    if (!kind) term.Fail("kind", "missing; required: \"constant\" | \"step\" | \"sinusoid\"");
+    DisturbanceTerm d;
+    if (*kind == "sinusoid") {
+      term.AllowOnly({"kind", "amplitude", "omega", "phase", "start"});
+      d.kind = DisturbanceTerm::Kind::kSinusoid;
+      d.amplitude = term.Number("amplitude", kFinite);
+      d.omega_rad_s = term.Number("omega", kFinite);
+      d.phase_rad = term.Number("phase", kFinite, 0.0);
+      d.start_s = term.Number("start", kNonNegative, 0.0);
+    } else {
+      term.AllowOnly({"kind", "value", "start"});
+      d.value = term.Number("value", kFinite);
+      if (*kind == "step") {
+        d.kind = DisturbanceTerm::Kind::kStep;
+        d.start_s = term.Number("start", kNonNegative);  // the step time: no default
+      } else {
+        d.kind = DisturbanceTerm::Kind::kConstant;
+        d.start_s = term.Number("start", kNonNegative, 0.0);
+      }
+    }
+    dist.terms.push_back(d);
+  }
+  return dist;
+}
+
+}  // namespace
+
+Case ParseCase(const toml::table& table, const std::string& source) {
+  const Table root(table, "", source);
+  root.AllowOnly({"name", "title", "notes", "model", "start", "target", "controller", "fitness", "integrator",
+                  "disturbance", "observer", "simulation", "paper"});
+  Case c;
+  c.source = source;
+
+  const auto name = root.OptString("name");
+  if (!name) root.Fail("name", "missing; required: a short id of letters, digits, '_' or '-'");
+  if (name->empty() || name->find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
+                           std::string::npos)
+    root.Fail("name", "must be a non-empty id of letters, digits, '_' or '-', got \"" + *name + "\"");
+  c.name = *name;
+  c.title = root.OptString("title").value_or("");
+  if (const toml::node* n = root.Get("notes")) {
+    const auto* a = n->as_array();
+    if (!a) root.Fail("notes", "must be an array of strings, got " + Describe(*n));
+    for (size_t i = 0; i < a->size(); ++i) {
+      const std::string key = "notes[" + std::to_string(i) + "]";
+      const toml::node& e = *a->get(i);
+      if (!e.is_string()) root.FailAt(key, "must be a string, got " + Describe(e));
+      const std::string s(e.as_string()->get());
+      // Every assumption must say whose it is.
+      if (s.rfind("ours:", 0) != 0 && s.rfind("paper:", 0) != 0)
+        root.FailAt(key, "must start with \"ours:\" or \"paper:\", got \"" + s + "\"");
+      c.notes.push_back(s);
+    }
+  }
+
+  c.model = ParseModel(root);
+  c.start = ParseStart(root);
+  c.target = ParseTarget(root, c.model);
+  c.layout = ParseController(root);
+
+  if (const auto f = root.OptTable("fitness")) {
+    f->AllowOnly({"beta1", "beta2", "eps0"});
+    c.beta1 = f->Number("beta1", kNonNegative, c.beta1);
+    c.beta2 = f->Number("beta2", kNonNegative, c.beta2);
+    c.eps0 = f->Number("eps0", kPositive, c.eps0);
+  }
+  if (const auto t = root.OptTable("integrator")) {
+    t->AllowOnly({"steps", "rtol", "atol"});
+    c.integrator.steps = static_cast<int>(
+        t->OptInteger("steps", "an integer >= 0 (0: the default of " + std::to_string(IntegratorSettings::kDefaultSteps) + ")", 0,
+                      1000000000)
+            .value_or(0));
+    const Rule rtol{"a number with 0 < rtol <= 1e-12 (the reference integrator verifies results and needs tight tolerances)",
+                    [](double v) { return v > 0 && v <= 1e-12; }};
+    c.integrator.rtol = t->Number("rtol", rtol, c.integrator.rtol);
+    c.integrator.atol = t->Number("atol", kPositive, c.integrator.atol);
+  }
+  c.disturbance = ParseDisturbance(root);
+  if (const auto o = root.OptTable("observer")) {
+    o->AllowOnly({"gain", "margin"});
+    c.observer.gain = o->OptNumber("gain", kPositive);
+    const Rule margin{"a finite number > 1 (the rule c > a3 max|q2'| needs a margin)",
+                      [](double v) { return std::isfinite(v) && v > 1; }};
+    c.observer.margin = o->Number("margin", margin, c.observer.margin);
+  }
+  if (const auto s = root.OptTable("simulation")) {
+    s->AllowOnly({"horizon"});
+    c.horizon_s = s->Number("horizon", kPositive, 0.0);
+  }
+  if (const auto p = root.OptTable("paper")) {
+    p->AllowOnly({"solution", "tf"});
+    const int d = c.layout.harmonics();
+    const std::string shape = "(w, A1..A" + std::to_string(d) + ", phi1..phi" + std::to_string(d) + ")";
+    if (const auto sol = p->OptNumbers("solution", 1 + 2 * d, shape)) {
+      if (!((*sol)[0] > 0)) p->FailAt(p->Key("solution") + "[0]", "w must be > 0, got " + Fmt((*sol)[0]));
+      // The printed solution must be expressible in this layout so that it can be replayed.
+      Rethrow(*p, p->Key("solution"), [&] { c.layout.ThetaFromFull(*sol); });
+      c.paper_solution = *sol;
+    }
+    c.paper_tf_s = p->OptNumber("tf", kPositive);
+  }
+  return c;
+}
+
+Case LoadCase(const std::string& path) {
+  if (!std::ifstream(path)) throw CaseError(path + ": cannot open the case file");
+  toml::table table;
+  try {
+    table = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    const auto& begin = e.source().begin;
+    throw CaseError(path + ":" + std::to_string(begin.line) + ":" + std::to_string(begin.column) + ": " +
+                    std::string(e.description()));
+  }
+  return ParseCase(table, path);
+}
+
+}  // namespace pendubench

@@ -1,0 +1,303 @@
+#include "core/case.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <string_view>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+namespace pendubench {
+namespace {
+
+const std::string kCases = std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/";
+
+Case FromString(const std::string& text) { return ParseCase(toml::parse(std::string_view(text), std::string_view("t.toml")), "t.toml"); }
+
+// The CaseError message for `text`, or a test failure when it loads.
+std::string ErrorOf(const std::string& text) {
+  try {
+    FromString(text);
+  } catch (const CaseError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected a CaseError for:\n" << text;
+  return "";
+}
+
+const std::string kName = "name = \"t\"\n";
+const std::string kModel = "[model]\na = [1.333, 0.333, 0.5]\nl1 = 1.0\nl2 = 1.0\n";
+const std::string kStart = "[start]\nq = [0.0, 0.0]\n";
+const std::string kTarget = "[target]\nq = [0.5, -1.0]\n";
+const std::string kValid = kName + kModel + kStart + kTarget;
+
+#define EXPECT_ERROR(text, fragment)                                \
+  do {                                                              \
+    const std::string message = ErrorOf(text);                      \
+    EXPECT_NE(message.find(fragment), std::string::npos) << message; \
+  } while (0)
+
+TEST(CaseFiles, CaseA) {
+  const Case c = LoadCase(kCases + "case_a.toml");
+  EXPECT_EQ(c.name, "case_a");
+  EXPECT_EQ(c.source, kCases + "case_a.toml");
+  EXPECT_NEAR(c.model.a1, 1.333, 1e-12);
+  EXPECT_NEAR(c.model.a2, 0.333, 1e-12);
+  EXPECT_NEAR(c.model.a3, 0.5, 1e-12);
+  EXPECT_DOUBLE_EQ(c.model.l1, 1.0);
+  EXPECT_DOUBLE_EQ(c.model.l2, 1.0);
+  EXPECT_EQ(c.start.q1, 0.0);
+  EXPECT_EQ(c.start.dq2, 0.0);
+  EXPECT_EQ(c.target.q1, 0.5);
+  EXPECT_EQ(c.target.q2, -1.0);
+  EXPECT_EQ(c.layout.harmonics(), 4);
+  EXPECT_EQ(c.layout.num_free(), 8);
+  EXPECT_EQ(c.layout.free_names(),
+            (std::vector<std::string>{"w", "A1", "A2", "A3", "A4", "phi2", "phi3", "phi4"}));
+  const Bounds b = c.layout.bounds();
+  EXPECT_EQ(b.lower[0], 2.0);
+  EXPECT_EQ(b.upper[0], 10.0);
+  EXPECT_EQ(b.lower[1], -10.0);
+  EXPECT_NEAR(b.upper[7], 2 * M_PI, 1e-15);
+  EXPECT_EQ(c.beta1, 1e-3);
+  EXPECT_EQ(c.beta2, 1e-3);
+  EXPECT_EQ(c.eps0, 1e-10);
+  ASSERT_TRUE(c.paper_solution.has_value());
+  EXPECT_EQ(*c.paper_solution, (std::vector<double>{4.57, 3.81, 4.65, 3.84, 0, 0, 4.16, 2.41, 5.71}));
+  ASSERT_TRUE(c.paper_tf_s.has_value());
+  EXPECT_EQ(*c.paper_tf_s, 1.4);
+  EXPECT_TRUE(c.disturbance.empty());
+  EXPECT_EQ(c.horizon_s, 0.0);
+  EXPECT_FALSE(c.notes.empty());
+  for (const auto& n : c.notes) EXPECT_TRUE(n.rfind("ours:", 0) == 0 || n.rfind("paper:", 0) == 0) << n;
+}
+
+TEST(CaseFiles, CaseB) {
+  const Case c = LoadCase(kCases + "case_b.toml");
+  EXPECT_EQ(c.name, "case_b");
+  EXPECT_EQ(c.model.a1, 0.447);
+  EXPECT_EQ(c.model.a2, 0.420);
+  EXPECT_EQ(c.model.a3, 0.195);
+  EXPECT_EQ(c.model.l1, 1.0);
+  EXPECT_EQ(c.start.q1, 1.291);
+  EXPECT_EQ(c.start.q2, 1.588);
+  EXPECT_EQ(c.start.dq1, 0.0);
+  EXPECT_EQ(c.target.q1, 0.0);
+  EXPECT_EQ(c.target.q2, 0.0);
+  EXPECT_EQ(c.layout.num_free(), 8);
+  EXPECT_FALSE(c.paper_solution.has_value());
+}
+
+TEST(CaseFiles, CaseC) {
+  const Case a = LoadCase(kCases + "case_a.toml");
+  const Case c = LoadCase(kCases + "case_c.toml");
+  EXPECT_EQ(c.name, "case_c");
+  EXPECT_EQ(c.model.a1, a.model.a1);
+  EXPECT_EQ(c.model.a2, a.model.a2);
+  EXPECT_EQ(c.model.a3, a.model.a3);
+  EXPECT_EQ(c.target.q1, a.target.q1);
+  EXPECT_EQ(c.target.q2, a.target.q2);
+  EXPECT_EQ(c.layout.free_names(), a.layout.free_names());
+  EXPECT_EQ(c.paper_solution, a.paper_solution);
+  EXPECT_EQ(c.horizon_s, 3.0);
+  EXPECT_FALSE(c.observer.gain.has_value());
+  EXPECT_EQ(c.observer.margin, 2.0);
+  ASSERT_EQ(c.disturbance.terms.size(), 2u);
+  for (double t : {0.0, 0.3, 1.7, 2.9}) EXPECT_NEAR(c.disturbance(t), 0.2 + 0.1 * std::sin(2 * t), 1e-15);
+}
+
+TEST(Case, DefaultsWhenOptionalTablesAreAbsent) {
+  const Case c = FromString(kValid);
+  EXPECT_EQ(c.title, "");
+  EXPECT_EQ(c.start.dq1, 0.0);
+  EXPECT_EQ(c.layout.free_names(), ControllerLayout::Paper(4).free_names());
+  EXPECT_EQ(c.layout.bounds().lower, ControllerLayout::Paper(4).bounds().lower);
+  EXPECT_EQ(c.layout.bounds().upper, ControllerLayout::Paper(4).bounds().upper);
+  EXPECT_EQ(c.layout.midpoint(), ControllerLayout::Paper(4).midpoint());
+  EXPECT_EQ(c.beta1, 1e-3);
+  EXPECT_EQ(c.eps0, 1e-10);
+  EXPECT_EQ(c.integrator.resolved_steps(), IntegratorSettings::kDefaultSteps);
+  EXPECT_EQ(c.integrator.rtol, 1e-12);
+  EXPECT_TRUE(c.disturbance.empty());
+  EXPECT_EQ(c.disturbance(1.0), 0.0);
+  EXPECT_FALSE(c.paper_solution.has_value());
+}
+
+TEST(Case, IntegersAcceptedForNumbers) {
+  const Case c = FromString(kName + "[model]\na = [4, 1, 1]\nl1 = 1\nl2 = 2\n" + kStart + "[target]\nq = [1, 0]\n" +
+                            "[fitness]\nbeta1 = 0\nbeta2 = 1\n");
+  EXPECT_EQ(c.model.a1, 4.0);
+  EXPECT_EQ(c.model.l2, 2.0);
+  EXPECT_EQ(c.target.q1, 1.0);
+  EXPECT_EQ(c.beta1, 0.0);
+}
+
+TEST(Case, PhysicalModelCentreOfMass) {
+  const Case c = FromString(kName +
+                            "[model.link1]\nm = 1\nL = 1\nLc = 0.5\nI = 0.333\ninertia_about = \"com\"\n"
+                            "[model.link2]\nm = 1\nL = 1\nLc = 0.5\nI = 0.333\ninertia_about = \"com\"\n" +
+                            kStart + kTarget);
+  EXPECT_NEAR(c.model.a1, 1.583, 1e-12);
+  EXPECT_NEAR(c.model.a2, 0.583, 1e-12);
+  EXPECT_NEAR(c.model.a3, 0.5, 1e-12);
+}
+
+TEST(Case, ControllerFixedReplacesDefaultAndBoundsOverride) {
+  const Case c = FromString(kValid +
+                            "[controller]\nharmonics = 3\nfixed = { A3 = 0 }\n"
+                            "bounds = { A1 = [-2, 5], w = [3, 4] }\n");
+  EXPECT_EQ(c.layout.harmonics(), 3);
+  // phi1 is free again: the explicit `fixed` replaced the paper's default.
+  EXPECT_EQ(c.layout.free_names(), (std::vector<std::string>{"w", "A1", "A2", "phi1", "phi2", "phi3"}));
+  const Bounds b = c.layout.bounds();
+  EXPECT_EQ(b.lower[0], 3.0);
+  EXPECT_EQ(b.upper[0], 4.0);
+  EXPECT_EQ(b.lower[1], -2.0);
+  EXPECT_EQ(b.upper[1], 5.0);
+  EXPECT_EQ(b.lower[2], -10.0);
+}
+
+TEST(Case, TipTargetResolvesOnBothBranches) {
+  const std::string model = "[model]\na = [1.333, 0.333, 0.5]\nl1 = 1.0\nl2 = 0.8\n";
+  for (const char* elbow : {"up", "down"}) {
+    const Case c = FromString(kName + model + kStart + "[target]\ntip = [0.9, 1.1]\nelbow = \"" + elbow + "\"\n");
+    const Tip tip = PendubotModel(c.model).ForwardKinematics(c.target.q1, c.target.q2);
+    EXPECT_NEAR(tip.x, 0.9, 1e-12) << elbow;
+    EXPECT_NEAR(tip.y, 1.1, 1e-12) << elbow;
+    if (std::string(elbow) == "up") {
+      EXPECT_GT(c.target.q2, 0.0);
+    } else {
+      EXPECT_LT(c.target.q2, 0.0);
+    }
+  }
+}
+
+TEST(Case, DisturbanceTerms) {
+  const Case c = FromString(kValid +
+                            "[disturbance]\nterms = [\n"
+                            "  { kind = \"step\", value = 1.5, start = 1.0 },\n"
+                            "  { kind = \"sinusoid\", amplitude = 2, omega = 3, phase = 0.5, start = 0.5 },\n"
+                            "  { kind = \"constant\", value = -0.25 },\n]\n");
+  EXPECT_DOUBLE_EQ(c.disturbance(0.2), -0.25);
+  EXPECT_DOUBLE_EQ(c.disturbance(0.7), -0.25 + 2 * std::sin(3 * 0.7 + 0.5));
+  EXPECT_DOUBLE_EQ(c.disturbance(1.0), -0.25 + 1.5 + 2 * std::sin(3 * 1.0 + 0.5));
+}
+
+TEST(CaseErrors, UnknownKeys) {
+  EXPECT_ERROR("colour = 1\n" + kValid, "t.toml: colour: unknown key; allowed top-level keys: name, title");
+  EXPECT_ERROR(kValid + "[fitness]\nbeta3 = 1\n", "t.toml: fitness.beta3: unknown key; allowed keys in [fitness]: beta1, beta2, eps0");
+  EXPECT_ERROR(kName + "[model.link1]\nm = 1\nL = 1\nLc = 0.5\nI = 0.3\ninertia_about = \"com\"\nmass = 2\n", "model.link1.mass: unknown key");
+  EXPECT_ERROR(kValid + "[disturbance]\nterms = [{ kind = \"constant\", value = 1, omega = 2 }]\n",
+               "disturbance.terms[0].omega: unknown key; allowed keys in [disturbance.terms[0]]: kind, value, start");
+}
+
+TEST(CaseErrors, WrongTypes) {
+  EXPECT_ERROR(kValid + "[fitness]\nbeta1 = \"small\"\n", "t.toml: fitness.beta1: must be a finite number >= 0, got string \"small\"");
+  EXPECT_ERROR(kValid + "[controller]\nharmonics = 4.0\n", "controller.harmonics: must be an integer from 1 to 16, got float 4");
+  EXPECT_ERROR(kName + "[model]\na = [1.333, \"x\", 0.5]\nl1 = 1\nl2 = 1\n" + kStart + kTarget, "model.a[1]: must be a finite number");
+  EXPECT_ERROR(kName + kModel + "[start]\nq = [0.0]\n" + kTarget, "start.q: must be an array of 2 numbers");
+  EXPECT_ERROR("name = 3\n" + kModel + kStart + kTarget, "t.toml: name: must be a string, got integer 3");
+  EXPECT_ERROR("model = 3\n" + kName, "model: must be a table, got integer 3");
+}
+
+TEST(CaseErrors, MissingFields) {
+  EXPECT_ERROR(kModel + kStart + kTarget, "t.toml: name: missing");
+  EXPECT_ERROR(kName + kStart + kTarget, "t.toml: model: missing");
+  EXPECT_ERROR(kName + kModel + kTarget, "t.toml: start: missing");
+  EXPECT_ERROR(kName + "[model]\na = [1.333, 0.333, 0.5]\nl1 = 1\n" + kStart + kTarget, "model.l2: missing");
+  EXPECT_ERROR(kValid + "[disturbance]\nterms = [{ kind = \"step\", value = 1 }]\n", "disturbance.terms[0].start: missing");
+}
+
+TEST(CaseErrors, InvalidValues) {
+  EXPECT_ERROR(kName + "[model]\na = [0.1, 0.1, 0.5]\nl1 = 1\nl2 = 1\n" + kStart + kTarget, "t.toml: model: ");
+  EXPECT_ERROR(kName + "[model]\na = [0.1, 0.1, 0.5]\nl1 = 1\nl2 = 1\n" + kStart + kTarget, "a1 a2 > a3^2");
+  EXPECT_ERROR(kValid + "[fitness]\nbeta1 = -1\n", "t.toml: fitness.beta1: must be a finite number >= 0, got -1");
+  EXPECT_ERROR(kValid + "[fitness]\neps0 = 0\n", "fitness.eps0: must be a finite number > 0, got 0");
+  EXPECT_ERROR(kValid + "[integrator]\nrtol = 1e-8\n", "integrator.rtol: must be a number with 0 < rtol <= 1e-12");
+  EXPECT_ERROR(kValid + "[integrator]\nsteps = -1\n", "integrator.steps: must be an integer >= 0");
+  EXPECT_ERROR(kValid + "[controller]\nharmonics = 0\n", "controller.harmonics: must be an integer from 1 to 16, got 0");
+  EXPECT_ERROR(kValid + "[controller]\nharmonics = 99\n", "controller.harmonics: must be an integer from 1 to 16, got 99");
+  EXPECT_ERROR(kValid + "[controller]\nfixed = { phi7 = 0 }\n", "controller.fixed.phi7: no such parameter; allowed: w, A1..A4, phi1..phi4");
+  EXPECT_ERROR(kValid + "[controller]\nbounds = { phi1 = [0, 1] }\n", "controller.bounds.phi1: is fixed");
+  EXPECT_ERROR(kValid + "[controller]\nw = [0, 10]\n", "controller.w[0]: lower bound must be a finite number > 0");
+  EXPECT_ERROR(kValid + "[controller]\namplitude = [5, -5]\n", "controller.amplitude: must have lo < hi");
+  EXPECT_ERROR(kValid + "[observer]\nmargin = 1\n", "observer.margin: must be a finite number > 1");
+  EXPECT_ERROR(kValid + "[paper]\nsolution = [4.57, 1, 2]\n", "paper.solution: must be an array of 9 numbers");
+  EXPECT_ERROR(kValid + "[paper]\nsolution = [4.57, 1, 2, 3, 0, 0.5, 1, 2, 3]\n", "paper.solution: parameter 'phi1' is fixed");
+  EXPECT_ERROR("name = \"a b\"\n" + kModel + kStart + kTarget, "t.toml: name: must be a non-empty id");
+  EXPECT_ERROR("name = \"t\"\nnotes = [\"unlabelled\"]\n" + kModel + kStart + kTarget, "notes[0]: must start with \"ours:\" or \"paper:\"");
+}
+
+TEST(CaseErrors, ModelForms) {
+  EXPECT_ERROR(kName + "[model]\na = [1.333, 0.333, 0.5]\nl1 = 1\nl2 = 1\n"
+                       "[model.link1]\nm = 1\nL = 1\nLc = 0.5\nI = 0.3\ninertia_about = \"com\"\n" + kStart + kTarget,
+               "t.toml: model: give either a = [a1, a2, a3] with l1, l2 or [model.link1] and [model.link2], not both");
+  EXPECT_ERROR(kName + "[model]\n" + kStart + kTarget, "found neither");
+  EXPECT_ERROR(kName + "[model.link1]\nm = 1\nL = 1\nLc = 0.5\nI = 0.3\ninertia_about = \"com\"\n" + kStart + kTarget,
+               "model.link2: missing");
+  EXPECT_ERROR(kName + "[model.link1]\nm = 1\nL = 1\nLc = 0.5\nI = 0.3\n" + kStart + kTarget,
+               "model.link1.inertia_about: missing");
+  EXPECT_ERROR(kName + "[model.link1]\nm = 1\nL = 1\nLc = 0.5\nI = 0.3\ninertia_about = \"tip\"\n",
+               "model.link1.inertia_about: must be one of \"com\" | \"joint\", got \"tip\"");
+}
+
+TEST(CaseErrors, Targets) {
+  EXPECT_ERROR(kName + kModel + kStart + "[target]\ntip = [3.0, 0.0]\nelbow = \"up\"\n", "t.toml: target.tip: tip (3, 0) is unreachable");
+  EXPECT_ERROR(kName + kModel + kStart + "[target]\ntip = [1.0, 0.0]\n", "target.elbow: missing");
+  EXPECT_ERROR(kName + kModel + kStart + "[target]\nq = [0, 0]\ntip = [1.0, 0.0]\n", "target: give either q");
+  EXPECT_ERROR(kName + kModel + kStart + "[target]\ntip = [1.0, 0.0]\nelbow = \"left\"\n", "target.elbow: must be one of \"up\" | \"down\"");
+}
+
+TEST(CaseErrors, Disturbance) {
+  EXPECT_ERROR(kValid + "[disturbance]\nterms = [{ kind = \"ramp\", value = 1 }]\n",
+               "t.toml: disturbance.terms[0].kind: must be one of \"constant\" | \"step\" | \"sinusoid\", got \"ramp\"");
+  EXPECT_ERROR(kValid + "[disturbance]\nterms = [3]\n", "disturbance.terms[0]: must be a table");
+  EXPECT_ERROR(kValid + "[disturbance]\nterms = [{ kind = \"sinusoid\", amplitude = 1, omega = 2, value = 3 }]\n",
+               "disturbance.terms[0].value: unknown key");
+}
+
+class TempDir {
+ public:
+  TempDir() {
+    path_ = std::filesystem::temp_directory_path() / ("pendubench_case_test_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() { std::filesystem::remove_all(path_); }
+  std::string Write(const std::string& name, const std::string& text) const {
+    const auto file = path_ / name;
+    std::ofstream(file) << text;
+    return file.string();
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+TEST(CaseErrors, SyntaxErrorNamesFileAndLine) {
+  TempDir dir;
+  const std::string path = dir.Write("broken.toml", "name = \"t\"\n[model]\na = [1, 2\n");
+  try {
+    LoadCase(path);
+    FAIL() << "expected a CaseError";
+  } catch (const CaseError& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(message.rfind(path + ":3:", 0), 0u) << message;
+  }
+}
+
+TEST(CaseErrors, FileMessagesStartWithThePath) {
+  TempDir dir;
+  const std::string path = dir.Write("bad.toml", kValid + "[fitness]\nbeta1 = -1\n");
+  try {
+    LoadCase(path);
+    FAIL() << "expected a CaseError";
+  } catch (const CaseError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": fitness.beta1: must be a finite number >= 0, got -1");
+  }
+  EXPECT_THROW(LoadCase(dir.Write("x", "") + ".missing"), CaseError);
+}
+
+}  // namespace
+}  // namespace pendubench
