@@ -1,0 +1,183 @@
+#include "core/problem.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/objective.h"
+#include "tests/core/test_cases.h"
+
+namespace pendubench {
+namespace {
+
+using testing::LoadNamedCase;
+using testing::PaperThetaCaseA;
+
+Case WithSteps(Case c, int steps) {
+  c.integrator.steps = steps;
+  return c;
+}
+
+double MaxStateDiff(const State<double>& a, const State<double>& b) {
+  return std::max({std::abs(a.q1 - b.q1), std::abs(a.q2 - b.q2), std::abs(a.dq1 - b.dq1), std::abs(a.dq2 - b.dq2)});
+}
+
+TEST(SteeringProblem, PrintedCaseASolutionLandsNearTargetOnlyWithJointInertia) {
+  const SteeringProblem joint(LoadNamedCase("case_a"));
+  const TerminalReport r = joint.Verify(PaperThetaCaseA());
+  ASSERT_TRUE(r.ok) << r.message;
+  EXPECT_LT(r.max_angle_error(), 0.05);
+  EXPECT_NEAR(r.tf_s, 2 * M_PI / 4.57, 1e-12);
+
+  Case com = LoadNamedCase("case_a");
+  com.model = {1.583, 0.583, 0.5, 1.0, 1.0};
+  const TerminalReport m = SteeringProblem(com).Verify(PaperThetaCaseA());
+  ASSERT_TRUE(m.ok) << m.message;
+  EXPECT_GT(m.max_angle_error(), 0.1);
+}
+
+TEST(SteeringProblem, DefaultStepsMeetReferenceTo1e8OnCaseA) {
+  const SteeringProblem p(LoadNamedCase("case_a"));
+  State<double> fast;
+  ASSERT_TRUE(p.Terminal(PaperThetaCaseA(), &fast));
+  const TerminalReport ref = p.Verify(PaperThetaCaseA());
+  ASSERT_TRUE(ref.ok);
+  EXPECT_LE(MaxStateDiff(fast, ref.x), 1e-8);
+}
+
+TEST(SteeringProblem, Rk4ConvergesAtFourthOrder) {
+  const Case c = LoadNamedCase("case_a");
+  const TerminalReport ref = SteeringProblem(c).Verify(PaperThetaCaseA());
+  double err[3];
+  const int steps[3] = {25, 50, 100};
+  for (int k = 0; k < 3; ++k) {
+    State<double> x;
+    ASSERT_TRUE(SteeringProblem(WithSteps(c, steps[k])).Terminal(PaperThetaCaseA(), &x));
+    err[k] = MaxStateDiff(x, ref.x);
+  }
+  for (int k = 0; k < 2; ++k) {
+    const double order = std::log2(err[k] / err[k + 1]);
+    EXPECT_GT(order, 3.6) << "steps " << steps[k];
+    EXPECT_LT(order, 4.4) << "steps " << steps[k];
+  }
+}
+
+TEST(SteeringProblem, ResidualSquaredNormIsTheFitness) {
+  const SteeringProblem p(LoadNamedCase("case_b"));
+  const std::vector<double> theta{3.0, 1.0, -2.0, 0.5, 0.3, 1.0, 2.0, 3.0};
+  double r[4];
+  ASSERT_TRUE(p.Residuals(theta, r));
+  const double ft = p.Fitness(theta);
+  EXPECT_NEAR(r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3], ft, 1e-13 * ft);
+}
+
+TEST(SteeringProblem, JetAndDoublePathsGiveIdenticalValues) {
+  const SteeringProblem p(LoadNamedCase("case_a"));
+  const std::vector<double> theta = PaperThetaCaseA();
+  double r[4], rj[4], jac[4 * 8], c[4], cj[4], cjac[4 * 8];
+  ASSERT_TRUE(p.Residuals(theta, r));
+  ASSERT_TRUE(p.Jacobian(theta, rj, jac));
+  ASSERT_TRUE(p.Constraints(theta, c));
+  ASSERT_TRUE(p.ConstraintJacobian(theta, cj, cjac));
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(r[i], rj[i]);
+    EXPECT_EQ(c[i], cj[i]);
+  }
+}
+
+TEST(SteeringProblem, JacobiansMatchCentralDifferences) {
+  for (const char* name : {"case_a", "case_b"}) {
+    const SteeringProblem p(LoadNamedCase(name));
+    const std::vector<double> theta{4.4, 3.5, 4.0, 3.0, 0.4, 4.0, 2.5, 5.5};
+    const int n = p.num_parameters();
+    std::vector<double> r(4), jac(4 * n), c(4), cjac(4 * n);
+    ASSERT_TRUE(p.Jacobian(theta, r, jac));
+    ASSERT_TRUE(p.ConstraintJacobian(theta, c, cjac));
+    for (int j = 0; j < n; ++j) {
+      const double h = 1e-6 * std::max(1.0, std::abs(theta[j]));
+      std::vector<double> tp = theta, tm = theta, rp(4), rm(4), cp(4), cm(4);
+      tp[j] += h;
+      tm[j] -= h;
+      ASSERT_TRUE(p.Residuals(tp, rp) && p.Residuals(tm, rm));
+      ASSERT_TRUE(p.Constraints(tp, cp) && p.Constraints(tm, cm));
+      for (int i = 0; i < 4; ++i) {
+        const double fd = (rp[i] - rm[i]) / (2 * h), fdc = (cp[i] - cm[i]) / (2 * h);
+        EXPECT_NEAR(jac[i * n + j], fd, 1e-6 * std::max(1.0, std::abs(fd))) << name << " r" << i << " d" << j;
+        EXPECT_NEAR(cjac[i * n + j], fdc, 1e-6 * std::max(1.0, std::abs(fdc))) << name << " c" << i << " d" << j;
+      }
+    }
+  }
+}
+
+TEST(SteeringProblem, NonFiniteOrDivergingInputGivesDefinedFailure) {
+  const SteeringProblem p(LoadNamedCase("case_a"));
+  std::vector<double> theta = PaperThetaCaseA();
+  theta[1] = std::nan("");
+  EXPECT_EQ(p.Fitness(theta), SteeringProblem::kFailureFitness);
+  double r[4], jac[32];
+  EXPECT_FALSE(p.Residuals(theta, r));
+  EXPECT_FALSE(p.Jacobian(theta, r, jac));
+  EXPECT_FALSE(p.Verify(theta).ok);
+  theta = PaperThetaCaseA();
+  theta[0] = -1;  // w <= 0: tf would be negative
+  EXPECT_EQ(p.Fitness(theta), SteeringProblem::kFailureFitness);
+  theta = PaperThetaCaseA();
+  theta[0] = 1e-300;  // tf astronomically long: the rollout overflows
+  const double f = p.Fitness(theta);
+  EXPECT_TRUE(std::isfinite(f));
+  EXPECT_LE(f, SteeringProblem::kFailureFitness);
+}
+
+TEST(Objective, CountsBudgetBestAndTrace) {
+  const SteeringProblem p(LoadNamedCase("case_a"));
+  Objective obj(p, Budget{10, 0, 1e-10});
+  std::vector<double> theta = PaperThetaCaseA();
+  const double f0 = obj.Evaluate(theta);
+  EXPECT_EQ(obj.rollouts(), 1);
+  EXPECT_EQ(obj.best_ft(), f0);
+  double r[4], jac[32];
+  theta[1] += 0.5;
+  obj.Jacobian(theta, r, jac);
+  EXPECT_EQ(obj.derivative_rollouts(), 1);
+  EXPECT_EQ(obj.cost(), 1 + 9);  // a Jacobian costs n + 1
+  EXPECT_TRUE(obj.Stop());
+  EXPECT_EQ(obj.stop_reason(), StopReason::kCostExhausted);
+  EXPECT_EQ(obj.best_theta(), PaperThetaCaseA());  // the worse point did not replace it
+  ASSERT_FALSE(obj.trace().empty());
+  EXPECT_EQ(obj.trace().front().ft, f0);
+}
+
+TEST(Objective, BatchResultsIndependentOfThreadCount) {
+  const SteeringProblem p(LoadNamedCase("case_a"));
+  std::vector<std::vector<double>> pts;
+  for (int k = 0; k < 37; ++k) {
+    std::vector<double> t = PaperThetaCaseA();
+    t[0] += 0.01 * k;
+    t[2] -= 0.02 * k;
+    pts.push_back(t);
+  }
+  std::vector<double> f1(pts.size()), f2(pts.size());
+  ThreadPool pool(2);
+  Objective serial(p, Budget{}), parallel(p, Budget{}, &pool);
+  serial.EvaluateBatch(pts, f1);
+  parallel.EvaluateBatch(pts, f2);
+  EXPECT_EQ(f1, f2);
+  EXPECT_EQ(serial.best_theta(), parallel.best_theta());
+  EXPECT_EQ(serial.trace().size(), parallel.trace().size());
+}
+
+TEST(Objective, TraceStaysBoundedOverManyImprovements) {
+  const SteeringProblem p(LoadNamedCase("case_a"));
+  Objective obj(p, Budget{});
+  // Feed a long sequence of slowly improving points: the trace keeps only >= 10% improvements.
+  std::vector<double> theta = PaperThetaCaseA();
+  for (int k = 0; k < 3000; ++k) {
+    theta[4] = 0.5 - 0.5 * k / 3000.0;  // A4 towards the printed 0
+    obj.Evaluate(theta);
+  }
+  EXPECT_LT(obj.trace().size(), 200u);
+  EXPECT_LE(obj.trace().size(), Objective::kMaxTrace);
+}
+
+}  // namespace
+}  // namespace pendubench
