@@ -9,7 +9,7 @@
 
 #include "core/fourier.h"
 #include "core/model.h"
-#include <toml++/toml.hpp>
+#include <toml++/toml.h>
 
 
 namespace pendubench {

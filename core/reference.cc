@@ -1,0 +1,439 @@
+// The CVODES reference integrator: BDF with Newton iterations and a dense direct linear solver.
+// Every discontinuity of the right-hand side (the torque cut at tf, eq. 9, and the start of each
+// disturbance term) is a segment boundary: CVODES stops there exactly and is re-initialised, so no
+// step straddles a jump and the error control stays honest at rtol = 1e-12.
+#include "core/reference.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+namespace pendubench {
+namespace {
+
+// Two times closer than this are the same sample (k * sample_dt landing on tf, or on the end).
+constexpr double kSameTimeS = 1e-12;
+// A guard against a sample_dt so small that the sample vector alone would exhaust memory.
+constexpr double kMaxSamples = 5e7;
+
+// ---------------------------------------------------------------------------------------------
+// RAII owners for the SUNDIALS objects. Destruction runs in reverse declaration order inside
+// Integrate(): CVODES memory, linear solver, matrix, vector, and the context last.
+struct ContextDeleter {
+  void operator()(SUNContext ctx) const { SUNContext_Free(&ctx); }
+};
+struct VectorDeleter {
+  void operator()(_generic_N_Vector* v) const { N_VDestroy(v); }
+};
+struct MatrixDeleter {
+  void operator()(_generic_SUNMatrix* m) const { SUNMatDestroy(m); }
+};
+struct LinearSolverDeleter {
+  void operator()(_generic_SUNLinearSolver* s) const { SUNLinSolFree(s); }
+};
+struct CvodeDeleter {
+  void operator()(void* mem) const { CVodeFree(&mem); }
+};
+using ContextPtr = std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter>;
+using VectorPtr = std::unique_ptr<_generic_N_Vector, VectorDeleter>;
+using MatrixPtr = std::unique_ptr<_generic_SUNMatrix, MatrixDeleter>;
+using LinearSolverPtr = std::unique_ptr<_generic_SUNLinearSolver, LinearSolverDeleter>;
+using CvodePtr = std::unique_ptr<void, CvodeDeleter>;
+
+// CVodeGetReturnFlagName returns a malloc'd string that the caller owns.
+std::string FlagName(long flag) {
+  char* name = CVodeGetReturnFlagName(flag);
+  if (name == nullptr) return "flag " + std::to_string(flag);
+  std::string out(name);
+  std::free(name);
+  return out;
+}
+
+// d1(t) summed over the terms; every kind is zero before its start_s. A local copy of the
+// semantics of Disturbance::operator() so this file does not depend on the case loader.
+// `active_from_s`: a term counts as started when start_s <= active_from_s. Inside a segment this is
+// the segment's start, which picks the right-hand branch of a step at the segment's left end and
+// keeps the step off at its right end (the one-sided limit CVODES must see there).
+double EvalDisturbance(const Disturbance& d, double t, double active_from_s) {
+  double sum = 0.0;
+  for (const DisturbanceTerm& term : d.terms) {
+    // The tolerance matches the merging of breakpoints: a start within kSameTimeS of a segment
+    // boundary starts at that boundary.
+    if (term.start_s > active_from_s + kSameTimeS) continue;
+    switch (term.kind) {
+      case DisturbanceTerm::Kind::kConstant:
+      case DisturbanceTerm::Kind::kStep:
+        sum += term.value;
+        break;
+      case DisturbanceTerm::Kind::kSinusoid:
+        sum += term.amplitude * std::sin(term.omega_rad_s * t + term.phase_rad);
+        break;
+    }
+  }
+  return sum;
+}
+
+// u(t) of eqs. 16-17 without the cut at tf: the segment decides which side of tf applies.
+double HarmonicSum(const Harmonics<double>& h, double t) {
+  double u = 0.0;
+  for (int i = 0; i < h.d; ++i) u += h.a[i] * std::sin(double(i + 1) * h.w * t + h.phi[i]);
+  return u;
+}
+
+bool Finite(const State<double>& x) {
+  return std::isfinite(x.q1) && std::isfinite(x.q2) && std::isfinite(x.dq1) && std::isfinite(x.dq2);
+}
+
+// Everything the right-hand side needs. The segment fields change at every re-initialisation.
+struct Problem {
+  const PendubotModel* model = nullptr;
+  const Harmonics<double>* h = nullptr;
+  const Disturbance* disturbance = nullptr;  // null: none
+  double observer_gain = 0;                  // c; <= 0: observer off and z not integrated
+  bool observer_on() const { return observer_gain > 0; }
+  int size() const { return observer_on() ? 6 : 4; }
+
+  // Per segment [t_a, t_b].
+  bool torque_on = true;      // the segment lies before tf (eq. 9)
+  double segment_start_s = 0;
+
+  std::string last_error;     // CVODES's own message for the latest failure
+};
+
+// Observer quantities at one point (eqs. 20-22): d_hat = z + p(q'), p(q') = c (q1', q1' + q2').
+struct ObserverValues {
+  double d_hat1 = 0, d_hat2 = 0;
+  double p1 = 0, p2 = 0;
+};
+ObserverValues Observe(double c, const State<double>& x, double z1, double z2) {
+  ObserverValues o;
+  o.p1 = c * x.dq1;
+  o.p2 = c * (x.dq1 + x.dq2);
+  o.d_hat1 = z1 + o.p1;
+  o.d_hat2 = z2 + o.p2;
+  return o;
+}
+
+// The controller torque (open loop u, or u - d_hat1 of eq. 22) and d1 on the current segment.
+struct Forces {
+  double tau1 = 0, d1 = 0;
+  ObserverValues obs;
+};
+Forces EvalForces(const Problem& pr, double t, const State<double>& x, double z1, double z2,
+                  bool torque_on, double active_from_s) {
+  Forces f;
+  const double u = torque_on ? HarmonicSum(*pr.h, t) : 0.0;
+  if (pr.disturbance != nullptr) f.d1 = EvalDisturbance(*pr.disturbance, t, active_from_s);
+  if (pr.observer_on()) {
+    f.obs = Observe(pr.observer_gain, x, z1, z2);
+    f.tau1 = u - f.obs.d_hat1;  // eq. 22, also after tf where u = 0
+  } else {
+    f.tau1 = u;
+  }
+  return f;
+}
+
+int Rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
+  const Problem& pr = *static_cast<const Problem*>(user_data);
+  const sunrealtype* yv = N_VGetArrayPointer(y);
+  sunrealtype* dv = N_VGetArrayPointer(ydot);
+  const State<double> x{yv[0], yv[1], yv[2], yv[3]};
+  const double z1 = pr.observer_on() ? yv[4] : 0.0;
+  const double z2 = pr.observer_on() ? yv[5] : 0.0;
+  const Forces f = EvalForces(pr, t, x, z1, z2, pr.torque_on, pr.segment_start_s);
+
+  // Plant: M q'' + H = (tau1 + d1, 0) (eq. 1).
+  const State<double> dx = pr.model->Derivative(x, f.tau1 + f.d1);
+  dv[0] = dx.q1;
+  dv[1] = dx.q2;
+  dv[2] = dx.dq1;
+  dv[3] = dx.dq2;
+  bool finite = Finite(dx);
+
+  if (pr.observer_on()) {
+    // z' = -G z + G (H - tau - p), G = c [[1, 0], [1, 1]] M^-1 (eq. 21), tau = (tau1, 0) the torque
+    // actually applied. With the plant above, d/dt d_hat = G (d - d_hat).
+    const double c = pr.observer_gain;
+    const auto m = pr.model->Inertia(x.q2);
+    const auto hc = pr.model->Coriolis(x);
+    const double r1 = hc[0] - f.tau1 - f.obs.p1 - z1;  // (H - tau - p) - z
+    const double r2 = hc[1] - f.obs.p2 - z2;
+    const double inv_det = 1.0 / (m[0] * m[2] - m[1] * m[1]);
+    const double s1 = (m[2] * r1 - m[1] * r2) * inv_det;  // M^-1 r
+    const double s2 = (m[0] * r2 - m[1] * r1) * inv_det;
+    dv[4] = c * s1;
+    dv[5] = c * (s1 + s2);
+    finite = finite && std::isfinite(dv[4]) && std::isfinite(dv[5]);
+  }
+  // Recoverable: CVODES retries with a smaller step, then reports a named RHS failure.
+  return finite ? 0 : 1;
+}
+
+void ErrorHandler(int error_code, const char* module, const char* function, char* msg, void* user_data) {
+  // Keep CVODES quiet on stderr; the message travels back in ReferenceRun::message instead.
+  try {
+    auto* pr = static_cast<Problem*>(user_data);
+    pr->last_error = std::string(function ? function : "") + ": " + (msg ? msg : "");
+  } catch (...) {
+  }
+}
+
+std::string Describe(const char* call, long flag, double t, const Problem& pr) {
+  std::ostringstream os;
+  os.precision(17);
+  os << "CVODES " << call << " returned " << FlagName(flag) << " at t = " << t << " s";
+  if (!pr.last_error.empty()) os << " (" << pr.last_error << ")";
+  return os.str();
+}
+
+// Sorts and drops entries within kSameTimeS of an earlier one; the earlier (or a pinned) value wins.
+void SortUnique(std::vector<double>& v) {
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end(), [](double a, double b) { return std::abs(a - b) <= kSameTimeS; }),
+          v.end());
+}
+
+// The ascending, duplicate-free sample times: k * sample_dt from 0 (none when sample_dt <= 0), plus
+// tf and the end. A grid time within kSameTimeS of a breakpoint is moved onto it, so no CVode call
+// asks for a tout a rounding error past a restart, and tf is sampled once.
+std::vector<double> SampleTimes(double tf, double t_end, double sample_dt, const std::vector<double>& breaks) {
+  std::vector<double> times;
+  if (sample_dt > 0) {
+    for (long k = 0;; ++k) {
+      const double t = double(k) * sample_dt;
+      if (t > t_end + kSameTimeS) break;
+      times.push_back(t);
+    }
+  }
+  for (double& t : times) {
+    for (double b : breaks) {
+      if (std::abs(t - b) <= kSameTimeS) t = b;
+    }
+  }
+  times.push_back(tf);
+  times.push_back(t_end);
+  SortUnique(times);
+  return times;
+}
+
+// Integrates the (4 or 6 dimensional) system over [0, t_end] with breakpoints, filling `run`.
+ReferenceRun Integrate(Problem& pr, const State<double>& x0, double horizon_s, double sample_dt,
+                       const ReferenceOptions& options) {
+  ReferenceRun run;
+  const Harmonics<double>& h = *pr.h;
+
+  // Input checks that CVODES would otherwise turn into obscure failures.
+  if (!(std::isfinite(h.w) && h.w > 0)) {
+    run.message = "invalid harmonics: w must be finite and positive";
+    return run;
+  }
+  if (h.d < 0 || h.d > kMaxHarmonics) {
+    run.message = "invalid harmonics: D out of range";
+    return run;
+  }
+  if (!Finite(x0)) {
+    run.message = "invalid initial state: not finite";
+    return run;
+  }
+  if (std::isnan(horizon_s) || std::isinf(horizon_s) || std::isnan(sample_dt) || std::isinf(sample_dt)) {
+    run.message = "invalid horizon or sample_dt: not finite";
+    return run;
+  }
+  if (!(options.rtol > 0 && options.atol >= 0 && options.max_steps > 0)) {
+    run.message = "invalid reference options: need rtol > 0, atol >= 0, max_steps > 0";
+    return run;
+  }
+  const double tf = 2.0 * M_PI / h.w;
+  const double t_end = std::max(horizon_s, tf);
+  if (sample_dt > 0 && t_end / sample_dt > kMaxSamples) {
+    run.message = "sample_dt too small: more than 5e7 samples";
+    return run;
+  }
+
+  // Segment boundaries: tf, the end, and every disturbance start inside (0, t_end) that is not
+  // within kSameTimeS of another boundary.
+  std::vector<double> breaks{tf, t_end};
+  if (pr.disturbance != nullptr) {
+    for (const DisturbanceTerm& term : pr.disturbance->terms) {
+      if (term.start_s > kSameTimeS && term.start_s < t_end - kSameTimeS) breaks.push_back(term.start_s);
+    }
+  }
+  // tf and the end first so that a start within kSameTimeS of either is merged into it.
+  std::stable_sort(breaks.begin() + 2, breaks.end());
+  std::vector<double> merged;
+  for (double b : breaks) {
+    const bool dup = std::any_of(merged.begin(), merged.end(), [&](double m) { return std::abs(m - b) <= kSameTimeS; });
+    if (!dup) merged.push_back(b);
+  }
+  breaks = merged;
+  std::sort(breaks.begin(), breaks.end());
+
+  const std::vector<double> times = SampleTimes(tf, t_end, sample_dt, breaks);
+  run.samples.reserve(times.size());
+
+  const int n = pr.size();
+  SUNContext raw_ctx = nullptr;
+  if (SUNContext_Create(nullptr, &raw_ctx) != 0 || raw_ctx == nullptr) {
+    run.message = "SUNContext_Create failed";
+    return run;
+  }
+  ContextPtr ctx(raw_ctx);
+  VectorPtr y(N_VNew_Serial(n, ctx.get()));
+  MatrixPtr a(y ? SUNDenseMatrix(n, n, ctx.get()) : nullptr);
+  LinearSolverPtr ls(a ? SUNLinSol_Dense(y.get(), a.get(), ctx.get()) : nullptr);
+  CvodePtr mem(ls ? CVodeCreate(CV_BDF, ctx.get()) : nullptr);
+  if (!mem) {
+    run.message = "SUNDIALS allocation failed";
+    return run;
+  }
+
+  sunrealtype* yv = N_VGetArrayPointer(y.get());
+  yv[0] = x0.q1;
+  yv[1] = x0.q2;
+  yv[2] = x0.dq1;
+  yv[3] = x0.dq2;
+  if (pr.observer_on()) {
+    // z(0) = -p(q'(0)) so that d_hat(0) = 0.
+    const ObserverValues o = Observe(pr.observer_gain, x0, 0.0, 0.0);
+    yv[4] = -o.p1;
+    yv[5] = -o.p2;
+  }
+
+  auto fail = [&](const char* call, long flag, double t) {
+    run.ok = false;
+    run.message = Describe(call, flag, t, pr);
+    return run;
+  };
+
+  int flag = CVodeSetErrHandlerFn(mem.get(), ErrorHandler, &pr);
+  if (flag != CV_SUCCESS) return fail("CVodeSetErrHandlerFn", flag, 0.0);
+  flag = CVodeInit(mem.get(), Rhs, 0.0, y.get());
+  if (flag != CV_SUCCESS) return fail("CVodeInit", flag, 0.0);
+  flag = CVodeSStolerances(mem.get(), options.rtol, options.atol);
+  if (flag != CV_SUCCESS) return fail("CVodeSStolerances", flag, 0.0);
+  flag = CVodeSetUserData(mem.get(), &pr);
+  if (flag != CV_SUCCESS) return fail("CVodeSetUserData", flag, 0.0);
+  flag = CVodeSetLinearSolver(mem.get(), ls.get(), a.get());
+  if (flag != CV_SUCCESS) return fail("CVodeSetLinearSolver", flag, 0.0);
+
+  // Records the sample at time t from the current solution vector (right-continuous forces).
+  auto record = [&](double t) {
+    Sample s;
+    s.t = t;
+    s.x = State<double>{yv[0], yv[1], yv[2], yv[3]};
+    const double z1 = pr.observer_on() ? yv[4] : 0.0;
+    const double z2 = pr.observer_on() ? yv[5] : 0.0;
+    const Forces f = EvalForces(pr, t, s.x, z1, z2, t < tf, t);  // right-continuous at jumps
+    s.tau1 = f.tau1;
+    s.d1 = f.d1;
+    s.d_hat1 = pr.observer_on() ? f.obs.d_hat1 : 0.0;
+    s.d_hat2 = pr.observer_on() ? f.obs.d_hat2 : 0.0;
+    run.max_abs_dq2 = std::max(run.max_abs_dq2, std::abs(s.x.dq2));
+    if (t == tf) run.at_tf = s.x;
+    if (t == t_end) run.at_end = s.x;
+    run.samples.push_back(s);
+  };
+
+  std::size_t next = 0;
+  if (!times.empty() && times.front() == 0.0) {
+    record(0.0);
+    next = 1;
+  }
+  long steps_left = options.max_steps;
+  double t_a = 0.0;
+  for (const double t_b : breaks) {
+    if (t_b <= t_a) continue;
+    if (t_a > 0.0) {
+      flag = CVodeReInit(mem.get(), t_a, y.get());
+      if (flag != CV_SUCCESS) return fail("CVodeReInit", flag, t_a);
+    }
+    // The step budget covers the whole horizon, not each segment.
+    flag = CVodeSetMaxNumSteps(mem.get(), steps_left);
+    if (flag != CV_SUCCESS) return fail("CVodeSetMaxNumSteps", flag, t_a);
+    flag = CVodeSetStopTime(mem.get(), t_b);
+    if (flag != CV_SUCCESS) return fail("CVodeSetStopTime", flag, t_a);
+    pr.torque_on = t_a < tf;
+    pr.segment_start_s = t_a;
+
+    // Sample times inside (t_a, t_b], then t_b itself to land exactly on the boundary.
+    while (true) {
+      const bool sample_here = next < times.size() && times[next] <= t_b;
+      const double tout = sample_here ? times[next] : t_b;
+      sunrealtype tret = t_a;
+      pr.last_error.clear();
+      flag = CVode(mem.get(), tout, y.get(), &tret, CV_NORMAL);
+      if (flag < 0) return fail("CVode", flag, tret);
+      const State<double> xs{yv[0], yv[1], yv[2], yv[3]};
+      if (!Finite(xs) || (pr.observer_on() && !(std::isfinite(yv[4]) && std::isfinite(yv[5])))) {
+        fail("CVode", flag, tret);
+        run.message += ": state not finite";
+        return run;
+      }
+      if (sample_here) {
+        record(tout);
+        ++next;
+      }
+      if (tout >= t_b) break;
+    }
+    long used = 0;
+    CVodeGetNumSteps(mem.get(), &used);  // counts since the last (re)initialisation
+    steps_left = std::max(1L, steps_left - used);
+    t_a = t_b;
+  }
+
+  if (next != times.size()) {
+    run.message = "internal error: not every sample time was reached";
+    return run;
+  }
+  run.ok = true;
+  return run;
+}
+
+}  // namespace
+
+ReferenceRun SimulateReference(const PendubotModel& model, const Harmonics<double>& h, const State<double>& x0,
+                               double horizon_s, double sample_dt, const ReferenceOptions& options) {
+  Problem pr;
+  pr.model = &model;
+  pr.h = &h;
+  return Integrate(pr, x0, horizon_s, sample_dt, options);
+}
+
+ReferenceRun SimulateClosedLoop(const PendubotModel& model, const Harmonics<double>& h, const State<double>& x0,
+                                const Disturbance& d, double observer_gain, double horizon_s, double sample_dt,
+                                const ReferenceOptions& options) {
+  Problem pr;
+  pr.model = &model;
+  pr.h = &h;
+  pr.disturbance = d.empty() ? nullptr : &d;
+  // NaN fails this comparison and leaves the observer off; a NaN gain is reported below instead.
+  pr.observer_gain = observer_gain > 0 ? observer_gain : 0.0;
+  if (std::isnan(observer_gain) || std::isinf(observer_gain)) {
+    ReferenceRun run;
+    run.message = "invalid observer gain: not finite";
+    return run;
+  }
+  return Integrate(pr, x0, horizon_s, sample_dt, options);
+}
+
+double ObserverGainByRule(const PendubotModel& model, const Harmonics<double>& h, const State<double>& x0,
+                          double horizon_s, double margin, const ReferenceOptions& options) {
+  // c > a3 max|q2'| (the convergence condition under eq. 22), on a 1 ms grid of the nominal run.
+  const ReferenceRun nominal = SimulateReference(model, h, x0, horizon_s, 1e-3, options);
+  if (!nominal.ok) throw std::runtime_error("ObserverGainByRule: nominal run failed: " + nominal.message);
+  return margin * model.params().a3 * nominal.max_abs_dq2;
+}
+
+}  // namespace pendubench
