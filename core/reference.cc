@@ -351,7 +351,7 @@ ReferenceRun Integrate(Problem& pr, const State<double>& x0, double horizon_s, d
     record(0.0);
     next = 1;
   }
-  long steps_left = options.max_steps;
+  long steps_before_segment = 0;  // CVodeGetNumSteps restarts from zero at every CVodeReInit
   double t_a = 0.0;
   for (const double t_b : breaks) {
     if (t_b <= t_a) continue;
@@ -359,22 +359,31 @@ ReferenceRun Integrate(Problem& pr, const State<double>& x0, double horizon_s, d
       flag = CVodeReInit(mem.get(), t_a, y.get());
       if (flag != CV_SUCCESS) return fail("CVodeReInit", flag, t_a);
     }
-    // The step budget covers the whole horizon, not each segment.
-    flag = CVodeSetMaxNumSteps(mem.get(), steps_left);
-    if (flag != CV_SUCCESS) return fail("CVodeSetMaxNumSteps", flag, t_a);
     flag = CVodeSetStopTime(mem.get(), t_b);
     if (flag != CV_SUCCESS) return fail("CVodeSetStopTime", flag, t_a);
     pr.torque_on = t_a < tf;
     pr.segment_start_s = t_a;
 
     // Sample times inside (t_a, t_b], then t_b itself to land exactly on the boundary.
+    long segment_steps = 0;
+    sunrealtype tret = t_a;
     while (true) {
+      // CVODES's limit applies per CVode call; max_steps is a budget for the whole horizon.
+      const long remaining = options.max_steps - steps_before_segment - segment_steps;
+      if (remaining <= 0) {
+        fail("CVode", CV_TOO_MUCH_WORK, tret);
+        run.message += ": max_steps = " + std::to_string(options.max_steps) + " used up";
+        return run;
+      }
+      flag = CVodeSetMaxNumSteps(mem.get(), remaining);
+      if (flag != CV_SUCCESS) return fail("CVodeSetMaxNumSteps", flag, tret);
+
       const bool sample_here = next < times.size() && times[next] <= t_b;
       const double tout = sample_here ? times[next] : t_b;
-      sunrealtype tret = t_a;
       pr.last_error.clear();
       flag = CVode(mem.get(), tout, y.get(), &tret, CV_NORMAL);
       if (flag < 0) return fail("CVode", flag, tret);
+      CVodeGetNumSteps(mem.get(), &segment_steps);
       const State<double> xs{yv[0], yv[1], yv[2], yv[3]};
       if (!Finite(xs) || (pr.observer_on() && !(std::isfinite(yv[4]) && std::isfinite(yv[5])))) {
         fail("CVode", flag, tret);
@@ -387,9 +396,7 @@ ReferenceRun Integrate(Problem& pr, const State<double>& x0, double horizon_s, d
       }
       if (tout >= t_b) break;
     }
-    long used = 0;
-    CVodeGetNumSteps(mem.get(), &used);  // counts since the last (re)initialisation
-    steps_left = std::max(1L, steps_left - used);
+    steps_before_segment += segment_steps;
     t_a = t_b;
   }
 
@@ -418,13 +425,13 @@ ReferenceRun SimulateClosedLoop(const PendubotModel& model, const Harmonics<doub
   pr.model = &model;
   pr.h = &h;
   pr.disturbance = d.empty() ? nullptr : &d;
-  // NaN fails this comparison and leaves the observer off; a NaN gain is reported below instead.
-  pr.observer_gain = observer_gain > 0 ? observer_gain : 0.0;
-  if (std::isnan(observer_gain) || std::isinf(observer_gain)) {
+  // A NaN gain would fail "> 0" and quietly switch the observer off: report it instead.
+  if (!std::isfinite(observer_gain)) {
     ReferenceRun run;
     run.message = "invalid observer gain: not finite";
     return run;
   }
+  pr.observer_gain = observer_gain > 0 ? observer_gain : 0.0;
   return Integrate(pr, x0, horizon_s, sample_dt, options);
 }
 

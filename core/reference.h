@@ -18,7 +18,8 @@ struct ReferenceOptions {
   long max_steps = 2000000;  // internal steps over the whole horizon before giving up
 };
 
-// One sampled point of a simulated trajectory.
+// One sampled point of a simulated trajectory. At a jump (tf, a step's start) the recorded tau1 and
+// d1 are the values from the jump on (right-continuous, like FourierTorque).
 struct Sample {
   double t = 0;
   State<double> x;
@@ -52,7 +53,9 @@ ReferenceRun SimulateClosedLoop(const PendubotModel& model, const Harmonics<doub
                                 const ReferenceOptions& options);
 
 // The gain rule of the paper: c = margin * a3 * max|q2'| over the nominal (open-loop, undisturbed)
-// trajectory up to the horizon.
+// trajectory up to the horizon, sampled every 1 ms. Throws std::runtime_error carrying the
+// reference run's message (CVODES flag and time) when that run fails: a silent NaN or zero gain
+// would switch the observer off.
 double ObserverGainByRule(const PendubotModel& model, const Harmonics<double>& h, const State<double>& x0,
                           double horizon_s, double margin, const ReferenceOptions& options);
 

@@ -384,6 +384,13 @@ TEST(Reference, FailuresAreReported) {
   EXPECT_FALSE(short_run.ok);
   EXPECT_NE(short_run.message.find("CV_TOO_MUCH_WORK"), std::string::npos) << short_run.message;
 
+  // The budget covers the whole horizon, not each output interval: dense sampling does not reset it.
+  ReferenceOptions budget;
+  budget.max_steps = 50;
+  const ReferenceRun dense = SimulateReference(model, PaperHarmonics(), kRest, 0.0, 1e-3, budget);
+  EXPECT_FALSE(dense.ok);
+  EXPECT_NE(dense.message.find("CV_TOO_MUCH_WORK"), std::string::npos) << dense.message;
+
   Harmonics<double> bad_w = PaperHarmonics();
   bad_w.w = 0.0;
   const ReferenceRun w_run = SimulateReference(model, bad_w, kRest, 1.0, 0.01, ReferenceOptions{});
