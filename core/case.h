@@ -41,7 +41,7 @@ struct IntegratorSettings {
   int steps = 0;               // fixed RK4 steps over [0, tf]; 0: the built-in default (kDefaultSteps)
   double rtol = 1e-12;         // CVODES reference: relative tolerance (at most 1e-12 for verification)
   double atol = 1e-14;         // CVODES reference: absolute tolerance
-  static constexpr int kDefaultSteps = 400;
+  static constexpr int kDefaultSteps = 700;
   int resolved_steps() const { return steps > 0 ? steps : kDefaultSteps; }
 };
 

@@ -49,7 +49,7 @@ TEST(SteeringProblem, Rk4ConvergesAtFourthOrder) {
   const Case c = LoadNamedCase("case_a");
   const TerminalReport ref = SteeringProblem(c).Verify(PaperThetaCaseA());
   double err[3];
-  const int steps[3] = {25, 50, 100};
+  const int steps[3] = {50, 100, 200};
   for (int k = 0; k < 3; ++k) {
     State<double> x;
     ASSERT_TRUE(SteeringProblem(WithSteps(c, steps[k])).Terminal(PaperThetaCaseA(), &x));
@@ -79,9 +79,10 @@ TEST(SteeringProblem, JetAndDoublePathsGiveIdenticalValues) {
   ASSERT_TRUE(p.Jacobian(theta, rj, jac));
   ASSERT_TRUE(p.Constraints(theta, c));
   ASSERT_TRUE(p.ConstraintJacobian(theta, cj, cjac));
+  // The same arithmetic up to rounding: ceres::Jet divides by multiplying with the reciprocal.
   for (int i = 0; i < 4; ++i) {
-    EXPECT_EQ(r[i], rj[i]);
-    EXPECT_EQ(c[i], cj[i]);
+    EXPECT_NEAR(r[i], rj[i], 1e-14 * std::abs(r[i]));
+    EXPECT_NEAR(c[i], cj[i], 1e-14 * std::abs(c[i]));
   }
 }
 
