@@ -16,7 +16,7 @@ double ProcessCpuSeconds() {
 double SumSquares(std::span<const double> r) {
   double s = 0;
   for (double v : r) s += v * v;
-  return std::isfinite(s) ? s : SteeringProblem::kFailureFitness;
+  return std::isfinite(s) ? s : Problem::kFailureFitness;
 }
 
 }  // namespace
@@ -31,7 +31,7 @@ const char* ToString(StopReason r) {
   return "?";
 }
 
-Objective::Objective(const SteeringProblem& problem, Budget budget, ThreadPool* pool)
+Objective::Objective(const Problem& problem, Budget budget, ThreadPool* pool)
     : problem_(problem),
       budget_(budget),
       pool_(pool),
@@ -100,47 +100,31 @@ void Objective::EvaluateBatch(std::span<const std::vector<double>> thetas, std::
 bool Objective::Residuals(std::span<const double> theta, std::span<double> r) {
   const bool ok = problem_.Residuals(theta, r);
   ++rollouts_;
-  Record(theta, ok ? SumSquares(r) : SteeringProblem::kFailureFitness);
+  Record(theta, ok ? SumSquares(r) : Problem::kFailureFitness);
   return ok;
 }
 
 bool Objective::Jacobian(std::span<const double> theta, std::span<double> r, std::span<double> jacobian) {
   const bool ok = problem_.Jacobian(theta, r, jacobian);
   ++derivative_rollouts_;
-  Record(theta, ok ? SumSquares(r) : SteeringProblem::kFailureFitness);
+  Record(theta, ok ? SumSquares(r) : Problem::kFailureFitness);
   return ok;
 }
 
 bool Objective::Constraints(std::span<const double> theta, std::span<double> c) {
-  // ft from the same terminal state: the constraints are (q - qd, q'), so ft follows from them.
-  State<double> x;
-  const bool ok = problem_.Terminal(theta, &x);
+  double ft = Problem::kFailureFitness;
+  const bool ok = problem_.Constraints(theta, c, &ft);
   ++rollouts_;
-  if (!ok) {
-    std::fill(c.begin(), c.end(), std::nan(""));
-    Record(theta, SteeringProblem::kFailureFitness);
-    return false;
-  }
-  const Case& k = problem_.problem_case();
-  c[0] = x.q1 - k.target.q1;
-  c[1] = x.q2 - k.target.q2;
-  c[2] = x.dq1;
-  c[3] = x.dq2;
-  Record(theta, problem_.model().KineticEnergy(x) + k.beta1 * c[0] * c[0] + k.beta2 * c[1] * c[1]);
-  return true;
+  Record(theta, ok ? ft : Problem::kFailureFitness);
+  return ok;
 }
 
 bool Objective::ConstraintJacobian(std::span<const double> theta, std::span<double> c,
                                    std::span<double> jacobian) {
-  const bool ok = problem_.ConstraintJacobian(theta, c, jacobian);
+  double ft = Problem::kFailureFitness;
+  const bool ok = problem_.ConstraintJacobian(theta, c, jacobian, &ft);
   ++derivative_rollouts_;
-  if (ok) {
-    const Case& k = problem_.problem_case();
-    State<double> x{c[0] + k.target.q1, c[1] + k.target.q2, c[2], c[3]};
-    Record(theta, problem_.model().KineticEnergy(x) + k.beta1 * c[0] * c[0] + k.beta2 * c[1] * c[1]);
-  } else {
-    Record(theta, SteeringProblem::kFailureFitness);
-  }
+  Record(theta, ok ? ft : Problem::kFailureFitness);
   return ok;
 }
 

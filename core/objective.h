@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "core/parallel.h"
-#include "core/problem.h"
+#include "core/problem_interface.h"
 
 namespace pendubench {
 
@@ -36,9 +36,9 @@ struct TracePoint {
 class Objective {
  public:
   // pool may be null (serial). The problem and pool must outlive the Objective.
-  Objective(const SteeringProblem& problem, Budget budget, ThreadPool* pool = nullptr);
+  Objective(const Problem& problem, Budget budget, ThreadPool* pool = nullptr);
 
-  const SteeringProblem& problem() const { return problem_; }
+  const Problem& problem() const { return problem_; }
   int dimension() const { return problem_.num_parameters(); }
   Bounds bounds() const { return problem_.bounds(); }
   const Budget& budget() const { return budget_; }
@@ -53,7 +53,8 @@ class Objective {
   // best point with |r|^2.
   bool Residuals(std::span<const double> theta, std::span<double> r);
   bool Jacobian(std::span<const double> theta, std::span<double> r, std::span<double> jacobian);
-  // Terminal equality constraints (eq. 8) and their Jacobian; also update the best point with ft.
+  // Equality constraints (for the Pendubot the terminal conditions of eq. 8) and their Jacobian;
+  // both update the best point with the fitness at theta.
   bool Constraints(std::span<const double> theta, std::span<double> c);
   bool ConstraintJacobian(std::span<const double> theta, std::span<double> c, std::span<double> jacobian);
 
@@ -83,12 +84,12 @@ class Objective {
  private:
   void Record(std::span<const double> theta, double ft);
 
-  const SteeringProblem& problem_;
+  const Problem& problem_;
   Budget budget_;
   ThreadPool* pool_;
   long derivative_weight_;
   long rollouts_ = 0, derivative_rollouts_ = 0;
-  double best_ft_ = SteeringProblem::kFailureFitness;
+  double best_ft_ = Problem::kFailureFitness;
   std::vector<double> best_theta_;
   std::vector<TracePoint> trace_;
   std::chrono::steady_clock::time_point start_;

@@ -148,22 +148,30 @@ bool SteeringProblem::Jacobian(std::span<const double> theta, std::span<double> 
   return ok;
 }
 
-bool SteeringProblem::Constraints(std::span<const double> theta, std::span<double> c) const {
+double SteeringProblem::FitnessFromConstraints(std::span<const double> c) const {
+  const State<double> x{c[0] + case_.target.q1, c[1] + case_.target.q2, c[2], c[3]};
+  const double ft = model_.KineticEnergy(x) + case_.beta1 * c[0] * c[0] + case_.beta2 * c[1] * c[1];
+  return std::isfinite(ft) ? std::min(ft, kFailureFitness) : kFailureFitness;
+}
+
+bool SteeringProblem::Constraints(std::span<const double> theta, std::span<double> c, double* fitness) const {
   State<double> x;
   if (c.size() != kNumConstraints) throw std::invalid_argument("Constraints: c must have 4 entries");
   if (!Terminal(theta, &x)) {
     std::fill(c.begin(), c.end(), std::nan(""));
+    if (fitness) *fitness = kFailureFitness;
     return false;
   }
   c[0] = x.q1 - case_.target.q1;
   c[1] = x.q2 - case_.target.q2;
   c[2] = x.dq1;
   c[3] = x.dq2;
+  if (fitness) *fitness = FitnessFromConstraints(c);
   return true;
 }
 
 bool SteeringProblem::ConstraintJacobian(std::span<const double> theta, std::span<double> c,
-                                         std::span<double> jacobian) const {
+                                         std::span<double> jacobian, double* fitness) const {
   const size_t n = num_parameters();
   if (c.size() != kNumConstraints || jacobian.size() != kNumConstraints * n)
     throw std::invalid_argument("ConstraintJacobian: c must have 4 entries and the Jacobian 4 x n");
@@ -180,6 +188,7 @@ bool SteeringProblem::ConstraintJacobian(std::span<const double> theta, std::spa
     std::fill(c.begin(), c.end(), std::nan(""));
     std::fill(jacobian.begin(), jacobian.end(), std::nan(""));
   }
+  if (fitness) *fitness = ok ? FitnessFromConstraints(c) : kFailureFitness;
   return ok;
 }
 
@@ -233,7 +242,11 @@ ReferenceOptions SteeringProblem::reference_options() const {
   return o;
 }
 
-TerminalReport SteeringProblem::Verify(std::span<const double> theta, const ReferenceOptions* options) const {
+TerminalReport SteeringProblem::Verify(std::span<const double> theta) const {
+  return Verify(theta, reference_options());
+}
+
+TerminalReport SteeringProblem::Verify(std::span<const double> theta, const ReferenceOptions& options) const {
   if (!CheckTheta(theta)) {
     TerminalReport rep;
     rep.integrator = "cvodes";
@@ -242,7 +255,7 @@ TerminalReport SteeringProblem::Verify(std::span<const double> theta, const Refe
     return rep;
   }
   const ReferenceRun run =
-      SimulateReference(model_, HarmonicsOf(theta), case_.start, 0.0, 0.0, options ? *options : reference_options());
+      SimulateReference(model_, HarmonicsOf(theta), case_.start, 0.0, 0.0, options);
   TerminalReport rep = ReportFrom(run.at_tf, theta, "cvodes");
   if (!run.ok) {
     rep.ok = false;

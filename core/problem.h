@@ -15,59 +15,47 @@
 #include "core/case.h"
 #include "core/fourier.h"
 #include "core/model.h"
+#include "core/problem_interface.h"
 #include "core/reference.h"
 #include "core/rollout.h"
 
 namespace pendubench {
 
-// What a terminal state means for the case: the paper's goal (eq. 8) and fitness (eq. 19).
-struct TerminalReport {
-  bool ok = false;
-  std::string message;     // failure reason; empty when ok
-  std::string integrator;  // "rk4" or "cvodes"
-  State<double> x;         // state at tf
-  double energy = 0;       // E(tf), J
-  double ft = 0;           // eq. 19
-  double err_q1 = 0, err_q2 = 0;  // q(tf) - qd, rad
-  double tf_s = 0;
-  double peak_torque_nm = 0;  // max |u(t)| over [0, tf)
-  double effort = 0;          // integral of u^2 over [0, tf], N^2 m^2 s
-  // Largest angle error and speed at tf: the paper asks for 1e-4 rad and 1e-5 rad/s.
-  double max_angle_error() const;
-  double max_speed() const;
-};
-
-class SteeringProblem {
+class SteeringProblem final : public Problem {
  public:
   static constexpr int kNumResiduals = 4;    // (sqrt(b1) dq1, sqrt(b2) dq2, R^T q'/sqrt 2)
   static constexpr int kNumConstraints = 4;  // (q1 - q1d, q2 - q2d, q1', q2') at tf
-  // Returned by Fitness when the rollout fails (non-finite theta or state); also an upper clamp.
-  static constexpr double kFailureFitness = 1e30;
 
   explicit SteeringProblem(Case c);
 
   const Case& problem_case() const { return case_; }
   const PendubotModel& model() const { return model_; }
   const ControllerLayout& layout() const { return case_.layout; }
-  int num_parameters() const { return case_.layout.num_free(); }
-  Bounds bounds() const { return case_.layout.bounds(); }
+  int num_parameters() const override { return case_.layout.num_free(); }
+  Bounds bounds() const override { return case_.layout.bounds(); }
+  int num_residuals() const override { return kNumResiduals; }
+  int num_constraints() const override { return kNumConstraints; }
+  double eps0() const override { return case_.eps0; }
   int steps() const { return grid_.steps(); }
 
   // eq. 19: E(tf) + beta1 (q1(tf) - q1d)^2 + beta2 (q2(tf) - q2d)^2. kFailureFitness on failure.
-  double Fitness(std::span<const double> theta) const;
+  double Fitness(std::span<const double> theta) const override;
   // r with |r|^2 = ft (Cholesky form of E). False (r filled with NaN) on failure.
-  bool Residuals(std::span<const double> theta, std::span<double> r) const;
+  bool Residuals(std::span<const double> theta, std::span<double> r) const override;
   // r and dr/dtheta, row-major kNumResiduals x n. False on failure.
-  bool Jacobian(std::span<const double> theta, std::span<double> r, std::span<double> jacobian) const;
+  bool Jacobian(std::span<const double> theta, std::span<double> r, std::span<double> jacobian) const override;
   // c = (q1(tf) - q1d, q2(tf) - q2d, q1'(tf), q2'(tf)); dc/dtheta row-major 4 x n.
-  bool Constraints(std::span<const double> theta, std::span<double> c) const;
-  bool ConstraintJacobian(std::span<const double> theta, std::span<double> c, std::span<double> jacobian) const;
+  // ft comes from the same terminal state.
+  bool Constraints(std::span<const double> theta, std::span<double> c, double* fitness) const override;
+  bool ConstraintJacobian(std::span<const double> theta, std::span<double> c, std::span<double> jacobian,
+                          double* fitness) const override;
   // x(tf) by the fast integrator. False on failure.
   bool Terminal(std::span<const double> theta, State<double>* x) const;
 
   // The terminal report from the fast integrator and from the CVODES reference.
-  TerminalReport Evaluate(std::span<const double> theta) const;
-  TerminalReport Verify(std::span<const double> theta, const ReferenceOptions* options = nullptr) const;
+  TerminalReport Evaluate(std::span<const double> theta) const override;
+  TerminalReport Verify(std::span<const double> theta) const override;
+  TerminalReport Verify(std::span<const double> theta, const ReferenceOptions& options) const;
   ReferenceOptions reference_options() const;
 
   // A sampled open-loop trajectory: by the fast integrator over [0, tf] (every step), or by the
@@ -82,6 +70,7 @@ class SteeringProblem {
   void ResidualsFromState(const State<T>& x, T* r) const;
   TerminalReport ReportFrom(const State<double>& x, std::span<const double> theta, const char* integrator) const;
   bool CheckTheta(std::span<const double> theta) const;
+  double FitnessFromConstraints(std::span<const double> c) const;
 
   Case case_;
   PendubotModel model_;

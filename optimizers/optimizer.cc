@@ -112,7 +112,7 @@ Result FinishRun(const Objective& objective, const RunContext& run, Status statu
     r.ft = objective.best_ft();
     if (run.verify) {
       r.verified = objective.problem().Verify(r.theta);
-      r.success = r.verified.ok && r.verified.ft <= objective.problem().problem_case().eps0;
+      r.success = r.verified.ok && r.verified.ft <= objective.problem().eps0();
     } else {
       r.verified = objective.problem().Evaluate(r.theta);
     }

@@ -40,7 +40,7 @@ struct Result {
   Status status = Status::kBackendError;
   std::string message;             // human-readable stop reason
   std::vector<double> theta;       // best point found (free parameters); empty if none
-  double ft = SteeringProblem::kFailureFitness;  // best ft by the fast integrator
+  double ft = Problem::kFailureFitness;  // best ft by the fast integrator
   TerminalReport verified;         // the reference integrator's report of theta
   bool success = false;            // verified.ok and verified.ft <= eps0
   long rollouts = 0, derivative_rollouts = 0, cost = 0;

@@ -47,9 +47,9 @@ Result PaperPso::Minimize(Objective& objective, const RunContext& run) const {
   for (auto& p : x)  // Step 1: uniform in the box, velocities zero
     for (int j = 0; j < n; ++j) p[j] = box.lower[j] + uniform() * (box.upper[j] - box.lower[j]);
   std::vector<std::vector<double>> best_x = x;
-  std::vector<double> ft(swarm), best_f(swarm, SteeringProblem::kFailureFitness);
+  std::vector<double> ft(swarm), best_f(swarm, Problem::kFailureFitness);
   std::vector<double> g;  // global best
-  double g_f = SteeringProblem::kFailureFitness;
+  double g_f = Problem::kFailureFitness;
 
   long generation = 0;
   while (!objective.Stop()) {

@@ -77,8 +77,8 @@ TEST(SteeringProblem, JetAndDoublePathsGiveIdenticalValues) {
   double r[4], rj[4], jac[4 * 8], c[4], cj[4], cjac[4 * 8];
   ASSERT_TRUE(p.Residuals(theta, r));
   ASSERT_TRUE(p.Jacobian(theta, rj, jac));
-  ASSERT_TRUE(p.Constraints(theta, c));
-  ASSERT_TRUE(p.ConstraintJacobian(theta, cj, cjac));
+  ASSERT_TRUE(p.Constraints(theta, c, nullptr));
+  ASSERT_TRUE(p.ConstraintJacobian(theta, cj, cjac, nullptr));
   // The same arithmetic up to rounding (ceres::Jet divides by multiplying with the reciprocal):
   // 700 steps accumulate about 1e-15 on angles of order 1, far below the 1e-8 integrator error.
   for (int i = 0; i < 4; ++i) {
@@ -94,14 +94,14 @@ TEST(SteeringProblem, JacobiansMatchCentralDifferences) {
     const int n = p.num_parameters();
     std::vector<double> r(4), jac(4 * n), c(4), cjac(4 * n);
     ASSERT_TRUE(p.Jacobian(theta, r, jac));
-    ASSERT_TRUE(p.ConstraintJacobian(theta, c, cjac));
+    ASSERT_TRUE(p.ConstraintJacobian(theta, c, cjac, nullptr));
     for (int j = 0; j < n; ++j) {
       const double h = 1e-6 * std::max(1.0, std::abs(theta[j]));
       std::vector<double> tp = theta, tm = theta, rp(4), rm(4), cp(4), cm(4);
       tp[j] += h;
       tm[j] -= h;
       ASSERT_TRUE(p.Residuals(tp, rp) && p.Residuals(tm, rm));
-      ASSERT_TRUE(p.Constraints(tp, cp) && p.Constraints(tm, cm));
+      ASSERT_TRUE(p.Constraints(tp, cp, nullptr) && p.Constraints(tm, cm, nullptr));
       for (int i = 0; i < 4; ++i) {
         const double fd = (rp[i] - rm[i]) / (2 * h), fdc = (cp[i] - cm[i]) / (2 * h);
         EXPECT_NEAR(jac[i * n + j], fd, 1e-6 * std::max(1.0, std::abs(fd))) << name << " r" << i << " d" << j;
