@@ -56,6 +56,9 @@ class Optimizer {
  public:
   virtual ~Optimizer() = default;
   virtual Result Minimize(Objective& objective, const RunContext& run) const = 0;
+  // The most cost the method spends between two looks at objective.Stop(): a population, or one
+  // Jacobian (n + 1). A run may overshoot its budget by at most this much.
+  virtual long MaxBatchCost(int dimension) const { return dimension + 1; }
 };
 
 // What the registry knows about an optimizer.

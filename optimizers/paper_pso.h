@@ -28,6 +28,7 @@ class PaperPso : public Optimizer {
  public:
   explicit PaperPso(PaperPsoOptions options);
   Result Minimize(Objective& objective, const RunContext& run) const override;
+  long MaxBatchCost(int) const override { return options_.swarm_size; }
 
  private:
   PaperPsoOptions options_;
