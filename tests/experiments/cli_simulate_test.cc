@@ -1,0 +1,123 @@
+// The CLI as a user meets it: `simulate` on the committed cases, its JSON keys, and bad input
+// turned into one line on stderr with exit code 2 and no output file.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace {
+
+struct CliRun {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+CliRun Pendubench(const std::string& args) {
+  const std::filesystem::path err_file =
+      std::filesystem::temp_directory_path() / ("pendubench_err_" + std::to_string(::getpid()));
+  const std::string cmd = std::string(PENDUBENCH_BINARY) + " " + args + " 2>" + err_file.string();
+  CliRun r;
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf{};
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream e(err_file);
+  r.err.assign(std::istreambuf_iterator<char>(e), {});
+  std::filesystem::remove(err_file);
+  return r;
+}
+
+std::string CaseFile(const std::string& name) {
+  return std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/" + name + ".toml";
+}
+
+TEST(CliSimulate, JsonReportHasTheDocumentedKeys) {
+  const CliRun r = Pendubench("simulate " + CaseFile("case_a") + " --theta 4.57,3.81,4.65,3.84,0,4.16,2.41,5.71 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"q1", "q2", "dq1", "dq2", "E", "ft", "tf_s", "peak_torque_nm", "effort", "err_q1", "err_q2"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["integrator"], "rk4");
+  EXPECT_NEAR(j["tf_s"].get<double>(), 2 * M_PI / 4.57, 1e-12);
+  EXPECT_LT(std::abs(j["err_q2"].get<double>()), 0.05);
+}
+
+TEST(CliSimulate, ReferenceAndFastAgreeAndTrajectoryIsWritten) {
+  const auto dir = std::filesystem::temp_directory_path() / ("pendubench_sim_" + std::to_string(::getpid()));
+  const std::string csv = (dir / "traj.csv").string();
+  const CliRun fast = Pendubench("simulate " + CaseFile("case_a") + " --json");
+  const CliRun ref = Pendubench("simulate " + CaseFile("case_a") + " --json --reference --horizon 2 --out " + csv);
+  ASSERT_EQ(fast.exit_code, 0) << fast.err;
+  ASSERT_EQ(ref.exit_code, 0) << ref.err;
+  const auto jf = nlohmann::json::parse(fast.out), jr = nlohmann::json::parse(ref.out);
+  EXPECT_EQ(jr["integrator"], "cvodes");
+  EXPECT_NEAR(jf["q1"].get<double>(), jr["q1"].get<double>(), 1e-8);
+  EXPECT_NEAR(jf["dq2"].get<double>(), jr["dq2"].get<double>(), 1e-8);
+  std::ifstream in(csv);
+  std::string header, last, line;
+  std::getline(in, header);
+  EXPECT_EQ(header.rfind("t_s,q1,q2,dq1,dq2,tau1_nm", 0), 0u);
+  int rows = 0;
+  while (std::getline(in, line)) {
+    last = line;
+    ++rows;
+  }
+  EXPECT_GT(rows, 150);                  // every 0.01 s over 2 s
+  EXPECT_EQ(last.rfind("2,", 0), 0u);    // ends exactly at the horizon
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliSimulate, BadInputExitsWithCode2AndWritesNothing) {
+  const auto dir = std::filesystem::temp_directory_path() / ("pendubench_bad_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string out = (dir / "traj.csv").string();
+  const std::string bad_case = (dir / "bad.toml").string();
+  std::ofstream(bad_case) << "name = \"bad\"\nbogus = 1\n";
+  struct Expect {
+    std::string args, fragment;
+  } cases[] = {
+      {"simulate " + CaseFile("case_a") + " --theta 1,2,3 --out " + out, "expected 8 values"},
+      {"simulate " + CaseFile("case_a") + " --theta 4.5,x,1,1,1,1,1,1 --out " + out, "not a finite number"},
+      {"simulate " + bad_case + " --theta 1 --out " + out, "bogus"},
+      {"simulate /no/such/case.toml --out " + out, "/no/such/case.toml"},
+      {"simulate " + CaseFile("case_a") + " --theta-file /no/such/solution.toml --out " + out, "solution.toml"},
+      {"solve " + CaseFile("case_a") + " --optimizer no_such_optimizer", "no_such_optimizer"},
+      {"solve " + CaseFile("case_a") + " --set swarm_size=1", "swarm_size"},
+  };
+  for (const Expect& e : cases) {
+    const CliRun r = Pendubench(e.args);
+    EXPECT_EQ(r.exit_code, 2) << e.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(e.fragment), std::string::npos) << e.args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out)) << e.args;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliSimulate, SolveWritesASolutionThatSimulateReplays) {
+  const auto dir = std::filesystem::temp_directory_path() / ("pendubench_solve_" + std::to_string(::getpid()));
+  const CliRun s = Pendubench("solve " + CaseFile("case_a") + " --seed 7 --budget 800 --json --out " + dir.string());
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  const auto js = nlohmann::json::parse(s.out);
+  for (const char* key : {"status", "theta", "verified", "rollouts", "derivative_rollouts", "wall_s"})
+    EXPECT_TRUE(js.contains(key)) << key;
+  EXPECT_TRUE(js["theta"].contains("phi1"));  // fixed parameters are listed too
+  EXPECT_LE(js["rollouts"].get<long>(), 800 + 40);
+  const CliRun r = Pendubench("simulate " + CaseFile("case_a") + " --reference --json --theta-file " +
+                           (dir / "solution.toml").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(r.out)["ft"].get<double>(), js["verified"]["ft"].get<double>());
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
