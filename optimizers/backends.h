@@ -5,5 +5,6 @@
 namespace pendubench {
 
 void RegisterPaperPso();     // paper_pso.cc: the paper's PSO (eq. 18)
+void RegisterPagmo();        // pagmo_algorithms.cc: pagmo's cmaes, xnes, de, sade, de1220, pso
 
 }  // namespace pendubench

@@ -1,0 +1,324 @@
+// One conformance suite over every registered optimizer (value-parameterized on the registry's
+// names, so backends registered later are picked up without editing this file). Each optimizer is
+// checked through the Objective on the smooth test problems: it stays inside the bounds, it never
+// spends more than one batch past its budget, the same seed gives the same Result at any thread
+// count, it always sets a status and a message, a problem failing everywhere gives a status,
+// unknown options are refused by name, and it solves a shifted sphere. Gradient-based methods must
+// also reach eps0 on Case A from the paper's printed solution, verified by CVODES.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/objective.h"
+#include "core/parallel.h"
+#include "core/problem.h"
+#include "optimizers/optimizer.h"
+#include "tests/core/test_cases.h"
+#include "tests/optimizers/test_problems.h"
+
+namespace pendubench {
+namespace {
+
+using testing::NanProblem;
+using testing::Rosenbrock;
+using testing::ShiftedSphere;
+
+// ---------------------------------------------------------------------------------------------
+// Per-optimizer settings for this suite: the one place to tune a backend. Anything not listed
+// runs with its defaults and kDefaultSettings.
+struct ConformanceSettings {
+  OptionMap options;               // applied in every check (e.g. a smaller population)
+  long sphere_budget = 20000;      // cost allowed for the sphere check
+  int sphere_dimension = 4;        // ShiftedSphere(n)
+  double sphere_tolerance = 1e-10; // verified ft the sphere check must reach (eps0 of the paper)
+  std::string why;                 // the reason for any setting that differs from the defaults
+};
+
+const ConformanceSettings kDefaultSettings{};
+
+const std::map<std::string, ConformanceSettings>& SettingsTable() {
+  static const auto* table = new std::map<std::string, ConformanceSettings>{
+      // pagmo's PSO with the paper's coefficients (omega 0.5, C1 + C2 = 4.1) lies outside the
+      // usual second-order stability region: the swarm keeps oscillating and the sphere reaches
+      // about 1e-6..1e-8 in 20000 evaluations rather than 1e-10.
+      // {"pagmo.pso", {{}, 20000, 4, 1e-6, "paper coefficients outside PSO's stability region"}},
+  };
+  return *table;
+}
+
+const ConformanceSettings& SettingsFor(const std::string& name) {
+  const auto it = SettingsTable().find(name);
+  return it == SettingsTable().end() ? kDefaultSettings : it->second;
+}
+// ---------------------------------------------------------------------------------------------
+
+// A decorator that checks every point any method is given against the bounds. Thread-safe: the
+// Objective evaluates batches in parallel.
+class RecordingProblem final : public Problem {
+ public:
+  explicit RecordingProblem(const Problem& inner) : inner_(inner), box_(inner.bounds()) {}
+
+  int num_parameters() const override { return inner_.num_parameters(); }
+  Bounds bounds() const override { return box_; }
+  int num_residuals() const override { return inner_.num_residuals(); }
+  int num_constraints() const override { return inner_.num_constraints(); }
+  double eps0() const override { return inner_.eps0(); }
+
+  double Fitness(std::span<const double> x) const override { return Check(x), inner_.Fitness(x); }
+  bool Residuals(std::span<const double> x, std::span<double> r) const override {
+    return Check(x), inner_.Residuals(x, r);
+  }
+  bool Jacobian(std::span<const double> x, std::span<double> r, std::span<double> j) const override {
+    return Check(x), inner_.Jacobian(x, r, j);
+  }
+  bool Constraints(std::span<const double> x, std::span<double> c, double* f) const override {
+    return Check(x), inner_.Constraints(x, c, f);
+  }
+  bool ConstraintJacobian(std::span<const double> x, std::span<double> c, std::span<double> j,
+                          double* f) const override {
+    return Check(x), inner_.ConstraintJacobian(x, c, j, f);
+  }
+  TerminalReport Verify(std::span<const double> x) const override { return inner_.Verify(x); }
+  TerminalReport Evaluate(std::span<const double> x) const override { return inner_.Evaluate(x); }
+
+  long points() const { return points_; }
+  long violations() const { return violations_; }
+  std::string first_violation() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return first_violation_;
+  }
+
+ private:
+  void Check(std::span<const double> x) const {
+    ++points_;
+    bool inside = static_cast<int>(x.size()) == num_parameters();
+    for (size_t j = 0; inside && j < x.size(); ++j) inside = x[j] >= box_.lower[j] && x[j] <= box_.upper[j];
+    if (inside) return;
+    if (violations_++ == 0) {
+      std::ostringstream s;
+      s.precision(17);
+      s << "(";
+      for (size_t j = 0; j < x.size(); ++j) s << (j ? ", " : "") << x[j];
+      s << ")";
+      std::lock_guard<std::mutex> lock(mu_);
+      first_violation_ = s.str();
+    }
+  }
+
+  const Problem& inner_;
+  const Bounds box_;
+  mutable std::atomic<long> points_{0}, violations_{0};
+  mutable std::mutex mu_;
+  mutable std::string first_violation_;
+};
+
+std::vector<std::string> AllNames() {
+  std::vector<std::string> names;
+  for (const OptimizerInfo& info : RegisteredOptimizers()) names.push_back(info.name);
+  return names;
+}
+
+std::vector<std::string> GradientNames() {
+  std::vector<std::string> names;
+  for (const OptimizerInfo& info : RegisteredOptimizers())
+    if (info.uses_gradient) names.push_back(info.name);
+  return names;
+}
+
+std::string TestName(const ::testing::TestParamInfo<std::string>& info) {
+  std::string s = info.param;
+  for (char& c : s)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return s;
+}
+
+struct Outcome {
+  Result result;
+  long max_batch_cost = 0;
+};
+
+Outcome Solve(const std::string& name, const Problem& problem, Budget budget, uint64_t seed, ThreadPool* pool = nullptr) {
+  const std::unique_ptr<Optimizer> optimizer = MakeOptimizer(name, SettingsFor(name).options);
+  Objective objective(problem, budget, pool);
+  RunContext run;
+  run.seed = seed;
+  return {optimizer->Minimize(objective, run), optimizer->MaxBatchCost(problem.num_parameters())};
+}
+
+class Conformance : public ::testing::TestWithParam<std::string> {};
+
+// (1) inside the bounds, (2) at most one batch past the budget, (4) a status and a message. The
+// budget is no multiple of any population size, and no target is set: the budget must stop it.
+TEST_P(Conformance, StaysInBoundsAndBudgetAndSetsStatus) {
+  const Rosenbrock rosenbrock;
+  const RecordingProblem problem(rosenbrock);
+  Budget budget;
+  budget.max_cost = 1037;
+  const Outcome run = Solve(GetParam(), problem, budget, 11);
+  EXPECT_GT(problem.points(), 0);
+  EXPECT_EQ(problem.violations(), 0) << "first point outside the box: " << problem.first_violation();
+  EXPECT_LE(run.result.cost, budget.max_cost + run.max_batch_cost) << "MaxBatchCost " << run.max_batch_cost;
+  EXPECT_NE(run.result.status, Status::kInvalidOptions);
+  EXPECT_NE(run.result.status, Status::kBackendError) << run.result.message;
+  EXPECT_FALSE(run.result.message.empty());
+  EXPECT_FALSE(run.result.theta.empty());
+}
+
+// (3) same seed, same Result, bit for bit, serial and on two threads.
+TEST_P(Conformance, SameSeedGivesBitIdenticalResult) {
+  const ShiftedSphere sphere(4, 0);  // eps0 0: a target that never stops the run early
+  Budget budget;
+  budget.max_cost = 1500;
+  const Result a = Solve(GetParam(), sphere, budget, 5).result;
+  const Result b = Solve(GetParam(), sphere, budget, 5).result;
+  ThreadPool pool(2);
+  const Result c = Solve(GetParam(), sphere, budget, 5, &pool).result;
+  for (const Result* r : {&b, &c}) {
+    EXPECT_EQ(r->status, a.status);
+    EXPECT_EQ(r->theta, a.theta);  // exact: vector<double> equality
+    EXPECT_EQ(r->ft, a.ft);
+    EXPECT_EQ(r->rollouts, a.rollouts);
+    EXPECT_EQ(r->derivative_rollouts, a.derivative_rollouts);
+    EXPECT_EQ(r->cost, a.cost);
+    EXPECT_EQ(r->message, a.message);
+  }
+  // A different seed is a different run (for methods that draw at all; a deterministic local
+  // method may legitimately repeat itself, so this is not asserted).
+}
+
+// (5) failing everywhere: a status, no exception, no success.
+TEST_P(Conformance, NanProblemYieldsStatus) {
+  const NanProblem nan;
+  Budget budget;
+  budget.max_cost = 500;
+  Result r;
+  ASSERT_NO_THROW(r = Solve(GetParam(), nan, budget, 3).result);
+  EXPECT_FALSE(r.success);
+  EXPECT_FALSE(r.message.empty());
+  EXPECT_NE(r.status, Status::kTargetReached);
+  EXPECT_NE(r.status, Status::kConverged) << "a method must not claim convergence on failed evaluations";
+  EXPECT_LE(r.cost, budget.max_cost + MakeOptimizer(GetParam(), SettingsFor(GetParam()).options)->MaxBatchCost(3));
+}
+
+// (6) an unknown option is refused, by name.
+TEST_P(Conformance, RefusesUnknownOptionByName) {
+  try {
+    MakeOptimizer(GetParam(), {{"no_such_option", "1"}});
+    FAIL() << "accepted an unknown option";
+  } catch (const OptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_option"), std::string::npos) << e.what();
+  }
+}
+
+// (7) solves a smooth problem within its budget, verified.
+TEST_P(Conformance, SolvesShiftedSphere) {
+  const ConformanceSettings& s = SettingsFor(GetParam());
+  const ShiftedSphere sphere(s.sphere_dimension, s.sphere_tolerance);
+  const RecordingProblem problem(sphere);
+  Budget budget;
+  budget.max_cost = s.sphere_budget;
+  budget.target_ft = s.sphere_tolerance;
+  const Outcome run = Solve(GetParam(), problem, budget, 1);
+  EXPECT_EQ(problem.violations(), 0) << problem.first_violation();
+  EXPECT_LE(run.result.verified.ft, s.sphere_tolerance)
+      << run.result.BriefReport() << (s.why.empty() ? "" : "\nsetting: " + s.why);
+  EXPECT_TRUE(run.result.success);
+  EXPECT_EQ(run.result.status, Status::kTargetReached) << run.result.message;
+  EXPECT_LE(run.result.cost, budget.max_cost + run.max_batch_cost);
+}
+
+INSTANTIATE_TEST_SUITE_P(Registered, Conformance, ::testing::ValuesIn(AllNames()), TestName);
+
+// (8) gradient-based methods reach eps0 on Case A from the printed solution (eq. 24), verified by
+// CVODES. CaseAStart below checks that this start is in reach of a plain local least-squares method.
+class GradientConformance : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(GradientConformance, ReachesEps0OnCaseAFromPrintedSolution) {
+  const SteeringProblem problem(testing::LoadNamedCase("case_a"));
+  const std::unique_ptr<Optimizer> optimizer = MakeOptimizer(GetParam(), SettingsFor(GetParam()).options);
+  Budget budget;
+  budget.max_cost = 20000;
+  budget.target_ft = problem.eps0();
+  Objective objective(problem, budget);
+  RunContext run;
+  run.seed = 1;
+  run.start = testing::PaperThetaCaseA();
+  const Result r = optimizer->Minimize(objective, run);
+  EXPECT_TRUE(r.success) << r.BriefReport();
+  EXPECT_LE(r.verified.ft, problem.eps0()) << r.verified.integrator;
+}
+
+INSTANTIATE_TEST_SUITE_P(Registered, GradientConformance, ::testing::ValuesIn(GradientNames()), TestName);
+GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(GradientConformance);  // no gradient backend on some branches
+
+// The premise of (8): the printed solution lies in the basin of a local least-squares method. A
+// plain Levenberg-Marquardt on r(theta) (|r|^2 = ft, exact Jacobian), bounds by clamping, from
+// eq. 24 reaches eps0 by CVODES and stays near the printed values.
+TEST(CaseAStart, PrintedSolutionIsInReachOfLocalLeastSquares) {
+  const SteeringProblem problem(testing::LoadNamedCase("case_a"));
+  const int n = problem.num_parameters(), m = problem.num_residuals();
+  const Bounds box = problem.bounds();
+  std::vector<double> theta = testing::PaperThetaCaseA(), r(m), jac(m * n), trial(n), rt(m);
+  ASSERT_TRUE(problem.Residuals(theta, r));
+  auto sum_sq = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x * x;
+    return s;
+  };
+  double ft = sum_sq(r), lambda = 1e-3;
+  const double start_ft = ft;
+  for (int it = 0; it < 100 && ft > 1e-3 * problem.eps0(); ++it) {
+    ASSERT_TRUE(problem.Jacobian(theta, r, jac));
+    // (J^T J + lambda diag) d = -J^T r, solved by Gaussian elimination (n = 8).
+    for (int tries = 0; tries < 20; ++tries) {
+      std::vector<double> a(n * n, 0.0), g(n, 0.0);
+      for (int i = 0; i < n; ++i) {
+        for (int k = 0; k < m; ++k) g[i] -= jac[k * n + i] * r[k];
+        for (int j = 0; j < n; ++j)
+          for (int k = 0; k < m; ++k) a[i * n + j] += jac[k * n + i] * jac[k * n + j];
+        a[i * n + i] += lambda * (1 + a[i * n + i]);
+      }
+      for (int c = 0; c < n; ++c) {
+        int p = c;
+        for (int i = c + 1; i < n; ++i)
+          if (std::abs(a[i * n + c]) > std::abs(a[p * n + c])) p = i;
+        for (int j = 0; j < n; ++j) std::swap(a[c * n + j], a[p * n + j]);
+        std::swap(g[c], g[p]);
+        for (int i = c + 1; i < n; ++i) {
+          const double f = a[i * n + c] / a[c * n + c];
+          for (int j = c; j < n; ++j) a[i * n + j] -= f * a[c * n + j];
+          g[i] -= f * g[c];
+        }
+      }
+      for (int i = n - 1; i >= 0; --i) {
+        for (int j = i + 1; j < n; ++j) g[i] -= a[i * n + j] * g[j];
+        g[i] /= a[i * n + i];
+      }
+      for (int i = 0; i < n; ++i) trial[i] = std::clamp(theta[i] + g[i], box.lower[i], box.upper[i]);
+      if (problem.Residuals(trial, rt) && sum_sq(rt) < ft) {
+        theta = trial;
+        r = rt;
+        ft = sum_sq(rt);
+        lambda = std::max(lambda / 10, 1e-12);
+        break;
+      }
+      lambda *= 10;
+    }
+  }
+  const TerminalReport verified = problem.Verify(theta);
+  ASSERT_TRUE(verified.ok) << verified.message;
+  EXPECT_LE(verified.ft, problem.eps0()) << "from ft " << start_ft;
+  const std::vector<double> printed = testing::PaperThetaCaseA();
+  for (int i = 0; i < n; ++i) EXPECT_NEAR(theta[i], printed[i], 0.5) << "parameter " << i;
+}
+
+}  // namespace
+}  // namespace pendubench
