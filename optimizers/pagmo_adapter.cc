@@ -23,6 +23,7 @@ bool Collapsed(const pagmo::population& pop) {
 }  // namespace
 
 pagmo::vector_double ObjectiveUdp::fitness(const pagmo::vector_double& x) const {
+  if (should_stop_ && (*should_stop_)()) throw StopEvolve{};
   const double f = objective_->Evaluate(x);
   return {std::isfinite(f) ? f : Problem::kFailureFitness};
 }
@@ -40,8 +41,32 @@ Result RunPagmo(Objective& objective, const RunContext& run, const PagmoRunSpec&
     std::mt19937_64 rng(run.seed);
     const auto algorithm_seed = static_cast<unsigned>(rng() >> 32);
     const auto population_seed = static_cast<unsigned>(rng() >> 32);
-    pagmo::algorithm algorithm = make(algorithm_seed);
-    pagmo::population pop(pagmo::problem(ObjectiveUdp(&objective)), 0u, population_seed);
+    // single_call: the stop test run before each evaluation inside the one evolve call.
+    long evaluations = 0, generation = 0, since_improvement = 0;
+    double best = Problem::kFailureFitness;
+    Status stop_status = Status::kBudgetExhausted;
+    std::string stop_message;
+    const std::function<bool()> should_stop = [&] {
+      if (objective.Stop()) return true;
+      if (evaluations > 0 && evaluations % spec.population_size == 0) {  // a generation just ended
+        ++generation;
+        if (objective.best_ft() < best) {
+          best = objective.best_ft();
+          since_improvement = 0;
+        } else if (spec.stall_generations > 0 && ++since_improvement >= spec.stall_generations) {
+          stop_status = Status::kStalled;
+          stop_message = "no improvement in " + std::to_string(spec.stall_generations) + " generations";
+          return true;
+        }
+      }
+      ++evaluations;
+      return false;
+    };
+    const unsigned generations =
+        !spec.single_call ? 1u : spec.max_generations > 0 ? static_cast<unsigned>(spec.max_generations) : ~0u;
+    pagmo::algorithm algorithm = make(algorithm_seed, generations);
+    pagmo::population pop(pagmo::problem(ObjectiveUdp(&objective, spec.single_call ? &should_stop : nullptr)), 0u,
+                          population_seed);
 
     // The initial population: uniform in the box, one parallel batch.
     std::vector<std::vector<double>> xs(spec.population_size, std::vector<double>(n));
@@ -57,8 +82,15 @@ Result RunPagmo(Objective& objective, const RunContext& run, const PagmoRunSpec&
     if (!any_finite)
       return FinishRun(objective, run, Status::kNumericalFailure, "every point of the initial population failed");
 
-    long generation = 0, since_improvement = 0;
-    double best = objective.best_ft();
+    best = objective.best_ft();
+    if (spec.single_call) {
+      try {
+        pop = algorithm.evolve(pop);
+      } catch (const StopEvolve&) {
+        return FinishRun(objective, run, stop_status, stop_message);
+      }
+      return FinishRun(objective, run, Status::kStalled, "generation limit reached");
+    }
     while (!objective.Stop()) {
       if (spec.max_generations > 0 && generation >= spec.max_generations)
         return FinishRun(objective, run, Status::kStalled, "generation limit reached");

@@ -6,6 +6,12 @@
 // evaluations inside a generation go one by one through Objective::Evaluate, in pagmo's own order:
 // deterministic whatever the thread count.
 //
+// pagmo 2.18's pso cannot be run that way: its memory flag keeps only the velocities, and each evolve
+// call restarts every particle at its personal best (what the previous call left in the population),
+// which is a different algorithm. For it the loop makes one long evolve call and the UDP ends it by
+// throwing before the first evaluation past a stop (budget, target, generation or stall limit); a
+// generation is exactly one evaluation per particle, so the limits are counted in evaluations.
+//
 // Only optimizers/pagmo_*.cc include this header (pagmo is a private dependency of the library).
 #pragma once
 
@@ -26,14 +32,21 @@ namespace pendubench {
 class ObjectiveUdp {
  public:
   ObjectiveUdp() = default;  // pagmo requires a default-constructible UDP
-  explicit ObjectiveUdp(Objective* objective) : objective_(objective) {}
+  // should_stop (may be null): asked before each evaluation; true ends the evolve call by throwing
+  // StopEvolve.
+  explicit ObjectiveUdp(Objective* objective, const std::function<bool()>* should_stop = nullptr)
+      : objective_(objective), should_stop_(should_stop) {}
   pagmo::vector_double fitness(const pagmo::vector_double& x) const;
   std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const;
   std::string get_name() const { return "pendubench objective"; }
 
  private:
   Objective* objective_ = nullptr;
+  const std::function<bool()>* should_stop_ = nullptr;
 };
+
+// Thrown by ObjectiveUdp to end a long evolve call; caught by RunPagmo.
+struct StopEvolve {};
 
 // What the shared loop needs besides the algorithm.
 struct PagmoRunSpec {
@@ -41,10 +54,14 @@ struct PagmoRunSpec {
   int population_size = 20;      // individuals evaluated per generation
   long max_generations = 0;      // 0: only the budget and the target stop the run
   long stall_generations = 0;    // stop (stalled) after this many generations without a better best; 0: never
+  // One long evolve call ended from the UDP, for algorithms whose state does not survive between
+  // calls (pagmo 2.18's pso); the maker then gets the generation count to build the algorithm with.
+  bool single_call = false;
 };
 
-// Builds the algorithm, one generation per evolve call, seeded with `seed`.
-using PagmoAlgorithmMaker = std::function<pagmo::algorithm(unsigned seed)>;
+// Builds the algorithm seeded with `seed`, running `generations` generations per evolve call (1,
+// except in single_call mode).
+using PagmoAlgorithmMaker = std::function<pagmo::algorithm(unsigned seed, unsigned generations)>;
 
 // Runs the shared loop and finishes with FinishRun. Seeds: one std::mt19937_64 from run.seed gives
 // the initial population (Uniform01 draws in the box), the algorithm's seed and the population's

@@ -79,7 +79,8 @@ class PagmoOptimizer : public Optimizer {
 };
 
 PagmoRunSpec SpecOf(const std::string& name, const PagmoCommonOptions& o) {
-  return {name, o.population_size, o.max_generations, o.stall_generations};
+  // pagmo 2.18's pso keeps only velocities between evolve calls (see pagmo_adapter.h).
+  return {name, o.population_size, o.max_generations, o.stall_generations, name == "pagmo.pso"};
 }
 
 // Registers one algorithm: parse, validate, build the maker.
@@ -232,31 +233,32 @@ void PagmoPsoOptions::Validate() const {
 }
 
 void RegisterPagmo() {
-  // gen = 1 everywhere: the shared loop calls evolve once per generation. memory = true where
-  // pagmo has it, or each call would restart the adaptation. force_bounds: points stay in the box.
+  // gen = 1 except for pso (single_call): the shared loop calls evolve once per generation. memory =
+  // true where pagmo has it, or each call would restart the adaptation. force_bounds: points stay
+  // in the box.
   RegisterOne<PagmoCmaesOptions>("pagmo.cmaes", "pagmo CMA-ES (bounds forced, memory across generations)",
                                  [](const PagmoCmaesOptions& o) {
-                                   return [o](unsigned seed) {
-                                     return pagmo::algorithm(pagmo::cmaes(1u, o.cc, o.cs, o.c1, o.cmu, o.sigma0,
+                                   return [o](unsigned seed, unsigned gen) {
+                                     return pagmo::algorithm(pagmo::cmaes(gen, o.cc, o.cs, o.c1, o.cmu, o.sigma0,
                                                                           kNoTolerance, kNoTolerance, true, true, seed));
                                    };
                                  });
   RegisterOne<PagmoXnesOptions>("pagmo.xnes", "pagmo exponential natural evolution strategy (bounds forced)",
                                 [](const PagmoXnesOptions& o) {
-                                  return [o](unsigned seed) {
-                                    return pagmo::algorithm(pagmo::xnes(1u, o.eta_mu, o.eta_sigma, o.eta_b, o.sigma0,
+                                  return [o](unsigned seed, unsigned gen) {
+                                    return pagmo::algorithm(pagmo::xnes(gen, o.eta_mu, o.eta_sigma, o.eta_b, o.sigma0,
                                                                         kNoTolerance, kNoTolerance, true, true, seed));
                                   };
                                 });
   RegisterOne<PagmoDeOptions>("pagmo.de", "pagmo differential evolution (fixed F and CR)", [](const PagmoDeOptions& o) {
-    return [o](unsigned seed) {
-      return pagmo::algorithm(pagmo::de(1u, o.f, o.cr, static_cast<unsigned>(o.variant), kNoTolerance, kNoTolerance, seed));
+    return [o](unsigned seed, unsigned gen) {
+      return pagmo::algorithm(pagmo::de(gen, o.f, o.cr, static_cast<unsigned>(o.variant), kNoTolerance, kNoTolerance, seed));
     };
   });
   RegisterOne<PagmoSadeOptions>("pagmo.sade", "pagmo self-adaptive differential evolution (jDE / iDE)",
                                 [](const PagmoSadeOptions& o) {
-                                  return [o](unsigned seed) {
-                                    return pagmo::algorithm(pagmo::sade(1u, static_cast<unsigned>(o.variant),
+                                  return [o](unsigned seed, unsigned gen) {
+                                    return pagmo::algorithm(pagmo::sade(gen, static_cast<unsigned>(o.variant),
                                                                         static_cast<unsigned>(o.variant_adptv),
                                                                         kNoTolerance, kNoTolerance, true, seed));
                                   };
@@ -265,16 +267,16 @@ void RegisterPagmo() {
       "pagmo.de1220", "pagmo DE-1220: self-adaptive DE that also adapts the mutation variant",
       [](const PagmoDe1220Options& o) {
         const std::vector<unsigned> variants = ParseVariants(o.allowed_variants, "pagmo.de1220");
-        return [o, variants](unsigned seed) {
-          return pagmo::algorithm(pagmo::de1220(1u, variants, static_cast<unsigned>(o.variant_adptv), kNoTolerance,
+        return [o, variants](unsigned seed, unsigned gen) {
+          return pagmo::algorithm(pagmo::de1220(gen, variants, static_cast<unsigned>(o.variant_adptv), kNoTolerance,
                                                 kNoTolerance, true, seed));
         };
       });
   RegisterOne<PagmoPsoOptions>(
       "pagmo.pso", "pagmo PSO, inertia-weight variant with the paper's coefficients (eq. 18, 23)",
       [](const PagmoPsoOptions& o) {
-        return [o](unsigned seed) {
-          return pagmo::algorithm(pagmo::pso(1u, o.omega, o.eta1, o.eta2, o.max_vel, static_cast<unsigned>(o.variant),
+        return [o](unsigned seed, unsigned gen) {
+          return pagmo::algorithm(pagmo::pso(gen, o.omega, o.eta1, o.eta2, o.max_vel, static_cast<unsigned>(o.variant),
                                              static_cast<unsigned>(o.neighb_type),
                                              static_cast<unsigned>(o.neighb_param), true, seed));
         };

@@ -46,10 +46,11 @@ const ConformanceSettings kDefaultSettings{};
 
 const std::map<std::string, ConformanceSettings>& SettingsTable() {
   static const auto* table = new std::map<std::string, ConformanceSettings>{
-      // pagmo's PSO with the paper's coefficients (omega 0.5, C1 + C2 = 4.1) lies outside the
-      // usual second-order stability region: the swarm keeps oscillating and the sphere reaches
-      // about 1e-6..1e-8 in 20000 evaluations rather than 1e-10.
-      // {"pagmo.pso", {{}, 20000, 4, 1e-6, "paper coefficients outside PSO's stability region"}},
+      // Entries look like
+      //   {"name", {{{"population_size", "10"}}, 20000, 4, 1e-10, "why this differs from the defaults"}},
+      // Every registered optimizer so far passes with the defaults: pso, pagmo.cmaes, pagmo.xnes,
+      // pagmo.de, pagmo.sade, pagmo.de1220 and pagmo.pso reach 1e-10 on ShiftedSphere(4) in
+      // 1100..3700 evaluations of the 20000 allowed.
   };
   return *table;
 }
@@ -227,6 +228,12 @@ TEST_P(Conformance, SolvesShiftedSphere) {
   budget.max_cost = s.sphere_budget;
   budget.target_ft = s.sphere_tolerance;
   const Outcome run = Solve(GetParam(), problem, budget, 1);
+  RecordProperty("cost", std::to_string(run.result.cost));  // in the XML report (--gtest_output=xml)
+  {
+    std::ostringstream ft;
+    ft << run.result.verified.ft;
+    RecordProperty("verified_ft", ft.str());
+  }
   EXPECT_EQ(problem.violations(), 0) << problem.first_violation();
   EXPECT_LE(run.result.verified.ft, s.sphere_tolerance)
       << run.result.BriefReport() << (s.why.empty() ? "" : "\nsetting: " + s.why);

@@ -71,8 +71,11 @@ TEST(PagmoMemory, SadeAndDe1220StepwiseEqualOneLongEvolveWithMemory) {
       30));
 }
 
-TEST(PagmoMemory, PsoStepwiseEqualsOneLongEvolveWithMemory) {
-  EXPECT_TRUE(StepwiseEqualsOneCall(
+// pagmo 2.18's pso is the exception: its memory keeps only the velocities, and each call restarts
+// the particles at their personal bests. That is why the adapter runs pso as one long evolve call
+// (single_call) instead.
+TEST(PagmoMemory, PsoStepwiseDiffersFromOneLongEvolveEvenWithMemory) {
+  EXPECT_FALSE(StepwiseEqualsOneCall(
       [](unsigned gen) { return pagmo::pso(gen, 0.5, 2.8, 1.3, 1.0, 1u, 1u, 4u, true, 7u); }, 10, 30));
 }
 
@@ -95,15 +98,17 @@ std::string RefusalMessage(const std::string& name, const OptionMap& options) {
 TEST(PagmoOptions, PopulationBelowPagmoMinimumIsRefusedAndWouldThrow) {
   struct Case {
     std::string name;
-    unsigned minimum;
+    unsigned minimum;     // ours: pagmo's stated minimum
+    unsigned throws_at;   // the largest population pagmo throws on
     pagmo::algorithm algorithm;
   };
   const std::vector<Case> cases = {
-      {"pagmo.cmaes", 5, pagmo::algorithm(pagmo::cmaes(1u, -1, -1, -1, -1, 0.5, 0, 0, true, true, 1u))},
-      {"pagmo.xnes", 5, pagmo::algorithm(pagmo::xnes(1u, -1, -1, -1, -1, 0, 0, true, true, 1u))},
-      {"pagmo.de", 5, pagmo::algorithm(pagmo::de(1u, 0.8, 0.9, 2u, 0, 0, 1u))},
-      {"pagmo.sade", 7, pagmo::algorithm(pagmo::sade(1u, 2u, 1u, 0, 0, true, 1u))},
-      {"pagmo.de1220", 7, pagmo::algorithm(pagmo::de1220(1u, {2u, 3u}, 1u, 0, 0, true, 1u))},
+      {"pagmo.cmaes", 5, 4, pagmo::algorithm(pagmo::cmaes(1u, -1, -1, -1, -1, 0.5, 0, 0, true, true, 1u))},
+      // xnes says "needs at least 5" but only throws below 4; we keep its stated 5.
+      {"pagmo.xnes", 5, 3, pagmo::algorithm(pagmo::xnes(1u, -1, -1, -1, -1, 0, 0, true, true, 1u))},
+      {"pagmo.de", 5, 4, pagmo::algorithm(pagmo::de(1u, 0.8, 0.9, 2u, 0, 0, 1u))},
+      {"pagmo.sade", 7, 6, pagmo::algorithm(pagmo::sade(1u, 2u, 1u, 0, 0, true, 1u))},
+      {"pagmo.de1220", 7, 6, pagmo::algorithm(pagmo::de1220(1u, {2u, 3u}, 1u, 0, 0, true, 1u))},
   };
   for (const Case& c : cases) {
     const std::string msg = RefusalMessage(c.name, {{"population_size", std::to_string(c.minimum - 1)}});
@@ -111,7 +116,7 @@ TEST(PagmoOptions, PopulationBelowPagmoMinimumIsRefusedAndWouldThrow) {
     EXPECT_NE(msg.find(">= " + std::to_string(c.minimum)), std::string::npos) << c.name << ": " << msg;
     EXPECT_EQ(RefusalMessage(c.name, {{"population_size", std::to_string(c.minimum)}}), "") << c.name;
     pagmo::algorithm too_small = c.algorithm;
-    EXPECT_ANY_THROW(too_small.evolve(pagmo::population(pagmo::problem(SphereUdp{}), c.minimum - 1, 1u))) << c.name;
+    EXPECT_ANY_THROW(too_small.evolve(pagmo::population(pagmo::problem(SphereUdp{}), c.throws_at, 1u))) << c.name;
     pagmo::algorithm enough = c.algorithm;
     EXPECT_NO_THROW(enough.evolve(pagmo::population(pagmo::problem(SphereUdp{}), c.minimum, 1u))) << c.name;
   }
@@ -180,6 +185,34 @@ TEST(PagmoAdapter, GenerationAndStallLimitsGiveStalled) {
   EXPECT_EQ(s.status, Status::kStalled) << s.message;
   EXPECT_EQ(s.message, "no improvement in 3 generations");
   EXPECT_EQ(s.rollouts, 10 + 3 * 10);
+}
+
+// The same limits in pso's single evolve call, counted in evaluations.
+TEST(PagmoAdapter, PsoSingleCallHonoursGenerationAndStallLimits) {
+  const testing::ShiftedSphere sphere(4, 0);
+  Budget budget;
+  budget.max_cost = 100000;
+  Objective objective(sphere, budget);
+  const Result r = MakeOptimizer("pagmo.pso", {{"population_size", "10"}, {"max_generations", "7"}})
+                       ->Minimize(objective, RunContext{});
+  EXPECT_EQ(r.status, Status::kStalled);
+  EXPECT_EQ(r.message, "generation limit reached");
+  EXPECT_EQ(r.rollouts, 10 + 7 * 10);
+
+  const ConstantProblem flat;
+  Objective flat_objective(flat, budget);
+  const Result s = MakeOptimizer("pagmo.pso", {{"population_size", "10"}, {"stall_generations", "3"}})
+                       ->Minimize(flat_objective, RunContext{});
+  EXPECT_EQ(s.status, Status::kStalled) << s.message;
+  EXPECT_EQ(s.message, "no improvement in 3 generations");
+  EXPECT_EQ(s.rollouts, 10 + 3 * 10);
+
+  Budget small;
+  small.max_cost = 55;  // stops inside a generation: no overshoot at all in single-call mode
+  Objective small_objective(sphere, small);
+  const Result t = MakeOptimizer("pagmo.pso", {{"population_size", "10"}})->Minimize(small_objective, RunContext{});
+  EXPECT_EQ(t.status, Status::kBudgetExhausted);
+  EXPECT_EQ(t.rollouts, 55);
 }
 
 // A pagmo exception inside a run is a backend_error with pagmo's message, not a crash.
