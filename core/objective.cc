@@ -1,5 +1,6 @@
 #include "core/objective.h"
 
+#include <algorithm>
 #include <climits>
 #include <cmath>
 #include <ctime>
@@ -50,13 +51,21 @@ double Objective::cpu_s() const { return ProcessCpuSeconds() - cpu_start_s_; }
 StopReason Objective::stop_reason() const {
   if (budget_.target_ft > 0 && best_ft_ <= budget_.target_ft) return StopReason::kTargetReached;
   if (budget_.max_cost > 0 && cost() >= budget_.max_cost) return StopReason::kCostExhausted;
+  if (phase_cost_limit_ > 0 && cost() >= phase_cost_limit_) return StopReason::kCostExhausted;
   if (budget_.max_wall_s > 0 && wall_s() >= budget_.max_wall_s) return StopReason::kWallTimeExhausted;
   return StopReason::kNone;
 }
 
 long Objective::remaining_cost() const {
-  if (budget_.max_cost <= 0) return LONG_MAX;
-  return std::max(0L, budget_.max_cost - cost());
+  long limit = budget_.max_cost > 0 ? budget_.max_cost : LONG_MAX;
+  if (phase_cost_limit_ > 0) limit = std::min(limit, phase_cost_limit_);
+  if (limit == LONG_MAX) return LONG_MAX;
+  return std::max(0L, limit - cost());
+}
+
+void Objective::Charge(long rollouts, long derivative_rollouts) {
+  rollouts_ += rollouts;
+  derivative_rollouts_ += derivative_rollouts;
 }
 
 void Objective::Record(std::span<const double> theta, double ft) {

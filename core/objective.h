@@ -61,8 +61,19 @@ class Objective {
   // True once the budget is spent or the target reached; optimizers poll this and stop.
   bool Stop() const { return stop_reason() != StopReason::kNone; }
   StopReason stop_reason() const;
-  // Remaining cost (LONG_MAX when unlimited).
+  // Remaining cost (LONG_MAX when unlimited), within the phase limit when one is set.
   long remaining_cost() const;
+
+  // A temporary cap on the cost, for meta-optimizers that run phases on one Objective (a global
+  // phase of a hybrid gets a share of the budget): while set (> 0), Stop() is true and stop_reason()
+  // is kCostExhausted once cost() >= limit, as if the budget were that small. 0 clears it.
+  void set_phase_cost_limit(long limit) { phase_cost_limit_ = limit; }
+  long phase_cost_limit() const { return phase_cost_limit_; }
+
+  // Counts work done outside the evaluation methods above (multiple shooting integrates segments
+  // of the period itself): adds to the counts and the budget, records no point. Callers state
+  // their rollout equivalents.
+  void Charge(long rollouts, long derivative_rollouts);
 
   long rollouts() const { return rollouts_; }
   long derivative_rollouts() const { return derivative_rollouts_; }
@@ -89,6 +100,7 @@ class Objective {
   ThreadPool* pool_;
   long derivative_weight_;
   long rollouts_ = 0, derivative_rollouts_ = 0;
+  long phase_cost_limit_ = 0;
   double best_ft_ = Problem::kFailureFitness;
   std::vector<double> best_theta_;
   std::vector<TracePoint> trace_;

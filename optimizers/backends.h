@@ -5,5 +5,8 @@
 namespace pendubench {
 
 void RegisterPaperPso();     // paper_pso.cc: the paper's PSO (eq. 18)
+void RegisterCeres();        // ceres_adapter.cc: ceres.lm, ceres.dogleg
+void RegisterIpopt();        // ipopt_adapter.cc: ipopt.shooting
+void RegisterMeta();         // restarts.cc: restarts, hybrid
 
 }  // namespace pendubench

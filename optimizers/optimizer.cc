@@ -28,6 +28,9 @@ void EnsureBuiltins() {
   static std::once_flag once;
   std::call_once(once, [] {
     RegisterPaperPso();
+    RegisterCeres();
+    RegisterIpopt();
+    RegisterMeta();
   });
 }
 

@@ -1,0 +1,189 @@
+#include "optimizers/ceres_adapter.h"
+
+#include <ceres/ceres.h>
+#include <glog/logging.h>
+
+#include <algorithm>
+#include <exception>
+#include <vector>
+
+#include "optimizers/backends.h"
+
+namespace pendubench {
+namespace {
+
+// The residual vector through the Objective (runtime sizes, so not a SizedCostFunction). Residuals
+// only when Ceres asks for no Jacobian (trial steps), the derivative rollout otherwise. Returning
+// false makes Ceres treat the step as invalid; once the budget is spent nothing is evaluated.
+class ObjectiveCost final : public ceres::CostFunction {
+ public:
+  explicit ObjectiveCost(Objective& objective) : objective_(objective) {
+    set_num_residuals(objective.problem().num_residuals());
+    mutable_parameter_block_sizes()->push_back(objective.dimension());
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    if (objective_.Stop()) {
+      refused_ = true;
+      return false;
+    }
+    const int n = objective_.dimension(), m = num_residuals();
+    const std::span<const double> theta(parameters[0], n);
+    const std::span<double> r(residuals, m);
+    if (jacobians == nullptr || jacobians[0] == nullptr) return objective_.Residuals(theta, r);
+    return objective_.Jacobian(theta, r, std::span<double>(jacobians[0], static_cast<size_t>(m) * n));
+  }
+
+  bool refused() const { return refused_; }
+
+ private:
+  Objective& objective_;
+  mutable bool refused_ = false;  // Ceres calls Evaluate through a const pointer
+};
+
+// Ends the solve at the first iteration boundary after the budget is spent or the target reached.
+class StopCallback final : public ceres::IterationCallback {
+ public:
+  explicit StopCallback(const Objective& objective) : objective_(objective) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return objective_.Stop() ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const Objective& objective_;
+};
+
+const char* Name(CeresOptimizer::Strategy s) {
+  return s == CeresOptimizer::Strategy::kLevenbergMarquardt ? "ceres.lm" : "ceres.dogleg";
+}
+
+}  // namespace
+
+const OptionFields<CeresOptions>& CeresOptions::Fields() {
+  static const auto* fields = [] {
+    auto* f = new OptionFields<CeresOptions>;
+    f->Add("max_num_iterations", &CeresOptions::max_num_iterations,
+           "Ceres iteration limit (the rollout budget normally stops first)")
+        .Add("function_tolerance", &CeresOptions::function_tolerance, "relative cost change that counts as converged")
+        .Add("gradient_tolerance", &CeresOptions::gradient_tolerance, "projected-gradient max-norm that counts as converged")
+        .Add("parameter_tolerance", &CeresOptions::parameter_tolerance, "relative step size that counts as converged")
+        .Add("initial_trust_region_radius", &CeresOptions::initial_trust_region_radius,
+             "starting trust-region radius (LM: inverse of the initial damping)")
+        .Add("linear_solver", &CeresOptions::linear_solver, "dense solver for the step", {"dense_qr", "dense_normal_cholesky"});
+    return f;
+  }();
+  return *fields;
+}
+
+void CeresOptions::Validate(const std::string& who) const {
+  Require(max_num_iterations >= 1, who, "max_num_iterations", "must be >= 1");
+  Require(function_tolerance >= 0, who, "function_tolerance", "must be >= 0");
+  Require(gradient_tolerance >= 0, who, "gradient_tolerance", "must be >= 0");
+  Require(parameter_tolerance >= 0, who, "parameter_tolerance", "must be >= 0");
+  Require(initial_trust_region_radius > 0, who, "initial_trust_region_radius", "must be > 0");
+}
+
+CeresOptimizer::CeresOptimizer(Strategy strategy, CeresOptions options) : strategy_(strategy), options_(std::move(options)) {
+  options_.Validate(Name(strategy_));
+}
+
+Result CeresOptimizer::Minimize(Objective& objective, const RunContext& run) const {
+  try {
+    const int n = objective.dimension();
+    const Bounds box = objective.bounds();
+    if (run.start && static_cast<int>(run.start->size()) != n)
+      return FinishRun(objective, run, Status::kInvalidOptions, "start has the wrong number of parameters");
+    std::vector<double> x(n);
+    for (int j = 0; j < n; ++j) {
+      const double start = run.start ? (*run.start)[j] : 0.5 * (box.lower[j] + box.upper[j]);
+      x[j] = std::clamp(start, box.lower[j], box.upper[j]);  // Ceres refuses an infeasible start
+    }
+
+    ceres::Problem::Options problem_options;
+    problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    ceres::Problem problem(problem_options);
+    ObjectiveCost cost(objective);
+    problem.AddResidualBlock(&cost, nullptr, x.data());
+    for (int j = 0; j < n; ++j) {
+      problem.SetParameterLowerBound(x.data(), j, box.lower[j]);
+      problem.SetParameterUpperBound(x.data(), j, box.upper[j]);
+    }
+
+    ceres::Solver::Options o;
+    o.minimizer_type = ceres::TRUST_REGION;
+    o.trust_region_strategy_type =
+        strategy_ == Strategy::kLevenbergMarquardt ? ceres::LEVENBERG_MARQUARDT : ceres::DOGLEG;
+    o.linear_solver_type = options_.linear_solver == "dense_qr" ? ceres::DENSE_QR : ceres::DENSE_NORMAL_CHOLESKY;
+    o.max_num_iterations = options_.max_num_iterations;
+    o.function_tolerance = options_.function_tolerance;
+    o.gradient_tolerance = options_.gradient_tolerance;
+    o.parameter_tolerance = options_.parameter_tolerance;
+    o.initial_trust_region_radius = options_.initial_trust_region_radius;
+    o.max_solver_time_in_seconds = 1e9;  // the Objective's wall budget governs
+    o.num_threads = 1;                   // determinism; populations are not what Ceres parallelises
+    o.minimizer_progress_to_stdout = false;
+    o.logging_type = ceres::SILENT;
+    StopCallback callback(objective);
+    o.callbacks.push_back(&callback);
+    std::string error;
+    if (!o.IsValid(&error)) return FinishRun(objective, run, Status::kInvalidOptions, "ceres: " + error);
+
+    ceres::Solver::Summary summary;
+    ceres::Solve(o, &problem, &summary);
+
+    const int code = static_cast<int>(summary.termination_type);
+    std::string reason = ceres::TerminationTypeToString(summary.termination_type);
+    if (!summary.message.empty()) reason += ": " + summary.message;
+    Status status;
+    std::string message;
+    if (cost.refused() || summary.termination_type == ceres::USER_SUCCESS ||
+        summary.termination_type == ceres::USER_FAILURE) {
+      status = Status::kBudgetExhausted;  // FinishRun says target or budget
+    } else {
+      switch (summary.termination_type) {
+        case ceres::CONVERGENCE:
+          status = Status::kConverged;
+          message = summary.message;
+          break;
+        case ceres::NO_CONVERGENCE:
+          status = Status::kStalled;
+          message = "iteration limit: " + summary.message;
+          break;
+        default:
+          status = Status::kNumericalFailure;
+          message = summary.message;
+          break;
+      }
+    }
+    return FinishRun(objective, run, status, message, code, reason);
+  } catch (const std::exception& e) {
+    return FinishRun(objective, run, Status::kBackendError, std::string("ceres threw: ") + e.what());
+  } catch (...) {
+    return FinishRun(objective, run, Status::kBackendError, "ceres threw an unknown exception");
+  }
+}
+
+void RegisterCeres() {
+  // Ceres logs a failed evaluation at ERROR level through glog whatever logging_type says; a failed
+  // run is a Status in our Result, so keep glog to fatal messages (registration runs once, before
+  // any solve).
+  FLAGS_minloglevel = std::max(FLAGS_minloglevel, static_cast<int>(google::GLOG_FATAL));
+  for (const auto strategy : {CeresOptimizer::Strategy::kLevenbergMarquardt, CeresOptimizer::Strategy::kDogleg}) {
+    OptimizerInfo info;
+    info.name = Name(strategy);
+    info.description = strategy == CeresOptimizer::Strategy::kLevenbergMarquardt
+                           ? "Ceres Levenberg-Marquardt on r (|r|^2 = ft) with the exact Jacobian"
+                           : "Ceres dogleg trust region on r (|r|^2 = ft) with the exact Jacobian";
+    info.family = "ceres";
+    info.uses_gradient = true;
+    info.local = true;
+    info.options = CeresOptions::Fields().Describe(CeresOptions{});
+    RegisterOptimizer(info, [strategy](const OptionMap& values) {
+      CeresOptions o;
+      CeresOptions::Fields().Apply(Name(strategy), values, &o);
+      return std::make_unique<CeresOptimizer>(strategy, o);
+    });
+  }
+}
+
+}  // namespace pendubench

@@ -1,0 +1,380 @@
+#include "optimizers/ipopt_adapter.h"
+
+#include <coin/IpIpoptApplication.hpp>
+#include <coin/IpTNLP.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <vector>
+
+#include "core/problem.h"
+#include "optimizers/backends.h"
+
+namespace pendubench {
+namespace {
+
+using Ipopt::Index;
+using Ipopt::Number;
+
+// MUMPS keeps global state: one Ipopt solve at a time in this process.
+std::mutex& IpoptMutex() {
+  static std::mutex m;
+  return m;
+}
+
+const char* StatusName(Ipopt::ApplicationReturnStatus s) {
+  switch (s) {
+    case Ipopt::Solve_Succeeded: return "Solve_Succeeded";
+    case Ipopt::Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
+    case Ipopt::Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
+    case Ipopt::Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
+    case Ipopt::Diverging_Iterates: return "Diverging_Iterates";
+    case Ipopt::User_Requested_Stop: return "User_Requested_Stop";
+    case Ipopt::Feasible_Point_Found: return "Feasible_Point_Found";
+    case Ipopt::Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
+    case Ipopt::Restoration_Failed: return "Restoration_Failed";
+    case Ipopt::Error_In_Step_Computation: return "Error_In_Step_Computation";
+    case Ipopt::Maximum_CpuTime_Exceeded: return "Maximum_CpuTime_Exceeded";
+    case Ipopt::Not_Enough_Degrees_Of_Freedom: return "Not_Enough_Degrees_Of_Freedom";
+    case Ipopt::Invalid_Problem_Definition: return "Invalid_Problem_Definition";
+    case Ipopt::Invalid_Option: return "Invalid_Option";
+    case Ipopt::Invalid_Number_Detected: return "Invalid_Number_Detected";
+    case Ipopt::Unrecoverable_Exception: return "Unrecoverable_Exception";
+    case Ipopt::NonIpopt_Exception_Thrown: return "NonIpopt_Exception_Thrown";
+    case Ipopt::Insufficient_Memory: return "Insufficient_Memory";
+    case Ipopt::Internal_Error: return "Internal_Error";
+  }
+  return "unknown";
+}
+
+Status MapStatus(Ipopt::ApplicationReturnStatus s) {
+  switch (s) {
+    case Ipopt::Solve_Succeeded:
+    case Ipopt::Solved_To_Acceptable_Level:
+    case Ipopt::Feasible_Point_Found:
+      return Status::kConverged;
+    case Ipopt::Maximum_Iterations_Exceeded:
+    case Ipopt::Maximum_CpuTime_Exceeded:
+    case Ipopt::User_Requested_Stop:  // our callback: FinishRun says target or budget
+      return Status::kBudgetExhausted;
+    case Ipopt::Infeasible_Problem_Detected:
+    case Ipopt::Restoration_Failed:
+    case Ipopt::Search_Direction_Becomes_Too_Small:
+      return Status::kStalled;
+    case Ipopt::Diverging_Iterates:
+    case Ipopt::Invalid_Number_Detected:
+    case Ipopt::Error_In_Step_Computation:
+      return Status::kNumericalFailure;
+    default:
+      return Status::kBackendError;
+  }
+}
+
+// Where w and each A_i sit in theta (-1: fixed by the layout), for the closed-form objectives.
+struct HarmonicIndex {
+  int w = -1;
+  double w_fixed = 0;
+  std::vector<int> a;         // per harmonic
+  std::vector<double> a_fixed;
+};
+
+HarmonicIndex IndexOf(const ControllerLayout& layout) {
+  HarmonicIndex h;
+  const auto& p = layout.parameters();
+  const int d = layout.harmonics();
+  int k = 0;
+  std::vector<int> slot(p.size(), -1);
+  for (size_t j = 0; j < p.size(); ++j)
+    if (p[j].free) slot[j] = k++;
+  h.w = slot[0];
+  h.w_fixed = p[0].value;
+  for (int i = 0; i < d; ++i) {
+    h.a.push_back(slot[1 + i]);
+    h.a_fixed.push_back(p[1 + i].value);
+  }
+  return h;
+}
+
+class ShootingNlp final : public Ipopt::TNLP {
+ public:
+  enum class Goal { kFeasibility, kEffort, kTime };
+
+  ShootingNlp(Objective& objective, Goal goal, const HarmonicIndex& index, std::vector<double> start)
+      : objective_(objective), goal_(goal), index_(index), start_(std::move(start)), box_(objective.bounds()),
+        n_(objective.dimension()), m_(objective.problem().num_constraints()) {}
+
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& style) override {
+    n = n_;
+    m = m_;
+    nnz_jac_g = n_ * m_;  // dense
+    nnz_h_lag = 0;        // limited-memory Hessian
+    style = C_STYLE;
+    return true;
+  }
+
+  bool get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_l, Number* g_u) override {
+    for (int j = 0; j < n_; ++j) {
+      x_l[j] = box_.lower[j];
+      x_u[j] = box_.upper[j];
+    }
+    for (int i = 0; i < m_; ++i) g_l[i] = g_u[i] = 0.0;  // the terminal equalities
+    return true;
+  }
+
+  bool get_starting_point(Index, bool init_x, Number* x, bool, Number*, Number*, Index, bool, Number*) override {
+    if (init_x) std::copy(start_.begin(), start_.end(), x);
+    return true;
+  }
+
+  bool eval_f(Index, const Number* x, bool, Number& f) override {
+    f = Value(x, nullptr);
+    return std::isfinite(f);
+  }
+
+  bool eval_grad_f(Index, const Number* x, bool, Number* g) override {
+    Value(x, g);
+    return true;
+  }
+
+  bool eval_g(Index, const Number* x, bool, Index, Number* g) override {
+    if (!Have(x, false)) return false;
+    std::copy(c_.begin(), c_.end(), g);
+    return true;
+  }
+
+  bool eval_jac_g(Index, const Number* x, bool, Index, Index, Index* rows, Index* cols, Number* values) override {
+    if (values == nullptr) {  // structure: dense, row-major
+      for (int i = 0, k = 0; i < m_; ++i)
+        for (int j = 0; j < n_; ++j, ++k) {
+          rows[k] = i;
+          cols[k] = j;
+        }
+      return true;
+    }
+    if (!Have(x, true)) return false;
+    std::copy(jac_.begin(), jac_.end(), values);
+    return true;
+  }
+
+  bool intermediate_callback(Ipopt::AlgorithmMode, Index, Number, Number, Number, Number, Number, Number, Number,
+                             Number, Index, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    return !Spent();
+  }
+
+  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number*, const Number*, Index,
+                         const Number*, const Number*, Number, const Ipopt::IpoptData*,
+                         Ipopt::IpoptCalculatedQuantities*) override {
+    final_x_.assign(x, x + n);
+  }
+
+  bool refused() const { return refused_; }
+  const std::vector<double>& final_x() const { return final_x_; }
+
+ private:
+  // Spent budget; for effort and time the target does not count (the solve would stop at the first
+  // feasible point instead of optimising).
+  bool Spent() const {
+    const StopReason r = objective_.stop_reason();
+    if (goal_ == Goal::kFeasibility) return r != StopReason::kNone;
+    return r == StopReason::kCostExhausted || r == StopReason::kWallTimeExhausted;
+  }
+
+  // Ipopt keeps iterates inside the box (bound_relax_factor 0); clamping guards rounding.
+  std::vector<double> Clamp(const Number* x) const {
+    std::vector<double> v(x, x + n_);
+    for (int j = 0; j < n_; ++j) v[j] = std::clamp(v[j], box_.lower[j], box_.upper[j]);
+    return v;
+  }
+
+  // Makes c_ (and jac_ when jacobian) current at x, evaluating through the Objective if needed.
+  bool Have(const Number* raw, bool jacobian) {
+    const std::vector<double> x = Clamp(raw);
+    if (x != x_) {
+      x_ = x;
+      have_c_ = have_jac_ = false;
+    }
+    if (have_jac_ || (have_c_ && !jacobian)) return ok_;
+    if (Spent()) {
+      refused_ = true;
+      return false;
+    }
+    c_.assign(m_, 0.0);
+    if (jacobian) {
+      jac_.assign(static_cast<size_t>(m_) * n_, 0.0);
+      ok_ = objective_.ConstraintJacobian(x_, c_, jac_);
+      have_jac_ = true;
+    } else {
+      ok_ = objective_.Constraints(x_, c_);
+    }
+    have_c_ = true;
+    ok_ = ok_ && std::all_of(c_.begin(), c_.end(), [](double v) { return std::isfinite(v); });
+    return ok_;
+  }
+
+  // The objective value, and its gradient into grad when non-null.
+  double Value(const Number* x, Number* grad) const {
+    if (grad) std::fill(grad, grad + n_, 0.0);
+    if (goal_ == Goal::kFeasibility) return 0.0;
+    const double w = index_.w >= 0 ? x[index_.w] : index_.w_fixed;
+    if (goal_ == Goal::kTime) {
+      if (grad) grad[index_.w] = -2 * M_PI / (w * w);
+      return 2 * M_PI / w;
+    }
+    // Effort: integral of u^2 over one period = (tf / 2) sum A_i^2 = (pi / w) sum A_i^2.
+    double sum_a2 = 0;
+    for (size_t i = 0; i < index_.a.size(); ++i) {
+      const double a = index_.a[i] >= 0 ? x[index_.a[i]] : index_.a_fixed[i];
+      sum_a2 += a * a;
+      if (grad && index_.a[i] >= 0) grad[index_.a[i]] = 2 * M_PI * a / w;
+    }
+    if (grad && index_.w >= 0) grad[index_.w] = -M_PI * sum_a2 / (w * w);
+    return M_PI * sum_a2 / w;
+  }
+
+  Objective& objective_;
+  Goal goal_;
+  HarmonicIndex index_;
+  std::vector<double> start_;
+  Bounds box_;
+  int n_, m_;
+  std::vector<double> x_, c_, jac_, final_x_;
+  bool have_c_ = false, have_jac_ = false, ok_ = false, refused_ = false;
+};
+
+}  // namespace
+
+const OptionFields<IpoptOptions>& IpoptOptions::Fields() {
+  static const auto* fields = [] {
+    auto* f = new OptionFields<IpoptOptions>;
+    f->Add("objective", &IpoptOptions::objective,
+           "what to minimise subject to the terminal equalities: zero, control effort, or tf",
+           {"feasibility", "effort", "time"})
+        .Add("tol", &IpoptOptions::tol, "Ipopt overall convergence tolerance")
+        .Add("constr_viol_tol", &IpoptOptions::constr_viol_tol, "max |terminal error| at convergence (rad, rad/s)")
+        .Add("max_iter", &IpoptOptions::max_iter, "Ipopt iteration limit (the rollout budget normally stops first)")
+        .Add("print_level", &IpoptOptions::print_level, "Ipopt console output level, 0-12 (0: silent)")
+        .Add("mu_strategy", &IpoptOptions::mu_strategy, "barrier parameter update", {"monotone", "adaptive"})
+        .Add("limited_memory_max_history", &IpoptOptions::limited_memory_max_history,
+             "L-BFGS pairs kept for the Hessian approximation");
+    return f;
+  }();
+  return *fields;
+}
+
+void IpoptOptions::Validate() const {
+  const std::string who = "ipopt.shooting";
+  Require(tol > 0, who, "tol", "must be > 0");
+  Require(constr_viol_tol > 0, who, "constr_viol_tol", "must be > 0");
+  Require(max_iter >= 0, who, "max_iter", "must be >= 0");
+  Require(print_level >= 0 && print_level <= 12, who, "print_level", "must be in 0..12");
+  Require(limited_memory_max_history >= 1, who, "limited_memory_max_history", "must be >= 1");
+}
+
+IpoptShooting::IpoptShooting(IpoptOptions options) : options_(std::move(options)) { options_.Validate(); }
+
+Result IpoptShooting::Minimize(Objective& objective, const RunContext& run) const {
+  const int n = objective.dimension();
+  const Bounds box = objective.bounds();
+  if (run.start && static_cast<int>(run.start->size()) != n)
+    return FinishRun(objective, run, Status::kInvalidOptions, "start has the wrong number of parameters");
+  if (objective.problem().num_constraints() <= 0)
+    return FinishRun(objective, run, Status::kInvalidOptions, "ipopt.shooting: the problem has no constraints");
+  ShootingNlp::Goal goal = ShootingNlp::Goal::kFeasibility;
+  HarmonicIndex index;
+  if (options_.objective != "feasibility") {
+    const auto* steering = dynamic_cast<const SteeringProblem*>(&objective.problem());
+    if (!steering)
+      return FinishRun(objective, run, Status::kInvalidOptions,
+                       "ipopt.shooting: objective '" + options_.objective + "' needs the Pendubot steering problem");
+    index = IndexOf(steering->layout());
+    goal = options_.objective == "effort" ? ShootingNlp::Goal::kEffort : ShootingNlp::Goal::kTime;
+    if (goal == ShootingNlp::Goal::kTime && index.w < 0)
+      return FinishRun(objective, run, Status::kInvalidOptions, "ipopt.shooting: objective 'time' needs w free");
+  }
+  std::vector<double> start(n);
+  for (int j = 0; j < n; ++j)
+    start[j] = std::clamp(run.start ? (*run.start)[j] : 0.5 * (box.lower[j] + box.upper[j]), box.lower[j],
+                          box.upper[j]);
+
+  try {
+    const std::lock_guard<std::mutex> lock(IpoptMutex());  // held for the whole solve (MUMPS)
+    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(options_.print_level > 0);
+    Ipopt::SmartPtr<Ipopt::OptionsList> o = app->Options();
+    o->SetStringValue("sb", "yes");  // no banner
+    o->SetIntegerValue("print_level", options_.print_level);
+    o->SetStringValue("hessian_approximation", "limited-memory");
+    o->SetIntegerValue("limited_memory_max_history", options_.limited_memory_max_history);
+    o->SetNumericValue("tol", options_.tol);
+    o->SetNumericValue("constr_viol_tol", options_.constr_viol_tol);
+    // "Acceptable" must not mean less accurate than asked for.
+    o->SetNumericValue("acceptable_tol", options_.tol);
+    o->SetNumericValue("acceptable_constr_viol_tol", options_.constr_viol_tol);
+    o->SetIntegerValue("max_iter", options_.max_iter);
+    o->SetStringValue("mu_strategy", options_.mu_strategy);
+    o->SetNumericValue("bound_relax_factor", 0.0);  // evaluate only inside the box
+    o->SetStringValue("honor_original_bounds", "yes");
+    Ipopt::ApplicationReturnStatus status = app->Initialize("");  // "": read no ipopt.opt file
+    if (status != Ipopt::Solve_Succeeded)
+      return FinishRun(objective, run, Status::kBackendError, "ipopt: initialisation failed", status,
+                       StatusName(status));
+
+    Ipopt::SmartPtr<ShootingNlp> nlp = new ShootingNlp(objective, goal, index, start);
+    status = app->OptimizeTNLP(Ipopt::GetRawPtr(nlp));
+
+    Status mapped = MapStatus(status);
+    std::string message = StatusName(status);
+    if (nlp->refused()) {
+      mapped = Status::kBudgetExhausted;  // we refused to evaluate past the budget
+      message = "budget spent during an Ipopt iteration (" + message + ")";
+    }
+    if (goal == ShootingNlp::Goal::kFeasibility || nlp->final_x().empty())
+      return FinishRun(objective, run, mapped, message, status, StatusName(status));
+
+    // Effort and time: report Ipopt's last iterate, the optimum it found, not the lowest ft.
+    RunContext quiet = run;
+    quiet.verify = false;
+    std::vector<double> x = nlp->final_x();
+    for (int j = 0; j < n; ++j) x[j] = std::clamp(x[j], box.lower[j], box.upper[j]);
+    const double ft = objective.Evaluate(x);  // one rollout: the fast ft of the reported point
+    Result r = FinishRun(objective, quiet, mapped, message, status, StatusName(status));
+    r.theta = x;
+    r.ft = ft;
+    r.rollouts = objective.rollouts();
+    r.derivative_rollouts = objective.derivative_rollouts();
+    r.cost = objective.cost();
+    if (r.status == Status::kTargetReached && !(ft <= objective.budget().target_ft)) r.status = mapped;
+    if (run.verify) {
+      r.verified = objective.problem().Verify(r.theta);
+      r.success = r.verified.ok && r.verified.ft <= objective.problem().eps0();
+    } else {
+      r.verified = objective.problem().Evaluate(r.theta);
+      r.success = false;
+    }
+    return r;
+  } catch (const std::exception& e) {
+    return FinishRun(objective, run, Status::kBackendError, std::string("ipopt threw: ") + e.what());
+  } catch (...) {
+    return FinishRun(objective, run, Status::kBackendError, "ipopt threw an exception");
+  }
+}
+
+void RegisterIpopt() {
+  OptimizerInfo info;
+  info.name = "ipopt.shooting";
+  info.description = "Ipopt, direct single shooting: terminal equalities, L-BFGS Hessian; zero/effort/time objective";
+  info.family = "ipopt";
+  info.uses_gradient = true;
+  info.uses_constraints = true;
+  info.local = true;
+  info.serial_only = true;
+  info.options = IpoptOptions::Fields().Describe(IpoptOptions{});
+  RegisterOptimizer(info, [](const OptionMap& values) {
+    IpoptOptions o;
+    IpoptOptions::Fields().Apply("ipopt.shooting", values, &o);
+    return std::make_unique<IpoptShooting>(o);
+  });
+}
+
+}  // namespace pendubench

@@ -1,0 +1,52 @@
+// Ipopt 3.11.9 on the direct single-shooting form of the steering problem ("ipopt.shooting"):
+// variables theta within the box, the four terminal equalities of eq. 8 (q(tf) = qd, q'(tf) = 0)
+// as constraints with their exact (dense) Jacobian, a limited-memory Hessian. Objectives:
+//   feasibility  zero: Ipopt only seeks a point meeting the terminal equalities; the result is the
+//                lowest-ft point seen (like every other optimizer)
+//   effort       integral of u^2 over [0, tf] = tf/2 sum A_i^2 (the harmonics are orthogonal over
+//                one period), exact with its analytic gradient over (w, A_i)
+//   time         tf = 2 pi / w (minimum time; w must be free)
+// For effort and time the eps0 target does not stop the solve (it would stop at the first feasible
+// point): only the cost and wall budget do, and the result is Ipopt's last iterate rather than the
+// lowest ft seen; success still means verified ft <= eps0 at that point.
+//
+// Cost: one rollout per constraint evaluation and one derivative rollout (n + 1) per constraint
+// Jacobian, each cached by point so Ipopt asking twice at one point is charged once. The objective
+// and its gradient are closed-form (no rollout).
+//
+// Threads: MUMPS (Ipopt's linear solver) is not thread-safe, so a process-wide mutex is held for
+// the whole solve: two Ipopt runs in one process run one after the other. OptimizerInfo::serial_only
+// tells the runner, so it can schedule Ipopt runs apart instead of blocking its workers on the lock.
+#pragma once
+
+#include <string>
+
+#include "optimizers/optimizer.h"
+
+namespace pendubench {
+
+struct IpoptOptions {
+  std::string objective = "feasibility";  // feasibility | effort | time (see above)
+  double tol = 1e-10;                     // Ipopt's overall (scaled NLP error) tolerance
+  double constr_viol_tol = 1e-10;         // max |c_i| at convergence (rad, rad/s)
+  int max_iter = 3000;                    // Ipopt iteration limit; the rollout budget normally stops first
+  int print_level = 0;                    // Ipopt's console output level (0: silent)
+  std::string mu_strategy = "adaptive";   // barrier update: monotone (Ipopt's default) or adaptive
+  int limited_memory_max_history = 6;     // L-BFGS pairs of the Hessian approximation
+
+  static const OptionFields<IpoptOptions>& Fields();
+  void Validate() const;  // throws OptionError naming the option
+};
+
+class IpoptShooting : public Optimizer {
+ public:
+  explicit IpoptShooting(IpoptOptions options);
+  Result Minimize(Objective& objective, const RunContext& run) const override;
+  // One constraint Jacobian past the budget, plus the evaluation of the final iterate.
+  long MaxBatchCost(int dimension) const override { return dimension + 2; }
+
+ private:
+  IpoptOptions options_;
+};
+
+}  // namespace pendubench

@@ -1,0 +1,123 @@
+// Ipopt single shooting: the terminal equalities of eq. 8 on Case A from the printed solution,
+// the effort and time objectives, the status map, bounds, budget and the one-solve-at-a-time lock.
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "core/objective.h"
+#include "core/problem.h"
+#include "optimizers/optimizer.h"
+#include "tests/core/test_cases.h"
+#include "tests/optimizers/recording_problem.h"
+#include "tests/optimizers/test_problems.h"
+
+namespace pendubench {
+namespace {
+
+using testing::RecordingProblem;
+
+Result SolveCaseA(const OptionMap& options, long budget = 20000) {
+  static const SteeringProblem problem(testing::LoadNamedCase("case_a"));
+  RunContext run;
+  run.start = testing::PaperThetaCaseA();
+  Objective objective(problem, Budget{budget, 0, problem.eps0()});
+  return MakeOptimizer("ipopt.shooting", options)->Minimize(objective, run);
+}
+
+TEST(Ipopt, FeasibilityReachesEps0OnCaseAInsideTheBox) {
+  const SteeringProblem problem(testing::LoadNamedCase("case_a"));
+  const RecordingProblem recorded(problem);
+  RunContext run;
+  run.start = testing::PaperThetaCaseA();
+  Objective objective(recorded, Budget{20000, 0, problem.eps0()});
+  const Result r = MakeOptimizer("ipopt.shooting", {})->Minimize(objective, run);
+  EXPECT_TRUE(r.success) << r.BriefReport();
+  EXPECT_EQ(r.status, Status::kTargetReached);
+  EXPECT_EQ(recorded.outside(), 0);
+  EXPECT_LE(r.cost, 20000);
+}
+
+TEST(Ipopt, EffortAndTimeObjectivesImproveOnTheFeasiblePoint) {
+  const Result feasible = SolveCaseA({});
+  const Result effort = SolveCaseA({{"objective", "effort"}});
+  const Result time = SolveCaseA({{"objective", "time"}});
+  ASSERT_TRUE(feasible.success);
+  for (const Result* r : {&effort, &time}) {
+    EXPECT_EQ(r->status, Status::kTargetReached) << r->BriefReport();
+    EXPECT_TRUE(r->success) << r->BriefReport();
+    EXPECT_EQ(r->backend_reason, "Solve_Succeeded");
+  }
+  // The effort is exact: tf/2 sum A_i^2 matches the report's effort of the same point.
+  EXPECT_LT(effort.verified.effort, 0.99 * feasible.verified.effort);
+  EXPECT_LT(time.verified.tf_s, 0.99 * feasible.verified.tf_s);
+}
+
+TEST(Ipopt, EffortNeedsTheSteeringProblem) {
+  const testing::ShiftedSphere sphere(4);
+  Objective objective(sphere, Budget{1000, 0, sphere.eps0()});
+  const Result r = MakeOptimizer("ipopt.shooting", {{"objective", "effort"}})->Minimize(objective, RunContext{});
+  EXPECT_EQ(r.status, Status::kInvalidOptions);
+  EXPECT_EQ(r.cost, 0);
+}
+
+TEST(Ipopt, SolvesSphereAndFailsCleanlyOnNan) {
+  const testing::ShiftedSphere sphere(4);
+  const RecordingProblem recorded(sphere);
+  Objective a(recorded, Budget{2000, 0, sphere.eps0()});
+  const Result r = MakeOptimizer("ipopt.shooting", {})->Minimize(a, RunContext{});
+  EXPECT_TRUE(r.success) << r.BriefReport();
+  EXPECT_EQ(recorded.outside(), 0);
+
+  const testing::NanProblem nan;
+  Objective b(nan, Budget{2000, 0, nan.eps0()});
+  const Result failed = MakeOptimizer("ipopt.shooting", {})->Minimize(b, RunContext{});
+  EXPECT_FALSE(failed.success);
+  EXPECT_TRUE(failed.status == Status::kNumericalFailure || failed.status == Status::kStalled)
+      << ToString(failed.status) << " " << failed.backend_reason;
+}
+
+TEST(Ipopt, BudgetOvershootIsBounded) {
+  const SteeringProblem problem(testing::LoadNamedCase("case_a"));
+  const auto optimizer = MakeOptimizer("ipopt.shooting", {});
+  for (long budget : {1L, 15L, 40L}) {
+    Objective objective(problem, Budget{budget, 0, problem.eps0()});
+    RunContext run;
+    run.verify = false;
+    const Result r = optimizer->Minimize(objective, run);
+    EXPECT_EQ(r.status, Status::kBudgetExhausted) << budget << " " << r.message;
+    EXPECT_LE(r.cost, budget + optimizer->MaxBatchCost(problem.num_parameters())) << budget;
+  }
+}
+
+TEST(Ipopt, RefusesUnknownOptions) {
+  try {
+    MakeOptimizer("ipopt.shooting", {{"no_such_option", "1"}});
+    FAIL() << "accepted an unknown option";
+  } catch (const OptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_option"), std::string::npos);
+  }
+  EXPECT_THROW(MakeOptimizer("ipopt.shooting", {{"objective", "speed"}}), OptionError);
+  EXPECT_THROW(MakeOptimizer("ipopt.shooting", {{"tol", "0"}}), OptionError);
+  EXPECT_TRUE(FindOptimizer("ipopt.shooting").serial_only);
+}
+
+// Two threads asking for solves at once: the adapter's lock runs them one after the other, and
+// each gives what it gives alone.
+TEST(Ipopt, ConcurrentSolvesAreSerialisedAndAgree) {
+  const testing::Rosenbrock rosenbrock;
+  auto solve = [&] {
+    Objective objective(rosenbrock, Budget{3000, 0, 0});
+    return MakeOptimizer("ipopt.shooting", {})->Minimize(objective, RunContext{});
+  };
+  const Result alone = solve();
+  Result r1, r2;
+  std::thread t1([&] { r1 = solve(); }), t2([&] { r2 = solve(); });
+  t1.join();
+  t2.join();
+  EXPECT_EQ(r1.theta, alone.theta);
+  EXPECT_EQ(r2.theta, alone.theta);
+  EXPECT_EQ(r1.cost, alone.cost);
+}
+
+}  // namespace
+}  // namespace pendubench
