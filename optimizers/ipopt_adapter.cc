@@ -176,9 +176,9 @@ class ShootingNlp final : public Ipopt::TNLP {
   // Spent budget; for effort and time the target does not count (the solve would stop at the first
   // feasible point instead of optimising).
   bool Spent() const {
-    const StopReason r = objective_.stop_reason();
-    if (goal_ == Goal::kFeasibility) return r != StopReason::kNone;
-    return r == StopReason::kCostExhausted || r == StopReason::kWallTimeExhausted;
+    if (goal_ == Goal::kFeasibility) return objective_.Stop();
+    const Budget& b = objective_.budget();  // stop_reason() would name the target first
+    return objective_.remaining_cost() <= 0 || (b.max_wall_s > 0 && objective_.wall_s() >= b.max_wall_s);
   }
 
   // Ipopt keeps iterates inside the box (bound_relax_factor 0); clamping guards rounding.
@@ -255,7 +255,7 @@ const OptionFields<IpoptOptions>& IpoptOptions::Fields() {
         .Add("constr_viol_tol", &IpoptOptions::constr_viol_tol, "max |terminal error| at convergence (rad, rad/s)")
         .Add("max_iter", &IpoptOptions::max_iter, "Ipopt iteration limit (the rollout budget normally stops first)")
         .Add("print_level", &IpoptOptions::print_level, "Ipopt console output level, 0-12 (0: silent)")
-        .Add("mu_strategy", &IpoptOptions::mu_strategy, "barrier parameter update", {"monotone", "adaptive"})
+        .Add("mu_strategy", &IpoptOptions::mu_strategy, "barrier parameter update (adaptive fails on Case A effort)", {"monotone", "adaptive"})
         .Add("limited_memory_max_history", &IpoptOptions::limited_memory_max_history,
              "L-BFGS pairs kept for the Hessian approximation");
     return f;
@@ -329,10 +329,12 @@ Result IpoptShooting::Minimize(Objective& objective, const RunContext& run) cons
       mapped = Status::kBudgetExhausted;  // we refused to evaluate past the budget
       message = "budget spent during an Ipopt iteration (" + message + ")";
     }
-    if (goal == ShootingNlp::Goal::kFeasibility || nlp->final_x().empty())
+    // Feasibility, and effort or time when Ipopt did not converge: the lowest ft seen, as for every
+    // optimizer (an unconverged last iterate is often a restoration-phase point far from feasible).
+    if (goal == ShootingNlp::Goal::kFeasibility || nlp->final_x().empty() || mapped != Status::kConverged)
       return FinishRun(objective, run, mapped, message, status, StatusName(status));
 
-    // Effort and time: report Ipopt's last iterate, the optimum it found, not the lowest ft.
+    // Effort and time, converged: report Ipopt's optimum, not the lowest ft.
     RunContext quiet = run;
     quiet.verify = false;
     std::vector<double> x = nlp->final_x();

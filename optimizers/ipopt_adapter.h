@@ -7,8 +7,9 @@
 //                one period), exact with its analytic gradient over (w, A_i)
 //   time         tf = 2 pi / w (minimum time; w must be free)
 // For effort and time the eps0 target does not stop the solve (it would stop at the first feasible
-// point): only the cost and wall budget do, and the result is Ipopt's last iterate rather than the
-// lowest ft seen; success still means verified ft <= eps0 at that point.
+// point): only the cost and wall budget do. When Ipopt converges the result is its optimum rather
+// than the lowest ft seen; success still means verified ft <= eps0 at that point. When it does not,
+// the result is the lowest-ft point seen, with Ipopt's status.
 //
 // Cost: one rollout per constraint evaluation and one derivative rollout (n + 1) per constraint
 // Jacobian, each cached by point so Ipopt asking twice at one point is charged once. The objective
@@ -31,7 +32,7 @@ struct IpoptOptions {
   double constr_viol_tol = 1e-10;         // max |c_i| at convergence (rad, rad/s)
   int max_iter = 3000;                    // Ipopt iteration limit; the rollout budget normally stops first
   int print_level = 0;                    // Ipopt's console output level (0: silent)
-  std::string mu_strategy = "adaptive";   // barrier update: monotone (Ipopt's default) or adaptive
+  std::string mu_strategy = "monotone";   // barrier update: monotone (Ipopt's default) or adaptive
   int limited_memory_max_history = 6;     // L-BFGS pairs of the Hessian approximation
 
   static const OptionFields<IpoptOptions>& Fields();

@@ -93,8 +93,10 @@ TEST_P(CeresTest, RefinesPrintedCaseASolutionToEps0) {
   EXPECT_LE(r.verified.ft, 1e-10);
   EXPECT_LE(r.cost, 20000);
   EXPECT_EQ(recorded.outside(), 0);
-  // A refinement, not a jump to another solution: stays near the printed values.
-  for (size_t j = 0; j < r.theta.size(); ++j) EXPECT_NEAR(r.theta[j], (*run.start)[j], 0.3) << j;
+  // A refinement, not a jump to another solution: stays near the printed values (all but phi4,
+  // which has almost no effect while A4 stays near its printed 0).
+  for (size_t j = 0; j + 1 < r.theta.size(); ++j) EXPECT_NEAR(r.theta[j], (*run.start)[j], 0.3) << j;
+  EXPECT_LT(std::abs(r.theta[4]), 0.05);
   // Same seed, same result (Ceres is deterministic single-threaded).
   Objective b(problem, Budget{20000, 0, problem.eps0()});
   const Result again = MakeOptimizer(GetParam(), {})->Minimize(b, run);
