@@ -325,10 +325,10 @@ Result IpoptShooting::Minimize(Objective& objective, const RunContext& run) cons
 
     Status mapped = MapStatus(status);
     std::string message = StatusName(status);
-    if (nlp->refused()) {
-      mapped = Status::kBudgetExhausted;  // we refused to evaluate past the budget
-      message = "budget spent during an Ipopt iteration (" + message + ")";
-    }
+    // Our stop (the callback, or an evaluation refused past the budget, which Ipopt reports as an
+    // invalid number): FinishRun names target or budget; backend_reason keeps Ipopt's word.
+    if (nlp->refused()) mapped = Status::kBudgetExhausted;
+    if (mapped == Status::kBudgetExhausted) message.clear();
     // Feasibility, and effort or time when Ipopt did not converge: the lowest ft seen, as for every
     // optimizer (an unconverged last iterate is often a restoration-phase point far from feasible).
     if (goal == ShootingNlp::Goal::kFeasibility || nlp->final_x().empty() || mapped != Status::kConverged)
