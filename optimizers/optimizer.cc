@@ -29,6 +29,9 @@ void EnsureBuiltins() {
   std::call_once(once, [] {
     RegisterPaperPso();
     RegisterPagmo();
+    RegisterCeres();
+    RegisterIpopt();
+    RegisterMeta();
   });
 }
 
