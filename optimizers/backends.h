@@ -5,5 +5,6 @@
 namespace pendubench {
 
 void RegisterPaperPso();     // paper_pso.cc: the paper's PSO (eq. 18)
+void RegisterNlopt();        // nlopt_adapter.cc: NLopt globals, locals and equality-constrained forms
 
 }  // namespace pendubench

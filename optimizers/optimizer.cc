@@ -28,6 +28,7 @@ void EnsureBuiltins() {
   static std::once_flag once;
   std::call_once(once, [] {
     RegisterPaperPso();
+    RegisterNlopt();
   });
 }
 
