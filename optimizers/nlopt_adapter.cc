@@ -139,9 +139,10 @@ OptionFields<NloptOptions> FieldsFor(const Spec& spec) {
 // The state the callbacks share for one solve.
 struct Session {
   Objective* objective;
-  nlopt::opt* opt;  // the outer optimizer: force_stop() reaches MLSL's and AUGLAG's subsolvers too
+  nlopt::opt* opt;  // the outer optimizer: its force_stop() is passed on to MLSL's subsolver
   bool zero_objective;
   std::vector<int> kept;  // the constraints NLopt sees (indices into the problem's)
+  bool forced = false;    // a callback force-stopped NLopt because the Objective said Stop()
   std::vector<double> r, jacobian, c, constraint_jacobian;
 };
 
@@ -156,6 +157,7 @@ double ObjectiveCallback(unsigned n, const double* x, double* grad, void* data) 
   if (grad) std::fill(grad, grad + n, 0.0);
   if (s.zero_objective) return 0.0;
   if (s.objective->Stop()) {
+    s.forced = true;
     s.opt->force_stop();
     return kFailure;
   }
@@ -182,6 +184,7 @@ void ConstraintCallback(unsigned m, double* result, unsigned n, const double* x,
     if (grad) std::fill(grad, grad + static_cast<size_t>(m) * n, 0.0);
   };
   if (s.objective->Stop()) {
+    s.forced = true;
     s.opt->force_stop();
     return fail();
   }
@@ -306,7 +309,7 @@ Result NloptOptimizer::Minimize(Objective& objective, const RunContext& run) con
   const LocalChoice* sub = NeedsLocal(algorithm_) ? FindLocal(options_.local_algorithm) : nullptr;
   const bool zero_objective = equality && options_.objective == "zero";
 
-  Session session{&objective, nullptr, zero_objective, {}, {}, {}, {}, {}};
+  Session session{&objective, nullptr, zero_objective, {}, false, {}, {}, {}, {}};
   session.r.resize(objective.problem().num_residuals());
   session.jacobian.resize(session.r.size() * n);
   session.c.resize(m);
@@ -399,6 +402,13 @@ Result NloptOptimizer::Minimize(Objective& objective, const RunContext& run) con
   } catch (const std::exception& e) {
     code = opt.last_optimize_result();
     message = std::string("NLopt: ") + e.what();
+  }
+  // Once force-stopped, a subsolver may end with FAILURE rather than FORCED_STOP (seen with
+  // AUGLAG around L-BFGS), and AUGLAG passes that on. The stop was ours: say so.
+  if (session.forced && code != nlopt::FORCED_STOP && objective.Stop() && status == Status::kBackendError) {
+    status = Status::kBudgetExhausted;
+    message = std::string(ToString(objective.stop_reason())) + " (NLopt then returned " +
+              nlopt_result_to_string(static_cast<nlopt_result>(code)) + ")";
   }
   if (objective.has_best() && objective.best_ft() >= kFailure && status != Status::kBackendError &&
       status != Status::kInvalidOptions) {
