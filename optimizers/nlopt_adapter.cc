@@ -286,8 +286,8 @@ Result NloptOptimizer::Minimize(Objective& objective, const RunContext& run) con
   const bool equality = form_ == NloptForm::kEquality;
   const int m = equality ? objective.problem().num_constraints() : 0;
 
-  // Local methods start from the given point, else the box midpoint; globals sample the box and are
-  // only handed the midpoint (CRS2, ISRES, MLSL include it among their points).
+  // Local methods start from the given point, else the box midpoint; globals sample the box and
+  // always get the midpoint as NLopt's x, so a given start cannot favour them.
   std::vector<double> x(n);
   for (int j = 0; j < n; ++j) x[j] = 0.5 * (box.lower[j] + box.upper[j]);
   if (local_ && run.start) {

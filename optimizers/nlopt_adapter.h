@@ -11,7 +11,9 @@
 // Random numbers: nlopt::srand(seed) is called on the solving thread just before each solve.
 // NLopt 2.7 keeps its Mersenne Twister state and its "seeded" flag in thread-local storage
 // (src/util/mt19937ar.c and src/api/general.c declare them THREADLOCAL; Debian's libnlopt.so.0
-// has the TLS segment), so concurrent solves on different threads stay deterministic per seed.
+// has the TLS segment: .tdata 4 bytes + .tbss 2532 bytes, the 624-word state and its flags), so
+// concurrent solves on different threads stay deterministic per seed. A thread that never calls
+// srand is seeded from the clock by NLopt, which is why every solve seeds.
 #pragma once
 
 #include <string>
