@@ -9,5 +9,6 @@ void RegisterPagmo();        // pagmo_algorithms.cc: pagmo's cmaes, xnes, de, sa
 void RegisterCeres();        // ceres_adapter.cc: ceres.lm, ceres.dogleg
 void RegisterIpopt();        // ipopt_adapter.cc: ipopt.shooting
 void RegisterMeta();         // restarts.cc: restarts, hybrid
+void RegisterNlopt();        // nlopt_adapter.cc: NLopt globals, locals and equality-constrained forms
 
 }  // namespace pendubench

@@ -32,6 +32,7 @@ void EnsureBuiltins() {
     RegisterCeres();
     RegisterIpopt();
     RegisterMeta();
+    RegisterNlopt();
   });
 }
 
