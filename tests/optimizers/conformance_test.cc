@@ -48,9 +48,13 @@ const std::map<std::string, ConformanceSettings>& SettingsTable() {
   static const auto* table = new std::map<std::string, ConformanceSettings>{
       // Entries look like
       //   {"name", {{{"population_size", "10"}}, 20000, 4, 1e-10, "why this differs from the defaults"}},
-      // Every registered optimizer so far passes with the defaults: pso, pagmo.cmaes, pagmo.xnes,
-      // pagmo.de, pagmo.sade, pagmo.de1220 and pagmo.pso reach 1e-10 on ShiftedSphere(4) in
-      // 1100..3700 evaluations of the 20000 allowed.
+      // Every other registered optimizer passes with the defaults (the pagmo methods and the
+      // paper's PSO reach 1e-10 on ShiftedSphere(4) in 1100..3700 of the 20000 allowed).
+      {"nlopt.gn_isres", {{}, 40000, 4, 1e-10, "ISRES's stochastic ranking converges slowly: 1e-10 at about 27000"}},
+      {"nlopt.gn_isres.eq", {{}, 60000, 4, 1e-10, "as gn_isres, and the equality constraints slow it further"}},
+      {"nlopt.gn_esch", {{}, 20000, 4, 1e-2,
+                         "ESCH with NLopt's default population reaches 1e-3 at 20000 and 1e-5 at 50000: it "
+                         "must make 3 decades of progress from the box (ft ~ 30), not reach eps0"}},
   };
   return *table;
 }
