@@ -75,10 +75,10 @@
 
 namespace pendubench {
 
-double Disturbance::operator()(double t) const {
+double Disturbance::At(double t, double started_by_s) const {
   double d = 0;
   for (const DisturbanceTerm& term : terms) {
-    if (t < term.start_s) continue;
+    if (started_by_s < term.start_s) continue;
     switch (term.kind) {
       case DisturbanceTerm::Kind::kConstant:
       case DisturbanceTerm::Kind::kStep:

@@ -27,7 +27,11 @@ struct DisturbanceTerm {
 
 struct Disturbance {
   std::vector<DisturbanceTerm> terms;  // empty: no disturbance
-  double operator()(double t) const;
+  double operator()(double t) const { return At(t, t); }
+  // d1(t) with a term counted as started when its start_s <= started_by_s. An integrator stepping
+  // over [a, b) passes started_by_s = a, so a step at b stays off inside the segment (the one-sided
+  // value it must see) and a step at a is on.
+  double At(double t, double started_by_s) const;
   bool empty() const { return terms.empty(); }
 };
 

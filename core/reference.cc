@@ -61,30 +61,6 @@ std::string FlagName(long flag) {
   return out;
 }
 
-// d1(t) summed over the terms; every kind is zero before its start_s. A local copy of the
-// semantics of Disturbance::operator() so this file does not depend on the case loader.
-// `active_from_s`: a term counts as started when start_s <= active_from_s. Inside a segment this is
-// the segment's start, which picks the right-hand branch of a step at the segment's left end and
-// keeps the step off at its right end (the one-sided limit CVODES must see there).
-double EvalDisturbance(const Disturbance& d, double t, double active_from_s) {
-  double sum = 0.0;
-  for (const DisturbanceTerm& term : d.terms) {
-    // The tolerance matches the merging of breakpoints: a start within kSameTimeS of a segment
-    // boundary starts at that boundary.
-    if (term.start_s > active_from_s + kSameTimeS) continue;
-    switch (term.kind) {
-      case DisturbanceTerm::Kind::kConstant:
-      case DisturbanceTerm::Kind::kStep:
-        sum += term.value;
-        break;
-      case DisturbanceTerm::Kind::kSinusoid:
-        sum += term.amplitude * std::sin(term.omega_rad_s * t + term.phase_rad);
-        break;
-    }
-  }
-  return sum;
-}
-
 // u(t) of eqs. 16-17 without the cut at tf: the segment decides which side of tf applies.
 double HarmonicSum(const Harmonics<double>& h, double t) {
   double u = 0.0;
@@ -135,7 +111,8 @@ Forces EvalForces(const Problem& pr, double t, const State<double>& x, double z1
                   bool torque_on, double active_from_s) {
   Forces f;
   const double u = torque_on ? HarmonicSum(*pr.h, t) : 0.0;
-  if (pr.disturbance != nullptr) f.d1 = EvalDisturbance(*pr.disturbance, t, active_from_s);
+  // Breakpoints are merged within kSameTimeS: a start that close to the segment's left end counts.
+  if (pr.disturbance != nullptr) f.d1 = pr.disturbance->At(t, active_from_s + kSameTimeS);
   if (pr.observer_on()) {
     f.obs = Observe(pr.observer_gain, x, z1, z2);
     f.tau1 = u - f.obs.d_hat1;  // eq. 22, also after tf where u = 0

@@ -25,7 +25,7 @@ TEST_P(CeresTest, SolvesSmoothProblemsInsideTheBox) {
     const Result r = MakeOptimizer(GetParam(), {})->Minimize(objective, RunContext{});
     EXPECT_TRUE(r.success) << GetParam() << ": " << r.BriefReport();
     EXPECT_EQ(r.status, Status::kTargetReached) << r.message;
-    EXPECT_EQ(recorded.outside(), 0);
+    EXPECT_EQ(recorded.violations(), 0);
     EXPECT_LE(r.cost, 2000);
     EXPECT_EQ(r.backend_reason.rfind("USER_SUCCESS", 0), 0u) << r.backend_reason;
   }
@@ -92,7 +92,7 @@ TEST_P(CeresTest, RefinesPrintedCaseASolutionToEps0) {
   EXPECT_TRUE(r.success) << r.BriefReport();
   EXPECT_LE(r.verified.ft, 1e-10);
   EXPECT_LE(r.cost, 20000);
-  EXPECT_EQ(recorded.outside(), 0);
+  EXPECT_EQ(recorded.violations(), 0);
   // A refinement, not a jump to another solution: stays near the printed values (all but phi4,
   // which has almost no effect while A4 stays near its printed 0).
   for (size_t j = 0; j + 1 < r.theta.size(); ++j) EXPECT_NEAR(r.theta[j], (*run.start)[j], 0.3) << j;

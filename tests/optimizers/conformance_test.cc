@@ -22,12 +22,14 @@
 #include "core/problem.h"
 #include "optimizers/optimizer.h"
 #include "tests/core/test_cases.h"
+#include "tests/optimizers/recording_problem.h"
 #include "tests/optimizers/test_problems.h"
 
 namespace pendubench {
 namespace {
 
 using testing::NanProblem;
+using testing::RecordingProblem;
 using testing::Rosenbrock;
 using testing::ShiftedSphere;
 
@@ -65,65 +67,6 @@ const ConformanceSettings& SettingsFor(const std::string& name) {
 }
 // ---------------------------------------------------------------------------------------------
 
-// A decorator that checks every point any method is given against the bounds. Thread-safe: the
-// Objective evaluates batches in parallel.
-class RecordingProblem final : public Problem {
- public:
-  explicit RecordingProblem(const Problem& inner) : inner_(inner), box_(inner.bounds()) {}
-
-  int num_parameters() const override { return inner_.num_parameters(); }
-  Bounds bounds() const override { return box_; }
-  int num_residuals() const override { return inner_.num_residuals(); }
-  int num_constraints() const override { return inner_.num_constraints(); }
-  double eps0() const override { return inner_.eps0(); }
-
-  double Fitness(std::span<const double> x) const override { return Check(x), inner_.Fitness(x); }
-  bool Residuals(std::span<const double> x, std::span<double> r) const override {
-    return Check(x), inner_.Residuals(x, r);
-  }
-  bool Jacobian(std::span<const double> x, std::span<double> r, std::span<double> j) const override {
-    return Check(x), inner_.Jacobian(x, r, j);
-  }
-  bool Constraints(std::span<const double> x, std::span<double> c, double* f) const override {
-    return Check(x), inner_.Constraints(x, c, f);
-  }
-  bool ConstraintJacobian(std::span<const double> x, std::span<double> c, std::span<double> j,
-                          double* f) const override {
-    return Check(x), inner_.ConstraintJacobian(x, c, j, f);
-  }
-  TerminalReport Verify(std::span<const double> x) const override { return inner_.Verify(x); }
-  TerminalReport Evaluate(std::span<const double> x) const override { return inner_.Evaluate(x); }
-
-  long points() const { return points_; }
-  long violations() const { return violations_; }
-  std::string first_violation() const {
-    std::lock_guard<std::mutex> lock(mu_);
-    return first_violation_;
-  }
-
- private:
-  void Check(std::span<const double> x) const {
-    ++points_;
-    bool inside = static_cast<int>(x.size()) == num_parameters();
-    for (size_t j = 0; inside && j < x.size(); ++j) inside = x[j] >= box_.lower[j] && x[j] <= box_.upper[j];
-    if (inside) return;
-    if (violations_++ == 0) {
-      std::ostringstream s;
-      s.precision(17);
-      s << "(";
-      for (size_t j = 0; j < x.size(); ++j) s << (j ? ", " : "") << x[j];
-      s << ")";
-      std::lock_guard<std::mutex> lock(mu_);
-      first_violation_ = s.str();
-    }
-  }
-
-  const Problem& inner_;
-  const Bounds box_;
-  mutable std::atomic<long> points_{0}, violations_{0};
-  mutable std::mutex mu_;
-  mutable std::string first_violation_;
-};
 
 std::vector<std::string> AllNames() {
   std::vector<std::string> names;

@@ -33,7 +33,7 @@ TEST(Ipopt, FeasibilityReachesEps0OnCaseAInsideTheBox) {
   const Result r = MakeOptimizer("ipopt.shooting", {})->Minimize(objective, run);
   EXPECT_TRUE(r.success) << r.BriefReport();
   EXPECT_EQ(r.status, Status::kTargetReached);
-  EXPECT_EQ(recorded.outside(), 0);
+  EXPECT_EQ(recorded.violations(), 0);
   EXPECT_LE(r.cost, 20000);
 }
 
@@ -75,7 +75,7 @@ TEST(Ipopt, SolvesSphereAndFailsCleanlyOnNan) {
   Objective a(recorded, Budget{2000, 0, sphere.eps0()});
   const Result r = MakeOptimizer("ipopt.shooting", {})->Minimize(a, RunContext{});
   EXPECT_TRUE(r.success) << r.BriefReport();
-  EXPECT_EQ(recorded.outside(), 0);
+  EXPECT_EQ(recorded.violations(), 0);
 
   const testing::NanProblem nan;
   Objective b(nan, Budget{2000, 0, nan.eps0()});

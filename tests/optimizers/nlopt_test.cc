@@ -12,6 +12,7 @@
 #include "core/problem.h"
 #include "optimizers/optimizer.h"
 #include "tests/core/test_cases.h"
+#include "tests/optimizers/recording_problem.h"
 #include "tests/optimizers/test_problems.h"
 
 namespace pendubench {
@@ -23,43 +24,6 @@ std::vector<std::string> NloptNames() {
     if (info.family == "nlopt") names.push_back(info.name);
   return names;
 }
-
-// Forwards to a problem and counts evaluations outside its bounds.
-class BoundsSpy final : public Problem {
- public:
-  explicit BoundsSpy(const Problem& p) : p_(p), box_(p.bounds()) {}
-  long outside() const { return outside_; }
-  int num_parameters() const override { return p_.num_parameters(); }
-  Bounds bounds() const override { return box_; }
-  int num_residuals() const override { return p_.num_residuals(); }
-  int num_constraints() const override { return p_.num_constraints(); }
-  double eps0() const override { return p_.eps0(); }
-  double Fitness(std::span<const double> x) const override { return Check(x), p_.Fitness(x); }
-  bool Residuals(std::span<const double> x, std::span<double> r) const override {
-    return Check(x), p_.Residuals(x, r);
-  }
-  bool Jacobian(std::span<const double> x, std::span<double> r, std::span<double> j) const override {
-    return Check(x), p_.Jacobian(x, r, j);
-  }
-  bool Constraints(std::span<const double> x, std::span<double> c, double* f) const override {
-    return Check(x), p_.Constraints(x, c, f);
-  }
-  bool ConstraintJacobian(std::span<const double> x, std::span<double> c, std::span<double> j,
-                          double* f) const override {
-    return Check(x), p_.ConstraintJacobian(x, c, j, f);
-  }
-  TerminalReport Verify(std::span<const double> x) const override { return p_.Verify(x); }
-  TerminalReport Evaluate(std::span<const double> x) const override { return p_.Evaluate(x); }
-
- private:
-  void Check(std::span<const double> x) const {
-    for (size_t j = 0; j < x.size(); ++j)
-      if (!(x[j] >= box_.lower[j] && x[j] <= box_.upper[j])) ++outside_;
-  }
-  const Problem& p_;
-  Bounds box_;
-  mutable std::atomic<long> outside_{0};
-};
 
 Result Solve(const std::string& name, const Problem& p, Budget budget, uint64_t seed = 7, OptionMap options = {},
            std::optional<std::vector<double>> start = std::nullopt) {
@@ -120,7 +84,7 @@ TEST(Nlopt, RefusesUnknownAndInvalidOptionsNamingThem) {
 // only get close in this budget (about 1e-5 and 1e-11 after 50000).
 TEST(Nlopt, SolvesShiftedSphereInsideBoundsDeterministically) {
   const testing::ShiftedSphere sphere(4);
-  const BoundsSpy spy(sphere);
+  const testing::RecordingProblem spy(sphere);
   const long budget = 30000;
   for (const std::string& name : NloptNames()) {
     const Result a = Solve(name, spy, Budget{budget, 0, sphere.eps0()});
@@ -138,7 +102,7 @@ TEST(Nlopt, SolvesShiftedSphereInsideBoundsDeterministically) {
       EXPECT_EQ(a.status, Status::kTargetReached) << name;
     }
   }
-  EXPECT_EQ(spy.outside(), 0);
+  EXPECT_EQ(spy.violations(), 0);
 }
 
 // A budget that is not a multiple of n + 1 and no target: every method is stopped by the budget

@@ -1,9 +1,12 @@
-// A Problem that forwards to another and records every point it is asked to evaluate, so tests
-// can check that an optimizer stays inside the bounds.
+// A Problem that forwards to another and checks every point any method is given against the
+// bounds, so tests can see that an optimizer stays inside them. Thread-safe: the Objective
+// evaluates batches in parallel.
 #pragma once
 
+#include <atomic>
 #include <mutex>
-#include <vector>
+#include <sstream>
+#include <string>
 
 #include "core/problem_interface.h"
 
@@ -11,52 +14,60 @@ namespace pendubench::testing {
 
 class RecordingProblem final : public Problem {
  public:
-  explicit RecordingProblem(const Problem& inner) : inner_(inner) {}
+  explicit RecordingProblem(const Problem& inner) : inner_(inner), box_(inner.bounds()) {}
 
   int num_parameters() const override { return inner_.num_parameters(); }
-  Bounds bounds() const override { return inner_.bounds(); }
+  Bounds bounds() const override { return box_; }
   int num_residuals() const override { return inner_.num_residuals(); }
   int num_constraints() const override { return inner_.num_constraints(); }
   double eps0() const override { return inner_.eps0(); }
-  double Fitness(std::span<const double> x) const override { return Note(x), inner_.Fitness(x); }
+
+  double Fitness(std::span<const double> x) const override { return Check(x), inner_.Fitness(x); }
   bool Residuals(std::span<const double> x, std::span<double> r) const override {
-    return Note(x), inner_.Residuals(x, r);
+    return Check(x), inner_.Residuals(x, r);
   }
   bool Jacobian(std::span<const double> x, std::span<double> r, std::span<double> j) const override {
-    return Note(x), inner_.Jacobian(x, r, j);
+    return Check(x), inner_.Jacobian(x, r, j);
   }
   bool Constraints(std::span<const double> x, std::span<double> c, double* f) const override {
-    return Note(x), inner_.Constraints(x, c, f);
+    return Check(x), inner_.Constraints(x, c, f);
   }
   bool ConstraintJacobian(std::span<const double> x, std::span<double> c, std::span<double> j,
                           double* f) const override {
-    return Note(x), inner_.ConstraintJacobian(x, c, j, f);
+    return Check(x), inner_.ConstraintJacobian(x, c, j, f);
   }
   TerminalReport Verify(std::span<const double> x) const override { return inner_.Verify(x); }
   TerminalReport Evaluate(std::span<const double> x) const override { return inner_.Evaluate(x); }
 
-  // Points evaluated outside the bounds.
-  int outside() const {
-    const Bounds b = bounds();
-    int count = 0;
-    for (const auto& p : points_)
-      for (size_t j = 0; j < p.size(); ++j)
-        if (!(p[j] >= b.lower[j] && p[j] <= b.upper[j])) {
-          ++count;
-          break;
-        }
-    return count;
+  long points() const { return points_; }
+  long violations() const { return violations_; }
+  std::string first_violation() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return first_violation_;
   }
-  size_t evaluated() const { return points_.size(); }
 
  private:
-  void Note(std::span<const double> x) const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    points_.emplace_back(x.begin(), x.end());
+  void Check(std::span<const double> x) const {
+    ++points_;
+    bool inside = static_cast<int>(x.size()) == num_parameters();
+    for (size_t j = 0; inside && j < x.size(); ++j) inside = x[j] >= box_.lower[j] && x[j] <= box_.upper[j];
+    if (inside) return;
+    if (violations_++ == 0) {
+      std::ostringstream s;
+      s.precision(17);
+      s << "(";
+      for (size_t j = 0; j < x.size(); ++j) s << (j ? ", " : "") << x[j];
+      s << ")";
+      std::lock_guard<std::mutex> lock(mu_);
+      first_violation_ = s.str();
+    }
   }
+
   const Problem& inner_;
-  mutable std::mutex mutex_;
-  mutable std::vector<std::vector<double>> points_;
+  const Bounds box_;
+  mutable std::atomic<long> points_{0}, violations_{0};
+  mutable std::mutex mu_;
+  mutable std::string first_violation_;
 };
 
 }  // namespace pendubench::testing

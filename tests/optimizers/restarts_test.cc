@@ -72,7 +72,7 @@ TEST(Restarts, RunsUntilBudgetFromSeededStartsInsideTheBox) {
   EXPECT_EQ(r.status, Status::kBudgetExhausted) << r.message;
   EXPECT_GT(r.backend_code, 5);  // number of runs
   EXPECT_LE(r.cost, 600 + optimizer->MaxBatchCost(2));
-  EXPECT_EQ(recorded.outside(), 0);
+  EXPECT_EQ(recorded.violations(), 0);
   // Same seed: identical; another seed: other starts.
   Objective b(rosenbrock, Budget{600, 0, 0});
   const Result same = optimizer->Minimize(b, Seeded(7));
@@ -137,7 +137,7 @@ TEST(Hybrid, GlobalPhaseGetsItsShareThenLocalPolishes) {
   const auto optimizer = MakeOptimizer("hybrid", {{"global_share", "0.25"}, {"global.swarm_size", "10"}});
   const Result r = optimizer->Minimize(objective, Seeded(3));
   EXPECT_TRUE(r.success) << r.BriefReport();
-  EXPECT_EQ(recorded.outside(), 0);
+  EXPECT_EQ(recorded.violations(), 0);
   // PSO evaluates one swarm per look at Stop(): the first 500 cost (+ one swarm) are value rollouts.
   EXPECT_GE(r.rollouts, 500);
   EXPECT_GT(r.derivative_rollouts, 0);
