@@ -15,10 +15,12 @@ int main(int argc, char** argv) {
   pendubench::AddSimulateCommand(app);
   pendubench::AddSolveCommand(app);
   pendubench::AddOptimizersCommand(app);
+  pendubench::AddRunCommands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
+    if (dynamic_cast<const CLI::RuntimeError*>(&e)) return e.get_exit_code();  // e.g. 130 after Ctrl-C
     std::cerr << "pendubench: " << e.what() << "\n";
     return 2;
   } catch (const std::invalid_argument& e) {

@@ -1,0 +1,452 @@
+#include "experiments/report.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "experiments/io.h"
+#include "experiments/runner.h"
+#include "experiments/statistics.h"
+#include "experiments/suite.h"
+
+namespace pendubench {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunRecord {
+  int run = 0;
+  std::string group, case_name, label, optimizer, status;
+  int instance = 0, repetition = 0, dimension = 0;
+  bool success = false;
+  double verified_ft = kInf, tf_s = std::nan(""), peak_nm = std::nan(""), cost = 0, wall_s = 0;
+  std::string problem() const { return case_name + "#" + std::to_string(instance); }
+};
+
+double ToNumber(const std::string& s, double missing) {
+  if (s.empty()) return missing;
+  if (s == "inf") return kInf;
+  try {
+    return std::stod(s);
+  } catch (const std::exception&) {
+    return missing;
+  }
+}
+
+std::string Num(double v) {
+  if (std::isnan(v)) return "";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+std::string Short(double v, const char* fmt = "%.3g") {
+  if (std::isnan(v)) return "-";
+  if (std::isinf(v)) return "inf";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, fmt, v);
+  return buf;
+}
+
+struct Cell {  // one (group, variant)
+  std::string group, label, optimizer;
+  std::vector<const RunRecord*> runs;
+};
+
+std::string FindScript(const ReportOptions& o) {
+  if (!o.script.empty()) return o.script;
+  if (const char* env = std::getenv("PENDUBENCH_FIGURE_SCRIPT")) return env;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  std::vector<fs::path> candidates;
+  if (!ec)
+    for (fs::path p = exe.parent_path(); !p.empty() && p != p.root_path(); p = p.parent_path())
+      candidates.push_back(p / "experiments/plots/suite_figures.py");
+  candidates.push_back(fs::current_path() / "experiments/plots/suite_figures.py");
+  for (const fs::path& c : candidates)
+    if (fs::is_regular_file(c)) return c.string();
+  return "";
+}
+
+}  // namespace
+
+std::string LatexEscape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '\\': out += "\\textbackslash{}"; break;
+      case '&': case '%': case '$': case '#': case '_': case '{': case '}': out += '\\'; out += c; break;
+      case '~': out += "\\textasciitilde{}"; break;
+      case '^': out += "\\textasciicircum{}"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& options) {
+  const fs::path dir(dir_text);
+  for (const char* f : {"runs.csv", "trace.csv", "manifest.json"})
+    if (!fs::is_regular_file(dir / f))
+      throw std::invalid_argument("report: " + (dir / f).string() + ": missing (run `pendubench run SUITE --out " +
+                                  dir_text + "` first)");
+  nlohmann::json manifest;
+  {
+    std::ifstream in(dir / "manifest.json");
+    try {
+      manifest = nlohmann::json::parse(in);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument("report: " + (dir / "manifest.json").string() + ": " + e.what());
+    }
+  }
+  const CsvTable runs_csv = ReadCsv((dir / "runs.csv").string());
+  const CsvTable trace_csv = ReadCsv((dir / "trace.csv").string());
+  auto col = [&](const std::string& name) {
+    const int c = runs_csv.Column(name);
+    if (c < 0) throw std::invalid_argument("report: runs.csv has no column '" + name + "'");
+    return c;
+  };
+  const int c_run = col("run"), c_group = col("group"), c_case = col("case"), c_inst = col("instance"),
+            c_label = col("label"), c_opt = col("optimizer"), c_rep = col("repetition"), c_dim = col("dimension"),
+            c_status = col("status"), c_succ = col("success"), c_vft = col("verified_ft"), c_tf = col("tf_s"),
+            c_peak = col("peak_torque_nm"), c_cost = col("cost"), c_wall = col("wall_s");
+  std::vector<RunRecord> runs;
+  for (const auto& r : runs_csv.rows) {
+    RunRecord x;
+    x.run = std::stoi(r[c_run]);
+    x.group = r[c_group];
+    x.case_name = r[c_case];
+    x.instance = std::stoi(r[c_inst]);
+    x.label = r[c_label];
+    x.optimizer = r[c_opt];
+    x.repetition = std::stoi(r[c_rep]);
+    x.dimension = std::stoi(r[c_dim]);
+    x.status = r[c_status];
+    x.success = r[c_succ] == "1";
+    x.verified_ft = ToNumber(r[c_vft], kInf);
+    x.tf_s = ToNumber(r[c_tf], std::nan(""));
+    x.peak_nm = ToNumber(r[c_peak], std::nan(""));
+    x.cost = ToNumber(r[c_cost], 0);
+    x.wall_s = ToNumber(r[c_wall], 0);
+    runs.push_back(x);
+  }
+  std::map<int, std::vector<std::pair<double, double>>> trace;  // run -> (cost, ft)
+  for (const auto& r : trace_csv.rows)
+    trace[std::stoi(r[0])].push_back({ToNumber(r[3], 0), ToNumber(r[4], kInf)});
+
+  std::vector<double> targets = manifest.value("targets", std::vector<double>{});
+  if (targets.empty()) targets = {1e2, 1e-10};
+  const int draws = std::max(1000, manifest.value("bootstrap", 1000));
+  const std::string suite_name = manifest.value("/suite/name"_json_pointer, std::string("?"));
+
+  // Groups and labels in run-list order.
+  std::vector<std::string> groups, labels;
+  std::map<std::string, std::string> optimizer_of;
+  for (const RunRecord& r : runs) {
+    if (std::find(groups.begin(), groups.end(), r.group) == groups.end()) groups.push_back(r.group);
+    if (std::find(labels.begin(), labels.end(), r.label) == labels.end()) labels.push_back(r.label);
+    optimizer_of[r.label] = r.optimizer;
+  }
+  std::vector<Cell> cells;
+  for (const auto& g : groups)
+    for (const auto& l : labels) {
+      Cell c{g, l, optimizer_of[l], {}};
+      for (const RunRecord& r : runs)
+        if (r.group == g && r.label == l) c.runs.push_back(&r);
+      if (!c.runs.empty()) cells.push_back(c);
+    }
+  double max_cost = 1;
+  for (const RunRecord& r : runs) max_cost = std::max(max_cost, r.cost);
+  const std::vector<double> cost_grid = LogGrid(1, max_cost, 60);
+
+  ReportOutcome outcome;
+  auto write = [&](const std::string& name, const std::string& content) {
+    WriteFileAtomic((dir / name).string(), content);
+    outcome.files.push_back((dir / name).string());
+  };
+
+  // summary.csv and the per-cell numbers the tables reuse.
+  struct Stats {
+    int n = 0, successes = 0, instances = 0, errors = 0;
+    Interval wilson;
+    double ert_cost = kInf, ert_s = kInf;
+    Interval ert_cost_ci, ert_s_ci;
+    Quartiles ft, tf, peak;
+  };
+  std::vector<Stats> stats;
+  std::ostringstream csv;
+  csv << "group,label,optimizer,instances,runs,successes,errors,success_rate,success_lo95,success_hi95,ert_cost,"
+         "ert_cost_lo95,ert_cost_hi95,ert_s,ert_s_lo95,ert_s_hi95,verified_ft_q1,verified_ft_median,verified_ft_q3,"
+         "tf_s_q1,tf_s_median,tf_s_q3,peak_torque_nm_q1,peak_torque_nm_median,peak_torque_nm_q3\n";
+  for (const Cell& c : cells) {
+    Stats s;
+    std::vector<double> cost, wall, ft, tf, peak;
+    std::vector<bool> succ;
+    std::set<std::string> problems;
+    for (const RunRecord* r : c.runs) {
+      cost.push_back(r->cost);
+      wall.push_back(r->wall_s);
+      succ.push_back(r->success);
+      ft.push_back(r->verified_ft);
+      tf.push_back(r->tf_s);
+      peak.push_back(r->peak_nm);
+      problems.insert(r->problem());
+      s.successes += r->success;
+      s.errors += r->status == "backend_error" || r->status == "numerical_failure" || r->status == "invalid_options";
+    }
+    s.n = static_cast<int>(c.runs.size());
+    s.instances = static_cast<int>(problems.size());
+    s.wilson = WilsonInterval(s.successes, s.n);
+    s.ert_cost = Ert(cost, succ);
+    s.ert_s = Ert(wall, succ);
+    s.ert_cost_ci = BootstrapErt(cost, succ, draws, HashStrings({c.group, c.label, "cost"}));
+    s.ert_s_ci = BootstrapErt(wall, succ, draws, HashStrings({c.group, c.label, "wall"}));
+    s.ft = ComputeQuartiles(ft);
+    s.tf = ComputeQuartiles(tf);
+    s.peak = ComputeQuartiles(peak);
+    stats.push_back(s);
+    csv << CsvField(c.group) << ',' << CsvField(c.label) << ',' << CsvField(c.optimizer) << ',' << s.instances << ','
+        << s.n << ',' << s.successes << ',' << s.errors << ',' << Num(double(s.successes) / s.n) << ','
+        << Num(s.wilson.lo) << ',' << Num(s.wilson.hi) << ',' << Num(s.ert_cost) << ',' << Num(s.ert_cost_ci.lo) << ','
+        << Num(s.ert_cost_ci.hi) << ',' << Num(s.ert_s) << ',' << Num(s.ert_s_ci.lo) << ',' << Num(s.ert_s_ci.hi)
+        << ',' << Num(s.ft.q1) << ',' << Num(s.ft.median) << ',' << Num(s.ft.q3) << ',' << Num(s.tf.q1) << ','
+        << Num(s.tf.median) << ',' << Num(s.tf.q3) << ',' << Num(s.peak.q1) << ',' << Num(s.peak.median) << ','
+        << Num(s.peak.q3) << '\n';
+  }
+  write("summary.csv", csv.str());
+
+  // Rank-sum tests on verified ft within each group, Holm over the group's pairs.
+  struct Test {
+    std::string group, a, b;
+    size_t na, nb;
+    RankSum r;
+    double p_holm;
+  };
+  std::vector<Test> tests;
+  for (const auto& g : groups) {
+    std::vector<const Cell*> gc;
+    for (const Cell& c : cells)
+      if (c.group == g) gc.push_back(&c);
+    std::vector<Test> gt;
+    for (size_t i = 0; i < gc.size(); ++i)
+      for (size_t j = i + 1; j < gc.size(); ++j) {
+        std::vector<double> a, b;
+        for (const RunRecord* r : gc[i]->runs) a.push_back(r->verified_ft);
+        for (const RunRecord* r : gc[j]->runs) b.push_back(r->verified_ft);
+        gt.push_back({g, gc[i]->label, gc[j]->label, a.size(), b.size(), MannWhitney(a, b), 1});
+      }
+    std::vector<double> p;
+    for (const Test& t : gt) p.push_back(t.r.p);
+    const std::vector<double> adj = HolmAdjust(p);
+    for (size_t k = 0; k < gt.size(); ++k) gt[k].p_holm = adj[k];
+    tests.insert(tests.end(), gt.begin(), gt.end());
+  }
+  {
+    std::ostringstream s;
+    s << "group,label_a,label_b,runs_a,runs_b,u,z,p,p_holm\n";
+    for (const Test& t : tests)
+      s << CsvField(t.group) << ',' << CsvField(t.a) << ',' << CsvField(t.b) << ',' << t.na << ',' << t.nb << ','
+        << Num(t.r.u) << ',' << Num(t.r.z) << ',' << Num(t.r.p) << ',' << Num(t.p_holm) << '\n';
+    write("ranksum.csv", s.str());
+  }
+
+  // Fixed-target ECDFs and convergence quartiles against cost.
+  {
+    std::ostringstream e, conv;
+    e << "group,label,cost,fraction,runs,instances,targets\n";
+    conv << "group,label,cost,ft_q1,ft_median,ft_q3,runs\n";
+    for (size_t k = 0; k < cells.size(); ++k) {
+      const Cell& c = cells[k];
+      std::vector<double> hits;
+      std::vector<std::vector<double>> at_grid(cost_grid.size());
+      for (const RunRecord* r : c.runs) {
+        const auto& tr = trace[r->run];
+        for (double target : targets) {
+          double hit = kInf;
+          for (const auto& [cost, ft] : tr)
+            if (ft <= target) {
+              hit = cost;
+              break;
+            }
+          hits.push_back(hit);
+        }
+        size_t p = 0;
+        double best = kInf;
+        for (size_t g = 0; g < cost_grid.size(); ++g) {
+          while (p < tr.size() && tr[p].first <= cost_grid[g]) best = std::min(best, tr[p++].second);
+          at_grid[g].push_back(best);
+        }
+      }
+      const std::vector<double> y = Ecdf(hits, cost_grid);
+      for (size_t g = 0; g < cost_grid.size(); ++g) {
+        e << CsvField(c.group) << ',' << CsvField(c.label) << ',' << Num(cost_grid[g]) << ',' << Num(y[g]) << ','
+          << c.runs.size() << ',' << stats[k].instances << ',' << targets.size() << '\n';
+        // Runs with no point yet count as +inf, so the quartiles are of all runs.
+        std::vector<double> v = at_grid[g];
+        std::sort(v.begin(), v.end());
+        auto q = [&](double p) {
+          const double pos = p * (v.size() - 1);
+          const size_t lo = static_cast<size_t>(std::floor(pos)), hi = std::min(lo + 1, v.size() - 1);
+          if (std::isinf(v[lo]) || std::isinf(v[hi])) return v[hi];
+          return v[lo] + (pos - lo) * (v[hi] - v[lo]);
+        };
+        conv << CsvField(c.group) << ',' << CsvField(c.label) << ',' << Num(cost_grid[g]) << ',' << Num(q(0.25))
+             << ',' << Num(q(0.5)) << ',' << Num(q(0.75)) << ',' << v.size() << '\n';
+      }
+    }
+    write("ecdf.csv", e.str());
+    write("convergence.csv", conv.str());
+  }
+
+  // Performance profiles (ERT per instance) and data profiles (per instance and repetition).
+  {
+    std::ostringstream pp, dp;
+    pp << "group,label,tau,rho,problems\n";
+    dp << "group,label,alpha,fraction,problems\n";
+    std::vector<std::string> profile_groups = groups;
+    if (groups.size() > 1) profile_groups.push_back("all");
+    for (const std::string& g : profile_groups) {
+      std::vector<std::string> problems;
+      std::map<std::string, int> dim;
+      int reps = 0;
+      for (const RunRecord& r : runs)
+        if (g == "all" || r.group == g) {
+          if (std::find(problems.begin(), problems.end(), r.problem()) == problems.end()) problems.push_back(r.problem());
+          dim[r.problem()] = r.dimension;
+          reps = std::max(reps, r.repetition + 1);
+        }
+      std::vector<std::vector<double>> t(problems.size(), std::vector<double>(labels.size(), kInf));
+      std::vector<std::vector<double>> d(problems.size() * reps, std::vector<double>(labels.size(), kInf));
+      std::vector<int> ddim(problems.size() * reps);
+      for (size_t p = 0; p < problems.size(); ++p) {
+        for (int q = 0; q < reps; ++q) ddim[p * reps + q] = dim[problems[p]];
+        for (size_t l = 0; l < labels.size(); ++l) {
+          std::vector<double> cost;
+          std::vector<bool> succ;
+          for (const RunRecord& r : runs)
+            if (r.problem() == problems[p] && r.label == labels[l] && (g == "all" || r.group == g)) {
+              cost.push_back(r.cost);
+              succ.push_back(r.success);
+              if (r.success) d[p * reps + r.repetition][l] = r.cost;
+            }
+          t[p][l] = Ert(cost, succ);
+        }
+      }
+      const std::vector<Curve> perf = PerformanceProfiles(t), data = DataProfiles(d, ddim);
+      for (size_t l = 0; l < labels.size(); ++l) {
+        // The curve from tau = 1 on: rho(1) is the share of problems the variant solved best.
+        const double rho1 = !perf[l].x.empty() && perf[l].x[0] <= 1 ? perf[l].y[0] : 0.0;
+        pp << CsvField(g) << ',' << CsvField(labels[l]) << ",1," << Num(rho1) << ',' << problems.size() << '\n';
+        for (size_t i = 0; i < perf[l].x.size(); ++i)
+          if (perf[l].x[i] > 1)
+            pp << CsvField(g) << ',' << CsvField(labels[l]) << ',' << Num(perf[l].x[i]) << ',' << Num(perf[l].y[i])
+               << ',' << problems.size() << '\n';
+        for (size_t i = 0; i < data[l].x.size(); ++i)
+          dp << CsvField(g) << ',' << CsvField(labels[l]) << ',' << Num(data[l].x[i]) << ',' << Num(data[l].y[i])
+             << ',' << d.size() << '\n';
+      }
+    }
+    write("perf_profile.csv", pp.str());
+    write("data_profile.csv", dp.str());
+  }
+
+  // summary.md and summary.tex.
+  {
+    std::ostringstream md, tex;
+    const std::string hash = manifest.value("/suite/sha256"_json_pointer, std::string());
+    md << "# Suite " << suite_name << "\n\n";
+    md << "Suite file `" << manifest.value("/suite/path"_json_pointer, std::string()) << "` (SHA-256 `" << hash
+       << "`), " << runs.size() << " runs; budget " << manifest.value("/budget/max_cost"_json_pointer, 0L)
+       << " rollout cost";
+    const double wall = manifest.value("/budget/max_wall_s"_json_pointer, 0.0);
+    if (wall > 0) md << " and " << wall << " s wall";
+    md << " per run. Success: verified ft <= eps0 (CVODES reference). ERT: the cost (or seconds) of all runs "
+          "until success or end, over the number of successes (COCO), with a 95% percentile bootstrap interval ("
+       << draws << " draws). Success intervals: 95% Wilson.\n\n";
+    tex << "% pendubench report of suite " << LatexEscape(suite_name) << " (SHA-256 " << hash
+        << "); needs \\usepackage{booktabs}\n";
+    for (const std::string& g : groups) {
+      int n = 0;
+      std::set<std::string> inst;
+      for (const RunRecord& r : runs)
+        if (r.group == g) ++n, inst.insert(r.problem());
+      md << "## Group " << g << " (" << n << " runs on " << inst.size() << " instances)\n\n";
+      md << "| variant | optimizer | runs | instances | success [95% CI] | ERT cost [95% CI] | ERT s [95% CI] | "
+            "verified ft median [q1, q3] | tf s median | peak torque N m median |\n";
+      md << "|---|---|---:|---:|---|---|---|---|---:|---:|\n";
+      tex << "\\begin{table}\n\\centering\n\\caption{Suite " << LatexEscape(suite_name) << ", group "
+          << LatexEscape(g) << ": " << n << " runs on " << inst.size() << " instances.}\n";
+      tex << "\\begin{tabular}{llrrlllr}\n\\toprule\nVariant & Optimizer & Runs & Inst. & Success [95\\% CI] & "
+             "ERT cost [95\\% CI] & Verified $f_t$ median & $t_f$ (s) \\\\\n\\midrule\n";
+      for (size_t k = 0; k < cells.size(); ++k) {
+        if (cells[k].group != g) continue;
+        const Stats& s = stats[k];
+        const Cell& c = cells[k];
+        char succ[96];
+        std::snprintf(succ, sizeof succ, "%d/%d = %.2f [%.2f, %.2f]", s.successes, s.n, double(s.successes) / s.n,
+                      s.wilson.lo, s.wilson.hi);
+        const std::string ert = Short(s.ert_cost, "%.4g") + " [" + Short(s.ert_cost_ci.lo, "%.4g") + ", " +
+                                Short(s.ert_cost_ci.hi, "%.4g") + "]";
+        const std::string ert_s = Short(s.ert_s) + " [" + Short(s.ert_s_ci.lo) + ", " + Short(s.ert_s_ci.hi) + "]";
+        md << "| " << c.label << " | " << c.optimizer << " | " << s.n << " | " << s.instances << " | " << succ << " | "
+           << ert << " | " << ert_s << " | " << Short(s.ft.median) << " [" << Short(s.ft.q1) << ", " << Short(s.ft.q3)
+           << "] | " << Short(s.tf.median, "%.4f") << " | " << Short(s.peak.median, "%.3f") << " |\n";
+        tex << LatexEscape(c.label) << " & " << LatexEscape(c.optimizer) << " & " << s.n << " & " << s.instances
+            << " & " << LatexEscape(succ) << " & " << LatexEscape(ert) << " & " << LatexEscape(Short(s.ft.median))
+            << " & " << Short(s.tf.median, "%.4f") << " \\\\\n";
+      }
+      tex << "\\bottomrule\n\\end{tabular}\n\\end{table}\n\n";
+      md << "\n";
+      bool any = false;
+      for (const Test& t : tests)
+        if (t.group == g) {
+          if (!any)
+            md << "Rank-sum tests on verified ft (Mann-Whitney U, normal approximation with tie correction; Holm over "
+                  "this group's pairs):\n\n| a | b | runs a | runs b | U | z | p | p (Holm) |\n|---|---|---:|---:|---:|"
+                  "---:|---:|---:|\n";
+          any = true;
+          md << "| " << t.a << " | " << t.b << " | " << t.na << " | " << t.nb << " | " << Short(t.r.u, "%.1f") << " | "
+             << Short(t.r.z, "%.3f") << " | " << Short(t.r.p) << " | " << Short(t.p_holm) << " |\n";
+        }
+      if (any) md << "\n";
+    }
+    write("summary.md", md.str());
+    write("summary.tex", tex.str());
+  }
+
+  if (!options.figures) return outcome;
+  const std::string script = FindScript(options);
+  if (script.empty()) {
+    outcome.figures_note = "figures skipped: experiments/plots/suite_figures.py not found (set PENDUBENCH_FIGURE_SCRIPT)";
+    return outcome;
+  }
+  if (::access(options.python.c_str(), X_OK) != 0) {
+    outcome.figures_note = "figures skipped: " + options.python + " not found";
+    return outcome;
+  }
+  const std::string check = "'" + options.python + "' -c 'import matplotlib' >/dev/null 2>&1";
+  if (std::system(check.c_str()) != 0) {
+    outcome.figures_note = "figures skipped: matplotlib is not installed for " + options.python;
+    return outcome;
+  }
+  const std::string cmd = "MPLBACKEND=Agg '" + options.python + "' '" + script + "' '" + dir.string() + "'";
+  if (std::system(cmd.c_str()) != 0) {
+    outcome.figures_note = "figures failed: " + cmd;
+    return outcome;
+  }
+  outcome.files.push_back((dir / "figures").string());
+  return outcome;
+}
+
+}  // namespace pendubench

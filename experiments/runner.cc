@@ -1,0 +1,630 @@
+#include "experiments/runner.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <ctime>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "core/objective.h"
+#include "core/problem.h"
+#include "experiments/build_info.h"
+#include "experiments/io.h"
+#include "optimizers/optimizer.h"
+
+namespace pendubench {
+
+const char* const kTraceCsvHeader = "run,rollouts,derivative_rollouts,cost,ft,wall_s";
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Num(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string Now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+std::string Shell(const std::string& cmd) {
+  std::string out;
+  if (FILE* p = popen(cmd.c_str(), "r")) {
+    char buf[256];
+    while (fgets(buf, sizeof buf, p)) out += buf;
+    if (pclose(p) != 0) return "";
+  }
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out;
+}
+
+std::string Join(const std::vector<std::string>& v, char sep) {
+  std::string s;
+  for (size_t i = 0; i < v.size(); ++i) s += (i ? std::string(1, sep) : "") + v[i];
+  return s;
+}
+
+// Appends whole rows with one write() each, so a kill leaves at most one truncated last line.
+class AppendFile {
+ public:
+  explicit AppendFile(const std::string& path) : path_(path) {
+    fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw std::runtime_error("cannot open " + path + " for appending");
+  }
+  ~AppendFile() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  void Write(const std::string& s) {
+    size_t off = 0;
+    while (off < s.size()) {
+      const ssize_t n = ::write(fd_, s.data() + off, s.size() - off);
+      if (n < 0) throw std::runtime_error("cannot write " + path_);
+      off += static_cast<size_t>(n);
+    }
+  }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
+int RunIndexOf(const std::string& line) {
+  const size_t comma = line.find(',');
+  try {
+    return std::stoi(line.substr(0, comma));
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+// The complete lines of a CSV file (ending in '\n'); the header first.
+std::vector<std::string> CompleteLines(const std::string& path) {
+  const std::string text = ReadFile(path);
+  std::vector<std::string> lines;
+  size_t pos = 0;
+  while (true) {
+    const size_t nl = text.find('\n', pos);
+    if (nl == std::string::npos) break;  // a truncated last line is dropped
+    lines.push_back(text.substr(pos, nl - pos));
+    pos = nl + 1;
+  }
+  return lines;
+}
+
+// Rows sorted by run index, stable (a run's trace rows keep their order).
+std::string SortedFile(const std::string& header, std::vector<std::string> rows) {
+  std::stable_sort(rows.begin(), rows.end(),
+                   [](const std::string& a, const std::string& b) { return RunIndexOf(a) < RunIndexOf(b); });
+  std::string out = header + "\n";
+  for (const auto& r : rows) out += r + "\n";
+  return out;
+}
+
+std::string OneLine(std::string s) {
+  for (char& c : s)
+    if (c == '\n' || c == '\r') c = ' ';
+  return s;
+}
+
+bool IsError(const std::string& status) {
+  return status == "backend_error" || status == "numerical_failure" || status == "invalid_options";
+}
+
+// Progress on stderr: a redrawn bar on a terminal, a plain line every 10% or 10 s otherwise.
+class Progress {
+ public:
+  Progress(int total, bool enabled) : total_(total), enabled_(enabled), tty_(::isatty(2)) {}
+  void Add(bool unsuccessful, bool error) {
+    ++done_;
+    unsuccessful_ += unsuccessful;
+    errors_ += error;
+    if (!enabled_ || total_ == 0) return;
+    const double t = Elapsed();
+    if (tty_) {
+      if (t - last_ < 0.1 && done_ < total_) return;
+      last_ = t;
+      const int width = 30, fill = width * done_ / total_;
+      std::string bar(fill, '=');
+      bar.resize(width, ' ');
+      std::fprintf(stderr, "\r[%s] %d/%d  unsuccessful %d  errors %d  %s\x1b[K", bar.c_str(), done_, total_,
+                   unsuccessful_, errors_, Eta(t).c_str());
+      if (done_ == total_) std::fprintf(stderr, "\n");
+    } else {
+      const int bucket = 10 * done_ / total_;
+      if (bucket == bucket_ && t - last_ < 10 && done_ < total_) return;
+      bucket_ = bucket;
+      last_ = t;
+      std::fprintf(stderr, "progress %d/%d runs  unsuccessful %d  errors %d  elapsed %.0f s  %s\n", done_, total_,
+                   unsuccessful_, errors_, t, Eta(t).c_str());
+    }
+    std::fflush(stderr);
+  }
+  void Interrupted() {
+    if (enabled_) std::fprintf(stderr, "%sinterrupted: finishing the running runs, starting no new ones\n", tty_ ? "\n" : "");
+  }
+
+ private:
+  double Elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+  std::string Eta(double t) const {
+    if (done_ == 0) return "ETA ?";
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "ETA %.0f s", t / done_ * (total_ - done_));
+    return buf;
+  }
+  int total_, done_ = 0, unsuccessful_ = 0, errors_ = 0;
+  bool enabled_, tty_;
+  int bucket_ = 0;
+  double last_ = 0;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+struct RunRows {
+  std::string run_row;
+  std::string trace_rows;
+  bool success = false, error = false;
+};
+
+RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
+  const SuiteInstance& inst = suite.instances[spec.instance];
+  const OptimizerVariant& var = suite.variants[spec.variant];
+  const Case& c = inst.problem_case;
+  std::vector<std::string> f = {std::to_string(spec.index), suite.name, inst.group, inst.family,
+                                std::to_string(inst.instance), var.label, var.optimizer,
+                                std::to_string(spec.repetition), std::to_string(spec.seed),
+                                std::to_string(c.layout.num_free()), Num(c.eps0)};
+  RunRows out;
+  std::string status, message;
+  std::vector<std::string> values;  // from ft to backend_code, filled on a normal finish
+  double wall_s = 0, cpu_s = 0;
+  try {
+    const SteeringProblem problem(c);
+    const std::unique_ptr<Optimizer> optimizer = MakeOptimizer(var.optimizer, var.options);
+    Objective objective(problem, Budget{suite.max_cost, suite.max_wall_s, c.eps0}, nullptr);
+    RunContext run;
+    run.seed = spec.seed;
+    if (var.random_start) {
+      std::mt19937_64 rng(HashStrings({"start", std::to_string(spec.seed)}));
+      const Bounds b = problem.bounds();
+      std::vector<double> x(b.lower.size());
+      for (size_t j = 0; j < x.size(); ++j) x[j] = b.lower[j] + Uniform01(rng()) * (b.upper[j] - b.lower[j]);
+      run.start = x;
+    }
+    const Result r = optimizer->Minimize(objective, run);
+    objective.CloseTrace();
+    status = ToString(r.status);
+    message = r.message;
+    wall_s = r.wall_s;
+    cpu_s = r.cpu_s;
+    out.success = r.success;
+    const bool have = !r.theta.empty();
+    const TerminalReport& v = r.verified;
+    values = {r.success ? "1" : "0",     have ? Num(r.ft) : "",       have ? Num(v.ft) : "",
+              have ? Num(v.err_q1) : "", have ? Num(v.err_q2) : "",   have ? Num(v.x.dq1) : "",
+              have ? Num(v.x.dq2) : "",  have ? Num(v.tf_s) : ""};
+    const std::vector<double> full = have ? c.layout.FullValues(r.theta) : std::vector<double>();
+    const int d = c.layout.harmonics();
+    auto at = [&](int j) { return have ? Num(full[j]) : std::string(); };
+    values.push_back(at(0));
+    for (int i = 0; i < max_harmonics; ++i) values.push_back(i < d ? at(1 + i) : "");
+    for (int i = 0; i < max_harmonics; ++i) values.push_back(i < d ? at(1 + d + i) : "");
+    values.insert(values.end(), {std::to_string(r.rollouts), std::to_string(r.derivative_rollouts),
+                                 std::to_string(r.cost), have ? Num(v.peak_torque_nm) : "",
+                                 have ? Num(v.effort) : "", std::to_string(r.backend_code)});
+    for (const TracePoint& p : objective.trace())
+      out.trace_rows += std::to_string(spec.index) + "," + std::to_string(p.rollouts) + "," +
+                        std::to_string(p.derivative_rollouts) + "," + std::to_string(p.cost) + "," + Num(p.ft) +
+                        "," + Num(p.wall_s) + "\n";
+  } catch (const std::exception& e) {  // the sweep goes on; the row says what happened
+    status = "backend_error";
+    message = std::string("exception: ") + e.what();
+    values.assign(8 + 1 + 2 * max_harmonics + 6, "");
+    values[0] = "0";
+    out.trace_rows.clear();
+  }
+  out.error = IsError(status);
+  f.push_back(status);
+  f.insert(f.end(), values.begin(), values.end());
+  f.push_back(CsvField(OneLine(message)));
+  f.push_back(Num(wall_s));
+  f.push_back(Num(cpu_s));
+  out.run_row = Join(f, ',') + "\n";
+  return out;
+}
+
+int MaxHarmonics(const Suite& suite) {
+  int d = 1;
+  for (const SuiteInstance& s : suite.instances) d = std::max(d, s.problem_case.layout.harmonics());
+  return d;
+}
+
+nlohmann::json Manifest(const Suite& suite, const RunnerOptions& o, const std::string& start, int total_runs) {
+  nlohmann::json m;
+  const BuildInfo& b = GetBuildInfo();
+  std::string dir = fs::path(suite.path).parent_path().string();
+  if (dir.empty()) dir = ".";
+  const std::string git = Shell("git -C '" + dir + "' rev-parse HEAD 2>/dev/null");
+  char host[256] = "";
+  ::gethostname(host, sizeof host - 1);
+  m["suite"] = {{"path", suite.path}, {"name", suite.name}, {"sha256", suite.sha256}, {"description", suite.description}};
+  m["git_commit"] = git.empty() ? nlohmann::json(nullptr) : nlohmann::json(git);
+  if (!git.empty()) m["git_dirty"] = !Shell("git -C '" + dir + "' status --porcelain 2>/dev/null").empty();
+  m["build"] = {{"version", b.version}, {"compiler", b.compiler}, {"flags", b.flags}, {"build_type", b.build_type},
+                {"libraries", b.libraries}};
+  m["host"] = host;
+  m["command"] = o.command_line;
+  m["start_time"] = start;
+  m["end_time"] = nullptr;
+  m["shard"] = o.shard.ToString();
+  m["jobs"] = o.jobs;
+  m["budget"] = {{"max_cost", suite.max_cost}, {"max_wall_s", suite.max_wall_s}};
+  m["targets"] = suite.targets;
+  m["bootstrap"] = suite.bootstrap;
+  m["repetitions"] = suite.repetitions;
+  m["instances"] = suite.instances.size();
+  m["variants"] = nlohmann::json::array();
+  for (const OptimizerVariant& v : suite.variants)
+    m["variants"].push_back({{"label", v.label}, {"optimizer", v.optimizer}, {"options", v.options},
+                             {"start", v.random_start ? "random" : "default"}});
+  m["runs"] = {{"suite_total", total_runs}};
+  return m;
+}
+
+// The scheduler: parallel runs to anyone; serial-only runs one at a time.
+class Scheduler {
+ public:
+  Scheduler(std::deque<RunSpec> parallel, std::deque<RunSpec> serial, const std::atomic<bool>* stop)
+      : parallel_(std::move(parallel)), serial_(std::move(serial)), stop_(stop) {}
+  // False when nothing is left (or a stop was requested).
+  bool Next(RunSpec* spec, bool* serial) {
+    std::unique_lock<std::mutex> lock(mu_);
+    while (true) {
+      if (stop_ && stop_->load()) return false;
+      if (!serial_.empty() && !serial_running_) {
+        *spec = serial_.front();
+        serial_.pop_front();
+        serial_running_ = true;
+        *serial = true;
+        return true;
+      }
+      if (!parallel_.empty()) {
+        *spec = parallel_.front();
+        parallel_.pop_front();
+        *serial = false;
+        return true;
+      }
+      if (serial_.empty()) return false;
+      cv_.wait_for(lock, std::chrono::milliseconds(200));  // a serial run is going; poll the stop flag
+    }
+  }
+  void Done(bool serial) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (serial) serial_running_ = false;
+    cv_.notify_all();
+  }
+
+ private:
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<RunSpec> parallel_, serial_;
+  bool serial_running_ = false;
+  const std::atomic<bool>* stop_;
+};
+
+}  // namespace
+
+uint64_t RunSeed(const std::string& suite, const std::string& case_name, int instance, const std::string& label,
+                 int repetition) {
+  return HashStrings({suite, case_name, std::to_string(instance), label, std::to_string(repetition)});
+}
+
+std::vector<RunSpec> MakeRunList(const Suite& suite) {
+  std::vector<RunSpec> runs;
+  for (size_t i = 0; i < suite.instances.size(); ++i)
+    for (size_t v = 0; v < suite.variants.size(); ++v)
+      for (int r = 0; r < suite.repetitions; ++r) {
+        RunSpec s;
+        s.index = static_cast<int>(runs.size());
+        s.instance = static_cast<int>(i);
+        s.variant = static_cast<int>(v);
+        s.repetition = r;
+        s.seed = RunSeed(suite.name, suite.instances[i].family, suite.instances[i].instance, suite.variants[v].label, r);
+        runs.push_back(s);
+      }
+  return runs;
+}
+
+Shard ParseShard(const std::string& text) {
+  Shard s;
+  int k = 0, n = 0;
+  char extra = 0;
+  if (std::sscanf(text.c_str(), "%d/%d%c", &k, &n, &extra) != 2 || n < 1 || k < 1 || k > n)
+    throw std::invalid_argument("--shard '" + text + "': expected K/N with 1 <= K <= N (e.g. 3/10)");
+  s.k = k;
+  s.n = n;
+  return s;
+}
+
+std::vector<std::string> RunsCsvHeader(const Suite& suite) {
+  std::vector<std::string> h = {"run",        "suite",   "group",  "case",   "instance", "label",  "optimizer",
+                                "repetition", "seed",    "dimension", "eps0", "status",  "success", "ft",
+                                "verified_ft", "err_q1", "err_q2", "dq1",    "dq2",      "tf_s",   "w"};
+  const int d = MaxHarmonics(suite);
+  for (int i = 1; i <= d; ++i) h.push_back("A" + std::to_string(i));
+  for (int i = 1; i <= d; ++i) h.push_back("phi" + std::to_string(i));
+  for (const char* c : {"rollouts", "derivative_rollouts", "cost", "peak_torque_nm", "effort", "backend_code", "message",
+                        "wall_s", "cpu_s"})
+    h.push_back(c);
+  return h;
+}
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos && !s.empty() && s.front() != ' ') return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::vector<std::string> SplitCsvLine(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  bool quoted = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') cur += '"', ++i;
+      else if (c == '"') quoted = false;
+      else cur += c;
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+int CsvTable::Column(const std::string& name) const {
+  for (size_t i = 0; i < header.size(); ++i)
+    if (header[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+CsvTable ReadCsv(const std::string& path) {
+  CsvTable t;
+  const std::vector<std::string> lines = CompleteLines(path);
+  if (lines.empty()) throw std::runtime_error(path + ": empty file (no header)");
+  t.header = SplitCsvLine(lines[0]);
+  for (size_t i = 1; i < lines.size(); ++i) {
+    if (lines[i].empty()) continue;
+    auto row = SplitCsvLine(lines[i]);
+    if (row.size() != t.header.size())
+      throw std::runtime_error(path + ":" + std::to_string(i + 1) + ": " + std::to_string(row.size()) +
+                               " fields, the header has " + std::to_string(t.header.size()));
+    t.rows.push_back(std::move(row));
+  }
+  return t;
+}
+
+SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const fs::path dir(options.out_dir);
+  const std::string runs_path = (dir / "runs.csv").string(), trace_path = (dir / "trace.csv").string(),
+                    manifest_path = (dir / "manifest.json").string();
+  const std::string header = Join(RunsCsvHeader(suite), ',');
+  const std::vector<RunSpec> all = MakeRunList(suite);
+  std::vector<RunSpec> mine;
+  for (const RunSpec& r : all)
+    if (options.shard.Takes(r.index)) mine.push_back(r);
+
+  SweepOutcome outcome;
+  outcome.shard_runs = static_cast<int>(mine.size());
+  std::set<int> done;
+  std::string start_time = Now();
+  const bool have_runs = fs::exists(runs_path);
+  if (have_runs && !options.resume)
+    throw std::invalid_argument(runs_path + " exists: pass --resume to continue that sweep, or choose another --out");
+  if (options.resume && have_runs) {
+    if (!fs::exists(manifest_path))
+      throw std::invalid_argument(manifest_path + ": missing; cannot check that runs.csv belongs to this suite");
+    nlohmann::json m;
+    try {
+      m = nlohmann::json::parse(ReadFile(manifest_path));
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(manifest_path + ": unreadable (" + std::string(e.what()) + ")");
+    }
+    const std::string hash = m.value("/suite/sha256"_json_pointer, std::string());
+    if (hash != suite.sha256)
+      throw std::invalid_argument("--resume: " + manifest_path + " was written for a suite file with SHA-256 " + hash +
+                                  ", but " + suite.path + " now has " + suite.sha256 +
+                                  "; the suite changed, so run it into a new --out folder");
+    if (m.value("shard", std::string()) != options.shard.ToString())
+      throw std::invalid_argument("--resume: " + manifest_path + " is for shard " + m.value("shard", std::string()) +
+                                  ", not " + options.shard.ToString());
+    start_time = m.value("start_time", start_time);
+    // Keep the complete rows of this shard's runs, once each; rewrite without a truncated tail.
+    const std::vector<std::string> lines = CompleteLines(runs_path);
+    if (lines.empty() || lines[0] != header)
+      throw std::invalid_argument("--resume: " + runs_path + " has a different header than this suite's");
+    std::vector<std::string> keep;
+    const size_t fields = RunsCsvHeader(suite).size();
+    for (size_t i = 1; i < lines.size(); ++i) {
+      const int idx = RunIndexOf(lines[i]);
+      if (idx < 0 || idx >= static_cast<int>(all.size()) || !options.shard.Takes(idx)) continue;
+      if (SplitCsvLine(lines[i]).size() != fields || done.count(idx)) continue;
+      done.insert(idx);
+      keep.push_back(lines[i]);
+    }
+    WriteFileAtomic(runs_path, SortedFile(header, keep));
+    std::vector<std::string> trace_keep;
+    if (fs::exists(trace_path)) {
+      const std::vector<std::string> tl = CompleteLines(trace_path);
+      for (size_t i = 1; i < tl.size(); ++i)
+        if (done.count(RunIndexOf(tl[i])) && SplitCsvLine(tl[i]).size() == 6) trace_keep.push_back(tl[i]);
+    }
+    WriteFileAtomic(trace_path, SortedFile(kTraceCsvHeader, trace_keep));
+  } else {
+    fs::create_directories(dir);
+    WriteFileAtomic(runs_path, header + "\n");
+    WriteFileAtomic(trace_path, std::string(kTraceCsvHeader) + "\n");
+  }
+  outcome.already_done = static_cast<int>(done.size());
+  nlohmann::json manifest = Manifest(suite, options, start_time, static_cast<int>(all.size()));
+  manifest["runs"]["shard"] = mine.size();
+  WriteFileAtomic(manifest_path, manifest.dump(2) + "\n");
+
+  std::deque<RunSpec> parallel, serial;
+  for (const RunSpec& r : mine)
+    if (!done.count(r.index)) (suite.variants[r.variant].serial_only ? serial : parallel).push_back(r);
+  const int pending = static_cast<int>(parallel.size() + serial.size());
+  Scheduler scheduler(std::move(parallel), std::move(serial), options.stop);
+  Progress progress(pending, options.progress);
+  AppendFile runs_out(runs_path), trace_out(trace_path);
+  std::mutex write_mu;
+  std::string write_error;
+  const int max_harmonics = MaxHarmonics(suite);
+
+  auto worker = [&] {
+    RunSpec spec;
+    bool is_serial = false;
+    while (scheduler.Next(&spec, &is_serial)) {
+      const RunRows rows = ExecuteRun(suite, spec, max_harmonics);
+      scheduler.Done(is_serial);
+      std::lock_guard<std::mutex> lock(write_mu);
+      try {
+        trace_out.Write(rows.trace_rows);  // the trace first: a run is complete once its row is on disk
+        runs_out.Write(rows.run_row);
+      } catch (const std::exception& e) {
+        write_error = e.what();
+        return;
+      }
+      ++outcome.finished;
+      outcome.unsuccessful += !rows.success;
+      outcome.errors += rows.error;
+      progress.Add(!rows.success, rows.error);
+    }
+  };
+  const int jobs = std::max(1, std::min(options.jobs, std::max(1, pending)));
+  std::vector<std::thread> threads;
+  for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
+  worker();
+  for (std::thread& t : threads) t.join();
+  if (!write_error.empty()) throw std::runtime_error(write_error);
+  outcome.interrupted = options.stop && options.stop->load() && outcome.finished < pending;
+  if (outcome.interrupted) progress.Interrupted();
+
+  // Run-list order, whatever order the workers finished in.
+  {
+    std::vector<std::string> lines = CompleteLines(runs_path);
+    lines.erase(lines.begin());
+    WriteFileAtomic(runs_path, SortedFile(header, lines));
+    std::vector<std::string> tl = CompleteLines(trace_path);
+    tl.erase(tl.begin());
+    WriteFileAtomic(trace_path, SortedFile(kTraceCsvHeader, tl));
+  }
+  outcome.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  manifest["end_time"] = Now();
+  manifest["interrupted"] = outcome.interrupted;
+  manifest["runs"]["completed"] = outcome.already_done + outcome.finished;
+  manifest["runs"]["this_invocation"] = outcome.finished;
+  manifest["sweep_wall_s"] = outcome.wall_s;
+  WriteFileAtomic(manifest_path, manifest.dump(2) + "\n");
+  return outcome;
+}
+
+void MergeRuns(const std::vector<std::string>& dirs, const std::string& out_dir) {
+  if (dirs.empty()) throw std::invalid_argument("merge: give at least one folder");
+  const fs::path out(out_dir);
+  if (fs::exists(out / "runs.csv"))
+    throw std::invalid_argument("merge: " + (out / "runs.csv").string() + " exists; choose an empty --out folder");
+  nlohmann::json first;
+  std::string header;
+  std::vector<std::string> rows, traces;
+  std::map<int, std::string> seen;
+  std::vector<std::string> shards;
+  long completed = 0;
+  for (const std::string& d : dirs) {
+    const fs::path p(d);
+    nlohmann::json m;
+    try {
+      m = nlohmann::json::parse(ReadFile((p / "manifest.json").string()));
+    } catch (const std::exception& e) {
+      throw std::invalid_argument("merge: " + (p / "manifest.json").string() + ": " + e.what());
+    }
+    const std::string hash = m.value("/suite/sha256"_json_pointer, std::string());
+    if (first.is_null()) {
+      first = m;
+    } else if (hash != first.value("/suite/sha256"_json_pointer, std::string())) {
+      throw std::invalid_argument("merge: " + d + " ran a different suite file (SHA-256 " + hash + ") than " + dirs[0]);
+    }
+    shards.push_back(m.value("shard", std::string("?")));
+    std::vector<std::string> lines = CompleteLines((p / "runs.csv").string());
+    if (lines.empty()) throw std::invalid_argument("merge: " + d + "/runs.csv: empty");
+    if (header.empty()) header = lines[0];
+    if (lines[0] != header) throw std::invalid_argument("merge: " + d + "/runs.csv: header differs from " + dirs[0]);
+    for (size_t i = 1; i < lines.size(); ++i) {
+      const int idx = RunIndexOf(lines[i]);
+      if (!seen.emplace(idx, d).second)
+        throw std::invalid_argument("merge: run " + std::to_string(idx) + " appears in both " + seen[idx] + " and " + d);
+      rows.push_back(lines[i]);
+      ++completed;
+    }
+    std::vector<std::string> tl = CompleteLines((p / "trace.csv").string());
+    for (size_t i = 1; i < tl.size(); ++i) traces.push_back(tl[i]);
+  }
+  fs::create_directories(out);
+  WriteFileAtomic((out / "runs.csv").string(), SortedFile(header, rows));
+  WriteFileAtomic((out / "trace.csv").string(), SortedFile(kTraceCsvHeader, traces));
+  first["shard"] = "merged";
+  first["merged_from"] = dirs;
+  first["merged_shards"] = shards;
+  first["runs"]["completed"] = completed;
+  first["runs"].erase("shard");
+  first["runs"].erase("this_invocation");
+  const long total = first.value("/runs/suite_total"_json_pointer, 0L);
+  if (completed < total)
+    std::cerr << "merge: " << completed << " of " << total << " runs present (" << total - completed << " missing)\n";
+  WriteFileAtomic((out / "manifest.json").string(), first.dump(2) + "\n");
+}
+
+}  // namespace pendubench

@@ -1,0 +1,429 @@
+#include "experiments/suite.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "optimizers/optimizer.h"
+
+namespace pendubench {
+namespace {
+
+std::string Fmt(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+std::string Join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+bool IsId(const std::string& s) {
+  return !s.empty() &&
+         s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") == std::string::npos;
+}
+
+// A table with its dotted key prefix and the file it came from, for messages.
+class Node {
+ public:
+  Node(const toml::table& t, std::string prefix, const std::string& file) : t_(t), prefix_(std::move(prefix)), file_(file) {}
+
+  std::string Key(const std::string& k) const { return prefix_.empty() ? k : prefix_ + "." + k; }
+  [[noreturn]] void Fail(const std::string& k, const std::string& what) const {
+    throw std::invalid_argument(file_ + ": " + Key(k) + ": " + what);
+  }
+  void AllowOnly(const std::vector<std::string>& allowed) const {
+    for (const auto& [key, node] : t_) {
+      const std::string name(key.str());
+      if (std::find(allowed.begin(), allowed.end(), name) == allowed.end())
+        Fail(name, "unknown key; allowed" + (prefix_.empty() ? std::string() : " in " + prefix_) + ": " + Join(allowed));
+    }
+  }
+  const toml::node* Get(const std::string& k) const { return t_.get(k); }
+  bool Has(const std::string& k) const { return t_.contains(k); }
+
+  std::optional<std::string> OptString(const std::string& k) const {
+    const toml::node* n = Get(k);
+    if (!n) return std::nullopt;
+    if (!n->is_string()) Fail(k, "must be a string");
+    return std::string(n->as_string()->get());
+  }
+  std::string Id(const std::string& k) const {
+    const auto s = OptString(k);
+    if (!s) Fail(k, "missing; required: an id of letters, digits, '_', '-' or '.'");
+    if (!IsId(*s)) Fail(k, "must be an id of letters, digits, '_', '-' or '.', got \"" + *s + "\"");
+    return *s;
+  }
+  std::string Choice(const std::string& k, const std::vector<std::string>& choices, const std::string& def) const {
+    const auto s = OptString(k);
+    if (!s) return def;
+    if (std::find(choices.begin(), choices.end(), *s) == choices.end())
+      Fail(k, "\"" + *s + "\" is not allowed; allowed: " + Join(choices));
+    return *s;
+  }
+  std::optional<int64_t> OptInt(const std::string& k, int64_t lo, int64_t hi) const {
+    const toml::node* n = Get(k);
+    if (!n) return std::nullopt;
+    if (!n->is_integer()) Fail(k, "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    const int64_t v = n->as_integer()->get();
+    if (v < lo || v > hi)
+      Fail(k, "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
+    return v;
+  }
+  std::optional<double> OptNumber(const std::string& k, double lo, bool lo_open, const std::string& rule) const {
+    const toml::node* n = Get(k);
+    if (!n) return std::nullopt;
+    std::optional<double> v;
+    if (n->is_integer()) v = static_cast<double>(n->as_integer()->get());
+    else if (n->is_floating_point()) v = n->as_floating_point()->get();
+    if (!v || !std::isfinite(*v) || *v < lo || (lo_open && *v == lo)) Fail(k, "must be " + rule);
+    return v;
+  }
+  std::optional<std::array<double, 2>> OptRange(const std::string& k) const {
+    const toml::node* n = Get(k);
+    if (!n) return std::nullopt;
+    const toml::array* a = n->as_array();
+    std::array<double, 2> r{};
+    bool ok = a && a->size() == 2;
+    for (size_t i = 0; ok && i < 2; ++i) {
+      const toml::node& e = *a->get(i);
+      if (e.is_integer()) r[i] = static_cast<double>(e.as_integer()->get());
+      else if (e.is_floating_point()) r[i] = e.as_floating_point()->get();
+      else ok = false;
+      ok = ok && std::isfinite(r[i]);
+    }
+    if (!ok || !(r[0] <= r[1])) Fail(k, "must be [lo, hi], two finite numbers with lo <= hi");
+    return r;
+  }
+  std::optional<Node> OptTable(const std::string& k) const {
+    const toml::node* n = Get(k);
+    if (!n) return std::nullopt;
+    if (!n->is_table()) Fail(k, "must be a table");
+    return Node(*n->as_table(), Key(k), file_);
+  }
+  // [[k]]: an array of tables; each element as a Node named k[i].
+  std::vector<Node> Tables(const std::string& k) const {
+    std::vector<Node> out;
+    const toml::node* n = Get(k);
+    if (!n) return out;
+    const toml::array* a = n->as_array();
+    if (!a) Fail(k, "must be an array of tables ([[" + k + "]])");
+    for (size_t i = 0; i < a->size(); ++i) {
+      const toml::table* t = a->get(i)->as_table();
+      if (!t) Fail(k + "[" + std::to_string(i) + "]", "must be a table");
+      out.emplace_back(*t, Key(k) + "[" + std::to_string(i) + "]", file_);
+    }
+    return out;
+  }
+  const toml::table& table() const { return t_; }
+  const std::string& file() const { return file_; }
+
+ private:
+  const toml::table& t_;
+  std::string prefix_;
+  const std::string& file_;
+};
+
+std::string OptionText(const toml::node& n) {
+  if (n.is_string()) return std::string(n.as_string()->get());
+  if (n.is_integer()) return std::to_string(n.as_integer()->get());
+  if (n.is_floating_point()) return Fmt(n.as_floating_point()->get());
+  if (n.is_boolean()) return n.as_boolean()->get() ? "true" : "false";
+  return {};
+}
+
+double Draw(std::mt19937_64& rng, const std::array<double, 2>& r) { return r[0] + Uniform01(rng()) * (r[1] - r[0]); }
+
+// Instances of one [[generators]] entry.
+std::vector<SuiteInstance> Generate(const Node& g, const std::vector<SuiteInstance>& listed, const std::string& suite_dir) {
+  const std::string kind = g.Choice("kind", {"random_target", "random_start", "model_variation"}, "");
+  if (kind.empty()) g.Fail("kind", "missing; allowed: random_target, random_start, model_variation");
+  std::vector<std::string> allowed = {"kind", "name", "base", "instances", "seed", "group"};
+  if (kind == "random_target") allowed.insert(allowed.end(), {"target", "q1", "q2", "radius", "direction", "elbow"});
+  if (kind == "random_start") allowed.insert(allowed.end(), {"q1", "q2"});
+  if (kind == "model_variation") allowed.insert(allowed.end(), {"relative"});
+  g.AllowOnly(allowed);
+  const std::string name = g.Id("name");
+  const auto base_name = g.OptString("base");
+  if (!base_name) g.Fail("base", "missing; required: the name of a listed case or a case file");
+  Case base;
+  bool found = false;
+  for (const SuiteInstance& s : listed)
+    if (s.problem_case.name == *base_name) base = s.problem_case, found = true;
+  if (!found) {
+    const std::filesystem::path p = std::filesystem::path(suite_dir) / *base_name;
+    if (!std::filesystem::is_regular_file(p))
+      g.Fail("base", "\"" + *base_name + "\" is neither a listed case's name nor a case file (relative to the suite)");
+    try {
+      base = LoadCase(p.string());
+    } catch (const std::invalid_argument& e) {
+      g.Fail("base", e.what());
+    }
+  }
+  const int n = static_cast<int>(g.OptInt("instances", 1, 100000).value_or(0));
+  if (n == 0) g.Fail("instances", "missing; required: an integer >= 1");
+  const uint64_t seed = static_cast<uint64_t>(g.OptInt("seed", 0, INT64_MAX).value_or(1));
+  const std::string group = g.OptString("group").value_or(name);
+  std::mt19937_64 rng(HashStrings({"generator", name, std::to_string(seed)}));
+  const PendubotModel model(base.model);
+  const double pi = M_PI;
+
+  std::vector<SuiteInstance> out;
+  if (kind == "random_target") {
+    const std::string target = g.Choice("target", {"angles", "tip"}, "angles");
+    if (target == "angles") {
+      for (const char* k : {"radius", "direction", "elbow"})
+        if (g.Has(k)) g.Fail(k, "only allowed with target = \"tip\"");
+    } else {
+      for (const char* k : {"q1", "q2"})
+        if (g.Has(k)) g.Fail(k, "only allowed with target = \"angles\" (or kind = \"random_start\")");
+    }
+    const auto q1 = g.OptRange("q1").value_or(std::array<double, 2>{-pi, pi});
+    const auto q2 = g.OptRange("q2").value_or(std::array<double, 2>{-pi, pi});
+    const double l1 = base.model.l1, l2 = base.model.l2;
+    const double r_min = std::abs(l1 - l2), r_max = l1 + l2;
+    const auto radius = g.OptRange("radius").value_or(
+        std::array<double, 2>{r_min + 0.05 * (r_max - r_min), r_max - 0.05 * (r_max - r_min)});
+    if (radius[0] < r_min || radius[1] > r_max)
+      g.Fail("radius", "must lie inside the reachable annulus [" + Fmt(r_min) + ", " + Fmt(r_max) + "] m of the base model");
+    const auto direction = g.OptRange("direction").value_or(std::array<double, 2>{-pi, pi});
+    const std::string elbow = g.Choice("elbow", {"positive", "negative", "random"}, "random");
+    for (int k = 1; k <= n; ++k) {
+      Case c = base;
+      if (target == "angles") {
+        c.target.q1 = Draw(rng, q1);
+        c.target.q2 = Draw(rng, q2);
+      } else {
+        const double r = Draw(rng, radius), a = Draw(rng, direction);
+        const double u = Uniform01(rng());
+        const auto branches = model.InverseKinematics(Tip{r * std::sin(a), r * std::cos(a)});
+        const int b = elbow == "positive" ? 0 : elbow == "negative" ? 1 : (u < 0.5 ? 0 : 1);
+        c.target = branches[b];
+      }
+      out.push_back({group, name, k, std::move(c)});
+    }
+  } else if (kind == "random_start") {
+    const auto q1 = g.OptRange("q1").value_or(std::array<double, 2>{-pi, pi});
+    const auto q2 = g.OptRange("q2").value_or(std::array<double, 2>{-pi, pi});
+    for (int k = 1; k <= n; ++k) {
+      Case c = base;
+      c.start = State<double>{Draw(rng, q1), Draw(rng, q2), 0.0, 0.0};
+      out.push_back({group, name, k, std::move(c)});
+    }
+  } else {
+    const double rel = g.OptNumber("relative", 0, true, "a number in (0, 1)").value_or(0.1);
+    if (rel >= 1) g.Fail("relative", "must be a number in (0, 1)");
+    for (int k = 1; k <= n; ++k) {
+      Case c = base;
+      bool ok = false;
+      for (int attempt = 0; attempt < 1000 && !ok; ++attempt) {
+        c.model.a1 = base.model.a1 * (1 + rel * (2 * Uniform01(rng()) - 1));
+        c.model.a2 = base.model.a2 * (1 + rel * (2 * Uniform01(rng()) - 1));
+        c.model.a3 = base.model.a3 * (1 + rel * (2 * Uniform01(rng()) - 1));
+        ok = c.model.a2 > 0 && c.model.a1 * c.model.a2 > c.model.a3 * c.model.a3;
+      }
+      if (!ok) g.Fail("relative", "no variation with a1 a2 > a3^2 found in 1000 draws; use a smaller value");
+      out.push_back({group, name, k, std::move(c)});
+    }
+  }
+  for (SuiteInstance& s : out) {
+    s.problem_case.name = name + "#" + std::to_string(s.instance);
+    s.problem_case.source = base.source + " (" + kind + " " + name + "#" + std::to_string(s.instance) + ")";
+    s.problem_case.notes.push_back("ours: generated by the suite's " + kind + " generator '" + name + "', seed " +
+                                   std::to_string(seed) + ", instance " + std::to_string(s.instance));
+  }
+  return out;
+}
+
+}  // namespace
+
+uint64_t HashStrings(const std::vector<std::string>& parts) {
+  uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a 64
+  for (const std::string& p : parts) {
+    for (unsigned char ch : p) h = (h ^ ch) * 0x100000001b3ULL;
+    h = (h ^ 0x1fU) * 0x100000001b3ULL;  // unit separator: ("ab","c") != ("a","bc")
+  }
+  h += 0x9e3779b97f4a7c15ULL;  // SplitMix64 finaliser
+  h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  h = (h ^ (h >> 27)) * 0x94d049bb133111ebULL;
+  return h ^ (h >> 31);
+}
+
+std::string Sha256Hex(const std::string& bytes) {
+  static const uint32_t k[64] = {
+      0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4, 0xab1c5ed5, 0xd807aa98,
+      0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe, 0x9bdc06a7, 0xc19bf174, 0xe49b69c1, 0xefbe4786,
+      0x0fc19dc6, 0x240ca1cc, 0x2de92c6f, 0x4a7484aa, 0x5cb0a9dc, 0x76f988da, 0x983e5152, 0xa831c66d, 0xb00327c8,
+      0xbf597fc7, 0xc6e00bf3, 0xd5a79147, 0x06ca6351, 0x14292967, 0x27b70a85, 0x2e1b2138, 0x4d2c6dfc, 0x53380d13,
+      0x650a7354, 0x766a0abb, 0x81c2c92e, 0x92722c85, 0xa2bfe8a1, 0xa81a664b, 0xc24b8b70, 0xc76c51a3, 0xd192e819,
+      0xd6990624, 0xf40e3585, 0x106aa070, 0x19a4c116, 0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a,
+      0x5b9cca4f, 0x682e6ff3, 0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7,
+      0xc67178f2};
+  uint32_t h[8] = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a, 0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
+  std::string m = bytes;
+  const uint64_t bits = static_cast<uint64_t>(bytes.size()) * 8;
+  m.push_back(static_cast<char>(0x80));
+  while (m.size() % 64 != 56) m.push_back(0);
+  for (int i = 7; i >= 0; --i) m.push_back(static_cast<char>((bits >> (8 * i)) & 0xff));
+  auto rotr = [](uint32_t x, int n) { return (x >> n) | (x << (32 - n)); };
+  for (size_t off = 0; off < m.size(); off += 64) {
+    uint32_t w[64];
+    for (int i = 0; i < 16; ++i)
+      w[i] = (uint32_t(uint8_t(m[off + 4 * i])) << 24) | (uint32_t(uint8_t(m[off + 4 * i + 1])) << 16) |
+             (uint32_t(uint8_t(m[off + 4 * i + 2])) << 8) | uint32_t(uint8_t(m[off + 4 * i + 3]));
+    for (int i = 16; i < 64; ++i) {
+      const uint32_t s0 = rotr(w[i - 15], 7) ^ rotr(w[i - 15], 18) ^ (w[i - 15] >> 3);
+      const uint32_t s1 = rotr(w[i - 2], 17) ^ rotr(w[i - 2], 19) ^ (w[i - 2] >> 10);
+      w[i] = w[i - 16] + s0 + w[i - 7] + s1;
+    }
+    uint32_t a = h[0], b = h[1], c = h[2], d = h[3], e = h[4], f = h[5], g = h[6], hh = h[7];
+    for (int i = 0; i < 64; ++i) {
+      const uint32_t t1 = hh + (rotr(e, 6) ^ rotr(e, 11) ^ rotr(e, 25)) + ((e & f) ^ (~e & g)) + k[i] + w[i];
+      const uint32_t t2 = (rotr(a, 2) ^ rotr(a, 13) ^ rotr(a, 22)) + ((a & b) ^ (a & c) ^ (b & c));
+      hh = g, g = f, f = e, e = d + t1, d = c, c = b, b = a, a = t1 + t2;
+    }
+    h[0] += a, h[1] += b, h[2] += c, h[3] += d, h[4] += e, h[5] += f, h[6] += g, h[7] += hh;
+  }
+  char out[65];
+  for (int i = 0; i < 8; ++i) std::snprintf(out + 8 * i, 9, "%08x", h[i]);
+  return std::string(out, 64);
+}
+
+Suite LoadSuite(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::invalid_argument(path + ": cannot open the suite file");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  const std::string bytes = buf.str();
+  toml::table table;
+  try {
+    table = toml::parse(bytes, path);
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw std::invalid_argument(path + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) + ": " +
+                                std::string(e.description()));
+  }
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  const Node root(table, "", path);
+  root.AllowOnly({"name", "description", "repetitions", "threads", "output", "eps0", "budget", "statistics", "cases",
+                  "generators", "optimizers"});
+  Suite s;
+  s.path = path;
+  s.sha256 = Sha256Hex(bytes);
+  s.name = root.Id("name");
+  s.description = root.OptString("description").value_or("");
+  s.repetitions = static_cast<int>(root.OptInt("repetitions", 1, 1000000).value_or(1));
+  s.threads = static_cast<int>(root.OptInt("threads", 1, 1024).value_or(1));
+  s.output = root.OptString("output").value_or("results/" + s.name);
+  if (s.output.empty()) root.Fail("output", "must be a non-empty folder path");
+  s.eps0 = root.OptNumber("eps0", 0, true, "a number > 0");
+
+  const auto budget = root.OptTable("budget");
+  if (!budget) root.Fail("budget", "missing; required: [budget] with max_cost (rollouts) and/or max_wall_s");
+  budget->AllowOnly({"max_cost", "max_wall_s"});
+  s.max_cost = budget->OptInt("max_cost", 0, INT64_MAX).value_or(0);
+  s.max_wall_s = budget->OptNumber("max_wall_s", 0, false, "a number >= 0 (seconds; 0: none)").value_or(0);
+  if (s.max_cost == 0 && s.max_wall_s == 0) budget->Fail("max_cost", "give max_cost > 0 and/or max_wall_s > 0 (a run must stop)");
+
+  // Cases, then generators (which may name a listed case as their base).
+  std::set<std::string> names;
+  for (const Node& c : root.Tables("cases")) {
+    c.AllowOnly({"file", "inline", "group"});
+    Case loaded;
+    if (c.Has("file") == c.Has("inline")) c.Fail("file", "give exactly one of file = \"...\" and inline = { ... }");
+    try {
+      if (c.Has("file")) {
+        loaded = LoadCase((std::filesystem::path(dir) / *c.OptString("file")).string());
+      } else {
+        const toml::table* t = c.Get("inline")->as_table();
+        if (!t) c.Fail("inline", "must be a table (a case, as in a case file)");
+        loaded = ParseCase(*t, path + ": " + c.Key("inline"));
+      }
+    } catch (const CaseError& e) {
+      if (c.Has("inline")) throw std::invalid_argument(e.what());
+      c.Fail("file", e.what());
+    }
+    if (!names.insert(loaded.name).second) c.Fail("file", "case name \"" + loaded.name + "\" appears twice in the suite");
+    const std::string group = c.OptString("group").value_or(loaded.name);
+    const std::string family = loaded.name;
+    s.instances.push_back({group, family, 0, std::move(loaded)});
+  }
+  const std::vector<SuiteInstance> listed = s.instances;
+  for (const Node& g : root.Tables("generators")) {
+    for (SuiteInstance& inst : Generate(g, listed, dir)) {
+      if (!names.insert(inst.problem_case.name).second)
+        g.Fail("name", "instance name \"" + inst.problem_case.name + "\" appears twice in the suite");
+      s.instances.push_back(std::move(inst));
+    }
+  }
+  if (s.instances.empty()) root.Fail("cases", "the suite has no case: give [[cases]] and/or [[generators]]");
+  if (s.eps0)
+    for (SuiteInstance& inst : s.instances) inst.problem_case.eps0 = *s.eps0;
+
+  std::set<std::string> labels;
+  for (const Node& o : root.Tables("optimizers")) {
+    o.AllowOnly({"label", "name", "options", "start"});
+    OptimizerVariant v;
+    v.optimizer = o.OptString("name").value_or("");
+    if (v.optimizer.empty()) o.Fail("name", "missing; required: a registered optimizer (see `pendubench optimizers`)");
+    v.label = o.Has("label") ? o.Id("label") : v.optimizer;
+    if (!labels.insert(v.label).second) o.Fail("label", "\"" + v.label + "\" appears twice; labels must be unique");
+    v.random_start = o.Choice("start", {"default", "random"}, "default") == "random";
+    if (const auto opts = o.OptTable("options")) {
+      for (const auto& [key, node] : opts->table()) {
+        const std::string text = OptionText(node);
+        if (text.empty() && !node.is_string())
+          opts->Fail(std::string(key.str()), "must be a string, number or boolean");
+        v.options[std::string(key.str())] = text;
+      }
+    }
+    try {
+      v.serial_only = FindOptimizer(v.optimizer).serial_only;
+    } catch (const OptionError& e) {
+      o.Fail("name", e.what());
+    }
+    try {
+      MakeOptimizer(v.optimizer, v.options);
+    } catch (const std::invalid_argument& e) {
+      o.Fail("options", e.what());
+    }
+    s.variants.push_back(std::move(v));
+  }
+  if (s.variants.empty()) root.Fail("optimizers", "the suite has no optimizer: give [[optimizers]] entries");
+
+  double eps_min = 1e300;
+  for (const SuiteInstance& inst : s.instances) eps_min = std::min(eps_min, inst.problem_case.eps0);
+  const auto st = root.OptTable("statistics");
+  if (st) {
+    st->AllowOnly({"targets", "bootstrap"});
+    s.bootstrap = static_cast<int>(st->OptInt("bootstrap", 1000, 10000000).value_or(1000));
+    if (const toml::node* n = st->Get("targets")) {
+      const toml::array* a = n->as_array();
+      if (!a || a->empty()) st->Fail("targets", "must be a non-empty array of numbers > 0, strictly decreasing");
+      for (size_t i = 0; i < a->size(); ++i) {
+        const auto v = a->get(i)->value<double>();
+        if (!v || !std::isfinite(*v) || *v <= 0 || (!s.targets.empty() && *v >= s.targets.back()))
+          st->Fail("targets", "must be a non-empty array of numbers > 0, strictly decreasing; element " +
+                                   std::to_string(i) + " is not");
+        s.targets.push_back(*v);
+      }
+    }
+  }
+  if (s.targets.empty()) {  // one per decade from 1e2 down to the smallest eps0
+    for (int e = 2; std::pow(10.0, e) > eps_min * (1 + 1e-9); --e) s.targets.push_back(std::pow(10.0, e));
+    s.targets.push_back(eps_min);
+  }
+  return s;
+}
+
+}  // namespace pendubench

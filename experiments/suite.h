@@ -1,0 +1,81 @@
+// Benchmark suites: a TOML file naming the cases (by file or inline), seeded instance generators
+// around a base case, the optimizer variants, the repetitions and one budget for all. Loaded and
+// validated once; every error starts with "FILE: key: " and says what is allowed.
+//
+// Schema (experiments/suites/smoke.toml is a small example):
+//   name = "smoke"                 required id (letters, digits, '_', '-'); enters every run's seed
+//   description = "..."            optional, one line for reports
+//   repetitions = 3                runs per (instance, variant), >= 1
+//   threads = 2                    default for `run --jobs`, >= 1
+//   output = "results/smoke"       default for `run --out`, relative to the working directory
+//   eps0 = 1e-10                   optional: overrides every case's success threshold
+//   [budget]                       max_cost (rollouts, Jacobians n + 1) and/or max_wall_s; one > 0
+//   [statistics]                   targets = [1e2, ..., eps0] strictly decreasing (default: one per
+//                                  decade from 1e2 down to the smallest eps0); bootstrap = 1000 (>= 1000)
+//   [[cases]]                      file = "../cases/case_a.toml" (relative to the suite file) or
+//                                  inline = { name = ..., model = ..., ... } (a case table); group = "..."
+//   [[generators]]                 kind = "random_target" | "random_start" | "model_variation";
+//                                  name (id; instances are NAME#1..NAME#N), base (a listed case's name
+//                                  or a case file), instances (>= 1), seed, group; per kind:
+//       random_target:   target = "angles" (q1 = [lo, hi], q2 = [lo, hi] rad) or "tip" (radius = [lo, hi]
+//                        m inside the reachable annulus, direction = [lo, hi] rad measured from +y,
+//                        elbow = "positive" | "negative" | "random": the sign of q2); start: the base's
+//       random_start:    q1 = [lo, hi], q2 = [lo, hi] rad, at rest; target: the base's
+//       model_variation: relative = 0.1: each of a1, a2, a3 times 1 + relative (2u - 1), redrawn
+//                        until a1 a2 > a3^2
+//   [[optimizers]]                 label (unique id), name (a registered optimizer), options = { ... }
+//                                  (checked by the optimizer's factory), start = "default" | "random"
+//                                  (random: a uniform point of the box from the run's seed, for local methods)
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/case.h"
+#include "optimizers/options.h"
+
+namespace pendubench {
+
+// One problem of the suite: a listed case (instance 0) or a generated instance (1..N).
+struct SuiteInstance {
+  std::string group;      // statistics are aggregated per group
+  std::string family;     // the listed case's or the generator's name
+  int instance = 0;       // 0: a listed case; k >= 1: the generator's k-th instance
+  Case problem_case;      // its name is the family for listed cases and FAMILY#k for generated ones
+};
+
+struct OptimizerVariant {
+  std::string label;      // unique in the suite; enters the seed
+  std::string optimizer;  // registered name
+  OptionMap options;
+  bool random_start = false;  // pass a uniform point of the box as RunContext::start
+  bool serial_only = false;   // from the registry: at most one such run at a time per process
+};
+
+struct Suite {
+  std::string path;         // as given
+  std::string sha256;       // of the file's bytes
+  std::string name, description;
+  std::vector<SuiteInstance> instances;
+  std::vector<OptimizerVariant> variants;
+  int repetitions = 1;
+  long max_cost = 0;        // rollout cost budget per run; 0: none
+  double max_wall_s = 0;    // wall budget per run; 0: none
+  std::optional<double> eps0;  // override of every case's eps0
+  std::vector<double> targets;  // fixed-target statistics, strictly decreasing
+  int bootstrap = 1000;
+  std::string output;
+  int threads = 1;
+};
+
+// Reads, hashes and validates a suite file. Throws std::invalid_argument ("FILE: key: ...").
+Suite LoadSuite(const std::string& path);
+
+// FNV-1a 64 over the bytes, then the SplitMix64 finaliser: stable across platforms.
+uint64_t HashStrings(const std::vector<std::string>& parts);
+// SHA-256 of bytes as 64 lowercase hex digits.
+std::string Sha256Hex(const std::string& bytes);
+
+}  // namespace pendubench
