@@ -1,0 +1,314 @@
+// The runner end to end, through the CLI binary where the process matters (exit codes, kill -9,
+// SIGINT) and in-process where a test optimizer is needed (exceptions, serial-only scheduling).
+#include "experiments/runner.h"
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "experiments/report.h"
+#include "optimizers/optimizer.h"
+
+extern char** environ;
+
+namespace pendubench {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kSmoke = std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/suites/smoke.toml";
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The file without its timing columns (the last `timing` fields of every line).
+std::string WithoutTiming(const fs::path& p, int timing) {
+  std::istringstream in(Slurp(p));
+  std::string line, out;
+  while (std::getline(in, line)) {
+    for (int k = 0; k < timing; ++k) line = line.substr(0, line.rfind(','));
+    out += line + "\n";
+  }
+  return out;
+}
+
+class TempDir {
+ public:
+  TempDir() {
+    path_ = fs::temp_directory_path() / ("pendubench_runner_test_" + std::to_string(::getpid()) + "_" +
+                                         std::to_string(counter_++));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~TempDir() { fs::remove_all(path_); }
+  fs::path operator/(const std::string& s) const { return path_ / s; }
+
+ private:
+  static inline int counter_ = 0;
+  fs::path path_;
+};
+
+pid_t Spawn(const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<std::string> all = {PENDUBENCH_BINARY};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, 2, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = -1;
+  EXPECT_EQ(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+  return pid;
+}
+
+int Wait(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+int Cli(const std::vector<std::string>& args, const fs::path& log) { return Wait(Spawn(args, log)); }
+
+int Lines(const fs::path& p) {
+  const std::string s = Slurp(p);
+  return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
+}
+
+// One unsharded run of the smoke suite with 2 jobs, shared by the tests below.
+class SmokeRun : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir;
+    ASSERT_EQ(Cli({"run", kSmoke, "--jobs", "2", "--out", (*dir_ / "full").string()}, *dir_ / "full.log"), 0)
+        << Slurp(*dir_ / "full.log");
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static fs::path Full() { return *dir_ / "full"; }
+  static void ExpectSameAsFull(const fs::path& d) {
+    EXPECT_EQ(WithoutTiming(d / "runs.csv", 2), WithoutTiming(Full() / "runs.csv", 2));
+    EXPECT_EQ(WithoutTiming(d / "trace.csv", 1), WithoutTiming(Full() / "trace.csv", 1));
+  }
+  static inline TempDir* dir_ = nullptr;
+};
+
+TEST_F(SmokeRun, EveryRunHasOneCompleteRowInRunOrder) {
+  const CsvTable t = ReadCsv((Full() / "runs.csv").string());
+  ASSERT_EQ(t.rows.size(), 16u);
+  for (size_t i = 0; i < t.rows.size(); ++i) EXPECT_EQ(t.rows[i][0], std::to_string(i));
+  EXPECT_EQ(t.header[t.header.size() - 2], "wall_s");
+  const int status = t.Column("status"), w = t.Column("w"), seed = t.Column("seed");
+  for (const auto& r : t.rows) {
+    EXPECT_FALSE(r[w].empty());
+    EXPECT_NE(r[status], "backend_error");
+  }
+  EXPECT_EQ(t.rows[0][seed], std::to_string(RunSeed("smoke", "case_a", 0, "pso", 0)));
+  const std::string manifest = Slurp(Full() / "manifest.json");
+  EXPECT_NE(manifest.find("\"sha256\""), std::string::npos);
+  EXPECT_NE(manifest.find("\"end_time\": \"20"), std::string::npos);
+  EXPECT_NE(manifest.find("\"compiler\""), std::string::npos);
+}
+
+TEST_F(SmokeRun, OneJobGivesTheSameFilesAsTwo) {
+  TempDir d;
+  ASSERT_EQ(Cli({"run", kSmoke, "--jobs", "1", "--quiet", "--out", (d / "one").string()}, d / "log"), 0);
+  ExpectSameAsFull(d / "one");
+}
+
+TEST_F(SmokeRun, ShardedThenMergedEqualsUnsharded) {
+  TempDir d;
+  ASSERT_EQ(Cli({"run", kSmoke, "--jobs", "2", "--quiet", "--shard", "1/2", "--out", (d / "s1").string()}, d / "l1"), 0);
+  ASSERT_EQ(Cli({"run", kSmoke, "--jobs", "2", "--quiet", "--shard", "2/2", "--out", (d / "s2").string()}, d / "l2"), 0);
+  EXPECT_EQ(Lines(d / "s1/runs.csv"), 9);  // header + 8
+  ASSERT_EQ(Cli({"merge", (d / "s2").string(), (d / "s1").string(), "--out", (d / "m").string()}, d / "lm"), 0)
+      << Slurp(d / "lm");
+  ExpectSameAsFull(d / "m");
+  // Merging a shard twice is refused.
+  EXPECT_EQ(Cli({"merge", (d / "s1").string(), (d / "s1").string(), "--out", (d / "m2").string()}, d / "lm2"), 2);
+  EXPECT_NE(Slurp(d / "lm2").find("appears in both"), std::string::npos);
+}
+
+TEST_F(SmokeRun, ResumeAfterATruncatedRowAndLostRows) {
+  TempDir d;
+  fs::copy(Full(), d / "r");
+  // Keep the header and rows 0-5, then half of row 6 (what a kill mid-write could leave).
+  std::istringstream in(Slurp(Full() / "runs.csv"));
+  std::string line, kept;
+  for (int i = 0; i < 7 && std::getline(in, line); ++i) kept += line + "\n";
+  std::getline(in, line);
+  kept += line.substr(0, line.size() / 2);
+  std::ofstream(d / "r/runs.csv", std::ios::trunc) << kept;
+  ASSERT_EQ(Cli({"run", kSmoke, "--jobs", "2", "--quiet", "--resume", "--out", (d / "r").string()}, d / "log"), 0)
+      << Slurp(d / "log");
+  ExpectSameAsFull(d / "r");
+  EXPECT_NE(Slurp(d / "log").find("10 runs finished"), std::string::npos) << Slurp(d / "log");
+}
+
+TEST_F(SmokeRun, ResumeAfterKillNine) {
+  TempDir d;
+  const fs::path out = d / "k";
+  const pid_t pid = Spawn({"run", kSmoke, "--jobs", "1", "--out", out.string()}, d / "log");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (std::chrono::steady_clock::now() < deadline && (!fs::exists(out / "runs.csv") || Lines(out / "runs.csv") < 4))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ::kill(pid, SIGKILL);
+  Wait(pid);
+  ASSERT_EQ(Cli({"run", kSmoke, "--jobs", "2", "--quiet", "--resume", "--out", out.string()}, d / "log2"), 0)
+      << Slurp(d / "log2");
+  ExpectSameAsFull(out);
+}
+
+TEST_F(SmokeRun, InterruptFinishesRunningRunsAndExits130) {
+  TempDir d;
+  const fs::path out = d / "i";
+  const pid_t pid = Spawn({"run", kSmoke, "--jobs", "1", "--out", out.string()}, d / "log");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (std::chrono::steady_clock::now() < deadline && (!fs::exists(out / "runs.csv") || Lines(out / "runs.csv") < 3))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ::kill(pid, SIGINT);
+  const int code = Wait(pid);
+  const int rows = Lines(out / "runs.csv") - 1;
+  if (rows < 16) {  // it was still going when the signal came
+    EXPECT_EQ(code, 130) << Slurp(d / "log");
+    EXPECT_NE(Slurp(d / "log").find("interrupted"), std::string::npos);
+  }
+  const std::string text = Slurp(out / "runs.csv");
+  EXPECT_EQ(text.back(), '\n');  // no partial row
+  ASSERT_EQ(Cli({"run", kSmoke, "--quiet", "--jobs", "2", "--resume", "--out", out.string()}, d / "log2"), 0);
+  ExpectSameAsFull(out);
+}
+
+TEST_F(SmokeRun, ReportWritesTablesForEveryGroupAndVariant) {
+  TempDir d;
+  fs::copy(Full(), d / "r");
+  ASSERT_EQ(Cli({"report", (d / "r").string(), "--no-figures"}, d / "log"), 0) << Slurp(d / "log");
+  const CsvTable s = ReadCsv((d / "r/summary.csv").string());
+  ASSERT_EQ(s.rows.size(), 4u);  // {paper, targets} x {pso, pso-reflect}
+  EXPECT_EQ(s.rows[0][s.Column("runs")], "4");  // 2 instances x 2 repetitions
+  EXPECT_EQ(s.rows[0][s.Column("instances")], "2");
+  const std::string md = Slurp(d / "r/summary.md"), tex = Slurp(d / "r/summary.tex");
+  EXPECT_NE(md.find("## Group paper (8 runs on 2 instances)"), std::string::npos);
+  EXPECT_NE(tex.find("\\toprule"), std::string::npos);
+  EXPECT_NE(tex.find("pso-reflect"), std::string::npos);
+  for (const char* f : {"ecdf.csv", "convergence.csv", "perf_profile.csv", "data_profile.csv", "ranksum.csv"})
+    EXPECT_GT(Lines(d / "r" / f), 1) << f;
+  EXPECT_EQ(LatexEscape("a_b & 50% #1 {x} ~^\\"),
+            "a\\_b \\& 50\\% \\#1 \\{x\\} \\textasciitilde{}\\textasciicircum{}\\textbackslash{}");
+}
+
+TEST(RunnerCli, BadSuiteExitsTwoAndLeavesExistingRowsAlone) {
+  TempDir d;
+  fs::create_directories(d / "out");
+  const std::string sentinel = "run,suite\n0,earlier\n";
+  std::ofstream(d / "out/runs.csv") << sentinel;
+  std::ofstream(d / "bad.toml") << "name = \"bad\"\nrepetitions = 0\n[budget]\nmax_cost = 10\n";
+  EXPECT_EQ(Cli({"run", (d / "bad.toml").string(), "--out", (d / "out").string()}, d / "log"), 2);
+  EXPECT_NE(Slurp(d / "log").find((d / "bad.toml").string() + ": repetitions: "), std::string::npos) << Slurp(d / "log");
+  // A good suite into a folder that already has runs.csv, without --resume: refused, untouched.
+  EXPECT_EQ(Cli({"run", kSmoke, "--out", (d / "out").string()}, d / "log2"), 2);
+  EXPECT_NE(Slurp(d / "log2").find("--resume"), std::string::npos);
+  EXPECT_EQ(Slurp(d / "out/runs.csv"), sentinel);
+}
+
+TEST(RunnerCli, ResumeRefusesAChangedSuite) {
+  TempDir d;
+  const std::string body = Slurp(kSmoke);
+  const fs::path suite = fs::path(PENDUBENCH_SOURCE_DIR) / "experiments/suites" /
+                         ("resume_test_" + std::to_string(::getpid()) + ".toml");
+  std::string small = body;
+  small.replace(small.find("repetitions = 2"), 15, "repetitions = 1");
+  small.replace(small.find("instances = 2"), 13, "instances = 1");
+  std::ofstream(suite) << small;
+  const int first = Cli({"run", suite.string(), "--quiet", "--shard", "1/4", "--out", (d / "o").string()}, d / "log");
+  std::ofstream(suite, std::ios::app) << "# edited\n";
+  const int second = Cli({"run", suite.string(), "--resume", "--out", (d / "o").string()}, d / "log2");
+  fs::remove(suite);
+  EXPECT_EQ(first, 0) << Slurp(d / "log");
+  EXPECT_EQ(second, 2);
+  EXPECT_NE(Slurp(d / "log2").find("the suite changed"), std::string::npos) << Slurp(d / "log2");
+}
+
+// Test optimizers: one that throws, one that records how many of it run at once.
+std::atomic<int> g_serial_now{0}, g_serial_max{0};
+
+class Throwing : public Optimizer {
+ public:
+  Result Minimize(Objective&, const RunContext&) const override { throw std::runtime_error("library exploded"); }
+};
+class Serial : public Optimizer {
+ public:
+  Result Minimize(Objective& objective, const RunContext& run) const override {
+    const int now = ++g_serial_now;
+    int seen = g_serial_max.load();
+    while (now > seen && !g_serial_max.compare_exchange_weak(seen, now)) {
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));  // overlap if the scheduler allowed it
+    const Bounds b = objective.bounds();
+    std::vector<double> mid(b.lower.size());
+    for (size_t j = 0; j < mid.size(); ++j) mid[j] = 0.5 * (b.lower[j] + b.upper[j]);
+    objective.Evaluate(mid);
+    --g_serial_now;
+    return FinishRun(objective, run, Status::kStalled, "done", 0, "");
+  }
+};
+
+void RegisterTestOptimizers() {
+  static const bool once = [] {
+    OptimizerInfo t;
+    t.name = "test.throws";
+    t.description = "throws from Minimize";
+    t.family = "test";
+    RegisterOptimizer(t, [](const OptionMap&) { return std::make_unique<Throwing>(); });
+    OptimizerInfo s = t;
+    s.name = "test.serial";
+    s.serial_only = true;
+    RegisterOptimizer(s, [](const OptionMap&) { return std::make_unique<Serial>(); });
+    return true;
+  }();
+  (void)once;
+}
+
+TEST(RunnerInProcess, AnExceptionBecomesABackendErrorRowAndTheSweepGoesOn) {
+  RegisterTestOptimizers();
+  TempDir d;
+  std::ofstream(d / "s.toml") << "name = \"ex\"\nrepetitions = 4\n[budget]\nmax_cost = 40\n[[cases]]\nfile = \""
+                              << PENDUBENCH_SOURCE_DIR << "/experiments/cases/case_a.toml\"\n"
+                              << "[[optimizers]]\nname = \"test.throws\"\n[[optimizers]]\nname = \"test.serial\"\n"
+                              << "[[optimizers]]\nname = \"pso\"\noptions = { swarm_size = 4 }\n";
+  const Suite suite = LoadSuite((d / "s.toml").string());
+  EXPECT_TRUE(suite.variants[1].serial_only);
+  RunnerOptions o;
+  o.out_dir = (d / "out").string();
+  o.jobs = 3;
+  o.progress = false;
+  const SweepOutcome r = RunSweep(suite, o);
+  EXPECT_EQ(r.finished, 12);
+  EXPECT_EQ(r.errors, 4);
+  EXPECT_EQ(g_serial_max.load(), 1);  // never two serial-only runs at once
+  const CsvTable t = ReadCsv((d / "out/runs.csv").string());
+  ASSERT_EQ(t.rows.size(), 12u);
+  EXPECT_EQ(t.rows[0][t.Column("status")], "backend_error");
+  EXPECT_EQ(t.rows[0][t.Column("message")], "exception: library exploded");
+  EXPECT_EQ(t.rows[0][t.Column("success")], "0");
+  EXPECT_EQ(t.rows[4][t.Column("status")], "stalled");
+  EXPECT_EQ(t.rows[11][t.Column("rollouts")], "40");
+}
+
+}  // namespace
+}  // namespace pendubench

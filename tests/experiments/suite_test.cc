@@ -1,0 +1,203 @@
+// Suite files: the smoke suite loads as written, generators are seeded and valid, the run list and
+// shards are deterministic, and bad files are refused naming the file and the key.
+#include "experiments/suite.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+
+#include "experiments/runner.h"
+
+namespace pendubench {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string SuitePath(const std::string& name) {
+  return std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/suites/" + name + ".toml";
+}
+
+// A suite file next to the committed ones' case files: [[cases]] paths resolve the same way.
+class SuiteFile {
+ public:
+  explicit SuiteFile(const std::string& body) {
+    dir_ = fs::temp_directory_path() / ("pendubench_suite_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++));
+    fs::create_directories(dir_);
+    path_ = (dir_ / "suite.toml").string();
+    std::ofstream(path_) << body;
+  }
+  ~SuiteFile() { fs::remove_all(dir_); }
+  const std::string& path() const { return path_; }
+
+ private:
+  static inline int counter_ = 0;
+  fs::path dir_;
+  std::string path_;
+};
+
+std::string Header() {
+  return "name = \"t\"\n[budget]\nmax_cost = 100\n[[cases]]\nfile = \"" + std::string(PENDUBENCH_SOURCE_DIR) +
+         "/experiments/cases/case_a.toml\"\n";
+}
+
+std::string ErrorOf(const std::string& body) {
+  const SuiteFile f(body);
+  try {
+    LoadSuite(f.path());
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind(f.path() + ": ", 0), 0u) << m;  // names the file first
+    return m;
+  }
+  ADD_FAILURE() << "accepted:\n" << body;
+  return "";
+}
+
+TEST(Suite, SmokeLoads) {
+  const Suite s = LoadSuite(SuitePath("smoke"));
+  EXPECT_EQ(s.name, "smoke");
+  ASSERT_EQ(s.instances.size(), 4u);
+  EXPECT_EQ(s.instances[0].problem_case.name, "case_a");
+  EXPECT_EQ(s.instances[2].problem_case.name, "targets#1");
+  EXPECT_EQ(s.instances[3].instance, 2);
+  EXPECT_EQ(s.instances[3].group, "targets");
+  ASSERT_EQ(s.variants.size(), 2u);
+  EXPECT_EQ(s.variants[1].options.at("boundary"), "reflect");
+  EXPECT_EQ(s.variants[1].options.at("velocity_limit"), "0.20000000000000001");
+  EXPECT_EQ(s.repetitions, 2);
+  EXPECT_EQ(s.max_cost, 1200);
+  ASSERT_TRUE(s.eps0.has_value());
+  for (const SuiteInstance& i : s.instances) EXPECT_EQ(i.problem_case.eps0, *s.eps0);
+  // Default targets: the decades from 1e2 down, then eps0.
+  EXPECT_EQ(s.targets.front(), 1e2);
+  EXPECT_EQ(s.targets.back(), *s.eps0);
+  EXPECT_EQ(s.targets.size(), 6u);  // 1e2, 1e1, 1, 1e-1, 1e-2, 2e-3
+  EXPECT_EQ(s.sha256.size(), 64u);
+}
+
+TEST(Suite, RandomTipTargetsAreReachedByTheirAngles) {
+  const Suite s = LoadSuite(SuitePath("smoke"));
+  const Suite again = LoadSuite(SuitePath("smoke"));
+  for (int k = 2; k < 4; ++k) {
+    const Case& c = s.instances[k].problem_case;
+    EXPECT_EQ(c.target.q1, again.instances[k].problem_case.target.q1);  // seeded
+    const Tip tip = PendubotModel(c.model).ForwardKinematics(c.target.q1, c.target.q2);
+    const double r = std::hypot(tip.x, tip.y);
+    EXPECT_GT(r, 0.05);
+    EXPECT_LT(r, 2.0);
+    EXPECT_EQ(c.start.dq1, 0.0);  // from rest
+  }
+  EXPECT_NE(s.instances[2].problem_case.target.q1, s.instances[3].problem_case.target.q1);
+}
+
+TEST(Suite, ModelVariationsStayPositiveDefiniteAndWithinTheRelativeBand) {
+  const SuiteFile f(Header() + "[[generators]]\nkind = \"model_variation\"\nname = \"var\"\nbase = \"case_a\"\n"
+                               "instances = 50\nrelative = 0.5\n[[optimizers]]\nname = \"pso\"\n");
+  const Suite s = LoadSuite(f.path());
+  ASSERT_EQ(s.instances.size(), 51u);
+  const ModelParams base = s.instances[0].problem_case.model;
+  for (size_t k = 1; k < s.instances.size(); ++k) {
+    const ModelParams& m = s.instances[k].problem_case.model;
+    EXPECT_GT(m.a1 * m.a2, m.a3 * m.a3);
+    EXPECT_LE(std::abs(m.a1 / base.a1 - 1), 0.5);
+    EXPECT_LE(std::abs(m.a3 / base.a3 - 1), 0.5);
+    EXPECT_EQ(s.instances[k].problem_case.target.q1, 0.5);
+  }
+}
+
+TEST(Suite, RandomStartsAreAtRestInsideTheRanges) {
+  const SuiteFile f(Header() + "[[generators]]\nkind = \"random_start\"\nname = \"st\"\nbase = \"case_a\"\n"
+                               "instances = 10\nq1 = [0.0, 0.5]\nq2 = [-1.0, -0.5]\n[[optimizers]]\nname = \"pso\"\n");
+  const Suite s = LoadSuite(f.path());
+  for (size_t k = 1; k < s.instances.size(); ++k) {
+    const State<double>& x = s.instances[k].problem_case.start;
+    EXPECT_GE(x.q1, 0.0);
+    EXPECT_LE(x.q1, 0.5);
+    EXPECT_GE(x.q2, -1.0);
+    EXPECT_LE(x.q2, -0.5);
+    EXPECT_EQ(x.dq2, 0.0);
+  }
+}
+
+TEST(RunList, OrderSeedsAndShards) {
+  const Suite s = LoadSuite(SuitePath("smoke"));
+  const std::vector<RunSpec> runs = MakeRunList(s);
+  ASSERT_EQ(runs.size(), 16u);  // 4 instances x 2 variants x 2 repetitions
+  EXPECT_EQ(runs[1].repetition, 1);
+  EXPECT_EQ(runs[2].variant, 1);
+  EXPECT_EQ(runs[4].instance, 1);
+  // The seed is a pure function of (suite, case, instance, label, repetition), pinned here so that
+  // a change of the derivation (which would silently change every result) fails a test.
+  EXPECT_EQ(runs[0].seed, RunSeed("smoke", "case_a", 0, "pso", 0));
+  EXPECT_EQ(RunSeed("smoke", "case_a", 0, "pso", 0), 15477450373386315292ULL);
+  std::set<uint64_t> seeds;
+  for (const RunSpec& r : runs) seeds.insert(r.seed);
+  EXPECT_EQ(seeds.size(), runs.size());
+  std::set<int> covered;
+  for (int k = 1; k <= 3; ++k) {
+    const Shard sh = ParseShard(std::to_string(k) + "/3");
+    for (const RunSpec& r : runs)
+      if (sh.Takes(r.index)) {
+        EXPECT_TRUE(covered.insert(r.index).second);
+      }
+  }
+  EXPECT_EQ(covered.size(), runs.size());
+  EXPECT_THROW(ParseShard("0/3"), std::invalid_argument);
+  EXPECT_THROW(ParseShard("4/3"), std::invalid_argument);
+  EXPECT_THROW(ParseShard("1/3x"), std::invalid_argument);
+}
+
+TEST(SuiteErrors, UnknownKeyNamesItAndTheAllowedOnes) {
+  const std::string m = ErrorOf("bogus = 1\n" + Header() + "[[optimizers]]\nname = \"pso\"\n");
+  EXPECT_NE(m.find("bogus: unknown key; allowed: "), std::string::npos) << m;
+  EXPECT_NE(m.find("repetitions"), std::string::npos) << m;
+  const std::string n = ErrorOf(Header() + "[[optimizers]]\nname = \"pso\"\nswarm = 3\n");
+  EXPECT_NE(n.find("optimizers[0].swarm: unknown key"), std::string::npos) << n;
+}
+
+TEST(SuiteErrors, BadOptionIsCheckedAtLoadTime) {
+  const std::string m = ErrorOf(Header() + "[[optimizers]]\nname = \"pso\"\noptions = { swarm_sise = 3 }\n");
+  EXPECT_NE(m.find("optimizers[0].options: pso: unknown option 'swarm_sise'"), std::string::npos) << m;
+  const std::string v = ErrorOf(Header() + "[[optimizers]]\nname = \"pso\"\noptions = { swarm_size = 1 }\n");
+  EXPECT_NE(v.find("optimizers[0].options: pso: option 'swarm_size' must be >= 2"), std::string::npos) << v;
+}
+
+TEST(SuiteErrors, UnknownOptimizerListsTheRegisteredOnes) {
+  const std::string m = ErrorOf(Header() + "[[optimizers]]\nname = \"simplex\"\n");
+  EXPECT_NE(m.find("optimizers[0].name: unknown optimizer 'simplex'; registered: "), std::string::npos) << m;
+  EXPECT_NE(m.find("pso"), std::string::npos) << m;
+}
+
+TEST(SuiteErrors, BadValues) {
+  const std::string opt = "[[optimizers]]\nname = \"pso\"\n";
+  EXPECT_NE(ErrorOf("repetitions = 0\n" + Header() + opt).find(": repetitions: must be an integer in [1, "),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("repetitions = 2.5\n" + Header() + opt).find(": repetitions: must be an integer"), std::string::npos);
+  EXPECT_NE(ErrorOf("name = \"t\"\n[budget]\nmax_cost = 0\n" + opt).find("budget.max_cost: give max_cost > 0"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Header() + opt + "[[optimizers]]\nname = \"pso\"\n").find("optimizers[1].label: \"pso\" appears twice"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Header() + opt + "[statistics]\ntargets = [1e-3, 1e-2]\n").find("statistics.targets: "),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Header() + opt + "[[cases]]\nfile = \"nope.toml\"\n").find("cases[1].file: "), std::string::npos);
+  EXPECT_NE(ErrorOf(Header() + opt + "[[generators]]\nkind = \"random_target\"\nname = \"g\"\nbase = \"case_a\"\n"
+                                     "instances = 2\ntarget = \"tip\"\nradius = [0.5, 2.5]\n")
+                .find("generators[0].radius: must lie inside the reachable annulus"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(Header() + opt + "[[generators]]\nkind = \"random_walk\"\n").find("generators[0].kind: "),
+            std::string::npos);
+}
+
+TEST(SuiteErrors, InlineCaseErrorsNameTheSuiteAndKey) {
+  const std::string m = ErrorOf("name = \"t\"\n[budget]\nmax_cost = 10\n[[optimizers]]\nname = \"pso\"\n"
+                                "[[cases]]\ninline = { name = \"x\", model = { a = [1.0, 0.1, 2.0] }, "
+                                "start = { q = [0.0, 0.0], dq = [0.0, 0.0] }, target = { q = [0.5, -1.0] } }\n");
+  EXPECT_NE(m.find("cases[0].inline"), std::string::npos) << m;
+}
+
+}  // namespace
+}  // namespace pendubench
