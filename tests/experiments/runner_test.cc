@@ -17,6 +17,7 @@
 #include <thread>
 
 #include "experiments/report.h"
+#include "experiments/suite.h"
 #include "optimizers/optimizer.h"
 
 extern char** environ;
@@ -91,21 +92,34 @@ int Lines(const fs::path& p) {
   return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
 }
 
-// One unsharded run of the smoke suite with 2 jobs, shared by the tests below.
+// One unsharded run of the smoke suite with 2 jobs, shared by the tests below. ctest runs each test
+// in its own process, so the run is cached in the build tree, keyed by the suite's and the binary's
+// bytes (size and modification time); a new build or an edited suite makes a new one.
 class SmokeRun : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
+    const fs::path binary(PENDUBENCH_BINARY);
+    const auto stamp = fs::last_write_time(binary).time_since_epoch().count();
+    const std::string key = std::to_string(HashStrings({Slurp(kSmoke), std::to_string(fs::file_size(binary)),
+                                                        std::to_string(stamp)}));
+    full_ = binary.parent_path() / "test_cache" / ("smoke_full_" + key);
+    if (fs::exists(full_ / "manifest.json") && Slurp(full_ / "manifest.json").find("\"end_time\": \"") != std::string::npos)
+      return;
     dir_ = new TempDir;
     ASSERT_EQ(Cli({"run", kSmoke, "--jobs", "2", "--out", (*dir_ / "full").string()}, *dir_ / "full.log"), 0)
         << Slurp(*dir_ / "full.log");
+    fs::create_directories(full_.parent_path());
+    std::error_code ec;
+    fs::rename(*dir_ / "full", full_, ec);  // another test process may have won the race: use its copy
   }
   static void TearDownTestSuite() { delete dir_; }
-  static fs::path Full() { return *dir_ / "full"; }
+  static fs::path Full() { return full_; }
   static void ExpectSameAsFull(const fs::path& d) {
     EXPECT_EQ(WithoutTiming(d / "runs.csv", 2), WithoutTiming(Full() / "runs.csv", 2));
     EXPECT_EQ(WithoutTiming(d / "trace.csv", 1), WithoutTiming(Full() / "trace.csv", 1));
   }
   static inline TempDir* dir_ = nullptr;
+  static inline fs::path full_;
 };
 
 TEST_F(SmokeRun, EveryRunHasOneCompleteRowInRunOrder) {
