@@ -195,6 +195,13 @@ class Progress {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
+// CPU time of the calling thread: a run is single-threaded on its worker.
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 struct RunRows {
   std::string run_row;
   std::string trace_rows;
@@ -226,12 +233,14 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
       for (size_t j = 0; j < x.size(); ++j) x[j] = b.lower[j] + Uniform01(rng()) * (b.upper[j] - b.lower[j]);
       run.start = x;
     }
+    const double cpu0 = ThreadCpuSeconds();
     const Result r = optimizer->Minimize(objective, run);
     objective.CloseTrace();
+    const double run_cpu_s = ThreadCpuSeconds() - cpu0;
     status = ToString(r.status);
     message = r.message;
     wall_s = r.wall_s;
-    cpu_s = r.cpu_s;
+    cpu_s = run_cpu_s;  // Result::cpu_s is the whole process's, which counts the other workers too
     out.success = r.success;
     const bool have = !r.theta.empty();
     const TerminalReport& v = r.verified;
@@ -283,6 +292,7 @@ nlohmann::json Manifest(const Suite& suite, const RunnerOptions& o, const std::s
   char host[256] = "";
   ::gethostname(host, sizeof host - 1);
   m["suite"] = {{"path", suite.path}, {"name", suite.name}, {"sha256", suite.sha256}, {"description", suite.description}};
+  m["case_files"] = suite.case_files;
   m["git_commit"] = git.empty() ? nlohmann::json(nullptr) : nlohmann::json(git);
   if (!git.empty()) m["git_dirty"] = !Shell("git -C '" + dir + "' status --porcelain 2>/dev/null").empty();
   m["build"] = {{"version", b.version}, {"compiler", b.compiler}, {"flags", b.flags}, {"build_type", b.build_type},
@@ -478,6 +488,9 @@ SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options) {
       throw std::invalid_argument("--resume: " + manifest_path + " was written for a suite file with SHA-256 " + hash +
                                   ", but " + suite.path + " now has " + suite.sha256 +
                                   "; the suite changed, so run it into a new --out folder");
+    if (m.contains("case_files") && m["case_files"] != nlohmann::json(suite.case_files))
+      throw std::invalid_argument("--resume: a case file of the suite changed since " + manifest_path +
+                                  " was written (see its case_files hashes); run the suite into a new --out folder");
     if (m.value("shard", std::string()) != options.shard.ToString())
       throw std::invalid_argument("--resume: " + manifest_path + " is for shard " + m.value("shard", std::string()) +
                                   ", not " + options.shard.ToString());

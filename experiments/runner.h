@@ -20,7 +20,8 @@
 //   rollouts, derivative_rollouts, cost   the Objective's counts (cost = rollouts + (n + 1) derivative_rollouts)
 //   peak_torque_nm, effort   max |u| and the integral of u^2 over [0, tf]
 //   backend_code, message    the library's code; the stop reason (CSV-quoted)
-//   wall_s, cpu_s    timing (last, so that a comparison can drop them)
+//   wall_s, cpu_s    timing (last, so that a comparison can drop them); cpu_s is the worker thread's
+//                    CPU time for the run, verification included
 // trace.csv columns: run, rollouts, derivative_rollouts, cost, ft, wall_s (the Objective's anytime
 // trace: improvements of at least 10% and the final point).
 //

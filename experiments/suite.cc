@@ -145,7 +145,15 @@ std::string OptionText(const toml::node& n) {
 double Draw(std::mt19937_64& rng, const std::array<double, 2>& r) { return r[0] + Uniform01(rng()) * (r[1] - r[0]); }
 
 // Instances of one [[generators]] entry.
-std::vector<SuiteInstance> Generate(const Node& g, const std::vector<SuiteInstance>& listed, const std::string& suite_dir) {
+std::string FileSha256(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream buf;
+  buf << in.rdbuf();
+  return Sha256Hex(buf.str());
+}
+
+std::vector<SuiteInstance> Generate(const Node& g, const std::vector<SuiteInstance>& listed, const std::string& suite_dir,
+                                    std::map<std::string, std::string>* case_files) {
   const std::string kind = g.Choice("kind", {"random_target", "random_start", "model_variation"}, "");
   if (kind.empty()) g.Fail("kind", "missing; allowed: random_target, random_start, model_variation");
   std::vector<std::string> allowed = {"kind", "name", "base", "instances", "seed", "group"};
@@ -166,6 +174,7 @@ std::vector<SuiteInstance> Generate(const Node& g, const std::vector<SuiteInstan
       g.Fail("base", "\"" + *base_name + "\" is neither a listed case's name nor a case file (relative to the suite)");
     try {
       base = LoadCase(p.string());
+      (*case_files)[*base_name] = FileSha256(p.string());  // keyed as written: cwd-independent
     } catch (const std::invalid_argument& e) {
       g.Fail("base", e.what());
     }
@@ -343,7 +352,9 @@ Suite LoadSuite(const std::string& path) {
     if (c.Has("file") == c.Has("inline")) c.Fail("file", "give exactly one of file = \"...\" and inline = { ... }");
     try {
       if (c.Has("file")) {
-        loaded = LoadCase((std::filesystem::path(dir) / *c.OptString("file")).string());
+        const std::string file = (std::filesystem::path(dir) / *c.OptString("file")).string();
+        loaded = LoadCase(file);
+        s.case_files[*c.OptString("file")] = FileSha256(file);
       } else {
         const toml::table* t = c.Get("inline")->as_table();
         if (!t) c.Fail("inline", "must be a table (a case, as in a case file)");
@@ -360,7 +371,7 @@ Suite LoadSuite(const std::string& path) {
   }
   const std::vector<SuiteInstance> listed = s.instances;
   for (const Node& g : root.Tables("generators")) {
-    for (SuiteInstance& inst : Generate(g, listed, dir)) {
+    for (SuiteInstance& inst : Generate(g, listed, dir, &s.case_files)) {
       if (!names.insert(inst.problem_case.name).second)
         g.Fail("name", "instance name \"" + inst.problem_case.name + "\" appears twice in the suite");
       s.instances.push_back(std::move(inst));

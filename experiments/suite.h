@@ -29,6 +29,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -57,6 +58,7 @@ struct OptimizerVariant {
 struct Suite {
   std::string path;         // as given
   std::string sha256;       // of the file's bytes
+  std::map<std::string, std::string> case_files;  // each case file, as the suite names it -> SHA-256
   std::string name, description;
   std::vector<SuiteInstance> instances;
   std::vector<OptimizerVariant> variants;
