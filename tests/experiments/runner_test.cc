@@ -240,22 +240,27 @@ TEST(RunnerCli, BadSuiteExitsTwoAndLeavesExistingRowsAlone) {
   EXPECT_EQ(Slurp(d / "out/runs.csv"), sentinel);
 }
 
-TEST(RunnerCli, ResumeRefusesAChangedSuite) {
+TEST(RunnerCli, ResumeRefusesAChangedSuiteOrCaseFile) {
+  // A copy of the smoke suite and its case files, made smaller (4 instances -> 3, 1 repetition).
   TempDir d;
-  const std::string body = Slurp(kSmoke);
-  const fs::path suite = fs::path(PENDUBENCH_SOURCE_DIR) / "experiments/suites" /
-                         ("resume_test_" + std::to_string(::getpid()) + ".toml");
-  std::string small = body;
+  fs::create_directories(d / "suites");
+  fs::copy(fs::path(PENDUBENCH_SOURCE_DIR) / "experiments/cases", d / "cases");
+  std::string small = Slurp(kSmoke);
   small.replace(small.find("repetitions = 2"), 15, "repetitions = 1");
   small.replace(small.find("instances = 2"), 13, "instances = 1");
+  const fs::path suite = d / "suites/smoke.toml";
   std::ofstream(suite) << small;
-  const int first = Cli({"run", suite.string(), "--quiet", "--shard", "1/4", "--out", (d / "o").string()}, d / "log");
+  const std::vector<std::string> resume = {"run", suite.string(), "--quiet", "--resume", "--out", (d / "o").string()};
+  ASSERT_EQ(Cli({"run", suite.string(), "--quiet", "--shard", "1/1", "--out", (d / "o").string()}, d / "log"), 0)
+      << Slurp(d / "log");
+  EXPECT_EQ(Cli(resume, d / "log1"), 0);  // nothing changed: nothing to do
   std::ofstream(suite, std::ios::app) << "# edited\n";
-  const int second = Cli({"run", suite.string(), "--resume", "--out", (d / "o").string()}, d / "log2");
-  fs::remove(suite);
-  EXPECT_EQ(first, 0) << Slurp(d / "log");
-  EXPECT_EQ(second, 2);
+  EXPECT_EQ(Cli(resume, d / "log2"), 2);
   EXPECT_NE(Slurp(d / "log2").find("the suite changed"), std::string::npos) << Slurp(d / "log2");
+  std::ofstream(suite, std::ios::trunc) << small;
+  std::ofstream(d / "cases/case_b.toml", std::ios::app) << "# edited\n";
+  EXPECT_EQ(Cli(resume, d / "log3"), 2);
+  EXPECT_NE(Slurp(d / "log3").find("a case file of the suite changed"), std::string::npos) << Slurp(d / "log3");
 }
 
 // Test optimizers: one that throws, one that records how many of it run at once.

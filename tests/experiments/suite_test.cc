@@ -69,7 +69,9 @@ TEST(Suite, SmokeLoads) {
   EXPECT_EQ(s.variants[1].options.at("boundary"), "reflect");
   EXPECT_EQ(s.variants[1].options.at("velocity_limit"), "0.20000000000000001");
   EXPECT_EQ(s.repetitions, 2);
-  EXPECT_EQ(s.max_cost, 1200);
+  EXPECT_EQ(s.max_cost, 800);
+  EXPECT_EQ(s.case_files.size(), 2u);
+  EXPECT_EQ(s.case_files.count("../cases/case_a.toml"), 1u);
   ASSERT_TRUE(s.eps0.has_value());
   for (const SuiteInstance& i : s.instances) EXPECT_EQ(i.problem_case.eps0, *s.eps0);
   // Default targets: the decades from 1e2 down, then eps0.
