@@ -226,6 +226,19 @@ TEST_F(SmokeRun, ReportWritesTablesForEveryGroupAndVariant) {
             "a\\_b \\& 50\\% \\#1 \\{x\\} \\textasciitilde{}\\textasciicircum{}\\textbackslash{}");
 }
 
+TEST_F(SmokeRun, ReportWithoutPythonSaysSoAndWritesTheRest) {
+  TempDir d;
+  fs::copy(Full(), d / "r");
+  ReportOptions o;
+  o.python = (d / "no-python").string();
+  const ReportOutcome r = WriteReport((d / "r").string(), o);
+  EXPECT_NE(r.figures_note.find("figures skipped"), std::string::npos) << r.figures_note;
+  EXPECT_TRUE(fs::exists(d / "r/summary.tex"));
+  EXPECT_FALSE(fs::exists(d / "r/figures"));
+  EXPECT_EQ(Cli({"report", (d / "nothing").string()}, d / "log"), 2);
+  EXPECT_NE(Slurp(d / "log").find("runs.csv: missing"), std::string::npos) << Slurp(d / "log");
+}
+
 TEST(RunnerCli, BadSuiteExitsTwoAndLeavesExistingRowsAlone) {
   TempDir d;
   fs::create_directories(d / "out");
