@@ -93,15 +93,16 @@ int Lines(const fs::path& p) {
 }
 
 // One unsharded run of the smoke suite with 2 jobs, shared by the tests below. ctest runs each test
-// in its own process, so the run is cached in the build tree, keyed by the suite's and the binary's
-// bytes (size and modification time); a new build or an edited suite makes a new one.
+// in its own process, so the run is cached in the build tree, keyed by the suite, its case files and
+// the binary (size and modification time); a new build or an edited input makes a new one.
 class SmokeRun : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     const fs::path binary(PENDUBENCH_BINARY);
     const auto stamp = fs::last_write_time(binary).time_since_epoch().count();
-    const std::string key = std::to_string(HashStrings({Slurp(kSmoke), std::to_string(fs::file_size(binary)),
-                                                        std::to_string(stamp)}));
+    const std::string cases = std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/";
+    const std::string key = std::to_string(HashStrings({Slurp(kSmoke), Slurp(cases + "case_a.toml"), Slurp(cases + "case_b.toml"),
+                                                        std::to_string(fs::file_size(binary)), std::to_string(stamp)}));
     full_ = binary.parent_path() / "test_cache" / ("smoke_full_" + key);
     if (fs::exists(full_ / "manifest.json") && Slurp(full_ / "manifest.json").find("\"end_time\": \"") != std::string::npos)
       return;
