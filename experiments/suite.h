@@ -3,7 +3,7 @@
 // validated once; every error starts with "FILE: key: " and says what is allowed.
 //
 // Schema (experiments/suites/smoke.toml is a small example):
-//   name = "smoke"                 required id (letters, digits, '_', '-'); enters every run's seed
+//   name = "smoke"                 required id (letters, digits, '_', '-', '.'); enters every run's seed
 //   description = "..."            optional, one line for reports
 //   repetitions = 3                runs per (instance, variant), >= 1
 //   threads = 2                    default for `run --jobs`, >= 1
