@@ -3,6 +3,7 @@
 #include <climits>
 #include <cmath>
 #include <ctime>
+#include <stdexcept>
 
 namespace pendubench {
 namespace {
@@ -16,7 +17,7 @@ double ProcessCpuSeconds() {
 double SumSquares(std::span<const double> r) {
   double s = 0;
   for (double v : r) s += v * v;
-  return std::isfinite(s) ? s : SteeringProblem::kFailureFitness;
+  return std::isfinite(s) ? s : FitnessFunction::kFailureFitness;
 }
 
 }  // namespace
@@ -31,14 +32,20 @@ const char* ToString(StopReason r) {
   return "?";
 }
 
-Objective::Objective(const SteeringProblem& problem, Budget budget, ThreadPool* pool)
-    : problem_(problem),
+Objective::Objective(const FitnessFunction& function, Budget budget, ThreadPool* pool)
+    : function_(function),
+      steering_(dynamic_cast<const SteeringProblem*>(&function)),
       budget_(budget),
       pool_(pool),
-      derivative_weight_(problem.num_parameters() + 1),
+      derivative_weight_(function.num_parameters() + 1),
       start_(std::chrono::steady_clock::now()),
       cpu_start_s_(ProcessCpuSeconds()) {
   trace_.reserve(64);
+}
+
+const SteeringProblem& Objective::problem() const {
+  if (!steering_) throw std::logic_error("Objective::problem(): the function is not a SteeringProblem");
+  return *steering_;
 }
 
 double Objective::wall_s() const {
@@ -77,7 +84,7 @@ void Objective::CloseTrace() {
 }
 
 double Objective::Evaluate(std::span<const double> theta) {
-  const double ft = problem_.Fitness(theta);
+  const double ft = function_.Fitness(theta);
   ++rollouts_;
   Record(theta, ft);
   return ft;
@@ -85,7 +92,7 @@ double Objective::Evaluate(std::span<const double> theta) {
 
 void Objective::EvaluateBatch(std::span<const std::vector<double>> thetas, std::span<double> ft) {
   const int n = static_cast<int>(thetas.size());
-  auto one = [&](int i) { ft[i] = problem_.Fitness(thetas[i]); };
+  auto one = [&](int i) { ft[i] = function_.Fitness(thetas[i]); };
   if (pool_) {
     pool_->ParallelFor(n, one);
   } else {
@@ -98,49 +105,31 @@ void Objective::EvaluateBatch(std::span<const std::vector<double>> thetas, std::
 }
 
 bool Objective::Residuals(std::span<const double> theta, std::span<double> r) {
-  const bool ok = problem_.Residuals(theta, r);
+  const bool ok = function_.Residuals(theta, r);
   ++rollouts_;
-  Record(theta, ok ? SumSquares(r) : SteeringProblem::kFailureFitness);
+  Record(theta, ok ? SumSquares(r) : FitnessFunction::kFailureFitness);
   return ok;
 }
 
 bool Objective::Jacobian(std::span<const double> theta, std::span<double> r, std::span<double> jacobian) {
-  const bool ok = problem_.Jacobian(theta, r, jacobian);
+  const bool ok = function_.Jacobian(theta, r, jacobian);
   ++derivative_rollouts_;
-  Record(theta, ok ? SumSquares(r) : SteeringProblem::kFailureFitness);
+  Record(theta, ok ? SumSquares(r) : FitnessFunction::kFailureFitness);
   return ok;
 }
 
 bool Objective::Constraints(std::span<const double> theta, std::span<double> c) {
-  // ft from the same terminal state: the constraints are (q - qd, q'), so ft follows from them.
-  State<double> x;
-  const bool ok = problem_.Terminal(theta, &x);
+  const bool ok = function_.Constraints(theta, c);
   ++rollouts_;
-  if (!ok) {
-    std::fill(c.begin(), c.end(), std::nan(""));
-    Record(theta, SteeringProblem::kFailureFitness);
-    return false;
-  }
-  const Case& k = problem_.problem_case();
-  c[0] = x.q1 - k.target.q1;
-  c[1] = x.q2 - k.target.q2;
-  c[2] = x.dq1;
-  c[3] = x.dq2;
-  Record(theta, problem_.model().KineticEnergy(x) + k.beta1 * c[0] * c[0] + k.beta2 * c[1] * c[1]);
-  return true;
+  Record(theta, ok ? function_.FitnessAtConstraints(theta, c) : FitnessFunction::kFailureFitness);
+  return ok;
 }
 
 bool Objective::ConstraintJacobian(std::span<const double> theta, std::span<double> c,
                                    std::span<double> jacobian) {
-  const bool ok = problem_.ConstraintJacobian(theta, c, jacobian);
+  const bool ok = function_.ConstraintJacobian(theta, c, jacobian);
   ++derivative_rollouts_;
-  if (ok) {
-    const Case& k = problem_.problem_case();
-    State<double> x{c[0] + k.target.q1, c[1] + k.target.q2, c[2], c[3]};
-    Record(theta, problem_.model().KineticEnergy(x) + k.beta1 * c[0] * c[0] + k.beta2 * c[1] * c[1]);
-  } else {
-    Record(theta, SteeringProblem::kFailureFitness);
-  }
+  Record(theta, ok ? function_.FitnessAtConstraints(theta, c) : FitnessFunction::kFailureFitness);
   return ok;
 }
 

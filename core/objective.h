@@ -11,6 +11,7 @@
 #include <span>
 #include <vector>
 
+#include "core/fitness_function.h"
 #include "core/parallel.h"
 #include "core/problem.h"
 
@@ -35,12 +36,19 @@ struct TracePoint {
 
 class Objective {
  public:
-  // pool may be null (serial). The problem and pool must outlive the Objective.
-  Objective(const SteeringProblem& problem, Budget budget, ThreadPool* pool = nullptr);
+  // pool may be null (serial). The function and pool must outlive the Objective. Any
+  // FitnessFunction works; a SteeringProblem is recognised, and only then is problem() available.
+  Objective(const FitnessFunction& function, Budget budget, ThreadPool* pool = nullptr);
 
-  const SteeringProblem& problem() const { return problem_; }
-  int dimension() const { return problem_.num_parameters(); }
-  Bounds bounds() const { return problem_.bounds(); }
+  // The Pendubot problem being minimised; throws std::logic_error when the function is not a
+  // SteeringProblem (an analytic test function): check steering_problem() first in generic code.
+  const SteeringProblem& problem() const;
+  const SteeringProblem* steering_problem() const { return steering_; }
+  const FitnessFunction& function() const { return function_; }
+  int dimension() const { return function_.num_parameters(); }
+  Bounds bounds() const { return function_.bounds(); }
+  int num_residuals() const { return function_.num_residuals(); }
+  int num_constraints() const { return function_.num_constraints(); }
   const Budget& budget() const { return budget_; }
   ThreadPool* pool() const { return pool_; }
 
@@ -53,7 +61,8 @@ class Objective {
   // best point with |r|^2.
   bool Residuals(std::span<const double> theta, std::span<double> r);
   bool Jacobian(std::span<const double> theta, std::span<double> r, std::span<double> jacobian);
-  // Terminal equality constraints (eq. 8) and their Jacobian; also update the best point with ft.
+  // Equality constraints (for the Pendubot: the terminal conditions of eq. 8) and their Jacobian;
+  // also update the best point with ft (FitnessFunction::FitnessAtConstraints).
   bool Constraints(std::span<const double> theta, std::span<double> c);
   bool ConstraintJacobian(std::span<const double> theta, std::span<double> c, std::span<double> jacobian);
 
@@ -83,12 +92,13 @@ class Objective {
  private:
   void Record(std::span<const double> theta, double ft);
 
-  const SteeringProblem& problem_;
+  const FitnessFunction& function_;
+  const SteeringProblem* steering_;  // function_ when it is the Pendubot problem, else null
   Budget budget_;
   ThreadPool* pool_;
   long derivative_weight_;
   long rollouts_ = 0, derivative_rollouts_ = 0;
-  double best_ft_ = SteeringProblem::kFailureFitness;
+  double best_ft_ = FitnessFunction::kFailureFitness;
   std::vector<double> best_theta_;
   std::vector<TracePoint> trace_;
   std::chrono::steady_clock::time_point start_;

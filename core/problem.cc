@@ -183,6 +183,12 @@ bool SteeringProblem::ConstraintJacobian(std::span<const double> theta, std::spa
   return ok;
 }
 
+double SteeringProblem::FitnessAtConstraints(std::span<const double> theta, std::span<const double> c) const {
+  const State<double> x{c[0] + case_.target.q1, c[1] + case_.target.q2, c[2], c[3]};
+  const double ft = model_.KineticEnergy(x) + case_.beta1 * c[0] * c[0] + case_.beta2 * c[1] * c[1];
+  return std::isfinite(ft) ? std::min(ft, kFailureFitness) : kFailureFitness;
+}
+
 TerminalReport SteeringProblem::ReportFrom(const State<double>& x, std::span<const double> theta,
                                            const char* integrator) const {
   TerminalReport rep;

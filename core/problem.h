@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/case.h"
+#include "core/fitness_function.h"
 #include "core/fourier.h"
 #include "core/model.h"
 #include "core/reference.h"
@@ -37,31 +38,35 @@ struct TerminalReport {
   double max_speed() const;
 };
 
-class SteeringProblem {
+class SteeringProblem : public FitnessFunction {
  public:
   static constexpr int kNumResiduals = 4;    // (sqrt(b1) dq1, sqrt(b2) dq2, R^T q'/sqrt 2)
   static constexpr int kNumConstraints = 4;  // (q1 - q1d, q2 - q2d, q1', q2') at tf
-  // Returned by Fitness when the rollout fails (non-finite theta or state); also an upper clamp.
-  static constexpr double kFailureFitness = 1e30;
+  // kFailureFitness (FitnessFunction): returned by Fitness when the rollout fails.
 
   explicit SteeringProblem(Case c);
 
   const Case& problem_case() const { return case_; }
   const PendubotModel& model() const { return model_; }
   const ControllerLayout& layout() const { return case_.layout; }
-  int num_parameters() const { return case_.layout.num_free(); }
-  Bounds bounds() const { return case_.layout.bounds(); }
+  int num_parameters() const override { return case_.layout.num_free(); }
+  Bounds bounds() const override { return case_.layout.bounds(); }
+  int num_residuals() const override { return kNumResiduals; }
+  int num_constraints() const override { return kNumConstraints; }
   int steps() const { return grid_.steps(); }
 
   // eq. 19: E(tf) + beta1 (q1(tf) - q1d)^2 + beta2 (q2(tf) - q2d)^2. kFailureFitness on failure.
-  double Fitness(std::span<const double> theta) const;
+  double Fitness(std::span<const double> theta) const override;
   // r with |r|^2 = ft (Cholesky form of E). False (r filled with NaN) on failure.
-  bool Residuals(std::span<const double> theta, std::span<double> r) const;
+  bool Residuals(std::span<const double> theta, std::span<double> r) const override;
   // r and dr/dtheta, row-major kNumResiduals x n. False on failure.
-  bool Jacobian(std::span<const double> theta, std::span<double> r, std::span<double> jacobian) const;
+  bool Jacobian(std::span<const double> theta, std::span<double> r, std::span<double> jacobian) const override;
   // c = (q1(tf) - q1d, q2(tf) - q2d, q1'(tf), q2'(tf)); dc/dtheta row-major 4 x n.
-  bool Constraints(std::span<const double> theta, std::span<double> c) const;
-  bool ConstraintJacobian(std::span<const double> theta, std::span<double> c, std::span<double> jacobian) const;
+  bool Constraints(std::span<const double> theta, std::span<double> c) const override;
+  bool ConstraintJacobian(std::span<const double> theta, std::span<double> c,
+                          std::span<double> jacobian) const override;
+  // ft from the terminal state the constraints describe (no rollout).
+  double FitnessAtConstraints(std::span<const double> theta, std::span<const double> c) const override;
   // x(tf) by the fast integrator. False on failure.
   bool Terminal(std::span<const double> theta, State<double>* x) const;
 

@@ -110,7 +110,13 @@ Result FinishRun(const Objective& objective, const RunContext& run, Status statu
   if (objective.has_best()) {
     r.theta = objective.best_theta();
     r.ft = objective.best_ft();
-    if (run.verify) {
+    if (!objective.steering_problem()) {
+      // An analytic test function: no integrator to verify with; success is the target on ft.
+      r.verified.ok = true;
+      r.verified.integrator = "none";
+      r.verified.ft = r.ft;
+      r.success = objective.budget().target_ft > 0 && r.ft <= objective.budget().target_ft;
+    } else if (run.verify) {
       r.verified = objective.problem().Verify(r.theta);
       r.success = r.verified.ok && r.verified.ft <= objective.problem().problem_case().eps0;
     } else {
