@@ -9,5 +9,6 @@ namespace pendubench {
 void AddSimulateCommand(CLI::App& app);    // cli_simulate.cc
 void AddSolveCommand(CLI::App& app);       // cli_solve.cc
 void AddOptimizersCommand(CLI::App& app);  // cli_solve.cc
+void AddPaperCommand(CLI::App& app);       // cli_paper.cc
 
 }  // namespace pendubench

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   pendubench::AddSimulateCommand(app);
   pendubench::AddSolveCommand(app);
   pendubench::AddOptimizersCommand(app);
+  pendubench::AddPaperCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
