@@ -173,7 +173,7 @@ double ThetaDistance(const ControllerLayout& layout, std::span<const double> a, 
   for (int j = 0; j < 1 + 2 * d; ++j) {
     double diff = fa[j] - fb[j];
     if (j > d) {
-      const int amp = j - d;  // A_i sits at 1 + i - 1, phi_i at 1 + d + i - 1
+      const int amp = j - d;  // A_i sits at index i, phi_i at d + i
       if (std::abs(fa[amp]) < 0.05 && std::abs(fb[amp]) < 0.05) continue;
       diff = std::remainder(diff, 2 * M_PI);
     }
