@@ -65,7 +65,11 @@ struct Table {
     std::ostringstream s;
     auto line = [&](const std::vector<std::string>& cells) {
       s << "|";
-      for (const auto& c : cells) s << " " << c << " |";
+      for (const auto& c : cells) {
+        std::string e;  // a literal | would end the cell
+        for (char ch : c) e += ch == '|' ? std::string("\\|") : std::string(1, ch);
+        s << " " << e << " |";
+      }
       s << "\n";
     };
     line(header);
@@ -520,7 +524,7 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
     const double rule = ObserverGainByRule(problem_c.model(), h, case_c.start, horizon, case_c.observer.margin, ref);
     const double used = case_c.observer.gain.value_or(rule);
     const std::string from = case_c.observer.gain ? "case file observer.gain"
-                                                  : "rule c = " + F(case_c.observer.margin, "%g") + " a3 max|q2'|";
+                                                  : "rule c = " + F(case_c.observer.margin, "%g") + " a3 max abs(q2')";
     const ReferenceRun nominal =
         SimulateClosedLoop(problem_c.model(), h, case_c.start, Disturbance{}, 0.0, horizon, opt.sample_dt_s, ref);
     const ReferenceRun off =
@@ -637,7 +641,8 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
     const CaseCHeadline& h = c_head[i];
     md << "| " << controllers[i].name << " | diverges without the observer (Fig. 4), converges with it (Fig. 5); "
        << "gain cut | largest angle error after tf: " << F(h.err_off, "%.3f") << " rad off, " << F(h.err_on, "%.3f")
-       << " rad on with c = " << F(h.used_gain, "%.3g") << " (" << h.gain_from << "); undisturbed "
+       << " rad on with c = " << F(h.used_gain, "%.3g") << " (" << h.gain_from << ", margin "
+       << F(case_c.observer.margin, "%g") << "); undisturbed "
        << F(h.err_nominal, "%.3f") << " rad |\n";
   }
   md << "\nWith the rule's gain the observer reduces the error but does not remove it: the estimate d_hat1 lags "

@@ -80,7 +80,7 @@ TEST(PaperJob, TinyRunWritesEveryFile) {
   EXPECT_NE(readme.find("--seeds 2"), std::string::npos) << "names the command that made it";
   // Case C states where its observer gain came from.
   const std::string c = ReadFile(dir / "case_c.csv");
-  EXPECT_NE(c.find("rule c = 2 a3 max|q2'|"), std::string::npos);
+  EXPECT_NE(c.find("rule c = 2 a3 max abs(q2')"), std::string::npos);
   fs::remove_all(dir);
 }
 
