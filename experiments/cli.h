@@ -10,5 +10,6 @@ void AddSimulateCommand(CLI::App& app);    // cli_simulate.cc
 void AddSolveCommand(CLI::App& app);       // cli_solve.cc
 void AddOptimizersCommand(CLI::App& app);  // cli_solve.cc
 void AddRunCommands(CLI::App& app);        // cli_run.cc: run, report, merge
+void AddPaperCommand(CLI::App& app);       // cli_paper.cc
 
 }  // namespace pendubench

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   pendubench::AddSolveCommand(app);
   pendubench::AddOptimizersCommand(app);
   pendubench::AddRunCommands(app);
+  pendubench::AddPaperCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

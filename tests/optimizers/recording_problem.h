@@ -3,10 +3,12 @@
 // evaluates batches in parallel.
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <mutex>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "core/problem_interface.h"
 
@@ -40,6 +42,13 @@ class RecordingProblem final : public Problem {
   TerminalReport Evaluate(std::span<const double> x) const override { return inner_.Evaluate(x); }
 
   long points() const { return points_; }
+  // Every point evaluated, sorted (the order of a parallel batch is not defined).
+  std::vector<std::vector<double>> SortedHistory() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    std::vector<std::vector<double>> h = history_;
+    std::sort(h.begin(), h.end());
+    return h;
+  }
   long violations() const { return violations_; }
   std::string first_violation() const {
     std::lock_guard<std::mutex> lock(mu_);
@@ -49,6 +58,10 @@ class RecordingProblem final : public Problem {
  private:
   void Check(std::span<const double> x) const {
     ++points_;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      history_.emplace_back(x.begin(), x.end());
+    }
     bool inside = static_cast<int>(x.size()) == num_parameters();
     for (size_t j = 0; inside && j < x.size(); ++j) inside = x[j] >= box_.lower[j] && x[j] <= box_.upper[j];
     if (inside) return;
@@ -68,6 +81,7 @@ class RecordingProblem final : public Problem {
   mutable std::atomic<long> points_{0}, violations_{0};
   mutable std::mutex mu_;
   mutable std::string first_violation_;
+  mutable std::vector<std::vector<double>> history_;
 };
 
 }  // namespace pendubench::testing

@@ -73,11 +73,13 @@ class LeastSquaresTestProblem : public Problem {
   double eps0_;
 };
 
-// sum_i (x_i - s_i)^2 over [-5, 5]^n, minimum 0 at s.
+// sum_i (x_i - s_i)^2 over [-h, h]^n, minimum 0 at s (by default s_i = 1.3 - 0.7 i, h = 5).
 class ShiftedSphere final : public LeastSquaresTestProblem {
  public:
-  explicit ShiftedSphere(int n, double eps0 = 1e-12)
-      : LeastSquaresTestProblem("sphere", std::vector<double>(n, -5.0), std::vector<double>(n, 5.0), Shift(n), eps0) {}
+  explicit ShiftedSphere(int n, double eps0 = 1e-12) : ShiftedSphere(Shift(n), 5.0, eps0) {}
+  ShiftedSphere(std::vector<double> shift, double half_width, double eps0 = 1e-12)
+      : LeastSquaresTestProblem("sphere", std::vector<double>(shift.size(), -half_width),
+                                std::vector<double>(shift.size(), half_width), shift, eps0) {}
   int num_residuals() const override { return num_parameters(); }
   bool Residuals(std::span<const double> x, std::span<double> r) const override {
     for (size_t i = 0; i < x.size(); ++i) r[i] = x[i] - minimiser()[i];
