@@ -43,7 +43,7 @@
 //     beta1, beta2  >= 0, default 0.001 (eq. 19).
 //     eps0       > 0, default 1e-10.
 //   [integrator]
-//     steps      integer >= 0, fixed RK4 steps over [0, tf]; 0 or absent: the built-in default.
+//     steps      integer >= 0, fixed steps of the fast 8th-order scheme over [0, tf]; 0 or absent: the built-in default.
 //     rtol       0 < rtol <= 1e-12, default 1e-12 (the CVODES reference verifies results).
 //     atol       > 0, default 1e-14.
 //   [disturbance]

@@ -38,10 +38,13 @@ struct ObserverSettings {
 };
 
 struct IntegratorSettings {
-  int steps = 0;               // fixed RK4 steps over [0, tf]; 0: the built-in default (kDefaultSteps)
+  int steps = 0;               // fixed steps of the fast scheme (DefaultScheme, core/rollout.h: the
+                               // 8th-order RK of DOP853) over [0, tf]; 0: the built-in default
   double rtol = 1e-12;         // CVODES reference: relative tolerance (at most 1e-12 for verification)
   double atol = 1e-14;         // CVODES reference: absolute tolerance
-  static constexpr int kDefaultSteps = 700;
+  // Case A's terminal error at the printed solution is about 2e-11 with 80 steps (criterion: at
+  // most 1e-8); see DefaultScheme in core/rollout.h for the accuracy across the case bounds.
+  static constexpr int kDefaultSteps = 80;
   int resolved_steps() const { return steps > 0 ? steps : kDefaultSteps; }
 };
 

@@ -33,7 +33,7 @@ double TerminalReport::max_speed() const { return std::max(std::abs(x.dq1), std:
 SteeringProblem::SteeringProblem(Case c)
     : case_(std::move(c)),
       model_(case_.model),
-      grid_(case_.integrator.resolved_steps(), case_.layout.harmonics()),
+      grid_(DefaultScheme{}, case_.integrator.resolved_steps(), case_.layout.harmonics()),
       sqrt_beta1_(std::sqrt(case_.beta1)),
       sqrt_beta2_(std::sqrt(case_.beta2)) {
   if (num_parameters() > 2 * kMaxHarmonics + 1) throw std::invalid_argument("too many free parameters");
@@ -54,7 +54,7 @@ Harmonics<double> SteeringProblem::HarmonicsOf(std::span<const double> theta) co
 
 bool SteeringProblem::Terminal(std::span<const double> theta, State<double>* x) const {
   if (!CheckTheta(theta)) return false;
-  *x = RolloutRK4(model_, grid_, layout().Expand(theta.data()), case_.start);
+  *x = Rollout<DefaultScheme>(model_, grid_, layout().Expand(theta.data()), case_.start);
   return FiniteState(*x);
 }
 
@@ -106,7 +106,7 @@ bool JetRollout(const PendubotModel& model, const TimeGrid& grid, const Controll
   const int n = static_cast<int>(theta.size());
   J th[N];
   for (int j = 0; j < n; ++j) th[j] = J(theta[j], j);
-  const State<J> x = RolloutRK4(model, grid, layout.Expand(th), x0);
+  const State<J> x = Rollout<DefaultScheme>(model, grid, layout.Expand(th), x0);
   if (!FiniteState(x)) return false;
   J r[4];
   residual(x, r);
@@ -224,13 +224,13 @@ TerminalReport SteeringProblem::Evaluate(std::span<const double> theta) const {
   State<double> x;
   if (!CheckTheta(theta)) {
     TerminalReport rep;
-    rep.integrator = "rk4";
+    rep.integrator = DefaultScheme::kName;
     rep.ft = kFailureFitness;
     rep.message = "theta has the wrong size, a non-finite entry, or w <= 0";
     return rep;
   }
   Terminal(theta, &x);
-  TerminalReport rep = ReportFrom(x, theta, "rk4");
+  TerminalReport rep = ReportFrom(x, theta, DefaultScheme::kName);
   if (!rep.ok) rep.ft = kFailureFitness;
   return rep;
 }
@@ -277,7 +277,7 @@ std::vector<Sample> SteeringProblem::Trajectory(std::span<const double> theta, b
   std::vector<Sample> out;
   out.reserve(grid_.steps() + 1);
   out.push_back({0.0, case_.start, FourierTorque(h, 0.0), 0, 0, 0});
-  RolloutRK4(model_, grid_, h, case_.start, [&](int, double t, const State<double>& x, double u) {
+  Rollout<DefaultScheme>(model_, grid_, h, case_.start, [&](int, double t, const State<double>& x, double u) {
     out.push_back({t, x, u, 0, 0, 0});
   });
   return out;

@@ -1,5 +1,5 @@
 // SteeringProblem: the one source of truth for what every optimizer minimises. theta (the free
-// controller parameters) -> terminal state x(tf) by the fast RK4 rollout -> the paper's fitness
+// controller parameters) -> terminal state x(tf) by the fast fixed-step rollout -> the paper's fitness
 // (eq. 19), its least-squares residual form, the terminal equality constraints, and their exact
 // Jacobians by forward-mode autodiff through the same rollout. Verify() re-simulates with CVODES.
 //

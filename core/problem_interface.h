@@ -16,7 +16,7 @@ namespace pendubench {
 struct TerminalReport {
   bool ok = false;
   std::string message;     // failure reason; empty when ok
-  std::string integrator;  // "rk4", "cvodes", or the test problem's name
+  std::string integrator;  // the fast scheme ("dop853", "rk4"), "cvodes", or the test problem's name
   State<double> x;         // state at tf
   double energy = 0;       // E(tf), J
   double ft = 0;           // eq. 19

@@ -1,88 +1,382 @@
-// The fast fixed-step integrator: classical RK4 over exactly one period [0, tf], tf = 2 pi / w,
-// templated on the scalar so the same code gives values (double) and derivatives (ceres::Jet).
+// The fast fixed-step integrators: explicit Runge-Kutta schemes over exactly one period [0, tf],
+// tf = 2 pi / w, templated on the scalar so the same code gives values (double) and derivatives
+// (ceres::Jet). One templated rollout, Rollout<Scheme>, serves every scheme; a scheme is only its
+// Butcher tableau (nodes c, matrix a, weights b), so the loops over stages unroll at compile time
+// and zero tableau entries cost nothing.
 //
-// Why it is fast: with N equal steps, the RK4 stage times are t = k tf / (2N), k = 0..2N, so the
-// harmonic phases w t = pi k / N do not depend on w. TimeGrid tabulates sin(i pi k / N) and
-// cos(i pi k / N) once per (N, D); a rollout then needs no trigonometry for the torque at all:
-//   u_k = sum_i A_i sin(i pi k / N + phi_i) = sum_i (A_i cos phi_i) S_ki + (A_i sin phi_i) C_ki.
-// w enters only through the step length h = tf / N.
+// Why it is fast: with N equal steps, a stage of step j sits at t = (j + c_s) tf / N, so the
+// harmonic phases w t = 2 pi (j + c_s) / N do not depend on w. TimeGrid tabulates
+// sin(i 2 pi (j + c) / N) and cos(...) once per (scheme, N, D); a rollout then needs no
+// trigonometry for the torque at all:
+//   u = sum_i A_i sin(i phase + phi_i) = sum_i (A_i cos phi_i) S_i + (A_i sin phi_i) C_i.
+// w enters only through the step length h = tf / N. The only trigonometry left is one sincos of
+// q2 per stage, which the dynamics need.
 #pragma once
 
+#include <array>
 #include <cmath>
+#include <span>
+#include <stdexcept>
+#include <string_view>
+#include <utility>
 #include <vector>
+
+#include <ceres/jet_fwd.h>
 
 #include "core/fourier.h"
 #include "core/model.h"
 
+
+#if defined(__GNUC__)
+#define PENDUBENCH_ALWAYS_INLINE __attribute__((always_inline))
+#define PENDUBENCH_FLATTEN __attribute__((flatten))
+#else
+#define PENDUBENCH_FLATTEN
+#define PENDUBENCH_ALWAYS_INLINE
+#endif
+
 namespace pendubench {
 
+// Classical 4th-order Runge-Kutta (4 stages).
+struct Rk4Scheme {
+  static constexpr const char* kName = "rk4";
+  static constexpr int kOrder = 4;
+  static constexpr int kStages = 4;
+  static constexpr std::array<double, 4> c{0.0, 0.5, 0.5, 1.0};
+  static constexpr std::array<std::array<double, 4>, 4> a{{
+      {0, 0, 0, 0},
+      {0.5, 0, 0, 0},
+      {0, 0.5, 0, 0},
+      {0, 0, 1.0, 0},
+  }};
+  static constexpr std::array<double, 4> b{1.0 / 6, 1.0 / 3, 1.0 / 3, 1.0 / 6};
+};
+
+// A classical 6th-order, 7-stage explicit Runge-Kutta with rational coefficients.
+struct Rk6Scheme {
+  static constexpr const char* kName = "rk6";
+  static constexpr int kOrder = 6;
+  static constexpr int kStages = 7;
+  static constexpr std::array<double, 7> c{0.0, 1.0 / 3, 2.0 / 3, 1.0 / 3, 0.5, 0.5, 1.0};
+  static constexpr std::array<std::array<double, 7>, 7> a{{
+      {},
+      {1.0 / 3},
+      {0, 2.0 / 3},
+      {1.0 / 12, 1.0 / 3, -1.0 / 12},
+      {-1.0 / 16, 9.0 / 8, -3.0 / 16, -3.0 / 8},
+      {0, 9.0 / 8, -3.0 / 8, -3.0 / 4, 0.5},
+      {9.0 / 44, -9.0 / 11, 63.0 / 44, 18.0 / 11, 0, -16.0 / 11},
+  }};
+  static constexpr std::array<double, 7> b{11.0 / 120, 0, 27.0 / 40, 27.0 / 40, -4.0 / 15, -4.0 / 15, 11.0 / 120};
+};
+
+// The 8th-order, 12-stage Runge-Kutta of the DOP853 code, used here at a fixed step without its
+// embedded error estimators. Coefficients as in SciPy's scipy/integrate/_ivp/dop853_coefficients.py.
+struct Dop853Scheme {
+  static constexpr const char* kName = "dop853";
+  static constexpr int kOrder = 8;
+  static constexpr int kStages = 12;
+  static constexpr std::array<double, 12> c{0.0,
+                                            0.526001519587677318785587544488e-01,
+                                            0.789002279381515978178381316732e-01,
+                                            0.118350341907227396726757197510,
+                                            0.281649658092772603273242802490,
+                                            0.333333333333333333333333333333,
+                                            0.25,
+                                            0.307692307692307692307692307692,
+                                            0.651282051282051282051282051282,
+                                            0.6,
+                                            0.857142857142857142857142857142,
+                                            1.0};
+  static constexpr std::array<std::array<double, 12>, 12> a{{
+      {},
+      {5.26001519587677318785587544488e-2},
+      {1.97250569845378994544595329183e-2, 5.91751709536136983633785987549e-2},
+      {2.95875854768068491816892993775e-2, 0, 8.87627564304205475450678981324e-2},
+      {2.41365134159266685502369798665e-1, 0, -8.84549479328286085344864962717e-1,
+       9.24834003261792003115737966543e-1},
+      {3.7037037037037037037037037037e-2, 0, 0, 1.70828608729473871279604482173e-1,
+       1.25467687566822425016691814123e-1},
+      {3.7109375e-2, 0, 0, 1.70252211019544039314978060272e-1, 6.02165389804559606850219397283e-2,
+       -1.7578125e-2},
+      {3.70920001185047927108779319836e-2, 0, 0, 1.70383925712239993810214054705e-1,
+       1.07262030446373284651809199168e-1, -1.53194377486244017527936158236e-2,
+       8.27378916381402288758473766002e-3},
+      {6.24110958716075717114429577812e-1, 0, 0, -3.36089262944694129406857109825,
+       -8.68219346841726006818189891453e-1, 2.75920996994467083049415600797e1,
+       2.01540675504778934086186788979e1, -4.34898841810699588477366255144e1},
+      {4.77662536438264365890433908527e-1, 0, 0, -2.48811461997166764192642586468,
+       -5.90290826836842996371446475743e-1, 2.12300514481811942347288949897e1,
+       1.52792336328824235832596922938e1, -3.32882109689848629194453265587e1,
+       -2.03312017085086261358222928593e-2},
+      {-9.3714243008598732571704021658e-1, 0, 0, 5.18637242884406370830023853209,
+       1.09143734899672957818500254654, -8.14978701074692612513997267357,
+       -1.85200656599969598641566180701e1, 2.27394870993505042818970056734e1,
+       2.49360555267965238987089396762, -3.0467644718982195003823669022},
+      {2.27331014751653820792359768449, 0, 0, -1.05344954667372501984066689879e1,
+       -2.00087205822486249909675718444, -1.79589318631187989172765950534e1,
+       2.79488845294199600508499808837e1, -2.85899827713502369474065508674,
+       -8.87285693353062954433549289258, 1.23605671757943030647266201528e1,
+       6.43392746015763530355970484046e-1},
+  }};
+  static constexpr std::array<double, 12> b{5.42937341165687622380535766363e-2,
+                                            0,
+                                            0,
+                                            0,
+                                            0,
+                                            4.45031289275240888144113950566,
+                                            1.89151789931450038304281599044,
+                                            -5.8012039600105847814672114227,
+                                            3.1116436695781989440891606237e-1,
+                                            -1.52160949662516078556178806805e-1,
+                                            2.01365400804030348374776537501e-1,
+                                            4.47106157277725905176885569043e-2};
+};
+
+// The scheme SteeringProblem integrates with; IntegratorSettings::kDefaultSteps is its step count.
+// Why DOP853 at 80 steps (bench/ and results/performance/): on Case A's printed solution its error
+// (2e-11) is below the reference's own; over uniform points of the bounds its median error is 100x
+// below 700 RK4 steps at 1/3 of the cost (RK6 matches RK4's tail better but costs more per median).
+using DefaultScheme = Dop853Scheme;
+
+namespace rollout_detail {
+
+// The distinct stage nodes of a scheme in [0, 1), in order of first use; a node c = 1 is the next
+// step's node 0. Index kNodes in NodeOf means "next step, node 0".
+template <typename Scheme>
+struct Nodes {
+  static constexpr int Count() {
+    int n = 0;
+    for (int s = 0; s < Scheme::kStages; ++s) {
+      if (Scheme::c[s] >= 1.0) continue;
+      bool seen = false;
+      for (int r = 0; r < s; ++r) seen = seen || Scheme::c[r] == Scheme::c[s];
+      if (!seen) ++n;
+    }
+    return n;
+  }
+  static constexpr int kCount = Count();
+  static constexpr std::array<double, kCount> Values() {
+    std::array<double, kCount> v{};
+    int n = 0;
+    for (int s = 0; s < Scheme::kStages; ++s) {
+      if (Scheme::c[s] >= 1.0) continue;
+      bool seen = false;
+      for (int r = 0; r < n; ++r) seen = seen || v[r] == Scheme::c[s];
+      if (!seen) v[n++] = Scheme::c[s];
+    }
+    return v;
+  }
+  static constexpr std::array<double, kCount> kValues = Values();
+  static constexpr int Of(int stage) {
+    if (Scheme::c[stage] >= 1.0) return kCount;
+    for (int r = 0; r < kCount; ++r)
+      if (kValues[r] == Scheme::c[stage]) return r;
+    return -1;
+  }
+};
+
+template <typename T>
+inline void SinCos(const T& x, T* s, T* c) {
+  using std::cos;
+  using std::sin;
+  *s = sin(x);
+  *c = cos(x);
+}
+inline void SinCos(double x, double* s, double* c) { ::sincos(x, s, c); }
+// One sincos for a Jet instead of the two sin and two cos that sin(Jet) and cos(Jet) would make.
+template <int N>
+inline void SinCos(const ceres::Jet<double, N>& x, ceres::Jet<double, N>* s, ceres::Jet<double, N>* c) {
+  double sa, ca;
+  ::sincos(x.a, &sa, &ca);
+  s->a = sa;
+  s->v = ca * x.v;
+  c->a = ca;
+  c->v = -sa * x.v;
+}
+
+inline double Scalar(double x) { return x; }
+template <int N>
+inline double Scalar(const ceres::Jet<double, N>& x) {
+  return x.a;
+}
+
+// sin q and cos q for q near q0, from s0 = sin q0 and c0 = cos q0 by the addition theorem with
+// Taylor polynomials of sin d and cos d - 1, d = q - q0: the remainders are below 3e-18 for
+// |d| <= 1/8, so the result is sincos(q) to rounding at a third of its cost. Farther: sincos.
+inline void SinCosNear(double q, double q0, double s0, double c0, double* s, double* c) {
+  const double d = q - q0;
+  if (!(std::abs(d) <= 0.125)) {
+    ::sincos(q, s, c);
+    return;
+  }
+  const double d2 = d * d;
+  const double sd = d * (1.0 + d2 * (-1.0 / 6 + d2 * (1.0 / 120 + d2 * (-1.0 / 5040 + d2 * (1.0 / 362880)))));
+  const double cm1 = d2 * (-0.5 + d2 * (1.0 / 24 + d2 * (-1.0 / 720 + d2 * (1.0 / 40320 + d2 * (-1.0 / 3628800)))));
+  *s = s0 + (s0 * cm1 + c0 * sd);
+  *c = c0 + (c0 * cm1 - s0 * sd);
+}
+// The same for a Jet: the value as above, the derivative parts from d sin q = cos q dq.
+template <int N>
+inline void SinCosNear(const ceres::Jet<double, N>& q, double q0, double s0, double c0, ceres::Jet<double, N>* s,
+                       ceres::Jet<double, N>* c) {
+  double sa, ca;
+  SinCosNear(q.a, q0, s0, c0, &sa, &ca);
+  s->a = sa;
+  s->v = ca * q.v;
+  c->a = ca;
+  c->v = -sa * q.v;
+}
+
+}  // namespace rollout_detail
+
+// The torque basis of one scheme at N steps and D harmonics over the stage nodes of every step.
 class TimeGrid {
  public:
-  TimeGrid(int steps, int harmonics);
+  // The grid of Rk4Scheme (kept for callers that predate the scheme choice).
+  TimeGrid(int steps, int harmonics) : TimeGrid(Rk4Scheme{}, steps, harmonics) {}
+  template <typename Scheme>
+  TimeGrid(Scheme, int steps, int harmonics)
+      : TimeGrid(Scheme::kName, rollout_detail::Nodes<Scheme>::kValues, steps, harmonics) {}
+
   int steps() const { return steps_; }
   int harmonics() const { return d_; }
-  // Row k (k = 0..2N) holds sin(i pi k / N) for i = 1..D, then cos(i pi k / N) for i = 1..D.
+  const char* scheme() const { return scheme_; }
+  int nodes_per_step() const { return nodes_; }
+  // Row (step j, node k) holds sin(i 2 pi (j + c_k) / N) for i = 1..D, then the cosines; the row of
+  // (N, 0) is t = tf.
+  const double* row(int step, int node) const {
+    return table_.data() + (static_cast<size_t>(step) * nodes_ + node) * 2 * d_;
+  }
+  // RK4's layout: row k holds the phase pi k / N (k = 0..2N).
   const double* row(int k) const { return table_.data() + static_cast<size_t>(k) * 2 * d_; }
 
  private:
-  int steps_, d_;
+  TimeGrid(const char* scheme, std::span<const double> nodes, int steps, int harmonics);
+  const char* scheme_;
+  int steps_, d_, nodes_;
   std::vector<double> table_;
 };
 
-namespace rollout_detail {
-template <typename T>
-inline State<T> Axpy(const State<T>& x, const T& a, const State<T>& k) {
-  return {x.q1 + a * k.q1, x.q2 + a * k.q2, x.dq1 + a * k.dq1, x.dq2 + a * k.dq2};
-}
-}  // namespace rollout_detail
-
 // Integrates the undisturbed model under the open-loop torque of eq. 17 from x0 over [0, tf] with
-// grid.steps() RK4 steps and returns x(tf). visit(step, t, x, u) is called after every step
-// (pass a no-op lambda on the hot path; it inlines away). grid.harmonics() must equal h.d.
-template <typename T, typename Visit>
-State<T> RolloutRK4(const PendubotModel& model, const TimeGrid& grid, const Harmonics<T>& h,
-                    const State<double>& x0, Visit&& visit) {
+// grid.steps() steps of Scheme and returns x(tf). visit(step, t, x, u) is called after every step
+// with the torque at the step's end (pass a no-op lambda on the hot path; it inlines away).
+// grid must be built for Scheme and grid.harmonics() must equal h.d; throws std::invalid_argument
+// otherwise. No heap allocation.
+template <typename Scheme, typename T, typename Visit>
+PENDUBENCH_FLATTEN State<T> Rollout(const PendubotModel& model, const TimeGrid& grid, const Harmonics<T>& h, const State<double>& x0,
+                 Visit&& visit) {
   using std::cos;
   using std::sin;
+  using Nodes = rollout_detail::Nodes<Scheme>;
+  constexpr int S = Scheme::kStages;
+  if (std::string_view(grid.scheme()) != Scheme::kName || grid.harmonics() != h.d)
+    throw std::invalid_argument("Rollout: the time grid was built for another scheme or harmonic count");
   const int d = h.d, n = grid.steps();
   T s[kMaxHarmonics], c[kMaxHarmonics];  // u = sum_i s_i sin(i th) + c_i cos(i th)
   for (int i = 0; i < d; ++i) {
-    s[i] = h.a[i] * cos(h.phi[i]);
-    c[i] = h.a[i] * sin(h.phi[i]);
+    T si, ci;
+    rollout_detail::SinCos(h.phi[i], &si, &ci);
+    s[i] = h.a[i] * ci;
+    c[i] = h.a[i] * si;
   }
-  auto torque = [&](int k) {
-    const double* r = grid.row(k);
+  // Inlined by force: GCC would otherwise call these at every stage (12 call sites per step).
+  auto torque = [&](const double* r) PENDUBENCH_ALWAYS_INLINE {
     T u = s[0] * r[0] + c[0] * r[d];
     for (int i = 1; i < d; ++i) u += s[i] * r[i] + c[i] * r[d + i];
     return u;
   };
-  auto f = [&](const State<T>& x, const T& u) {
-    return model.DerivativeSC(x, u, T(cos(x.q2)), T(sin(x.q2)));
+  // sin q2 and cos q2 at the step's start; every stage's are taken from them (SinCosNear).
+  double q0 = 0, s0 = 0, c0 = 1;
+  auto f = [&](const State<T>& xs, const T& u) PENDUBENCH_ALWAYS_INLINE {
+    T s2, c2;
+    rollout_detail::SinCosNear(xs.q2, q0, s0, c0, &s2, &c2);
+    return model.DerivativeSC(xs, u, c2, s2);
   };
+  // dt = tf / N; each tableau entry is scaled by it once per rollout, not per step.
   const T dt = (2.0 * M_PI / n) / h.w;
-  const T half = 0.5 * dt, sixth = dt / 6.0;
   State<T> x{T(x0.q1), T(x0.q2), T(x0.dq1), T(x0.dq2)};
-  T u0 = torque(0);
+  State<T> k[S];
   for (int j = 0; j < n; ++j) {
-    const T um = torque(2 * j + 1), u1 = torque(2 * j + 2);
-    const State<T> k1 = f(x, u0);
-    const State<T> k2 = f(rollout_detail::Axpy(x, half, k1), um);
-    const State<T> k3 = f(rollout_detail::Axpy(x, half, k2), um);
-    const State<T> k4 = f(rollout_detail::Axpy(x, dt, k3), u1);
-    x.q1 += sixth * (k1.q1 + 2.0 * (k2.q1 + k3.q1) + k4.q1);
-    x.q2 += sixth * (k1.q2 + 2.0 * (k2.q2 + k3.q2) + k4.q2);
-    x.dq1 += sixth * (k1.dq1 + 2.0 * (k2.dq1 + k3.dq1) + k4.dq1);
-    x.dq2 += sixth * (k1.dq2 + 2.0 * (k2.dq2 + k3.dq2) + k4.dq2);
-    visit(j + 1, dt * double(j + 1), x, u1);
-    u0 = u1;
+    const double* rows = grid.row(j, 0);
+    const size_t stride = 2 * static_cast<size_t>(d);
+    q0 = rollout_detail::Scalar(x.q2);
+    ::sincos(q0, &s0, &c0);
+    [&]<size_t... I>(std::index_sequence<I...>) {
+      auto stage = [&]<size_t Si>(std::integral_constant<size_t, Si>) {
+        State<T> acc{};
+        bool any = false;
+        [&]<size_t... J>(std::index_sequence<J...>) {
+          auto add = [&]<size_t Ji>(std::integral_constant<size_t, Ji>) {
+            if constexpr (Scheme::a[Si][Ji] != 0.0) {
+              constexpr double aij = Scheme::a[Si][Ji];
+              if (!any) {
+                acc = {aij * k[Ji].q1, aij * k[Ji].q2, aij * k[Ji].dq1, aij * k[Ji].dq2};
+                any = true;
+              } else {
+                acc.q1 += aij * k[Ji].q1;
+                acc.q2 += aij * k[Ji].q2;
+                acc.dq1 += aij * k[Ji].dq1;
+                acc.dq2 += aij * k[Ji].dq2;
+              }
+            }
+          };
+          (add(std::integral_constant<size_t, J>{}), ...);
+          (void)add;  // stage 0 has no terms
+        }(std::make_index_sequence<Si>{});
+        constexpr int node = Nodes::Of(Si);
+        const T u = torque(rows + node * stride);
+        if (any) {
+          const State<T> xs{x.q1 + dt * acc.q1, x.q2 + dt * acc.q2, x.dq1 + dt * acc.dq1, x.dq2 + dt * acc.dq2};
+          k[Si] = f(xs, u);
+        } else {
+          k[Si] = f(x, u);
+        }
+      };
+      (stage(std::integral_constant<size_t, I>{}), ...);
+      State<T> acc{};
+      bool any = false;
+      auto add = [&]<size_t Si>(std::integral_constant<size_t, Si>) {
+        if constexpr (Scheme::b[Si] != 0.0) {
+          constexpr double bi = Scheme::b[Si];
+          if (!any) {
+            acc = {bi * k[Si].q1, bi * k[Si].q2, bi * k[Si].dq1, bi * k[Si].dq2};
+            any = true;
+          } else {
+            acc.q1 += bi * k[Si].q1;
+            acc.q2 += bi * k[Si].q2;
+            acc.dq1 += bi * k[Si].dq1;
+            acc.dq2 += bi * k[Si].dq2;
+          }
+        }
+      };
+      (add(std::integral_constant<size_t, I>{}), ...);
+      x.q1 += dt * acc.q1;
+      x.q2 += dt * acc.q2;
+      x.dq1 += dt * acc.dq1;
+      x.dq2 += dt * acc.dq2;
+    }(std::make_index_sequence<S>{});
+    visit(j + 1, dt * double(j + 1), x, torque(grid.row(j + 1, 0)));
   }
   return x;
+}
+
+template <typename Scheme, typename T>
+State<T> Rollout(const PendubotModel& model, const TimeGrid& grid, const Harmonics<T>& h, const State<double>& x0) {
+  return Rollout<Scheme>(model, grid, h, x0, [](int, const T&, const State<T>&, const T&) {});
+}
+
+// Classical RK4 over a grid built by TimeGrid(steps, harmonics).
+template <typename T, typename Visit>
+State<T> RolloutRK4(const PendubotModel& model, const TimeGrid& grid, const Harmonics<T>& h,
+                    const State<double>& x0, Visit&& visit) {
+  return Rollout<Rk4Scheme>(model, grid, h, x0, std::forward<Visit>(visit));
 }
 
 template <typename T>
 State<T> RolloutRK4(const PendubotModel& model, const TimeGrid& grid, const Harmonics<T>& h,
                     const State<double>& x0) {
-  return RolloutRK4(model, grid, h, x0, [](int, const T&, const State<T>&, const T&) {});
+  return Rollout<Rk4Scheme>(model, grid, h, x0);
 }
 
 }  // namespace pendubench

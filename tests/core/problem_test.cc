@@ -47,12 +47,13 @@ TEST(SteeringProblem, DefaultStepsMeetReferenceTo1e8OnCaseA) {
 
 TEST(SteeringProblem, Rk4ConvergesAtFourthOrder) {
   const Case c = LoadNamedCase("case_a");
-  const TerminalReport ref = SteeringProblem(c).Verify(PaperThetaCaseA());
+  const SteeringProblem p(c);
+  const TerminalReport ref = p.Verify(PaperThetaCaseA());
+  const Harmonics<double> h = p.HarmonicsOf(PaperThetaCaseA());
   double err[3];
   const int steps[3] = {50, 100, 200};
   for (int k = 0; k < 3; ++k) {
-    State<double> x;
-    ASSERT_TRUE(SteeringProblem(WithSteps(c, steps[k])).Terminal(PaperThetaCaseA(), &x));
+    const State<double> x = RolloutRK4(p.model(), TimeGrid(steps[k], h.d), h, c.start);
     err[k] = MaxStateDiff(x, ref.x);
   }
   for (int k = 0; k < 2; ++k) {
@@ -60,6 +61,49 @@ TEST(SteeringProblem, Rk4ConvergesAtFourthOrder) {
     EXPECT_GT(order, 3.6) << "steps " << steps[k];
     EXPECT_LT(order, 4.4) << "steps " << steps[k];
   }
+}
+
+// RK6 (kept for the work-precision study) by self-convergence.
+TEST(SteeringProblem, Rk6ConvergesAtSixthOrder) {
+  const Case c = LoadNamedCase("case_a");
+  const SteeringProblem p(c);
+  const Harmonics<double> h = p.HarmonicsOf(PaperThetaCaseA());
+  State<double> x[3];
+  const int steps[3] = {60, 120, 240};
+  for (int k = 0; k < 3; ++k) x[k] = Rollout<Rk6Scheme>(p.model(), TimeGrid(Rk6Scheme{}, steps[k], h.d), h, c.start);
+  const double order = std::log2(MaxStateDiff(x[0], x[1]) / MaxStateDiff(x[1], x[2]));
+  EXPECT_GT(order, 5.5);
+  EXPECT_LT(order, 6.7);
+}
+
+// A grid built for another scheme is refused, not silently misread.
+TEST(SteeringProblem, RolloutRejectsAGridOfAnotherScheme) {
+  const SteeringProblem p(LoadNamedCase("case_a"));
+  const Harmonics<double> h = p.HarmonicsOf(PaperThetaCaseA());
+  const TimeGrid rk4(50, h.d);
+  EXPECT_THROW(Rollout<Dop853Scheme>(p.model(), rk4, h, p.problem_case().start), std::invalid_argument);
+}
+
+// The default scheme by self-convergence (its error at 80 steps is below the reference's own).
+TEST(SteeringProblem, DefaultSchemeConvergesAtEighthOrder) {
+  const Case c = LoadNamedCase("case_a");
+  State<double> x[3];
+  const int steps[3] = {40, 80, 160};
+  for (int k = 0; k < 3; ++k) ASSERT_TRUE(SteeringProblem(WithSteps(c, steps[k])).Terminal(PaperThetaCaseA(), &x[k]));
+  const double order = std::log2(MaxStateDiff(x[0], x[1]) / MaxStateDiff(x[1], x[2]));
+  EXPECT_GT(order, 7.5);
+  EXPECT_LT(order, 9.5);
+}
+
+// The default step count stays accurate on Case B too (at a point inside its bounds).
+TEST(SteeringProblem, DefaultStepsMeetReferenceTo1e8OnCaseB) {
+  const SteeringProblem p(LoadNamedCase("case_b"));
+  const std::vector<double> theta{4.4, 3.5, 4.0, 3.0, 0.4, 4.0, 2.5, 5.5};
+  State<double> fast;
+  ASSERT_TRUE(p.Terminal(theta, &fast));
+  const TerminalReport ref = p.Verify(theta);
+  ASSERT_TRUE(ref.ok);
+  EXPECT_LE(MaxStateDiff(fast, ref.x), 1e-8);
 }
 
 TEST(SteeringProblem, ResidualSquaredNormIsTheFitness) {
@@ -80,7 +124,7 @@ TEST(SteeringProblem, JetAndDoublePathsGiveIdenticalValues) {
   ASSERT_TRUE(p.Constraints(theta, c, nullptr));
   ASSERT_TRUE(p.ConstraintJacobian(theta, cj, cjac, nullptr));
   // The same arithmetic up to rounding (ceres::Jet divides by multiplying with the reciprocal):
-  // 700 steps accumulate about 1e-15 on angles of order 1, far below the 1e-8 integrator error.
+  // The default steps accumulate about 1e-15 on angles of order 1, far below the 1e-8 integrator error.
   for (int i = 0; i < 4; ++i) {
     EXPECT_NEAR(r[i], rj[i], 1e-13);
     EXPECT_NEAR(c[i], cj[i], 1e-13);

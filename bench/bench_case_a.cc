@@ -1,0 +1,318 @@
+// Google Benchmark suite for the hot paths on Case A: fitness, Jacobian, reference verification,
+// one PSO generation through Objective::EvaluateBatch, one Ceres LM solve, and the scaling studies
+// (harmonics D, step count with the accuracy it buys, reference horizon, threads).
+//
+// Every benchmark reports its accuracy as counters:
+//   terminal_err     max |x(tf) - x_ref(tf)| over (q1, q2, q1', q2'), x_ref by CVODES at rtol 1e-13
+//   allocs_per_iter  heap allocations per iteration (a counting operator new below)
+//
+// Run: build/bench/bench_case_a --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//        --benchmark_out=results/performance/bench.json --benchmark_out_format=json
+#include <benchmark/benchmark.h>
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <memory>
+#include <new>
+#include <random>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/case.h"
+#include "core/objective.h"
+#include "core/parallel.h"
+#include "core/problem.h"
+#include "core/reference.h"
+#include "core/rollout.h"
+
+// ---- counting allocator: every heap allocation in the process passes here ----
+namespace {
+std::atomic<long> g_allocs{0};
+}
+// GCC pairs the inlined malloc/free of replaced operators with new/delete and warns falsely.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void* operator new(std::size_t n) {
+  g_allocs.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new(std::size_t n, std::align_val_t al) {
+  g_allocs.fetch_add(1, std::memory_order_relaxed);
+  const std::size_t a = static_cast<std::size_t>(al);
+  if (void* p = std::aligned_alloc(a, (n + a - 1) / a * a)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
+
+namespace pendubench {
+namespace {
+
+const std::vector<double> kPaperThetaA{4.57, 3.81, 4.65, 3.84, 0.0, 4.16, 2.41, 5.71};
+
+Case NamedCase(const std::string& name) {
+  return LoadCase(std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/" + name + ".toml");
+}
+
+double MaxDiff(const State<double>& a, const State<double>& b) {
+  return std::max({std::abs(a.q1 - b.q1), std::abs(a.q2 - b.q2), std::abs(a.dq1 - b.dq1), std::abs(a.dq2 - b.dq2)});
+}
+
+// The tight reference: CVODES one decade tighter than verification.
+ReferenceOptions TightReference() {
+  ReferenceOptions o;
+  o.rtol = 1e-13;
+  o.atol = 1e-15;
+  return o;
+}
+
+State<double> ReferenceTerminal(const SteeringProblem& p, std::span<const double> theta) {
+  return SimulateReference(p.model(), p.HarmonicsOf(theta), p.problem_case().start, 0, 0, TightReference()).at_tf;
+}
+
+double FastError(const SteeringProblem& p, std::span<const double> theta) {
+  State<double> x;
+  if (!p.Terminal(theta, &x)) return INFINITY;
+  return MaxDiff(x, ReferenceTerminal(p, theta));
+}
+
+void SetAllocs(benchmark::State& state, long before) {
+  state.counters["allocs_per_iter"] =
+      static_cast<double>(g_allocs.load() - before) / std::max<int64_t>(1, state.iterations());
+}
+
+const SteeringProblem& ProblemA() {
+  static const SteeringProblem p(NamedCase("case_a"));
+  return p;
+}
+
+// Points of one swarm: uniform in the case bounds from raw mt19937_64 bits (fixed seed).
+std::vector<std::vector<double>> Swarm(const SteeringProblem& p, int size, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const Bounds b = p.bounds();
+  std::vector<std::vector<double>> pts(size, std::vector<double>(b.lower.size()));
+  for (auto& x : pts)
+    for (size_t j = 0; j < x.size(); ++j)
+      x[j] = b.lower[j] + (b.upper[j] - b.lower[j]) * (static_cast<double>(rng() >> 11) * 0x1.0p-53);
+  return pts;
+}
+
+// ---- the headline benchmarks ----
+
+void BM_FitnessCaseA(benchmark::State& state) {
+  const SteeringProblem& p = ProblemA();
+  std::vector<double> theta = kPaperThetaA;
+  const long before = g_allocs.load();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(theta.data());
+    benchmark::DoNotOptimize(p.Fitness(theta));
+  }
+  SetAllocs(state, before);
+  state.counters["terminal_err"] = FastError(p, theta);
+  state.counters["steps"] = p.steps();
+  state.counters["ft"] = p.Fitness(theta);
+}
+BENCHMARK(BM_FitnessCaseA);
+
+void BM_JacobianCaseA(benchmark::State& state) {
+  const SteeringProblem& p = ProblemA();
+  std::vector<double> theta = kPaperThetaA;
+  double r[4], jac[4 * 8];
+  const long before = g_allocs.load();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(theta.data());
+    benchmark::DoNotOptimize(p.Jacobian(theta, r, jac));
+    benchmark::ClobberMemory();
+  }
+  SetAllocs(state, before);
+  state.counters["terminal_err"] = FastError(p, theta);
+  state.counters["parameters"] = p.num_parameters();
+}
+BENCHMARK(BM_JacobianCaseA);
+
+void BM_VerifyCaseA(benchmark::State& state) {
+  const SteeringProblem& p = ProblemA();
+  TerminalReport rep;
+  for (auto _ : state) benchmark::DoNotOptimize(rep = p.Verify(kPaperThetaA));
+  // Verification (rtol 1e-12) against the tighter reference (rtol 1e-13).
+  state.counters["terminal_err"] = MaxDiff(rep.x, ReferenceTerminal(p, kPaperThetaA));
+}
+BENCHMARK(BM_VerifyCaseA)->Unit(benchmark::kMicrosecond);
+
+// One swarm evaluation of 40 particles through the Objective, on 1 or 2 threads.
+void BM_PsoGenerationCaseA(benchmark::State& state) {
+  const SteeringProblem& p = ProblemA();
+  const int threads = static_cast<int>(state.range(0));
+  const auto swarm = Swarm(p, 40, 2019);
+  ThreadPool pool(threads);
+  Objective objective(p, Budget{}, threads > 1 ? &pool : nullptr);
+  std::vector<double> ft(swarm.size());
+  const long before = g_allocs.load();
+  for (auto _ : state) {
+    objective.EvaluateBatch(swarm, ft);
+    benchmark::ClobberMemory();
+  }
+  SetAllocs(state, before);
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(swarm.size()));
+  std::vector<double> errs;
+  for (const auto& x : swarm) errs.push_back(FastError(p, x));
+  std::sort(errs.begin(), errs.end());
+  state.counters["terminal_err"] = errs[errs.size() / 2];  // median over the swarm
+  state.counters["terminal_err_max"] = errs.back();
+  state.counters["threads"] = threads;
+}
+BENCHMARK(BM_PsoGenerationCaseA)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMicrosecond);
+
+// The residual r (|r|^2 = ft) with SteeringProblem::Jacobian, for Ceres.
+class ResidualCost final : public ceres::SizedCostFunction<4, 8> {
+ public:
+  explicit ResidualCost(const SteeringProblem& p) : p_(p) {}
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const std::span<const double> theta(parameters[0], 8);
+    if (jacobians != nullptr && jacobians[0] != nullptr)
+      return p_.Jacobian(theta, std::span<double>(residuals, 4), std::span<double>(jacobians[0], 32));
+    return p_.Residuals(theta, std::span<double>(residuals, 4));
+  }
+
+ private:
+  const SteeringProblem& p_;
+};
+
+void BM_CeresSolveCaseA(benchmark::State& state) {
+  const SteeringProblem& p = ProblemA();
+  std::vector<double> theta;
+  ceres::Solver::Summary summary;
+  for (auto _ : state) {
+    theta = kPaperThetaA;
+    ceres::Problem problem;
+    problem.AddResidualBlock(new ResidualCost(p), nullptr, theta.data());
+    ceres::Solver::Options options;
+    options.linear_solver_type = ceres::DENSE_QR;
+    options.max_num_iterations = 100;
+    options.function_tolerance = 1e-20;
+    options.gradient_tolerance = 1e-20;
+    options.parameter_tolerance = 1e-14;
+    options.logging_type = ceres::SILENT;
+    ceres::Solve(options, &problem, &summary);
+  }
+  state.counters["terminal_err"] = FastError(p, theta);
+  state.counters["final_ft"] = p.Fitness(theta);
+  state.counters["verified_ft"] = p.Verify(theta).ft;
+  state.counters["iterations"] = static_cast<double>(summary.iterations.size());
+  state.counters["jacobians"] = summary.num_jacobian_evaluations;
+}
+BENCHMARK(BM_CeresSolveCaseA)->Unit(benchmark::kMillisecond);
+
+// ---- scaling ----
+
+// Cost against the number of harmonics D (1..12), paper layout, default scheme and steps. theta:
+// the printed Case A solution for the first four harmonics, small amplitudes above.
+std::vector<double> ThetaForD(int d) {
+  const double a[4] = {3.81, 4.65, 3.84, 0.0}, phi[4] = {0.0, 4.16, 2.41, 5.71};
+  std::vector<double> t{4.57};
+  for (int i = 0; i < d; ++i) t.push_back(i < 4 ? a[i] : 0.1);
+  for (int i = 1; i < d; ++i) t.push_back(i < 4 ? phi[i] : 1.0);
+  return t;
+}
+
+const SteeringProblem& ProblemD(int d) {
+  static std::vector<std::unique_ptr<SteeringProblem>> cache(kMaxHarmonics + 1);
+  if (!cache[d]) {
+    Case c = NamedCase("case_a");
+    c.layout = ControllerLayout::Paper(d);
+    cache[d] = std::make_unique<SteeringProblem>(c);
+  }
+  return *cache[d];
+}
+
+void BM_FitnessVsHarmonics(benchmark::State& state) {
+  const int d = static_cast<int>(state.range(0));
+  const SteeringProblem& p = ProblemD(d);
+  const std::vector<double> theta = ThetaForD(d);
+  for (auto _ : state) benchmark::DoNotOptimize(p.Fitness(theta));
+  state.counters["terminal_err"] = FastError(p, theta);
+  state.counters["D"] = d;
+}
+BENCHMARK(BM_FitnessVsHarmonics)->DenseRange(1, 12);
+
+void BM_JacobianVsHarmonics(benchmark::State& state) {
+  const int d = static_cast<int>(state.range(0));
+  const SteeringProblem& p = ProblemD(d);
+  const std::vector<double> theta = ThetaForD(d);
+  std::vector<double> r(4), jac(4 * theta.size());
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(p.Jacobian(theta, r, jac));
+    benchmark::ClobberMemory();
+  }
+  state.counters["terminal_err"] = FastError(p, theta);
+  state.counters["D"] = d;
+  state.counters["parameters"] = p.num_parameters();
+}
+BENCHMARK(BM_JacobianVsHarmonics)->DenseRange(1, 12);
+
+// Cost and accuracy against the step count, for each scheme: ft from x(tf) as in Fitness.
+template <typename Scheme>
+void BM_FitnessVsSteps(benchmark::State& state) {
+  const SteeringProblem& p = ProblemA();
+  const int n = static_cast<int>(state.range(0));
+  const TimeGrid grid(Scheme{}, n, 4);
+  Harmonics<double> h = p.HarmonicsOf(kPaperThetaA);
+  const Case& c = p.problem_case();
+  auto fitness = [&] {
+    const State<double> x = Rollout<Scheme>(p.model(), grid, h, c.start);
+    const double e1 = x.q1 - c.target.q1, e2 = x.q2 - c.target.q2;
+    return p.model().KineticEnergy(x) + c.beta1 * e1 * e1 + c.beta2 * e2 * e2;
+  };
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(h.w);
+    benchmark::DoNotOptimize(fitness());
+  }
+  state.counters["terminal_err"] = MaxDiff(Rollout<Scheme>(p.model(), grid, h, c.start), ReferenceTerminal(p, kPaperThetaA));
+  state.counters["steps"] = n;
+  state.counters["stages"] = n * Scheme::kStages;
+}
+BENCHMARK_TEMPLATE(BM_FitnessVsSteps, Rk4Scheme)->Arg(100)->Arg(200)->Arg(350)->Arg(700)->Arg(1400)->Arg(2800);
+BENCHMARK_TEMPLATE(BM_FitnessVsSteps, Rk6Scheme)->Arg(60)->Arg(80)->Arg(120)->Arg(160)->Arg(200)->Arg(300);
+BENCHMARK_TEMPLATE(BM_FitnessVsSteps, Dop853Scheme)
+    ->Arg(20)->Arg(30)->Arg(40)->Arg(50)->Arg(60)->Arg(80)->Arg(120)->Arg(160);
+
+// The reference integrator over longer horizons (torque zero after tf). Accuracy: after tf the
+// arm coasts, so E must stay constant; energy_drift = |E(end) - E(tf)|.
+void BM_ReferenceVsHorizon(benchmark::State& state) {
+  const SteeringProblem& p = ProblemA();
+  const double horizon_s = static_cast<double>(state.range(0));
+  const Harmonics<double> h = p.HarmonicsOf(kPaperThetaA);
+  ReferenceRun run;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(run = SimulateReference(p.model(), h, p.problem_case().start, horizon_s, 0.0,
+                                                      p.reference_options()));
+  state.counters["terminal_err"] = MaxDiff(run.at_tf, ReferenceTerminal(p, kPaperThetaA));
+  state.counters["energy_drift"] = std::abs(p.model().KineticEnergy(run.at_end) - p.model().KineticEnergy(run.at_tf));
+  state.counters["horizon_s"] = horizon_s;
+}
+BENCHMARK(BM_ReferenceVsHorizon)->Arg(2)->Arg(5)->Arg(10)->Arg(20)->Arg(50)->Unit(benchmark::kMicrosecond);
+
+// Suite-style throughput: every benchmark thread evaluates its own stream of swarm points, as
+// independent runs of a suite would. items_per_second is summed over threads.
+void BM_SuiteThroughput(benchmark::State& state) {
+  const SteeringProblem& p = ProblemA();
+  const auto swarm = Swarm(p, 40, 7 + state.thread_index());
+  for (auto _ : state)
+    for (const auto& x : swarm) benchmark::DoNotOptimize(p.Fitness(x));
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(swarm.size()));
+}
+BENCHMARK(BM_SuiteThroughput)->Threads(1)->Threads(2)->UseRealTime()->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace pendubench
+
+BENCHMARK_MAIN();
