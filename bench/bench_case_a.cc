@@ -16,11 +16,13 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <ctime>
 #include <memory>
 #include <new>
 #include <random>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/case.h"
@@ -83,6 +85,12 @@ double FastError(const SteeringProblem& p, std::span<const double> theta) {
   State<double> x;
   if (!p.Terminal(theta, &x)) return INFINITY;
   return MaxDiff(x, ReferenceTerminal(p, theta));
+}
+
+double ProcessCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 void SetAllocs(benchmark::State& state, long before) {
@@ -157,10 +165,15 @@ void BM_PsoGenerationCaseA(benchmark::State& state) {
   Objective objective(p, Budget{}, threads > 1 ? &pool : nullptr);
   std::vector<double> ft(swarm.size());
   const long before = g_allocs.load();
+  const double cpu0 = ProcessCpuSeconds();
   for (auto _ : state) {
     objective.EvaluateBatch(swarm, ft);
     benchmark::ClobberMemory();
   }
+  // CPU seconds of all threads per particle: equal on 1 and 2 threads when the pool adds no
+  // overhead, whatever the machine's load does to the wall time.
+  state.counters["process_cpu_us_per_item"] =
+      (ProcessCpuSeconds() - cpu0) * 1e6 / (static_cast<double>(state.iterations()) * static_cast<double>(swarm.size()));
   SetAllocs(state, before);
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(swarm.size()));
   std::vector<double> errs;
@@ -173,6 +186,18 @@ void BM_PsoGenerationCaseA(benchmark::State& state) {
 BENCHMARK(BM_PsoGenerationCaseA)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 // The residual r (|r|^2 = ft) with SteeringProblem::Jacobian, for Ceres.
+// Stops the solve once ft = |r|^2 = 2 cost reaches the case's eps0 (the paper's success threshold).
+class StopAtFitness final : public ceres::IterationCallback {
+ public:
+  explicit StopAtFitness(double ft) : ft_(ft) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    return 2 * s.cost <= ft_ ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  double ft_;
+};
+
 class ResidualCost final : public ceres::SizedCostFunction<4, 8> {
  public:
   explicit ResidualCost(const SteeringProblem& p) : p_(p) {}
@@ -191,6 +216,7 @@ void BM_CeresSolveCaseA(benchmark::State& state) {
   const SteeringProblem& p = ProblemA();
   std::vector<double> theta;
   ceres::Solver::Summary summary;
+  StopAtFitness stop(p.eps0());
   for (auto _ : state) {
     theta = kPaperThetaA;
     ceres::Problem problem;
@@ -202,6 +228,7 @@ void BM_CeresSolveCaseA(benchmark::State& state) {
     options.gradient_tolerance = 1e-20;
     options.parameter_tolerance = 1e-14;
     options.logging_type = ceres::SILENT;
+    options.callbacks.push_back(&stop);
     ceres::Solve(options, &problem, &summary);
   }
   state.counters["terminal_err"] = FastError(p, theta);
@@ -209,6 +236,7 @@ void BM_CeresSolveCaseA(benchmark::State& state) {
   state.counters["verified_ft"] = p.Verify(theta).ft;
   state.counters["iterations"] = static_cast<double>(summary.iterations.size());
   state.counters["jacobians"] = summary.num_jacobian_evaluations;
+  state.counters["target_ft"] = p.eps0();
 }
 BENCHMARK(BM_CeresSolveCaseA)->Unit(benchmark::kMillisecond);
 
@@ -273,10 +301,12 @@ void BM_FitnessVsSteps(benchmark::State& state) {
     return p.model().KineticEnergy(x) + c.beta1 * e1 * e1 + c.beta2 * e2 * e2;
   };
   for (auto _ : state) {
-    benchmark::DoNotOptimize(h.w);
+    benchmark::DoNotOptimize(h);  // the whole struct ("+m"): the register form corrupts a double here
     benchmark::DoNotOptimize(fitness());
   }
-  state.counters["terminal_err"] = MaxDiff(Rollout<Scheme>(p.model(), grid, h, c.start), ReferenceTerminal(p, kPaperThetaA));
+  const State<double> x = Rollout<Scheme>(p.model(), grid, h, c.start);
+  const State<double> ref = ReferenceTerminal(p, kPaperThetaA);
+  state.counters["terminal_err"] = MaxDiff(x, ref);
   state.counters["steps"] = n;
   state.counters["stages"] = n * Scheme::kStages;
 }
@@ -284,6 +314,45 @@ BENCHMARK_TEMPLATE(BM_FitnessVsSteps, Rk4Scheme)->Arg(100)->Arg(200)->Arg(350)->
 BENCHMARK_TEMPLATE(BM_FitnessVsSteps, Rk6Scheme)->Arg(60)->Arg(80)->Arg(120)->Arg(160)->Arg(200)->Arg(300);
 BENCHMARK_TEMPLATE(BM_FitnessVsSteps, Dop853Scheme)
     ->Arg(20)->Arg(30)->Arg(40)->Arg(50)->Arg(60)->Arg(80)->Arg(120)->Arg(160);
+
+// Accuracy across the box: fitness over 60 uniform points of the bounds (a mixed, realistic
+// workload), with the median, 90th percentile and worst terminal error over those points.
+// range(0): 0 = Case A, 1 = Case B; range(1): steps.
+const std::vector<std::pair<Harmonics<double>, State<double>>>& BoxPoints(int which) {
+  static std::vector<std::pair<Harmonics<double>, State<double>>> cache[2];
+  auto& pts = cache[which];
+  if (pts.empty()) {
+    static const SteeringProblem b(NamedCase("case_b"));
+    const SteeringProblem& p = which == 0 ? ProblemA() : b;
+    for (const auto& theta : Swarm(p, 60, 11)) pts.emplace_back(p.HarmonicsOf(theta), ReferenceTerminal(p, theta));
+  }
+  return pts;
+}
+
+template <typename Scheme>
+void BM_BoxAccuracy(benchmark::State& state) {
+  const int which = static_cast<int>(state.range(0)), n = static_cast<int>(state.range(1));
+  static const SteeringProblem b(NamedCase("case_b"));
+  const SteeringProblem& p = which == 0 ? ProblemA() : b;
+  const auto& pts = BoxPoints(which);
+  const TimeGrid grid(Scheme{}, n, 4);
+  const State<double> x0 = p.problem_case().start;
+  for (auto _ : state)
+    for (const auto& pt : pts) benchmark::DoNotOptimize(Rollout<Scheme>(p.model(), grid, pt.first, x0).q1);
+  std::vector<double> errs;
+  for (const auto& pt : pts) errs.push_back(MaxDiff(Rollout<Scheme>(p.model(), grid, pt.first, x0), pt.second));
+  std::sort(errs.begin(), errs.end());
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(pts.size()));
+  state.counters["terminal_err"] = errs[errs.size() / 2];
+  state.counters["terminal_err_p90"] = errs[errs.size() * 9 / 10];
+  state.counters["terminal_err_max"] = errs.back();
+  state.counters["steps"] = n;
+  state.counters["case_b"] = which;
+}
+BENCHMARK_TEMPLATE(BM_BoxAccuracy, Rk4Scheme)->Args({0, 700})->Args({1, 700})->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_BoxAccuracy, Rk6Scheme)->Args({0, 160})->Args({1, 160})->Unit(benchmark::kMicrosecond);
+BENCHMARK_TEMPLATE(BM_BoxAccuracy, Dop853Scheme)
+    ->Args({0, 60})->Args({0, 80})->Args({0, 120})->Args({1, 80})->Unit(benchmark::kMicrosecond);
 
 // The reference integrator over longer horizons (torque zero after tf). Accuracy: after tf the
 // arm coasts, so E must stay constant; energy_drift = |E(end) - E(tf)|.

@@ -3,6 +3,7 @@
 #include <climits>
 #include <cmath>
 #include <ctime>
+#include <functional>
 
 namespace pendubench {
 namespace {
@@ -87,7 +88,7 @@ void Objective::EvaluateBatch(std::span<const std::vector<double>> thetas, std::
   const int n = static_cast<int>(thetas.size());
   auto one = [&](int i) { ft[i] = problem_.Fitness(thetas[i]); };
   if (pool_) {
-    pool_->ParallelFor(n, one);
+    pool_->ParallelFor(n, std::ref(one));  // a reference_wrapper: std::function stores it without a heap allocation
   } else {
     for (int i = 0; i < n; ++i) one(i);
   }
