@@ -11,6 +11,7 @@
 
 #include "core/problem.h"
 #include "optimizers/backends.h"
+#include "optimizers/constraint_rank.h"
 
 namespace pendubench {
 namespace {
@@ -101,9 +102,12 @@ class ShootingNlp final : public Ipopt::TNLP {
  public:
   enum class Goal { kFeasibility, kEffort, kTime };
 
-  ShootingNlp(Objective& objective, Goal goal, const HarmonicIndex& index, std::vector<double> start)
+  // kept: the constraints Ipopt sees (indices into the problem's).
+  ShootingNlp(Objective& objective, Goal goal, const HarmonicIndex& index, std::vector<double> start,
+              std::vector<int> kept)
       : objective_(objective), goal_(goal), index_(index), start_(std::move(start)), box_(objective.bounds()),
-        n_(objective.dimension()), m_(objective.problem().num_constraints()) {}
+        n_(objective.dimension()), m_all_(objective.problem().num_constraints()), m_(static_cast<int>(kept.size())),
+        kept_(std::move(kept)) {}
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& style) override {
     n = n_;
@@ -140,7 +144,7 @@ class ShootingNlp final : public Ipopt::TNLP {
 
   bool eval_g(Index, const Number* x, bool, Index, Number* g) override {
     if (!Have(x, false)) return false;
-    std::copy(c_.begin(), c_.end(), g);
+    for (int k = 0; k < m_; ++k) g[k] = c_[kept_[k]];
     return true;
   }
 
@@ -154,7 +158,8 @@ class ShootingNlp final : public Ipopt::TNLP {
       return true;
     }
     if (!Have(x, true)) return false;
-    std::copy(jac_.begin(), jac_.end(), values);
+    for (int k = 0; k < m_; ++k)
+      std::copy_n(&jac_[static_cast<size_t>(kept_[k]) * n_], n_, values + static_cast<size_t>(k) * n_);
     return true;
   }
 
@@ -200,9 +205,9 @@ class ShootingNlp final : public Ipopt::TNLP {
       refused_ = true;
       return false;
     }
-    c_.assign(m_, 0.0);
+    c_.assign(m_all_, 0.0);
     if (jacobian) {
-      jac_.assign(static_cast<size_t>(m_) * n_, 0.0);
+      jac_.assign(static_cast<size_t>(m_all_) * n_, 0.0);
       ok_ = objective_.ConstraintJacobian(x_, c_, jac_);
       have_jac_ = true;
     } else {
@@ -238,7 +243,8 @@ class ShootingNlp final : public Ipopt::TNLP {
   HarmonicIndex index_;
   std::vector<double> start_;
   Bounds box_;
-  int n_, m_;
+  int n_, m_all_, m_;
+  std::vector<int> kept_;
   std::vector<double> x_, c_, jac_, final_x_;
   bool have_c_ = false, have_jac_ = false, ok_ = false, refused_ = false;
 };
@@ -256,6 +262,8 @@ const OptionFields<IpoptOptions>& IpoptOptions::Fields() {
         .Add("max_iter", &IpoptOptions::max_iter, "Ipopt iteration limit (the rollout budget normally stops first)")
         .Add("print_level", &IpoptOptions::print_level, "Ipopt console output level, 0-12 (0: silent)")
         .Add("mu_strategy", &IpoptOptions::mu_strategy, "barrier parameter update (adaptive fails on Case A effort)", {"monotone", "adaptive"})
+        .Add("rank_tol", &IpoptOptions::rank_tol,
+             "drop constraints whose gradients depend on others at the start; 0 keeps all")
         .Add("limited_memory_max_history", &IpoptOptions::limited_memory_max_history,
              "L-BFGS pairs kept for the Hessian approximation");
     return f;
@@ -270,6 +278,7 @@ void IpoptOptions::Validate() const {
   Require(max_iter >= 0, who, "max_iter", "must be >= 0");
   Require(print_level >= 0 && print_level <= 12, who, "print_level", "must be in 0..12");
   Require(limited_memory_max_history >= 1, who, "limited_memory_max_history", "must be >= 1");
+  Require(rank_tol >= 0 && rank_tol < 1, who, "rank_tol", "must be in [0, 1)");
 }
 
 IpoptShooting::IpoptShooting(IpoptOptions options) : options_(std::move(options)) { options_.Validate(); }
@@ -320,7 +329,17 @@ Result IpoptShooting::Minimize(Objective& objective, const RunContext& run) cons
       return FinishRun(objective, run, Status::kBackendError, "ipopt: initialisation failed", status,
                        StatusName(status));
 
-    Ipopt::SmartPtr<ShootingNlp> nlp = new ShootingNlp(objective, goal, index, start);
+    // Independent constraints only: an interior-point method needs a full-rank constraint
+    // Jacobian, and the Pendubot's four terminal conditions have rank 3 (constraint_rank.h).
+    const int m = objective.problem().num_constraints();
+    std::vector<int> kept(m);
+    for (int i = 0; i < m; ++i) kept[i] = i;
+    if (options_.rank_tol > 0 && m > 1) {
+      std::vector<double> c(m), jac(static_cast<size_t>(m) * n);
+      if (objective.ConstraintJacobian(start, c, jac)) kept = IndependentRows(jac, m, n, options_.rank_tol);
+      if (kept.empty()) kept = {0};
+    }
+    Ipopt::SmartPtr<ShootingNlp> nlp = new ShootingNlp(objective, goal, index, start, kept);
     status = app->OptimizeTNLP(Ipopt::GetRawPtr(nlp));
 
     Status mapped = MapStatus(status);

@@ -34,6 +34,8 @@ struct IpoptOptions {
   int print_level = 0;                    // Ipopt's console output level (0: silent)
   std::string mu_strategy = "monotone";   // barrier update: monotone (Ipopt's default) or adaptive
   int limited_memory_max_history = 6;     // L-BFGS pairs of the Hessian approximation
+  double rank_tol = 1e-6;                 // drop constraints dependent at the start (0: keep all);
+                                          // see optimizers/constraint_rank.h
 
   static const OptionFields<IpoptOptions>& Fields();
   void Validate() const;  // throws OptionError naming the option

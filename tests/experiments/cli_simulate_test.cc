@@ -47,7 +47,7 @@ TEST(CliSimulate, JsonReportHasTheDocumentedKeys) {
   const auto j = nlohmann::json::parse(r.out);
   for (const char* key : {"q1", "q2", "dq1", "dq2", "E", "ft", "tf_s", "peak_torque_nm", "effort", "err_q1", "err_q2"})
     EXPECT_TRUE(j.contains(key)) << key;
-  EXPECT_EQ(j["integrator"], "rk4");
+  EXPECT_EQ(j["integrator"], "dop853");
   EXPECT_NEAR(j["tf_s"].get<double>(), 2 * M_PI / 4.57, 1e-12);
   EXPECT_LT(std::abs(j["err_q2"].get<double>()), 0.05);
 }
