@@ -20,7 +20,7 @@ void AddSimulateCommand(CLI::App& app) {
   auto* theta = cmd->add_option("--theta", args->theta, "free parameters in the layout's order, comma-separated");
   auto* file = cmd->add_option("--theta-file", args->theta_file, "a solution file written by `solve`");
   theta->excludes(file);
-  cmd->add_flag("--reference", args->reference, "use the CVODES reference integrator (default: the fast RK4)");
+  cmd->add_flag("--reference", args->reference, "use the CVODES reference integrator (default: the fast fixed-step one)");
   cmd->add_flag("--json", args->json, "print the report as one JSON object");
   cmd->add_option("--horizon", args->horizon_s, "simulate to this time in s (torque zero after tf; reference)")
       ->check(CLI::NonNegativeNumber);

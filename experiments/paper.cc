@@ -1,7 +1,5 @@
 #include "experiments/paper.h"
 
-#include <ceres/ceres.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -22,6 +20,7 @@
 #include "core/reference.h"
 #include "experiments/build_info.h"
 #include "experiments/io.h"
+#include "experiments/statistics.h"
 #include "optimizers/optimizer.h"
 
 namespace pendubench {
@@ -103,29 +102,6 @@ struct Table {
   }
 };
 
-struct Quartiles {
-  double q1 = NAN, median = NAN, q3 = NAN, min = NAN, max = NAN;
-  int n = 0;
-};
-// Linear interpolation between order statistics (the usual "type 7" definition).
-Quartiles QuartilesOf(std::vector<double> v) {
-  Quartiles q;
-  q.n = static_cast<int>(v.size());
-  if (v.empty()) return q;
-  std::sort(v.begin(), v.end());
-  auto at = [&](double p) {
-    const double h = p * (v.size() - 1);
-    const size_t lo = static_cast<size_t>(std::floor(h));
-    const size_t hi = std::min(lo + 1, v.size() - 1);
-    return v[lo] + (h - lo) * (v[hi] - v[lo]);
-  };
-  q.min = v.front();
-  q.max = v.back();
-  q.q1 = at(0.25);
-  q.median = at(0.5);
-  q.q3 = at(0.75);
-  return q;
-}
 std::string MedianIqr(const Quartiles& q, const char* fmt = "%.3g") {
   if (q.n == 0) return "-";
   return F(q.median, fmt) + " [" + F(q.q1, fmt) + ", " + F(q.q3, fmt) + "]";
@@ -345,11 +321,11 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
       tf.push_back(r.result.verified.tf_s);
       peak.push_back(r.result.verified.peak_torque_nm);
     }
-    m.rollouts = QuartilesOf(rollouts);
-    m.wall = QuartilesOf(wall);
-    m.ft = QuartilesOf(ft);
-    m.tf = QuartilesOf(tf);
-    m.peak = QuartilesOf(peak);
+    m.rollouts = ComputeQuartiles(rollouts);
+    m.wall = ComputeQuartiles(wall);
+    m.ft = ComputeQuartiles(ft);
+    m.tf = ComputeQuartiles(tf);
+    m.peak = ComputeQuartiles(peak);
     summaries.push_back(m);
   };
   summarise(problem_a, paper_setting);
@@ -374,7 +350,7 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
       << sum_b.runs << " reach eps0\n";
 
   // --- the printed solution (eq. 24): replay with both integrators, refine, nearest PSO solution -----
-  const TerminalReport printed_rk4 = problem_a.Evaluate(printed), printed_cv = problem_a.Verify(printed);
+  const TerminalReport printed_fast = problem_a.Evaluate(printed), printed_cv = problem_a.Verify(printed);
   const Result refined_printed = Refine(problem_a, printed);
   const double refined_distance = ThetaDistance(case_a.layout, refined_printed.theta, printed);
   const Run* best_a = sum_a.best;
@@ -401,7 +377,7 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
                                   F(t.x.dq2, "%.2e"), F(t.energy, "%.2e"), F(t.ft, "%.2e"), F(t.tf_s, "%.4f"),
                                   F(t.peak_torque_nm, "%.3f"), F(distance, "%.3g"), std::move(cost)});
   };
-  report_row("printed (eq. 24)", printed_rk4, 0, "-");
+  report_row("printed (eq. 24)", printed_fast, 0, "-");
   report_row("printed (eq. 24)", printed_cv, 0, "-");
   report_row("printed, refined by LM", refined_printed.verified, refined_distance,
              std::to_string(refined_printed.cost));
@@ -524,8 +500,8 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
      << opt.budget << " rollouts each; settings sweep on Case A: " << opt.sweep_seeds << " seeds x "
      << opt.sweep_budget << " rollouts per setting (3x for the budget row). Success: ft <= eps0 = 1e-10 re-simulated "
      << "by CVODES (rtol 1e-12). Runs in parallel over " << opt.threads
-     << " threads, each run single-threaded and deterministic in its seed. One rollout = one RK4 simulation over "
-     << "[0, tf] (" << problem_a.steps() << " steps). This job took " << F(total_s, "%.0f") << " s.\n\n"
+     << " threads, each run single-threaded and deterministic in its seed. One rollout = one fixed-step "
+     << printed_fast.integrator << " simulation over [0, tf] (" << problem_a.steps() << " steps). This job took " << F(total_s, "%.0f") << " s.\n\n"
      << "Files: `runs.csv` (one row per run), `summary.{csv,md,tex}`, `convergence.csv` (best ft against "
      << "rollouts, per run), `case_a_printed.{csv,md,tex}`, `case_a_theta.{csv,md}`, `case_c.{csv,md,tex}`, "
      << "`case_c_gain_sweep.{csv,md}`, `trajectories/*.csv` (CVODES, every " << opt.sample_dt_s << " s), "
@@ -536,8 +512,8 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
      << (sum_a.successes ? "solutions found: " + Range(sum_a.tf) + " s (min/median/max)" : "no run reached eps0")
      << "; best run " << F(best_a->result.verified.tf_s, "%.4f") << " s |\n"
      << "| printed solution (eq. 24) | meets the target | CVODES: ft " << F(printed_cv.ft, "%.2e") << ", errors "
-     << F(printed_cv.err_q1, "%.4f") << ", " << F(printed_cv.err_q2, "%.4f") << " rad (RK4: ft "
-     << F(printed_rk4.ft, "%.2e") << "): rounded to two decimals, it misses eps0 |\n"
+     << F(printed_cv.err_q1, "%.4f") << ", " << F(printed_cv.err_q2, "%.4f") << " rad (" << printed_fast.integrator << ": ft "
+     << F(printed_fast.ft, "%.2e") << "): rounded to two decimals, it misses eps0 |\n"
      << "| PSO success at eps0 | not reported | " << sum_a.successes << "/" << sum_a.runs << " runs within "
      << opt.budget << " rollouts; verified ft median [quartiles] " << MedianIqr(sum_a.ft) << " |\n"
      << "| cost to eps0 | not reported | "

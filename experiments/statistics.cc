@@ -56,10 +56,12 @@ Quartiles ComputeQuartiles(std::vector<double> v) {
   Quartiles q;
   q.n = static_cast<int>(v.size());
   if (v.empty()) {
-    q.q1 = q.median = q.q3 = std::nan("");
+    q.q1 = q.median = q.q3 = q.min = q.max = std::nan("");
     return q;
   }
   std::sort(v.begin(), v.end());
+  q.min = v.front();
+  q.max = v.back();
   auto at = [&](double p) {
     const double pos = p * (v.size() - 1);
     const size_t lo = static_cast<size_t>(std::floor(pos));

@@ -28,6 +28,7 @@ Interval BootstrapErt(const std::vector<double>& cost, const std::vector<bool>& 
 
 struct Quartiles {
   double q1 = 0, median = 0, q3 = 0;
+  double min = 0, max = 0;
   int n = 0;  // finite values used
 };
 // Linear interpolation between order statistics (type 7); non-finite values are left out.

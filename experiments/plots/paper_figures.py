@@ -109,7 +109,7 @@ def convergence(out, figs):
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("rollouts")
-    ax.set_ylabel("best ft (RK4)")
+    ax.set_ylabel("best ft (fast integrator)")
     ax.set_title("PSO convergence: median, quartiles shaded for the paper's settings")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7)
