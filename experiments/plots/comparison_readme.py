@@ -1,0 +1,80 @@
+#!/usr/bin/env python3
+"""Writes results/comparison/README.md from the two suites' summary.csv and manifest.json files:
+success counts and expected running time (ERT, rollout cost) per optimizer, one column per group.
+Usage: /usr/bin/python3 experiments/plots/comparison_readme.py results/comparison"""
+import csv
+import json
+import sys
+from pathlib import Path
+
+
+def load(folder):
+    rows = list(csv.DictReader(open(folder / "summary.csv")))
+    return {(r["group"], r["label"]): r for r in rows}, [r["label"] for r in rows if r["group"] == rows[0]["group"]]
+
+
+def cell(r):
+    if r is None:
+        return "-"
+    ert = float(r["ert_cost"])
+    return f"{int(r['successes'])}/{int(r['runs'])} ({ert:.3g})" if ert != float("inf") else f"{int(r['successes'])}/{int(r['runs'])} (-)"
+
+
+def main(root):
+    root = Path(root)
+    cases, labels = load(root / "cases")
+    broad, _ = load(root / "all")
+    mc = json.load(open(root / "cases" / "manifest.json"))
+    ma = json.load(open(root / "all" / "manifest.json"))
+    out = [
+        "# Optimizer comparison",
+        "",
+        "Every registered optimizer with its default options, one budget of 20 000 rollouts per run (a",
+        "Jacobian counts n + 1), success = ft <= 1e-10 re-simulated by CVODES. Local methods start from a",
+        "uniform point of the box drawn from the run's seed. Regenerate with:",
+        "",
+        "    build/pendubench run experiments/suites/comparison_cases.toml --jobs 2 --out results/comparison/cases",
+        "    build/pendubench report results/comparison/cases",
+        "    build/pendubench run experiments/suites/comparison.toml --jobs 2 --out results/comparison/all",
+        "    build/pendubench report results/comparison/all",
+        "    /usr/bin/python3 experiments/plots/comparison_readme.py results/comparison",
+        "",
+        f"`cases/`: {mc['runs']['completed']} runs in {mc['sweep_wall_s']:.0f} s; `all/`: {ma['runs']['completed']} runs "
+        f"in {ma['sweep_wall_s']:.0f} s (2 jobs on the 2-core development machine, git {ma.get('git_commit', '?')[:10]}).",
+        "Each folder has runs.csv, trace.csv, manifest.json, summary.{csv,md,tex} (with Wilson intervals,",
+        "bootstrap intervals of ERT, quartiles of ft, tf and peak torque, rank-sum tests with Holm",
+        "correction), ECDF and profile CSVs, and figures/.",
+        "",
+        "Successes / runs and ERT in rollout cost to eps0 (COCO: all runs' cost over the successes; - when none):",
+        "",
+        "| optimizer | Case A, 20 seeds | Case B, 20 seeds | 20 random tip targets x 10 seeds |",
+        "|---|---|---|---|",
+    ]
+    for label in labels:
+        out.append(f"| {label} | {cell(cases.get(('case_a', label)))} | {cell(cases.get(('case_b', label)))} | "
+                   f"{cell(broad.get(('targets', label)))} |")
+    out += [
+        "",
+        "What the numbers say (read them with their intervals in the summaries):",
+        "",
+        "- The equality-constrained shooting formulations are the most reliable at this budget: Ipopt on the",
+        "  terminal constraints, NLopt's SLSQP and AUGLAG on the same constraints, and L-BFGS / SLSQP on the",
+        "  least-squares fitness with the exact gradient. They use the Jacobian the fitness is built from.",
+        "- The paper's PSO rarely reaches 1e-10 within 20 000 rollouts (results/paper: 2/30 on Case A at",
+        "  80 000); it gets close (median ft ~1e-7) but refines slowly. The hybrid (PSO, then Ceres LM) keeps",
+        "  the global search and fixes the refinement.",
+        "- Derivative-free global methods (DE variants, CMA-ES, xNES, DIRECT, ISRES, ESCH) mostly end between",
+        "  1e-8 and 1e-3 on Case A; CMA-ES often settles with w on its lower bound (tf = pi).",
+        "- Unsuccessful local runs end with a parameter on a box bound (Cases A and B: 37 of 38 for ceres.lm,",
+        "  32 of 32 for ceres.dogleg, 11 of 11 for nlopt.ld_lbfgs). The phase bounds [0, 2 pi] are ours and",
+        "  artificial for a periodic parameter: wrapping phases instead of bounding them is the next lever.",
+        "- DIRECT-L and MLSL-LDS are deterministic (no seed enters them): their repetitions are identical.",
+        "- Errors: nlopt.auglag.eq sometimes ends in NLopt's generic failure; those runs are rows with status",
+        "  backend_error, not crashes.",
+        "",
+    ]
+    (root / "README.md").write_text("\n".join(out))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])
