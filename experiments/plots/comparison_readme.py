@@ -4,7 +4,9 @@ success counts and expected running time (ERT, rollout cost) per optimizer, one 
 Usage: /usr/bin/python3 experiments/plots/comparison_readme.py results/comparison"""
 import csv
 import json
+import math
 import sys
+import tomllib
 from pathlib import Path
 
 
@@ -20,11 +22,35 @@ def cell(r):
     return f"{int(r['successes'])}/{int(r['runs'])} ({ert:.3g})" if ert != float("inf") else f"{int(r['successes'])}/{int(r['runs'])} (-)"
 
 
+def on_bound_counts(runs_csv, case_file, optimizers):
+    """Unsuccessful runs, and those of them ending with a free parameter on a bound of the case."""
+    ctl = tomllib.load(open(case_file, "rb"))["controller"]
+    bounds = {"w": ctl["w"], "A": ctl["amplitude"], "phi": ctl["phase"]}
+    fixed = set(ctl.get("fixed", {}))
+    counts = {o: [0, 0] for o in optimizers}
+    for r in csv.DictReader(open(runs_csv)):
+        if r["optimizer"] not in counts or r["success"] in ("1", "true"):
+            continue
+        hit = False
+        for key, value in r.items():
+            kind = "w" if key == "w" else "A" if key[:1] == "A" and key[1:].isdigit() else \
+                "phi" if key[:3] == "phi" and key[3:].isdigit() else None
+            if kind and value and key not in fixed:
+                lo, hi = bounds[kind]
+                hit = hit or math.isclose(float(value), lo, abs_tol=1e-9) or math.isclose(float(value), hi, abs_tol=1e-9)
+        counts[r["optimizer"]][0] += 1
+        counts[r["optimizer"]][1] += hit
+    return counts
+
+
 def main(root):
     root = Path(root)
     cases, labels = load(root / "cases")
     broad, _ = load(root / "all")
     mc = json.load(open(root / "cases" / "manifest.json"))
+    local = ["ceres.lm", "ceres.dogleg", "nlopt.ld_lbfgs"]
+    bound = on_bound_counts(root / "cases" / "runs.csv", Path("experiments/cases/case_a.toml"), local)
+    bound_text = ", ".join(f"{bound[o][1]} of {bound[o][0]} for {o}" for o in local)
     ma = json.load(open(root / "all" / "manifest.json"))
     out = [
         "# Optimizer comparison",
@@ -65,9 +91,9 @@ def main(root):
         "  the global search and fixes the refinement.",
         "- Derivative-free global methods (DE variants, CMA-ES, xNES, DIRECT, ISRES, ESCH) mostly end between",
         "  1e-8 and 1e-3 on Case A; CMA-ES often settles with w on its lower bound (tf = pi).",
-        "- Unsuccessful local runs end with a parameter on a box bound (Cases A and B: 37 of 38 for ceres.lm,",
-        "  32 of 32 for ceres.dogleg, 11 of 11 for nlopt.ld_lbfgs). The phase bounds [0, 2 pi] are ours and",
-        "  artificial for a periodic parameter: wrapping phases instead of bounding them is the next lever.",
+        "- Unsuccessful local runs end with a parameter on a box bound (Cases A and B, which share the",
+        f"  bounds: {bound_text}). The phase bounds [0, 2 pi] are ours and artificial for a",
+        "  periodic parameter: wrapping phases instead of bounding them is the next lever.",
         "- DIRECT-L and MLSL-LDS are deterministic (no seed enters them): their repetitions are identical.",
         "- Errors: nlopt.auglag.eq sometimes ends in NLopt's generic failure; those runs are rows with status",
         "  backend_error, not crashes.",
