@@ -3,6 +3,7 @@
 #include <toml++/toml.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,15 +11,14 @@
 #include <stdexcept>
 
 namespace pendubench {
-namespace {
 
-std::string Num(double v) {
+std::string ExactText(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
 }
-
-}  // namespace
 
 nlohmann::json ReportJson(const TerminalReport& r) {
   nlohmann::json j;
@@ -81,9 +81,9 @@ std::string TrajectoryCsv(const std::vector<Sample>& samples, const PendubotMode
   std::ostringstream s;
   s << "t_s,q1,q2,dq1,dq2,tau1_nm,d1_nm,d_hat1_nm,d_hat2_nm,energy_j,momentum\n";
   for (const Sample& p : samples) {
-    s << Num(p.t) << ',' << Num(p.x.q1) << ',' << Num(p.x.q2) << ',' << Num(p.x.dq1) << ',' << Num(p.x.dq2) << ','
-      << Num(p.tau1) << ',' << Num(p.d1) << ',' << Num(p.d_hat1) << ',' << Num(p.d_hat2) << ','
-      << Num(model.KineticEnergy(p.x)) << ',' << Num(model.AngularMomentum(p.x)) << '\n';
+    s << ExactText(p.t) << ',' << ExactText(p.x.q1) << ',' << ExactText(p.x.q2) << ',' << ExactText(p.x.dq1) << ',' << ExactText(p.x.dq2) << ','
+      << ExactText(p.tau1) << ',' << ExactText(p.d1) << ',' << ExactText(p.d_hat1) << ',' << ExactText(p.d_hat2) << ','
+      << ExactText(model.KineticEnergy(p.x)) << ',' << ExactText(model.AngularMomentum(p.x)) << '\n';
   }
   return s.str();
 }
@@ -97,14 +97,14 @@ std::string SolutionToml(const Case& c, const std::string& optimizer, uint64_t s
   s << "seed = " << seed << "\n\n[theta]\n";
   const std::vector<double> full = c.layout.FullValues(theta);
   for (size_t j = 0; j < full.size(); ++j) {
-    s << c.layout.parameters()[j].name << " = " << Num(full[j]);
+    s << c.layout.parameters()[j].name << " = " << ExactText(full[j]);
     if (!c.layout.parameters()[j].free) s << "  # fixed by the case";
     s << "\n";
   }
   s << "\n[verified]  # " << verified.integrator << " integrator\n";
-  s << "ft = " << Num(verified.ft) << "\ntf_s = " << Num(verified.tf_s) << "\nerr_q1 = " << Num(verified.err_q1)
-    << "\nerr_q2 = " << Num(verified.err_q2) << "\ndq1 = " << Num(verified.x.dq1) << "\ndq2 = " << Num(verified.x.dq2)
-    << "\npeak_torque_nm = " << Num(verified.peak_torque_nm) << "\neffort = " << Num(verified.effort) << "\n";
+  s << "ft = " << ExactText(verified.ft) << "\ntf_s = " << ExactText(verified.tf_s) << "\nerr_q1 = " << ExactText(verified.err_q1)
+    << "\nerr_q2 = " << ExactText(verified.err_q2) << "\ndq1 = " << ExactText(verified.x.dq1) << "\ndq2 = " << ExactText(verified.x.dq2)
+    << "\npeak_torque_nm = " << ExactText(verified.peak_torque_nm) << "\neffort = " << ExactText(verified.effort) << "\n";
   return s.str();
 }
 

@@ -12,6 +12,9 @@
 
 namespace pendubench {
 
+// The shortest faithful text of a double for files: %.17g, "nan", "inf", "-inf".
+std::string ExactText(double v);
+
 // Keys: q1, q2, dq1, dq2, E, ft, err_q1, err_q2, tf_s, peak_torque_nm, effort, integrator, ok.
 nlohmann::json ReportJson(const TerminalReport& report);
 // Human-readable multi-line terminal report.

@@ -37,13 +37,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Num(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -215,7 +208,7 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
   std::vector<std::string> f = {std::to_string(spec.index), suite.name, inst.group, inst.family,
                                 std::to_string(inst.instance), var.label, var.optimizer,
                                 std::to_string(spec.repetition), std::to_string(spec.seed),
-                                std::to_string(c.layout.num_free()), Num(c.eps0)};
+                                std::to_string(c.layout.num_free()), ExactText(c.eps0)};
   RunRows out;
   std::string status, message;
   std::vector<std::string> values;  // from ft to backend_code, filled on a normal finish
@@ -244,22 +237,22 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
     out.success = r.success;
     const bool have = !r.theta.empty();
     const TerminalReport& v = r.verified;
-    values = {r.success ? "1" : "0",     have ? Num(r.ft) : "",       have ? Num(v.ft) : "",
-              have ? Num(v.err_q1) : "", have ? Num(v.err_q2) : "",   have ? Num(v.x.dq1) : "",
-              have ? Num(v.x.dq2) : "",  have ? Num(v.tf_s) : ""};
+    values = {r.success ? "1" : "0",     have ? ExactText(r.ft) : "",       have ? ExactText(v.ft) : "",
+              have ? ExactText(v.err_q1) : "", have ? ExactText(v.err_q2) : "",   have ? ExactText(v.x.dq1) : "",
+              have ? ExactText(v.x.dq2) : "",  have ? ExactText(v.tf_s) : ""};
     const std::vector<double> full = have ? c.layout.FullValues(r.theta) : std::vector<double>();
     const int d = c.layout.harmonics();
-    auto at = [&](int j) { return have ? Num(full[j]) : std::string(); };
+    auto at = [&](int j) { return have ? ExactText(full[j]) : std::string(); };
     values.push_back(at(0));
     for (int i = 0; i < max_harmonics; ++i) values.push_back(i < d ? at(1 + i) : "");
     for (int i = 0; i < max_harmonics; ++i) values.push_back(i < d ? at(1 + d + i) : "");
     values.insert(values.end(), {std::to_string(r.rollouts), std::to_string(r.derivative_rollouts),
-                                 std::to_string(r.cost), have ? Num(v.peak_torque_nm) : "",
-                                 have ? Num(v.effort) : "", std::to_string(r.backend_code)});
+                                 std::to_string(r.cost), have ? ExactText(v.peak_torque_nm) : "",
+                                 have ? ExactText(v.effort) : "", std::to_string(r.backend_code)});
     for (const TracePoint& p : objective.trace())
       out.trace_rows += std::to_string(spec.index) + "," + std::to_string(p.rollouts) + "," +
-                        std::to_string(p.derivative_rollouts) + "," + std::to_string(p.cost) + "," + Num(p.ft) +
-                        "," + Num(p.wall_s) + "\n";
+                        std::to_string(p.derivative_rollouts) + "," + std::to_string(p.cost) + "," + ExactText(p.ft) +
+                        "," + ExactText(p.wall_s) + "\n";
   } catch (const std::exception& e) {  // the sweep goes on; the row says what happened
     status = "backend_error";
     message = std::string("exception: ") + e.what();
@@ -271,8 +264,8 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
   f.push_back(status);
   f.insert(f.end(), values.begin(), values.end());
   f.push_back(CsvField(OneLine(message)));
-  f.push_back(Num(wall_s));
-  f.push_back(Num(cpu_s));
+  f.push_back(ExactText(wall_s));
+  f.push_back(ExactText(cpu_s));
   out.run_row = Join(f, ',') + "\n";
   return out;
 }

@@ -11,16 +11,11 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "experiments/io.h"
 #include "optimizers/optimizer.h"
 
 namespace pendubench {
 namespace {
-
-std::string Fmt(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 
 std::string Join(const std::vector<std::string>& v) {
   std::string s;
@@ -137,7 +132,7 @@ class Node {
 std::string OptionText(const toml::node& n) {
   if (n.is_string()) return std::string(n.as_string()->get());
   if (n.is_integer()) return std::to_string(n.as_integer()->get());
-  if (n.is_floating_point()) return Fmt(n.as_floating_point()->get());
+  if (n.is_floating_point()) return ExactText(n.as_floating_point()->get());
   if (n.is_boolean()) return n.as_boolean()->get() ? "true" : "false";
   return {};
 }
@@ -204,7 +199,7 @@ std::vector<SuiteInstance> Generate(const Node& g, const std::vector<SuiteInstan
     const auto radius = g.OptRange("radius").value_or(
         std::array<double, 2>{r_min + 0.05 * (r_max - r_min), r_max - 0.05 * (r_max - r_min)});
     if (radius[0] < r_min || radius[1] > r_max)
-      g.Fail("radius", "must lie inside the reachable annulus [" + Fmt(r_min) + ", " + Fmt(r_max) + "] m of the base model");
+      g.Fail("radius", "must lie inside the reachable annulus [" + ExactText(r_min) + ", " + ExactText(r_max) + "] m of the base model");
     const auto direction = g.OptRange("direction").value_or(std::array<double, 2>{-pi, pi});
     const std::string elbow = g.Choice("elbow", {"positive", "negative", "random"}, "random");
     for (int k = 1; k <= n; ++k) {
