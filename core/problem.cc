@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <type_traits>
 
 namespace pendubench {
 namespace {
@@ -131,7 +132,61 @@ bool DispatchJet(const PendubotModel& model, const TimeGrid& grid, const Control
   return JetRollout<2 * kMaxHarmonics + 1>(model, grid, layout, x0, theta, residual, out, d_out);
 }
 
+// One forward-mode segment rollout with N >= n + 4 dual components: theta in components 0..n-1,
+// the start state in n..n+3. Fills end and d end / d(theta, start) (4 x (n + 4), row-major).
+template <int N>
+bool SegmentJetRollout(const PendubotModel& model, const TimeGrid& grid, const ControllerLayout& layout,
+                       std::span<const double> theta, const State<double>& start, int step_begin, int step_end,
+                       State<double>* end, std::span<double> jacobian) {
+  using J = JetN<N>;
+  const int n = static_cast<int>(theta.size()), w = n + 4;
+  J th[N];
+  for (int j = 0; j < n; ++j) th[j] = J(theta[j], j);
+  const State<J> x0{J(start.q1, n), J(start.q2, n + 1), J(start.dq1, n + 2), J(start.dq2, n + 3)};
+  const State<J> x = RolloutSteps<DefaultScheme>(model, grid, layout.Expand(th), x0, step_begin, step_end,
+                                                 [](int, const J&, const State<J>&, const J&) {});
+  const J* rows[4] = {&x.q1, &x.q2, &x.dq1, &x.dq2};
+  for (int i = 0; i < 4; ++i) {
+    if (!std::isfinite(rows[i]->a) || !rows[i]->v.allFinite()) return false;
+    for (int j = 0; j < w; ++j) jacobian[static_cast<size_t>(i) * w + j] = rows[i]->v[j];
+  }
+  *end = {x.q1.a, x.q2.a, x.dq1.a, x.dq2.a};
+  return true;
+}
+
 }  // namespace
+
+bool SteeringProblem::SegmentEnd(std::span<const double> theta, const State<double>& start, int step_begin,
+                                 int step_end, State<double>* end) const {
+  if (!CheckTheta(theta) || !FiniteState(start)) return false;
+  *end = RolloutSteps<DefaultScheme>(model_, grid_, layout().Expand(theta.data()), start, step_begin, step_end,
+                                     [](int, double, const State<double>&, double) {});
+  return FiniteState(*end);
+}
+
+bool SteeringProblem::SegmentJacobian(std::span<const double> theta, const State<double>& start, int step_begin,
+                                      int step_end, State<double>* end, std::span<double> jacobian) const {
+  const size_t n = num_parameters();
+  if (jacobian.size() != 4 * (n + 4))
+    throw std::invalid_argument("SegmentJacobian: the Jacobian must be 4 x (n + 4)");
+  bool ok = CheckTheta(theta) && FiniteState(start);
+  if (ok) {
+    // The smallest compiled Jet width that fits n + 4 (n <= 2 kMaxHarmonics + 1).
+    const auto run = [&]<int N>(std::integral_constant<int, N>) {
+      return SegmentJetRollout<N>(model_, grid_, layout(), theta, start, step_begin, step_end, end, jacobian);
+    };
+    if (n + 4 <= 8) ok = run(std::integral_constant<int, 8>{});
+    else if (n + 4 <= 12) ok = run(std::integral_constant<int, 12>{});
+    else if (n + 4 <= 16) ok = run(std::integral_constant<int, 16>{});
+    else if (n + 4 <= 24) ok = run(std::integral_constant<int, 24>{});
+    else ok = run(std::integral_constant<int, 2 * kMaxHarmonics + 1 + 4>{});
+  }
+  if (!ok) {
+    *end = {std::nan(""), std::nan(""), std::nan(""), std::nan("")};
+    std::fill(jacobian.begin(), jacobian.end(), std::nan(""));
+  }
+  return ok;
+}
 
 bool SteeringProblem::Jacobian(std::span<const double> theta, std::span<double> r,
                                std::span<double> jacobian) const {

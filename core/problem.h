@@ -52,6 +52,16 @@ class SteeringProblem final : public Problem {
   // x(tf) by the fast integrator. False on failure.
   bool Terminal(std::span<const double> theta, State<double>* x) const;
 
+  // Multiple shooting: the state after the grid steps [step_begin, step_end) from start (the state
+  // at step_begin), by the same integrator; chaining segments over [0, steps()) from the case's
+  // start reproduces Terminal. SegmentJacobian adds d end / d(theta, start), row-major 4 x (n + 4)
+  // (the theta columns first). False on failure (bad theta, non-finite state); throws
+  // std::invalid_argument on a bad step range or Jacobian size.
+  bool SegmentEnd(std::span<const double> theta, const State<double>& start, int step_begin, int step_end,
+                  State<double>* end) const;
+  bool SegmentJacobian(std::span<const double> theta, const State<double>& start, int step_begin, int step_end,
+                       State<double>* end, std::span<double> jacobian) const;
+
   // The terminal report from the fast integrator and from the CVODES reference.
   TerminalReport Evaluate(std::span<const double> theta) const override;
   TerminalReport Verify(std::span<const double> theta) const override;

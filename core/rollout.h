@@ -258,14 +258,17 @@ class TimeGrid {
   std::vector<double> table_;
 };
 
-// Integrates the undisturbed model under the open-loop torque of eq. 17 from x0 over [0, tf] with
-// grid.steps() steps of Scheme and returns x(tf). visit(step, t, x, u) is called after every step
-// with the torque at the step's end (pass a no-op lambda on the hot path; it inlines away).
-// grid must be built for Scheme and grid.harmonics() must equal h.d; throws std::invalid_argument
-// otherwise. No heap allocation.
+// Integrates the undisturbed model under the open-loop torque of eq. 17 over the grid steps
+// [step_begin, step_end) of one period, from x0 at t = step_begin tf / N, and returns the state at
+// t = step_end tf / N. The start state is T-valued, so a Jet rollout can carry derivatives with
+// respect to it (multiple shooting: segment start states are variables). visit(step, t, x, u) is
+// called after every step with the torque at the step's end (pass a no-op lambda on the hot path;
+// it inlines away). grid must be built for Scheme, grid.harmonics() must equal h.d and
+// 0 <= step_begin <= step_end <= grid.steps(); throws std::invalid_argument otherwise. No heap
+// allocation.
 template <typename Scheme, typename T, typename Visit>
-PENDUBENCH_FLATTEN State<T> Rollout(const PendubotModel& model, const TimeGrid& grid, const Harmonics<T>& h, const State<double>& x0,
-                 Visit&& visit) {
+PENDUBENCH_FLATTEN State<T> RolloutSteps(const PendubotModel& model, const TimeGrid& grid, const Harmonics<T>& h,
+                                         const State<T>& x0, int step_begin, int step_end, Visit&& visit) {
   using std::cos;
   using std::sin;
   using Nodes = rollout_detail::Nodes<Scheme>;
@@ -273,6 +276,8 @@ PENDUBENCH_FLATTEN State<T> Rollout(const PendubotModel& model, const TimeGrid& 
   if (std::string_view(grid.scheme()) != Scheme::kName || grid.harmonics() != h.d)
     throw std::invalid_argument("Rollout: the time grid was built for another scheme or harmonic count");
   const int d = h.d, n = grid.steps();
+  if (step_begin < 0 || step_begin > step_end || step_end > n)
+    throw std::invalid_argument("RolloutSteps: the step range must satisfy 0 <= begin <= end <= steps");
   T s[kMaxHarmonics], c[kMaxHarmonics];  // u = sum_i s_i sin(i th) + c_i cos(i th)
   for (int i = 0; i < d; ++i) {
     T si, ci;
@@ -295,9 +300,9 @@ PENDUBENCH_FLATTEN State<T> Rollout(const PendubotModel& model, const TimeGrid& 
   };
   // dt = tf / N; each tableau entry is scaled by it once per rollout, not per step.
   const T dt = (2.0 * M_PI / n) / h.w;
-  State<T> x{T(x0.q1), T(x0.q2), T(x0.dq1), T(x0.dq2)};
+  State<T> x = x0;
   State<T> k[S];
-  for (int j = 0; j < n; ++j) {
+  for (int j = step_begin; j < step_end; ++j) {
     const double* rows = grid.row(j, 0);
     const size_t stride = 2 * static_cast<size_t>(d);
     q0 = rollout_detail::Scalar(x.q2);
@@ -359,6 +364,15 @@ PENDUBENCH_FLATTEN State<T> Rollout(const PendubotModel& model, const TimeGrid& 
     visit(j + 1, dt * double(j + 1), x, torque(grid.row(j + 1, 0)));
   }
   return x;
+}
+
+// The whole period [0, tf] (grid.steps() steps) from a double start state: RolloutSteps over
+// [0, N), the same arithmetic step for step.
+template <typename Scheme, typename T, typename Visit>
+PENDUBENCH_FLATTEN State<T> Rollout(const PendubotModel& model, const TimeGrid& grid, const Harmonics<T>& h,
+                                    const State<double>& x0, Visit&& visit) {
+  const State<T> start{T(x0.q1), T(x0.q2), T(x0.dq1), T(x0.dq2)};
+  return RolloutSteps<Scheme>(model, grid, h, start, 0, grid.steps(), std::forward<Visit>(visit));
 }
 
 template <typename Scheme, typename T>

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <exception>
 #include <mutex>
+#include <span>
+#include <string>
 #include <vector>
 
 #include "core/problem.h"
@@ -249,6 +251,206 @@ class ShootingNlp final : public Ipopt::TNLP {
   bool have_c_ = false, have_jac_ = false, ok_ = false, refused_ = false;
 };
 
+// Multiple shooting (see ipopt_adapter.h). z = (theta, s_1, ..., s_{K-1}).
+class MultipleShootingNlp final : public Ipopt::TNLP {
+ public:
+  static constexpr double kFeasibleCheck = 1e-6;  // max |g| below which the true point is evaluated
+
+  MultipleShootingNlp(Objective& objective, const SteeringProblem& problem, int segments)
+      : objective_(objective), problem_(problem), box_(objective.bounds()), n_(objective.dimension()),
+        k_(segments), nz_(n_ + 4 * (segments - 1)) {
+    for (int k = 0; k <= k_; ++k) begin_.push_back(static_cast<int>(static_cast<long>(problem.steps()) * k / k_));
+    const Case& c = problem.problem_case();
+    target_ = {c.target.q1, c.target.q2, 0.0, 0.0};
+    // L(tf) = L(0) for every theta: with L(0) = 0, q2'(tf) = 0 implies q1'(tf) = 0 (constraint_rank.h).
+    terminal_rows_ = std::abs(problem.model().AngularMomentum(c.start)) <= 1e-12 ? std::vector<int>{0, 1, 3}
+                                                                                 : std::vector<int>{0, 1, 2, 3};
+    m_ = 4 * (k_ - 1) + static_cast<int>(terminal_rows_.size());
+    nnz_ = 0;
+    ForEachEntry([&](int, int, int) { ++nnz_; });
+  }
+
+  // The initial guess: theta, and the states at the segment boundaries of its single-shooting
+  // rollout (charged as one rollout). False if that rollout fails.
+  bool Initialise(const std::vector<double>& theta) {
+    z0_ = theta;
+    State<double> x = problem_.problem_case().start;
+    bool ok = true;
+    for (int k = 0; k + 1 < k_ && ok; ++k) {
+      ok = problem_.SegmentEnd(theta, x, begin_[k], begin_[k + 1], &x);
+      z0_.insert(z0_.end(), {x.q1, x.q2, x.dq1, x.dq2});
+    }
+    objective_.Charge(1, 0);
+    return ok;
+  }
+
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& style) override {
+    n = nz_;
+    m = m_;
+    nnz_jac_g = nnz_;
+    nnz_h_lag = 0;  // limited-memory Hessian
+    style = C_STYLE;
+    return true;
+  }
+
+  bool get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_l, Number* g_u) override {
+    for (int j = 0; j < nz_; ++j) {
+      x_l[j] = j < n_ ? box_.lower[j] : -2e19;  // states unbounded (Ipopt: |bound| >= 1e19 is none)
+      x_u[j] = j < n_ ? box_.upper[j] : 2e19;
+    }
+    for (int i = 0; i < m_; ++i) g_l[i] = g_u[i] = 0.0;
+    return true;
+  }
+
+  bool get_starting_point(Index, bool init_x, Number* x, bool, Number*, Number*, Index, bool, Number*) override {
+    if (init_x) std::copy(z0_.begin(), z0_.end(), x);
+    return true;
+  }
+
+  bool eval_f(Index, const Number*, bool, Number& f) override {
+    f = 0.0;
+    return true;
+  }
+
+  bool eval_grad_f(Index, const Number*, bool, Number* g) override {
+    std::fill(g, g + nz_, 0.0);
+    return true;
+  }
+
+  bool eval_g(Index, const Number* x, bool, Index, Number* g) override {
+    if (!Have(x, false)) return false;
+    std::copy(g_.begin(), g_.end(), g);
+    return true;
+  }
+
+  bool eval_jac_g(Index, const Number* x, bool, Index, Index, Index* rows, Index* cols, Number* values) override {
+    if (values == nullptr) {
+      int e = 0;
+      ForEachEntry([&](int r, int c, int) {
+        rows[e] = r;
+        cols[e] = c;
+        ++e;
+      });
+      return true;
+    }
+    if (!Have(x, true)) return false;
+    int e = 0;
+    ForEachEntry([&](int, int, int idx) { values[e++] = idx >= 0 ? jac_[idx] : -1.0; });
+    return true;
+  }
+
+  bool intermediate_callback(Ipopt::AlgorithmMode, Index, Number, Number, Number, Number, Number, Number, Number,
+                             Number, Index, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    return !objective_.Stop();
+  }
+
+  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number*, const Number*, Index,
+                         const Number*, const Number*, Number, const Ipopt::IpoptData*,
+                         Ipopt::IpoptCalculatedQuantities*) override {
+    final_x_.assign(x, x + n);
+  }
+
+  bool refused() const { return refused_; }
+  // theta of the final iterate (or of the last point evaluated, or of the start), inside the box.
+  std::vector<double> FinalTheta() const {
+    const std::vector<double>& z = !final_x_.empty() ? final_x_ : !z_.empty() ? z_ : z0_;
+    std::vector<double> theta(z.begin(), z.begin() + n_);
+    for (int j = 0; j < n_; ++j) theta[j] = std::clamp(theta[j], box_.lower[j], box_.upper[j]);
+    return theta;
+  }
+
+ private:
+  // The Jacobian's nonzeros in one fixed order: f(row, column, index into jac_ or -1 for the -I
+  // entry of the next segment's start). Segment k's rows: its continuity rows (k < K-1) or the
+  // terminal rows; columns: theta, its start state (k >= 1), the next start (k < K-1).
+  template <typename F>
+  void ForEachEntry(F&& f) const {
+    const int w = n_ + 4;
+    for (int k = 0; k < k_; ++k) {
+      const bool last = k + 1 == k_;
+      const int count = last ? static_cast<int>(terminal_rows_.size()) : 4;
+      for (int t = 0; t < count; ++t) {
+        const int i = last ? terminal_rows_[t] : t;  // state component
+        const int row = 4 * k + t;
+        const int base = (k * 4 + i) * w;
+        for (int j = 0; j < n_; ++j) f(row, j, base + j);
+        if (k >= 1)
+          for (int c = 0; c < 4; ++c) f(row, n_ + 4 * (k - 1) + c, base + n_ + c);
+        if (!last) f(row, n_ + 4 * k + i, -1);
+      }
+    }
+  }
+
+  static State<double> StateAt(const std::vector<double>& z, int offset) {
+    return {z[offset], z[offset + 1], z[offset + 2], z[offset + 3]};
+  }
+
+  // Makes g_ (and jac_ when jacobian) current at raw, charging the Objective if evaluated.
+  bool Have(const Number* raw, bool jacobian) {
+    std::vector<double> z(raw, raw + nz_);
+    for (int j = 0; j < n_; ++j) z[j] = std::clamp(z[j], box_.lower[j], box_.upper[j]);  // guards rounding
+    if (z != z_) {
+      z_ = std::move(z);
+      have_g_ = have_jac_ = checked_ = false;
+    }
+    if (have_jac_ || (have_g_ && !jacobian)) return ok_;
+    if (objective_.Stop()) {
+      refused_ = true;
+      return false;
+    }
+    const std::span<const double> theta(z_.data(), n_);
+    const int w = n_ + 4;
+    ends_.resize(k_);
+    if (jacobian) jac_.assign(static_cast<size_t>(k_) * 4 * w, 0.0);
+    ok_ = true;
+    for (int k = 0; k < k_ && ok_; ++k) {
+      const State<double> start = k == 0 ? problem_.problem_case().start : StateAt(z_, n_ + 4 * (k - 1));
+      ok_ = jacobian ? problem_.SegmentJacobian(theta, start, begin_[k], begin_[k + 1], &ends_[k],
+                                                std::span<double>(jac_).subspan(static_cast<size_t>(k) * 4 * w, 4 * w))
+                     : problem_.SegmentEnd(theta, start, begin_[k], begin_[k + 1], &ends_[k]);
+    }
+    if (jacobian)
+      objective_.Charge(4, 1);  // n + 1 for theta's components, 4 for the start states'
+    else
+      objective_.Charge(1, 0);
+    have_g_ = true;
+    have_jac_ = jacobian;
+    if (!ok_) return false;
+    g_.assign(m_, 0.0);
+    double violation = 0;
+    for (int k = 0; k < k_; ++k) {
+      const double e[4] = {ends_[k].q1, ends_[k].q2, ends_[k].dq1, ends_[k].dq2};
+      if (k + 1 < k_) {
+        for (int i = 0; i < 4; ++i) g_[4 * k + i] = e[i] - z_[n_ + 4 * k + i];
+      } else {
+        const double target[4] = {target_.q1, target_.q2, target_.dq1, target_.dq2};
+        for (size_t t = 0; t < terminal_rows_.size(); ++t)
+          g_[4 * k + t] = e[terminal_rows_[t]] - target[terminal_rows_[t]];
+      }
+    }
+    for (double v : g_) violation = std::max(violation, std::abs(v));
+    ok_ = std::isfinite(violation);
+    // Near feasibility: the true single-shooting point, so the Objective records it (and the eps0
+    // target can stop the solve). Once per point.
+    if (ok_ && violation < kFeasibleCheck && !checked_ && !objective_.Stop()) {
+      checked_ = true;
+      objective_.Evaluate(theta);
+    }
+    return ok_;
+  }
+
+  Objective& objective_;
+  const SteeringProblem& problem_;
+  Bounds box_;
+  int n_, k_, nz_, m_ = 0, nnz_ = 0;
+  std::vector<int> begin_;          // segment k covers steps [begin_[k], begin_[k + 1])
+  std::vector<int> terminal_rows_;  // state components constrained at tf
+  State<double> target_;
+  std::vector<double> z0_, z_, g_, jac_, final_x_;
+  std::vector<State<double>> ends_;
+  bool have_g_ = false, have_jac_ = false, checked_ = false, ok_ = false, refused_ = false;
+};
+
 }  // namespace
 
 const OptionFields<IpoptOptions>& IpoptOptions::Fields() {
@@ -381,6 +583,97 @@ Result IpoptShooting::Minimize(Objective& objective, const RunContext& run) cons
   }
 }
 
+const OptionFields<IpoptMultipleShootingOptions>& IpoptMultipleShootingOptions::Fields() {
+  using O = IpoptMultipleShootingOptions;
+  static const auto* fields = [] {
+    auto* f = new OptionFields<O>;
+    f->Add("segments", &O::segments, "shooting segments: equal step ranges of the period (1: single shooting)")
+        .Add("tol", &O::tol, "Ipopt overall convergence tolerance")
+        .Add("constr_viol_tol", &O::constr_viol_tol, "max |continuity or terminal error| at convergence")
+        .Add("max_iter", &O::max_iter, "Ipopt iteration limit (the rollout budget normally stops first)")
+        .Add("print_level", &O::print_level, "Ipopt console output level, 0-12 (0: silent)")
+        .Add("mu_strategy", &O::mu_strategy, "barrier parameter update", {"monotone", "adaptive"})
+        .Add("limited_memory_max_history", &O::limited_memory_max_history,
+             "L-BFGS pairs kept for the Hessian approximation");
+    return f;
+  }();
+  return *fields;
+}
+
+void IpoptMultipleShootingOptions::Validate() const {
+  const std::string who = "ipopt.multiple_shooting";
+  Require(segments >= 1 && segments <= 64, who, "segments", "must be in 1..64");
+  Require(tol > 0, who, "tol", "must be > 0");
+  Require(constr_viol_tol > 0, who, "constr_viol_tol", "must be > 0");
+  Require(max_iter >= 0, who, "max_iter", "must be >= 0");
+  Require(print_level >= 0 && print_level <= 12, who, "print_level", "must be in 0..12");
+  Require(limited_memory_max_history >= 1, who, "limited_memory_max_history", "must be >= 1");
+}
+
+IpoptMultipleShooting::IpoptMultipleShooting(IpoptMultipleShootingOptions options) : options_(std::move(options)) {
+  options_.Validate();
+}
+
+Result IpoptMultipleShooting::Minimize(Objective& objective, const RunContext& run) const {
+  const int n = objective.dimension();
+  const Bounds box = objective.bounds();
+  const auto* steering = dynamic_cast<const SteeringProblem*>(&objective.problem());
+  if (!steering)
+    return FinishRun(objective, run, Status::kInvalidOptions,
+                     "ipopt.multiple_shooting: needs the Pendubot steering problem (segment states are its states)");
+  if (run.start && static_cast<int>(run.start->size()) != n)
+    return FinishRun(objective, run, Status::kInvalidOptions, "start has the wrong number of parameters");
+  if (options_.segments > steering->steps())
+    return FinishRun(objective, run, Status::kInvalidOptions,
+                     "ipopt.multiple_shooting: segments exceeds the integrator's steps (" +
+                         std::to_string(steering->steps()) + ")");
+  std::vector<double> start(n);
+  for (int j = 0; j < n; ++j)
+    start[j] = std::clamp(run.start ? (*run.start)[j] : 0.5 * (box.lower[j] + box.upper[j]), box.lower[j],
+                          box.upper[j]);
+
+  try {
+    const std::lock_guard<std::mutex> lock(IpoptMutex());  // held for the whole solve (MUMPS)
+    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(options_.print_level > 0);
+    Ipopt::SmartPtr<Ipopt::OptionsList> o = app->Options();
+    o->SetStringValue("sb", "yes");
+    o->SetIntegerValue("print_level", options_.print_level);
+    o->SetStringValue("hessian_approximation", "limited-memory");
+    o->SetIntegerValue("limited_memory_max_history", options_.limited_memory_max_history);
+    o->SetNumericValue("tol", options_.tol);
+    o->SetNumericValue("constr_viol_tol", options_.constr_viol_tol);
+    o->SetNumericValue("acceptable_tol", options_.tol);
+    o->SetNumericValue("acceptable_constr_viol_tol", options_.constr_viol_tol);
+    o->SetIntegerValue("max_iter", options_.max_iter);
+    o->SetStringValue("mu_strategy", options_.mu_strategy);
+    o->SetNumericValue("bound_relax_factor", 0.0);  // evaluate only inside the box
+    o->SetStringValue("honor_original_bounds", "yes");
+    Ipopt::ApplicationReturnStatus status = app->Initialize("");
+    if (status != Ipopt::Solve_Succeeded)
+      return FinishRun(objective, run, Status::kBackendError, "ipopt: initialisation failed", status,
+                       StatusName(status));
+
+    Ipopt::SmartPtr<MultipleShootingNlp> nlp = new MultipleShootingNlp(objective, *steering, options_.segments);
+    if (!nlp->Initialise(start)) {
+      objective.Evaluate(start);
+      return FinishRun(objective, run, Status::kNumericalFailure,
+                       "ipopt.multiple_shooting: the rollout of the start failed");
+    }
+    status = app->OptimizeTNLP(Ipopt::GetRawPtr(nlp));
+    Status mapped = MapStatus(status);
+    std::string message = StatusName(status);
+    if (nlp->refused()) mapped = Status::kBudgetExhausted;
+    if (mapped == Status::kBudgetExhausted) message.clear();
+    // The Objective has seen only near-feasible points: record the final iterate's true point.
+    objective.Evaluate(nlp->FinalTheta());
+    return FinishRun(objective, run, mapped, message, status, StatusName(status));
+  } catch (const std::exception& e) {
+    return FinishRun(objective, run, Status::kBackendError, std::string("ipopt threw: ") + e.what());
+  } catch (...) {
+    return FinishRun(objective, run, Status::kBackendError, "ipopt threw an exception");
+  }
+}
+
 void RegisterIpopt() {
   OptimizerInfo info;
   info.name = "ipopt.shooting";
@@ -395,6 +688,21 @@ void RegisterIpopt() {
     IpoptOptions o;
     IpoptOptions::Fields().Apply("ipopt.shooting", values, &o);
     return std::make_unique<IpoptShooting>(o);
+  });
+
+  OptimizerInfo ms;
+  ms.name = "ipopt.multiple_shooting";
+  ms.description = "Ipopt, multiple shooting: segment start states as variables, continuity and terminal equalities";
+  ms.family = "ipopt";
+  ms.uses_gradient = true;
+  ms.uses_constraints = true;
+  ms.local = true;
+  ms.serial_only = true;
+  ms.options = IpoptMultipleShootingOptions::Fields().Describe(IpoptMultipleShootingOptions{});
+  RegisterOptimizer(ms, [](const OptionMap& values) {
+    IpoptMultipleShootingOptions o;
+    IpoptMultipleShootingOptions::Fields().Apply("ipopt.multiple_shooting", values, &o);
+    return std::make_unique<IpoptMultipleShooting>(o);
   });
 }
 

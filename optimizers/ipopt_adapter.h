@@ -52,4 +52,43 @@ class IpoptShooting : public Optimizer {
   IpoptOptions options_;
 };
 
+// Ipopt on the multiple-shooting form ("ipopt.multiple_shooting"), for robustness from poor starts:
+// the grid's steps are cut into `segments` equal ranges; the variables are theta (within the box)
+// and the states s_1..s_{K-1} at the starts of segments 2..K (unbounded); the constraints are the
+// continuity of each segment's end with the next start (4 each) and the terminal conditions of
+// eq. 8 at the last segment's end without q1'(tf) when the start has zero angular momentum (it is
+// then implied: constraint_rank.h), all four otherwise. Exact sparse Jacobian by forward-mode
+// autodiff through each segment (d end / d theta and d end / d start), limited-memory Hessian,
+// zero objective (feasibility). The initial states come from a single-shooting rollout of the start.
+//
+// Cost: all segments evaluated once = 1 rollout (one period's steps); their Jacobians = one
+// derivative rollout (n + 1) plus 4 rollouts for the 4 extra Jet components of the start states;
+// cached by point. The Objective sees the true single-shooting point only through Evaluate: once per
+// point whose continuity and terminal errors are all below 1e-6 (so the eps0 target can stop the
+// solve) and once for the final iterate. Needs the SteeringProblem (kInvalidOptions otherwise).
+// Threads: the same process-wide lock as ipopt.shooting.
+struct IpoptMultipleShootingOptions {
+  int segments = 4;                       // shooting segments K (equal step ranges; 1: single shooting)
+  double tol = 1e-10;                     // Ipopt's overall (scaled NLP error) tolerance
+  double constr_viol_tol = 1e-10;         // max |c_i| at convergence (rad, rad/s)
+  int max_iter = 3000;                    // Ipopt iteration limit; the rollout budget normally stops first
+  int print_level = 0;                    // Ipopt's console output level (0: silent)
+  std::string mu_strategy = "monotone";   // barrier update: monotone or adaptive
+  int limited_memory_max_history = 6;     // L-BFGS pairs of the Hessian approximation
+
+  static const OptionFields<IpoptMultipleShootingOptions>& Fields();
+  void Validate() const;  // throws OptionError naming the option
+};
+
+class IpoptMultipleShooting : public Optimizer {
+ public:
+  explicit IpoptMultipleShooting(IpoptMultipleShootingOptions options);
+  Result Minimize(Objective& objective, const RunContext& run) const override;
+  // One Jacobian of all segments past the budget (n + 5), plus the final evaluation.
+  long MaxBatchCost(int dimension) const override { return dimension + 6; }
+
+ private:
+  IpoptMultipleShootingOptions options_;
+};
+
 }  // namespace pendubench

@@ -4,7 +4,9 @@
 // spends more than one batch past its budget, the same seed gives the same Result at any thread
 // count, it always sets a status and a message, a problem failing everywhere gives a status,
 // unknown options are refused by name, and it solves a shifted sphere. Gradient-based methods must
-// also reach eps0 on Case A from the paper's printed solution, verified by CVODES.
+// also reach eps0 on Case A from the paper's printed solution, verified by CVODES. An optimizer that
+// needs the Pendubot steering problem (ConformanceSettings::steering_only) must refuse the generic
+// problems, and its bounds, budget and determinism checks run on Case A instead.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -42,6 +44,10 @@ struct ConformanceSettings {
   int sphere_dimension = 4;        // ShiftedSphere(n)
   double sphere_tolerance = 1e-10; // verified ft the sphere check must reach (eps0 of the paper)
   std::string why;                 // the reason for any setting that differs from the defaults
+  // Works only on the Pendubot steering problem (its variables include the model's states): the
+  // generic problems must be refused with kInvalidOptions (checked), and the bounds, budget and
+  // determinism checks run on Case A instead; the solving check is GradientConformance's.
+  bool steering_only = false;
 };
 
 const ConformanceSettings kDefaultSettings{};
@@ -57,6 +63,10 @@ const std::map<std::string, ConformanceSettings>& SettingsTable() {
       {"nlopt.gn_esch", {{}, 20000, 4, 1e-2,
                          "ESCH with NLopt's default population reaches 1e-3 at 20000 and 1e-5 at 50000: it "
                          "must make 3 decades of progress from the box (ft ~ 30), not reach eps0"}},
+      {"ipopt.multiple_shooting", {{}, 20000, 4, 1e-10,
+                                   "multiple shooting's variables are segment start states of the Pendubot: "
+                                   "it refuses other problems",
+                                   true}},
   };
   return *table;
 }
@@ -103,10 +113,42 @@ Outcome Solve(const std::string& name, const Problem& problem, Budget budget, ui
 
 class Conformance : public ::testing::TestWithParam<std::string> {};
 
+// A steering-only optimizer on a generic problem: refused at once, with a message, at no cost.
+void ExpectRefusesGenericProblem(const std::string& name, const Problem& problem) {
+  const Outcome run = Solve(name, problem, Budget{1000, 0, 0}, 1);
+  EXPECT_EQ(run.result.status, Status::kInvalidOptions) << run.result.message;
+  EXPECT_FALSE(run.result.message.empty());
+  EXPECT_EQ(run.result.cost, 0);
+  EXPECT_FALSE(run.result.success);
+}
+
+const SteeringProblem& CaseAProblem() {
+  static const SteeringProblem* problem = new SteeringProblem(testing::LoadNamedCase("case_a"));
+  return *problem;
+}
+
 // (1) inside the bounds, (2) at most one batch past the budget, (4) a status and a message. The
 // budget is no multiple of any population size, and no target is set: the budget must stop it.
 TEST_P(Conformance, StaysInBoundsAndBudgetAndSetsStatus) {
   const Rosenbrock rosenbrock;
+  if (SettingsFor(GetParam()).steering_only) {
+    // RecordingProblem would hide the SteeringProblem: the final point and the counts are checked.
+    ExpectRefusesGenericProblem(GetParam(), rosenbrock);
+    Budget budget;
+    budget.max_cost = 1037;
+    const Outcome run = Solve(GetParam(), CaseAProblem(), budget, 11);
+    const Bounds box = CaseAProblem().bounds();
+    ASSERT_EQ(run.result.theta.size(), box.lower.size());
+    for (size_t j = 0; j < box.lower.size(); ++j) {
+      EXPECT_GE(run.result.theta[j], box.lower[j]) << j;
+      EXPECT_LE(run.result.theta[j], box.upper[j]) << j;
+    }
+    EXPECT_LE(run.result.cost, budget.max_cost + run.max_batch_cost) << "MaxBatchCost " << run.max_batch_cost;
+    EXPECT_NE(run.result.status, Status::kInvalidOptions) << run.result.message;
+    EXPECT_NE(run.result.status, Status::kBackendError) << run.result.message;
+    EXPECT_FALSE(run.result.message.empty());
+    return;
+  }
   const RecordingProblem problem(rosenbrock);
   Budget budget;
   budget.max_cost = 1037;
@@ -123,12 +165,14 @@ TEST_P(Conformance, StaysInBoundsAndBudgetAndSetsStatus) {
 // (3) same seed, same Result, bit for bit, serial and on two threads.
 TEST_P(Conformance, SameSeedGivesBitIdenticalResult) {
   const ShiftedSphere sphere(4, 0);  // eps0 0: a target that never stops the run early
+  const Problem& problem = SettingsFor(GetParam()).steering_only ? static_cast<const Problem&>(CaseAProblem())
+                                                                 : static_cast<const Problem&>(sphere);
   Budget budget;
   budget.max_cost = 1500;
-  const Result a = Solve(GetParam(), sphere, budget, 5).result;
-  const Result b = Solve(GetParam(), sphere, budget, 5).result;
+  const Result a = Solve(GetParam(), problem, budget, 5).result;
+  const Result b = Solve(GetParam(), problem, budget, 5).result;
   ThreadPool pool(2);
-  const Result c = Solve(GetParam(), sphere, budget, 5, &pool).result;
+  const Result c = Solve(GetParam(), problem, budget, 5, &pool).result;
   for (const Result* r : {&b, &c}) {
     EXPECT_EQ(r->status, a.status);
     EXPECT_EQ(r->theta, a.theta);  // exact: vector<double> equality
@@ -170,6 +214,10 @@ TEST_P(Conformance, RefusesUnknownOptionByName) {
 TEST_P(Conformance, SolvesShiftedSphere) {
   const ConformanceSettings& s = SettingsFor(GetParam());
   const ShiftedSphere sphere(s.sphere_dimension, s.sphere_tolerance);
+  if (s.steering_only) {  // solving is checked on Case A (GradientConformance)
+    ExpectRefusesGenericProblem(GetParam(), sphere);
+    return;
+  }
   const RecordingProblem problem(sphere);
   Budget budget;
   budget.max_cost = s.sphere_budget;

@@ -2,7 +2,12 @@
 // the effort and time objectives, the status map, bounds, budget and the one-solve-at-a-time lock.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <span>
 #include <thread>
+#include <vector>
 
 #include "core/objective.h"
 #include "core/problem.h"
@@ -126,6 +131,116 @@ TEST(Ipopt, ConcurrentSolvesAreSerialisedAndAgree) {
   EXPECT_EQ(r1.theta, alone.theta);
   EXPECT_EQ(r2.theta, alone.theta);
   EXPECT_EQ(r1.cost, alone.cost);
+}
+
+
+// ---- Multiple shooting ("ipopt.multiple_shooting") and the segment rollouts it is built on ----
+
+State<double> StateAfter(const SteeringProblem& problem, std::span<const double> theta, int steps) {
+  State<double> x;
+  EXPECT_TRUE(problem.SegmentEnd(theta, problem.problem_case().start, 0, steps, &x));
+  return x;
+}
+
+TEST(Segments, WholeGridIsTheRolloutAndChainedSegmentsReproduceIt) {
+  const SteeringProblem problem(testing::LoadNamedCase("case_a"));
+  const std::vector<double> theta = testing::PaperThetaCaseA();
+  const int n = problem.steps();
+  State<double> full;
+  ASSERT_TRUE(problem.Terminal(theta, &full));
+  const State<double> whole = StateAfter(problem, theta, n);
+  EXPECT_EQ(whole.q1, full.q1);  // bit for bit: the same steps
+  EXPECT_EQ(whole.q2, full.q2);
+  EXPECT_EQ(whole.dq1, full.dq1);
+  EXPECT_EQ(whole.dq2, full.dq2);
+  State<double> x = problem.problem_case().start;
+  const int cuts[] = {0, 7, n / 3, n / 3, n / 2 + 1, n};  // includes an empty segment
+  for (int k = 0; k + 1 < 6; ++k) ASSERT_TRUE(problem.SegmentEnd(theta, x, cuts[k], cuts[k + 1], &x));
+  EXPECT_NEAR(x.q1, full.q1, 1e-12);
+  EXPECT_NEAR(x.q2, full.q2, 1e-12);
+  EXPECT_NEAR(x.dq1, full.dq1, 1e-12);
+  EXPECT_NEAR(x.dq2, full.dq2, 1e-12);
+  State<double> unused;
+  EXPECT_THROW(problem.SegmentEnd(theta, x, 5, 4, &unused), std::invalid_argument);
+  EXPECT_THROW(problem.SegmentEnd(theta, x, 0, n + 1, &unused), std::invalid_argument);
+}
+
+TEST(Segments, JacobianMatchesCentralDifferences) {
+  const SteeringProblem problem(testing::LoadNamedCase("case_a"));
+  const std::vector<double> theta = testing::PaperThetaCaseA();
+  const int n = problem.num_parameters(), w = n + 4, b = problem.steps() / 4, e = (3 * problem.steps()) / 4;
+  const State<double> start = StateAfter(problem, theta, b);  // a moving state mid-period
+  State<double> end, value_end;
+  std::vector<double> jac(4 * w);
+  ASSERT_TRUE(problem.SegmentJacobian(theta, start, b, e, &end, jac));
+  ASSERT_TRUE(problem.SegmentEnd(theta, start, b, e, &value_end));
+  EXPECT_NEAR(end.q1, value_end.q1, 1e-14);
+  EXPECT_NEAR(end.dq2, value_end.dq2, 1e-14);
+  auto as_vec = [](const State<double>& x) { return std::vector<double>{x.q1, x.q2, x.dq1, x.dq2}; };
+  for (int j = 0; j < w; ++j) {
+    std::vector<double> tp = theta, tm = theta;
+    std::vector<double> sp = as_vec(start), sm = as_vec(start);
+    double& vp = j < n ? tp[j] : sp[j - n];
+    double& vm = j < n ? tm[j] : sm[j - n];
+    const double h = 1e-6 * std::max(1.0, std::abs(vp));
+    vp += h;
+    vm -= h;
+    State<double> ep, em;
+    ASSERT_TRUE(problem.SegmentEnd(tp, {sp[0], sp[1], sp[2], sp[3]}, b, e, &ep));
+    ASSERT_TRUE(problem.SegmentEnd(tm, {sm[0], sm[1], sm[2], sm[3]}, b, e, &em));
+    const std::vector<double> p = as_vec(ep), m = as_vec(em);
+    for (int i = 0; i < 4; ++i) {
+      const double fd = (p[i] - m[i]) / (2 * h), ad = jac[i * w + j];
+      EXPECT_NEAR(ad, fd, 1e-6 * std::max(1.0, std::abs(ad))) << "row " << i << " column " << j;
+    }
+  }
+}
+
+Result SolveCaseAMultipleShooting(const OptionMap& options, std::optional<std::vector<double>> start,
+                                  long budget = 20000) {
+  static const SteeringProblem problem(testing::LoadNamedCase("case_a"));
+  RunContext run;
+  run.start = std::move(start);
+  Objective objective(problem, Budget{budget, 0, problem.eps0()});
+  return MakeOptimizer("ipopt.multiple_shooting", options)->Minimize(objective, run);
+}
+
+TEST(IpoptMultipleShooting, ReachesEps0OnCaseAFromPrintedSolution) {
+  for (const char* segments : {"4", "1"}) {
+    const Result r = SolveCaseAMultipleShooting({{"segments", segments}}, testing::PaperThetaCaseA());
+    EXPECT_TRUE(r.success) << segments << " segments: " << r.BriefReport();
+    EXPECT_EQ(r.status, Status::kTargetReached) << r.message;
+    EXPECT_LE(r.cost, 20000);
+  }
+}
+
+// From the box midpoint (the default start) single shooting converges to a useless stationary
+// point (verified ft 1.25e-3); multiple shooting's segment states give it a path to eps0 (about
+// 1000 of the 20000 allowed with 4 segments).
+TEST(IpoptMultipleShooting, ReachesEps0OnCaseAFromTheMidpoint) {
+  const Result r = SolveCaseAMultipleShooting({}, std::nullopt);
+  EXPECT_TRUE(r.success) << r.BriefReport();
+  EXPECT_EQ(r.status, Status::kTargetReached) << r.message;
+  EXPECT_LE(r.cost, 20000);
+}
+
+TEST(IpoptMultipleShooting, BudgetOvershootIsBoundedAndOptionsAreChecked) {
+  const auto optimizer = MakeOptimizer("ipopt.multiple_shooting", {});
+  for (long budget : {1L, 15L, 60L}) {
+    const Result r = SolveCaseAMultipleShooting({}, std::nullopt, budget);  // midpoint: needs ~1000
+    EXPECT_EQ(r.status, Status::kBudgetExhausted) << budget << " " << r.message;
+    EXPECT_LE(r.cost, budget + optimizer->MaxBatchCost(8)) << budget;
+    EXPECT_FALSE(r.theta.empty());
+  }
+  EXPECT_THROW(MakeOptimizer("ipopt.multiple_shooting", {{"segments", "0"}}), OptionError);
+  Case coarse = testing::LoadNamedCase("case_a");
+  coarse.integrator.steps = 40;  // fewer steps than segments
+  const SteeringProblem problem(coarse);
+  Objective objective(problem, Budget{1000, 0, problem.eps0()});
+  const Result r = MakeOptimizer("ipopt.multiple_shooting", {{"segments", "64"}})->Minimize(objective, RunContext{});
+  EXPECT_EQ(r.status, Status::kInvalidOptions);
+  EXPECT_NE(r.message.find("segments"), std::string::npos) << r.message;
+  EXPECT_TRUE(FindOptimizer("ipopt.multiple_shooting").serial_only);
 }
 
 }  // namespace
