@@ -100,6 +100,36 @@ HarmonicIndex IndexOf(const ControllerLayout& layout) {
   return h;
 }
 
+// The settings both solvers share, then Initialize. Reads no ipopt.opt file.
+template <class Options>
+Ipopt::ApplicationReturnStatus Configure(const Options& options, Ipopt::IpoptApplication& app) {
+  Ipopt::SmartPtr<Ipopt::OptionsList> o = app.Options();
+  o->SetStringValue("sb", "yes");  // no banner
+  o->SetIntegerValue("print_level", options.print_level);
+  o->SetStringValue("hessian_approximation", "limited-memory");
+  o->SetIntegerValue("limited_memory_max_history", options.limited_memory_max_history);
+  o->SetNumericValue("tol", options.tol);
+  o->SetNumericValue("constr_viol_tol", options.constr_viol_tol);
+  // "Acceptable" must not mean less accurate than asked for.
+  o->SetNumericValue("acceptable_tol", options.tol);
+  o->SetNumericValue("acceptable_constr_viol_tol", options.constr_viol_tol);
+  o->SetIntegerValue("max_iter", options.max_iter);
+  o->SetStringValue("mu_strategy", options.mu_strategy);
+  o->SetNumericValue("bound_relax_factor", 0.0);  // evaluate only inside the box
+  o->SetStringValue("honor_original_bounds", "yes");
+  return app.Initialize("");
+}
+
+// RunContext::start (or the box midpoint), clamped into the box.
+std::vector<double> StartPoint(const RunContext& run, const Bounds& box) {
+  const size_t n = box.lower.size();
+  std::vector<double> start(n);
+  for (size_t j = 0; j < n; ++j)
+    start[j] = std::clamp(run.start ? (*run.start)[j] : 0.5 * (box.lower[j] + box.upper[j]), box.lower[j],
+                          box.upper[j]);
+  return start;
+}
+
 class ShootingNlp final : public Ipopt::TNLP {
  public:
   enum class Goal { kFeasibility, kEffort, kTime };
@@ -504,29 +534,12 @@ Result IpoptShooting::Minimize(Objective& objective, const RunContext& run) cons
     if (goal == ShootingNlp::Goal::kTime && index.w < 0)
       return FinishRun(objective, run, Status::kInvalidOptions, "ipopt.shooting: objective 'time' needs w free");
   }
-  std::vector<double> start(n);
-  for (int j = 0; j < n; ++j)
-    start[j] = std::clamp(run.start ? (*run.start)[j] : 0.5 * (box.lower[j] + box.upper[j]), box.lower[j],
-                          box.upper[j]);
+  const std::vector<double> start = StartPoint(run, box);
 
   try {
     const std::lock_guard<std::mutex> lock(IpoptMutex());  // held for the whole solve (MUMPS)
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(options_.print_level > 0);
-    Ipopt::SmartPtr<Ipopt::OptionsList> o = app->Options();
-    o->SetStringValue("sb", "yes");  // no banner
-    o->SetIntegerValue("print_level", options_.print_level);
-    o->SetStringValue("hessian_approximation", "limited-memory");
-    o->SetIntegerValue("limited_memory_max_history", options_.limited_memory_max_history);
-    o->SetNumericValue("tol", options_.tol);
-    o->SetNumericValue("constr_viol_tol", options_.constr_viol_tol);
-    // "Acceptable" must not mean less accurate than asked for.
-    o->SetNumericValue("acceptable_tol", options_.tol);
-    o->SetNumericValue("acceptable_constr_viol_tol", options_.constr_viol_tol);
-    o->SetIntegerValue("max_iter", options_.max_iter);
-    o->SetStringValue("mu_strategy", options_.mu_strategy);
-    o->SetNumericValue("bound_relax_factor", 0.0);  // evaluate only inside the box
-    o->SetStringValue("honor_original_bounds", "yes");
-    Ipopt::ApplicationReturnStatus status = app->Initialize("");  // "": read no ipopt.opt file
+    Ipopt::ApplicationReturnStatus status = Configure(options_, *app);
     if (status != Ipopt::Solve_Succeeded)
       return FinishRun(objective, run, Status::kBackendError, "ipopt: initialisation failed", status,
                        StatusName(status));
@@ -627,28 +640,12 @@ Result IpoptMultipleShooting::Minimize(Objective& objective, const RunContext& r
     return FinishRun(objective, run, Status::kInvalidOptions,
                      "ipopt.multiple_shooting: segments exceeds the integrator's steps (" +
                          std::to_string(steering->steps()) + ")");
-  std::vector<double> start(n);
-  for (int j = 0; j < n; ++j)
-    start[j] = std::clamp(run.start ? (*run.start)[j] : 0.5 * (box.lower[j] + box.upper[j]), box.lower[j],
-                          box.upper[j]);
+  const std::vector<double> start = StartPoint(run, box);
 
   try {
     const std::lock_guard<std::mutex> lock(IpoptMutex());  // held for the whole solve (MUMPS)
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(options_.print_level > 0);
-    Ipopt::SmartPtr<Ipopt::OptionsList> o = app->Options();
-    o->SetStringValue("sb", "yes");
-    o->SetIntegerValue("print_level", options_.print_level);
-    o->SetStringValue("hessian_approximation", "limited-memory");
-    o->SetIntegerValue("limited_memory_max_history", options_.limited_memory_max_history);
-    o->SetNumericValue("tol", options_.tol);
-    o->SetNumericValue("constr_viol_tol", options_.constr_viol_tol);
-    o->SetNumericValue("acceptable_tol", options_.tol);
-    o->SetNumericValue("acceptable_constr_viol_tol", options_.constr_viol_tol);
-    o->SetIntegerValue("max_iter", options_.max_iter);
-    o->SetStringValue("mu_strategy", options_.mu_strategy);
-    o->SetNumericValue("bound_relax_factor", 0.0);  // evaluate only inside the box
-    o->SetStringValue("honor_original_bounds", "yes");
-    Ipopt::ApplicationReturnStatus status = app->Initialize("");
+    Ipopt::ApplicationReturnStatus status = Configure(options_, *app);
     if (status != Ipopt::Solve_Succeeded)
       return FinishRun(objective, run, Status::kBackendError, "ipopt: initialisation failed", status,
                        StatusName(status));
