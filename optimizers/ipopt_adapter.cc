@@ -673,34 +673,19 @@ Result IpoptMultipleShooting::Minimize(Objective& objective, const RunContext& r
 
 void RegisterIpopt() {
   OptimizerInfo info;
-  info.name = "ipopt.shooting";
-  info.description = "Ipopt, direct single shooting: terminal equalities, L-BFGS Hessian; zero/effort/time objective";
   info.family = "ipopt";
   info.uses_gradient = true;
   info.uses_constraints = true;
   info.local = true;
-  info.serial_only = true;
-  info.options = IpoptOptions::Fields().Describe(IpoptOptions{});
-  RegisterOptimizer(info, [](const OptionMap& values) {
-    IpoptOptions o;
-    IpoptOptions::Fields().Apply("ipopt.shooting", values, &o);
-    return std::make_unique<IpoptShooting>(o);
-  });
+  info.serial_only = true;  // MUMPS: one solve at a time per process
 
-  OptimizerInfo ms;
-  ms.name = "ipopt.multiple_shooting";
-  ms.description = "Ipopt, multiple shooting: segment start states as variables, continuity and terminal equalities";
-  ms.family = "ipopt";
-  ms.uses_gradient = true;
-  ms.uses_constraints = true;
-  ms.local = true;
-  ms.serial_only = true;
-  ms.options = IpoptMultipleShootingOptions::Fields().Describe(IpoptMultipleShootingOptions{});
-  RegisterOptimizer(ms, [](const OptionMap& values) {
-    IpoptMultipleShootingOptions o;
-    IpoptMultipleShootingOptions::Fields().Apply("ipopt.multiple_shooting", values, &o);
-    return std::make_unique<IpoptMultipleShooting>(o);
-  });
+  info.name = "ipopt.shooting";
+  info.description = "Ipopt, direct single shooting: terminal equalities, L-BFGS Hessian; zero/effort/time objective";
+  RegisterWithOptions<IpoptOptions, IpoptShooting>(info);
+
+  info.name = "ipopt.multiple_shooting";
+  info.description = "Ipopt, multiple shooting: segment start states as variables, continuity and terminal equalities";
+  RegisterWithOptions<IpoptMultipleShootingOptions, IpoptMultipleShooting>(info);
 }
 
 }  // namespace pendubench

@@ -78,6 +78,20 @@ struct OptimizerInfo {
 using OptimizerFactory = std::function<std::unique_ptr<Optimizer>(const OptionMap& options)>;
 
 void RegisterOptimizer(OptimizerInfo info, OptimizerFactory factory);
+
+// The common case: an optimizer Impl constructed from an options struct Options with a static
+// Fields() table. Fills info.options from the defaults and registers a factory that applies the
+// user's values (errors name info.name) and builds Impl.
+template <class Options, class Impl>
+void RegisterWithOptions(OptimizerInfo info) {
+  info.options = Options::Fields().Describe(Options{});
+  const std::string name = info.name;
+  RegisterOptimizer(std::move(info), [name](const OptionMap& values) -> std::unique_ptr<Optimizer> {
+    Options o;
+    Options::Fields().Apply(name, values, &o);
+    return std::make_unique<Impl>(o);
+  });
+}
 const std::vector<OptimizerInfo>& RegisteredOptimizers();
 const OptimizerInfo& FindOptimizer(std::string_view name);  // throws OptionError listing the names
 std::unique_ptr<Optimizer> MakeOptimizer(std::string_view name, const OptionMap& options);

@@ -109,12 +109,7 @@ void RegisterPaperPso() {
   info.name = "pso";
   info.description = "the paper's inertia-weight PSO (eq. 18; gamma 0.5, C1 2.8, C2 1.3)";
   info.family = "paper";
-  info.options = PaperPsoOptions::Fields().Describe(PaperPsoOptions{});
-  RegisterOptimizer(info, [](const OptionMap& values) {
-    PaperPsoOptions o;
-    PaperPsoOptions::Fields().Apply("pso", values, &o);
-    return std::make_unique<PaperPso>(o);
-  });
+  RegisterWithOptions<PaperPsoOptions, PaperPso>(info);
 }
 
 }  // namespace pendubench
