@@ -39,9 +39,10 @@ target_link_libraries(pendubench_optimizers
   PUBLIC pendubench_core
   PRIVATE Pagmo::pagmo pendubench::nlopt pendubench::ipopt pendubench_warnings)
 
-# experiments/: suites, runner, statistics, reports; main.cc is the CLI.
-file(GLOB EXPERIMENT_SOURCES CONFIGURE_DEPENDS experiments/*.cc)
-list(FILTER EXPERIMENT_SOURCES EXCLUDE REGEX ".*/main\\.cc$")
+# experiments/: cli/ (subcommands), suite/ (schema, runner, merge), analysis/ (statistics, report),
+# paper/ (the paper job), io/ (files written and read); cli/main.cc is the binary.
+file(GLOB EXPERIMENT_SOURCES CONFIGURE_DEPENDS experiments/*/*.cc)
+list(FILTER EXPERIMENT_SOURCES EXCLUDE REGEX ".*/cli/main\\.cc$")
 add_library(pendubench_experiments STATIC ${EXPERIMENT_SOURCES})
 target_link_libraries(pendubench_experiments
   PUBLIC pendubench_optimizers nlohmann_json::nlohmann_json pendubench::cli11
@@ -54,7 +55,7 @@ target_compile_definitions(pendubench_experiments PRIVATE
   PENDUBENCH_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
   PENDUBENCH_LIBRARY_VERSIONS="SUNDIALS ${SUNDIALS_VERSION}, NLopt ${NLopt_VERSION}, pagmo ${Pagmo_VERSION}, Ipopt ${IPOPT_VERSION}, toml++ ${tomlplusplus_VERSION}")
 
-add_executable(pendubench experiments/main.cc)
+add_executable(pendubench experiments/cli/main.cc)
 target_link_libraries(pendubench PRIVATE pendubench_experiments pendubench_warnings)
 
 include(CTest)

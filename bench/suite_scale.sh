@@ -33,6 +33,6 @@ read -r w10k2 m10k2 <<<"$(measure bench/suites/scale_10000.toml 2)"
   echo
   echo "Per run the runner keeps nothing but its 32-byte entry of the run list: rows go to disk as they"
   echo "finish and each run's trace is bounded (Objective::kMaxTrace). What grows is the last step, which"
-  echo "reads runs.csv and trace.csv back once to put them in run-list order (experiments/runner.cc)."
+  echo "reads runs.csv and trace.csv back once to put them in run-list order (experiments/suite/runner.cc)."
 } > "$out"
 cat "$out"

@@ -1,5 +1,5 @@
 // Each backend file defines one Register...() function that adds its optimizers to the registry.
-// registry.cc calls them all once, on first use of the registry.
+// optimizer.cc calls them all once, on first use of the registry.
 #pragma once
 
 namespace pendubench {

@@ -1,9 +1,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One test binary per folder, mirroring core/, optimizers/ and experiments/.
+# One test binary per top-level folder; test files mirror the source files (tests/core/rollout_test.cc
+# for core/rollout.*).
 foreach(area core optimizers experiments)
-  file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${area}/*_test.cc)
+  file(GLOB_RECURSE TEST_SOURCES CONFIGURE_DEPENDS ${area}/*_test.cc)
   if(TEST_SOURCES)
     add_executable(${area}_tests ${TEST_SOURCES})
     target_link_libraries(${area}_tests PRIVATE pendubench_experiments GTest::gtest_main pendubench_warnings)

@@ -1,4 +1,4 @@
-#include "experiments/io.h"
+#include "experiments/io/files.h"
 
 #include <toml++/toml.h>
 #include <unistd.h>

@@ -1,8 +1,8 @@
 #include <iostream>
 #include <memory>
 
-#include "experiments/cli.h"
-#include "experiments/paper.h"
+#include "experiments/cli/commands.h"
+#include "experiments/paper/paper.h"
 
 namespace pendubench {
 

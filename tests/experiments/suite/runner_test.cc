@@ -1,6 +1,6 @@
 // The runner end to end, through the CLI binary where the process matters (exit codes, kill -9,
 // SIGINT) and in-process where a test optimizer is needed (exceptions, serial-only scheduling).
-#include "experiments/runner.h"
+#include "experiments/suite/runner.h"
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -16,8 +16,8 @@
 #include <sstream>
 #include <thread>
 
-#include "experiments/report.h"
-#include "experiments/suite.h"
+#include "experiments/analysis/report.h"
+#include "experiments/suite/suite.h"
 #include "optimizers/optimizer.h"
 
 extern char** environ;

@@ -3,8 +3,8 @@
 
 #include "core/case.h"
 #include "core/problem.h"
-#include "experiments/cli.h"
-#include "experiments/io.h"
+#include "experiments/cli/commands.h"
+#include "experiments/io/files.h"
 
 namespace pendubench {
 

@@ -1,4 +1,4 @@
-#include "experiments/report.h"
+#include "experiments/analysis/report.h"
 
 #include <unistd.h>
 
@@ -14,10 +14,10 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "experiments/io.h"
-#include "experiments/runner.h"
-#include "experiments/statistics.h"
-#include "experiments/suite.h"
+#include "experiments/io/files.h"
+#include "experiments/suite/runner.h"
+#include "experiments/analysis/statistics.h"
+#include "experiments/suite/suite.h"
 
 namespace pendubench {
 namespace {

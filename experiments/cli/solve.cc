@@ -5,8 +5,8 @@
 #include "core/case.h"
 #include "core/objective.h"
 #include "core/problem.h"
-#include "experiments/cli.h"
-#include "experiments/io.h"
+#include "experiments/cli/commands.h"
+#include "experiments/io/files.h"
 #include "optimizers/optimizer.h"
 
 namespace pendubench {

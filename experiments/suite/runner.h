@@ -35,7 +35,7 @@
 #include <string>
 #include <vector>
 
-#include "experiments/suite.h"
+#include "experiments/suite/suite.h"
 
 namespace pendubench {
 

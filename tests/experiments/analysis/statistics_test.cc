@@ -1,11 +1,11 @@
 // The report's statistics against fixtures computed by hand.
-#include "experiments/statistics.h"
+#include "experiments/analysis/statistics.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "experiments/suite.h"
+#include "experiments/suite/suite.h"
 
 namespace pendubench {
 namespace {

@@ -1,4 +1,4 @@
-#include "experiments/suite.h"
+#include "experiments/suite/suite.h"
 
 #include <algorithm>
 #include <array>
@@ -11,7 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "experiments/io.h"
+#include "experiments/io/files.h"
 #include "optimizers/optimizer.h"
 
 namespace pendubench {

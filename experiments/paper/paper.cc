@@ -1,4 +1,4 @@
-#include "experiments/paper.h"
+#include "experiments/paper/paper.h"
 
 #include <algorithm>
 #include <chrono>
@@ -18,9 +18,9 @@
 #include "core/parallel.h"
 #include "core/problem.h"
 #include "core/reference.h"
-#include "experiments/build_info.h"
-#include "experiments/io.h"
-#include "experiments/statistics.h"
+#include "experiments/cli/build_info.h"
+#include "experiments/io/files.h"
+#include "experiments/analysis/statistics.h"
 #include "optimizers/optimizer.h"
 
 namespace pendubench {

@@ -1,4 +1,4 @@
-#include "experiments/build_info.h"
+#include "experiments/cli/build_info.h"
 
 #include <Eigen/Core>
 #include <ceres/version.h>

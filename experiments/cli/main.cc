@@ -2,8 +2,8 @@
 // line on stderr and exits with code 2; a failure while running exits with code 1.
 #include <iostream>
 
-#include "experiments/build_info.h"
-#include "experiments/cli.h"
+#include "experiments/cli/build_info.h"
+#include "experiments/cli/commands.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"pendubench: rest-to-rest steering of the planar Pendubot, and optimizers compared on it"};

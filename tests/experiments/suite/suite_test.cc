@@ -1,6 +1,6 @@
 // Suite files: the smoke suite loads as written, generators are seeded and valid, the run list and
 // shards are deterministic, and bad files are refused naming the file and the key.
-#include "experiments/suite.h"
+#include "experiments/suite/suite.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -10,7 +10,7 @@
 #include <fstream>
 #include <set>
 
-#include "experiments/runner.h"
+#include "experiments/suite/runner.h"
 
 namespace pendubench {
 namespace {

@@ -1,4 +1,4 @@
-#include "experiments/runner.h"
+#include "experiments/suite/runner.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -25,8 +25,8 @@
 
 #include "core/objective.h"
 #include "core/problem.h"
-#include "experiments/build_info.h"
-#include "experiments/io.h"
+#include "experiments/cli/build_info.h"
+#include "experiments/io/files.h"
 #include "optimizers/optimizer.h"
 
 namespace pendubench {

@@ -3,10 +3,10 @@
 #include <iostream>
 #include <memory>
 
-#include "experiments/cli.h"
-#include "experiments/report.h"
-#include "experiments/runner.h"
-#include "experiments/suite.h"
+#include "experiments/cli/commands.h"
+#include "experiments/analysis/report.h"
+#include "experiments/suite/runner.h"
+#include "experiments/suite/suite.h"
 
 namespace pendubench {
 namespace {

@@ -12,7 +12,7 @@
 #include <sstream>
 #include <string>
 
-#include "experiments/paper.h"
+#include "experiments/paper/paper.h"
 
 namespace pendubench {
 namespace {
