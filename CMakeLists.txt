@@ -4,6 +4,7 @@ project(pendubench VERSION 0.1.0 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)  # build/compile_commands.json for clangd and clang-tidy
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
@@ -11,6 +12,7 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
 option(PENDUBENCH_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(PENDUBENCH_NATIVE "Tune for the build machine (-march=native)" OFF)
+option(PENDUBENCH_BENCHMARKS "Build the Google Benchmark binaries in bench/" ON)
 
 include(cmake/Dependencies.cmake)
 
@@ -26,7 +28,8 @@ endif()
 # core/: model, controller, integrators, problem, objective, observer, case loading.
 file(GLOB CORE_SOURCES CONFIGURE_DEPENDS core/*.cc)
 add_library(pendubench_core STATIC ${CORE_SOURCES})
-target_include_directories(pendubench_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(pendubench_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                                                  $<INSTALL_INTERFACE:include/pendubench>)
 target_compile_definitions(pendubench_core PUBLIC PENDUBENCH_VERSION="${PROJECT_VERSION}")
 target_link_libraries(pendubench_core
   PUBLIC Eigen3::Eigen Ceres::ceres tomlplusplus::tomlplusplus Threads::Threads
@@ -62,4 +65,8 @@ include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
-add_subdirectory(bench)
+if(PENDUBENCH_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+include(cmake/Install.cmake)

@@ -1,5 +1,9 @@
 # Dependency discovery for Debian 12's packages. Each dependency becomes one imported target named
-# pendubench::<name>, so the rest of the build never sees the packaging quirks.
+# pendubench::<name>, so the rest of the build never sees the packaging quirks. Also installed with
+# the CMake package (cmake/Install.cmake), where a consumer's find_package(pendubench) runs it.
+if(TARGET pendubench::sundials)
+  return()  # already found in this project
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)

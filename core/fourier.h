@@ -58,6 +58,8 @@ class ControllerLayout {
 
   int harmonics() const { return d_; }
   int num_free() const { return static_cast<int>(free_index_.size()); }
+  // Position in parameters() of each free entry, in theta's order.
+  const std::vector<int>& free_positions() const { return free_index_; }
   const std::vector<ParameterSpec>& parameters() const { return full_; }  // all 1 + 2D
   std::vector<std::string> free_names() const;
   Bounds bounds() const;             // of theta

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <ctime>
 #include <functional>
+#include <stdexcept>
 
 namespace pendubench {
 namespace {
@@ -64,9 +65,51 @@ long Objective::remaining_cost() const {
   return std::max(0L, limit - cost());
 }
 
-void Objective::Charge(long rollouts, long derivative_rollouts) {
-  rollouts_ += rollouts;
-  derivative_rollouts_ += derivative_rollouts;
+namespace {
+
+// The problem's segments, or std::logic_error; boundaries checked to cover the grid once.
+const ShootingSegments& SegmentsOf(const Problem& problem, std::span<const int> boundaries) {
+  const ShootingSegments* segments = problem.segments();
+  if (!segments) throw std::logic_error("Objective: the problem offers no shooting segments");
+  if (boundaries.size() < 2 || boundaries.front() != 0 || boundaries.back() != segments->steps())
+    throw std::invalid_argument("Objective: segment boundaries must run from 0 to the grid's steps");
+  return *segments;
+}
+
+}  // namespace
+
+bool Objective::ChainSegments(std::span<const double> theta, std::span<const int> boundaries,
+                              std::span<double> ends) {
+  const ShootingSegments& segments = SegmentsOf(problem_, boundaries);
+  const size_t s = segments.state_size(), k = boundaries.size() - 1;
+  if (ends.size() != k * s) throw std::invalid_argument("Objective::ChainSegments: ends has the wrong size");
+  std::vector<double> x = segments.initial_state();
+  bool ok = true;
+  for (size_t i = 0; i < k && ok; ++i) {
+    ok = segments.Segment(theta, x, boundaries[i], boundaries[i + 1], ends.subspan(i * s, s), {});
+    x.assign(ends.begin() + static_cast<long>(i * s), ends.begin() + static_cast<long>((i + 1) * s));
+  }
+  ++rollouts_;
+  return ok;
+}
+
+bool Objective::Segments(std::span<const double> theta, std::span<const double> starts,
+                         std::span<const int> boundaries, std::span<double> ends, std::span<double> jacobians) {
+  const ShootingSegments& segments = SegmentsOf(problem_, boundaries);
+  const size_t s = segments.state_size(), k = boundaries.size() - 1, w = theta.size() + s;
+  if (starts.size() != k * s || ends.size() != k * s || (!jacobians.empty() && jacobians.size() != k * s * w))
+    throw std::invalid_argument("Objective::Segments: starts, ends or jacobians have the wrong size");
+  bool ok = true;
+  for (size_t i = 0; i < k && ok; ++i)
+    ok = segments.Segment(theta, starts.subspan(i * s, s), boundaries[i], boundaries[i + 1], ends.subspan(i * s, s),
+                           jacobians.empty() ? jacobians : jacobians.subspan(i * s * w, s * w));
+  if (jacobians.empty()) {
+    ++rollouts_;
+  } else {
+    ++derivative_rollouts_;
+    rollouts_ += static_cast<long>(s);
+  }
+  return ok;
 }
 
 void Objective::Record(std::span<const double> theta, double ft) {

@@ -70,10 +70,26 @@ class Objective {
   void set_phase_cost_limit(long limit) { phase_cost_limit_ = limit; }
   long phase_cost_limit() const { return phase_cost_limit_; }
 
-  // Counts work done outside the evaluation methods above (multiple shooting integrates segments
-  // of the period itself): adds to the counts and the budget, records no point. Callers state
-  // their rollout equivalents.
-  void Charge(long rollouts, long derivative_rollouts);
+  // Multiple shooting (the problem's ShootingSegments; throws std::logic_error if it has none): the
+  // ends of the K segments [boundaries[k], boundaries[k + 1]) of the step grid, segment k starting
+  // from starts[k] (K x state_size, row-major; starts[0] is normally the initial state). The
+  // boundaries must run from 0 to steps(), so the segments together cover one period: charged as
+  // one rollout; with jacobians (K x state_size x (n + state_size)) as one derivative rollout plus
+  // state_size rollouts for the start-state directions. Records no point (a segment chain is not a
+  // single-shooting evaluation). False if any segment fails.
+  bool Segments(std::span<const double> theta, std::span<const double> starts, std::span<const int> boundaries,
+                std::span<double> ends, std::span<double> jacobians);
+  // The chain of the same segments from the initial state: ends[k] is the state at boundaries[k + 1]
+  // of one single-shooting rollout (the multiple-shooting initial guess). One rollout; no point
+  // recorded.
+  bool ChainSegments(std::span<const double> theta, std::span<const int> boundaries, std::span<double> ends);
+  // The problem's closed-form effort and duration (Problem::Effort, Duration): no rollout, not charged.
+  double Effort(std::span<const double> theta, std::span<double> gradient) const {
+    return problem_.Effort(theta, gradient);
+  }
+  double Duration(std::span<const double> theta, std::span<double> gradient) const {
+    return problem_.Duration(theta, gradient);
+  }
 
   long rollouts() const { return rollouts_; }
   long derivative_rollouts() const { return derivative_rollouts_; }

@@ -338,4 +338,60 @@ std::vector<Sample> SteeringProblem::Trajectory(std::span<const double> theta, b
   return out;
 }
 
+// --- Capabilities: constraint structure, multiple-shooting segments, closed forms -----------------
+
+std::vector<int> SteeringProblem::independent_constraints() const {
+  if (std::abs(model_.AngularMomentum(case_.start)) <= 1e-12) return {0, 1, 3};
+  return {0, 1, 2, 3};
+}
+
+std::vector<double> SteeringProblem::initial_state() const {
+  const State<double>& x = case_.start;
+  return {x.q1, x.q2, x.dq1, x.dq2};
+}
+
+std::vector<double> SteeringProblem::target_state() const { return {case_.target.q1, case_.target.q2, 0.0, 0.0}; }
+
+bool SteeringProblem::Segment(std::span<const double> theta, std::span<const double> start, int step_begin,
+                              int step_end, std::span<double> end, std::span<double> jacobian) const {
+  if (start.size() != 4 || end.size() != 4) throw std::invalid_argument("Segment: states have 4 components");
+  if (step_begin < 0 || step_begin > step_end || step_end > steps())
+    throw std::invalid_argument("Segment: step range [" + std::to_string(step_begin) + ", " +
+                                std::to_string(step_end) + ") outside [0, " + std::to_string(steps()) + "]");
+  const State<double> x0{start[0], start[1], start[2], start[3]};
+  State<double> x1;
+  const bool ok = jacobian.empty() ? SegmentEnd(theta, x0, step_begin, step_end, &x1)
+                                   : SegmentJacobian(theta, x0, step_begin, step_end, &x1, jacobian);
+  end[0] = x1.q1;
+  end[1] = x1.q2;
+  end[2] = x1.dq1;
+  end[3] = x1.dq2;
+  return ok;
+}
+
+double SteeringProblem::Effort(std::span<const double> theta, std::span<double> gradient) const {
+  const std::vector<double> full = layout().FullValues(theta);
+  const int d = layout().harmonics();
+  const std::vector<int>& free = layout().free_positions();
+  const double w = full[0];
+  double sum_a2 = 0;
+  for (int i = 0; i < d; ++i) sum_a2 += full[1 + i] * full[1 + i];
+  std::fill(gradient.begin(), gradient.end(), 0.0);
+  for (size_t j = 0; j < free.size() && !gradient.empty(); ++j) {
+    const int p = free[j];
+    if (p == 0) gradient[j] = -M_PI * sum_a2 / (w * w);
+    else if (p <= d) gradient[j] = 2 * M_PI * full[p] / w;
+  }
+  return M_PI * sum_a2 / w;
+}
+
+double SteeringProblem::Duration(std::span<const double> theta, std::span<double> gradient) const {
+  const std::vector<double> full = layout().FullValues(theta);
+  const std::vector<int>& free = layout().free_positions();
+  std::fill(gradient.begin(), gradient.end(), 0.0);
+  for (size_t j = 0; j < free.size() && !gradient.empty(); ++j)
+    if (free[j] == 0) gradient[j] = -2 * M_PI / (full[0] * full[0]);
+  return 2 * M_PI / full[0];
+}
+
 }  // namespace pendubench

@@ -21,7 +21,7 @@
 
 namespace pendubench {
 
-class SteeringProblem final : public Problem {
+class SteeringProblem final : public Problem, private ShootingSegments {
  public:
   static constexpr int kNumResiduals = 4;    // (sqrt(b1) dq1, sqrt(b2) dq2, R^T q'/sqrt 2)
   static constexpr int kNumConstraints = 4;  // (q1 - q1d, q2 - q2d, q1', q2') at tf
@@ -36,7 +36,19 @@ class SteeringProblem final : public Problem {
   int num_residuals() const override { return kNumResiduals; }
   int num_constraints() const override { return kNumConstraints; }
   double eps0() const override { return case_.eps0; }
-  int steps() const { return grid_.steps(); }
+  int steps() const override { return grid_.steps(); }
+
+  std::vector<std::string> parameter_names() const override { return case_.layout.free_names(); }
+  // (q1, q2, q2') at tf when the start has no angular momentum about joint 1: then L(tf) = L(0) = 0
+  // for every theta (a zero-mean torque, eq. 11), and q2'(tf) = 0 with L(tf) = 0 gives q1'(tf) = 0
+  // because M11 > 0. All four otherwise.
+  std::vector<int> independent_constraints() const override;
+  const ShootingSegments* segments() const override { return this; }
+  bool has_effort_and_duration() const override { return true; }
+  bool duration_is_free() const override { return layout().parameters()[0].free; }
+  // Integral of u^2 over one period: (tf / 2) sum A_i^2 = (pi / w) sum A_i^2. Duration: 2 pi / w.
+  double Effort(std::span<const double> theta, std::span<double> gradient) const override;
+  double Duration(std::span<const double> theta, std::span<double> gradient) const override;
 
   // eq. 19: E(tf) + beta1 (q1(tf) - q1d)^2 + beta2 (q2(tf) - q2d)^2. kFailureFitness on failure.
   double Fitness(std::span<const double> theta) const override;
@@ -76,6 +88,14 @@ class SteeringProblem final : public Problem {
   Harmonics<double> HarmonicsOf(std::span<const double> theta) const;
 
  private:
+  // ShootingSegments, on the state (q1, q2, q1', q2') and the grid's steps.
+  int state_size() const override { return 4; }
+  std::vector<double> initial_state() const override;
+  std::vector<double> target_state() const override;
+  std::vector<int> terminal_rows() const override { return independent_constraints(); }
+  bool Segment(std::span<const double> theta, std::span<const double> start, int step_begin, int step_end,
+               std::span<double> end, std::span<double> jacobian) const override;
+
   template <typename T>
   void ResidualsFromState(const State<T>& x, T* r) const;
   TerminalReport ReportFrom(const State<double>& x, std::span<const double> theta, const char* integrator) const;

@@ -5,6 +5,7 @@
 
 #include <span>
 #include <string>
+#include <vector>
 
 #include "core/fourier.h"
 #include "core/model.h"
@@ -27,6 +28,26 @@ struct TerminalReport {
   // Largest angle error and speed at tf: the paper asks for 1e-4 rad and 1e-5 rad/s.
   double max_angle_error() const;
   double max_speed() const;
+};
+
+// A capability: multiple shooting. The problem's state (state_size numbers) integrated by the fast
+// integrator over a range of its steps; chaining the ranges [0, steps) from initial_state() gives
+// the single-shooting terminal state. Optimizers reach it only through Objective::Segments.
+class ShootingSegments {
+ public:
+  virtual ~ShootingSegments() = default;
+  virtual int state_size() const = 0;
+  virtual int steps() const = 0;
+  virtual std::vector<double> initial_state() const = 0;
+  virtual std::vector<double> target_state() const = 0;
+  // The components of x(tf) - target_state() that are independent equalities (see
+  // Problem::independent_constraints).
+  virtual std::vector<int> terminal_rows() const = 0;
+  // end = the state after steps [step_begin, step_end) from start; with a non-empty jacobian also
+  // d end / d(theta, start), row-major state_size x (n + state_size), theta's columns first. False on
+  // failure; throws std::invalid_argument on a bad range or size.
+  virtual bool Segment(std::span<const double> theta, std::span<const double> start, int step_begin, int step_end,
+                       std::span<double> end, std::span<double> jacobian) const = 0;
 };
 
 class Problem {
@@ -59,6 +80,23 @@ class Problem {
   virtual TerminalReport Verify(std::span<const double> theta) const = 0;
   // The same report from the fast evaluation.
   virtual TerminalReport Evaluate(std::span<const double> theta) const = 0;
+
+  // Names of the free parameters, for messages and tables; default x1..xn.
+  virtual std::vector<std::string> parameter_names() const;
+  // The rows of Constraints that are independent for every theta (a structural fact of the
+  // problem, not a numerical rank at one point); default all.
+  virtual std::vector<int> independent_constraints() const;
+
+  // Capabilities beyond the above; each absent unless a problem overrides it.
+  // Multiple-shooting segments, or null.
+  virtual const ShootingSegments* segments() const { return nullptr; }
+  // Closed forms of secondary objectives with their gradients in theta (no rollout): the control
+  // effort (integral of u^2 over the motion) and the duration tf. has_* false: absent (the
+  // functions then throw std::logic_error); duration_is_free: tf depends on theta.
+  virtual bool has_effort_and_duration() const { return false; }
+  virtual bool duration_is_free() const { return false; }
+  virtual double Effort(std::span<const double> theta, std::span<double> gradient) const;
+  virtual double Duration(std::span<const double> theta, std::span<double> gradient) const;
 };
 
 }  // namespace pendubench

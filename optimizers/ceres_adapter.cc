@@ -87,17 +87,10 @@ CeresOptimizer::CeresOptimizer(Strategy strategy, CeresOptions options) : strate
   options_.Validate(Name(strategy_));
 }
 
-Result CeresOptimizer::Minimize(Objective& objective, const RunContext& run) const {
-  try {
+SearchOutcome CeresOptimizer::Search(Objective& objective, const RunContext& run) const {
     const int n = objective.dimension();
     const Bounds box = objective.bounds();
-    if (run.start && static_cast<int>(run.start->size()) != n)
-      return FinishRun(objective, run, Status::kInvalidOptions, "start has the wrong number of parameters");
-    std::vector<double> x(n);
-    for (int j = 0; j < n; ++j) {
-      const double start = run.start ? (*run.start)[j] : 0.5 * (box.lower[j] + box.upper[j]);
-      x[j] = std::clamp(start, box.lower[j], box.upper[j]);  // Ceres refuses an infeasible start
-    }
+    std::vector<double> x = *run.start;  // inside the box (the run contract checks it)
 
     ceres::Problem::Options problem_options;
     problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -126,7 +119,7 @@ Result CeresOptimizer::Minimize(Objective& objective, const RunContext& run) con
     StopCallback callback(objective);
     o.callbacks.push_back(&callback);
     std::string error;
-    if (!o.IsValid(&error)) return FinishRun(objective, run, Status::kInvalidOptions, "ceres: " + error);
+    if (!o.IsValid(&error)) throw OptionError(std::string(Name(strategy_)) + ": " + error);
 
     ceres::Solver::Summary summary;
     ceres::Solve(o, &problem, &summary);
@@ -138,7 +131,7 @@ Result CeresOptimizer::Minimize(Objective& objective, const RunContext& run) con
     std::string message;
     if (cost.refused() || summary.termination_type == ceres::USER_SUCCESS ||
         summary.termination_type == ceres::USER_FAILURE) {
-      status = Status::kBudgetExhausted;  // FinishRun says target or budget
+      status = Status::kBudgetExhausted;  // the run contract says target or budget
     } else {
       switch (summary.termination_type) {
         case ceres::CONVERGENCE:
@@ -155,12 +148,7 @@ Result CeresOptimizer::Minimize(Objective& objective, const RunContext& run) con
           break;
       }
     }
-    return FinishRun(objective, run, status, message, code, reason);
-  } catch (const std::exception& e) {
-    return FinishRun(objective, run, Status::kBackendError, std::string("ceres threw: ") + e.what());
-  } catch (...) {
-    return FinishRun(objective, run, Status::kBackendError, "ceres threw an unknown exception");
-  }
+    return {status, message, code, reason};
 }
 
 void RegisterCeres() {

@@ -30,9 +30,10 @@ class CeresOptimizer : public Optimizer {
  public:
   enum class Strategy { kLevenbergMarquardt, kDogleg };
   CeresOptimizer(Strategy strategy, CeresOptions options);
-  Result Minimize(Objective& objective, const RunContext& run) const override;
+  bool takes_start() const override { return true; }
 
  private:
+  SearchOutcome Search(Objective& objective, const RunContext& run) const override;
   Strategy strategy_;
   CeresOptions options_;
 };

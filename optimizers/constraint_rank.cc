@@ -33,4 +33,23 @@ std::vector<int> IndependentRows(const std::vector<double>& a, int m, int n, dou
   return kept;
 }
 
+std::vector<int> KeptConstraints(Objective& objective, std::span<const double> start, double rank_tol,
+                                 std::string* note) {
+  const int m = objective.problem().num_constraints(), n = objective.dimension();
+  std::vector<int> kept(m);
+  for (int i = 0; i < m; ++i) kept[i] = i;
+  if (rank_tol <= 0 || m <= 1) return kept;
+  std::vector<double> c(m), jacobian(static_cast<size_t>(m) * n);
+  const bool ok = objective.ConstraintJacobian(start, c, jacobian) &&
+                  std::all_of(jacobian.begin(), jacobian.end(), [](double v) { return std::isfinite(v); });
+  if (ok) kept = IndependentRows(jacobian, m, n, rank_tol);
+  const std::vector<int> structural = objective.problem().independent_constraints();
+  if (kept.size() < structural.size()) {
+    *note = "constraint rank " + std::to_string(kept.size()) + " at the start (degenerate): kept the " +
+            std::to_string(structural.size()) + " structurally independent constraints";
+    kept = structural;
+  }
+  return kept;
+}
+
 }  // namespace pendubench

@@ -11,7 +11,6 @@
 #include <string>
 #include <vector>
 
-#include "core/problem.h"
 #include "optimizers/backends.h"
 #include "optimizers/constraint_rank.h"
 
@@ -60,7 +59,7 @@ Status MapStatus(Ipopt::ApplicationReturnStatus s) {
       return Status::kConverged;
     case Ipopt::Maximum_Iterations_Exceeded:
     case Ipopt::Maximum_CpuTime_Exceeded:
-    case Ipopt::User_Requested_Stop:  // our callback: FinishRun says target or budget
+    case Ipopt::User_Requested_Stop:  // our callback: the run contract says target or budget
       return Status::kBudgetExhausted;
     case Ipopt::Infeasible_Problem_Detected:
     case Ipopt::Restoration_Failed:
@@ -73,31 +72,6 @@ Status MapStatus(Ipopt::ApplicationReturnStatus s) {
     default:
       return Status::kBackendError;
   }
-}
-
-// Where w and each A_i sit in theta (-1: fixed by the layout), for the closed-form objectives.
-struct HarmonicIndex {
-  int w = -1;
-  double w_fixed = 0;
-  std::vector<int> a;         // per harmonic
-  std::vector<double> a_fixed;
-};
-
-HarmonicIndex IndexOf(const ControllerLayout& layout) {
-  HarmonicIndex h;
-  const auto& p = layout.parameters();
-  const int d = layout.harmonics();
-  int k = 0;
-  std::vector<int> slot(p.size(), -1);
-  for (size_t j = 0; j < p.size(); ++j)
-    if (p[j].free) slot[j] = k++;
-  h.w = slot[0];
-  h.w_fixed = p[0].value;
-  for (int i = 0; i < d; ++i) {
-    h.a.push_back(slot[1 + i]);
-    h.a_fixed.push_back(p[1 + i].value);
-  }
-  return h;
 }
 
 // The settings both solvers share, then Initialize. Reads no ipopt.opt file.
@@ -120,24 +94,13 @@ Ipopt::ApplicationReturnStatus Configure(const Options& options, Ipopt::IpoptApp
   return app.Initialize("");
 }
 
-// RunContext::start (or the box midpoint), clamped into the box.
-std::vector<double> StartPoint(const RunContext& run, const Bounds& box) {
-  const size_t n = box.lower.size();
-  std::vector<double> start(n);
-  for (size_t j = 0; j < n; ++j)
-    start[j] = std::clamp(run.start ? (*run.start)[j] : 0.5 * (box.lower[j] + box.upper[j]), box.lower[j],
-                          box.upper[j]);
-  return start;
-}
-
 class ShootingNlp final : public Ipopt::TNLP {
  public:
   enum class Goal { kFeasibility, kEffort, kTime };
 
   // kept: the constraints Ipopt sees (indices into the problem's).
-  ShootingNlp(Objective& objective, Goal goal, const HarmonicIndex& index, std::vector<double> start,
-              std::vector<int> kept)
-      : objective_(objective), goal_(goal), index_(index), start_(std::move(start)), box_(objective.bounds()),
+  ShootingNlp(Objective& objective, Goal goal, std::vector<double> start, std::vector<int> kept)
+      : objective_(objective), goal_(goal), start_(std::move(start)), box_(objective.bounds()),
         n_(objective.dimension()), m_all_(objective.problem().num_constraints()), m_(static_cast<int>(kept.size())),
         kept_(std::move(kept)) {}
 
@@ -250,29 +213,17 @@ class ShootingNlp final : public Ipopt::TNLP {
     return ok_;
   }
 
-  // The objective value, and its gradient into grad when non-null.
+  // The objective value, and its gradient into grad when non-null: closed forms, no rollout.
   double Value(const Number* x, Number* grad) const {
     if (grad) std::fill(grad, grad + n_, 0.0);
     if (goal_ == Goal::kFeasibility) return 0.0;
-    const double w = index_.w >= 0 ? x[index_.w] : index_.w_fixed;
-    if (goal_ == Goal::kTime) {
-      if (grad) grad[index_.w] = -2 * M_PI / (w * w);
-      return 2 * M_PI / w;
-    }
-    // Effort: integral of u^2 over one period = (tf / 2) sum A_i^2 = (pi / w) sum A_i^2.
-    double sum_a2 = 0;
-    for (size_t i = 0; i < index_.a.size(); ++i) {
-      const double a = index_.a[i] >= 0 ? x[index_.a[i]] : index_.a_fixed[i];
-      sum_a2 += a * a;
-      if (grad && index_.a[i] >= 0) grad[index_.a[i]] = 2 * M_PI * a / w;
-    }
-    if (grad && index_.w >= 0) grad[index_.w] = -M_PI * sum_a2 / (w * w);
-    return M_PI * sum_a2 / w;
+    const std::span<const double> theta(x, n_);
+    const std::span<double> gradient = grad ? std::span<double>(grad, n_) : std::span<double>();
+    return goal_ == Goal::kTime ? objective_.Duration(theta, gradient) : objective_.Effort(theta, gradient);
   }
 
   Objective& objective_;
   Goal goal_;
-  HarmonicIndex index_;
   std::vector<double> start_;
   Bounds box_;
   int n_, m_all_, m_;
@@ -281,36 +232,29 @@ class ShootingNlp final : public Ipopt::TNLP {
   bool have_c_ = false, have_jac_ = false, ok_ = false, refused_ = false;
 };
 
-// Multiple shooting (see ipopt_adapter.h). z = (theta, s_1, ..., s_{K-1}).
+// Multiple shooting (see ipopt_adapter.h). z = (theta, s_1, ..., s_{K-1}), each s_k a state of the
+// problem's ShootingSegments (size S).
 class MultipleShootingNlp final : public Ipopt::TNLP {
  public:
   static constexpr double kFeasibleCheck = 1e-6;  // max |g| below which the true point is evaluated
 
-  MultipleShootingNlp(Objective& objective, const SteeringProblem& problem, int segments)
-      : objective_(objective), problem_(problem), box_(objective.bounds()), n_(objective.dimension()),
-        k_(segments), nz_(n_ + 4 * (segments - 1)) {
-    for (int k = 0; k <= k_; ++k) begin_.push_back(static_cast<int>(static_cast<long>(problem.steps()) * k / k_));
-    const Case& c = problem.problem_case();
-    target_ = {c.target.q1, c.target.q2, 0.0, 0.0};
-    // L(tf) = L(0) for every theta: with L(0) = 0, q2'(tf) = 0 implies q1'(tf) = 0 (constraint_rank.h).
-    terminal_rows_ = std::abs(problem.model().AngularMomentum(c.start)) <= 1e-12 ? std::vector<int>{0, 1, 3}
-                                                                                 : std::vector<int>{0, 1, 2, 3};
-    m_ = 4 * (k_ - 1) + static_cast<int>(terminal_rows_.size());
+  MultipleShootingNlp(Objective& objective, const ShootingSegments& segments, int count)
+      : objective_(objective), box_(objective.bounds()), n_(objective.dimension()), s_(segments.state_size()),
+        k_(count), nz_(n_ + s_ * (count - 1)), initial_(segments.initial_state()), target_(segments.target_state()),
+        terminal_rows_(segments.terminal_rows()) {
+    for (int k = 0; k <= k_; ++k) begin_.push_back(static_cast<int>(static_cast<long>(segments.steps()) * k / k_));
+    m_ = s_ * (k_ - 1) + static_cast<int>(terminal_rows_.size());
     nnz_ = 0;
     ForEachEntry([&](int, int, int) { ++nnz_; });
   }
 
   // The initial guess: theta, and the states at the segment boundaries of its single-shooting
-  // rollout (charged as one rollout). False if that rollout fails.
+  // rollout (one rollout through the Objective). False if that rollout fails.
   bool Initialise(const std::vector<double>& theta) {
+    std::vector<double> ends(static_cast<size_t>(k_) * s_);
+    const bool ok = objective_.ChainSegments(theta, begin_, ends);
     z0_ = theta;
-    State<double> x = problem_.problem_case().start;
-    bool ok = true;
-    for (int k = 0; k + 1 < k_ && ok; ++k) {
-      ok = problem_.SegmentEnd(theta, x, begin_[k], begin_[k + 1], &x);
-      z0_.insert(z0_.end(), {x.q1, x.q2, x.dq1, x.dq2});
-    }
-    objective_.Charge(1, 0);
+    z0_.insert(z0_.end(), ends.begin(), ends.begin() + static_cast<long>(s_) * (k_ - 1));
     return ok;
   }
 
@@ -395,27 +339,23 @@ class MultipleShootingNlp final : public Ipopt::TNLP {
   // terminal rows; columns: theta, its start state (k >= 1), the next start (k < K-1).
   template <typename F>
   void ForEachEntry(F&& f) const {
-    const int w = n_ + 4;
+    const int w = n_ + s_;
     for (int k = 0; k < k_; ++k) {
       const bool last = k + 1 == k_;
-      const int count = last ? static_cast<int>(terminal_rows_.size()) : 4;
+      const int count = last ? static_cast<int>(terminal_rows_.size()) : s_;
       for (int t = 0; t < count; ++t) {
         const int i = last ? terminal_rows_[t] : t;  // state component
-        const int row = 4 * k + t;
-        const int base = (k * 4 + i) * w;
+        const int row = s_ * k + t;
+        const int base = (k * s_ + i) * w;
         for (int j = 0; j < n_; ++j) f(row, j, base + j);
         if (k >= 1)
-          for (int c = 0; c < 4; ++c) f(row, n_ + 4 * (k - 1) + c, base + n_ + c);
-        if (!last) f(row, n_ + 4 * k + i, -1);
+          for (int c = 0; c < s_; ++c) f(row, n_ + s_ * (k - 1) + c, base + n_ + c);
+        if (!last) f(row, n_ + s_ * k + i, -1);
       }
     }
   }
 
-  static State<double> StateAt(const std::vector<double>& z, int offset) {
-    return {z[offset], z[offset + 1], z[offset + 2], z[offset + 3]};
-  }
-
-  // Makes g_ (and jac_ when jacobian) current at raw, charging the Objective if evaluated.
+  // Makes g_ (and jac_ when jacobian) current at raw, evaluating through the Objective if needed.
   bool Have(const Number* raw, bool jacobian) {
     std::vector<double> z(raw, raw + nz_);
     for (int j = 0; j < n_; ++j) z[j] = std::clamp(z[j], box_.lower[j], box_.upper[j]);  // guards rounding
@@ -429,33 +369,24 @@ class MultipleShootingNlp final : public Ipopt::TNLP {
       return false;
     }
     const std::span<const double> theta(z_.data(), n_);
-    const int w = n_ + 4;
-    ends_.resize(k_);
-    if (jacobian) jac_.assign(static_cast<size_t>(k_) * 4 * w, 0.0);
-    ok_ = true;
-    for (int k = 0; k < k_ && ok_; ++k) {
-      const State<double> start = k == 0 ? problem_.problem_case().start : StateAt(z_, n_ + 4 * (k - 1));
-      ok_ = jacobian ? problem_.SegmentJacobian(theta, start, begin_[k], begin_[k + 1], &ends_[k],
-                                                std::span<double>(jac_).subspan(static_cast<size_t>(k) * 4 * w, 4 * w))
-                     : problem_.SegmentEnd(theta, start, begin_[k], begin_[k + 1], &ends_[k]);
-    }
-    if (jacobian)
-      objective_.Charge(4, 1);  // n + 1 for theta's components, 4 for the start states'
-    else
-      objective_.Charge(1, 0);
+    // Segment k starts from the initial state (k = 0) or from s_k.
+    std::vector<double> starts(initial_);
+    starts.insert(starts.end(), z_.begin() + n_, z_.end());
+    ends_.assign(static_cast<size_t>(k_) * s_, 0.0);
+    if (jacobian) jac_.assign(static_cast<size_t>(k_) * s_ * (n_ + s_), 0.0);
+    ok_ = objective_.Segments(theta, starts, begin_, ends_, jacobian ? std::span<double>(jac_) : std::span<double>());
     have_g_ = true;
     have_jac_ = jacobian;
     if (!ok_) return false;
     g_.assign(m_, 0.0);
     double violation = 0;
     for (int k = 0; k < k_; ++k) {
-      const double e[4] = {ends_[k].q1, ends_[k].q2, ends_[k].dq1, ends_[k].dq2};
+      const double* e = &ends_[static_cast<size_t>(k) * s_];
       if (k + 1 < k_) {
-        for (int i = 0; i < 4; ++i) g_[4 * k + i] = e[i] - z_[n_ + 4 * k + i];
+        for (int i = 0; i < s_; ++i) g_[s_ * k + i] = e[i] - z_[n_ + s_ * k + i];
       } else {
-        const double target[4] = {target_.q1, target_.q2, target_.dq1, target_.dq2};
         for (size_t t = 0; t < terminal_rows_.size(); ++t)
-          g_[4 * k + t] = e[terminal_rows_[t]] - target[terminal_rows_[t]];
+          g_[s_ * k + t] = e[terminal_rows_[t]] - target_[terminal_rows_[t]];
       }
     }
     for (double v : g_) violation = std::max(violation, std::abs(v));
@@ -470,14 +401,12 @@ class MultipleShootingNlp final : public Ipopt::TNLP {
   }
 
   Objective& objective_;
-  const SteeringProblem& problem_;
   Bounds box_;
-  int n_, k_, nz_, m_ = 0, nnz_ = 0;
-  std::vector<int> begin_;          // segment k covers steps [begin_[k], begin_[k + 1])
+  int n_, s_, k_, nz_, m_ = 0, nnz_ = 0;
+  std::vector<double> initial_, target_;
   std::vector<int> terminal_rows_;  // state components constrained at tf
-  State<double> target_;
-  std::vector<double> z0_, z_, g_, jac_, final_x_;
-  std::vector<State<double>> ends_;
+  std::vector<int> begin_;          // segment k covers steps [begin_[k], begin_[k + 1])
+  std::vector<double> z0_, z_, g_, jac_, final_x_, ends_;
   bool have_g_ = false, have_jac_ = false, checked_ = false, ok_ = false, refused_ = false;
 };
 
@@ -515,85 +444,49 @@ void IpoptOptions::Validate() const {
 
 IpoptShooting::IpoptShooting(IpoptOptions options) : options_(std::move(options)) { options_.Validate(); }
 
-Result IpoptShooting::Minimize(Objective& objective, const RunContext& run) const {
-  const int n = objective.dimension();
-  const Bounds box = objective.bounds();
-  if (run.start && static_cast<int>(run.start->size()) != n)
-    return FinishRun(objective, run, Status::kInvalidOptions, "start has the wrong number of parameters");
-  if (objective.problem().num_constraints() <= 0)
-    return FinishRun(objective, run, Status::kInvalidOptions, "ipopt.shooting: the problem has no constraints");
-  ShootingNlp::Goal goal = ShootingNlp::Goal::kFeasibility;
-  HarmonicIndex index;
-  if (options_.objective != "feasibility") {
-    const auto* steering = dynamic_cast<const SteeringProblem*>(&objective.problem());
-    if (!steering)
-      return FinishRun(objective, run, Status::kInvalidOptions,
-                       "ipopt.shooting: objective '" + options_.objective + "' needs the Pendubot steering problem");
-    index = IndexOf(steering->layout());
-    goal = options_.objective == "effort" ? ShootingNlp::Goal::kEffort : ShootingNlp::Goal::kTime;
-    if (goal == ShootingNlp::Goal::kTime && index.w < 0)
-      return FinishRun(objective, run, Status::kInvalidOptions, "ipopt.shooting: objective 'time' needs w free");
-  }
-  const std::vector<double> start = StartPoint(run, box);
+void IpoptShooting::CheckSetup(const Problem& problem, const Budget&) const {
+  Require(problem.num_constraints() > 0, "ipopt.shooting", "objective", "needs a problem with terminal constraints");
+  if (options_.objective == "feasibility") return;
+  Require(problem.has_effort_and_duration(), "ipopt.shooting", "objective",
+          "'" + options_.objective + "' needs a problem with closed-form effort and duration");
+  Require(options_.objective != "time" || problem.duration_is_free(), "ipopt.shooting", "objective",
+          "'time' needs a free duration (w free)");
+}
 
-  try {
-    const std::lock_guard<std::mutex> lock(IpoptMutex());  // held for the whole solve (MUMPS)
-    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(options_.print_level > 0);
-    Ipopt::ApplicationReturnStatus status = Configure(options_, *app);
-    if (status != Ipopt::Solve_Succeeded)
-      return FinishRun(objective, run, Status::kBackendError, "ipopt: initialisation failed", status,
-                       StatusName(status));
+SearchOutcome IpoptShooting::Search(Objective& objective, const RunContext& run) const {
+  const std::vector<double>& start = *run.start;
+  const ShootingNlp::Goal goal = options_.objective == "feasibility" ? ShootingNlp::Goal::kFeasibility
+                                 : options_.objective == "effort"    ? ShootingNlp::Goal::kEffort
+                                                                     : ShootingNlp::Goal::kTime;
+  const std::lock_guard<std::mutex> lock(IpoptMutex());  // held for the whole solve (MUMPS)
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(options_.print_level > 0);
+  Ipopt::ApplicationReturnStatus status = Configure(options_, *app);
+  if (status != Ipopt::Solve_Succeeded)
+    return {Status::kBackendError, "ipopt: initialisation failed", status, StatusName(status)};
 
-    // Independent constraints only: an interior-point method needs a full-rank constraint
-    // Jacobian, and the Pendubot's four terminal conditions have rank 3 (constraint_rank.h).
-    const int m = objective.problem().num_constraints();
-    std::vector<int> kept(m);
-    for (int i = 0; i < m; ++i) kept[i] = i;
-    if (options_.rank_tol > 0 && m > 1) {
-      std::vector<double> c(m), jac(static_cast<size_t>(m) * n);
-      if (objective.ConstraintJacobian(start, c, jac)) kept = IndependentRows(jac, m, n, options_.rank_tol);
-      if (kept.empty()) kept = {0};
-    }
-    Ipopt::SmartPtr<ShootingNlp> nlp = new ShootingNlp(objective, goal, index, start, kept);
-    status = app->OptimizeTNLP(Ipopt::GetRawPtr(nlp));
+  // An interior-point method needs a full-rank constraint Jacobian (constraint_rank.h).
+  std::string note;
+  const std::vector<int> kept = KeptConstraints(objective, start, options_.rank_tol, &note);
+  Ipopt::SmartPtr<ShootingNlp> nlp = new ShootingNlp(objective, goal, start, kept);
+  status = app->OptimizeTNLP(Ipopt::GetRawPtr(nlp));
 
-    Status mapped = MapStatus(status);
-    std::string message = StatusName(status);
-    // Our stop (the callback, or an evaluation refused past the budget, which Ipopt reports as an
-    // invalid number): FinishRun names target or budget; backend_reason keeps Ipopt's word.
-    if (nlp->refused()) mapped = Status::kBudgetExhausted;
-    if (mapped == Status::kBudgetExhausted) message.clear();
-    // Feasibility, and effort or time when Ipopt did not converge: the lowest ft seen, as for every
-    // optimizer (an unconverged last iterate is often a restoration-phase point far from feasible).
-    if (goal == ShootingNlp::Goal::kFeasibility || nlp->final_x().empty() || mapped != Status::kConverged)
-      return FinishRun(objective, run, mapped, message, status, StatusName(status));
-
-    // Effort and time, converged: report Ipopt's optimum, not the lowest ft.
-    RunContext quiet = run;
-    quiet.verify = false;
+  SearchOutcome out{MapStatus(status), StatusName(status), status, StatusName(status)};
+  // Our stop (the callback, or an evaluation refused past the budget, which Ipopt reports as an
+  // invalid number): the contract names target or budget; backend_reason keeps Ipopt's word.
+  if (nlp->refused()) out.status = Status::kBudgetExhausted;
+  if (out.status == Status::kBudgetExhausted) out.message.clear();
+  if (!note.empty()) out.message += (out.message.empty() ? "" : "; ") + note;
+  // Effort and time, converged: the answer is Ipopt's optimum, not the lowest ft (one rollout gives
+  // its fast ft). Otherwise the lowest ft seen, as for every optimizer (an unconverged last iterate
+  // is often a restoration-phase point far from feasible).
+  if (goal != ShootingNlp::Goal::kFeasibility && !nlp->final_x().empty() && out.status == Status::kConverged) {
+    const Bounds box = objective.bounds();
     std::vector<double> x = nlp->final_x();
-    for (int j = 0; j < n; ++j) x[j] = std::clamp(x[j], box.lower[j], box.upper[j]);
-    const double ft = objective.Evaluate(x);  // one rollout: the fast ft of the reported point
-    Result r = FinishRun(objective, quiet, mapped, message, status, StatusName(status));
-    r.theta = x;
-    r.ft = ft;
-    r.rollouts = objective.rollouts();
-    r.derivative_rollouts = objective.derivative_rollouts();
-    r.cost = objective.cost();
-    if (r.status == Status::kTargetReached && !(ft <= objective.budget().target_ft)) r.status = mapped;
-    if (run.verify) {
-      r.verified = objective.problem().Verify(r.theta);
-      r.success = r.verified.ok && r.verified.ft <= objective.problem().eps0();
-    } else {
-      r.verified = objective.problem().Evaluate(r.theta);
-      r.success = false;
-    }
-    return r;
-  } catch (const std::exception& e) {
-    return FinishRun(objective, run, Status::kBackendError, std::string("ipopt threw: ") + e.what());
-  } catch (...) {
-    return FinishRun(objective, run, Status::kBackendError, "ipopt threw an exception");
+    for (size_t j = 0; j < x.size(); ++j) x[j] = std::clamp(x[j], box.lower[j], box.upper[j]);
+    out.reported_ft = objective.Evaluate(x);
+    out.reported_theta = std::move(x);
   }
+  return out;
 }
 
 const OptionFields<IpoptMultipleShootingOptions>& IpoptMultipleShootingOptions::Fields() {
@@ -627,48 +520,34 @@ IpoptMultipleShooting::IpoptMultipleShooting(IpoptMultipleShootingOptions option
   options_.Validate();
 }
 
-Result IpoptMultipleShooting::Minimize(Objective& objective, const RunContext& run) const {
-  const int n = objective.dimension();
-  const Bounds box = objective.bounds();
-  const auto* steering = dynamic_cast<const SteeringProblem*>(&objective.problem());
-  if (!steering)
-    return FinishRun(objective, run, Status::kInvalidOptions,
-                     "ipopt.multiple_shooting: needs the Pendubot steering problem (segment states are its states)");
-  if (run.start && static_cast<int>(run.start->size()) != n)
-    return FinishRun(objective, run, Status::kInvalidOptions, "start has the wrong number of parameters");
-  if (options_.segments > steering->steps())
-    return FinishRun(objective, run, Status::kInvalidOptions,
-                     "ipopt.multiple_shooting: segments exceeds the integrator's steps (" +
-                         std::to_string(steering->steps()) + ")");
-  const std::vector<double> start = StartPoint(run, box);
+void IpoptMultipleShooting::CheckSetup(const Problem& problem, const Budget&) const {
+  const ShootingSegments* segments = problem.segments();
+  Require(segments != nullptr, "ipopt.multiple_shooting", "segments", "needs a problem that offers shooting segments");
+  Require(options_.segments <= segments->steps(), "ipopt.multiple_shooting", "segments",
+          "must not exceed the integrator's steps (" + std::to_string(segments->steps()) + ")");
+}
 
-  try {
-    const std::lock_guard<std::mutex> lock(IpoptMutex());  // held for the whole solve (MUMPS)
-    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(options_.print_level > 0);
-    Ipopt::ApplicationReturnStatus status = Configure(options_, *app);
-    if (status != Ipopt::Solve_Succeeded)
-      return FinishRun(objective, run, Status::kBackendError, "ipopt: initialisation failed", status,
-                       StatusName(status));
+SearchOutcome IpoptMultipleShooting::Search(Objective& objective, const RunContext& run) const {
+  const std::vector<double>& start = *run.start;
+  const std::lock_guard<std::mutex> lock(IpoptMutex());  // held for the whole solve (MUMPS)
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(options_.print_level > 0);
+  Ipopt::ApplicationReturnStatus status = Configure(options_, *app);
+  if (status != Ipopt::Solve_Succeeded)
+    return {Status::kBackendError, "ipopt: initialisation failed", status, StatusName(status)};
 
-    Ipopt::SmartPtr<MultipleShootingNlp> nlp = new MultipleShootingNlp(objective, *steering, options_.segments);
-    if (!nlp->Initialise(start)) {
-      objective.Evaluate(start);
-      return FinishRun(objective, run, Status::kNumericalFailure,
-                       "ipopt.multiple_shooting: the rollout of the start failed");
-    }
-    status = app->OptimizeTNLP(Ipopt::GetRawPtr(nlp));
-    Status mapped = MapStatus(status);
-    std::string message = StatusName(status);
-    if (nlp->refused()) mapped = Status::kBudgetExhausted;
-    if (mapped == Status::kBudgetExhausted) message.clear();
-    // The Objective has seen only near-feasible points: record the final iterate's true point.
-    objective.Evaluate(nlp->FinalTheta());
-    return FinishRun(objective, run, mapped, message, status, StatusName(status));
-  } catch (const std::exception& e) {
-    return FinishRun(objective, run, Status::kBackendError, std::string("ipopt threw: ") + e.what());
-  } catch (...) {
-    return FinishRun(objective, run, Status::kBackendError, "ipopt threw an exception");
+  Ipopt::SmartPtr<MultipleShootingNlp> nlp =
+      new MultipleShootingNlp(objective, *objective.problem().segments(), options_.segments);
+  if (!nlp->Initialise(start)) {
+    objective.Evaluate(start);
+    return {Status::kNumericalFailure, "ipopt.multiple_shooting: the rollout of the start failed"};
   }
+  status = app->OptimizeTNLP(Ipopt::GetRawPtr(nlp));
+  SearchOutcome out{MapStatus(status), StatusName(status), status, StatusName(status)};
+  if (nlp->refused()) out.status = Status::kBudgetExhausted;
+  if (out.status == Status::kBudgetExhausted) out.message.clear();
+  // The Objective has seen only near-feasible points: record the final iterate's true point.
+  objective.Evaluate(nlp->FinalTheta());
+  return out;
 }
 
 void RegisterIpopt() {

@@ -35,7 +35,8 @@ struct IpoptOptions {
   std::string mu_strategy = "monotone";   // barrier update: monotone (Ipopt's default) or adaptive
   int limited_memory_max_history = 6;     // L-BFGS pairs of the Hessian approximation
   double rank_tol = 1e-6;                 // drop constraints dependent at the start (0: keep all);
-                                          // see optimizers/constraint_rank.h
+                                          // never below the problem's structural rank
+                                          // (optimizers/constraint_rank.h)
 
   static const OptionFields<IpoptOptions>& Fields();
   void Validate() const;  // throws OptionError naming the option
@@ -44,11 +45,14 @@ struct IpoptOptions {
 class IpoptShooting : public Optimizer {
  public:
   explicit IpoptShooting(IpoptOptions options);
-  Result Minimize(Objective& objective, const RunContext& run) const override;
+  // The problem must have constraints; effort and time need its closed forms (and time a free tf).
+  void CheckSetup(const Problem& problem, const Budget& budget) const override;
+  bool takes_start() const override { return true; }
   // One constraint Jacobian past the budget, plus the evaluation of the final iterate.
   long MaxBatchCost(int dimension) const override { return dimension + 2; }
 
  private:
+  SearchOutcome Search(Objective& objective, const RunContext& run) const override;
   IpoptOptions options_;
 };
 
@@ -65,7 +69,7 @@ class IpoptShooting : public Optimizer {
 // derivative rollout (n + 1) plus 4 rollouts for the 4 extra Jet components of the start states;
 // cached by point. The Objective sees the true single-shooting point only through Evaluate: once per
 // point whose continuity and terminal errors are all below 1e-6 (so the eps0 target can stop the
-// solve) and once for the final iterate. Needs the SteeringProblem (kInvalidOptions otherwise).
+// solve) and once for the final iterate. Needs a problem that offers shooting segments.
 // Threads: the same process-wide lock as ipopt.shooting.
 struct IpoptMultipleShootingOptions {
   int segments = 4;                       // shooting segments K (equal step ranges; 1: single shooting)
@@ -83,11 +87,14 @@ struct IpoptMultipleShootingOptions {
 class IpoptMultipleShooting : public Optimizer {
  public:
   explicit IpoptMultipleShooting(IpoptMultipleShootingOptions options);
-  Result Minimize(Objective& objective, const RunContext& run) const override;
+  // The problem must offer shooting segments (Problem::segments), at most one per integrator step.
+  void CheckSetup(const Problem& problem, const Budget& budget) const override;
+  bool takes_start() const override { return true; }
   // One Jacobian of all segments past the budget (n + 5), plus the final evaluation.
   long MaxBatchCost(int dimension) const override { return dimension + 6; }
 
  private:
+  SearchOutcome Search(Objective& objective, const RunContext& run) const override;
   IpoptMultipleShootingOptions options_;
 };
 

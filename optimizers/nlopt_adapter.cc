@@ -252,31 +252,25 @@ NloptOptimizer::NloptOptimizer(std::string name, int algorithm, NloptForm form, 
           "is required for this method");
 }
 
-Result NloptOptimizer::Minimize(Objective& objective, const RunContext& run) const {
+void NloptOptimizer::CheckSetup(const Problem& problem, const Budget&) const {
+  const int n = problem.num_parameters();
+  if (algorithm_ == nlopt::GN_CRS2_LM && options_.population > 0)
+    Require(options_.population >= n + 1, name_, "population",
+            "must be >= n + 1 = " + std::to_string(n + 1) + " for CRS2");
+}
+
+SearchOutcome NloptOptimizer::Search(Objective& objective, const RunContext& run) const {
   const int n = objective.dimension();
   const Bounds box = objective.bounds();
   const bool equality = form_ == NloptForm::kEquality;
   const int m = equality ? objective.problem().num_constraints() : 0;
 
-  // Local methods start from the given point, else the box midpoint; globals sample the box and
-  // always get the midpoint as NLopt's x, so a given start cannot favour them.
+  // Local methods start from the run's start; globals sample the box and always get the midpoint
+  // as NLopt's x, so no start can favour them.
   std::vector<double> x(n);
   for (int j = 0; j < n; ++j) x[j] = 0.5 * (box.lower[j] + box.upper[j]);
-  if (local_ && run.start) {
-    const std::vector<double>& s = *run.start;
-    if (static_cast<int>(s.size()) != n)
-      return FinishRun(objective, run, Status::kInvalidOptions,
-                       name_ + ": start has " + std::to_string(s.size()) + " values, expected " + std::to_string(n));
-    for (int j = 0; j < n; ++j)
-      if (!(s[j] >= box.lower[j] && s[j] <= box.upper[j]))
-        return FinishRun(objective, run, Status::kInvalidOptions,
-                         name_ + ": start value " + std::to_string(j) + " lies outside its bounds");
-    x = s;
-  }
-  if (algorithm_ == nlopt::GN_CRS2_LM && options_.population > 0 && options_.population < n + 1)
-    return FinishRun(objective, run, Status::kInvalidOptions,
-                     name_ + ": option 'population' must be >= n + 1 = " + std::to_string(n + 1) + " for CRS2");
-  if (objective.Stop()) return FinishRun(objective, run, Status::kBudgetExhausted, "budget spent before the start");
+  if (local_) x = *run.start;
+  if (objective.Stop()) return {Status::kBudgetExhausted, "budget spent before the start"};
 
   const LocalChoice* sub = NeedsLocal(algorithm_) ? FindLocal(options_.local_algorithm) : nullptr;
   const bool zero_objective = equality && options_.objective == "zero";
@@ -287,20 +281,14 @@ Result NloptOptimizer::Minimize(Objective& objective, const RunContext& run) con
   session.c.resize(m);
   session.constraint_jacobian.resize(static_cast<size_t>(m) * n);
 
-  for (int i = 0; i < m; ++i) session.kept.push_back(i);
-  std::string dropped;
-  if (equality && options_.rank_tol > 0 && m > 1) {
-    if (objective.ConstraintJacobian(x, session.c, session.constraint_jacobian) &&
-        AllFinite(session.constraint_jacobian)) {
-      session.kept = IndependentRows(session.constraint_jacobian, m, n, options_.rank_tol);
-      for (int i = 0, k = 0; i < m; ++i) {
-        if (k < static_cast<int>(session.kept.size()) && session.kept[k] == i) ++k;
-        else dropped += (dropped.empty() ? "" : ", ") + std::to_string(i);
-      }
+  std::string dropped, note;
+  if (equality) {
+    session.kept = KeptConstraints(objective, x, options_.rank_tol, &note);
+    for (int i = 0, k = 0; i < m; ++i) {
+      if (k < static_cast<int>(session.kept.size()) && session.kept[k] == i) ++k;
+      else dropped += (dropped.empty() ? "" : ", ") + std::to_string(i);
     }
-    if (session.kept.empty()) session.kept = {0};
-    if (objective.Stop())
-      return FinishRun(objective, run, Status::kBudgetExhausted, "budget spent by the constraint-rank check");
+    if (objective.Stop()) return {Status::kBudgetExhausted, "budget spent by the constraint-rank check"};
   }
   const int m_used = static_cast<int>(session.kept.size());
 
@@ -342,8 +330,7 @@ Result NloptOptimizer::Minimize(Objective& objective, const RunContext& run) con
     if (equality)
       opt.add_equality_mconstraint(ConstraintCallback, &session, std::vector<double>(m_used, options_.constraint_tol));
   } catch (const std::exception& e) {
-    return FinishRun(objective, run, Status::kBackendError, name_ + ": NLopt setup failed: " + e.what(),
-                     nlopt::FAILURE, "FAILURE");
+    return {Status::kBackendError, name_ + ": NLopt setup failed: " + e.what(), nlopt::FAILURE, "FAILURE"};
   }
 
   // Thread-local in NLopt 2.7 (see the header): seeding here, on the solving thread, suffices.
@@ -361,12 +348,12 @@ Result NloptOptimizer::Minimize(Objective& objective, const RunContext& run) con
     message = "NLopt: roundoff limited further progress";
   } catch (const nlopt::forced_stop&) {
     code = nlopt::FORCED_STOP;
-    // Our callbacks force the stop only when the Objective says so; FinishRun names the reason.
+    // Our callbacks force the stop only when the Objective says so; the run contract names the reason.
     status = objective.Stop() ? Status::kBudgetExhausted : Status::kBackendError;
     message = objective.Stop() ? ToString(objective.stop_reason()) : "NLopt: forced stop";
   } catch (const std::invalid_argument& e) {
     code = nlopt::INVALID_ARGS;
-    status = objective.cost() == 0 ? Status::kInvalidOptions : Status::kBackendError;
+    status = Status::kBackendError;
     message = std::string("NLopt: invalid argument: ") + e.what();
   } catch (const std::bad_alloc&) {
     code = nlopt::OUT_OF_MEMORY;
@@ -382,14 +369,13 @@ Result NloptOptimizer::Minimize(Objective& objective, const RunContext& run) con
     message = std::string(ToString(objective.stop_reason())) + " (NLopt then returned " +
               nlopt_result_to_string(static_cast<nlopt_result>(code)) + ")";
   }
-  if (objective.has_best() && objective.best_ft() >= kFailure && status != Status::kBackendError &&
-      status != Status::kInvalidOptions) {
+  if (objective.has_best() && objective.best_ft() >= kFailure && status != Status::kBackendError) {
     status = Status::kNumericalFailure;
     message = "every evaluation failed";
   }
   if (!dropped.empty()) message += (message.empty() ? "" : "; ") + std::string("dependent constraints dropped: ") + dropped;
-  return FinishRun(objective, run, status, message, static_cast<int>(code),
-                   nlopt_result_to_string(static_cast<nlopt_result>(code)));
+  if (!note.empty()) message += "; " + note;
+  return {status, message, static_cast<int>(code), nlopt_result_to_string(static_cast<nlopt_result>(code))};
 }
 
 void RegisterNlopt() {

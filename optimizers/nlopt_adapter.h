@@ -57,13 +57,16 @@ class NloptOptimizer : public Optimizer {
  public:
   // algorithm: an nlopt::algorithm value (kept an int so this header does not need nlopt.hpp).
   NloptOptimizer(std::string name, int algorithm, NloptForm form, bool local, NloptOptions options);
-  Result Minimize(Objective& objective, const RunContext& run) const override;
+  // CRS2's population must be at least n + 1.
+  void CheckSetup(const Problem& problem, const Budget& budget) const override;
+  bool takes_start() const override { return local_; }
 
  private:
+  SearchOutcome Search(Objective& objective, const RunContext& run) const override;
   std::string name_;
   int algorithm_;
   NloptForm form_;
-  bool local_;  // starts from RunContext::start (or the midpoint) rather than sampling the box
+  bool local_;  // starts from RunContext::start rather than sampling the box
   NloptOptions options_;
 };
 

@@ -3,6 +3,9 @@
 #include <cstdio>
 #include <mutex>
 #include <sstream>
+#include <stdexcept>
+
+#include "core/format.h"
 
 #include "optimizers/backends.h"
 
@@ -42,18 +45,18 @@ const char* ToString(Status s) {
   switch (s) {
     case Status::kTargetReached: return "target_reached";
     case Status::kConverged: return "converged";
+    case Status::kLocalMinimum: return "local_minimum";
     case Status::kBudgetExhausted: return "budget_exhausted";
     case Status::kStalled: return "stalled";
     case Status::kNumericalFailure: return "numerical_failure";
     case Status::kBackendError: return "backend_error";
-    case Status::kInvalidOptions: return "invalid_options";
   }
   return "?";
 }
 
 Status StatusFromString(std::string_view s) {
-  for (Status t : {Status::kTargetReached, Status::kConverged, Status::kBudgetExhausted, Status::kStalled,
-                   Status::kNumericalFailure, Status::kBackendError, Status::kInvalidOptions})
+  for (Status t : {Status::kTargetReached, Status::kConverged, Status::kLocalMinimum, Status::kBudgetExhausted,
+                   Status::kStalled, Status::kNumericalFailure, Status::kBackendError})
     if (s == ToString(t)) return t;
   throw std::invalid_argument("unknown status '" + std::string(s) + "'");
 }
@@ -86,12 +89,44 @@ std::unique_ptr<Optimizer> MakeOptimizer(std::string_view name, const OptionMap&
   return nullptr;
 }
 
-Result FinishRun(const Objective& objective, const RunContext& run, Status status, std::string message,
-                 int backend_code, std::string backend_reason) {
+void ValidateStart(const Problem& problem, std::span<const double> start) {
+  const int n = problem.num_parameters();
+  if (static_cast<int>(start.size()) != n)
+    throw std::invalid_argument("start: " + std::to_string(start.size()) + " values given, the problem has " +
+                                std::to_string(n) + " free parameters (" + Join(problem.parameter_names(), ", ") + ")");
+  const Bounds box = problem.bounds();
+  const std::vector<std::string> names = problem.parameter_names();
+  for (int j = 0; j < n; ++j)
+    if (!(start[j] >= box.lower[j] && start[j] <= box.upper[j]))
+      throw std::invalid_argument("start: " + names[j] + " = " + FormatNumber(start[j]) + " lies outside its bounds [" +
+                                  FormatNumber(box.lower[j]) + ", " + FormatNumber(box.upper[j]) + "]");
+}
+
+Result Optimizer::Run(Objective& objective, const RunContext& run) const {
+  CheckSetup(objective.problem(), objective.budget());
+  RunContext context = run;
+  if (takes_start()) {
+    if (context.start) ValidateStart(objective.problem(), *context.start);
+    else context.start = DrawUniformStart(context.seed, objective.bounds());
+  } else if (context.start) {
+    throw std::invalid_argument("start: this method samples the box and takes no start");
+  }
+  SearchOutcome outcome;
+  try {
+    outcome = Search(objective, context);
+  } catch (const std::exception& e) {
+    outcome = {Status::kBackendError, std::string("the backend threw: ") + e.what()};
+  } catch (...) {
+    outcome = {Status::kBackendError, "the backend threw an unknown exception"};
+  }
+  return CompleteRun(objective, context, std::move(outcome));
+}
+
+Result CompleteRun(const Objective& objective, const RunContext& run, SearchOutcome outcome) {
   Result r;
-  r.status = status;
-  const bool error = status == Status::kBackendError || status == Status::kInvalidOptions ||
-                     status == Status::kNumericalFailure;
+  r.status = outcome.status;
+  std::string message = std::move(outcome.message);
+  const bool error = r.status == Status::kBackendError || r.status == Status::kNumericalFailure;
   switch (objective.stop_reason()) {
     case StopReason::kTargetReached:
       r.status = Status::kTargetReached;
@@ -103,27 +138,43 @@ Result FinishRun(const Objective& objective, const RunContext& run, Status statu
     case StopReason::kNone:
       break;
   }
-  if (!error && r.status != status && message.empty()) message = ToString(objective.stop_reason());
-  r.message = message.empty() ? ToString(r.status) : message;
+  if (!error && r.status != outcome.status && message.empty()) message = ToString(objective.stop_reason());
   r.rollouts = objective.rollouts();
   r.derivative_rollouts = objective.derivative_rollouts();
   r.cost = objective.cost();
   r.wall_s = objective.wall_s();
   r.cpu_s = objective.cpu_s();
-  r.backend_code = backend_code;
-  r.backend_reason = std::move(backend_reason);
-  if (objective.has_best()) {
+  r.backend_code = outcome.backend_code;
+  r.backend_reason = std::move(outcome.backend_reason);
+  const Problem& problem = objective.problem();
+  if (outcome.reported_theta) {
+    r.theta = std::move(*outcome.reported_theta);
+    r.ft = outcome.reported_ft;
+    // The target stop was on another point: the reported one keeps the search's own status.
+    if (r.status == Status::kTargetReached && !(r.ft <= objective.budget().target_ft)) r.status = outcome.status;
+  } else if (objective.has_best()) {
     r.theta = objective.best_theta();
     r.ft = objective.best_ft();
+  }
+  if (!r.theta.empty()) {
     if (run.verify) {
-      r.verified = objective.problem().Verify(r.theta);
-      r.success = r.verified.ok && r.verified.ft <= objective.problem().eps0();
+      r.verified = problem.Verify(r.theta);
+      r.success = r.verified.ok && r.verified.ft <= problem.eps0();
     } else {
-      r.verified = objective.problem().Evaluate(r.theta);
+      r.verified = problem.Evaluate(r.theta);
     }
   } else {
     r.verified.message = "no point was evaluated";
   }
+  // A convergence test that fired away from a solution is a local minimum, and says how far it is.
+  const bool solved = run.verify ? r.success : r.ft <= problem.eps0();
+  if (r.status == Status::kConverged && !solved) {
+    r.status = Status::kLocalMinimum;
+    message = "stopped at a point that is not a solution: " + std::string(run.verify ? "verified " : "") + "ft " +
+              FormatNumber(run.verify ? r.verified.ft : r.ft) + " > eps0 " + FormatNumber(problem.eps0()) +
+              (message.empty() ? "" : " (" + message + ")");
+  }
+  r.message = message.empty() ? ToString(r.status) : message;
   return r;
 }
 
@@ -138,7 +189,5 @@ std::string Result::BriefReport() const {
                 verified.peak_torque_nm, rollouts, derivative_rollouts, cost, wall_s);
   return buf;
 }
-
-double Uniform01(uint64_t bits) { return static_cast<double>(bits >> 11) * 0x1.0p-53; }
 
 }  // namespace pendubench

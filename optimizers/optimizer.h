@@ -1,29 +1,32 @@
-// The one optimizer interface. Every backend evaluates only through the Objective, returns a
-// Result whose status says why it stopped, and is created by name from the registry.
+// The one optimizer interface. Optimizer::Run owns the run contract; a backend implements only its
+// search, evaluates only through the Objective, and is created by name from the registry.
 #pragma once
 
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "core/objective.h"
 #include "core/problem.h"
+#include "core/random.h"
 #include "optimizers/options.h"
 
 namespace pendubench {
 
 enum class Status {
   kTargetReached,     // best ft (fast integrator) <= eps0
-  kConverged,         // the method's own convergence test fired (a local minimum, a small step)
+  kConverged,         // the method's own convergence test fired at a point that is a verified solution
+  kLocalMinimum,      // ... fired at a point that is not a solution (the message gives its verified ft)
   kBudgetExhausted,   // rollout cost or wall time spent
-  kStalled,           // no progress for the method's patience, or its generation limit
+  kStalled,           // no progress for the method's patience, or its generation or restart limit
   kNumericalFailure,  // non-finite values stopped the method
-  kBackendError,      // the library reported an error or threw
-  kInvalidOptions,    // options refused before any evaluation
+  kBackendError,      // the library reported an error or threw (the message has its text)
 };
 const char* ToString(Status s);
 // Parses the names ToString gives; throws std::invalid_argument otherwise.
@@ -31,9 +34,26 @@ Status StatusFromString(std::string_view s);
 
 // What a run is given besides the Objective (which carries the problem and the budget).
 struct RunContext {
-  uint64_t seed = 1;                    // every random draw of the run derives from this
-  std::optional<std::vector<double>> start;  // a starting point for local methods; none: the layout's midpoint
-  bool verify = true;                   // re-simulate the best point with the reference integrator
+  uint64_t seed = 1;                         // every random draw of the run derives from this
+  std::optional<std::vector<double>> start;  // for methods that take one; none: DrawUniformStart(seed)
+  bool verify = true;                        // re-simulate the best point with the reference integrator
+};
+
+// What a backend's search hands back to the run contract (Optimizer::Run), which adds the counts,
+// the times and the verification.
+struct SearchOutcome {
+  SearchOutcome() = default;
+  SearchOutcome(Status s, std::string why = "", int code = 0, std::string reason = "")
+      : status(s), message(std::move(why)), backend_code(code), backend_reason(std::move(reason)) {}
+
+  Status status = Status::kBudgetExhausted;  // the Objective's stop reason overrides this (see CompleteRun)
+  std::string message;                       // where the search ended, in its own words
+  int backend_code = 0;                      // the library's own return code, where it has one
+  std::string backend_reason;                // ... and its name
+  // The point the backend answers with when it is not the Objective's best (Ipopt's effort or time
+  // optimum), with its fast ft as evaluated through the Objective.
+  std::optional<std::vector<double>> reported_theta;
+  double reported_ft = 0;
 };
 
 struct Result {
@@ -55,11 +75,32 @@ struct Result {
 class Optimizer {
  public:
   virtual ~Optimizer() = default;
-  virtual Result Minimize(Objective& objective, const RunContext& run) const = 0;
+
+  // The run contract, the same for every backend: checks the set-up (CheckSetup) and the start
+  // (ValidateStart) before any evaluation, throwing std::invalid_argument; gives a method that takes
+  // a start the seeded uniform point when none is given; runs the search; turns an exception from it
+  // into kBackendError with its text; and verifies the answer once (CompleteRun).
+  Result Run(Objective& objective, const RunContext& run) const;
+
+  // Throws OptionError when this optimizer cannot take the problem or the budget (a formulation the
+  // problem lacks, a budget a meta-optimizer cannot share): a set-up error, never a run status.
+  virtual void CheckSetup(const Problem& problem, const Budget& budget) const {}
+  // True for methods that start from one point (RunContext::start); the others sample the box and
+  // refuse a start.
+  virtual bool takes_start() const { return false; }
   // The most cost the method spends between two looks at objective.Stop(): a population, or one
   // Jacobian (n + 1). A run may overshoot its budget by at most this much.
   virtual long MaxBatchCost(int dimension) const { return dimension + 1; }
+
+ private:
+  // The backend's search: evaluates only through the Objective, polls objective.Stop().
+  virtual SearchOutcome Search(Objective& objective, const RunContext& run) const = 0;
 };
+
+// Throws std::invalid_argument unless start has the problem's dimension and every value is finite
+// and inside its bounds ("start: A1 = 50 lies outside its bounds [-10, 10]"). One rule for all
+// backends: a start outside the box is refused, never clamped.
+void ValidateStart(const Problem& problem, std::span<const double> start);
 
 // What the registry knows about an optimizer.
 struct OptimizerInfo {
@@ -69,7 +110,7 @@ struct OptimizerInfo {
   bool needs_bounds = true;
   bool uses_gradient = false;
   bool uses_constraints = false;
-  bool local = false;       // starts from RunContext::start (or the midpoint) rather than sampling the box
+  bool local = false;       // takes a start (RunContext::start, else the seeded uniform point)
   bool serial_only = false; // never two runs at once in one process (Ipopt's MUMPS is not thread-safe)
   std::vector<OptionDoc> options;
 };
@@ -96,15 +137,11 @@ const std::vector<OptimizerInfo>& RegisteredOptimizers();
 const OptimizerInfo& FindOptimizer(std::string_view name);  // throws OptionError listing the names
 std::unique_ptr<Optimizer> MakeOptimizer(std::string_view name, const OptionMap& options);
 
-// Shared by every backend: wrap up a run. Takes the Objective's best point, its counts and times,
-// verifies the point with the reference integrator (when run.verify), and sets success. The status
-// becomes kTargetReached or kBudgetExhausted when the Objective says so, overriding `status`
-// unless it is an error status.
-Result FinishRun(const Objective& objective, const RunContext& run, Status status, std::string message,
-                 int backend_code = 0, std::string backend_reason = "");
-
-// A uniform draw in [0, 1) from raw mt19937_64 bits (standard distributions differ between
-// standard libraries; ours must not).
-double Uniform01(uint64_t bits);
+// The end of every run: the Objective's best point (or the search's reported point), its counts and
+// times, the verification by the reference integrator (when run.verify) and success. The status
+// becomes kTargetReached or kBudgetExhausted when the Objective says so (error statuses stay), and
+// kConverged becomes kLocalMinimum unless the point is a solution. Optimizer::Run calls it; so may
+// code that runs a search outside the registry (the Python module).
+Result CompleteRun(const Objective& objective, const RunContext& run, SearchOutcome outcome);
 
 }  // namespace pendubench

@@ -33,7 +33,7 @@ std::pair<pagmo::vector_double, pagmo::vector_double> ObjectiveUdp::get_bounds()
   return {box.lower, box.upper};
 }
 
-Result RunPagmo(Objective& objective, const RunContext& run, const PagmoRunSpec& spec,
+SearchOutcome SearchPagmo(Objective& objective, const RunContext& run, const PagmoRunSpec& spec,
                 const PagmoAlgorithmMaker& make) {
   try {
     const int n = objective.dimension();
@@ -80,35 +80,35 @@ Result RunPagmo(Objective& objective, const RunContext& run, const PagmoRunSpec&
       pop.push_back(xs[i], {std::isfinite(ft[i]) ? ft[i] : Problem::kFailureFitness});
     }
     if (!any_finite)
-      return FinishRun(objective, run, Status::kNumericalFailure, "every point of the initial population failed");
+      return SearchOutcome{Status::kNumericalFailure, "every point of the initial population failed"};
 
     best = objective.best_ft();
     if (spec.single_call) {
       try {
         pop = algorithm.evolve(pop);
       } catch (const StopEvolve&) {
-        return FinishRun(objective, run, stop_status, stop_message);
+        return SearchOutcome{stop_status, stop_message};
       }
-      return FinishRun(objective, run, Status::kStalled, "generation limit reached");
+      return SearchOutcome{Status::kStalled, "generation limit reached"};
     }
     while (!objective.Stop()) {
       if (spec.max_generations > 0 && generation >= spec.max_generations)
-        return FinishRun(objective, run, Status::kStalled, "generation limit reached");
+        return SearchOutcome{Status::kStalled, "generation limit reached"};
       pop = algorithm.evolve(pop);  // one generation (gen = 1, memory on where pagmo has it)
       ++generation;
       if (objective.best_ft() < best) {
         best = objective.best_ft();
         since_improvement = 0;
       } else if (spec.stall_generations > 0 && ++since_improvement >= spec.stall_generations) {
-        return FinishRun(objective, run, Status::kStalled,
-                         "no improvement in " + std::to_string(spec.stall_generations) + " generations");
+        return SearchOutcome{Status::kStalled,
+                         "no improvement in " + std::to_string(spec.stall_generations) + " generations"};
       }
       if (!objective.Stop() && Collapsed(pop))
-        return FinishRun(objective, run, Status::kStalled, "population collapsed to a single point");
+        return SearchOutcome{Status::kStalled, "population collapsed to a single point"};
     }
-    return FinishRun(objective, run, Status::kBudgetExhausted, "");
+    return SearchOutcome{Status::kBudgetExhausted, ""};
   } catch (const std::exception& e) {
-    return FinishRun(objective, run, Status::kBackendError, spec.name + ": pagmo: " + e.what());
+    return SearchOutcome{Status::kBackendError, spec.name + ": pagmo: " + e.what()};
   }
 }
 

@@ -63,10 +63,10 @@ struct PagmoRunSpec {
 // except in single_call mode).
 using PagmoAlgorithmMaker = std::function<pagmo::algorithm(unsigned seed, unsigned generations)>;
 
-// Runs the shared loop and finishes with FinishRun. Seeds: one std::mt19937_64 from run.seed gives
+// The shared search loop of every pagmo algorithm. Seeds: one std::mt19937_64 from run.seed gives
 // the initial population (Uniform01 draws in the box), the algorithm's seed and the population's
 // seed. pagmo exceptions become kBackendError with pagmo's message.
-Result RunPagmo(Objective& objective, const RunContext& run, const PagmoRunSpec& spec,
-                const PagmoAlgorithmMaker& make);
+SearchOutcome SearchPagmo(Objective& objective, const RunContext& run, const PagmoRunSpec& spec,
+                          const PagmoAlgorithmMaker& make);
 
 }  // namespace pendubench

@@ -67,13 +67,13 @@ std::vector<unsigned> ParseVariants(const std::string& text, const std::string& 
 class PagmoOptimizer : public Optimizer {
  public:
   PagmoOptimizer(PagmoRunSpec spec, PagmoAlgorithmMaker make) : spec_(std::move(spec)), make_(std::move(make)) {}
-  Result Minimize(Objective& objective, const RunContext& run) const override {
-    return RunPagmo(objective, run, spec_, make_);
-  }
   // One generation, or the initial population: population_size evaluations between looks at Stop().
   long MaxBatchCost(int) const override { return spec_.population_size; }
 
  private:
+  SearchOutcome Search(Objective& objective, const RunContext& run) const override {
+    return SearchPagmo(objective, run, spec_, make_);
+  }
   PagmoRunSpec spec_;
   PagmoAlgorithmMaker make_;
 };

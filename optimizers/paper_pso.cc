@@ -37,7 +37,7 @@ void PaperPsoOptions::Validate() const {
 
 PaperPso::PaperPso(PaperPsoOptions options) : options_(std::move(options)) { options_.Validate(); }
 
-Result PaperPso::Minimize(Objective& objective, const RunContext& run) const {
+SearchOutcome PaperPso::Search(Objective& objective, const RunContext& run) const {
   const int n = objective.dimension(), swarm = options_.swarm_size;
   const Bounds box = objective.bounds();
   std::mt19937_64 rng(run.seed);
@@ -54,7 +54,7 @@ Result PaperPso::Minimize(Objective& objective, const RunContext& run) const {
   long generation = 0;
   while (!objective.Stop()) {
     if (options_.max_generations > 0 && generation >= options_.max_generations)
-      return FinishRun(objective, run, Status::kStalled, "generation limit reached");
+      return SearchOutcome{Status::kStalled, "generation limit reached"};
     objective.EvaluateBatch(x, ft);  // Step 2
     ++generation;
     for (int k = 0; k < swarm; ++k) {
@@ -67,7 +67,7 @@ Result PaperPso::Minimize(Objective& objective, const RunContext& run) const {
         g = x[k];
       }
     }
-    if (g.empty()) return FinishRun(objective, run, Status::kNumericalFailure, "every particle failed");
+    if (g.empty()) return SearchOutcome{Status::kNumericalFailure, "every particle failed"};
     if (objective.Stop()) break;  // Step 3: eps0 or budget
     for (int k = 0; k < swarm; ++k) {  // eq. 18
       for (int j = 0; j < n; ++j) {
@@ -101,7 +101,7 @@ Result PaperPso::Minimize(Objective& objective, const RunContext& run) const {
       }
     }
   }
-  return FinishRun(objective, run, Status::kBudgetExhausted, "");
+  return SearchOutcome{Status::kBudgetExhausted, ""};
 }
 
 void RegisterPaperPso() {

@@ -27,10 +27,10 @@ struct PaperPsoOptions {
 class PaperPso : public Optimizer {
  public:
   explicit PaperPso(PaperPsoOptions options);
-  Result Minimize(Objective& objective, const RunContext& run) const override;
   long MaxBatchCost(int) const override { return options_.swarm_size; }
 
  private:
+  SearchOutcome Search(Objective& objective, const RunContext& run) const override;
   PaperPsoOptions options_;
 };
 

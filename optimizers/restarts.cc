@@ -43,12 +43,6 @@ std::unique_ptr<Optimizer> MakeInner(const std::string& who, const std::string& 
   }
 }
 
-std::vector<double> Clamped(std::span<const double> x, const Bounds& box) {
-  std::vector<double> out(x.begin(), x.end());
-  for (size_t j = 0; j < out.size(); ++j) out[j] = std::clamp(out[j], box.lower[j], box.upper[j]);
-  return out;
-}
-
 bool HasStoppingBudget(const Budget& b) { return b.max_cost > 0 || b.max_wall_s > 0; }
 
 }  // namespace
@@ -73,43 +67,41 @@ Restarts::Restarts(RestartsOptions options, const OptionMap& local_options) : op
   local_ = MakeInner("restarts", "local", options_.local, local_options, true);
 }
 
-Result Restarts::Minimize(Objective& objective, const RunContext& run) const {
+void Restarts::CheckSetup(const Problem& problem, const Budget& budget) const {
+  Require(options_.max_restarts > 0 || HasStoppingBudget(budget), "restarts", "max_restarts",
+          "must be > 0 without a cost or wall budget (nothing else ends the restarts)");
+  local_->CheckSetup(problem, budget);
+}
+
+SearchOutcome Restarts::Search(Objective& objective, const RunContext& run) const {
   const int n = objective.dimension();
   const Bounds box = objective.bounds();
-  if (options_.max_restarts == 0 && !HasStoppingBudget(objective.budget()))
-    return FinishRun(objective, run, Status::kInvalidOptions,
-                     "restarts: give a cost or wall budget, or max_restarts > 0 (nothing else ends the restarts)");
-  if (run.start && static_cast<int>(run.start->size()) != n)
-    return FinishRun(objective, run, Status::kInvalidOptions, "start has the wrong number of parameters");
-
   std::mt19937_64 rng(run.seed);
   long runs = 0;
   bool all_failed = true;  // every run ended in a numerical failure
   Result last;
   while (!objective.Stop()) {
-    if (options_.max_restarts > 0 && runs >= options_.max_restarts) {
-      return FinishRun(objective, run, all_failed ? Status::kNumericalFailure : Status::kStalled,
-                       "restart limit: " + std::to_string(runs) + " runs of " + options_.local, static_cast<int>(runs),
-                       last.backend_reason);
-    }
+    if (options_.max_restarts > 0 && runs >= options_.max_restarts)
+      return {all_failed ? Status::kNumericalFailure : Status::kStalled,
+              "restart limit: " + std::to_string(runs) + " runs of " + options_.local, static_cast<int>(runs),
+              last.backend_reason};
     RunContext inner;
     inner.seed = rng();
     inner.verify = false;
     std::vector<double> x(n);
     for (int j = 0; j < n; ++j) x[j] = box.lower[j] + Uniform01(rng()) * (box.upper[j] - box.lower[j]);
-    inner.start = runs == 0 && run.start ? Clamped(*run.start, box) : x;
+    inner.start = x;
     const long cost_before = objective.cost();
-    last = local_->Minimize(objective, inner);
+    last = local_->Run(objective, inner);
     ++runs;
-    if (last.status == Status::kInvalidOptions || objective.cost() == cost_before)
-      return FinishRun(objective, run, last.status == Status::kInvalidOptions ? last.status : Status::kBackendError,
-                       options_.local + " made no evaluation: " + last.message, static_cast<int>(runs),
-                       last.backend_reason);
+    if (objective.cost() == cost_before)
+      return {Status::kBackendError, options_.local + " made no evaluation: " + last.message, static_cast<int>(runs),
+              last.backend_reason};
     all_failed = all_failed && last.status == Status::kNumericalFailure;
   }
-  return FinishRun(objective, run, all_failed ? Status::kNumericalFailure : Status::kBudgetExhausted,
-                   std::to_string(runs) + " runs of " + options_.local + (all_failed ? ", all failed numerically" : ""),
-                   static_cast<int>(runs), last.backend_reason);
+  return {all_failed ? Status::kNumericalFailure : Status::kBudgetExhausted,
+          std::to_string(runs) + " runs of " + options_.local + (all_failed ? ", all failed numerically" : ""),
+          static_cast<int>(runs), last.backend_reason};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -141,14 +133,15 @@ long Hybrid::MaxBatchCost(int dimension) const {
   return std::max(global_->MaxBatchCost(dimension), local_->MaxBatchCost(dimension));
 }
 
-Result Hybrid::Minimize(Objective& objective, const RunContext& run) const {
+void Hybrid::CheckSetup(const Problem& problem, const Budget& budget) const {
+  Require(budget.max_cost > 0, "hybrid", "global_share", "needs a cost budget to share between its phases");
+  global_->CheckSetup(problem, budget);
+  local_->CheckSetup(problem, budget);
+}
+
+SearchOutcome Hybrid::Search(Objective& objective, const RunContext& run) const {
   const int n = objective.dimension();
   const Bounds box = objective.bounds();
-  if (objective.budget().max_cost <= 0)
-    return FinishRun(objective, run, Status::kInvalidOptions, "hybrid: needs a cost budget to share between its phases");
-  if (run.start && static_cast<int>(run.start->size()) != n)
-    return FinishRun(objective, run, Status::kInvalidOptions, "start has the wrong number of parameters");
-
   std::mt19937_64 rng(run.seed);
   RunContext global_run;
   global_run.seed = rng();
@@ -157,30 +150,42 @@ Result Hybrid::Minimize(Objective& objective, const RunContext& run) const {
   local_run.seed = rng();
   local_run.verify = false;
 
-  if (run.start) objective.Evaluate(Clamped(*run.start, box));  // the polish starts here unless beaten
   const long share = std::llround(options_.global_share * static_cast<double>(objective.remaining_cost()));
   objective.set_phase_cost_limit(std::max(1L, objective.cost() + share));
-  const Result global = global_->Minimize(objective, global_run);
+  const Result global = global_->Run(objective, global_run);
   objective.set_phase_cost_limit(0);
   std::string message = options_.global + ": " + global.message;
-  if (global.status == Status::kInvalidOptions || global.status == Status::kBackendError)
-    return FinishRun(objective, run, global.status, message, global.backend_code, global.backend_reason);
-  if (objective.Stop()) return FinishRun(objective, run, global.status, message, global.backend_code, global.backend_reason);
+  if (global.status == Status::kBackendError || objective.Stop())
+    return {global.status, message, global.backend_code, global.backend_reason};
 
-  if (objective.has_best()) local_run.start = objective.best_theta();  // else the local method's default
-  const Result local = local_->Minimize(objective, local_run);
+  if (objective.has_best()) local_run.start = objective.best_theta();  // else the local method's seeded start
+  Result local = local_->Run(objective, local_run);
   message += "; " + options_.local + ": " + local.message;
-  return FinishRun(objective, run, local.status, message, local.backend_code, local.backend_reason);
+  // The rest of the budget: the local method again from seeded uniform points.
+  long restarts = 0;
+  while (!objective.Stop() && local.status != Status::kBackendError) {
+    RunContext again;
+    again.seed = rng();
+    again.verify = false;
+    std::vector<double> x(n);
+    for (int j = 0; j < n; ++j) x[j] = box.lower[j] + Uniform01(rng()) * (box.upper[j] - box.lower[j]);
+    again.start = x;
+    const long cost_before = objective.cost();
+    local = local_->Run(objective, again);
+    ++restarts;
+    if (objective.cost() == cost_before) break;  // nothing more to spend it on
+  }
+  if (restarts > 0) message += "; then " + std::to_string(restarts) + " restarts of " + options_.local;
+  return {local.status, message, local.backend_code, local.backend_reason};
 }
 
 void RegisterMeta() {
   {
     OptimizerInfo info;
     info.name = "restarts";
-    info.description = "independent restarts of a local method from seeded uniform points (first: --start)";
+    info.description = "independent restarts of a local method from seeded uniform points";
     info.family = "meta";
     info.uses_gradient = true;  // with the default local method, ceres.lm
-    info.local = true;
     info.options = RestartsOptions::Fields().Describe(RestartsOptions{});
     RegisterOptimizer(info, [](const OptionMap& values) {
       OptionMap own = values;
@@ -193,7 +198,7 @@ void RegisterMeta() {
   {
     OptimizerInfo info;
     info.name = "hybrid";
-    info.description = "a global method on a share of the budget, then a local method polishing its best point";
+    info.description = "a global method on a share of the budget, a local method polishing its best point, then restarts";
     info.family = "meta";
     info.uses_gradient = true;  // with the default local method, ceres.lm
     info.options = HybridOptions::Fields().Describe(HybridOptions{});

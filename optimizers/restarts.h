@@ -2,12 +2,12 @@
 // Objective, so counts, budget, best point and trace are shared and the result is comparable.
 //
 // "restarts": independent runs of a local method (option local, default ceres.lm) from seeded
-// uniform points in the box (the first from RunContext::start when given) until the target, the
-// budget or max_restarts.
+// uniform points in the box until the target, the budget or max_restarts.
 // "hybrid": a global method (option global, default pso) on a share of the cost budget (through
 // Objective::set_phase_cost_limit), then a local method (option local, default ceres.lm) polishing
-// the best point seen. With RunContext::start the start is evaluated first, so the polish starts
-// from it unless the global phase found better.
+// the best point seen, then restarts of the local method from seeded uniform points until the
+// target or the budget: the whole budget is spent unless the target is reached.
+// Both draw their own seeded points and take no start.
 //
 // Inner options are passed with the role as prefix: "local.max_num_iterations=50",
 // "global.swarm_size=30"; the inner optimizer's own table refuses unknown keys, like any other.
@@ -41,10 +41,12 @@ struct HybridOptions {
 class Restarts : public Optimizer {
  public:
   Restarts(RestartsOptions options, const OptionMap& local_options);
-  Result Minimize(Objective& objective, const RunContext& run) const override;
+  // Needs a cost or wall budget unless max_restarts > 0; the local method's own set-up checks.
+  void CheckSetup(const Problem& problem, const Budget& budget) const override;
   long MaxBatchCost(int dimension) const override { return local_->MaxBatchCost(dimension); }
 
  private:
+  SearchOutcome Search(Objective& objective, const RunContext& run) const override;
   RestartsOptions options_;
   std::unique_ptr<Optimizer> local_;
 };
@@ -52,10 +54,12 @@ class Restarts : public Optimizer {
 class Hybrid : public Optimizer {
  public:
   Hybrid(HybridOptions options, const OptionMap& global_options, const OptionMap& local_options);
-  Result Minimize(Objective& objective, const RunContext& run) const override;
+  // Needs a cost budget to share; both inner methods' set-up checks.
+  void CheckSetup(const Problem& problem, const Budget& budget) const override;
   long MaxBatchCost(int dimension) const override;
 
  private:
+  SearchOutcome Search(Objective& objective, const RunContext& run) const override;
   HybridOptions options_;
   std::unique_ptr<Optimizer> global_, local_;
 };

@@ -203,7 +203,7 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
       peak.push_back(r->peak_nm);
       problems.insert(r->problem());
       s.successes += r->success;
-      s.errors += r->status == "backend_error" || r->status == "numerical_failure" || r->status == "invalid_options";
+      s.errors += r->status == "backend_error" || r->status == "numerical_failure";
     }
     s.n = static_cast<int>(c.runs.size());
     s.instances = static_cast<int>(problems.size());

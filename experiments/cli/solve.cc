@@ -39,26 +39,46 @@ void AddSolveCommand(CLI::App& app) {
   cmd->add_option("case", args->case_file, "case file (TOML)")->required();
   cmd->add_option("--optimizer", args->optimizer, "registered optimizer (see `pendubench optimizers`)");
   cmd->add_option("--set", args->sets, "optimizer option key=value (repeatable)");
-  cmd->add_option("--seed", args->seed, "random seed");
+  cmd->add_option("--seed", args->seed, "random seed; a method that takes a start begins at the seeded uniform point of the box, as `run` does");
   cmd->add_option("--budget", args->budget, "rollout cost budget (Jacobians count n + 1); 0 = none")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--wall", args->wall_s, "wall-time budget in s; 0 = none")->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", args->threads, "threads for population evaluation")->check(CLI::Range(1, 256));
-  cmd->add_option("--start", args->start, "starting point for local methods (free parameters, comma-separated)");
+  cmd->add_option("--start", args->start,
+                  "starting point for methods that take one (theta, comma-separated, inside the box); refused by the others");
   cmd->add_option("--out", args->out, "folder for solution.toml, report.json and trajectory.csv");
   cmd->add_flag("--json", args->json, "print the result as one JSON object");
+  cmd->footer(
+      "theta: the case's free controller parameters in the order w, A1..AD, phi1..phiD, fixed ones left out\n"
+      "(the paper's layout, D = 4 with phi1 = 0: w, A1, A2, A3, A4, phi2, phi3, phi4; `simulate --json`\n"
+      "names them for a case). Start: --start if given, else the uniform point of the box drawn from\n"
+      "--seed (DrawUniformStart), the same point `run` gives that seed. Budget: --budget 200000 rollouts\n"
+      "by default (a Jacobian counts n + 1), --wall none.");
   cmd->callback([args] {
     const Case c = LoadCase(args->case_file);
     const SteeringProblem problem(c);
     const std::unique_ptr<Optimizer> optimizer = MakeOptimizer(args->optimizer, ParseSets(args->sets));
     if (args->budget == 0 && args->wall_s == 0)
       throw std::invalid_argument("solve: give a --budget or a --wall limit (both 0 would never stop)");
+    const Budget budget{args->budget, args->wall_s, c.eps0};
+    optimizer->CheckSetup(problem, budget);  // set-up errors exit 2 before any work
     RunContext run;
     run.seed = args->seed;
-    if (!args->start.empty()) run.start = ParseThetaList(args->start, c.layout);
+    if (!args->start.empty()) {
+      if (!optimizer->takes_start())
+        throw std::invalid_argument("--start: " + args->optimizer +
+                                    " samples the box and takes no start (methods that take one are marked "
+                                    "'takes a start' by `pendubench optimizers`)");
+      run.start = ParseThetaList(args->start, c.layout, "--start");
+      try {
+        ValidateStart(problem, *run.start);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument("--" + std::string(e.what()));
+      }
+    }
     ThreadPool pool(args->threads);
-    Objective objective(problem, Budget{args->budget, args->wall_s, c.eps0}, &pool);
-    const Result result = optimizer->Minimize(objective, run);
+    Objective objective(problem, budget, &pool);
+    const Result result = optimizer->Run(objective, run);
     if (!args->out.empty() && !result.theta.empty()) {
       namespace fs = std::filesystem;
       const fs::path dir(args->out);
@@ -83,7 +103,7 @@ void AddOptimizersCommand(CLI::App& app) {
     for (const OptimizerInfo& o : RegisteredOptimizers()) {
       std::cout << o.name << "  [" << o.family << "]  " << o.description << "\n    needs: bounds "
                 << (o.needs_bounds ? "yes" : "no") << ", gradient " << (o.uses_gradient ? "yes" : "no")
-                << ", constraints " << (o.uses_constraints ? "yes" : "no") << (o.local ? ", local (uses --start)" : "")
+                << ", constraints " << (o.uses_constraints ? "yes" : "no") << (o.local ? ", takes a start" : "")
                 << (o.serial_only ? ", one solve at a time per process" : "") << "\n";
       for (const OptionDoc& d : o.options)
         std::cout << "    " << d.name << " (" << d.type << ", default " << d.default_value << "): " << d.help << "\n";

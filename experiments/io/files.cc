@@ -143,7 +143,7 @@ std::vector<double> ReadSolutionTheta(const std::string& path, const ControllerL
   }
 }
 
-std::vector<double> ParseThetaList(const std::string& text, const ControllerLayout& layout) {
+std::vector<double> ParseThetaList(const std::string& text, const ControllerLayout& layout, const std::string& flag) {
   std::vector<double> theta;
   std::stringstream s(text);
   std::string item;
@@ -157,13 +157,13 @@ std::vector<double> ParseThetaList(const std::string& text, const ControllerLayo
     }
     while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) ++used;
     if (used == 0 || used != item.size() || !std::isfinite(v))
-      throw std::invalid_argument("--theta: '" + item + "' is not a finite number");
+      throw std::invalid_argument(flag + ": '" + item + "' is not a finite number");
     theta.push_back(v);
   }
   if (static_cast<int>(theta.size()) != layout.num_free()) {
     std::string names;
     for (const auto& n : layout.free_names()) names += (names.empty() ? "" : ",") + n;
-    throw std::invalid_argument("--theta: expected " + std::to_string(layout.num_free()) + " values (" + names +
+    throw std::invalid_argument(flag + ": expected " + std::to_string(layout.num_free()) + " values (" + names +
                                 "), got " + std::to_string(theta.size()));
   }
   return theta;

@@ -33,8 +33,9 @@ std::string SolutionToml(const Case& c, const std::string& optimizer, uint64_t s
 // Reads [theta] of a solution file; fixed parameters may be omitted or must equal the case's.
 // Throws std::invalid_argument naming the file and key.
 std::vector<double> ReadSolutionTheta(const std::string& path, const ControllerLayout& layout);
-// Parses "4.57,3.81,..." into the free parameters in the layout's order.
-std::vector<double> ParseThetaList(const std::string& text, const ControllerLayout& layout);
+// Parses "4.57,3.81,..." into the free parameters in the layout's order; errors name `flag`.
+std::vector<double> ParseThetaList(const std::string& text, const ControllerLayout& layout,
+                                   const std::string& flag = "--theta");
 
 // theta as a JSON object keyed by parameter name, fixed ones included.
 nlohmann::json ThetaJson(const ControllerLayout& layout, std::span<const double> theta);

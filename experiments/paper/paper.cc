@@ -135,7 +135,7 @@ void Solve(Run* run) {
     Objective objective(*run->problem, Budget{run->setting->budget, 0, run->problem->problem_case().eps0}, nullptr);
     RunContext ctx;
     ctx.seed = run->seed;
-    run->result = pso->Minimize(objective, ctx);
+    run->result = pso->Run(objective, ctx);
     objective.CloseTrace();
     run->trace = objective.trace();
   } catch (const std::exception& e) {
@@ -168,7 +168,7 @@ Result Refine(const SteeringProblem& problem, const std::vector<double>& start) 
   Objective objective(problem, Budget{20000, 0, 0}, nullptr);
   RunContext run;
   run.start = start;
-  return MakeOptimizer("ceres.lm", {})->Minimize(objective, run);
+  return MakeOptimizer("ceres.lm", {})->Run(objective, run);
 }
 
 // The largest |q - qd| over the samples from tf on.

@@ -135,7 +135,7 @@ std::string OneLine(std::string s) {
 }
 
 bool IsError(const std::string& status) {
-  return status == "backend_error" || status == "numerical_failure" || status == "invalid_options";
+  return status == "backend_error" || status == "numerical_failure";
 }
 
 // Progress on stderr: a redrawn bar on a terminal, a plain line every 10% or 10 s otherwise.
@@ -217,17 +217,10 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
     const SteeringProblem problem(c);
     const std::unique_ptr<Optimizer> optimizer = MakeOptimizer(var.optimizer, var.options);
     Objective objective(problem, Budget{suite.max_cost, suite.max_wall_s, c.eps0}, nullptr);
-    RunContext run;
+    RunContext run;  // a method that takes a start gets DrawUniformStart(seed) from the run contract
     run.seed = spec.seed;
-    if (var.random_start) {
-      std::mt19937_64 rng(HashStrings({"start", std::to_string(spec.seed)}));
-      const Bounds b = problem.bounds();
-      std::vector<double> x(b.lower.size());
-      for (size_t j = 0; j < x.size(); ++j) x[j] = b.lower[j] + Uniform01(rng()) * (b.upper[j] - b.lower[j]);
-      run.start = x;
-    }
     const double cpu0 = ThreadCpuSeconds();
-    const Result r = optimizer->Minimize(objective, run);
+    const Result r = optimizer->Run(objective, run);
     objective.CloseTrace();
     const double run_cpu_s = ThreadCpuSeconds() - cpu0;
     status = ToString(r.status);
@@ -303,8 +296,7 @@ nlohmann::json Manifest(const Suite& suite, const RunnerOptions& o, const std::s
   m["instances"] = suite.instances.size();
   m["variants"] = nlohmann::json::array();
   for (const OptimizerVariant& v : suite.variants)
-    m["variants"].push_back({{"label", v.label}, {"optimizer", v.optimizer}, {"options", v.options},
-                             {"start", v.random_start ? "random" : "default"}});
+    m["variants"].push_back({{"label", v.label}, {"optimizer", v.optimizer}, {"options", v.options}});
   m["runs"] = {{"suite_total", total_runs}};
   return m;
 }

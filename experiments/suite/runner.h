@@ -77,7 +77,7 @@ struct SweepOutcome {
   int already_done = 0;    // found complete in runs.csv (resume)
   int finished = 0;        // run now
   int unsuccessful = 0;    // of those, not verified to eps0
-  int errors = 0;          // of those, backend_error / numerical_failure / invalid_options
+  int errors = 0;          // of those, backend_error / numerical_failure
   bool interrupted = false;
   double wall_s = 0;
 };

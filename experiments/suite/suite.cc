@@ -11,6 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/objective.h"
+#include "core/problem.h"
 #include "experiments/io/files.h"
 #include "optimizers/optimizer.h"
 
@@ -251,17 +253,6 @@ std::vector<SuiteInstance> Generate(const Node& g, const std::vector<SuiteInstan
 
 }  // namespace
 
-uint64_t HashStrings(const std::vector<std::string>& parts) {
-  uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a 64
-  for (const std::string& p : parts) {
-    for (unsigned char ch : p) h = (h ^ ch) * 0x100000001b3ULL;
-    h = (h ^ 0x1fU) * 0x100000001b3ULL;  // unit separator: ("ab","c") != ("a","bc")
-  }
-  h += 0x9e3779b97f4a7c15ULL;  // SplitMix64 finaliser
-  h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  h = (h ^ (h >> 27)) * 0x94d049bb133111ebULL;
-  return h ^ (h >> 31);
-}
 
 std::string Sha256Hex(const std::string& bytes) {
   static const uint32_t k[64] = {
@@ -302,6 +293,26 @@ std::string Sha256Hex(const std::string& bytes) {
   for (int i = 0; i < 8; ++i) std::snprintf(out + 8 * i, 9, "%08x", h[i]);
   return std::string(out, 64);
 }
+
+namespace {
+
+// Set-up errors of the run contract, found before any run: every variant's CheckSetup on every
+// instance's problem with the suite's budget (e.g. multiple shooting on a grid with too few steps).
+void CheckSetups(const Suite& s, const Node& root) {
+  const Budget budget{s.max_cost, s.max_wall_s, 0};
+  for (const SuiteInstance& inst : s.instances) {
+    const SteeringProblem problem(inst.problem_case);
+    for (size_t i = 0; i < s.variants.size(); ++i) {
+      try {
+        MakeOptimizer(s.variants[i].optimizer, s.variants[i].options)->CheckSetup(problem, budget);
+      } catch (const std::invalid_argument& e) {
+        root.Fail("optimizers", "'" + s.variants[i].label + "' cannot run on '" + inst.problem_case.name + "': " + e.what());
+      }
+    }
+  }
+}
+
+}  // namespace
 
 Suite LoadSuite(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -384,7 +395,9 @@ Suite LoadSuite(const std::string& path) {
     if (v.optimizer.empty()) o.Fail("name", "missing; required: a registered optimizer (see `pendubench optimizers`)");
     v.label = o.Has("label") ? o.Id("label") : v.optimizer;
     if (!labels.insert(v.label).second) o.Fail("label", "\"" + v.label + "\" appears twice; labels must be unique");
-    v.random_start = o.Choice("start", {"default", "random"}, "default") == "random";
+    // Every method that takes a start gets the run's seeded uniform point (DrawUniformStart), as
+    // `solve --seed` does; "random" is the one value, accepted so that older suite files load.
+    o.Choice("start", {"random"}, "random");
     if (const auto opts = o.OptTable("options")) {
       for (const auto& [key, node] : opts->table()) {
         const std::string text = OptionText(node);
@@ -406,6 +419,7 @@ Suite LoadSuite(const std::string& path) {
     s.variants.push_back(std::move(v));
   }
   if (s.variants.empty()) root.Fail("optimizers", "the suite has no optimizer: give [[optimizers]] entries");
+  CheckSetups(s, root);
 
   double eps_min = 1e300;
   for (const SuiteInstance& inst : s.instances) eps_min = std::min(eps_min, inst.problem_case.eps0);

@@ -24,8 +24,9 @@
 //       model_variation: relative = 0.1: each of a1, a2, a3 times 1 + relative (2u - 1), redrawn
 //                        until a1 a2 > a3^2
 //   [[optimizers]]                 label (unique id), name (a registered optimizer), options = { ... }
-//                                  (checked by the optimizer's factory), start = "default" | "random"
-//                                  (random: a uniform point of the box from the run's seed, for local methods)
+//                                  (checked by the optimizer's factory and, for every case, by its
+//                                  set-up check); start = "random" (optional, the only value: a method
+//                                  that takes a start gets the seeded uniform point of the box)
 #pragma once
 
 #include <cstdint>
@@ -35,6 +36,7 @@
 #include <vector>
 
 #include "core/case.h"
+#include "core/random.h"
 #include "optimizers/options.h"
 
 namespace pendubench {
@@ -51,7 +53,6 @@ struct OptimizerVariant {
   std::string label;      // unique in the suite; enters the seed
   std::string optimizer;  // registered name
   OptionMap options;
-  bool random_start = false;  // pass a uniform point of the box as RunContext::start
   bool serial_only = false;   // from the registry: at most one such run at a time per process
 };
 
@@ -75,8 +76,6 @@ struct Suite {
 // Reads, hashes and validates a suite file. Throws std::invalid_argument ("FILE: key: ...").
 Suite LoadSuite(const std::string& path);
 
-// FNV-1a 64 over the bytes, then the SplitMix64 finaliser: stable across platforms.
-uint64_t HashStrings(const std::vector<std::string>& parts);
 // SHA-256 of bytes as 64 lowercase hex digits.
 std::string Sha256Hex(const std::string& bytes);
 

@@ -22,7 +22,7 @@ TEST_P(CeresTest, SolvesSmoothProblemsInsideTheBox) {
   for (const Problem* p : {static_cast<const Problem*>(&sphere), static_cast<const Problem*>(&rosenbrock)}) {
     const RecordingProblem recorded(*p);
     Objective objective(recorded, Budget{2000, 0, p->eps0()});
-    const Result r = MakeOptimizer(GetParam(), {})->Minimize(objective, RunContext{});
+    const Result r = MakeOptimizer(GetParam(), {})->Run(objective, RunContext{});
     EXPECT_TRUE(r.success) << GetParam() << ": " << r.BriefReport();
     EXPECT_EQ(r.status, Status::kTargetReached) << r.message;
     EXPECT_EQ(recorded.violations(), 0);
@@ -34,7 +34,7 @@ TEST_P(CeresTest, SolvesSmoothProblemsInsideTheBox) {
 TEST_P(CeresTest, ConvergesWithoutTargetAndReportsCeresTermination) {
   const testing::Rosenbrock rosenbrock;
   Objective objective(rosenbrock, Budget{5000, 0, 0});  // no target: Ceres' own test must stop it
-  const Result r = MakeOptimizer(GetParam(), {})->Minimize(objective, RunContext{});
+  const Result r = MakeOptimizer(GetParam(), {})->Run(objective, RunContext{});
   EXPECT_EQ(r.status, Status::kConverged) << r.message;
   EXPECT_EQ(r.backend_code, 0);  // ceres::CONVERGENCE
   EXPECT_LT(r.ft, 1e-20);
@@ -44,7 +44,7 @@ TEST_P(CeresTest, ConvergesWithoutTargetAndReportsCeresTermination) {
 TEST_P(CeresTest, IterationLimitIsStalled) {
   const testing::Rosenbrock rosenbrock;
   Objective objective(rosenbrock, Budget{5000, 0, 0});
-  const Result r = MakeOptimizer(GetParam(), {{"max_num_iterations", "2"}})->Minimize(objective, RunContext{});
+  const Result r = MakeOptimizer(GetParam(), {{"max_num_iterations", "2"}})->Run(objective, RunContext{});
   EXPECT_EQ(r.status, Status::kStalled) << r.message;
   EXPECT_EQ(r.backend_code, 1);  // ceres::NO_CONVERGENCE
 }
@@ -56,7 +56,7 @@ TEST_P(CeresTest, BudgetOvershootIsAtMostOneJacobian) {
     Objective objective(problem, Budget{budget, 0, problem.eps0()});
     RunContext run;
     run.verify = false;
-    const Result r = optimizer->Minimize(objective, run);
+    const Result r = optimizer->Run(objective, run);
     EXPECT_EQ(r.status, Status::kBudgetExhausted) << budget;
     EXPECT_GE(r.cost, budget);
     EXPECT_LE(r.cost, budget + optimizer->MaxBatchCost(problem.num_parameters())) << budget;
@@ -66,7 +66,7 @@ TEST_P(CeresTest, BudgetOvershootIsAtMostOneJacobian) {
 TEST_P(CeresTest, NanProblemGivesNumericalFailure) {
   const testing::NanProblem nan;
   Objective objective(nan, Budget{1000, 0, nan.eps0()});
-  const Result r = MakeOptimizer(GetParam(), {})->Minimize(objective, RunContext{});
+  const Result r = MakeOptimizer(GetParam(), {})->Run(objective, RunContext{});
   EXPECT_EQ(r.status, Status::kNumericalFailure) << r.message;
   EXPECT_FALSE(r.success);
 }
@@ -88,7 +88,7 @@ TEST_P(CeresTest, RefinesPrintedCaseASolutionToEps0) {
   RunContext run;
   run.start = testing::PaperThetaCaseA();
   Objective a(recorded, Budget{20000, 0, problem.eps0()});
-  const Result r = MakeOptimizer(GetParam(), {})->Minimize(a, run);
+  const Result r = MakeOptimizer(GetParam(), {})->Run(a, run);
   EXPECT_TRUE(r.success) << r.BriefReport();
   EXPECT_LE(r.verified.ft, 1e-10);
   EXPECT_LE(r.cost, 20000);
@@ -99,7 +99,7 @@ TEST_P(CeresTest, RefinesPrintedCaseASolutionToEps0) {
   EXPECT_LT(std::abs(r.theta[4]), 0.05);
   // Same seed, same result (Ceres is deterministic single-threaded).
   Objective b(problem, Budget{20000, 0, problem.eps0()});
-  const Result again = MakeOptimizer(GetParam(), {})->Minimize(b, run);
+  const Result again = MakeOptimizer(GetParam(), {})->Run(b, run);
   EXPECT_EQ(again.theta, r.theta);
   EXPECT_EQ(again.cost, r.cost);
 }

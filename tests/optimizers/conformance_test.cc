@@ -44,9 +44,9 @@ struct ConformanceSettings {
   int sphere_dimension = 4;        // ShiftedSphere(n)
   double sphere_tolerance = 1e-10; // verified ft the sphere check must reach (eps0 of the paper)
   std::string why;                 // the reason for any setting that differs from the defaults
-  // Works only on the Pendubot steering problem (its variables include the model's states): the
-  // generic problems must be refused with kInvalidOptions (checked), and the bounds, budget and
-  // determinism checks run on Case A instead; the solving check is GradientConformance's.
+  // Needs a capability the generic problems lack (shooting segments): they must be refused at set-up
+  // (checked), and the bounds, budget and determinism checks run on Case A instead; the solving
+  // check is GradientConformance's.
   bool steering_only = false;
 };
 
@@ -64,8 +64,8 @@ const std::map<std::string, ConformanceSettings>& SettingsTable() {
                          "ESCH with NLopt's default population reaches 1e-3 at 20000 and 1e-5 at 50000: it "
                          "must make 3 decades of progress from the box (ft ~ 30), not reach eps0"}},
       {"ipopt.multiple_shooting", {{}, 20000, 4, 1e-10,
-                                   "multiple shooting's variables are segment start states of the Pendubot: "
-                                   "it refuses other problems",
+                                   "multiple shooting needs a problem that offers shooting segments "
+                                   "(Problem::segments): it refuses the others at set-up",
                                    true}},
   };
   return *table;
@@ -87,7 +87,7 @@ std::vector<std::string> AllNames() {
 std::vector<std::string> GradientNames() {
   std::vector<std::string> names;
   for (const OptimizerInfo& info : RegisteredOptimizers())
-    if (info.uses_gradient) names.push_back(info.name);
+    if (info.uses_gradient && info.local) names.push_back(info.name);  // those that take the start
   return names;
 }
 
@@ -108,18 +108,24 @@ Outcome Solve(const std::string& name, const Problem& problem, Budget budget, ui
   Objective objective(problem, budget, pool);
   RunContext run;
   run.seed = seed;
-  return {optimizer->Minimize(objective, run), optimizer->MaxBatchCost(problem.num_parameters())};
+  return {optimizer->Run(objective, run), optimizer->MaxBatchCost(problem.num_parameters())};
 }
 
 class Conformance : public ::testing::TestWithParam<std::string> {};
 
-// A steering-only optimizer on a generic problem: refused at once, with a message, at no cost.
+// A steering-only optimizer on a generic problem: a set-up error (thrown by the run contract, with a
+// message), at no cost; never a run status.
 void ExpectRefusesGenericProblem(const std::string& name, const Problem& problem) {
-  const Outcome run = Solve(name, problem, Budget{1000, 0, 0}, 1);
-  EXPECT_EQ(run.result.status, Status::kInvalidOptions) << run.result.message;
-  EXPECT_FALSE(run.result.message.empty());
-  EXPECT_EQ(run.result.cost, 0);
-  EXPECT_FALSE(run.result.success);
+  const std::unique_ptr<Optimizer> optimizer = MakeOptimizer(name, SettingsFor(name).options);
+  EXPECT_THROW(optimizer->CheckSetup(problem, Budget{1000, 0, 0}), OptionError);
+  Objective objective(problem, Budget{1000, 0, 0});
+  try {
+    optimizer->Run(objective, RunContext{});
+    ADD_FAILURE() << name << " ran on a problem it cannot take";
+  } catch (const OptionError& e) {
+    EXPECT_FALSE(std::string(e.what()).empty());
+  }
+  EXPECT_EQ(objective.cost(), 0);
 }
 
 const SteeringProblem& CaseAProblem() {
@@ -144,7 +150,6 @@ TEST_P(Conformance, StaysInBoundsAndBudgetAndSetsStatus) {
       EXPECT_LE(run.result.theta[j], box.upper[j]) << j;
     }
     EXPECT_LE(run.result.cost, budget.max_cost + run.max_batch_cost) << "MaxBatchCost " << run.max_batch_cost;
-    EXPECT_NE(run.result.status, Status::kInvalidOptions) << run.result.message;
     EXPECT_NE(run.result.status, Status::kBackendError) << run.result.message;
     EXPECT_FALSE(run.result.message.empty());
     return;
@@ -156,10 +161,38 @@ TEST_P(Conformance, StaysInBoundsAndBudgetAndSetsStatus) {
   EXPECT_GT(problem.points(), 0);
   EXPECT_EQ(problem.violations(), 0) << "first point outside the box: " << problem.first_violation();
   EXPECT_LE(run.result.cost, budget.max_cost + run.max_batch_cost) << "MaxBatchCost " << run.max_batch_cost;
-  EXPECT_NE(run.result.status, Status::kInvalidOptions);
   EXPECT_NE(run.result.status, Status::kBackendError) << run.result.message;
   EXPECT_FALSE(run.result.message.empty());
   EXPECT_FALSE(run.result.theta.empty());
+}
+
+// (8) the start rule of the run contract, the same for every backend: a method that takes a start
+// and is given none begins at DrawUniformStart(seed) (its first evaluated point for a local
+// method); a start outside the box, of the wrong size, or given to a method that takes none is
+// refused before any evaluation; the registry's `local` says the same as takes_start().
+TEST_P(Conformance, FollowsTheStartRule) {
+  const std::unique_ptr<Optimizer> optimizer = MakeOptimizer(GetParam(), SettingsFor(GetParam()).options);
+  EXPECT_EQ(FindOptimizer(GetParam()).local, optimizer->takes_start());
+  const Rosenbrock rosenbrock;
+  const Problem& problem = SettingsFor(GetParam()).steering_only ? static_cast<const Problem&>(CaseAProblem())
+                                                                 : static_cast<const Problem&>(rosenbrock);
+  const Bounds box = problem.bounds();
+  std::vector<double> outside = box.lower;
+  outside[0] = box.lower[0] - 1;
+  for (const std::vector<double>& bad : {outside, std::vector<double>(problem.num_parameters() + 1, 0.0)}) {
+    Objective objective(problem, Budget{100, 0, 0});
+    RunContext run;
+    run.start = bad;
+    EXPECT_THROW(optimizer->Run(objective, run), std::invalid_argument);
+    EXPECT_EQ(objective.cost(), 0);
+  }
+  if (!optimizer->takes_start()) {
+    Objective objective(problem, Budget{100, 0, 0});
+    RunContext run;
+    run.start = box.lower;
+    EXPECT_THROW(optimizer->Run(objective, run), std::invalid_argument);
+    EXPECT_EQ(objective.cost(), 0);
+  }
 }
 
 // (3) same seed, same Result, bit for bit, serial and on two threads.
@@ -189,6 +222,10 @@ TEST_P(Conformance, SameSeedGivesBitIdenticalResult) {
 // (5) failing everywhere: a status, no exception, no success.
 TEST_P(Conformance, NanProblemYieldsStatus) {
   const NanProblem nan;
+  if (SettingsFor(GetParam()).steering_only) {
+    ExpectRefusesGenericProblem(GetParam(), nan);
+    return;
+  }
   Budget budget;
   budget.max_cost = 500;
   Result r;
@@ -239,7 +276,7 @@ TEST_P(Conformance, SolvesShiftedSphere) {
 
 INSTANTIATE_TEST_SUITE_P(Registered, Conformance, ::testing::ValuesIn(AllNames()), TestName);
 
-// (8) gradient-based methods reach eps0 on Case A from the printed solution (eq. 24), verified by
+// (9) gradient-based methods that take a start reach eps0 on Case A from the printed solution (eq. 24), verified by
 // CVODES. CaseAStart below checks that this start is in reach of a plain local least-squares method.
 class GradientConformance : public ::testing::TestWithParam<std::string> {};
 
@@ -253,7 +290,7 @@ TEST_P(GradientConformance, ReachesEps0OnCaseAFromPrintedSolution) {
   RunContext run;
   run.seed = 1;
   run.start = testing::PaperThetaCaseA();
-  const Result r = optimizer->Minimize(objective, run);
+  const Result r = optimizer->Run(objective, run);
   EXPECT_TRUE(r.success) << r.BriefReport();
   EXPECT_LE(r.verified.ft, problem.eps0()) << r.verified.integrator;
 }

@@ -26,7 +26,7 @@ Result SolveCaseA(const OptionMap& options, long budget = 20000) {
   RunContext run;
   run.start = testing::PaperThetaCaseA();
   Objective objective(problem, Budget{budget, 0, problem.eps0()});
-  return MakeOptimizer("ipopt.shooting", options)->Minimize(objective, run);
+  return MakeOptimizer("ipopt.shooting", options)->Run(objective, run);
 }
 
 TEST(Ipopt, FeasibilityReachesEps0OnCaseAInsideTheBox) {
@@ -35,7 +35,7 @@ TEST(Ipopt, FeasibilityReachesEps0OnCaseAInsideTheBox) {
   RunContext run;
   run.start = testing::PaperThetaCaseA();
   Objective objective(recorded, Budget{20000, 0, problem.eps0()});
-  const Result r = MakeOptimizer("ipopt.shooting", {})->Minimize(objective, run);
+  const Result r = MakeOptimizer("ipopt.shooting", {})->Run(objective, run);
   EXPECT_TRUE(r.success) << r.BriefReport();
   EXPECT_EQ(r.status, Status::kTargetReached);
   EXPECT_EQ(recorded.violations(), 0);
@@ -69,22 +69,21 @@ TEST(Ipopt, TimeObjectiveReturnsAStatusAndTheBestPoint) {
 TEST(Ipopt, EffortNeedsTheSteeringProblem) {
   const testing::ShiftedSphere sphere(4);
   Objective objective(sphere, Budget{1000, 0, sphere.eps0()});
-  const Result r = MakeOptimizer("ipopt.shooting", {{"objective", "effort"}})->Minimize(objective, RunContext{});
-  EXPECT_EQ(r.status, Status::kInvalidOptions);
-  EXPECT_EQ(r.cost, 0);
+  EXPECT_THROW(MakeOptimizer("ipopt.shooting", {{"objective", "effort"}})->Run(objective, RunContext{}), OptionError);
+  EXPECT_EQ(objective.cost(), 0);
 }
 
 TEST(Ipopt, SolvesSphereAndFailsCleanlyOnNan) {
   const testing::ShiftedSphere sphere(4);
   const RecordingProblem recorded(sphere);
   Objective a(recorded, Budget{2000, 0, sphere.eps0()});
-  const Result r = MakeOptimizer("ipopt.shooting", {})->Minimize(a, RunContext{});
+  const Result r = MakeOptimizer("ipopt.shooting", {})->Run(a, RunContext{});
   EXPECT_TRUE(r.success) << r.BriefReport();
   EXPECT_EQ(recorded.violations(), 0);
 
   const testing::NanProblem nan;
   Objective b(nan, Budget{2000, 0, nan.eps0()});
-  const Result failed = MakeOptimizer("ipopt.shooting", {})->Minimize(b, RunContext{});
+  const Result failed = MakeOptimizer("ipopt.shooting", {})->Run(b, RunContext{});
   EXPECT_FALSE(failed.success);
   EXPECT_TRUE(failed.status == Status::kNumericalFailure || failed.status == Status::kStalled)
       << ToString(failed.status) << " " << failed.backend_reason;
@@ -97,7 +96,7 @@ TEST(Ipopt, BudgetOvershootIsBounded) {
     Objective objective(problem, Budget{budget, 0, problem.eps0()});
     RunContext run;
     run.verify = false;
-    const Result r = optimizer->Minimize(objective, run);
+    const Result r = optimizer->Run(objective, run);
     EXPECT_EQ(r.status, Status::kBudgetExhausted) << budget << " " << r.message;
     EXPECT_LE(r.cost, budget + optimizer->MaxBatchCost(problem.num_parameters())) << budget;
   }
@@ -121,7 +120,7 @@ TEST(Ipopt, ConcurrentSolvesAreSerialisedAndAgree) {
   const testing::Rosenbrock rosenbrock;
   auto solve = [&] {
     Objective objective(rosenbrock, Budget{3000, 0, 0});
-    return MakeOptimizer("ipopt.shooting", {})->Minimize(objective, RunContext{});
+    return MakeOptimizer("ipopt.shooting", {})->Run(objective, RunContext{});
   };
   const Result alone = solve();
   Result r1, r2;
@@ -196,13 +195,20 @@ TEST(Segments, JacobianMatchesCentralDifferences) {
   }
 }
 
+const SteeringProblem& CaseA() {
+  static const SteeringProblem problem(testing::LoadNamedCase("case_a"));
+  return problem;
+}
+
+std::vector<double> Midpoint() { return CaseA().layout().midpoint(); }
+
 Result SolveCaseAMultipleShooting(const OptionMap& options, std::optional<std::vector<double>> start,
                                   long budget = 20000) {
-  static const SteeringProblem problem(testing::LoadNamedCase("case_a"));
+  const SteeringProblem& problem = CaseA();
   RunContext run;
   run.start = std::move(start);
   Objective objective(problem, Budget{budget, 0, problem.eps0()});
-  return MakeOptimizer("ipopt.multiple_shooting", options)->Minimize(objective, run);
+  return MakeOptimizer("ipopt.multiple_shooting", options)->Run(objective, run);
 }
 
 TEST(IpoptMultipleShooting, ReachesEps0OnCaseAFromPrintedSolution) {
@@ -218,7 +224,7 @@ TEST(IpoptMultipleShooting, ReachesEps0OnCaseAFromPrintedSolution) {
 // point (verified ft 1.25e-3); multiple shooting's segment states give it a path to eps0 (about
 // 1000 of the 20000 allowed with 4 segments).
 TEST(IpoptMultipleShooting, ReachesEps0OnCaseAFromTheMidpoint) {
-  const Result r = SolveCaseAMultipleShooting({}, std::nullopt);
+  const Result r = SolveCaseAMultipleShooting({}, Midpoint());
   EXPECT_TRUE(r.success) << r.BriefReport();
   EXPECT_EQ(r.status, Status::kTargetReached) << r.message;
   EXPECT_LE(r.cost, 20000);
@@ -227,7 +233,7 @@ TEST(IpoptMultipleShooting, ReachesEps0OnCaseAFromTheMidpoint) {
 TEST(IpoptMultipleShooting, BudgetOvershootIsBoundedAndOptionsAreChecked) {
   const auto optimizer = MakeOptimizer("ipopt.multiple_shooting", {});
   for (long budget : {1L, 15L, 60L}) {
-    const Result r = SolveCaseAMultipleShooting({}, std::nullopt, budget);  // midpoint: needs ~1000
+    const Result r = SolveCaseAMultipleShooting({}, Midpoint(), budget);  // needs ~1000
     EXPECT_EQ(r.status, Status::kBudgetExhausted) << budget << " " << r.message;
     EXPECT_LE(r.cost, budget + optimizer->MaxBatchCost(8)) << budget;
     EXPECT_FALSE(r.theta.empty());
@@ -237,9 +243,13 @@ TEST(IpoptMultipleShooting, BudgetOvershootIsBoundedAndOptionsAreChecked) {
   coarse.integrator.steps = 40;  // fewer steps than segments
   const SteeringProblem problem(coarse);
   Objective objective(problem, Budget{1000, 0, problem.eps0()});
-  const Result r = MakeOptimizer("ipopt.multiple_shooting", {{"segments", "64"}})->Minimize(objective, RunContext{});
-  EXPECT_EQ(r.status, Status::kInvalidOptions);
-  EXPECT_NE(r.message.find("segments"), std::string::npos) << r.message;
+  try {
+    MakeOptimizer("ipopt.multiple_shooting", {{"segments", "64"}})->Run(objective, RunContext{});
+    ADD_FAILURE() << "64 segments accepted on 40 steps";
+  } catch (const OptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("segments"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(objective.cost(), 0);
   EXPECT_TRUE(FindOptimizer("ipopt.multiple_shooting").serial_only);
 }
 

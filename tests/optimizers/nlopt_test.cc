@@ -31,7 +31,7 @@ Result Solve(const std::string& name, const Problem& p, Budget budget, uint64_t 
   RunContext run;
   run.seed = seed;
   run.start = std::move(start);
-  return MakeOptimizer(name, options)->Minimize(objective, run);
+  return MakeOptimizer(name, options)->Run(objective, run);
 }
 
 TEST(Nlopt, RegistersEveryAlgorithmWithWhatItNeeds) {
@@ -190,18 +190,28 @@ TEST(Nlopt, MapsNloptStopReasons) {
   EXPECT_EQ(sub.status, Status::kBudgetExhausted) << sub.message;
 }
 
+// Set-up errors are thrown by the run contract before any evaluation, never a run status.
 TEST(Nlopt, RefusesABadStartOrPopulationBeforeEvaluating) {
   const testing::ShiftedSphere sphere(4);
-  const Result size = Solve("nlopt.ln_bobyqa", sphere, Budget{100, 0, 0}, 1, {}, std::vector<double>{0, 0});
-  EXPECT_EQ(size.status, Status::kInvalidOptions);
-  EXPECT_NE(size.message.find("start"), std::string::npos);
-  const Result outside =
-      Solve("nlopt.ld_lbfgs", sphere, Budget{100, 0, 0}, 1, {}, std::vector<double>{0, 0, 9, 0});
-  EXPECT_EQ(outside.status, Status::kInvalidOptions);
-  const Result population = Solve("nlopt.gn_crs2_lm", sphere, Budget{100, 0, 0}, 1, {{"population", "3"}});
-  EXPECT_EQ(population.status, Status::kInvalidOptions);
-  EXPECT_NE(population.message.find("population"), std::string::npos);
-  for (const Result* r : {&size, &outside, &population}) EXPECT_EQ(r->cost, 0);
+  auto refused = [&](const std::string& name, OptionMap options, std::optional<std::vector<double>> start) {
+    Objective objective(sphere, Budget{100, 0, 0});
+    RunContext run;
+    run.start = std::move(start);
+    try {
+      MakeOptimizer(name, options)->Run(objective, run);
+      ADD_FAILURE() << name << " accepted the run";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(objective.cost(), 0) << name;
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(refused("nlopt.ln_bobyqa", {}, std::vector<double>{0, 0}).find("2 values given"), std::string::npos);
+  const std::string outside = refused("nlopt.ld_lbfgs", {}, std::vector<double>{0, 0, 9, 0});
+  EXPECT_NE(outside.find("x3 = 9 lies outside its bounds"), std::string::npos) << outside;
+  EXPECT_NE(refused("nlopt.gn_crs2_lm", {{"population", "3"}}, std::nullopt).find("population"), std::string::npos);
+  EXPECT_NE(refused("nlopt.gn_direct_l", {}, std::vector<double>{0, 0, 0, 0}).find("takes no start"),
+            std::string::npos);
 }
 
 TEST(Nlopt, MlslWithAGradientSubsolverSolvesTheSphere) {

@@ -174,14 +174,14 @@ TEST(PagmoAdapter, GenerationAndStallLimitsGiveStalled) {
   budget.max_cost = 100000;
   Objective objective(sphere, budget);
   const Result r = MakeOptimizer("pagmo.de", {{"population_size", "10"}, {"max_generations", "7"}})
-                       ->Minimize(objective, RunContext{});
+                       ->Run(objective, RunContext{});
   EXPECT_EQ(r.status, Status::kStalled);
   EXPECT_EQ(r.rollouts, 10 + 7 * 10);  // the initial population, then one population per generation
 
   const ConstantProblem flat;
   Objective flat_objective(flat, budget);
   const Result s = MakeOptimizer("pagmo.cmaes", {{"population_size", "10"}, {"stall_generations", "3"}})
-                       ->Minimize(flat_objective, RunContext{});
+                       ->Run(flat_objective, RunContext{});
   EXPECT_EQ(s.status, Status::kStalled) << s.message;
   EXPECT_EQ(s.message, "no improvement in 3 generations");
   EXPECT_EQ(s.rollouts, 10 + 3 * 10);
@@ -194,7 +194,7 @@ TEST(PagmoAdapter, PsoSingleCallHonoursGenerationAndStallLimits) {
   budget.max_cost = 100000;
   Objective objective(sphere, budget);
   const Result r = MakeOptimizer("pagmo.pso", {{"population_size", "10"}, {"max_generations", "7"}})
-                       ->Minimize(objective, RunContext{});
+                       ->Run(objective, RunContext{});
   EXPECT_EQ(r.status, Status::kStalled);
   EXPECT_EQ(r.message, "generation limit reached");
   EXPECT_EQ(r.rollouts, 10 + 7 * 10);
@@ -202,7 +202,7 @@ TEST(PagmoAdapter, PsoSingleCallHonoursGenerationAndStallLimits) {
   const ConstantProblem flat;
   Objective flat_objective(flat, budget);
   const Result s = MakeOptimizer("pagmo.pso", {{"population_size", "10"}, {"stall_generations", "3"}})
-                       ->Minimize(flat_objective, RunContext{});
+                       ->Run(flat_objective, RunContext{});
   EXPECT_EQ(s.status, Status::kStalled) << s.message;
   EXPECT_EQ(s.message, "no improvement in 3 generations");
   EXPECT_EQ(s.rollouts, 10 + 3 * 10);
@@ -210,7 +210,7 @@ TEST(PagmoAdapter, PsoSingleCallHonoursGenerationAndStallLimits) {
   Budget small;
   small.max_cost = 55;  // stops inside a generation: no overshoot at all in single-call mode
   Objective small_objective(sphere, small);
-  const Result t = MakeOptimizer("pagmo.pso", {{"population_size", "10"}})->Minimize(small_objective, RunContext{});
+  const Result t = MakeOptimizer("pagmo.pso", {{"population_size", "10"}})->Run(small_objective, RunContext{});
   EXPECT_EQ(t.status, Status::kBudgetExhausted);
   EXPECT_EQ(t.rollouts, 55);
 }
@@ -236,7 +236,7 @@ TEST(PagmoAdapter, PagmoExceptionBecomesBackendError) {
   const InvertedBox problem;
   Objective objective(problem, Budget{1000, 0, 0});
   Result r;
-  ASSERT_NO_THROW(r = MakeOptimizer("pagmo.cmaes", {})->Minimize(objective, RunContext{}));
+  ASSERT_NO_THROW(r = MakeOptimizer("pagmo.cmaes", {})->Run(objective, RunContext{}));
   EXPECT_EQ(r.status, Status::kBackendError);
   EXPECT_NE(r.message.find("pagmo.cmaes: pagmo: "), std::string::npos) << r.message;
   EXPECT_EQ(r.rollouts, 0);

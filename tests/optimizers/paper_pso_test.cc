@@ -22,7 +22,7 @@ Result RunPso(const Problem& f, const OptionMap& options, Budget budget, uint64_
   Objective objective(f, budget, pool);
   RunContext run;
   run.seed = seed;
-  return MakeOptimizer("pso", options)->Minimize(objective, run);
+  return MakeOptimizer("pso", options)->Run(objective, run);
 }
 
 TEST(PaperPso, ReachesTargetOnShiftedSphereWithPaperCoefficients) {

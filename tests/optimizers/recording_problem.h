@@ -40,6 +40,17 @@ class RecordingProblem final : public Problem {
   }
   TerminalReport Verify(std::span<const double> x) const override { return inner_.Verify(x); }
   TerminalReport Evaluate(std::span<const double> x) const override { return inner_.Evaluate(x); }
+  // Capabilities pass through (segment evaluations are not recorded: their theta is checked by the
+  // single-shooting evaluations the method makes too).
+  std::vector<std::string> parameter_names() const override { return inner_.parameter_names(); }
+  std::vector<int> independent_constraints() const override { return inner_.independent_constraints(); }
+  const ShootingSegments* segments() const override { return inner_.segments(); }
+  bool has_effort_and_duration() const override { return inner_.has_effort_and_duration(); }
+  bool duration_is_free() const override { return inner_.duration_is_free(); }
+  double Effort(std::span<const double> x, std::span<double> g) const override { return Check(x), inner_.Effort(x, g); }
+  double Duration(std::span<const double> x, std::span<double> g) const override {
+    return Check(x), inner_.Duration(x, g);
+  }
 
   long points() const { return points_; }
   // Every point evaluated, sorted (the order of a parallel batch is not defined).

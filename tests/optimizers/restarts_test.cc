@@ -39,7 +39,7 @@ TEST(PhaseCostLimit, CapsStopAndClears) {
   const testing::ShiftedSphere sphere(3);
   Objective objective(sphere, Budget{1000, 0, 0});
   objective.set_phase_cost_limit(100);
-  const Result r = MakeOptimizer("pso", {{"swarm_size", "10"}})->Minimize(objective, Quiet(1));
+  const Result r = MakeOptimizer("pso", {{"swarm_size", "10"}})->Run(objective, Quiet(1));
   EXPECT_EQ(r.status, Status::kBudgetExhausted);
   EXPECT_GE(objective.cost(), 100);
   EXPECT_LE(objective.cost(), 110);
@@ -50,36 +50,24 @@ TEST(PhaseCostLimit, CapsStopAndClears) {
   EXPECT_EQ(objective.remaining_cost(), 1000 - objective.cost());
 }
 
-TEST(ObjectiveCharge, CountsWithoutRecording) {
-  const testing::ShiftedSphere sphere(3);
-  Objective objective(sphere, Budget{10, 0, 0});
-  objective.Charge(3, 1);
-  EXPECT_EQ(objective.rollouts(), 3);
-  EXPECT_EQ(objective.derivative_rollouts(), 1);
-  EXPECT_EQ(objective.cost(), 3 + 4);
-  EXPECT_FALSE(objective.has_best());
-  objective.Charge(3, 0);
-  EXPECT_TRUE(objective.Stop());
-}
-
 TEST(Restarts, RunsUntilBudgetFromSeededStartsInsideTheBox) {
   const testing::Rosenbrock rosenbrock;
   const RecordingProblem recorded(rosenbrock);
   // No target and a short inner run: restarts continue until the budget.
   Objective a(recorded, Budget{600, 0, 0});
   const auto optimizer = MakeOptimizer("restarts", {{"local.max_num_iterations", "3"}});
-  const Result r = optimizer->Minimize(a, Seeded(7));
+  const Result r = optimizer->Run(a, Seeded(7));
   EXPECT_EQ(r.status, Status::kBudgetExhausted) << r.message;
   EXPECT_GT(r.backend_code, 5);  // number of runs
   EXPECT_LE(r.cost, 600 + optimizer->MaxBatchCost(2));
   EXPECT_EQ(recorded.violations(), 0);
   // Same seed: identical; another seed: other starts.
   Objective b(rosenbrock, Budget{600, 0, 0});
-  const Result same = optimizer->Minimize(b, Seeded(7));
+  const Result same = optimizer->Run(b, Seeded(7));
   EXPECT_EQ(same.theta, r.theta);
   EXPECT_EQ(same.cost, r.cost);
   Objective c(rosenbrock, Budget{600, 0, 0});
-  const Result other = optimizer->Minimize(c, Seeded(8));
+  const Result other = optimizer->Run(c, Seeded(8));
   EXPECT_NE(other.theta, r.theta);
 }
 
@@ -87,30 +75,32 @@ TEST(Restarts, RestartLimitStallsAndTargetStops) {
   const testing::Rosenbrock rosenbrock;
   Objective a(rosenbrock, Budget{100000, 0, 0});
   const Result limited =
-      MakeOptimizer("restarts", {{"max_restarts", "3"}, {"local.max_num_iterations", "2"}})->Minimize(a, RunContext{});
+      MakeOptimizer("restarts", {{"max_restarts", "3"}, {"local.max_num_iterations", "2"}})->Run(a, RunContext{});
   EXPECT_EQ(limited.status, Status::kStalled);
   EXPECT_EQ(limited.backend_code, 3);
   Objective b(rosenbrock, Budget{100000, 0, rosenbrock.eps0()});
-  const Result solved = MakeOptimizer("restarts", {})->Minimize(b, RunContext{});
+  const Result solved = MakeOptimizer("restarts", {})->Run(b, RunContext{});
   EXPECT_TRUE(solved.success);
   EXPECT_EQ(solved.status, Status::kTargetReached);
 }
 
-TEST(Restarts, FirstStartIsTheGivenStartOnCaseA) {
-  const SteeringProblem problem(testing::LoadNamedCase("case_a"));
-  RunContext run;
-  run.start = testing::PaperThetaCaseA();
-  Objective objective(problem, Budget{20000, 0, problem.eps0()});
-  const Result r = MakeOptimizer("restarts", {})->Minimize(objective, run);
-  EXPECT_TRUE(r.success) << r.BriefReport();
-  EXPECT_EQ(r.backend_code, 1);  // the first run from the printed solution was enough
+// Both draw their own seeded points: a start is refused before any evaluation.
+TEST(Meta, TakeNoStart) {
+  const testing::Rosenbrock rosenbrock;
+  for (const char* name : {"restarts", "hybrid"}) {
+    Objective objective(rosenbrock, Budget{500, 0, 0});
+    RunContext run;
+    run.start = std::vector<double>{0.5, 0.5};
+    EXPECT_THROW(MakeOptimizer(name, {})->Run(objective, run), std::invalid_argument) << name;
+    EXPECT_EQ(objective.cost(), 0) << name;
+  }
 }
 
 TEST(Meta, NanProblemGivesAStatus) {
   const testing::NanProblem nan;
   for (const char* name : {"restarts", "hybrid"}) {
     Objective objective(nan, Budget{500, 0, nan.eps0()});
-    const Result r = MakeOptimizer(name, {})->Minimize(objective, RunContext{});
+    const Result r = MakeOptimizer(name, {})->Run(objective, RunContext{});
     EXPECT_EQ(r.status, Status::kNumericalFailure) << name << ": " << r.message;
     EXPECT_LE(r.cost, 500 + MakeOptimizer(name, {})->MaxBatchCost(3));
   }
@@ -135,7 +125,7 @@ TEST(Hybrid, GlobalPhaseGetsItsShareThenLocalPolishes) {
   const RecordingProblem recorded(rosenbrock);
   Objective objective(recorded, Budget{2000, 0, rosenbrock.eps0()});
   const auto optimizer = MakeOptimizer("hybrid", {{"global_share", "0.25"}, {"global.swarm_size", "10"}});
-  const Result r = optimizer->Minimize(objective, Seeded(3));
+  const Result r = optimizer->Run(objective, Seeded(3));
   EXPECT_TRUE(r.success) << r.BriefReport();
   EXPECT_EQ(recorded.violations(), 0);
   // PSO evaluates one swarm per look at Stop(): the first 500 cost (+ one swarm) are value rollouts.
@@ -144,17 +134,20 @@ TEST(Hybrid, GlobalPhaseGetsItsShareThenLocalPolishes) {
   EXPECT_NE(r.message.find("pso"), std::string::npos);
   EXPECT_NE(r.message.find("ceres.lm"), std::string::npos);
   Objective again(rosenbrock, Budget{2000, 0, rosenbrock.eps0()});
-  EXPECT_EQ(optimizer->Minimize(again, Seeded(3)).theta, r.theta);
+  EXPECT_EQ(optimizer->Run(again, Seeded(3)).theta, r.theta);
 }
 
-TEST(Hybrid, PolishesTheGivenStartOnCaseA) {
-  const SteeringProblem problem(testing::LoadNamedCase("case_a"));
-  RunContext run;
-  run.start = testing::PaperThetaCaseA();
-  Objective objective(problem, Budget{20000, 0, problem.eps0()});
-  const Result r = MakeOptimizer("hybrid", {})->Minimize(objective, run);
-  EXPECT_TRUE(r.success) << r.BriefReport();
-  EXPECT_LE(r.cost, 20000);
+// Without a target nothing ends the polish early: after it converges the local method restarts
+// from seeded points until the budget is spent.
+TEST(Hybrid, SpendsTheWholeBudgetUnlessTheTargetIsReached) {
+  const testing::Rosenbrock rosenbrock;
+  Objective objective(rosenbrock, Budget{3000, 0, 0});
+  const auto optimizer = MakeOptimizer("hybrid", {{"global_share", "0.25"}, {"global.swarm_size", "10"}});
+  const Result r = optimizer->Run(objective, Seeded(4));
+  EXPECT_EQ(r.status, Status::kBudgetExhausted) << r.message;
+  EXPECT_GE(r.cost, 3000);
+  EXPECT_LE(r.cost, 3000 + optimizer->MaxBatchCost(2));
+  EXPECT_NE(r.message.find("restarts of ceres.lm"), std::string::npos) << r.message;
 }
 
 }  // namespace

@@ -281,12 +281,10 @@ TEST(RunnerCli, ResumeRefusesAChangedSuiteOrCaseFile) {
 std::atomic<int> g_serial_now{0}, g_serial_max{0};
 
 class Throwing : public Optimizer {
- public:
-  Result Minimize(Objective&, const RunContext&) const override { throw std::runtime_error("library exploded"); }
+  SearchOutcome Search(Objective&, const RunContext&) const override { throw std::runtime_error("library exploded"); }
 };
 class Serial : public Optimizer {
- public:
-  Result Minimize(Objective& objective, const RunContext& run) const override {
+  SearchOutcome Search(Objective& objective, const RunContext&) const override {
     const int now = ++g_serial_now;
     int seen = g_serial_max.load();
     while (now > seen && !g_serial_max.compare_exchange_weak(seen, now)) {
@@ -297,7 +295,7 @@ class Serial : public Optimizer {
     for (size_t j = 0; j < mid.size(); ++j) mid[j] = 0.5 * (b.lower[j] + b.upper[j]);
     objective.Evaluate(mid);
     --g_serial_now;
-    return FinishRun(objective, run, Status::kStalled, "done", 0, "");
+    return {Status::kStalled, "done"};
   }
 };
 
@@ -305,7 +303,7 @@ void RegisterTestOptimizers() {
   static const bool once = [] {
     OptimizerInfo t;
     t.name = "test.throws";
-    t.description = "throws from Minimize";
+    t.description = "throws from its search";
     t.family = "test";
     RegisterOptimizer(t, [](const OptionMap&) { return std::make_unique<Throwing>(); });
     OptimizerInfo s = t;
@@ -337,7 +335,7 @@ TEST(RunnerInProcess, AnExceptionBecomesABackendErrorRowAndTheSweepGoesOn) {
   const CsvTable t = ReadCsv((d / "out/runs.csv").string());
   ASSERT_EQ(t.rows.size(), 12u);
   EXPECT_EQ(t.rows[0][t.Column("status")], "backend_error");
-  EXPECT_EQ(t.rows[0][t.Column("message")], "exception: library exploded");
+  EXPECT_EQ(t.rows[0][t.Column("message")], "the backend threw: library exploded");
   EXPECT_EQ(t.rows[0][t.Column("success")], "0");
   EXPECT_EQ(t.rows[4][t.Column("status")], "stalled");
   EXPECT_EQ(t.rows[11][t.Column("rollouts")], "40");
