@@ -63,9 +63,9 @@
 //     tf         s, > 0.
 #include "core/case.h"
 
-#include <charconv>
+#include "core/format.h"
+
 #include <cmath>
-#include <fstream>
 #include <functional>
 #include <initializer_list>
 #include <set>
@@ -94,181 +94,15 @@ double Disturbance::At(double t, double started_by_s) const {
 
 namespace {
 
-// Shortest text that reads back to the same double, so messages show what the file said.
-std::string Fmt(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
-  return std::string(buf, r.ptr);
-}
-
-// "got ..." text for a node of the wrong kind or value.
-std::string Describe(const toml::node& n) {
-  switch (n.type()) {
-    case toml::node_type::string: return "string \"" + std::string(n.as_string()->get()) + "\"";
-    case toml::node_type::integer: return "integer " + std::to_string(n.as_integer()->get());
-    case toml::node_type::floating_point: return "float " + Fmt(n.as_floating_point()->get());
-    case toml::node_type::boolean: return n.as_boolean()->get() ? "boolean true" : "boolean false";
-    case toml::node_type::array: return "an array of " + std::to_string(n.as_array()->size());
-    case toml::node_type::table: return "a table";
-    case toml::node_type::date: return "a date";
-    case toml::node_type::time: return "a time";
-    case toml::node_type::date_time: return "a date-time";
-    default: return "nothing";
-  }
-}
-
-std::string Join(const std::vector<std::string>& names) {
-  std::string s;
-  for (size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];
-  return s;
-}
-
-// A number with the constraint that it must meet and a phrase for messages ("a finite number > 0").
-struct Rule {
-  const char* what;
-  std::function<bool(double)> ok;
-};
-const Rule kFinite{"a finite number", [](double v) { return std::isfinite(v); }};
-const Rule kPositive{"a finite number > 0", [](double v) { return std::isfinite(v) && v > 0; }};
-const Rule kNonNegative{"a finite number >= 0", [](double v) { return std::isfinite(v) && v >= 0; }};
-
-// A view of one table of the case file at a dotted path; all reads go through it so every message
-// carries the file and the full key.
-class Table {
- public:
-  Table(const toml::table& t, std::string path, const std::string& source)
-      : t_(t), path_(std::move(path)), source_(source) {}
-
-  std::string Key(std::string_view k) const { return path_.empty() ? std::string(k) : path_ + "." + std::string(k); }
-  [[noreturn]] void Fail(std::string_view k, const std::string& what) const { FailAt(Key(k), what); }
-  [[noreturn]] void FailAt(const std::string& key, const std::string& what) const {
-    throw CaseError(source_ + ": " + key + ": " + what);
-  }
-  const std::string& source() const { return source_; }
-  bool Has(std::string_view k) const { return t_.get(k) != nullptr; }
-  const toml::node* Get(std::string_view k) const { return t_.get(k); }
-  const toml::table& raw() const { return t_; }
-
-  // Every key present must be one of `allowed`.
-  void AllowOnly(const std::vector<std::string>& allowed) const {
-    for (const auto& [k, v] : t_) {
-      const std::string_view name = k.str();
-      bool known = false;
-      for (const auto& a : allowed) known = known || a == name;
-      if (!known) {
-        const std::string where = path_.empty() ? "top-level keys" : "keys in [" + path_ + "]";
-        Fail(name, "unknown key; allowed " + where + ": " + Join(allowed));
-      }
-    }
-  }
-
-  // A number from a node (integers widen), checked against `rule`.
-  double NumberAt(const toml::node& n, const std::string& key, const Rule& rule) const {
-    double v;
-    if (const auto* i = n.as_integer()) {
-      v = static_cast<double>(i->get());
-    } else if (const auto* f = n.as_floating_point()) {
-      v = f->get();
-    } else {
-      FailAt(key, std::string("must be ") + rule.what + ", got " + Describe(n));
-    }
-    if (!rule.ok(v)) FailAt(key, std::string("must be ") + rule.what + ", got " + Fmt(v));
-    return v;
-  }
-
-  std::optional<double> OptNumber(std::string_view k, const Rule& rule) const {
-    const toml::node* n = Get(k);
-    if (!n) return std::nullopt;
-    return NumberAt(*n, Key(k), rule);
-  }
-  double Number(std::string_view k, const Rule& rule) const {
-    if (!Has(k)) Fail(k, std::string("missing; required: ") + rule.what);
-    return *OptNumber(k, rule);
-  }
-  double Number(std::string_view k, const Rule& rule, double fallback) const {
-    return OptNumber(k, rule).value_or(fallback);
-  }
-
-  std::optional<long long> OptInteger(std::string_view k, const std::string& what, long long lo, long long hi) const {
-    const toml::node* n = Get(k);
-    if (!n) return std::nullopt;
-    const auto* i = n->as_integer();
-    if (!i) Fail(k, "must be " + what + ", got " + Describe(*n));
-    if (i->get() < lo || i->get() > hi) Fail(k, "must be " + what + ", got " + std::to_string(i->get()));
-    return i->get();
-  }
-
-  std::optional<std::string> OptString(std::string_view k) const {
-    const toml::node* n = Get(k);
-    if (!n) return std::nullopt;
-    if (!n->is_string()) Fail(k, "must be a string, got " + Describe(*n));
-    return std::string(n->as_string()->get());
-  }
-  // A string that must be one of `choices`.
-  std::optional<std::string> OptChoice(std::string_view k, const std::vector<std::string>& choices) const {
-    const toml::node* n = Get(k);
-    if (!n) return std::nullopt;
-    std::string allowed;
-    for (size_t i = 0; i < choices.size(); ++i) allowed += (i ? " | \"" : "\"") + choices[i] + "\"";
-    if (!n->is_string()) Fail(k, "must be one of " + allowed + ", got " + Describe(*n));
-    const std::string s(n->as_string()->get());
-    for (const auto& c : choices)
-      if (c == s) return s;
-    Fail(k, "must be one of " + allowed + ", got \"" + s + "\"");
-  }
-
-  // An array of numbers; `size` 0 accepts any length. `shape` describes it ("[q1, q2] in rad").
-  std::vector<double> NumbersAt(const toml::node& n, const std::string& key, size_t size, const std::string& shape,
-                                const Rule& element) const {
-    const auto* a = n.as_array();
-    const std::string expect = size ? "an array of " + std::to_string(size) + " numbers " + shape : "an array of numbers " + shape;
-    if (!a) FailAt(key, "must be " + expect + ", got " + Describe(n));
-    if (size && a->size() != size) FailAt(key, "must be " + expect + ", got " + Describe(n));
-    std::vector<double> out;
-    for (size_t i = 0; i < a->size(); ++i) out.push_back(NumberAt(*a->get(i), key + "[" + std::to_string(i) + "]", element));
-    return out;
-  }
-  std::optional<std::vector<double>> OptNumbers(std::string_view k, size_t size, const std::string& shape,
-                                                const Rule& element = kFinite) const {
-    const toml::node* n = Get(k);
-    if (!n) return std::nullopt;
-    return NumbersAt(*n, Key(k), size, shape, element);
-  }
-  std::vector<double> Numbers(std::string_view k, size_t size, const std::string& shape,
-                              const Rule& element = kFinite) const {
-    if (!Has(k)) Fail(k, "missing; required: an array of " + std::to_string(size) + " numbers " + shape);
-    return *OptNumbers(k, size, shape, element);
-  }
-
-  // [lo, hi] with lo < hi, both finite, lo checked against `lower`.
-  std::pair<double, double> IntervalAt(const toml::node& n, const std::string& key, const Rule& lower) const {
-    const auto v = NumbersAt(n, key, 2, "[lo, hi]", kFinite);
-    if (!lower.ok(v[0])) FailAt(key + "[0]", std::string("lower bound must be ") + lower.what + ", got " + Fmt(v[0]));
-    if (!(v[0] < v[1])) FailAt(key, "must have lo < hi, got [" + Fmt(v[0]) + ", " + Fmt(v[1]) + "]");
-    return {v[0], v[1]};
-  }
-
-  std::optional<Table> OptTable(std::string_view k) const {
-    const toml::node* n = Get(k);
-    if (!n) return std::nullopt;
-    if (!n->is_table()) Fail(k, "must be a table, got " + Describe(*n));
-    return Table(*n->as_table(), Key(k), source_);
-  }
-  Table RequiredTable(std::string_view k, const std::string& what) const {
-    if (!Has(k)) Fail(k, "missing; required: a table with " + what);
-    return *OptTable(k);
-  }
-
- private:
-  const toml::table& t_;
-  std::string path_;
-  const std::string& source_;
-};
+const NumberRule kFinite = NumberRule::Finite();
+const NumberRule kPositive = NumberRule::Positive();
+const NumberRule kNonNegative = NumberRule::NonNegative();
+std::string Describe(const toml::node& n) { return TomlView::Describe(n); }
 
 // Runs `f`, turning the std::invalid_argument of the model and layout validators into a CaseError
 // under `key`.
 template <typename F>
-auto Rethrow(const Table& t, const std::string& key, F&& f) {
+auto Rethrow(const TomlView& t, const std::string& key, F&& f) {
   try {
     return f();
   } catch (const CaseError&) {
@@ -278,14 +112,14 @@ auto Rethrow(const Table& t, const std::string& key, F&& f) {
   }
 }
 
-ModelParams ParseModel(const Table& root) {
-  const Table m = root.RequiredTable("model", "either a = [a1, a2, a3], l1, l2 or [model.link1] and [model.link2]");
+ModelParams ParseModel(const TomlView& root) {
+  const TomlView m = root.RequiredTable("model", "either a = [a1, a2, a3], l1, l2 or [model.link1] and [model.link2]");
   m.AllowOnly({"a", "l1", "l2", "link1", "link2"});
   const bool lumped = m.Has("a"), physical = m.Has("link1") || m.Has("link2");
   if (lumped && physical)
-    m.FailAt("model", "give either a = [a1, a2, a3] with l1, l2 or [model.link1] and [model.link2], not both");
+    m.FailAt(m.path(), "give either a = [a1, a2, a3] with l1, l2 or [model.link1] and [model.link2], not both");
   if (!lumped && !physical)
-    m.FailAt("model", "give either a = [a1, a2, a3] with l1, l2 or [model.link1] and [model.link2]; found neither");
+    m.FailAt(m.path(), "give either a = [a1, a2, a3] with l1, l2 or [model.link1] and [model.link2]; found neither");
   if (lumped) {
     ModelParams p;
     const auto a = m.Numbers("a", 3, "[a1, a2, a3] in kg m^2");
@@ -295,7 +129,7 @@ ModelParams ParseModel(const Table& root) {
     // No default lengths: a silent 1 m would be an unlabelled assumption.
     p.l1 = m.Number("l1", kPositive);
     p.l2 = m.Number("l2", kPositive);
-    Rethrow(m, "model", [&] { ValidateModel(p); });
+    Rethrow(m, m.path(), [&] { ValidateModel(p); });
     return p;
   }
   for (const char* k : {"l1", "l2"})
@@ -303,7 +137,7 @@ ModelParams ParseModel(const Table& root) {
   LinkParams links[2];
   const char* names[2] = {"link1", "link2"};
   for (int k = 0; k < 2; ++k) {
-    const Table l = m.RequiredTable(names[k], "m, L, Lc, I and inertia_about (the physical form needs both links)");
+    const TomlView l = m.RequiredTable(names[k], "m, L, Lc, I and inertia_about (the physical form needs both links)");
     l.AllowOnly({"m", "L", "Lc", "I", "inertia_about"});
     links[k].m = l.Number("m", kPositive);
     links[k].l = l.Number("L", kPositive);
@@ -314,23 +148,23 @@ ModelParams ParseModel(const Table& root) {
     if (!about) l.Fail("inertia_about", "missing; required: \"com\" (I about the centre of mass) or \"joint\"");
     links[k].about = *about == "joint" ? InertiaAbout::kJoint : InertiaAbout::kCentreOfMass;
   }
-  return Rethrow(m, "model", [&] { return FromPhysical(links[0], links[1]); });
+  return Rethrow(m, m.path(), [&] { return FromPhysical(links[0], links[1]); });
 }
 
-State<double> ParseStart(const Table& root) {
-  const Table s = root.RequiredTable("start", "q = [q1, q2] (rad) and optionally dq = [dq1, dq2] (rad/s)");
+State<double> ParseStart(const TomlView& root) {
+  const TomlView s = root.RequiredTable("start", "q = [q1, q2] (rad) and optionally dq = [dq1, dq2] (rad/s)");
   s.AllowOnly({"q", "dq"});
   const auto q = s.Numbers("q", 2, "[q1, q2] in rad");
   const auto dq = s.OptNumbers("dq", 2, "[dq1, dq2] in rad/s").value_or(std::vector<double>{0.0, 0.0});
   return {q[0], q[1], dq[0], dq[1]};
 }
 
-Angles ParseTarget(const Table& root, const ModelParams& model) {
-  const Table t = root.RequiredTable("target", "either q = [q1d, q2d] or tip = [x, y] with elbow");
+Angles ParseTarget(const TomlView& root, const ModelParams& model) {
+  const TomlView t = root.RequiredTable("target", "either q = [q1d, q2d] or tip = [x, y] with elbow");
   t.AllowOnly({"q", "tip", "elbow"});
   const bool by_angles = t.Has("q"), by_tip = t.Has("tip");
   if (by_angles == by_tip)
-    t.FailAt("target", std::string("give either q = [q1d, q2d] (rad) or tip = [x, y] (m) with elbow; found ") +
+    t.FailAt(t.path(), std::string("give either q = [q1d, q2d] (rad) or tip = [x, y] (m) with elbow; found ") +
                            (by_angles ? "both" : "neither"));
   if (by_angles) {
     if (t.Has("elbow")) t.Fail("elbow", "only allowed with tip; q gives the angles directly");
@@ -344,15 +178,15 @@ Angles ParseTarget(const Table& root, const ModelParams& model) {
   return branches[*elbow == "up" ? 0 : 1];
 }
 
-ControllerLayout ParseController(const Table& root) {
+ControllerLayout ParseController(const TomlView& root) {
   const toml::table empty;
   const auto given = root.OptTable("controller");
-  const Table c = given ? *given : Table(empty, "controller", root.source());
+  const TomlView c = given ? *given : TomlView(empty, root.Key("controller"), root.source());
   c.AllowOnly({"harmonics", "w", "amplitude", "phase", "fixed", "bounds"});
   const int d = static_cast<int>(
-      c.OptInteger("harmonics", "an integer from 1 to " + std::to_string(kMaxHarmonics), 1, kMaxHarmonics).value_or(4));
+      c.OptInteger("harmonics", 1, kMaxHarmonics, "an integer from 1 to " + std::to_string(kMaxHarmonics)).value_or(4));
 
-  auto interval = [&](std::string_view k, const Rule& lower, std::pair<double, double> fallback) {
+  auto interval = [&](std::string_view k, const NumberRule& lower, std::pair<double, double> fallback) {
     const toml::node* n = c.Get(k);
     return n ? c.IntervalAt(*n, c.Key(k), lower) : fallback;
   };
@@ -398,10 +232,10 @@ ControllerLayout ParseController(const Table& root) {
   // A free parameter starts at the middle of its box (as ControllerLayout::Paper does).
   for (auto& p : full)
     if (p.free) p.value = 0.5 * (p.lower + p.upper);
-  return Rethrow(c, "controller", [&] { return ControllerLayout(std::move(full)); });
+  return Rethrow(c, c.path(), [&] { return ControllerLayout(std::move(full)); });
 }
 
-Disturbance ParseDisturbance(const Table& root) {
+Disturbance ParseDisturbance(const TomlView& root) {
   Disturbance dist;
   const auto t = root.OptTable("disturbance");
   if (!t) return dist;
@@ -414,7 +248,7 @@ Disturbance ParseDisturbance(const Table& root) {
     const std::string key = t->Key("terms") + "[" + std::to_string(i) + "]";
     const toml::node& e = *terms->get(i);
     if (!e.is_table()) t->FailAt(key, "must be a table { kind = ..., ... }, got " + Describe(e));
-    const Table term(*e.as_table(), key, root.source());
+    const TomlView term(*e.as_table(), key, root.source());
     const auto kind = term.OptChoice("kind", {"constant", "step", "sinusoid"});
     if (!kind) term.Fail("kind", "missing; required: \"constant\" | \"step\" | \"sinusoid\"");
     DisturbanceTerm d;
@@ -443,31 +277,27 @@ Disturbance ParseDisturbance(const Table& root) {
 
 }  // namespace
 
-Case ParseCase(const toml::table& table, const std::string& source) {
-  const Table root(table, "", source);
+Case ParseCase(const toml::table& table, const std::string& source, const std::string& key) {
+  const TomlView root(table, key, source);
   root.AllowOnly({"name", "title", "notes", "model", "start", "target", "controller", "fitness", "integrator",
                   "disturbance", "observer", "simulation", "paper"});
   Case c;
-  c.source = source;
+  c.source = key.empty() ? source : source + ": " + key;
 
-  const auto name = root.OptString("name");
-  if (!name) root.Fail("name", "missing; required: a short id of letters, digits, '_' or '-'");
-  if (name->empty() || name->find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") !=
-                           std::string::npos)
-    root.Fail("name", "must be a non-empty id of letters, digits, '_' or '-', got \"" + *name + "\"");
-  c.name = *name;
+  c.name = root.Id("name", "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-",
+                    "letters, digits, '_' or '-'");
   c.title = root.OptString("title").value_or("");
   if (const toml::node* n = root.Get("notes")) {
     const auto* a = n->as_array();
     if (!a) root.Fail("notes", "must be an array of strings, got " + Describe(*n));
     for (size_t i = 0; i < a->size(); ++i) {
-      const std::string key = "notes[" + std::to_string(i) + "]";
+      const std::string note_key = root.Key("notes") + "[" + std::to_string(i) + "]";
       const toml::node& e = *a->get(i);
-      if (!e.is_string()) root.FailAt(key, "must be a string, got " + Describe(e));
+      if (!e.is_string()) root.FailAt(note_key, "must be a string, got " + Describe(e));
       const std::string s(e.as_string()->get());
       // Every assumption must say whose it is.
       if (s.rfind("ours:", 0) != 0 && s.rfind("paper:", 0) != 0)
-        root.FailAt(key, "must start with \"ours:\" or \"paper:\", got \"" + s + "\"");
+        root.FailAt(note_key, "must start with \"ours:\" or \"paper:\", got \"" + s + "\"");
       c.notes.push_back(s);
     }
   }
@@ -486,10 +316,17 @@ Case ParseCase(const toml::table& table, const std::string& source) {
   if (const auto t = root.OptTable("integrator")) {
     t->AllowOnly({"steps", "rtol", "atol"});
     c.integrator.steps = static_cast<int>(
-        t->OptInteger("steps", "an integer >= 0 (0: the default of " + std::to_string(IntegratorSettings::kDefaultSteps) + ")", 0,
-                      1000000000)
+        t->OptInteger("steps", 0, IntegratorSettings::kMaxSteps,
+                      "an integer >= 0 and <= " + std::to_string(IntegratorSettings::kMaxSteps) + " (0: the default of " +
+                          std::to_string(IntegratorSettings::kDefaultSteps) + ")")
             .value_or(0));
-    const Rule rtol{"a number with 0 < rtol <= 1e-12 (the reference integrator verifies results and needs tight tolerances)",
+    // The torque table holds (steps x stage nodes x 2 D) doubles: bound it so a case cannot exhaust memory.
+    const long long table = static_cast<long long>(c.integrator.resolved_steps()) * c.layout.harmonics();
+    if (table > IntegratorSettings::kMaxStepsTimesHarmonics)
+      t->Fail("steps", "must satisfy steps x harmonics <= " + std::to_string(IntegratorSettings::kMaxStepsTimesHarmonics) +
+                           ", got " + std::to_string(c.integrator.resolved_steps()) + " x " +
+                           std::to_string(c.layout.harmonics()));
+    const NumberRule rtol{"a number with 0 < rtol <= 1e-12 (the reference integrator verifies results and needs tight tolerances)",
                     [](double v) { return v > 0 && v <= 1e-12; }};
     c.integrator.rtol = t->Number("rtol", rtol, c.integrator.rtol);
     c.integrator.atol = t->Number("atol", kPositive, c.integrator.atol);
@@ -498,7 +335,7 @@ Case ParseCase(const toml::table& table, const std::string& source) {
   if (const auto o = root.OptTable("observer")) {
     o->AllowOnly({"gain", "margin"});
     c.observer.gain = o->OptNumber("gain", kPositive);
-    const Rule margin{"a finite number > 1 (the rule c > a3 max|q2'| needs a margin)",
+    const NumberRule margin{"a finite number > 1 (the rule c > a3 max|q2'| needs a margin)",
                       [](double v) { return std::isfinite(v) && v > 1; }};
     c.observer.margin = o->Number("margin", margin, c.observer.margin);
   }
@@ -511,7 +348,7 @@ Case ParseCase(const toml::table& table, const std::string& source) {
     const int d = c.layout.harmonics();
     const std::string shape = "(w, A1..A" + std::to_string(d) + ", phi1..phi" + std::to_string(d) + ")";
     if (const auto sol = p->OptNumbers("solution", 1 + 2 * d, shape)) {
-      if (!((*sol)[0] > 0)) p->FailAt(p->Key("solution") + "[0]", "w must be > 0, got " + Fmt((*sol)[0]));
+      if (!((*sol)[0] > 0)) p->FailAt(p->Key("solution") + "[0]", "w must be > 0, got " + FormatNumber((*sol)[0]));
       // The printed solution must be expressible in this layout so that it can be replayed.
       Rethrow(*p, p->Key("solution"), [&] { c.layout.ThetaFromFull(*sol); });
       c.paper_solution = *sol;
@@ -521,17 +358,6 @@ Case ParseCase(const toml::table& table, const std::string& source) {
   return c;
 }
 
-Case LoadCase(const std::string& path) {
-  if (!std::ifstream(path)) throw CaseError(path + ": cannot open the case file");
-  toml::table table;
-  try {
-    table = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    const auto& begin = e.source().begin;
-    throw CaseError(path + ":" + std::to_string(begin.line) + ":" + std::to_string(begin.column) + ": " +
-                    std::string(e.description()));
-  }
-  return ParseCase(table, path);
-}
+Case LoadCase(const std::string& path) { return ParseCase(ParseTomlFile(path, "case"), path); }
 
 }  // namespace pendubench

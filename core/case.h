@@ -9,7 +9,7 @@
 
 #include "core/fourier.h"
 #include "core/model.h"
-#include <toml++/toml.h>  // Debian ships the split headers, not the single toml.hpp
+#include "core/toml_view.h"
 
 
 namespace pendubench {
@@ -49,6 +49,10 @@ struct IntegratorSettings {
   // Case A's terminal error at the printed solution is about 2e-11 with 80 steps (criterion: at
   // most 1e-8); see DefaultScheme in core/rollout.h for the accuracy across the case bounds.
   static constexpr int kDefaultSteps = 80;
+  // Load-time limits: the torque table holds steps x stage nodes x 2 D doubles (about 40 MB at the
+  // product's limit) and a rollout's time grows with steps.
+  static constexpr int kMaxSteps = 100000;
+  static constexpr long long kMaxStepsTimesHarmonics = 200000;
   int resolved_steps() const { return steps > 0 ? steps : kDefaultSteps; }
 };
 
@@ -78,12 +82,10 @@ struct Case {
 // Loads and validates a case file. Throws CaseError whose message starts with "FILE: key: ",
 // says what is wrong and what is allowed.
 Case LoadCase(const std::string& path);
-// The same from an already-parsed table; `source` names it in messages.
-Case ParseCase(const toml::table& table, const std::string& source);
+// The same from an already-parsed table; `source` names its file in messages and `key` its dotted
+// key there ("" for a case file; e.g. "cases[0].inline" for a case inside a suite).
+Case ParseCase(const toml::table& table, const std::string& source, const std::string& key = "");
 
-class CaseError : public std::invalid_argument {
- public:
-  using std::invalid_argument::invalid_argument;
-};
+using CaseError = InputError;
 
 }  // namespace pendubench

@@ -43,20 +43,12 @@ double ToNumber(const std::string& s, double missing) {
   }
 }
 
-std::string Num(double v) {
-  if (std::isnan(v)) return "";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
+// CSV cells: empty where there is no value.
+std::string CsvNumber(double v) { return std::isnan(v) ? "" : FormatNumber(v); }
 
-std::string Short(double v, const char* fmt = "%.3g") {
-  if (std::isnan(v)) return "-";
-  if (std::isinf(v)) return "inf";
-  char buf[40];
-  std::snprintf(buf, sizeof buf, fmt, v);
-  return buf;
+// Markdown and LaTeX cells: a dash where there is no value.
+std::string Shown(double v, NumberStyle style, int precision) {
+  return std::isnan(v) ? "-" : FormatNumber(v, style, precision);
 }
 
 struct Cell {  // one (group, variant)
@@ -217,12 +209,12 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
     s.peak = ComputeQuartiles(peak);
     stats.push_back(s);
     csv << CsvField(c.group) << ',' << CsvField(c.label) << ',' << CsvField(c.optimizer) << ',' << s.instances << ','
-        << s.n << ',' << s.successes << ',' << s.errors << ',' << Num(double(s.successes) / s.n) << ','
-        << Num(s.wilson.lo) << ',' << Num(s.wilson.hi) << ',' << Num(s.ert_cost) << ',' << Num(s.ert_cost_ci.lo) << ','
-        << Num(s.ert_cost_ci.hi) << ',' << Num(s.ert_s) << ',' << Num(s.ert_s_ci.lo) << ',' << Num(s.ert_s_ci.hi)
-        << ',' << Num(s.ft.q1) << ',' << Num(s.ft.median) << ',' << Num(s.ft.q3) << ',' << Num(s.tf.q1) << ','
-        << Num(s.tf.median) << ',' << Num(s.tf.q3) << ',' << Num(s.peak.q1) << ',' << Num(s.peak.median) << ','
-        << Num(s.peak.q3) << '\n';
+        << s.n << ',' << s.successes << ',' << s.errors << ',' << CsvNumber(double(s.successes) / s.n) << ','
+        << CsvNumber(s.wilson.lo) << ',' << CsvNumber(s.wilson.hi) << ',' << CsvNumber(s.ert_cost) << ',' << CsvNumber(s.ert_cost_ci.lo) << ','
+        << CsvNumber(s.ert_cost_ci.hi) << ',' << CsvNumber(s.ert_s) << ',' << CsvNumber(s.ert_s_ci.lo) << ',' << CsvNumber(s.ert_s_ci.hi)
+        << ',' << CsvNumber(s.ft.q1) << ',' << CsvNumber(s.ft.median) << ',' << CsvNumber(s.ft.q3) << ',' << CsvNumber(s.tf.q1) << ','
+        << CsvNumber(s.tf.median) << ',' << CsvNumber(s.tf.q3) << ',' << CsvNumber(s.peak.q1) << ',' << CsvNumber(s.peak.median) << ','
+        << CsvNumber(s.peak.q3) << '\n';
   }
   write("summary.csv", csv.str());
 
@@ -257,7 +249,7 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
     s << "group,label_a,label_b,runs_a,runs_b,u,z,p,p_holm\n";
     for (const Test& t : tests)
       s << CsvField(t.group) << ',' << CsvField(t.a) << ',' << CsvField(t.b) << ',' << t.na << ',' << t.nb << ','
-        << Num(t.r.u) << ',' << Num(t.r.z) << ',' << Num(t.r.p) << ',' << Num(t.p_holm) << '\n';
+        << CsvNumber(t.r.u) << ',' << CsvNumber(t.r.z) << ',' << CsvNumber(t.r.p) << ',' << CsvNumber(t.p_holm) << '\n';
     write("ranksum.csv", s.str());
   }
 
@@ -290,7 +282,7 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
       }
       const std::vector<double> y = Ecdf(hits, cost_grid);
       for (size_t g = 0; g < cost_grid.size(); ++g) {
-        e << CsvField(c.group) << ',' << CsvField(c.label) << ',' << Num(cost_grid[g]) << ',' << Num(y[g]) << ','
+        e << CsvField(c.group) << ',' << CsvField(c.label) << ',' << CsvNumber(cost_grid[g]) << ',' << CsvNumber(y[g]) << ','
           << c.runs.size() << ',' << stats[k].instances << ',' << targets.size() << '\n';
         // Runs with no point yet count as +inf, so the quartiles are of all runs.
         std::vector<double> v = at_grid[g];
@@ -301,8 +293,8 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
           if (std::isinf(v[lo]) || std::isinf(v[hi])) return v[hi];
           return v[lo] + (pos - lo) * (v[hi] - v[lo]);
         };
-        conv << CsvField(c.group) << ',' << CsvField(c.label) << ',' << Num(cost_grid[g]) << ',' << Num(q(0.25))
-             << ',' << Num(q(0.5)) << ',' << Num(q(0.75)) << ',' << v.size() << '\n';
+        conv << CsvField(c.group) << ',' << CsvField(c.label) << ',' << CsvNumber(cost_grid[g]) << ',' << CsvNumber(q(0.25))
+             << ',' << CsvNumber(q(0.5)) << ',' << CsvNumber(q(0.75)) << ',' << v.size() << '\n';
       }
     }
     write("ecdf.csv", e.str());
@@ -347,13 +339,13 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
       for (size_t l = 0; l < labels.size(); ++l) {
         // The curve from tau = 1 on: rho(1) is the share of problems the variant solved best.
         const double rho1 = !perf[l].x.empty() && perf[l].x[0] <= 1 ? perf[l].y[0] : 0.0;
-        pp << CsvField(g) << ',' << CsvField(labels[l]) << ",1," << Num(rho1) << ',' << problems.size() << '\n';
+        pp << CsvField(g) << ',' << CsvField(labels[l]) << ",1," << CsvNumber(rho1) << ',' << problems.size() << '\n';
         for (size_t i = 0; i < perf[l].x.size(); ++i)
           if (perf[l].x[i] > 1)
-            pp << CsvField(g) << ',' << CsvField(labels[l]) << ',' << Num(perf[l].x[i]) << ',' << Num(perf[l].y[i])
+            pp << CsvField(g) << ',' << CsvField(labels[l]) << ',' << CsvNumber(perf[l].x[i]) << ',' << CsvNumber(perf[l].y[i])
                << ',' << problems.size() << '\n';
         for (size_t i = 0; i < data[l].x.size(); ++i)
-          dp << CsvField(g) << ',' << CsvField(labels[l]) << ',' << Num(data[l].x[i]) << ',' << Num(data[l].y[i])
+          dp << CsvField(g) << ',' << CsvField(labels[l]) << ',' << CsvNumber(data[l].x[i]) << ',' << CsvNumber(data[l].y[i])
              << ',' << d.size() << '\n';
       }
     }
@@ -396,15 +388,15 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
         char succ[96];
         std::snprintf(succ, sizeof succ, "%d/%d = %.2f [%.2f, %.2f]", s.successes, s.n, double(s.successes) / s.n,
                       s.wilson.lo, s.wilson.hi);
-        const std::string ert = Short(s.ert_cost, "%.4g") + " [" + Short(s.ert_cost_ci.lo, "%.4g") + ", " +
-                                Short(s.ert_cost_ci.hi, "%.4g") + "]";
-        const std::string ert_s = Short(s.ert_s) + " [" + Short(s.ert_s_ci.lo) + ", " + Short(s.ert_s_ci.hi) + "]";
+        const std::string ert = Shown(s.ert_cost, NumberStyle::kGeneral, 4) + " [" + Shown(s.ert_cost_ci.lo, NumberStyle::kGeneral, 4) + ", " +
+                                Shown(s.ert_cost_ci.hi, NumberStyle::kGeneral, 4) + "]";
+        const std::string ert_s = Shown(s.ert_s, NumberStyle::kGeneral, 3) + " [" + Shown(s.ert_s_ci.lo, NumberStyle::kGeneral, 3) + ", " + Shown(s.ert_s_ci.hi, NumberStyle::kGeneral, 3) + "]";
         md << "| " << c.label << " | " << c.optimizer << " | " << s.n << " | " << s.instances << " | " << succ << " | "
-           << ert << " | " << ert_s << " | " << Short(s.ft.median) << " [" << Short(s.ft.q1) << ", " << Short(s.ft.q3)
-           << "] | " << Short(s.tf.median, "%.4f") << " | " << Short(s.peak.median, "%.3f") << " |\n";
+           << ert << " | " << ert_s << " | " << Shown(s.ft.median, NumberStyle::kGeneral, 3) << " [" << Shown(s.ft.q1, NumberStyle::kGeneral, 3) << ", " << Shown(s.ft.q3, NumberStyle::kGeneral, 3)
+           << "] | " << Shown(s.tf.median, NumberStyle::kFixed, 4) << " | " << Shown(s.peak.median, NumberStyle::kFixed, 3) << " |\n";
         tex << LatexEscape(c.label) << " & " << LatexEscape(c.optimizer) << " & " << s.n << " & " << s.instances
-            << " & " << LatexEscape(succ) << " & " << LatexEscape(ert) << " & " << LatexEscape(Short(s.ft.median))
-            << " & " << Short(s.tf.median, "%.4f") << " \\\\\n";
+            << " & " << LatexEscape(succ) << " & " << LatexEscape(ert) << " & " << LatexEscape(Shown(s.ft.median, NumberStyle::kGeneral, 3))
+            << " & " << Shown(s.tf.median, NumberStyle::kFixed, 4) << " \\\\\n";
       }
       tex << "\\bottomrule\n\\end{tabular}\n\\end{table}\n\n";
       md << "\n";
@@ -416,8 +408,8 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
                   "this group's pairs):\n\n| a | b | runs a | runs b | U | z | p | p (Holm) |\n|---|---|---:|---:|---:|"
                   "---:|---:|---:|\n";
           any = true;
-          md << "| " << t.a << " | " << t.b << " | " << t.na << " | " << t.nb << " | " << Short(t.r.u, "%.1f") << " | "
-             << Short(t.r.z, "%.3f") << " | " << Short(t.r.p) << " | " << Short(t.p_holm) << " |\n";
+          md << "| " << t.a << " | " << t.b << " | " << t.na << " | " << t.nb << " | " << Shown(t.r.u, NumberStyle::kFixed, 1) << " | "
+             << Shown(t.r.z, NumberStyle::kFixed, 3) << " | " << Shown(t.r.p, NumberStyle::kGeneral, 3) << " | " << Shown(t.p_holm, NumberStyle::kGeneral, 3) << " |\n";
         }
       if (any) md << "\n";
     }

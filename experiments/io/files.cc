@@ -1,6 +1,6 @@
 #include "experiments/io/files.h"
 
-#include <toml++/toml.h>
+#include "core/toml_view.h"
 #include <unistd.h>
 
 #include <cmath>
@@ -11,14 +11,6 @@
 #include <stdexcept>
 
 namespace pendubench {
-
-std::string ExactText(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
 
 nlohmann::json ReportJson(const TerminalReport& r) {
   nlohmann::json j;
@@ -81,69 +73,66 @@ std::string TrajectoryCsv(const std::vector<Sample>& samples, const PendubotMode
   std::ostringstream s;
   s << "t_s,q1,q2,dq1,dq2,tau1_nm,d1_nm,d_hat1_nm,d_hat2_nm,energy_j,momentum\n";
   for (const Sample& p : samples) {
-    s << ExactText(p.t) << ',' << ExactText(p.x.q1) << ',' << ExactText(p.x.q2) << ',' << ExactText(p.x.dq1) << ',' << ExactText(p.x.dq2) << ','
-      << ExactText(p.tau1) << ',' << ExactText(p.d1) << ',' << ExactText(p.d_hat1) << ',' << ExactText(p.d_hat2) << ','
-      << ExactText(model.KineticEnergy(p.x)) << ',' << ExactText(model.AngularMomentum(p.x)) << '\n';
+    s << FormatNumber(p.t) << ',' << FormatNumber(p.x.q1) << ',' << FormatNumber(p.x.q2) << ',' << FormatNumber(p.x.dq1) << ',' << FormatNumber(p.x.dq2) << ','
+      << FormatNumber(p.tau1) << ',' << FormatNumber(p.d1) << ',' << FormatNumber(p.d_hat1) << ',' << FormatNumber(p.d_hat2) << ','
+      << FormatNumber(model.KineticEnergy(p.x)) << ',' << FormatNumber(model.AngularMomentum(p.x)) << '\n';
   }
   return s.str();
 }
 
 std::string SolutionToml(const Case& c, const std::string& optimizer, uint64_t seed, std::span<const double> theta,
                          const TerminalReport& verified) {
-  std::ostringstream s;
-  s << "# pendubench solution: load with `pendubench simulate CASE --theta-file FILE`\n";
-  s << "case = \"" << c.name << "\"\n";
-  s << "optimizer = \"" << optimizer << "\"\n";
-  s << "seed = " << seed << "\n\n[theta]\n";
+  toml::table values, fixed_names;
+  toml::array fixed;
   const std::vector<double> full = c.layout.FullValues(theta);
   for (size_t j = 0; j < full.size(); ++j) {
-    s << c.layout.parameters()[j].name << " = " << ExactText(full[j]);
-    if (!c.layout.parameters()[j].free) s << "  # fixed by the case";
-    s << "\n";
+    const ParameterSpec& p = c.layout.parameters()[j];
+    values.insert(p.name, full[j]);
+    if (!p.free) fixed.push_back(p.name);
   }
-  s << "\n[verified]  # " << verified.integrator << " integrator\n";
-  s << "ft = " << ExactText(verified.ft) << "\ntf_s = " << ExactText(verified.tf_s) << "\nerr_q1 = " << ExactText(verified.err_q1)
-    << "\nerr_q2 = " << ExactText(verified.err_q2) << "\ndq1 = " << ExactText(verified.x.dq1) << "\ndq2 = " << ExactText(verified.x.dq2)
-    << "\npeak_torque_nm = " << ExactText(verified.peak_torque_nm) << "\neffort = " << ExactText(verified.effort) << "\n";
+  const toml::table report{{"integrator", verified.integrator},
+                           {"ft", verified.ft},
+                           {"tf_s", verified.tf_s},
+                           {"err_q1", verified.err_q1},
+                           {"err_q2", verified.err_q2},
+                           {"dq1", verified.x.dq1},
+                           {"dq2", verified.x.dq2},
+                           {"peak_torque_nm", verified.peak_torque_nm},
+                           {"effort", verified.effort}};
+  // The seed is a string: TOML integers are signed 64-bit and seeds use all 64 bits.
+  const toml::table file{{"case", c.name},        {"optimizer", optimizer}, {"seed", std::to_string(seed)},
+                         {"fixed", fixed},        {"theta", values},        {"verified", report}};
+  std::ostringstream s;
+  s << "# pendubench solution: load with `pendubench simulate CASE --theta-file FILE`; [theta] lists every\n"
+       "# parameter by name, `fixed` those the case fixes; [verified] is the reference integrator's report.\n"
+    << file << "\n";
   return s.str();
 }
 
 std::vector<double> ReadSolutionTheta(const std::string& path, const ControllerLayout& layout) {
-  toml::table t;
-  try {
-    t = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    std::ostringstream s;
-    s << path << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
-    throw std::invalid_argument(s.str());
-  }
-  const toml::table* th = t["theta"].as_table();
-  if (!th) throw std::invalid_argument(path + ": theta: missing table [theta] of parameter values");
-  for (const auto& [key, node] : *th) {
-    bool known = false;
-    for (const ParameterSpec& p : layout.parameters()) known = known || p.name == key.str();
-    if (!known) throw std::invalid_argument(path + ": theta." + std::string(key.str()) + ": not a parameter of this case's layout");
-  }
+  const toml::table table = ParseTomlFile(path, "solution");
+  const TomlView root(table, "", path);
+  const TomlView th = root.RequiredTable("theta", "the parameter values by name");
+  std::vector<std::string> names;
+  for (const ParameterSpec& p : layout.parameters()) names.push_back(p.name);
+  th.AllowOnly(names);
   std::vector<double> full;
   for (const ParameterSpec& p : layout.parameters()) {
-    const toml::node* node = th->get(p.name);
-    if (!node) {
-      if (p.free) throw std::invalid_argument(path + ": theta." + p.name + ": missing (a free parameter)");
+    if (!th.Has(p.name)) {
+      if (p.free) th.Fail(p.name, "missing; required: a number (a free parameter)");
       full.push_back(p.value);
       continue;
     }
-    std::optional<double> v = node->value<double>();
-    if (!v) throw std::invalid_argument(path + ": theta." + p.name + ": must be a number");
-    full.push_back(*v);
+    full.push_back(th.Number(p.name, NumberRule::Finite()));
   }
   try {
     return layout.ThetaFromFull(full);
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(path + ": theta: " + e.what());
+    th.FailAt("theta", e.what());
   }
 }
 
-std::vector<double> ParseThetaList(const std::string& text, const ControllerLayout& layout) {
+std::vector<double> ParseThetaList(const std::string& text, const ControllerLayout& layout, const std::string& flag) {
   std::vector<double> theta;
   std::stringstream s(text);
   std::string item;
@@ -157,13 +146,12 @@ std::vector<double> ParseThetaList(const std::string& text, const ControllerLayo
     }
     while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) ++used;
     if (used == 0 || used != item.size() || !std::isfinite(v))
-      throw std::invalid_argument("--theta: '" + item + "' is not a finite number");
+      throw std::invalid_argument(flag + ": '" + item + "' is not a finite number");
     theta.push_back(v);
   }
   if (static_cast<int>(theta.size()) != layout.num_free()) {
-    std::string names;
-    for (const auto& n : layout.free_names()) names += (names.empty() ? "" : ",") + n;
-    throw std::invalid_argument("--theta: expected " + std::to_string(layout.num_free()) + " values (" + names +
+    const std::string names = Join(layout.free_names(), ",");
+    throw std::invalid_argument(flag + ": expected " + std::to_string(layout.num_free()) + " values (" + names +
                                 "), got " + std::to_string(theta.size()));
   }
   return theta;

@@ -7,13 +7,12 @@
 #include <string>
 #include <vector>
 
+#include "core/format.h"
 #include "core/problem.h"
 #include "optimizers/optimizer.h"
 
 namespace pendubench {
 
-// The shortest faithful text of a double for files: %.17g, "nan", "inf", "-inf".
-std::string ExactText(double v);
 
 // Keys: q1, q2, dq1, dq2, E, ft, err_q1, err_q2, tf_s, peak_torque_nm, effort, integrator, ok.
 nlohmann::json ReportJson(const TerminalReport& report);
@@ -26,15 +25,16 @@ void WriteFileAtomic(const std::string& path, const std::string& content);
 // Columns: t_s, q1, q2, dq1, dq2, tau1_nm, d1_nm, d_hat1_nm, d_hat2_nm, energy_j, momentum.
 std::string TrajectoryCsv(const std::vector<Sample>& samples, const PendubotModel& model);
 
-// A solution file: the case, how it was found, every harmonic parameter by name (fixed ones too)
-// and the verified report.
+// A solution file (TOML, written by toml++): the case, how it was found, every harmonic parameter
+// by name (fixed ones too, also listed in `fixed`) and the verified report.
 std::string SolutionToml(const Case& c, const std::string& optimizer, uint64_t seed, std::span<const double> theta,
                          const TerminalReport& verified);
 // Reads [theta] of a solution file; fixed parameters may be omitted or must equal the case's.
-// Throws std::invalid_argument naming the file and key.
+// Throws InputError naming the file and key.
 std::vector<double> ReadSolutionTheta(const std::string& path, const ControllerLayout& layout);
-// Parses "4.57,3.81,..." into the free parameters in the layout's order.
-std::vector<double> ParseThetaList(const std::string& text, const ControllerLayout& layout);
+// Parses "4.57,3.81,..." into the free parameters in the layout's order; errors name `flag`.
+std::vector<double> ParseThetaList(const std::string& text, const ControllerLayout& layout,
+                                   const std::string& flag = "--theta");
 
 // theta as a JSON object keyed by parameter name, fixed ones included.
 nlohmann::json ThetaJson(const ControllerLayout& layout, std::span<const double> theta);

@@ -28,14 +28,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string F(double v, const char* fmt = "%.3g") {
-  if (!std::isfinite(v)) return "nan";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, fmt, v);
-  return buf;
-}
-std::string Exact(double v) { return F(v, "%.17g"); }
-
 // A table written as CSV, Markdown and LaTeX (booktabs) from the same cells.
 struct Table {
   std::vector<std::string> header;
@@ -102,13 +94,15 @@ struct Table {
   }
 };
 
-std::string MedianIqr(const Quartiles& q, const char* fmt = "%.3g") {
+std::string MedianIqr(const Quartiles& q, NumberStyle style = NumberStyle::kGeneral, int precision = 3) {
   if (q.n == 0) return "-";
-  return F(q.median, fmt) + " [" + F(q.q1, fmt) + ", " + F(q.q3, fmt) + "]";
+  return FormatNumber(q.median, style, precision) + " [" + FormatNumber(q.q1, style, precision) + ", " +
+         FormatNumber(q.q3, style, precision) + "]";
 }
-std::string Range(const Quartiles& q, const char* fmt = "%.3f") {
+std::string Range(const Quartiles& q, NumberStyle style = NumberStyle::kFixed, int precision = 3) {
   if (q.n == 0) return "-";
-  return F(q.min, fmt) + " / " + F(q.median, fmt) + " / " + F(q.max, fmt);
+  return FormatNumber(q.min, style, precision) + " / " + FormatNumber(q.median, style, precision) + " / " +
+         FormatNumber(q.max, style, precision);
 }
 
 // One PSO setting of the sweep: the paper's defaults or one documented option changed.
@@ -261,7 +255,7 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
     ThreadPool pool(opt.threads);
     pool.ParallelFor(static_cast<int>(runs.size()), [&](int i) { Solve(&runs[order[i]]); });
   }
-  log << "paper: PSO runs done after " << F(Seconds(t_start), "%.1f") << " s\n";
+  log << "paper: PSO runs done after " << FormatNumber(Seconds(t_start), NumberStyle::kFixed, 1) << " s\n";
   for (const Run& r : runs)
     if (!r.error.empty())
       throw std::runtime_error("paper: run " + r.problem->problem_case().name + " " + r.setting->name + " seed " +
@@ -279,16 +273,16 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
     const Result& x = r.result;
     const bool is_a = r.problem == &problem_a;
     std::vector<std::string> row = {r.problem->problem_case().name, r.setting->name, std::to_string(r.seed),
-                                    ToString(x.status), x.success ? "1" : "0", Exact(x.ft), Exact(x.verified.ft),
-                                    Exact(x.verified.err_q1), Exact(x.verified.err_q2), Exact(x.verified.x.dq1),
-                                    Exact(x.verified.x.dq2), Exact(x.verified.tf_s), Exact(x.verified.peak_torque_nm),
-                                    std::to_string(x.rollouts), F(x.wall_s, "%.4f"),
-                                    is_a ? Exact(ThetaDistance(case_a.layout, x.theta, printed)) : ""};
-    for (double v : r.problem->layout().FullValues(x.theta)) row.push_back(Exact(v));
+                                    ToString(x.status), x.success ? "1" : "0", FormatNumber(x.ft), FormatNumber(x.verified.ft),
+                                    FormatNumber(x.verified.err_q1), FormatNumber(x.verified.err_q2), FormatNumber(x.verified.x.dq1),
+                                    FormatNumber(x.verified.x.dq2), FormatNumber(x.verified.tf_s), FormatNumber(x.verified.peak_torque_nm),
+                                    std::to_string(x.rollouts), FormatNumber(x.wall_s, NumberStyle::kFixed, 4),
+                                    is_a ? FormatNumber(ThetaDistance(case_a.layout, x.theta, printed)) : ""};
+    for (double v : r.problem->layout().FullValues(x.theta)) row.push_back(FormatNumber(v));
     runs_table.rows.push_back(row);
     for (const TracePoint& t : r.trace)
       conv << r.problem->problem_case().name << ',' << r.setting->name << ',' << r.seed << ',' << t.rollouts << ','
-           << Exact(t.ft) << '\n';
+           << FormatNumber(t.ft) << '\n';
   }
   Write(out / "runs.csv", runs_table.Csv());
   Write(out / "convergence.csv", conv.str());
@@ -337,8 +331,8 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
                     "tf s (min/med/max)", "peak torque N m (min/med/max)"};
   for (const Summary& m : summaries)
     summary.rows.push_back({m.case_name, m.description, std::to_string(m.budget),
-                            std::to_string(m.successes) + "/" + std::to_string(m.runs), MedianIqr(m.rollouts, "%.0f"),
-                            MedianIqr(m.wall, "%.2f"), MedianIqr(m.ft), Range(m.tf), Range(m.peak, "%.2f")});
+                            std::to_string(m.successes) + "/" + std::to_string(m.runs), MedianIqr(m.rollouts, NumberStyle::kFixed, 0),
+                            MedianIqr(m.wall, NumberStyle::kFixed, 2), MedianIqr(m.ft), Range(m.tf), Range(m.peak, NumberStyle::kFixed, 2)});
   Write(out / "summary.csv", summary.Csv());
   Write(out / "summary.md", summary.Markdown());
   Write(out / "summary.tex",
@@ -373,9 +367,9 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
   printed_table.header = {"controller", "integrator", "q1(tf) rad", "q2(tf) rad", "dq1(tf) rad/s", "dq2(tf) rad/s",
                           "E(tf) J", "ft", "tf s", "peak torque N m", "distance to printed", "rollout cost"};
   auto report_row = [&](const std::string& name, const TerminalReport& t, double distance, std::string cost) {
-    printed_table.rows.push_back({name, t.integrator, F(t.x.q1, "%.6f"), F(t.x.q2, "%.6f"), F(t.x.dq1, "%.2e"),
-                                  F(t.x.dq2, "%.2e"), F(t.energy, "%.2e"), F(t.ft, "%.2e"), F(t.tf_s, "%.4f"),
-                                  F(t.peak_torque_nm, "%.3f"), F(distance, "%.3g"), std::move(cost)});
+    printed_table.rows.push_back({name, t.integrator, FormatNumber(t.x.q1, NumberStyle::kFixed, 6), FormatNumber(t.x.q2, NumberStyle::kFixed, 6), FormatNumber(t.x.dq1, NumberStyle::kScientific, 2),
+                                  FormatNumber(t.x.dq2, NumberStyle::kScientific, 2), FormatNumber(t.energy, NumberStyle::kScientific, 2), FormatNumber(t.ft, NumberStyle::kScientific, 2), FormatNumber(t.tf_s, NumberStyle::kFixed, 4),
+                                  FormatNumber(t.peak_torque_nm, NumberStyle::kFixed, 3), FormatNumber(distance, NumberStyle::kGeneral, 3), std::move(cost)});
   };
   report_row("printed (eq. 24)", printed_fast, 0, "-");
   report_row("printed (eq. 24)", printed_cv, 0, "-");
@@ -399,7 +393,7 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
     for (const ParameterSpec& p : case_a.layout.parameters()) theta_table.header.push_back(p.name);
     auto add = [&](const std::string& name, std::span<const double> th) {
       std::vector<std::string> row{name};
-      for (double v : case_a.layout.FullValues(th)) row.push_back(F(v, "%.4f"));
+      for (double v : case_a.layout.FullValues(th)) row.push_back(FormatNumber(v, NumberStyle::kFixed, 4));
       theta_table.rows.push_back(row);
     };
     add("printed (eq. 24)", printed);
@@ -410,7 +404,7 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
     Write(out / "case_a_theta.csv", theta_table.Csv());
     Write(out / "case_a_theta.md", theta_table.Markdown());
   }
-  log << "paper: printed solution replayed and refined after " << F(Seconds(t_start), "%.1f") << " s\n";
+  log << "paper: printed solution replayed and refined after " << FormatNumber(Seconds(t_start), NumberStyle::kFixed, 1) << " s\n";
 
   // --- trajectories for Figs. 2 and 3 -----------------------------------------------------------
   auto trajectory = [&](const SteeringProblem& p, std::span<const double> th, const std::string& file) {
@@ -448,7 +442,7 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
     const double rule = ObserverGainByRule(problem_c.model(), h, case_c.start, horizon, case_c.observer.margin, ref);
     const double used = case_c.observer.gain.value_or(rule);
     const std::string from = case_c.observer.gain ? "case file observer.gain"
-                                                  : "rule c = " + F(case_c.observer.margin, "%g") + " a3 max abs(q2')";
+                                                  : "rule c = " + FormatNumber(case_c.observer.margin, NumberStyle::kGeneral, 6) + " a3 max abs(q2')";
     const ReferenceRun nominal =
         SimulateClosedLoop(problem_c.model(), h, case_c.start, Disturbance{}, 0.0, horizon, opt.sample_dt_s, ref);
     const ReferenceRun off =
@@ -458,13 +452,13 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
     for (const ReferenceRun* r : {&nominal, &off, &on})
       if (!r->ok) throw std::runtime_error("paper: case C closed loop failed: " + r->message);
     auto row = [&](const std::string& observer, const ReferenceRun& r, const std::string& gain, const std::string& f) {
-      c_table.rows.push_back({k.name, observer, gain, f, F(r.at_end.q1, "%.4f"), F(r.at_end.q2, "%.4f"),
-                              F(r.at_end.dq1, "%.3g"), F(r.at_end.dq2, "%.3g"),
-                              F(MaxAngleErrorAfter(r, tf, case_c.target), "%.4f")});
+      c_table.rows.push_back({k.name, observer, gain, f, FormatNumber(r.at_end.q1, NumberStyle::kFixed, 4), FormatNumber(r.at_end.q2, NumberStyle::kFixed, 4),
+                              FormatNumber(r.at_end.dq1, NumberStyle::kGeneral, 3), FormatNumber(r.at_end.dq2, NumberStyle::kGeneral, 3),
+                              FormatNumber(MaxAngleErrorAfter(r, tf, case_c.target), NumberStyle::kFixed, 4)});
     };
     row("no disturbance, off", nominal, "-", "-");
     row("off", off, "-", "-");
-    row("on", on, F(used, "%.3g"), from);
+    row("on", on, FormatNumber(used, NumberStyle::kGeneral, 3), from);
     c_head.push_back({rule, used, MaxAngleErrorAfter(nominal, tf, case_c.target),
                       MaxAngleErrorAfter(off, tf, case_c.target), MaxAngleErrorAfter(on, tf, case_c.target), from});
     Write(out / "trajectories" / ("case_c_" + k.file + "_off.csv"), TrajectoryCsv(off.samples, problem_c.model()));
@@ -474,10 +468,10 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
     for (double c : gains) {
       const ReferenceRun r =
           SimulateClosedLoop(problem_c.model(), h, case_c.start, case_c.disturbance, c, horizon, opt.sample_dt_s, ref);
-      if (!r.ok) throw std::runtime_error("paper: case C gain sweep failed at c = " + F(c) + ": " + r.message);
+      if (!r.ok) throw std::runtime_error("paper: case C gain sweep failed at c = " + FormatNumber(c, NumberStyle::kGeneral, 3) + ": " + r.message);
       const double end_err = std::max(std::abs(r.at_end.q1 - case_c.target.q1), std::abs(r.at_end.q2 - case_c.target.q2));
-      c_sweep.rows.push_back({k.name, F(c, "%.3g") + (c == rule ? " (rule)" : ""),
-                              F(MaxAngleErrorAfter(r, tf, case_c.target), "%.4f"), F(end_err, "%.4f")});
+      c_sweep.rows.push_back({k.name, FormatNumber(c, NumberStyle::kGeneral, 3) + (c == rule ? " (rule)" : ""),
+                              FormatNumber(MaxAngleErrorAfter(r, tf, case_c.target), NumberStyle::kFixed, 4), FormatNumber(end_err, NumberStyle::kFixed, 4)});
     }
   }
   Write(out / "case_c.csv", c_table.Csv());
@@ -485,7 +479,7 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
   Write(out / "case_c.tex", c_table.Latex("Case C: closed loop with the disturbance observer off and on"));
   Write(out / "case_c_gain_sweep.csv", c_sweep.Csv());
   Write(out / "case_c_gain_sweep.md", c_sweep.Markdown());
-  log << "paper: case C done after " << F(Seconds(t_start), "%.1f") << " s\n";
+  log << "paper: case C done after " << FormatNumber(Seconds(t_start), NumberStyle::kFixed, 1) << " s\n";
 
   // --- README.md: the paper's claims against ours, every number from the tables above ---------------
   const double total_s = Seconds(t_start);
@@ -501,33 +495,33 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
      << opt.sweep_budget << " rollouts per setting (3x for the budget row). Success: ft <= eps0 = 1e-10 re-simulated "
      << "by CVODES (rtol 1e-12). Runs in parallel over " << opt.threads
      << " threads, each run single-threaded and deterministic in its seed. One rollout = one fixed-step "
-     << printed_fast.integrator << " simulation over [0, tf] (" << problem_a.steps() << " steps). This job took " << F(total_s, "%.0f") << " s.\n\n"
+     << printed_fast.integrator << " simulation over [0, tf] (" << problem_a.steps() << " steps). This job took " << FormatNumber(total_s, NumberStyle::kFixed, 0) << " s.\n\n"
      << "Files: `runs.csv` (one row per run), `summary.{csv,md,tex}`, `convergence.csv` (best ft against "
      << "rollouts, per run), `case_a_printed.{csv,md,tex}`, `case_a_theta.{csv,md}`, `case_c.{csv,md,tex}`, "
      << "`case_c_gain_sweep.{csv,md}`, `trajectories/*.csv` (CVODES, every " << opt.sample_dt_s << " s), "
      << "`figures/` (by `experiments/plots/paper_figures.py`, from these CSV files only).\n\n";
 
   md << "## Case A (Section 4.1, Fig. 2)\n\n| | paper | ours |\n|---|---|---|\n"
-     << "| control time tf | about 1.4 s (2 pi / 4.57 = " << F(2 * M_PI / 4.57, "%.4f") << " s) | "
+     << "| control time tf | about 1.4 s (2 pi / 4.57 = " << FormatNumber(2 * M_PI / 4.57, NumberStyle::kFixed, 4) << " s) | "
      << (sum_a.successes ? "solutions found: " + Range(sum_a.tf) + " s (min/median/max)" : "no run reached eps0")
-     << "; best run " << F(best_a->result.verified.tf_s, "%.4f") << " s |\n"
-     << "| printed solution (eq. 24) | meets the target | CVODES: ft " << F(printed_cv.ft, "%.2e") << ", errors "
-     << F(printed_cv.err_q1, "%.4f") << ", " << F(printed_cv.err_q2, "%.4f") << " rad (" << printed_fast.integrator << ": ft "
-     << F(printed_fast.ft, "%.2e") << "): rounded to two decimals, it misses eps0 |\n"
+     << "; best run " << FormatNumber(best_a->result.verified.tf_s, NumberStyle::kFixed, 4) << " s |\n"
+     << "| printed solution (eq. 24) | meets the target | CVODES: ft " << FormatNumber(printed_cv.ft, NumberStyle::kScientific, 2) << ", errors "
+     << FormatNumber(printed_cv.err_q1, NumberStyle::kFixed, 4) << ", " << FormatNumber(printed_cv.err_q2, NumberStyle::kFixed, 4) << " rad (" << printed_fast.integrator << ": ft "
+     << FormatNumber(printed_fast.ft, NumberStyle::kScientific, 2) << "): rounded to two decimals, it misses eps0 |\n"
      << "| PSO success at eps0 | not reported | " << sum_a.successes << "/" << sum_a.runs << " runs within "
      << opt.budget << " rollouts; verified ft median [quartiles] " << MedianIqr(sum_a.ft) << " |\n"
      << "| cost to eps0 | not reported | "
-     << (sum_a.successes ? MedianIqr(sum_a.rollouts, "%.0f") + " rollouts, " + MedianIqr(sum_a.wall, "%.2f") + " s"
+     << (sum_a.successes ? MedianIqr(sum_a.rollouts, NumberStyle::kFixed, 0) + " rollouts, " + MedianIqr(sum_a.wall, NumberStyle::kFixed, 2) + " s"
                          : "-")
      << " |\n"
-     << "| peak torque | Fig. 2 | " << (sum_a.successes ? Range(sum_a.peak, "%.2f") + " N m among solutions" : "-")
-     << "; printed " << F(printed_cv.peak_torque_nm, "%.2f") << " N m |\n"
-     << "| nearest exact solution to eq. 24 | - | LM from eq. 24: ft " << F(refined_printed.verified.ft, "%.2e")
-     << " at distance " << F(refined_distance, "%.3g") << " (cost " << refined_printed.cost
+     << "| peak torque | Fig. 2 | " << (sum_a.successes ? Range(sum_a.peak, NumberStyle::kFixed, 2) + " N m among solutions" : "-")
+     << "; printed " << FormatNumber(printed_cv.peak_torque_nm, NumberStyle::kFixed, 2) << " N m |\n"
+     << "| nearest exact solution to eq. 24 | - | LM from eq. 24: ft " << FormatNumber(refined_printed.verified.ft, NumberStyle::kScientific, 2)
+     << " at distance " << FormatNumber(refined_distance, NumberStyle::kGeneral, 3) << " (cost " << refined_printed.cost
      << " rollouts); nearest PSO " << (nearest_is_solution ? "solution" : "run") << ": distance "
-     << F(nearest_distance, "%.3g") << " |\n"
-     << "| best PSO run polished by LM | - | ft " << F(best_a->result.verified.ft, "%.2e") << " -> "
-     << F(refined_best_a.verified.ft, "%.2e") << " (" << refined_best_a.cost
+     << FormatNumber(nearest_distance, NumberStyle::kGeneral, 3) << " |\n"
+     << "| best PSO run polished by LM | - | ft " << FormatNumber(best_a->result.verified.ft, NumberStyle::kScientific, 2) << " -> "
+     << FormatNumber(refined_best_a.verified.ft, NumberStyle::kScientific, 2) << " (" << refined_best_a.cost
      << " more rollouts) |\n\n"
      << "Distances are Euclidean in (w, A1..A4, phi1..phi4), phase differences wrapped to (-pi, pi] and left out "
         "where both amplitudes are below 0.05 N m (eq. 24 prints A4 = 0, so phi4 has no effect).\n\n"
@@ -546,10 +540,10 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
      << "| PSO success at eps0 | not reported | " << sum_b.successes << "/" << sum_b.runs << " runs within "
      << opt.budget << " rollouts; verified ft median [quartiles] " << MedianIqr(sum_b.ft) << " |\n"
      << "| cost to eps0 | not reported | "
-     << (sum_b.successes ? MedianIqr(sum_b.rollouts, "%.0f") + " rollouts, " + MedianIqr(sum_b.wall, "%.2f") + " s"
+     << (sum_b.successes ? MedianIqr(sum_b.rollouts, NumberStyle::kFixed, 0) + " rollouts, " + MedianIqr(sum_b.wall, NumberStyle::kFixed, 2) + " s"
                          : "-")
      << " |\n"
-     << "| peak torque | Fig. 3 | " << (sum_b.successes ? Range(sum_b.peak, "%.2f") + " N m among solutions" : "-")
+     << "| peak torque | Fig. 3 | " << (sum_b.successes ? Range(sum_b.peak, NumberStyle::kFixed, 2) + " N m among solutions" : "-")
      << " |\n\n"
      << case_b.title << ". Assumptions (from `experiments/cases/case_b.toml`):\n\n" << Notes(case_b) << "\n";
 
@@ -564,10 +558,10 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
   for (size_t i = 0; i < controllers.size(); ++i) {
     const CaseCHeadline& h = c_head[i];
     md << "| " << controllers[i].name << " | diverges without the observer (Fig. 4), converges with it (Fig. 5); "
-       << "gain cut | largest angle error after tf: " << F(h.err_off, "%.3f") << " rad off, " << F(h.err_on, "%.3f")
-       << " rad on with c = " << F(h.used_gain, "%.3g") << " (" << h.gain_from << ", margin "
-       << F(case_c.observer.margin, "%g") << "); undisturbed "
-       << F(h.err_nominal, "%.3f") << " rad |\n";
+       << "gain cut | largest angle error after tf: " << FormatNumber(h.err_off, NumberStyle::kFixed, 3) << " rad off, " << FormatNumber(h.err_on, NumberStyle::kFixed, 3)
+       << " rad on with c = " << FormatNumber(h.used_gain, NumberStyle::kGeneral, 3) << " (" << h.gain_from << ", margin "
+       << FormatNumber(case_c.observer.margin, NumberStyle::kGeneral, 6) << "); undisturbed "
+       << FormatNumber(h.err_nominal, NumberStyle::kFixed, 3) << " rad |\n";
   }
   md << "\nWith the rule's gain the observer reduces the error but does not remove it: the estimate d_hat1 lags "
         "d1 with time constant about 1/c, and every lag is integrated twice into the angles. The error falls "
@@ -575,9 +569,9 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
         "rounded and misses the target even without disturbance, so the PSO solution (refined by LM) is shown "
         "too.\n\n"
      << case_c.title << ". Assumptions (from `experiments/cases/case_c.toml`):\n\n" << Notes(case_c) << "\n"
-     << c_table.Markdown() << "\nGain sweep (horizon " << F(horizon, "%g") << " s):\n\n" << c_sweep.Markdown();
+     << c_table.Markdown() << "\nGain sweep (horizon " << FormatNumber(horizon, NumberStyle::kGeneral, 6) << " s):\n\n" << c_sweep.Markdown();
   Write(out / "README.md", md.str());
-  log << "paper: wrote " << out.string() << " in " << F(total_s, "%.1f") << " s\n";
+  log << "paper: wrote " << out.string() << " in " << FormatNumber(total_s, NumberStyle::kFixed, 1) << " s\n";
 }
 
 }  // namespace pendubench

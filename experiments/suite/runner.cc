@@ -66,12 +66,6 @@ std::string Shell(const std::string& cmd) {
   return out;
 }
 
-std::string Join(const std::vector<std::string>& v, char sep) {
-  std::string s;
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? std::string(1, sep) : "") + v[i];
-  return s;
-}
-
 // Appends whole rows with one write() each, so a kill leaves at most one truncated last line.
 class AppendFile {
  public:
@@ -208,7 +202,7 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
   std::vector<std::string> f = {std::to_string(spec.index), suite.name, inst.group, inst.family,
                                 std::to_string(inst.instance), var.label, var.optimizer,
                                 std::to_string(spec.repetition), std::to_string(spec.seed),
-                                std::to_string(c.layout.num_free()), ExactText(c.eps0)};
+                                std::to_string(c.layout.num_free()), FormatNumber(c.eps0)};
   RunRows out;
   std::string status, message;
   std::vector<std::string> values;  // from ft to backend_code, filled on a normal finish
@@ -237,22 +231,22 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
     out.success = r.success;
     const bool have = !r.theta.empty();
     const TerminalReport& v = r.verified;
-    values = {r.success ? "1" : "0",     have ? ExactText(r.ft) : "",       have ? ExactText(v.ft) : "",
-              have ? ExactText(v.err_q1) : "", have ? ExactText(v.err_q2) : "",   have ? ExactText(v.x.dq1) : "",
-              have ? ExactText(v.x.dq2) : "",  have ? ExactText(v.tf_s) : ""};
+    values = {r.success ? "1" : "0",     have ? FormatNumber(r.ft) : "",       have ? FormatNumber(v.ft) : "",
+              have ? FormatNumber(v.err_q1) : "", have ? FormatNumber(v.err_q2) : "",   have ? FormatNumber(v.x.dq1) : "",
+              have ? FormatNumber(v.x.dq2) : "",  have ? FormatNumber(v.tf_s) : ""};
     const std::vector<double> full = have ? c.layout.FullValues(r.theta) : std::vector<double>();
     const int d = c.layout.harmonics();
-    auto at = [&](int j) { return have ? ExactText(full[j]) : std::string(); };
+    auto at = [&](int j) { return have ? FormatNumber(full[j]) : std::string(); };
     values.push_back(at(0));
     for (int i = 0; i < max_harmonics; ++i) values.push_back(i < d ? at(1 + i) : "");
     for (int i = 0; i < max_harmonics; ++i) values.push_back(i < d ? at(1 + d + i) : "");
     values.insert(values.end(), {std::to_string(r.rollouts), std::to_string(r.derivative_rollouts),
-                                 std::to_string(r.cost), have ? ExactText(v.peak_torque_nm) : "",
-                                 have ? ExactText(v.effort) : "", std::to_string(r.backend_code)});
+                                 std::to_string(r.cost), have ? FormatNumber(v.peak_torque_nm) : "",
+                                 have ? FormatNumber(v.effort) : "", std::to_string(r.backend_code)});
     for (const TracePoint& p : objective.trace())
       out.trace_rows += std::to_string(spec.index) + "," + std::to_string(p.rollouts) + "," +
-                        std::to_string(p.derivative_rollouts) + "," + std::to_string(p.cost) + "," + ExactText(p.ft) +
-                        "," + ExactText(p.wall_s) + "\n";
+                        std::to_string(p.derivative_rollouts) + "," + std::to_string(p.cost) + "," + FormatNumber(p.ft) +
+                        "," + FormatNumber(p.wall_s) + "\n";
   } catch (const std::exception& e) {  // the sweep goes on; the row says what happened
     status = "backend_error";
     message = std::string("exception: ") + e.what();
@@ -264,9 +258,9 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
   f.push_back(status);
   f.insert(f.end(), values.begin(), values.end());
   f.push_back(CsvField(OneLine(message)));
-  f.push_back(ExactText(wall_s));
-  f.push_back(ExactText(cpu_s));
-  out.run_row = Join(f, ',') + "\n";
+  f.push_back(FormatNumber(wall_s));
+  f.push_back(FormatNumber(cpu_s));
+  out.run_row = Join(f, ",") + "\n";
   return out;
 }
 
@@ -454,7 +448,7 @@ SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options) {
   const fs::path dir(options.out_dir);
   const std::string runs_path = (dir / "runs.csv").string(), trace_path = (dir / "trace.csv").string(),
                     manifest_path = (dir / "manifest.json").string();
-  const std::string header = Join(RunsCsvHeader(suite), ',');
+  const std::string header = Join(RunsCsvHeader(suite), ",");
   const std::vector<RunSpec> all = MakeRunList(suite);
   std::vector<RunSpec> mine;
   for (const RunSpec& r : all)

@@ -11,133 +11,36 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/format.h"
+#include "core/toml_view.h"
 #include "experiments/io/files.h"
 #include "optimizers/optimizer.h"
 
 namespace pendubench {
 namespace {
 
-std::string Join(const std::vector<std::string>& v) {
-  std::string s;
-  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
-  return s;
+const char kIdCharset[] = "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.";
+const char kIdText[] = "letters, digits, '_', '-' or '.'";
+
+std::string Id(const TomlView& v, std::string_view k) { return v.Id(k, kIdCharset, kIdText); }
+std::string Choice(const TomlView& v, std::string_view k, const std::vector<std::string>& choices,
+                   const std::string& fallback) {
+  return v.OptChoice(k, choices).value_or(fallback);
 }
-
-bool IsId(const std::string& s) {
-  return !s.empty() &&
-         s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") == std::string::npos;
+using Range = std::pair<double, double>;
+std::optional<Range> OptRange(const TomlView& v, std::string_view k) {
+  return v.OptInterval(k, NumberRule::Finite(), /*allow_equal=*/true);
 }
-
-// A table with its dotted key prefix and the file it came from, for messages.
-class Node {
- public:
-  Node(const toml::table& t, std::string prefix, const std::string& file) : t_(t), prefix_(std::move(prefix)), file_(file) {}
-
-  std::string Key(const std::string& k) const { return prefix_.empty() ? k : prefix_ + "." + k; }
-  [[noreturn]] void Fail(const std::string& k, const std::string& what) const {
-    throw std::invalid_argument(file_ + ": " + Key(k) + ": " + what);
-  }
-  void AllowOnly(const std::vector<std::string>& allowed) const {
-    for (const auto& [key, node] : t_) {
-      const std::string name(key.str());
-      if (std::find(allowed.begin(), allowed.end(), name) == allowed.end())
-        Fail(name, "unknown key; allowed" + (prefix_.empty() ? std::string() : " in " + prefix_) + ": " + Join(allowed));
-    }
-  }
-  const toml::node* Get(const std::string& k) const { return t_.get(k); }
-  bool Has(const std::string& k) const { return t_.contains(k); }
-
-  std::optional<std::string> OptString(const std::string& k) const {
-    const toml::node* n = Get(k);
-    if (!n) return std::nullopt;
-    if (!n->is_string()) Fail(k, "must be a string");
-    return std::string(n->as_string()->get());
-  }
-  std::string Id(const std::string& k) const {
-    const auto s = OptString(k);
-    if (!s) Fail(k, "missing; required: an id of letters, digits, '_', '-' or '.'");
-    if (!IsId(*s)) Fail(k, "must be an id of letters, digits, '_', '-' or '.', got \"" + *s + "\"");
-    return *s;
-  }
-  std::string Choice(const std::string& k, const std::vector<std::string>& choices, const std::string& def) const {
-    const auto s = OptString(k);
-    if (!s) return def;
-    if (std::find(choices.begin(), choices.end(), *s) == choices.end())
-      Fail(k, "\"" + *s + "\" is not allowed; allowed: " + Join(choices));
-    return *s;
-  }
-  std::optional<int64_t> OptInt(const std::string& k, int64_t lo, int64_t hi) const {
-    const toml::node* n = Get(k);
-    if (!n) return std::nullopt;
-    if (!n->is_integer()) Fail(k, "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    const int64_t v = n->as_integer()->get();
-    if (v < lo || v > hi)
-      Fail(k, "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
-    return v;
-  }
-  std::optional<double> OptNumber(const std::string& k, double lo, bool lo_open, const std::string& rule) const {
-    const toml::node* n = Get(k);
-    if (!n) return std::nullopt;
-    std::optional<double> v;
-    if (n->is_integer()) v = static_cast<double>(n->as_integer()->get());
-    else if (n->is_floating_point()) v = n->as_floating_point()->get();
-    if (!v || !std::isfinite(*v) || *v < lo || (lo_open && *v == lo)) Fail(k, "must be " + rule);
-    return v;
-  }
-  std::optional<std::array<double, 2>> OptRange(const std::string& k) const {
-    const toml::node* n = Get(k);
-    if (!n) return std::nullopt;
-    const toml::array* a = n->as_array();
-    std::array<double, 2> r{};
-    bool ok = a && a->size() == 2;
-    for (size_t i = 0; ok && i < 2; ++i) {
-      const toml::node& e = *a->get(i);
-      if (e.is_integer()) r[i] = static_cast<double>(e.as_integer()->get());
-      else if (e.is_floating_point()) r[i] = e.as_floating_point()->get();
-      else ok = false;
-      ok = ok && std::isfinite(r[i]);
-    }
-    if (!ok || !(r[0] <= r[1])) Fail(k, "must be [lo, hi], two finite numbers with lo <= hi");
-    return r;
-  }
-  std::optional<Node> OptTable(const std::string& k) const {
-    const toml::node* n = Get(k);
-    if (!n) return std::nullopt;
-    if (!n->is_table()) Fail(k, "must be a table");
-    return Node(*n->as_table(), Key(k), file_);
-  }
-  // [[k]]: an array of tables; each element as a Node named k[i].
-  std::vector<Node> Tables(const std::string& k) const {
-    std::vector<Node> out;
-    const toml::node* n = Get(k);
-    if (!n) return out;
-    const toml::array* a = n->as_array();
-    if (!a) Fail(k, "must be an array of tables ([[" + k + "]])");
-    for (size_t i = 0; i < a->size(); ++i) {
-      const toml::table* t = a->get(i)->as_table();
-      if (!t) Fail(k + "[" + std::to_string(i) + "]", "must be a table");
-      out.emplace_back(*t, Key(k) + "[" + std::to_string(i) + "]", file_);
-    }
-    return out;
-  }
-  const toml::table& table() const { return t_; }
-  const std::string& file() const { return file_; }
-
- private:
-  const toml::table& t_;
-  std::string prefix_;
-  const std::string& file_;
-};
 
 std::string OptionText(const toml::node& n) {
   if (n.is_string()) return std::string(n.as_string()->get());
   if (n.is_integer()) return std::to_string(n.as_integer()->get());
-  if (n.is_floating_point()) return ExactText(n.as_floating_point()->get());
+  if (n.is_floating_point()) return FormatNumber(n.as_floating_point()->get());
   if (n.is_boolean()) return n.as_boolean()->get() ? "true" : "false";
   return {};
 }
 
-double Draw(std::mt19937_64& rng, const std::array<double, 2>& r) { return r[0] + Uniform01(rng()) * (r[1] - r[0]); }
+double Draw(std::mt19937_64& rng, const Range& r) { return r.first + Uniform01(rng()) * (r.second - r.first); }
 
 // Instances of one [[generators]] entry.
 std::string FileSha256(const std::string& path) {
@@ -147,16 +50,16 @@ std::string FileSha256(const std::string& path) {
   return Sha256Hex(buf.str());
 }
 
-std::vector<SuiteInstance> Generate(const Node& g, const std::vector<SuiteInstance>& listed, const std::string& suite_dir,
+std::vector<SuiteInstance> Generate(const TomlView& g, const std::vector<SuiteInstance>& listed, const std::string& suite_dir,
                                     std::map<std::string, std::string>* case_files) {
-  const std::string kind = g.Choice("kind", {"random_target", "random_start", "model_variation"}, "");
+  const std::string kind = Choice(g, "kind", {"random_target", "random_start", "model_variation"}, "");
   if (kind.empty()) g.Fail("kind", "missing; allowed: random_target, random_start, model_variation");
   std::vector<std::string> allowed = {"kind", "name", "base", "instances", "seed", "group"};
   if (kind == "random_target") allowed.insert(allowed.end(), {"target", "q1", "q2", "radius", "direction", "elbow"});
   if (kind == "random_start") allowed.insert(allowed.end(), {"q1", "q2"});
   if (kind == "model_variation") allowed.insert(allowed.end(), {"relative"});
   g.AllowOnly(allowed);
-  const std::string name = g.Id("name");
+  const std::string name = Id(g, "name");
   const auto base_name = g.OptString("base");
   if (!base_name) g.Fail("base", "missing; required: the name of a listed case or a case file");
   Case base;
@@ -174,9 +77,9 @@ std::vector<SuiteInstance> Generate(const Node& g, const std::vector<SuiteInstan
       g.Fail("base", e.what());
     }
   }
-  const int n = static_cast<int>(g.OptInt("instances", 1, 100000).value_or(0));
+  const int n = static_cast<int>(g.OptInteger("instances", 1, 100000).value_or(0));
   if (n == 0) g.Fail("instances", "missing; required: an integer >= 1");
-  const uint64_t seed = static_cast<uint64_t>(g.OptInt("seed", 0, INT64_MAX).value_or(1));
+  const uint64_t seed = static_cast<uint64_t>(g.OptInteger("seed", 0, INT64_MAX).value_or(1));
   const std::string group = g.OptString("group").value_or(name);
   std::mt19937_64 rng(HashStrings({"generator", name, std::to_string(seed)}));
   const PendubotModel model(base.model);
@@ -184,7 +87,7 @@ std::vector<SuiteInstance> Generate(const Node& g, const std::vector<SuiteInstan
 
   std::vector<SuiteInstance> out;
   if (kind == "random_target") {
-    const std::string target = g.Choice("target", {"angles", "tip"}, "angles");
+    const std::string target = Choice(g, "target", {"angles", "tip"}, "angles");
     if (target == "angles") {
       for (const char* k : {"radius", "direction", "elbow"})
         if (g.Has(k)) g.Fail(k, "only allowed with target = \"tip\"");
@@ -192,16 +95,16 @@ std::vector<SuiteInstance> Generate(const Node& g, const std::vector<SuiteInstan
       for (const char* k : {"q1", "q2"})
         if (g.Has(k)) g.Fail(k, "only allowed with target = \"angles\" (or kind = \"random_start\")");
     }
-    const auto q1 = g.OptRange("q1").value_or(std::array<double, 2>{-pi, pi});
-    const auto q2 = g.OptRange("q2").value_or(std::array<double, 2>{-pi, pi});
+    const auto q1 = OptRange(g, "q1").value_or(Range{-pi, pi});
+    const auto q2 = OptRange(g, "q2").value_or(Range{-pi, pi});
     const double l1 = base.model.l1, l2 = base.model.l2;
     const double r_min = std::abs(l1 - l2), r_max = l1 + l2;
-    const auto radius = g.OptRange("radius").value_or(
-        std::array<double, 2>{r_min + 0.05 * (r_max - r_min), r_max - 0.05 * (r_max - r_min)});
-    if (radius[0] < r_min || radius[1] > r_max)
-      g.Fail("radius", "must lie inside the reachable annulus [" + ExactText(r_min) + ", " + ExactText(r_max) + "] m of the base model");
-    const auto direction = g.OptRange("direction").value_or(std::array<double, 2>{-pi, pi});
-    const std::string elbow = g.Choice("elbow", {"positive", "negative", "random"}, "random");
+    const auto radius = OptRange(g, "radius").value_or(
+        Range{r_min + 0.05 * (r_max - r_min), r_max - 0.05 * (r_max - r_min)});
+    if (radius.first < r_min || radius.second > r_max)
+      g.Fail("radius", "must lie inside the reachable annulus [" + FormatNumber(r_min) + ", " + FormatNumber(r_max) + "] m of the base model");
+    const auto direction = OptRange(g, "direction").value_or(Range{-pi, pi});
+    const std::string elbow = Choice(g, "elbow", {"positive", "negative", "random"}, "random");
     for (int k = 1; k <= n; ++k) {
       Case c = base;
       if (target == "angles") {
@@ -217,16 +120,15 @@ std::vector<SuiteInstance> Generate(const Node& g, const std::vector<SuiteInstan
       out.push_back({group, name, k, std::move(c)});
     }
   } else if (kind == "random_start") {
-    const auto q1 = g.OptRange("q1").value_or(std::array<double, 2>{-pi, pi});
-    const auto q2 = g.OptRange("q2").value_or(std::array<double, 2>{-pi, pi});
+    const auto q1 = OptRange(g, "q1").value_or(Range{-pi, pi});
+    const auto q2 = OptRange(g, "q2").value_or(Range{-pi, pi});
     for (int k = 1; k <= n; ++k) {
       Case c = base;
       c.start = State<double>{Draw(rng, q1), Draw(rng, q2), 0.0, 0.0};
       out.push_back({group, name, k, std::move(c)});
     }
   } else {
-    const double rel = g.OptNumber("relative", 0, true, "a number in (0, 1)").value_or(0.1);
-    if (rel >= 1) g.Fail("relative", "must be a number in (0, 1)");
+    const double rel = g.OptNumber("relative", {"a number in (0, 1)", [](double v) { return v > 0 && v < 1; }}).value_or(0.1);
     for (int k = 1; k <= n; ++k) {
       Case c = base;
       bool ok = false;
@@ -304,44 +206,33 @@ std::string Sha256Hex(const std::string& bytes) {
 }
 
 Suite LoadSuite(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::invalid_argument(path + ": cannot open the suite file");
-  std::stringstream buf;
-  buf << in.rdbuf();
-  const std::string bytes = buf.str();
-  toml::table table;
-  try {
-    table = toml::parse(bytes, path);
-  } catch (const toml::parse_error& e) {
-    const auto& b = e.source().begin;
-    throw std::invalid_argument(path + ":" + std::to_string(b.line) + ":" + std::to_string(b.column) + ": " +
-                                std::string(e.description()));
-  }
+  std::string bytes;
+  const toml::table table = ParseTomlFile(path, "suite", &bytes);
   const std::string dir = std::filesystem::path(path).parent_path().string();
-  const Node root(table, "", path);
+  const TomlView root(table, "", path);
   root.AllowOnly({"name", "description", "repetitions", "threads", "output", "eps0", "budget", "statistics", "cases",
                   "generators", "optimizers"});
   Suite s;
   s.path = path;
   s.sha256 = Sha256Hex(bytes);
-  s.name = root.Id("name");
+  s.name = Id(root, "name");
   s.description = root.OptString("description").value_or("");
-  s.repetitions = static_cast<int>(root.OptInt("repetitions", 1, 1000000).value_or(1));
-  s.threads = static_cast<int>(root.OptInt("threads", 1, 1024).value_or(1));
+  s.repetitions = static_cast<int>(root.OptInteger("repetitions", 1, 1000000).value_or(1));
+  s.threads = static_cast<int>(root.OptInteger("threads", 1, 1024).value_or(1));
   s.output = root.OptString("output").value_or("results/" + s.name);
   if (s.output.empty()) root.Fail("output", "must be a non-empty folder path");
-  s.eps0 = root.OptNumber("eps0", 0, true, "a number > 0");
+  s.eps0 = root.OptNumber("eps0", NumberRule::Positive());
 
   const auto budget = root.OptTable("budget");
   if (!budget) root.Fail("budget", "missing; required: [budget] with max_cost (rollouts) and/or max_wall_s");
   budget->AllowOnly({"max_cost", "max_wall_s"});
-  s.max_cost = budget->OptInt("max_cost", 0, INT64_MAX).value_or(0);
-  s.max_wall_s = budget->OptNumber("max_wall_s", 0, false, "a number >= 0 (seconds; 0: none)").value_or(0);
+  s.max_cost = budget->OptInteger("max_cost", 0, INT64_MAX).value_or(0);
+  s.max_wall_s = budget->OptNumber("max_wall_s", {"a finite number >= 0 (seconds; 0: none)", [](double v) { return std::isfinite(v) && v >= 0; }}).value_or(0);
   if (s.max_cost == 0 && s.max_wall_s == 0) budget->Fail("max_cost", "give max_cost > 0 and/or max_wall_s > 0 (a run must stop)");
 
   // Cases, then generators (which may name a listed case as their base).
   std::set<std::string> names;
-  for (const Node& c : root.Tables("cases")) {
+  for (const TomlView& c : root.Tables("cases")) {
     c.AllowOnly({"file", "inline", "group"});
     Case loaded;
     if (c.Has("file") == c.Has("inline")) c.Fail("file", "give exactly one of file = \"...\" and inline = { ... }");
@@ -353,7 +244,7 @@ Suite LoadSuite(const std::string& path) {
       } else {
         const toml::table* t = c.Get("inline")->as_table();
         if (!t) c.Fail("inline", "must be a table (a case, as in a case file)");
-        loaded = ParseCase(*t, path + ": " + c.Key("inline"));
+        loaded = ParseCase(*t, path, c.Key("inline"));
       }
     } catch (const CaseError& e) {
       if (c.Has("inline")) throw std::invalid_argument(e.what());
@@ -365,7 +256,7 @@ Suite LoadSuite(const std::string& path) {
     s.instances.push_back({group, family, 0, std::move(loaded)});
   }
   const std::vector<SuiteInstance> listed = s.instances;
-  for (const Node& g : root.Tables("generators")) {
+  for (const TomlView& g : root.Tables("generators")) {
     for (SuiteInstance& inst : Generate(g, listed, dir, &s.case_files)) {
       if (!names.insert(inst.problem_case.name).second)
         g.Fail("name", "instance name \"" + inst.problem_case.name + "\" appears twice in the suite");
@@ -377,16 +268,16 @@ Suite LoadSuite(const std::string& path) {
     for (SuiteInstance& inst : s.instances) inst.problem_case.eps0 = *s.eps0;
 
   std::set<std::string> labels;
-  for (const Node& o : root.Tables("optimizers")) {
+  for (const TomlView& o : root.Tables("optimizers")) {
     o.AllowOnly({"label", "name", "options", "start"});
     OptimizerVariant v;
     v.optimizer = o.OptString("name").value_or("");
     if (v.optimizer.empty()) o.Fail("name", "missing; required: a registered optimizer (see `pendubench optimizers`)");
-    v.label = o.Has("label") ? o.Id("label") : v.optimizer;
+    v.label = o.Has("label") ? Id(o, "label") : v.optimizer;
     if (!labels.insert(v.label).second) o.Fail("label", "\"" + v.label + "\" appears twice; labels must be unique");
-    v.random_start = o.Choice("start", {"default", "random"}, "default") == "random";
+    v.random_start = Choice(o, "start", {"default", "random"}, "default") == "random";
     if (const auto opts = o.OptTable("options")) {
-      for (const auto& [key, node] : opts->table()) {
+      for (const auto& [key, node] : opts->raw()) {
         const std::string text = OptionText(node);
         if (text.empty() && !node.is_string())
           opts->Fail(std::string(key.str()), "must be a string, number or boolean");
@@ -412,7 +303,7 @@ Suite LoadSuite(const std::string& path) {
   const auto st = root.OptTable("statistics");
   if (st) {
     st->AllowOnly({"targets", "bootstrap"});
-    s.bootstrap = static_cast<int>(st->OptInt("bootstrap", 1000, 10000000).value_or(1000));
+    s.bootstrap = static_cast<int>(st->OptInteger("bootstrap", 1000, 10000000).value_or(1000));
     if (const toml::node* n = st->Get("targets")) {
       const toml::array* a = n->as_array();
       if (!a || a->empty()) st->Fail("targets", "must be a non-empty array of numbers > 0, strictly decreasing");

@@ -186,11 +186,11 @@ TEST(Case, DisturbanceTerms) {
 }
 
 TEST(CaseErrors, UnknownKeys) {
-  EXPECT_ERROR("colour = 1\n" + kValid, "t.toml: colour: unknown key; allowed top-level keys: name, title");
-  EXPECT_ERROR(kValid + "[fitness]\nbeta3 = 1\n", "t.toml: fitness.beta3: unknown key; allowed keys in [fitness]: beta1, beta2, eps0");
+  EXPECT_ERROR("colour = 1\n" + kValid, "t.toml: colour: unknown key; allowed: name, title");
+  EXPECT_ERROR(kValid + "[fitness]\nbeta3 = 1\n", "t.toml: fitness.beta3: unknown key; allowed: beta1, beta2, eps0");
   EXPECT_ERROR(kName + "[model.link1]\nm = 1\nL = 1\nLc = 0.5\nI = 0.3\ninertia_about = \"com\"\nmass = 2\n", "model.link1.mass: unknown key");
   EXPECT_ERROR(kValid + "[disturbance]\nterms = [{ kind = \"constant\", value = 1, omega = 2 }]\n",
-               "disturbance.terms[0].omega: unknown key; allowed keys in [disturbance.terms[0]]: kind, value, start");
+               "disturbance.terms[0].omega: unknown key; allowed: kind, value, start");
 }
 
 TEST(CaseErrors, WrongTypes) {

@@ -67,7 +67,7 @@ TEST(Suite, SmokeLoads) {
   EXPECT_EQ(s.instances[3].group, "targets");
   ASSERT_EQ(s.variants.size(), 2u);
   EXPECT_EQ(s.variants[1].options.at("boundary"), "reflect");
-  EXPECT_EQ(s.variants[1].options.at("velocity_limit"), "0.20000000000000001");
+  EXPECT_EQ(s.variants[1].options.at("velocity_limit"), "0.2");
   EXPECT_EQ(s.repetitions, 2);
   EXPECT_EQ(s.max_cost, 800);
   EXPECT_EQ(s.case_files.size(), 2u);
