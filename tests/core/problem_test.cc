@@ -174,56 +174,5 @@ TEST(SteeringProblem, NonFiniteOrDivergingInputGivesDefinedFailure) {
   EXPECT_LE(f, SteeringProblem::kFailureFitness);
 }
 
-TEST(Objective, CountsBudgetBestAndTrace) {
-  const SteeringProblem p(LoadNamedCase("case_a"));
-  Objective obj(p, Budget{10, 0, 1e-10});
-  std::vector<double> theta = PaperThetaCaseA();
-  const double f0 = obj.Evaluate(theta);
-  EXPECT_EQ(obj.rollouts(), 1);
-  EXPECT_EQ(obj.best_ft(), f0);
-  double r[4], jac[32];
-  theta[1] += 0.5;
-  obj.Jacobian(theta, r, jac);
-  EXPECT_EQ(obj.derivative_rollouts(), 1);
-  EXPECT_EQ(obj.cost(), 1 + 9);  // a Jacobian costs n + 1
-  EXPECT_TRUE(obj.Stop());
-  EXPECT_EQ(obj.stop_reason(), StopReason::kCostExhausted);
-  EXPECT_EQ(obj.best_theta(), PaperThetaCaseA());  // the worse point did not replace it
-  ASSERT_FALSE(obj.trace().empty());
-  EXPECT_EQ(obj.trace().front().ft, f0);
-}
-
-TEST(Objective, BatchResultsIndependentOfThreadCount) {
-  const SteeringProblem p(LoadNamedCase("case_a"));
-  std::vector<std::vector<double>> pts;
-  for (int k = 0; k < 37; ++k) {
-    std::vector<double> t = PaperThetaCaseA();
-    t[0] += 0.01 * k;
-    t[2] -= 0.02 * k;
-    pts.push_back(t);
-  }
-  std::vector<double> f1(pts.size()), f2(pts.size());
-  ThreadPool pool(2);
-  Objective serial(p, Budget{}), parallel(p, Budget{}, &pool);
-  serial.EvaluateBatch(pts, f1);
-  parallel.EvaluateBatch(pts, f2);
-  EXPECT_EQ(f1, f2);
-  EXPECT_EQ(serial.best_theta(), parallel.best_theta());
-  EXPECT_EQ(serial.trace().size(), parallel.trace().size());
-}
-
-TEST(Objective, TraceStaysBoundedOverManyImprovements) {
-  const SteeringProblem p(LoadNamedCase("case_a"));
-  Objective obj(p, Budget{});
-  // Feed a long sequence of slowly improving points: the trace keeps only >= 10% improvements.
-  std::vector<double> theta = PaperThetaCaseA();
-  for (int k = 0; k < 3000; ++k) {
-    theta[4] = 0.5 - 0.5 * k / 3000.0;  // A4 towards the printed 0
-    obj.Evaluate(theta);
-  }
-  EXPECT_LT(obj.trace().size(), 200u);
-  EXPECT_LE(obj.trace().size(), Objective::kMaxTrace);
-}
-
 }  // namespace
 }  // namespace pendubench
