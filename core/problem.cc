@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "core/tangent.h"
+
 namespace pendubench {
 namespace {
 
@@ -21,10 +23,6 @@ bool FiniteState(const State<T>& x) {
   return std::isfinite(Scalar(x.q1)) && std::isfinite(Scalar(x.q2)) && std::isfinite(Scalar(x.dq1)) &&
          std::isfinite(Scalar(x.dq2));
 }
-
-// The fixed Jet widths the Jacobian is compiled for; a problem uses the smallest that fits.
-template <int N>
-using JetN = ceres::Jet<double, N>;
 
 }  // namespace
 
@@ -95,67 +93,6 @@ bool SteeringProblem::Residuals(std::span<const double> theta, std::span<double>
   return std::all_of(r.begin(), r.end(), [](double v) { return std::isfinite(v); });
 }
 
-namespace {
-
-// One forward-mode rollout with N dual components; fills out (4 values) and d_out (4 x n).
-// kind 0: residuals, 1: constraints.
-template <int N, typename Residual>
-bool JetRollout(const PendubotModel& model, const TimeGrid& grid, const ControllerLayout& layout,
-                const State<double>& x0, std::span<const double> theta, const Residual& residual,
-                std::span<double> out, std::span<double> d_out) {
-  using J = JetN<N>;
-  const int n = static_cast<int>(theta.size());
-  J th[N];
-  for (int j = 0; j < n; ++j) th[j] = J(theta[j], j);
-  const State<J> x = Rollout<DefaultScheme>(model, grid, layout.Expand(th), x0);
-  if (!FiniteState(x)) return false;
-  J r[4];
-  residual(x, r);
-  for (int i = 0; i < 4; ++i) {
-    out[i] = r[i].a;
-    for (int j = 0; j < n; ++j) d_out[i * n + j] = r[i].v[j];
-    if (!std::isfinite(r[i].a) || !r[i].v.allFinite()) return false;
-  }
-  return true;
-}
-
-template <typename Residual>
-bool DispatchJet(const PendubotModel& model, const TimeGrid& grid, const ControllerLayout& layout,
-                 const State<double>& x0, std::span<const double> theta, const Residual& residual,
-                 std::span<double> out, std::span<double> d_out) {
-  const size_t n = theta.size();
-  if (n <= 4) return JetRollout<4>(model, grid, layout, x0, theta, residual, out, d_out);
-  if (n <= 8) return JetRollout<8>(model, grid, layout, x0, theta, residual, out, d_out);
-  if (n <= 12) return JetRollout<12>(model, grid, layout, x0, theta, residual, out, d_out);
-  if (n <= 16) return JetRollout<16>(model, grid, layout, x0, theta, residual, out, d_out);
-  if (n <= 24) return JetRollout<24>(model, grid, layout, x0, theta, residual, out, d_out);
-  return JetRollout<2 * kMaxHarmonics + 1>(model, grid, layout, x0, theta, residual, out, d_out);
-}
-
-// One forward-mode segment rollout with N >= n + 4 dual components: theta in components 0..n-1,
-// the start state in n..n+3. Fills end and d end / d(theta, start) (4 x (n + 4), row-major).
-template <int N>
-bool SegmentJetRollout(const PendubotModel& model, const TimeGrid& grid, const ControllerLayout& layout,
-                       std::span<const double> theta, const State<double>& start, int step_begin, int step_end,
-                       State<double>* end, std::span<double> jacobian) {
-  using J = JetN<N>;
-  const int n = static_cast<int>(theta.size()), w = n + 4;
-  J th[N];
-  for (int j = 0; j < n; ++j) th[j] = J(theta[j], j);
-  const State<J> x0{J(start.q1, n), J(start.q2, n + 1), J(start.dq1, n + 2), J(start.dq2, n + 3)};
-  const State<J> x = RolloutSteps<DefaultScheme>(model, grid, layout.Expand(th), x0, step_begin, step_end,
-                                                 [](int, const J&, const State<J>&, const J&) {});
-  const J* rows[4] = {&x.q1, &x.q2, &x.dq1, &x.dq2};
-  for (int i = 0; i < 4; ++i) {
-    if (!std::isfinite(rows[i]->a) || !rows[i]->v.allFinite()) return false;
-    for (int j = 0; j < w; ++j) jacobian[static_cast<size_t>(i) * w + j] = rows[i]->v[j];
-  }
-  *end = {x.q1.a, x.q2.a, x.dq1.a, x.dq2.a};
-  return true;
-}
-
-}  // namespace
-
 bool SteeringProblem::SegmentEnd(std::span<const double> theta, const State<double>& start, int step_begin,
                                  int step_end, State<double>* end) const {
   if (!CheckTheta(theta) || !FiniteState(start)) return false;
@@ -169,18 +106,8 @@ bool SteeringProblem::SegmentJacobian(std::span<const double> theta, const State
   const size_t n = num_parameters();
   if (jacobian.size() != 4 * (n + 4))
     throw std::invalid_argument("SegmentJacobian: the Jacobian must be 4 x (n + 4)");
-  bool ok = CheckTheta(theta) && FiniteState(start);
-  if (ok) {
-    // The smallest compiled Jet width that fits n + 4 (n <= 2 kMaxHarmonics + 1).
-    const auto run = [&]<int N>(std::integral_constant<int, N>) {
-      return SegmentJetRollout<N>(model_, grid_, layout(), theta, start, step_begin, step_end, end, jacobian);
-    };
-    if (n + 4 <= 8) ok = run(std::integral_constant<int, 8>{});
-    else if (n + 4 <= 12) ok = run(std::integral_constant<int, 12>{});
-    else if (n + 4 <= 16) ok = run(std::integral_constant<int, 16>{});
-    else if (n + 4 <= 24) ok = run(std::integral_constant<int, 24>{});
-    else ok = run(std::integral_constant<int, 2 * kMaxHarmonics + 1 + 4>{});
-  }
+  const bool ok = CheckTheta(theta) && FiniteState(start) &&
+                  TangentRollout(model_, grid_, layout(), theta, start, true, step_begin, step_end, end, jacobian);
   if (!ok) {
     *end = {std::nan(""), std::nan(""), std::nan(""), std::nan("")};
     std::fill(jacobian.begin(), jacobian.end(), std::nan(""));
@@ -193,9 +120,26 @@ bool SteeringProblem::Jacobian(std::span<const double> theta, std::span<double> 
   const size_t n = num_parameters();
   if (r.size() != kNumResiduals || jacobian.size() != kNumResiduals * n)
     throw std::invalid_argument("Jacobian: r must have 4 entries and the Jacobian 4 x n");
-  bool ok = CheckTheta(theta) &&
-            DispatchJet(model_, grid_, layout(), case_.start, theta,
-                        [this](const auto& x, auto* out) { ResidualsFromState(x, out); }, r, jacobian);
+  // x(tf) and dx/dtheta, then r = g(x) and dr/dtheta = dg/dx dx/dtheta (dg/dx by a Jet over x).
+  State<double> x;
+  double dx[4 * (2 * kMaxHarmonics + 1)];
+  bool ok = CheckTheta(theta) && TangentRollout(model_, grid_, layout(), theta, case_.start, false, 0, grid_.steps(),
+                                                &x, std::span<double>(dx, 4 * n));
+  if (ok) {
+    using J4 = ceres::Jet<double, 4>;
+    const State<J4> xj{J4(x.q1, 0), J4(x.q2, 1), J4(x.dq1, 2), J4(x.dq2, 3)};
+    J4 rj[kNumResiduals];
+    ResidualsFromState(xj, rj);
+    for (int i = 0; i < kNumResiduals; ++i) {
+      r[i] = rj[i].a;
+      for (size_t j = 0; j < n; ++j) {
+        double sum = 0;
+        for (int k = 0; k < 4; ++k) sum += rj[i].v[k] * dx[k * n + j];
+        jacobian[i * n + j] = sum;
+      }
+      ok = ok && std::isfinite(r[i]) && rj[i].v.allFinite();
+    }
+  }
   if (!ok) {
     std::fill(r.begin(), r.end(), std::nan(""));
     std::fill(jacobian.begin(), jacobian.end(), std::nan(""));
@@ -230,15 +174,16 @@ bool SteeringProblem::ConstraintJacobian(std::span<const double> theta, std::spa
   const size_t n = num_parameters();
   if (c.size() != kNumConstraints || jacobian.size() != kNumConstraints * n)
     throw std::invalid_argument("ConstraintJacobian: c must have 4 entries and the Jacobian 4 x n");
-  const Angles qd = case_.target;
-  bool ok = CheckTheta(theta) && DispatchJet(model_, grid_, layout(), case_.start, theta,
-                                             [qd](const auto& x, auto* out) {
-                                               out[0] = x.q1 - qd.q1;
-                                               out[1] = x.q2 - qd.q2;
-                                               out[2] = x.dq1;
-                                               out[3] = x.dq2;
-                                             },
-                                             c, jacobian);
+  // c = x(tf) - (qd, 0), so dc/dtheta is dx/dtheta itself.
+  State<double> x;
+  const bool ok = CheckTheta(theta) &&
+                  TangentRollout(model_, grid_, layout(), theta, case_.start, false, 0, grid_.steps(), &x, jacobian);
+  if (ok) {
+    c[0] = x.q1 - case_.target.q1;
+    c[1] = x.q2 - case_.target.q2;
+    c[2] = x.dq1;
+    c[3] = x.dq2;
+  }
   if (!ok) {
     std::fill(c.begin(), c.end(), std::nan(""));
     std::fill(jacobian.begin(), jacobian.end(), std::nan(""));
