@@ -280,7 +280,8 @@ auto Rethrow(const Table& t, const std::string& key, F&& f) {
 
 ModelParams ParseModel(const Table& root) {
   const Table m = root.RequiredTable("model", "either a = [a1, a2, a3], l1, l2 or [model.link1] and [model.link2]");
-  m.AllowOnly({"a", "l1", "l2", "link1", "link2"});
+  m.AllowOnly({"a", "l1", "l2", "link1", "link2", "links", "passive"});
+  if (m.Has("passive")) m.Fail("passive", "only allowed with [[model.links]] (the two-link forms have joint 2 passive)");
   const bool lumped = m.Has("a"), physical = m.Has("link1") || m.Has("link2");
   if (lumped && physical)
     m.FailAt("model", "give either a = [a1, a2, a3] with l1, l2 or [model.link1] and [model.link2], not both");
@@ -344,7 +345,7 @@ Angles ParseTarget(const Table& root, const ModelParams& model) {
   return branches[*elbow == "up" ? 0 : 1];
 }
 
-ControllerLayout ParseController(const Table& root) {
+ControllerLayout ParseController(const Table& root, const std::vector<int>& active = {1}) {
   const toml::table empty;
   const auto given = root.OptTable("controller");
   const Table c = given ? *given : Table(empty, "controller", root.source());
@@ -361,16 +362,26 @@ ControllerLayout ParseController(const Table& root) {
   const auto phase = interval("phase", kFinite, {0.0, 2 * M_PI});
 
   std::vector<ParameterSpec> full;
-  full.push_back({"w", true, 0, w.first, w.second});
-  for (int i = 1; i <= d; ++i) full.push_back({"A" + std::to_string(i), true, 0, amplitude.first, amplitude.second});
-  for (int i = 1; i <= d; ++i) full.push_back({"phi" + std::to_string(i), true, 0, phase.first, phase.second});
+  const std::vector<std::string> names = ControllerLayout::ParameterNames(d, active);
+  for (size_t j = 0; j < names.size(); ++j) {
+    const bool is_amplitude = j > 0 && ((j - 1) % (2 * d)) < static_cast<size_t>(d);
+    const auto b = j == 0 ? w : is_amplitude ? amplitude : phase;
+    full.push_back({names[j], true, 0, b.first, b.second});
+  }
   auto find = [&](std::string_view name) -> ParameterSpec* {
     for (auto& p : full)
       if (p.name == name) return &p;
     return nullptr;
   };
-  const std::string names_allowed =
+  std::string names_allowed =
       "w, A1.." + std::string("A") + std::to_string(d) + ", phi1..phi" + std::to_string(d) + " (harmonics = " + std::to_string(d) + ")";
+  if (active.size() > 1) {
+    names_allowed = "w";
+    for (int j : active)
+      names_allowed += ", A" + std::to_string(j) + "_1..A" + std::to_string(j) + "_" + std::to_string(d) + ", phi" +
+                       std::to_string(j) + "_1..phi" + std::to_string(j) + "_" + std::to_string(d);
+    names_allowed += " (harmonics = " + std::to_string(d) + ", active joints)";
+  }
 
   // The paper fixes phi1 = 0; an explicit `fixed` replaces that default entirely.
   if (const auto fixed = c.OptTable("fixed")) {
@@ -381,7 +392,7 @@ ControllerLayout ParseController(const Table& root) {
       p->value = fixed->NumberAt(v, fixed->Key(k.str()), kFinite);
     }
   } else {
-    ParameterSpec* phi1 = find("phi1");
+    ParameterSpec* phi1 = find(names[1 + d]);  // the first active joint's first phase
     phi1->free = false;
     phi1->value = 0.0;
   }
@@ -398,7 +409,7 @@ ControllerLayout ParseController(const Table& root) {
   // A free parameter starts at the middle of its box (as ControllerLayout::Paper does).
   for (auto& p : full)
     if (p.free) p.value = 0.5 * (p.lower + p.upper);
-  return Rethrow(c, "controller", [&] { return ControllerLayout(std::move(full)); });
+  return Rethrow(c, "controller", [&] { return ControllerLayout(std::move(full), active); });
 }
 
 Disturbance ParseDisturbance(const Table& root) {
@@ -441,6 +452,79 @@ Disturbance ParseDisturbance(const Table& root) {
   return dist;
 }
 
+
+// ---- n-link chains: [[model.links]], model.passive, n-angle start and target ----
+
+ChainParams ParseChainModel(const Table& root) {
+  const Table m = root.RequiredTable("model", "[[model.links]] and passive");
+  for (const char* k : {"a", "l1", "l2", "link1", "link2"})
+    if (m.Has(k)) m.Fail(k, "not allowed with [[model.links]]; give every link as one [[model.links]] table");
+  const toml::node* n = m.Get("links");
+  const auto* arr = n->as_array();
+  if (!arr || !arr->is_array_of_tables())
+    m.Fail("links", "must be an array of tables ([[model.links]], one per link, base first), got " + Describe(*n));
+  if (arr->size() < 2 || arr->size() > static_cast<size_t>(kMaxLinks))
+    m.Fail("links", "must list 2 to " + std::to_string(kMaxLinks) + " links, got " + std::to_string(arr->size()));
+  std::vector<LinkParams> links(arr->size());
+  for (size_t k = 0; k < arr->size(); ++k) {
+    const Table l(*arr->get(k)->as_table(), m.Key("links") + "[" + std::to_string(k) + "]", root.source());
+    l.AllowOnly({"m", "L", "Lc", "I", "inertia_about"});
+    links[k].m = l.Number("m", kPositive);
+    links[k].l = l.Number("L", kPositive);
+    links[k].lc = l.Number("Lc", kFinite);
+    links[k].i = l.Number("I", kNonNegative);
+    const auto about = l.OptChoice("inertia_about", {"com", "joint"});
+    if (!about) l.Fail("inertia_about", "missing; required: \"com\" (I about the centre of mass) or \"joint\"");
+    links[k].about = *about == "joint" ? InertiaAbout::kJoint : InertiaAbout::kCentreOfMass;
+  }
+  const toml::node* p = m.Get("passive");
+  const std::string what = "an array of 1-based joint numbers from 1 to " + std::to_string(links.size()) +
+                           " (at least one passive, at least one active)";
+  if (!p) m.Fail("passive", "missing; required with [[model.links]]: " + what);
+  const auto* pa = p->as_array();
+  if (!pa) m.Fail("passive", "must be " + what + ", got " + Describe(*p));
+  std::vector<int> passive;
+  for (size_t i = 0; i < pa->size(); ++i) {
+    const auto* v = pa->get(i)->as_integer();
+    const std::string key = m.Key("passive") + "[" + std::to_string(i) + "]";
+    if (!v) m.FailAt(key, "must be an integer joint number, got " + Describe(*pa->get(i)));
+    if (v->get() < 1 || v->get() > static_cast<long long>(links.size()))
+      m.FailAt(key, "joint " + std::to_string(v->get()) + " does not exist; joints are numbered 1.." +
+                        std::to_string(links.size()));
+    passive.push_back(static_cast<int>(v->get()));
+  }
+  return Rethrow(m, "model", [&] { return ChainFromLinks(links, passive); });
+}
+
+// start.q, start.dq and target.q with one angle per joint.
+void ParseChainStartTarget(const Table& root, Case* c) {
+  const size_t n = c->chain->links;
+  const std::string q_shape = "[q1..q" + std::to_string(n) + "] in rad (one per joint)";
+  const Table s = root.RequiredTable("start", "q = " + q_shape + " and optionally dq");
+  s.AllowOnly({"q", "dq"});
+  c->start_q = s.Numbers("q", n, q_shape);
+  c->start_dq = s.OptNumbers("dq", n, "[dq1..dq" + std::to_string(n) + "] in rad/s").value_or(std::vector<double>(n, 0.0));
+  const Table t = root.RequiredTable("target", "q = " + q_shape);
+  t.AllowOnly({"q", "tip", "elbow"});
+  for (const char* k : {"tip", "elbow"})
+    if (t.Has(k)) t.Fail(k, "a tip target is available for the two-link model only; give q = " + q_shape);
+  c->target_q = t.Numbers("q", n, q_shape);
+}
+
+// beta per joint: `beta` (one number for every joint, or n numbers); beta1, beta2 belong to two links.
+std::vector<double> ParseChainBeta(const Table& root, size_t n) {
+  std::vector<double> beta(n, 1e-3);
+  const auto f = root.OptTable("fitness");
+  if (!f) return beta;
+  for (const char* k : {"beta1", "beta2"})
+    if (f->Has(k)) f->Fail(k, "not allowed with [[model.links]]; give beta = [b1..b" + std::to_string(n) + "] or one number");
+  const toml::node* b = f->Get("beta");
+  if (!b) return beta;
+  if (b->is_array()) return f->NumbersAt(*b, f->Key("beta"), n, "[b1..b" + std::to_string(n) + "], one per joint", kNonNegative);
+  const double v = f->NumberAt(*b, f->Key("beta"), kNonNegative);
+  return std::vector<double>(n, v);
+}
+
 }  // namespace
 
 Case ParseCase(const toml::table& table, const std::string& source) {
@@ -472,16 +556,44 @@ Case ParseCase(const toml::table& table, const std::string& source) {
     }
   }
 
-  c.model = ParseModel(root);
-  c.start = ParseStart(root);
-  c.target = ParseTarget(root, c.model);
-  c.layout = ParseController(root);
-
-  if (const auto f = root.OptTable("fitness")) {
-    f->AllowOnly({"beta1", "beta2", "eps0"});
-    c.beta1 = f->Number("beta1", kNonNegative, c.beta1);
-    c.beta2 = f->Number("beta2", kNonNegative, c.beta2);
-    c.eps0 = f->Number("eps0", kPositive, c.eps0);
+  const auto model_table = root.OptTable("model");
+  if (model_table && model_table->Has("links")) {
+    c.chain = ParseChainModel(root);
+    ParseChainStartTarget(root, &c);
+    c.layout = ParseController(root, c.chain->active());
+    c.beta = ParseChainBeta(root, c.chain->links);
+    if (const auto f = root.OptTable("fitness")) {
+      f->AllowOnly({"beta", "eps0"});
+      c.eps0 = f->Number("eps0", kPositive, c.eps0);
+    }
+    for (const char* k : {"disturbance", "observer"})
+      if (root.Has(k)) root.Fail(k, "available for the two-link model only, not with [[model.links]]");
+    if (c.chain->links == 2 && c.chain->passive == std::vector<int>{2}) {
+      // The paper's Pendubot: the two-link fields, so it runs on the two-link code.
+      const ChainParams& p = *c.chain;
+      c.model = {p.mu[0][0], p.mu[1][1], p.mu[0][1], p.length_m[0], p.length_m[1]};
+      Rethrow(root, "model", [&] { ValidateModel(c.model); });
+      c.start = {c.start_q[0], c.start_q[1], c.start_dq[0], c.start_dq[1]};
+      c.target = {c.target_q[0], c.target_q[1]};
+      c.beta1 = c.beta[0];
+      c.beta2 = c.beta[1];
+      c.chain.reset();
+      c.start_q.clear();
+      c.start_dq.clear();
+      c.target_q.clear();
+      c.beta.clear();
+    }
+  } else {
+    c.model = ParseModel(root);
+    c.start = ParseStart(root);
+    c.target = ParseTarget(root, c.model);
+    c.layout = ParseController(root);
+    if (const auto f = root.OptTable("fitness")) {
+      f->AllowOnly({"beta1", "beta2", "eps0"});
+      c.beta1 = f->Number("beta1", kNonNegative, c.beta1);
+      c.beta2 = f->Number("beta2", kNonNegative, c.beta2);
+      c.eps0 = f->Number("eps0", kPositive, c.eps0);
+    }
   }
   if (const auto t = root.OptTable("integrator")) {
     t->AllowOnly({"steps", "rtol", "atol"});
@@ -509,8 +621,10 @@ Case ParseCase(const toml::table& table, const std::string& source) {
   if (const auto p = root.OptTable("paper")) {
     p->AllowOnly({"solution", "tf"});
     const int d = c.layout.harmonics();
-    const std::string shape = "(w, A1..A" + std::to_string(d) + ", phi1..phi" + std::to_string(d) + ")";
-    if (const auto sol = p->OptNumbers("solution", 1 + 2 * d, shape)) {
+    const std::string shape = c.layout.num_series() == 1
+                                  ? "(w, A1..A" + std::to_string(d) + ", phi1..phi" + std::to_string(d) + ")"
+                                  : "(the controller's full parameter list)";
+    if (const auto sol = p->OptNumbers("solution", c.layout.parameters().size(), shape)) {
       if (!((*sol)[0] > 0)) p->FailAt(p->Key("solution") + "[0]", "w must be > 0, got " + Fmt((*sol)[0]));
       // The printed solution must be expressible in this layout so that it can be replayed.
       Rethrow(*p, p->Key("solution"), [&] { c.layout.ThetaFromFull(*sol); });

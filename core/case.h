@@ -71,6 +71,13 @@ struct Case {
   ObserverSettings observer;
   double horizon_s = 0;               // simulated horizon for closed-loop reports; 0: tf only
 
+  // An n-link chain ([[model.links]] with model.passive): set unless the model is the paper's
+  // two-link Pendubot (joint 2 passive), which keeps the fields above. When set, `model`, `start`,
+  // `target` and beta1, beta2 are unused, and these hold one entry per joint.
+  std::optional<ChainParams> chain;
+  std::vector<double> start_q, start_dq, target_q, beta;
+  int links() const { return chain ? chain->links : 2; }
+
   std::optional<std::vector<double>> paper_solution;  // full (w, A1..AD, phi1..phiD), as printed
   std::optional<double> paper_tf_s;                   // the paper's stated control time
 };

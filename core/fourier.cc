@@ -14,10 +14,28 @@ ControllerLayout ControllerLayout::Paper(int harmonics, double w_lo, double w_hi
   return ControllerLayout(std::move(full));
 }
 
-ControllerLayout::ControllerLayout(std::vector<ParameterSpec> full) : full_(std::move(full)) {
-  if (full_.size() < 3 || full_.size() % 2 == 0)
-    throw std::invalid_argument("controller layout needs 1 + 2 D parameters (w, A1..AD, phi1..phiD)");
-  d_ = static_cast<int>(full_.size() - 1) / 2;
+ControllerLayout::ControllerLayout(std::vector<ParameterSpec> full) : ControllerLayout(std::move(full), {1}) {}
+
+std::vector<std::string> ControllerLayout::ParameterNames(int harmonics, const std::vector<int>& active_joints) {
+  std::vector<std::string> names{"w"};
+  const bool one = active_joints.size() == 1;
+  for (int j : active_joints) {
+    const std::string suffix = one ? "" : std::to_string(j) + "_";
+    for (int i = 1; i <= harmonics; ++i) names.push_back("A" + suffix + std::to_string(i));
+    for (int i = 1; i <= harmonics; ++i) names.push_back("phi" + suffix + std::to_string(i));
+  }
+  return names;
+}
+
+ControllerLayout::ControllerLayout(std::vector<ParameterSpec> full, std::vector<int> active_joints)
+    : full_(std::move(full)), active_joints_(std::move(active_joints)) {
+  const int joints = static_cast<int>(active_joints_.size());
+  if (joints < 1 || joints > kMaxActiveJoints)
+    throw std::invalid_argument("controller layout needs 1 to " + std::to_string(kMaxActiveJoints) +
+                                " active joints, got " + std::to_string(joints));
+  if (full_.size() < 1 + 2 * static_cast<size_t>(joints) || (full_.size() - 1) % (2 * joints) != 0)
+    throw std::invalid_argument("controller layout needs 1 + 2 D parameters per active joint (w, A1..AD, phi1..phiD)");
+  d_ = static_cast<int>(full_.size() - 1) / (2 * joints);
   if (d_ > kMaxHarmonics) {
     std::ostringstream s;
     s << "controller field 'harmonics' must be between 1 and " << kMaxHarmonics << ", got " << d_;

@@ -11,6 +11,8 @@
 namespace pendubench {
 
 inline constexpr int kMaxHarmonics = 16;
+// An n-link chain (n <= 6) with at least one passive joint has at most 5 active joints.
+inline constexpr int kMaxActiveJoints = 5;
 
 // The full harmonic parameter set, any scalar type.
 template <typename T>
@@ -19,6 +21,14 @@ struct Harmonics {
   T w{};                         // fundamental frequency, rad/s
   T a[kMaxHarmonics]{};          // amplitudes A_i, N m
   T phi[kMaxHarmonics]{};        // phases phi_i, rad
+};
+
+// One series per active joint of a chain, all sharing w (and so tf): joint[k] drives the k-th
+// active joint (ascending joint number).
+template <typename T>
+struct JointHarmonics {
+  int joints = 0;
+  Harmonics<T> joint[kMaxActiveJoints];
 };
 
 // u(t) for t in [0, tf), 0 for t >= tf (eq. 9). Reference implementation: one sin per harmonic.
@@ -36,7 +46,8 @@ struct Bounds {
   std::vector<double> lower, upper;
 };
 
-// One entry of the full parameter list (w, A1..AD, phi1..phiD).
+// One entry of the full parameter list (w, A1..AD, phi1..phiD; for several active joints w, then per
+// joint j: Aj_1..Aj_D, phij_1..phij_D).
 struct ParameterSpec {
   std::string name;     // "w", "A3", "phi2": the CSV column and TOML key
   bool free = true;     // false: held at `value`
@@ -55,8 +66,18 @@ class ControllerLayout {
   // Validates: 1 <= D <= kMaxHarmonics, w bounded away from 0, lower <= upper, fixed values inside
   // reason. Throws std::invalid_argument naming the parameter.
   explicit ControllerLayout(std::vector<ParameterSpec> full);
+  // For a chain: one series per active joint (1-based joint numbers, ascending), full = w, then per
+  // joint its D amplitudes and D phases, named by ParameterNames.
+  ControllerLayout(std::vector<ParameterSpec> full, std::vector<int> active_joints);
+
+  // w, then A1..AD, phi1..phiD for one active joint; for several, Aj_i and phij_i (joint j,
+  // harmonic i) joint by joint.
+  static std::vector<std::string> ParameterNames(int harmonics, const std::vector<int>& active_joints);
 
   int harmonics() const { return d_; }
+  // The joints the series drive (1-based); {1} for the paper's layout.
+  const std::vector<int>& active_joints() const { return active_joints_; }
+  int num_series() const { return static_cast<int>(active_joints_.size()); }
   int num_free() const { return static_cast<int>(free_index_.size()); }
   const std::vector<ParameterSpec>& parameters() const { return full_; }  // all 1 + 2D
   std::vector<std::string> free_names() const;
@@ -78,6 +99,24 @@ class ControllerLayout {
     for (int j = 0; j < 1 + 2 * d_; ++j) *slots[j] = full_[j].free ? theta[k++] : T(full_[j].value);
     return h;
   }
+  // theta -> one series per active joint. Templated so Jets flow through.
+  template <typename T>
+  JointHarmonics<T> ExpandJoints(const T* theta) const {
+    JointHarmonics<T> h;
+    h.joints = num_series();
+    int k = 0;
+    const T w = full_[0].free ? theta[k++] : T(full_[0].value);
+    for (int s = 0; s < h.joints; ++s) {
+      Harmonics<T>& hs = h.joint[s];
+      hs.d = d_;
+      hs.w = w;
+      const int base = 1 + 2 * d_ * s;
+      for (int i = 0; i < d_; ++i) hs.a[i] = full_[base + i].free ? theta[k++] : T(full_[base + i].value);
+      for (int i = 0; i < d_; ++i)
+        hs.phi[i] = full_[base + d_ + i].free ? theta[k++] : T(full_[base + d_ + i].value);
+    }
+    return h;
+  }
   // Full values (w, A1..AD, phi1..phiD) for a theta: for reports and solution files.
   std::vector<double> FullValues(std::span<const double> theta) const;
   // Inverse of FullValues on the free entries; throws if a fixed entry disagrees with the layout.
@@ -86,6 +125,7 @@ class ControllerLayout {
  private:
   int d_ = 0;
   std::vector<ParameterSpec> full_;
+  std::vector<int> active_joints_{1};
   std::vector<int> free_index_;  // positions in full_ of the free entries
 };
 

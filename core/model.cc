@@ -93,4 +93,85 @@ std::array<Angles, 2> PendubotModel::InverseKinematics(Tip tip) const {
   return out;
 }
 
+
+bool ChainParams::IsPassive(int joint) const {
+  return std::find(passive.begin(), passive.end(), joint) != passive.end();
+}
+
+std::vector<int> ChainParams::active() const {
+  std::vector<int> a;
+  for (int j = 1; j <= links; ++j)
+    if (!IsPassive(j)) a.push_back(j);
+  return a;
+}
+
+ChainParams ChainFromLinks(const std::vector<LinkParams>& links, std::vector<int> passive) {
+  const int n = static_cast<int>(links.size());
+  if (n < 2 || n > kMaxLinks) {
+    std::ostringstream s;
+    s << "model field 'links' must list 2 to " << kMaxLinks << " links, got " << n;
+    throw std::invalid_argument(s.str());
+  }
+  std::vector<double> own(n);  // each link's inertia about its centre of mass
+  for (int k = 0; k < n; ++k) {
+    const std::string at = "links[" + std::to_string(k) + "].";
+    const LinkParams& l = links[k];
+    RequirePositive(l.m, (at + "m").c_str());
+    RequirePositive(l.l, (at + "L").c_str());
+    RequireFinite(l.lc, (at + "Lc").c_str());
+    RequireFinite(l.i, (at + "I").c_str());
+    if (l.i < 0) throw std::invalid_argument("model field '" + at + "I' must be >= 0");
+    own[k] = l.about == InertiaAbout::kJoint ? l.i - l.m * l.lc * l.lc : l.i;
+    if (own[k] < -1e-12 * std::max(1.0, l.i)) {
+      std::ostringstream s;
+      s << "model field '" << at << "I' about the joint must be at least m Lc^2 = " << l.m * l.lc * l.lc
+        << " (the inertia about the centre of mass cannot be negative), got " << l.i;
+      throw std::invalid_argument(s.str());
+    }
+    own[k] = std::max(0.0, own[k]);
+    // M is positive definite for every q iff no link can turn without moving mass: each needs
+    // inertia about its centre of mass or a centre of mass off its joint.
+    if (own[k] <= 0 && l.lc == 0)
+      throw std::invalid_argument("model field '" + at + "I': link " + std::to_string(k + 1) +
+                                  " has no inertia about its centre of mass and Lc = 0, so the mass matrix is "
+                                  "singular (not positive definite); give I > 0 or Lc != 0");
+  }
+  std::sort(passive.begin(), passive.end());
+  for (size_t i = 0; i < passive.size(); ++i) {
+    if (passive[i] < 1 || passive[i] > n)
+      throw std::invalid_argument("model field 'passive' names joint " + std::to_string(passive[i]) +
+                                  ", which does not exist; joints are numbered 1.." + std::to_string(n));
+    if (i > 0 && passive[i] == passive[i - 1])
+      throw std::invalid_argument("model field 'passive' names joint " + std::to_string(passive[i]) + " twice");
+  }
+  if (passive.empty()) throw std::invalid_argument("model field 'passive' must name at least one joint (1-based)");
+  if (static_cast<int>(passive.size()) == n)
+    throw std::invalid_argument("model field 'passive' names every joint; at least one must be active");
+  ChainParams p;
+  p.links = n;
+  p.passive = std::move(passive);
+  for (int k = 0; k < n; ++k) {
+    double outboard = 0;  // m_{k+1} + ... + m_n
+    for (int l = k + 1; l < n; ++l) outboard += links[l].m;
+    p.length_m[k] = links[k].l;
+    p.mu[k][k] = own[k] + links[k].m * links[k].lc * links[k].lc + links[k].l * links[k].l * outboard;
+    for (int i = 0; i < k; ++i)
+      p.mu[i][k] = p.mu[k][i] = links[i].l * (links[k].m * links[k].lc + links[k].l * outboard);
+  }
+  return p;
+}
+
+ChainParams ChainFromLumped(const ModelParams& m) {
+  ValidateModel(m);
+  ChainParams p;
+  p.links = 2;
+  p.mu[0][0] = m.a1;
+  p.mu[1][1] = m.a2;
+  p.mu[0][1] = p.mu[1][0] = m.a3;
+  p.length_m[0] = m.l1;
+  p.length_m[1] = m.l2;
+  p.passive = {2};
+  return p;
+}
+
 }  // namespace pendubench

@@ -26,16 +26,36 @@ bool FiniteState(const State<T>& x) {
 
 }  // namespace
 
-double TerminalReport::max_angle_error() const { return std::max(std::abs(err_q1), std::abs(err_q2)); }
-double TerminalReport::max_speed() const { return std::max(std::abs(x.dq1), std::abs(x.dq2)); }
+double TerminalReport::max_angle_error() const {
+  double m = std::max(std::abs(err_q1), std::abs(err_q2));
+  for (double e : err_q) m = std::max(m, std::abs(e));
+  return m;
+}
+double TerminalReport::max_speed() const {
+  double m = std::max(std::abs(x.dq1), std::abs(x.dq2));
+  for (double v : dq) m = std::max(m, std::abs(v));
+  return m;
+}
 
 SteeringProblem::SteeringProblem(Case c)
     : case_(std::move(c)),
-      model_(case_.model),
+      chain_(case_.chain ? std::shared_ptr<const ChainSteering>(MakeChainSteering(case_)) : nullptr),
       grid_(DefaultScheme{}, case_.integrator.resolved_steps(), case_.layout.harmonics()),
       sqrt_beta1_(std::sqrt(case_.beta1)),
       sqrt_beta2_(std::sqrt(case_.beta2)) {
-  if (num_parameters() > 2 * kMaxHarmonics + 1) throw std::invalid_argument("too many free parameters");
+  if (!chain_) {
+    model_.emplace(case_.model);
+    if (num_parameters() > 2 * kMaxHarmonics + 1) throw std::invalid_argument("too many free parameters");
+  }
+}
+
+const PendubotModel& SteeringProblem::model() const {
+  if (!model_) throw std::logic_error("SteeringProblem::model(): the case is an n-link chain, not the two-link model");
+  return *model_;
+}
+
+void SteeringProblem::RequireTwoLink(const char* what) const {
+  if (chain_) throw std::logic_error(std::string(what) + " is available for the two-link model only");
 }
 
 bool SteeringProblem::CheckTheta(std::span<const double> theta) const {
@@ -48,20 +68,23 @@ bool SteeringProblem::CheckTheta(std::span<const double> theta) const {
 }
 
 Harmonics<double> SteeringProblem::HarmonicsOf(std::span<const double> theta) const {
+  RequireTwoLink("HarmonicsOf (use layout().ExpandJoints)");
   return layout().Expand(theta.data());
 }
 
 bool SteeringProblem::Terminal(std::span<const double> theta, State<double>* x) const {
+  RequireTwoLink("Terminal(State)");
   if (!CheckTheta(theta)) return false;
-  *x = Rollout<DefaultScheme>(model_, grid_, layout().Expand(theta.data()), case_.start);
+  *x = Rollout<DefaultScheme>(*model_, grid_, layout().Expand(theta.data()), case_.start);
   return FiniteState(*x);
 }
 
 double SteeringProblem::Fitness(std::span<const double> theta) const {
+  if (chain_) return chain_->Fitness(theta);
   State<double> x;
   if (!Terminal(theta, &x)) return kFailureFitness;
   const double e1 = x.q1 - case_.target.q1, e2 = x.q2 - case_.target.q2;
-  const double ft = model_.KineticEnergy(x) + case_.beta1 * e1 * e1 + case_.beta2 * e2 * e2;
+  const double ft = model_->KineticEnergy(x) + case_.beta1 * e1 * e1 + case_.beta2 * e2 * e2;
   return std::isfinite(ft) ? std::min(ft, kFailureFitness) : kFailureFitness;
 }
 
@@ -83,6 +106,7 @@ void SteeringProblem::ResidualsFromState(const State<T>& x, T* r) const {
 }
 
 bool SteeringProblem::Residuals(std::span<const double> theta, std::span<double> r) const {
+  if (chain_) return chain_->Residuals(theta, r);
   State<double> x;
   if (r.size() != kNumResiduals) throw std::invalid_argument("Residuals: r must have 4 entries");
   if (!Terminal(theta, &x)) {
@@ -95,19 +119,21 @@ bool SteeringProblem::Residuals(std::span<const double> theta, std::span<double>
 
 bool SteeringProblem::SegmentEnd(std::span<const double> theta, const State<double>& start, int step_begin,
                                  int step_end, State<double>* end) const {
+  RequireTwoLink("SegmentEnd");
   if (!CheckTheta(theta) || !FiniteState(start)) return false;
-  *end = RolloutSteps<DefaultScheme>(model_, grid_, layout().Expand(theta.data()), start, step_begin, step_end,
+  *end = RolloutSteps<DefaultScheme>(*model_, grid_, layout().Expand(theta.data()), start, step_begin, step_end,
                                      [](int, double, const State<double>&, double) {});
   return FiniteState(*end);
 }
 
 bool SteeringProblem::SegmentJacobian(std::span<const double> theta, const State<double>& start, int step_begin,
                                       int step_end, State<double>* end, std::span<double> jacobian) const {
+  RequireTwoLink("SegmentJacobian");
   const size_t n = num_parameters();
   if (jacobian.size() != 4 * (n + 4))
     throw std::invalid_argument("SegmentJacobian: the Jacobian must be 4 x (n + 4)");
   const bool ok = CheckTheta(theta) && FiniteState(start) &&
-                  TangentRollout(model_, grid_, layout(), theta, start, true, step_begin, step_end, end, jacobian);
+                  TangentRollout(*model_, grid_, layout(), theta, start, true, step_begin, step_end, end, jacobian);
   if (!ok) {
     *end = {std::nan(""), std::nan(""), std::nan(""), std::nan("")};
     std::fill(jacobian.begin(), jacobian.end(), std::nan(""));
@@ -117,13 +143,14 @@ bool SteeringProblem::SegmentJacobian(std::span<const double> theta, const State
 
 bool SteeringProblem::Jacobian(std::span<const double> theta, std::span<double> r,
                                std::span<double> jacobian) const {
+  if (chain_) return chain_->Jacobian(theta, r, jacobian);
   const size_t n = num_parameters();
   if (r.size() != kNumResiduals || jacobian.size() != kNumResiduals * n)
     throw std::invalid_argument("Jacobian: r must have 4 entries and the Jacobian 4 x n");
   // x(tf) and dx/dtheta, then r = g(x) and dr/dtheta = dg/dx dx/dtheta (dg/dx by a Jet over x).
   State<double> x;
   double dx[4 * (2 * kMaxHarmonics + 1)];
-  bool ok = CheckTheta(theta) && TangentRollout(model_, grid_, layout(), theta, case_.start, false, 0, grid_.steps(),
+  bool ok = CheckTheta(theta) && TangentRollout(*model_, grid_, layout(), theta, case_.start, false, 0, grid_.steps(),
                                                 &x, std::span<double>(dx, 4 * n));
   if (ok) {
     using J4 = ceres::Jet<double, 4>;
@@ -149,11 +176,12 @@ bool SteeringProblem::Jacobian(std::span<const double> theta, std::span<double> 
 
 double SteeringProblem::FitnessFromConstraints(std::span<const double> c) const {
   const State<double> x{c[0] + case_.target.q1, c[1] + case_.target.q2, c[2], c[3]};
-  const double ft = model_.KineticEnergy(x) + case_.beta1 * c[0] * c[0] + case_.beta2 * c[1] * c[1];
+  const double ft = model_->KineticEnergy(x) + case_.beta1 * c[0] * c[0] + case_.beta2 * c[1] * c[1];
   return std::isfinite(ft) ? std::min(ft, kFailureFitness) : kFailureFitness;
 }
 
 bool SteeringProblem::Constraints(std::span<const double> theta, std::span<double> c, double* fitness) const {
+  if (chain_) return chain_->Constraints(theta, c, fitness);
   State<double> x;
   if (c.size() != kNumConstraints) throw std::invalid_argument("Constraints: c must have 4 entries");
   if (!Terminal(theta, &x)) {
@@ -171,13 +199,14 @@ bool SteeringProblem::Constraints(std::span<const double> theta, std::span<doubl
 
 bool SteeringProblem::ConstraintJacobian(std::span<const double> theta, std::span<double> c,
                                          std::span<double> jacobian, double* fitness) const {
+  if (chain_) return chain_->ConstraintJacobian(theta, c, jacobian, fitness);
   const size_t n = num_parameters();
   if (c.size() != kNumConstraints || jacobian.size() != kNumConstraints * n)
     throw std::invalid_argument("ConstraintJacobian: c must have 4 entries and the Jacobian 4 x n");
   // c = x(tf) - (qd, 0), so dc/dtheta is dx/dtheta itself.
   State<double> x;
   const bool ok = CheckTheta(theta) &&
-                  TangentRollout(model_, grid_, layout(), theta, case_.start, false, 0, grid_.steps(), &x, jacobian);
+                  TangentRollout(*model_, grid_, layout(), theta, case_.start, false, 0, grid_.steps(), &x, jacobian);
   if (ok) {
     c[0] = x.q1 - case_.target.q1;
     c[1] = x.q2 - case_.target.q2;
@@ -213,7 +242,10 @@ TerminalReport SteeringProblem::ReportFrom(const State<double>& x, std::span<con
   }
   rep.err_q1 = x.q1 - case_.target.q1;
   rep.err_q2 = x.q2 - case_.target.q2;
-  rep.energy = model_.KineticEnergy(x);
+  rep.q = {x.q1, x.q2};
+  rep.dq = {x.dq1, x.dq2};
+  rep.err_q = {rep.err_q1, rep.err_q2};
+  rep.energy = model_->KineticEnergy(x);
   rep.ft = rep.energy + case_.beta1 * rep.err_q1 * rep.err_q1 + case_.beta2 * rep.err_q2 * rep.err_q2;
   rep.ok = FiniteState(x) && std::isfinite(rep.ft);
   if (!rep.ok) rep.message = "non-finite terminal state";
@@ -221,6 +253,7 @@ TerminalReport SteeringProblem::ReportFrom(const State<double>& x, std::span<con
 }
 
 TerminalReport SteeringProblem::Evaluate(std::span<const double> theta) const {
+  if (chain_) return chain_->Evaluate(theta);
   State<double> x;
   if (!CheckTheta(theta)) {
     TerminalReport rep;
@@ -247,6 +280,7 @@ TerminalReport SteeringProblem::Verify(std::span<const double> theta) const {
 }
 
 TerminalReport SteeringProblem::Verify(std::span<const double> theta, const ReferenceOptions& options) const {
+  if (chain_) return chain_->Verify(theta, options);
   if (!CheckTheta(theta)) {
     TerminalReport rep;
     rep.integrator = "cvodes";
@@ -255,7 +289,7 @@ TerminalReport SteeringProblem::Verify(std::span<const double> theta, const Refe
     return rep;
   }
   const ReferenceRun run =
-      SimulateReference(model_, HarmonicsOf(theta), case_.start, 0.0, 0.0, options);
+      SimulateReference(*model_, HarmonicsOf(theta), case_.start, 0.0, 0.0, options);
   TerminalReport rep = ReportFrom(run.at_tf, theta, "cvodes");
   if (!run.ok) {
     rep.ok = false;
@@ -267,17 +301,18 @@ TerminalReport SteeringProblem::Verify(std::span<const double> theta, const Refe
 
 std::vector<Sample> SteeringProblem::Trajectory(std::span<const double> theta, bool reference, double horizon_s,
                                                 double sample_dt) const {
+  RequireTwoLink("Trajectory (use chain()->Trajectory)");
   if (!CheckTheta(theta)) throw std::invalid_argument("theta has the wrong size, a non-finite entry, or w <= 0");
   const Harmonics<double> h = HarmonicsOf(theta);
   if (reference) {
-    ReferenceRun run = SimulateReference(model_, h, case_.start, horizon_s, sample_dt, reference_options());
+    ReferenceRun run = SimulateReference(*model_, h, case_.start, horizon_s, sample_dt, reference_options());
     if (!run.ok) throw std::runtime_error("reference integration failed: " + run.message);
     return std::move(run.samples);
   }
   std::vector<Sample> out;
   out.reserve(grid_.steps() + 1);
   out.push_back({0.0, case_.start, FourierTorque(h, 0.0), 0, 0, 0});
-  Rollout<DefaultScheme>(model_, grid_, h, case_.start, [&](int, double t, const State<double>& x, double u) {
+  Rollout<DefaultScheme>(*model_, grid_, h, case_.start, [&](int, double t, const State<double>& x, double u) {
     out.push_back({t, x, u, 0, 0, 0});
   });
   return out;

@@ -8,11 +8,14 @@
 #pragma once
 
 #include <limits>
+#include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "core/case.h"
+#include "core/chain_problem.h"
 #include "core/fourier.h"
 #include "core/model.h"
 #include "core/problem_interface.h"
@@ -21,20 +24,28 @@
 
 namespace pendubench {
 
+// The two-link Pendubot is computed here; a case with an n-link chain (Case::chain) is delegated to
+// ChainSteering (core/chain_problem.h) behind the same methods, with 2 n residuals and constraints.
+// The two-link-only methods (model, Terminal, segments, Trajectory) throw std::logic_error on a chain.
 class SteeringProblem final : public Problem {
  public:
-  static constexpr int kNumResiduals = 4;    // (sqrt(b1) dq1, sqrt(b2) dq2, R^T q'/sqrt 2)
-  static constexpr int kNumConstraints = 4;  // (q1 - q1d, q2 - q2d, q1', q2') at tf
+  static constexpr int kNumResiduals = 4;    // two links: (sqrt(b1) dq1, sqrt(b2) dq2, R^T q'/sqrt 2)
+  static constexpr int kNumConstraints = 4;  // two links: (q1 - q1d, q2 - q2d, q1', q2') at tf
 
   explicit SteeringProblem(Case c);
 
   const Case& problem_case() const { return case_; }
-  const PendubotModel& model() const { return model_; }
+  int links() const { return case_.links(); }
+  // The chain behind an n-link case, null for the two-link Pendubot.
+  const ChainSteering* chain() const { return chain_.get(); }
+  // Multiple-shooting segments (SegmentEnd, SegmentJacobian) exist for the two-link model only.
+  bool has_segments() const { return chain_ == nullptr; }
+  const PendubotModel& model() const;
   const ControllerLayout& layout() const { return case_.layout; }
   int num_parameters() const override { return case_.layout.num_free(); }
   Bounds bounds() const override { return case_.layout.bounds(); }
-  int num_residuals() const override { return kNumResiduals; }
-  int num_constraints() const override { return kNumConstraints; }
+  int num_residuals() const override { return chain_ ? chain_->num_residuals() : kNumResiduals; }
+  int num_constraints() const override { return chain_ ? chain_->num_constraints() : kNumConstraints; }
   double eps0() const override { return case_.eps0; }
   int steps() const { return grid_.steps(); }
 
@@ -80,10 +91,12 @@ class SteeringProblem final : public Problem {
   void ResidualsFromState(const State<T>& x, T* r) const;
   TerminalReport ReportFrom(const State<double>& x, std::span<const double> theta, const char* integrator) const;
   bool CheckTheta(std::span<const double> theta) const;
+  void RequireTwoLink(const char* what) const;
   double FitnessFromConstraints(std::span<const double> c) const;
 
   Case case_;
-  PendubotModel model_;
+  std::shared_ptr<const ChainSteering> chain_;  // null: the two-link Pendubot below
+  std::optional<PendubotModel> model_;
   TimeGrid grid_;
   double sqrt_beta1_, sqrt_beta2_;
 };

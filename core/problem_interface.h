@@ -5,6 +5,7 @@
 
 #include <span>
 #include <string>
+#include <vector>
 
 #include "core/fourier.h"
 #include "core/model.h"
@@ -23,7 +24,10 @@ struct TerminalReport {
   double err_q1 = 0, err_q2 = 0;  // q(tf) - qd, rad
   double tf_s = 0;
   double peak_torque_nm = 0;  // max |u(t)| over [0, tf)
-  double effort = 0;          // integral of u^2 over [0, tf], N^2 m^2 s
+  double effort = 0;          // integral of u^2 over [0, tf], N^2 m^2 s (summed over active joints)
+  // Per joint (n entries for an n-link chain, 2 for the Pendubot; empty for test problems):
+  // q(tf), q'(tf), q(tf) - qd. x, err_q1 and err_q2 above carry joints 1 and 2.
+  std::vector<double> q, dq, err_q;
   // Largest angle error and speed at tf: the paper asks for 1e-4 rad and 1e-5 rad/s.
   double max_angle_error() const;
   double max_speed() const;

@@ -420,4 +420,193 @@ double ObserverGainByRule(const PendubotModel& model, const Harmonics<double>& h
   return margin * model.params().a3 * nominal.max_abs_dq2;
 }
 
+
+namespace {
+
+// The chain's right-hand side for one n, chosen once per run.
+struct ChainRhsData {
+  const void* model = nullptr;  // ChainModel<N>
+  const JointHarmonics<double>* h = nullptr;
+  bool torque_on = true;
+  std::string last_error;
+};
+
+template <int N>
+std::array<double, N> ChainTorques(const ChainModel<N>& model, const JointHarmonics<double>& h, double t, bool on) {
+  std::array<double, N> tau{};
+  if (!on) return tau;
+  int s = 0;
+  for (int j = 0; j < N; ++j)
+    if (model.active(j)) tau[j] = HarmonicSum(h.joint[s++], t);
+  return tau;
+}
+
+template <int N>
+int ChainRhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
+  const ChainRhsData& pr = *static_cast<const ChainRhsData*>(user_data);
+  const auto& model = *static_cast<const ChainModel<N>*>(pr.model);
+  const sunrealtype* yv = N_VGetArrayPointer(y);
+  sunrealtype* dv = N_VGetArrayPointer(ydot);
+  ChainState<double, N> x;
+  for (int j = 0; j < N; ++j) {
+    x.q[j] = yv[j];
+    x.dq[j] = yv[N + j];
+  }
+  const auto ddq = model.Accelerations(x, ChainTorques(model, *pr.h, t, pr.torque_on));
+  bool finite = true;
+  for (int j = 0; j < N; ++j) {
+    dv[j] = x.dq[j];
+    dv[N + j] = ddq[j];
+    finite = finite && std::isfinite(ddq[j]);
+  }
+  return finite ? 0 : 1;
+}
+
+void ChainErrorHandler(int, const char*, const char* function, char* msg, void* user_data) {
+  try {
+    static_cast<ChainRhsData*>(user_data)->last_error = std::string(function ? function : "") + ": " + (msg ? msg : "");
+  } catch (...) {
+  }
+}
+
+template <int N>
+ChainReferenceRun IntegrateChain(const ChainParams& chain, const JointHarmonics<double>& h,
+                                 std::span<const double> x0, double horizon_s, double sample_dt,
+                                 const ReferenceOptions& options) {
+  ChainReferenceRun run;
+  const ChainModel<N> model(chain);
+  ChainRhsData pr;
+  pr.model = &model;
+  pr.h = &h;
+  const double w = h.joints > 0 ? h.joint[0].w : 0.0;
+  if (!(std::isfinite(w) && w > 0)) {
+    run.message = "invalid harmonics: w must be finite and positive";
+    return run;
+  }
+  if (x0.size() != 2 * N || !std::all_of(x0.begin(), x0.end(), [](double v) { return std::isfinite(v); })) {
+    run.message = "invalid initial state: wrong size or not finite";
+    return run;
+  }
+  if (!std::isfinite(horizon_s) || !std::isfinite(sample_dt)) {
+    run.message = "invalid horizon or sample_dt: not finite";
+    return run;
+  }
+  const double tf = 2.0 * M_PI / w, t_end = std::max(horizon_s, tf);
+  if (sample_dt > 0 && t_end / sample_dt > kMaxSamples) {
+    run.message = "sample_dt too small: more than 5e7 samples";
+    return run;
+  }
+  const std::vector<double> breaks{tf, t_end};
+  const std::vector<double> times = SampleTimes(tf, t_end, sample_dt, breaks);
+
+  SUNContext raw_ctx = nullptr;
+  if (SUNContext_Create(nullptr, &raw_ctx) != 0 || raw_ctx == nullptr) {
+    run.message = "SUNContext_Create failed";
+    return run;
+  }
+  ContextPtr ctx(raw_ctx);
+  VectorPtr y(N_VNew_Serial(2 * N, ctx.get()));
+  MatrixPtr a(y ? SUNDenseMatrix(2 * N, 2 * N, ctx.get()) : nullptr);
+  LinearSolverPtr ls(a ? SUNLinSol_Dense(y.get(), a.get(), ctx.get()) : nullptr);
+  CvodePtr mem(ls ? CVodeCreate(CV_BDF, ctx.get()) : nullptr);
+  if (!mem) {
+    run.message = "SUNDIALS allocation failed";
+    return run;
+  }
+  sunrealtype* yv = N_VGetArrayPointer(y.get());
+  for (int j = 0; j < 2 * N; ++j) yv[j] = x0[j];
+  auto fail = [&](const char* call, long flag, double t) {
+    std::ostringstream os;
+    os.precision(17);
+    os << "CVODES " << call << " returned " << FlagName(flag) << " at t = " << t << " s";
+    if (!pr.last_error.empty()) os << " (" << pr.last_error << ")";
+    run.ok = false;
+    run.message = os.str();
+    return run;
+  };
+  int flag = CVodeSetErrHandlerFn(mem.get(), ChainErrorHandler, &pr);
+  if (flag == CV_SUCCESS) flag = CVodeInit(mem.get(), ChainRhs<N>, 0.0, y.get());
+  if (flag == CV_SUCCESS) flag = CVodeSStolerances(mem.get(), options.rtol, options.atol);
+  if (flag == CV_SUCCESS) flag = CVodeSetUserData(mem.get(), &pr);
+  if (flag == CV_SUCCESS) flag = CVodeSetLinearSolver(mem.get(), ls.get(), a.get());
+  if (flag != CV_SUCCESS) return fail("setup", flag, 0.0);
+
+  auto record = [&](double t) {
+    ChainSample s;
+    s.t = t;
+    ChainState<double, N> x;
+    for (int j = 0; j < N; ++j) {
+      x.q[j] = yv[j];
+      x.dq[j] = yv[N + j];
+    }
+    s.q.assign(x.q.begin(), x.q.end());
+    s.dq.assign(x.dq.begin(), x.dq.end());
+    const auto tau = ChainTorques(model, h, t, t < tf);
+    s.tau.assign(tau.begin(), tau.end());
+    if (t == tf) run.at_tf.assign(yv, yv + 2 * N);
+    if (t == t_end) run.at_end.assign(yv, yv + 2 * N);
+    if (sample_dt > 0) run.samples.push_back(std::move(s));
+  };
+  size_t next = 0;
+  if (!times.empty() && times.front() == 0.0) {
+    record(0.0);
+    next = 1;
+  }
+  long steps_before = 0;
+  double t_a = 0.0;
+  for (const double t_b : breaks) {
+    if (t_b <= t_a) continue;
+    if (t_a > 0.0 && (flag = CVodeReInit(mem.get(), t_a, y.get())) != CV_SUCCESS) return fail("CVodeReInit", flag, t_a);
+    if ((flag = CVodeSetStopTime(mem.get(), t_b)) != CV_SUCCESS) return fail("CVodeSetStopTime", flag, t_a);
+    pr.torque_on = t_a < tf;
+    long segment_steps = 0;
+    sunrealtype tret = t_a;
+    while (true) {
+      const long remaining = options.max_steps - steps_before - segment_steps;
+      if (remaining <= 0) return fail("CVode", CV_TOO_MUCH_WORK, tret);
+      if ((flag = CVodeSetMaxNumSteps(mem.get(), remaining)) != CV_SUCCESS) return fail("CVodeSetMaxNumSteps", flag, tret);
+      const bool sample_here = next < times.size() && times[next] <= t_b;
+      const double tout = sample_here ? times[next] : t_b;
+      pr.last_error.clear();
+      flag = CVode(mem.get(), tout, y.get(), &tret, CV_NORMAL);
+      if (flag < 0) return fail("CVode", flag, tret);
+      CVodeGetNumSteps(mem.get(), &segment_steps);
+      if (!std::all_of(yv, yv + 2 * N, [](double v) { return std::isfinite(v); })) {
+        fail("CVode", flag, tret);
+        run.message += ": state not finite";
+        return run;
+      }
+      if (sample_here) {
+        record(tout);
+        ++next;
+      }
+      if (tout >= t_b) break;
+    }
+    steps_before += segment_steps;
+    t_a = t_b;
+  }
+  run.ok = next == times.size() && run.at_tf.size() == 2 * N;
+  if (!run.ok) run.message = "internal error: not every sample time was reached";
+  return run;
+}
+
+}  // namespace
+
+ChainReferenceRun SimulateChainReference(const ChainParams& chain, const JointHarmonics<double>& h,
+                                         std::span<const double> x0, double horizon_s, double sample_dt,
+                                         const ReferenceOptions& options) {
+  switch (chain.links) {
+    case 2: return IntegrateChain<2>(chain, h, x0, horizon_s, sample_dt, options);
+    case 3: return IntegrateChain<3>(chain, h, x0, horizon_s, sample_dt, options);
+    case 4: return IntegrateChain<4>(chain, h, x0, horizon_s, sample_dt, options);
+    case 5: return IntegrateChain<5>(chain, h, x0, horizon_s, sample_dt, options);
+    case 6: return IntegrateChain<6>(chain, h, x0, horizon_s, sample_dt, options);
+    default: {
+      ChainReferenceRun run;
+      run.message = "chain must have 2 to " + std::to_string(kMaxLinks) + " links";
+      return run;
+    }
+  }
+}
+
 }  // namespace pendubench

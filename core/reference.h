@@ -3,6 +3,7 @@
 // its own SUNContext, so calls from several threads are safe.
 #pragma once
 
+#include <span>
 #include <string>
 #include <vector>
 
@@ -58,5 +59,27 @@ ReferenceRun SimulateClosedLoop(const PendubotModel& model, const Harmonics<doub
 // would switch the observer off.
 double ObserverGainByRule(const PendubotModel& model, const Harmonics<double>& h, const State<double>& x0,
                           double horizon_s, double margin, const ReferenceOptions& options);
+
+
+// ---- n-link chains (ChainModel), open loop ----
+
+struct ChainSample {
+  double t = 0;
+  std::vector<double> q, dq;  // per joint, rad and rad/s
+  std::vector<double> tau;    // joint torques (zero at passive joints), N m
+};
+
+struct ChainReferenceRun {
+  bool ok = false;
+  std::string message;
+  std::vector<double> at_tf, at_end;  // (q_1..q_n, q_1'..q_n')
+  std::vector<ChainSample> samples;   // every sample_dt from 0, plus tf and the end (when sample_dt > 0)
+};
+
+// The chain from x0 = (q, q') under one series per active joint (zero from tf on) over
+// [0, max(horizon_s, tf)], stopping exactly at tf. No disturbance, no observer.
+ChainReferenceRun SimulateChainReference(const ChainParams& chain, const JointHarmonics<double>& h,
+                                         std::span<const double> x0, double horizon_s, double sample_dt,
+                                         const ReferenceOptions& options);
 
 }  // namespace pendubench

@@ -393,4 +393,119 @@ State<T> RolloutRK4(const PendubotModel& model, const TimeGrid& grid, const Harm
   return Rollout<Rk4Scheme>(model, grid, h, x0);
 }
 
+
+// ---- the same explicit Runge-Kutta rollout for an n-link chain (ChainModel<N>) ----
+// One series per active joint (JointHarmonics, all sharing w), the same tabulated torque basis, and
+// sin/cos of the absolute link angles taken at each step's start and carried to the stages by
+// SinCosNear. visit(step, t, x, tau) sees the joint torques at the step's end. Not flattened: five
+// chain sizes times two scalars of a forcibly inlined 12-stage body would dominate the build.
+template <typename Scheme, int N, typename T, typename Visit>
+ChainState<T, N> ChainRolloutSteps(const ChainModel<N>& model, const TimeGrid& grid,
+                                                      const JointHarmonics<T>& h, const ChainState<T, N>& x0,
+                                                      int step_begin, int step_end, Visit&& visit) {
+  using Nodes = rollout_detail::Nodes<Scheme>;
+  using X = ChainState<T, N>;
+  constexpr int S = Scheme::kStages;
+  const int d = grid.harmonics(), n = grid.steps(), joints = h.joints;
+  if (std::string_view(grid.scheme()) != Scheme::kName || joints < 1 || h.joint[0].d != d)
+    throw std::invalid_argument("Rollout: the time grid was built for another scheme or harmonic count");
+  if (step_begin < 0 || step_begin > step_end || step_end > n)
+    throw std::invalid_argument("RolloutSteps: the step range must satisfy 0 <= begin <= end <= steps");
+  int joint_of[kMaxActiveJoints];  // 0-based joint index of each series
+  {
+    int s = 0;
+    for (int j = 0; j < N; ++j)
+      if (model.active(j) && s < kMaxActiveJoints) joint_of[s++] = j;
+    if (s != joints) throw std::invalid_argument("Rollout: one series per active joint is required");
+  }
+  T sc[kMaxActiveJoints][kMaxHarmonics], cc[kMaxActiveJoints][kMaxHarmonics];
+  for (int m = 0; m < joints; ++m)
+    for (int i = 0; i < d; ++i) {
+      T si, ci;
+      rollout_detail::SinCos(h.joint[m].phi[i], &si, &ci);
+      sc[m][i] = h.joint[m].a[i] * ci;
+      cc[m][i] = h.joint[m].a[i] * si;
+    }
+  auto torque = [&](const double* r) {
+    std::array<T, N> tau{};
+    for (int m = 0; m < joints; ++m) {
+      T u = sc[m][0] * r[0] + cc[m][0] * r[d];
+      for (int i = 1; i < d; ++i) u += sc[m][i] * r[i] + cc[m][i] * r[d + i];
+      tau[joint_of[m]] = u;
+    }
+    return tau;
+  };
+  std::array<double, N> phi0, s0, c0;  // absolute angles at the step's start and their sin, cos
+  auto f = [&](const X& xs, const std::array<T, N>& tau) {
+    std::array<T, N> sn, cs;
+    T phi = xs.q[0];
+    for (int k = 0; k < N; ++k) {
+      if (k > 0) phi = phi + xs.q[k];
+      rollout_detail::SinCosNear(phi, phi0[k], s0[k], c0[k], &sn[k], &cs[k]);
+    }
+    X dx;
+    dx.q = xs.dq;
+    dx.dq = model.AccelerationsSC(xs, tau, sn, cs);
+    return dx;
+  };
+  const T dt = (2.0 * M_PI / n) / h.joint[0].w;
+  const size_t stride = 2 * static_cast<size_t>(d);
+  X x = x0;
+  X k[S];
+  for (int j = step_begin; j < step_end; ++j) {
+    const double* rows = grid.row(j, 0);
+    {
+      double phi = 0;
+      for (int m = 0; m < N; ++m) {
+        phi += rollout_detail::Scalar(x.q[m]);
+        phi0[m] = phi;
+        ::sincos(phi, &s0[m], &c0[m]);
+      }
+    }
+    // The same arithmetic as RolloutSteps (acc = sum_j a_ij k_j, then x + dt acc), in plain loops:
+    // the tableau's zeros are skipped at run time, which costs little against the n-link dynamics.
+    for (int si = 0; si < S; ++si) {
+      X acc;
+      bool any = false;
+      for (int ji = 0; ji < si; ++ji) {
+        const double aij = Scheme::a[si][ji];
+        if (aij == 0.0) continue;
+        for (int m = 0; m < N; ++m) {
+          acc.q[m] = any ? acc.q[m] + aij * k[ji].q[m] : aij * k[ji].q[m];
+          acc.dq[m] = any ? acc.dq[m] + aij * k[ji].dq[m] : aij * k[ji].dq[m];
+        }
+        any = true;
+      }
+      const double* row = rows + Nodes::Of(si) * stride;
+      if (any) {
+        X xs;
+        for (int m = 0; m < N; ++m) {
+          xs.q[m] = x.q[m] + dt * acc.q[m];
+          xs.dq[m] = x.dq[m] + dt * acc.dq[m];
+        }
+        k[si] = f(xs, torque(row));
+      } else {
+        k[si] = f(x, torque(row));
+      }
+    }
+    X acc;
+    bool any = false;
+    for (int si = 0; si < S; ++si) {
+      const double bi = Scheme::b[si];
+      if (bi == 0.0) continue;
+      for (int m = 0; m < N; ++m) {
+        acc.q[m] = any ? acc.q[m] + bi * k[si].q[m] : bi * k[si].q[m];
+        acc.dq[m] = any ? acc.dq[m] + bi * k[si].dq[m] : bi * k[si].dq[m];
+      }
+      any = true;
+    }
+    for (int m = 0; m < N; ++m) {
+      x.q[m] += dt * acc.q[m];
+      x.dq[m] += dt * acc.dq[m];
+    }
+    visit(j + 1, dt * double(j + 1), x, torque(grid.row(j + 1, 0)));
+  }
+  return x;
+}
+
 }  // namespace pendubench

@@ -299,5 +299,110 @@ TEST(CaseErrors, FileMessagesStartWithThePath) {
   EXPECT_THROW(LoadCase(dir.Write("x", "") + ".missing"), CaseError);
 }
 
+
+// ---- n-link chains ----
+
+std::string Links(int n, const std::string& passive) {
+  std::string t = "[model]\npassive = " + passive + "\n";
+  for (int k = 0; k < n; ++k) t += "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.5\nI = 0.3333333333333333\ninertia_about = \"joint\"\n";
+  return t;
+}
+std::string Angles(int n, const char* table) {
+  std::string t = std::string("[") + table + "]\nq = [";
+  for (int k = 0; k < n; ++k) t += std::string(k ? ", " : "") + "0.1";
+  return t + "]\n";
+}
+std::string ChainCase(int n, const std::string& passive) { return kName + Links(n, passive) + Angles(n, "start") + Angles(n, "target"); }
+
+TEST(CaseFiles, ChainCases) {
+  struct Expect {
+    const char* name;
+    int links;
+    std::vector<int> passive;
+    int free;  // w + 8 per active joint - the fixed phase
+  };
+  for (const Expect& e : {Expect{"three_link_passive_last", 3, {3}, 16}, Expect{"three_link_passive_middle", 3, {2}, 16},
+                          Expect{"three_link_passive_first", 3, {1}, 16}, Expect{"four_link_passive_third", 4, {3}, 24}}) {
+    SCOPED_TRACE(e.name);
+    const Case c = LoadCase(kCases + e.name + ".toml");
+    ASSERT_TRUE(c.chain);
+    EXPECT_EQ(c.links(), e.links);
+    EXPECT_EQ(c.chain->passive, e.passive);
+    EXPECT_EQ(c.start_q.size(), size_t(e.links));
+    EXPECT_EQ(c.start_dq, std::vector<double>(e.links, 0.0));
+    EXPECT_EQ(c.target_q.size(), size_t(e.links));
+    EXPECT_EQ(c.beta, std::vector<double>(e.links, 1e-3));
+    EXPECT_EQ(c.layout.num_free(), e.free);
+    EXPECT_EQ(c.layout.active_joints(), c.chain->active());
+    // The first active joint's first phase is fixed at 0, as the paper fixes phi1.
+    const auto& first_phase = c.layout.parameters()[1 + c.layout.harmonics()];
+    EXPECT_FALSE(first_phase.free);
+    EXPECT_EQ(first_phase.value, 0.0);
+    // Uniform rods about the joint: mu_kk = 1/3 + (n - k - 1), mu_ik = 0.5 + (n - k - 1) for i < k.
+    for (int k = 0; k < e.links; ++k) EXPECT_NEAR(c.chain->mu[k][k], 1.0 / 3 + (e.links - k - 1), 1e-15);
+    EXPECT_NEAR(c.chain->mu[0][e.links - 1], 0.5, 1e-15);
+  }
+}
+
+TEST(Case, ChainNamesParametersPerJointAndTakesBetaPerJoint) {
+  const Case c = FromString(ChainCase(3, "[2]") + "[controller]\nharmonics = 2\nbounds = { A3_2 = [-1, 1] }\n"
+                            "[fitness]\nbeta = [1, 2, 3]\n");
+  EXPECT_EQ(c.layout.free_names(),
+            (std::vector<std::string>{"w", "A1_1", "A1_2", "phi1_2", "A3_1", "A3_2", "phi3_1", "phi3_2"}));
+  EXPECT_EQ(c.layout.bounds().lower[5], -1.0);
+  EXPECT_EQ(c.beta, (std::vector<double>{1, 2, 3}));
+  EXPECT_EQ(FromString(ChainCase(3, "[2]") + "[fitness]\nbeta = 0.5\n").beta, std::vector<double>(3, 0.5));
+  // Passive last with one active... joint 1 passive: the series drive joints 2 and 3.
+  EXPECT_EQ(FromString(ChainCase(3, "[1]")).layout.active_joints(), (std::vector<int>{2, 3}));
+}
+
+// Two links as [[model.links]] with joint 2 passive are the paper's model, on the two-link code.
+TEST(Case, TwoChainLinksWithJointTwoPassiveAreThePendubot) {
+  const Case c = FromString(kName + Links(2, "[2]") + "[start]\nq = [0.0, 0.0]\n[target]\nq = [0.5, -1.0]\n");
+  EXPECT_FALSE(c.chain);
+  EXPECT_NEAR(c.model.a1, 1.0 / 3 + 1, 1e-15);
+  EXPECT_NEAR(c.model.a2, 1.0 / 3, 1e-15);
+  EXPECT_NEAR(c.model.a3, 0.5, 1e-15);
+  EXPECT_EQ(c.target.q2, -1.0);
+  EXPECT_EQ(c.layout.free_names().size(), 8u);
+  // Joint 1 passive instead: a chain.
+  EXPECT_TRUE(FromString(ChainCase(2, "[1]")).chain);
+}
+
+TEST(CaseErrors, ChainModels) {
+  EXPECT_ERROR(ChainCase(3, "[4]"), "t.toml: model.passive[0]: joint 4 does not exist; joints are numbered 1..3");
+  EXPECT_ERROR(ChainCase(3, "[0]"), "model.passive[0]: joint 0 does not exist");
+  EXPECT_ERROR(ChainCase(3, "[1, 2, 3]"), "t.toml: model: model field 'passive' names every joint; at least one must be active");
+  EXPECT_ERROR(ChainCase(3, "[]"), "at least one joint");
+  EXPECT_ERROR(ChainCase(3, "[2.0]"), "model.passive[0]: must be an integer joint number");
+  EXPECT_ERROR(ChainCase(7, "[2]"), "t.toml: model.links: must list 2 to 6 links, got 7");
+  EXPECT_ERROR(ChainCase(1, "[1]"), "t.toml: model.links: must list 2 to 6 links, got 1");
+  EXPECT_ERROR(kName + "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.5\nI = 0.3\ninertia_about = \"joint\"\n"
+                       "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.0\nI = 0.0\ninertia_about = \"com\"\n" +
+                   Angles(2, "start") + Angles(2, "target"),
+               "model.passive: missing");
+  EXPECT_ERROR(kName + "[model]\npassive = [1]\n[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.5\nI = 0.3\ninertia_about = \"joint\"\n"
+                       "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.0\nI = 0.0\ninertia_about = \"com\"\n" +
+                   Angles(2, "start") + Angles(2, "target"),
+               "not positive definite");
+  EXPECT_ERROR(kName + "[model]\npassive = [2]\n[[model.links]]\nm = -1.0\nL = 1.0\nLc = 0.5\nI = 0.3\ninertia_about = \"joint\"\n"
+                       "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.5\nI = 0.3\ninertia_about = \"joint\"\n",
+               "t.toml: model.links[0].m: must be a finite number > 0, got -1");
+  EXPECT_ERROR(kName + Links(3, "[2]") + "[[model.links]]\nm = 1\nL = 1\nLc = 0.5\nI = 0.3\ninertia_about = \"joint\"\nmass = 1\n",
+               "model.links[3].mass: unknown key");
+  EXPECT_ERROR(kName + "[model]\nl1 = 1\n" + Links(3, "[2]").substr(8), "model.l1: not allowed with [[model.links]]");
+  EXPECT_ERROR(kValid + "[model.x]\n", "unknown key");
+  EXPECT_ERROR(kName + "[model]\na = [1.333, 0.333, 0.5]\nl1 = 1.0\nl2 = 1.0\npassive = [2]\n" + kStart + kTarget,
+               "model.passive: only allowed with [[model.links]]");
+  EXPECT_ERROR(kName + Links(3, "[2]") + Angles(2, "start") + Angles(3, "target"), "start.q: must be an array of 3 numbers");
+  EXPECT_ERROR(kName + Links(3, "[2]") + Angles(3, "start") + "[target]\ntip = [1.0, 1.0]\nelbow = \"up\"\n",
+               "target.tip: a tip target is available for the two-link model only");
+  EXPECT_ERROR(ChainCase(3, "[2]") + "[fitness]\nbeta1 = 0.1\n", "fitness.beta1: not allowed with [[model.links]]");
+  EXPECT_ERROR(ChainCase(3, "[2]") + "[fitness]\nbeta = [1, 2]\n", "fitness.beta: must be an array of 3 numbers");
+  EXPECT_ERROR(ChainCase(3, "[2]") + "[controller]\nfixed = { A2_1 = 0 }\n",
+               "controller.fixed.A2_1: no such parameter; allowed: w, A1_1..A1_4, phi1_1..phi1_4, A3_1..A3_4");
+  EXPECT_ERROR(ChainCase(3, "[2]") + "[observer]\ngain = 3\n", "observer: available for the two-link model only");
+}
+
 }  // namespace
 }  // namespace pendubench

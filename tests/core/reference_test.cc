@@ -404,5 +404,133 @@ TEST(Reference, FailuresAreReported) {
   EXPECT_THROW(ObserverGainByRule(model, h, kRest, 3.0, 2.0, ReferenceOptions{}), std::runtime_error);
 }
 
+
+// ---- n-link chains: the same physics for three links (each passive pattern) and four ----
+
+const char* const kChainCases[] = {"three_link_passive_last", "three_link_passive_middle", "three_link_passive_first",
+                                   "four_link_passive_third"};
+
+// A fixed theta inside the case's bounds that moves every joint.
+std::vector<double> ChainTheta(const Case& c) {
+  std::vector<double> theta(c.layout.num_free());
+  theta[0] = 4.5;
+  for (size_t j = 1; j < theta.size(); ++j) theta[j] = 1.2 * std::sin(1.3 * double(j)) + 0.4;
+  return theta;
+}
+
+template <int N>
+void CheckChainPhysics(const Case& c) {
+  SCOPED_TRACE(c.name);
+  const ChainModel<N> model(*c.chain);
+  auto state = [](const std::vector<double>& q, const std::vector<double>& dq) {
+    ChainState<double, N> x;
+    for (int j = 0; j < N; ++j) {
+      x.q[j] = q[j];
+      x.dq[j] = dq[j];
+    }
+    return x;
+  };
+  // 1. Free motion for 10 s: E and L constant.
+  {
+    ReferenceOptions tight;
+    tight.rtol = 1e-13;
+    tight.atol = 1e-15;
+    JointHarmonics<double> zero = c.layout.ExpandJoints(ChainTheta(c).data());
+    for (int s = 0; s < zero.joints; ++s)
+      for (int i = 0; i < zero.joint[s].d; ++i) zero.joint[s].a[i] = 0;
+    std::vector<double> x0(2 * N);
+    for (int j = 0; j < N; ++j) {
+      x0[j] = 0.4 * j - 0.3;
+      x0[N + j] = 1.0 - 0.6 * j;
+    }
+    const ChainReferenceRun run = SimulateChainReference(*c.chain, zero, x0, 10.0, 0.01, tight);
+    ASSERT_TRUE(run.ok) << run.message;
+    const auto s0 = run.samples.front();
+    const double e0 = model.KineticEnergy(state(s0.q, s0.dq)), l0 = model.AngularMomentum(state(s0.q, s0.dq));
+    double de = 0, dl = 0;
+    for (const ChainSample& s : run.samples) {
+      de = std::max(de, std::abs(model.KineticEnergy(state(s.q, s.dq)) - e0));
+      dl = std::max(dl, std::abs(model.AngularMomentum(state(s.q, s.dq)) - l0));
+    }
+    EXPECT_GT(e0, 0.5);
+    EXPECT_LT(de, 1e-10 * e0);  // relative: four links carry more energy
+    EXPECT_LT(dl, 1e-10 * std::max(1.0, std::abs(l0)));
+    EXPECT_NEAR(run.samples.back().t, 10.0, 1e-12);
+  }
+  // 2-4. Under the controller from rest, on a grid with tf on it.
+  const std::vector<double> theta = ChainTheta(c);
+  const JointHarmonics<double> h = c.layout.ExpandJoints(theta.data());
+  const double tf = 2 * M_PI / h.joint[0].w;
+  constexpr int kIntervals = 20000;
+  const double dt = tf / kIntervals;
+  std::vector<double> x0(c.start_q);
+  x0.insert(x0.end(), c.start_dq.begin(), c.start_dq.end());
+  const ChainReferenceRun run = SimulateChainReference(*c.chain, h, x0, 0.0, dt, ReferenceOptions{});
+  ASSERT_TRUE(run.ok) << run.message;
+  ASSERT_EQ(run.samples.size(), size_t(kIntervals + 1));
+  std::vector<double> power, tau1;
+  for (const ChainSample& s : run.samples) {
+    double p = 0;
+    for (int j = 0; j < N; ++j) {
+      if (!model.active(j)) {
+        EXPECT_EQ(s.tau[j], 0.0);
+      }
+      p += s.tau[j] * s.dq[j];
+    }
+    power.push_back(p);
+    tau1.push_back(s.tau[0]);
+  }
+  // The torque jumps to zero at tf: use the left limit there.
+  power.back() = power[power.size() - 2] + (power[power.size() - 2] - power[power.size() - 3]);
+  tau1.back() = tau1[tau1.size() - 2] + (tau1[tau1.size() - 2] - tau1[tau1.size() - 3]);
+  const std::vector<double> work = CumulativeSimpson(power, dt), impulse = CumulativeSimpson(tau1, dt);
+  double peak_work = 0, err_work = 0, peak_l = 0, err_l = 0;
+  for (size_t j = 0; j < work.size(); ++j) {
+    const auto& s = run.samples[2 * j];
+    const auto x = state(s.q, s.dq);
+    peak_work = std::max(peak_work, std::abs(work[j]));
+    err_work = std::max(err_work, std::abs(work[j] - model.KineticEnergy(x)));
+    peak_l = std::max(peak_l, std::abs(model.AngularMomentum(x)));
+    err_l = std::max(err_l, std::abs(impulse[j] - model.AngularMomentum(x)));
+  }
+  // 2. Work of the active torques equals the change of E (E(0) = 0 from rest).
+  EXPECT_GT(peak_work, 0.1);
+  EXPECT_LT(err_work, 1e-6 * peak_work);
+  // 3. L(t) - L(0) = integral of tau_1: zero all along when joint 1 is passive.
+  if (model.active(0)) {
+    EXPECT_GT(peak_l, 0.1);
+    EXPECT_LT(err_l, 1e-6 * peak_l);
+  } else {
+    EXPECT_LT(peak_l, 1e-9);
+  }
+  // 4. The passive joints' equations (M q'' + H)_j = 0, q'' by central differences of the samples.
+  double worst = 0, scale = 0;
+  for (size_t k = 1; k + 1 < run.samples.size(); ++k) {
+    const auto& s = run.samples[k];
+    const auto x = state(s.q, s.dq);
+    const auto m = model.Inertia(x.q);
+    const auto hc = model.Coriolis(x);
+    std::array<double, N> ddq;
+    for (int j = 0; j < N; ++j) ddq[j] = (run.samples[k + 1].dq[j] - run.samples[k - 1].dq[j]) / (2 * dt);
+    for (int j = 0; j < N; ++j) {
+      double lhs = hc[j];
+      for (int l = 0; l < N; ++l) lhs += m[j][l] * ddq[l];
+      if (!model.active(j)) worst = std::max(worst, std::abs(lhs));
+      else scale = std::max(scale, std::abs(s.tau[j]));
+    }
+  }
+  EXPECT_GT(scale, 0.5);
+  EXPECT_LT(worst, 1e-6 * scale);
+}
+
+TEST(ChainReference, EnergyWorkMomentumAndPassiveJointsForEveryPattern) {
+  for (const char* name : kChainCases) {
+    const Case c = LoadCase(std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/" + name + ".toml");
+    ASSERT_TRUE(c.chain);
+    if (c.chain->links == 3) CheckChainPhysics<3>(c);
+    else CheckChainPhysics<4>(c);
+  }
+}
+
 }  // namespace
 }  // namespace pendubench

@@ -1,0 +1,362 @@
+#include "core/chain_problem.h"
+
+#include <ceres/jet.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "core/rollout.h"
+
+namespace pendubench {
+namespace {
+
+// The one Jet width of the chain's derivatives: more directions are taken in passes (forward mode
+// is exact per direction). One width keeps the five chain sizes' share of the build small.
+constexpr int kChainJetWidth = 8;
+
+struct NoVisit {
+  template <typename T, typename X, typename Tau>
+  void operator()(int, const T&, const X&, const Tau&) const {}
+};
+
+// Stack room for the largest layout: w and one series of kMaxHarmonics per active joint.
+constexpr int kMaxChainParameters = 1 + 2 * kMaxHarmonics * kMaxActiveJoints;
+
+template <int N>
+class ChainSteeringOf final : public ChainSteering {
+ public:
+  using X = ChainState<double, N>;
+
+  explicit ChainSteeringOf(const Case& c)
+      : case_(c),
+        model_(*c.chain),
+        grid_(DefaultScheme{}, c.integrator.resolved_steps(), c.layout.harmonics()) {
+    if (case_.layout.num_series() != static_cast<int>(case_.chain->active().size()) ||
+        case_.layout.active_joints() != case_.chain->active())
+      throw std::invalid_argument("chain: the controller needs one series per active joint");
+    if (case_.start_q.size() != N || case_.start_dq.size() != N || case_.target_q.size() != N ||
+        case_.beta.size() != N)
+      throw std::invalid_argument("chain: start, target and beta need one entry per joint");
+    for (int j = 0; j < N; ++j) {
+      start_.q[j] = case_.start_q[j];
+      start_.dq[j] = case_.start_dq[j];
+      sqrt_beta_[j] = std::sqrt(case_.beta[j]);
+    }
+  }
+
+  int links() const override { return N; }
+  int steps() const override { return grid_.steps(); }
+
+  bool CheckTheta(std::span<const double> theta) const {
+    if (static_cast<int>(theta.size()) != case_.layout.num_free()) return false;
+    for (double v : theta)
+      if (!std::isfinite(v)) return false;
+    return !case_.layout.parameters()[0].free || theta[0] > 0;
+  }
+
+  static bool Finite(const X& x) {
+    for (int j = 0; j < N; ++j)
+      if (!std::isfinite(x.q[j]) || !std::isfinite(x.dq[j])) return false;
+    return true;
+  }
+
+  bool TerminalState(std::span<const double> theta, X* x) const {
+    if (!CheckTheta(theta)) return false;
+    *x = ChainRolloutSteps<DefaultScheme>(model_, grid_, case_.layout.ExpandJoints(theta.data()), start_, 0,
+                                          grid_.steps(), NoVisit{});
+    return Finite(*x);
+  }
+
+  bool Terminal(std::span<const double> theta, std::span<double> out) const override {
+    X x;
+    if (out.size() != 2 * N) throw std::invalid_argument("Terminal: x must have 2 n entries");
+    const bool ok = TerminalState(theta, &x);
+    for (int j = 0; j < N; ++j) {
+      out[j] = x.q[j];
+      out[N + j] = x.dq[j];
+    }
+    return ok;
+  }
+
+  double FitnessOf(const X& x) const {
+    double ft = model_.KineticEnergy(x);
+    for (int j = 0; j < N; ++j) {
+      const double e = x.q[j] - case_.target_q[j];
+      ft += case_.beta[j] * e * e;
+    }
+    return std::isfinite(ft) ? std::min(ft, Problem::kFailureFitness) : Problem::kFailureFitness;
+  }
+
+  double Fitness(std::span<const double> theta) const override {
+    X x;
+    return TerminalState(theta, &x) ? FitnessOf(x) : Problem::kFailureFitness;
+  }
+
+  // r = (sqrt(beta_j) (q_j - q_jd), sqrt(D_i / 2) (L^T phi')_i) with M_abs = L D L^T: |r|^2 = ft.
+  template <typename T>
+  void ResidualsFromState(const ChainState<T, N>& x, T* r) const {
+    using std::sqrt;
+    std::array<T, N> s, c, dphi;
+    ChainModel<N>::AbsoluteSinCos(x.q, &s, &c);
+    dphi[0] = x.dq[0];
+    for (int k = 1; k < N; ++k) dphi[k] = dphi[k - 1] + x.dq[k];
+    auto m = model_.AbsoluteInertia(s, c);
+    for (int i = 0; i < N; ++i) {  // LDL^T in place (lower triangle)
+      for (int k = 0; k < i; ++k) {
+        T v = m[i][k];
+        for (int l = 0; l < k; ++l) v -= m[i][l] * m[k][l] * m[l][l];
+        m[i][k] = v / m[k][k];
+      }
+      T d = m[i][i];
+      for (int l = 0; l < i; ++l) d -= m[i][l] * m[i][l] * m[l][l];
+      m[i][i] = d;
+    }
+    for (int j = 0; j < N; ++j) r[j] = sqrt_beta_[j] * (x.q[j] - case_.target_q[j]);
+    for (int i = 0; i < N; ++i) {
+      T v = dphi[i];
+      for (int l = i + 1; l < N; ++l) v += m[l][i] * dphi[l];
+      r[N + i] = sqrt(0.5 * m[i][i]) * v;
+    }
+  }
+
+  bool Residuals(std::span<const double> theta, std::span<double> r) const override {
+    if (r.size() != 2 * N) throw std::invalid_argument("Residuals: r must have 2 n entries");
+    X x;
+    if (!TerminalState(theta, &x)) {
+      std::fill(r.begin(), r.end(), std::nan(""));
+      return false;
+    }
+    ResidualsFromState(x, r.data());
+    return std::all_of(r.begin(), r.end(), [](double v) { return std::isfinite(v); });
+  }
+
+  // x(tf) and dx/dtheta (2N x n row-major) in passes of kChainJetWidth directions.
+  bool Tangent(std::span<const double> theta, X* x, std::span<double> dx) const {
+    using J = ceres::Jet<double, kChainJetWidth>;
+    const int n = static_cast<int>(theta.size());
+    J th[kMaxChainParameters];
+    ChainState<J, N> x0;
+    for (int j = 0; j < N; ++j) {
+      x0.q[j] = J(start_.q[j]);
+      x0.dq[j] = J(start_.dq[j]);
+    }
+    for (int first = 0; first < n; first += kChainJetWidth) {
+      const int count = std::min(kChainJetWidth, n - first);
+      for (int j = 0; j < n; ++j) th[j] = j >= first && j < first + count ? J(theta[j], j - first) : J(theta[j]);
+      const ChainState<J, N> xj = ChainRolloutSteps<DefaultScheme>(model_, grid_, case_.layout.ExpandJoints(th),
+                                                                   x0, 0, grid_.steps(), NoVisit{});
+      for (int i = 0; i < 2 * N; ++i) {
+        const J& v = i < N ? xj.q[i] : xj.dq[i - N];
+        if (!std::isfinite(v.a) || !v.v.allFinite()) return false;
+        for (int j = 0; j < count; ++j) dx[static_cast<size_t>(i) * n + first + j] = v.v[j];
+      }
+      for (int j = 0; j < N; ++j) {
+        x->q[j] = xj.q[j].a;
+        x->dq[j] = xj.dq[j].a;
+      }
+    }
+    return true;
+  }
+
+  bool Jacobian(std::span<const double> theta, std::span<double> r, std::span<double> jacobian) const override {
+    const size_t n = theta.size();
+    if (r.size() != 2 * N || jacobian.size() != 2 * N * n)
+      throw std::invalid_argument("Jacobian: r must have 2 n entries and the Jacobian 2 n x parameters");
+    X x;
+    double dx[2 * N * kMaxChainParameters];
+    bool ok = CheckTheta(theta) && Tangent(theta, &x, std::span<double>(dx, 2 * N * n));
+    if (ok) {
+      // r = g(x): dr/dtheta = dg/dx dx/dtheta, dg/dx by a Jet over the 2N state entries.
+      using JS = ceres::Jet<double, 2 * N>;
+      ChainState<JS, N> xs;
+      for (int j = 0; j < N; ++j) {
+        xs.q[j] = JS(x.q[j], j);
+        xs.dq[j] = JS(x.dq[j], N + j);
+      }
+      JS rj[2 * N];
+      ResidualsFromState(xs, rj);
+      for (int i = 0; i < 2 * N; ++i) {
+        r[i] = rj[i].a;
+        ok = ok && std::isfinite(r[i]) && rj[i].v.allFinite();
+        for (size_t j = 0; j < n; ++j) {
+          double sum = 0;
+          for (int k = 0; k < 2 * N; ++k) sum += rj[i].v[k] * dx[k * n + j];
+          jacobian[i * n + j] = sum;
+        }
+      }
+    }
+    if (!ok) {
+      std::fill(r.begin(), r.end(), std::nan(""));
+      std::fill(jacobian.begin(), jacobian.end(), std::nan(""));
+    }
+    return ok;
+  }
+
+  void ConstraintsOf(const X& x, std::span<double> c) const {
+    for (int j = 0; j < N; ++j) {
+      c[j] = x.q[j] - case_.target_q[j];
+      c[N + j] = x.dq[j];
+    }
+  }
+
+  bool Constraints(std::span<const double> theta, std::span<double> c, double* fitness) const override {
+    if (c.size() != 2 * N) throw std::invalid_argument("Constraints: c must have 2 n entries");
+    X x;
+    const bool ok = TerminalState(theta, &x);
+    if (ok) ConstraintsOf(x, c);
+    else std::fill(c.begin(), c.end(), std::nan(""));
+    if (fitness) *fitness = ok ? FitnessOf(x) : Problem::kFailureFitness;
+    return ok;
+  }
+
+  bool ConstraintJacobian(std::span<const double> theta, std::span<double> c, std::span<double> jacobian,
+                          double* fitness) const override {
+    if (c.size() != 2 * N || jacobian.size() != 2 * N * theta.size())
+      throw std::invalid_argument("ConstraintJacobian: c must have 2 n entries and the Jacobian 2 n x parameters");
+    X x;
+    const bool ok = CheckTheta(theta) && Tangent(theta, &x, jacobian);
+    if (ok) {
+      ConstraintsOf(x, c);
+    } else {
+      std::fill(c.begin(), c.end(), std::nan(""));
+      std::fill(jacobian.begin(), jacobian.end(), std::nan(""));
+    }
+    if (fitness) *fitness = ok ? FitnessOf(x) : Problem::kFailureFitness;
+    return ok;
+  }
+
+  TerminalReport ReportFrom(const X& x, std::span<const double> theta, const char* integrator) const {
+    TerminalReport rep;
+    rep.integrator = integrator;
+    const JointHarmonics<double> h = case_.layout.ExpandJoints(theta.data());
+    rep.tf_s = 2 * M_PI / h.joint[0].w;
+    for (int s = 0; s < h.joints; ++s) {
+      const Harmonics<double>& hs = h.joint[s];
+      double sum_a2 = 0;
+      for (int i = 0; i < hs.d; ++i) sum_a2 += hs.a[i] * hs.a[i];
+      rep.effort += 0.5 * rep.tf_s * sum_a2;  // harmonics are orthogonal over one period
+      const int samples = 256 * hs.d;
+      for (int k = 0; k < samples; ++k) {
+        const double th = 2 * M_PI * k / samples;
+        double u = 0;
+        for (int i = 0; i < hs.d; ++i) u += hs.a[i] * std::sin((i + 1) * th + hs.phi[i]);
+        rep.peak_torque_nm = std::max(rep.peak_torque_nm, std::abs(u));
+      }
+    }
+    rep.q.assign(x.q.begin(), x.q.end());
+    rep.dq.assign(x.dq.begin(), x.dq.end());
+    rep.err_q.resize(N);
+    for (int j = 0; j < N; ++j) rep.err_q[j] = x.q[j] - case_.target_q[j];
+    // The two-link fields carry joints 1 and 2.
+    rep.x = {x.q[0], x.q[1], x.dq[0], x.dq[1]};
+    rep.err_q1 = rep.err_q[0];
+    rep.err_q2 = rep.err_q[1];
+    rep.energy = model_.KineticEnergy(x);
+    rep.ft = rep.energy;
+    for (int j = 0; j < N; ++j) rep.ft += case_.beta[j] * rep.err_q[j] * rep.err_q[j];
+    rep.ok = Finite(x) && std::isfinite(rep.ft);
+    if (!rep.ok) {
+      rep.message = "non-finite terminal state";
+      rep.ft = Problem::kFailureFitness;
+    }
+    return rep;
+  }
+
+  static TerminalReport BadTheta(const char* integrator) {
+    TerminalReport rep;
+    rep.integrator = integrator;
+    rep.ft = Problem::kFailureFitness;
+    rep.message = "theta has the wrong size, a non-finite entry, or w <= 0";
+    return rep;
+  }
+
+  TerminalReport Evaluate(std::span<const double> theta) const override {
+    if (!CheckTheta(theta)) return BadTheta(DefaultScheme::kName);
+    X x;
+    TerminalState(theta, &x);
+    return ReportFrom(x, theta, DefaultScheme::kName);
+  }
+
+  TerminalReport Verify(std::span<const double> theta, const ReferenceOptions& options) const override {
+    if (!CheckTheta(theta)) return BadTheta("cvodes");
+    const std::vector<double> x0 = Flat(start_);
+    const ChainReferenceRun run =
+        SimulateChainReference(*case_.chain, case_.layout.ExpandJoints(theta.data()), x0, 0.0, 0.0, options);
+    X x;
+    for (int j = 0; j < N; ++j) {
+      x.q[j] = run.ok ? run.at_tf[j] : std::nan("");
+      x.dq[j] = run.ok ? run.at_tf[N + j] : std::nan("");
+    }
+    TerminalReport rep = ReportFrom(x, theta, "cvodes");
+    if (!run.ok) {
+      rep.ok = false;
+      rep.message = run.message;
+      rep.ft = Problem::kFailureFitness;
+    }
+    return rep;
+  }
+
+  static std::vector<double> Flat(const X& x) {
+    std::vector<double> v(x.q.begin(), x.q.end());
+    v.insert(v.end(), x.dq.begin(), x.dq.end());
+    return v;
+  }
+  static X Unflat(std::span<const double> v) {
+    if (v.size() != 2 * N) throw std::invalid_argument("chain state must have 2 n entries");
+    X x;
+    for (int j = 0; j < N; ++j) {
+      x.q[j] = v[j];
+      x.dq[j] = v[N + j];
+    }
+    return x;
+  }
+  double KineticEnergy(std::span<const double> x) const override { return model_.KineticEnergy(Unflat(x)); }
+  double AngularMomentum(std::span<const double> x) const override { return model_.AngularMomentum(Unflat(x)); }
+
+  std::vector<ChainSample> Trajectory(std::span<const double> theta, bool reference, double horizon_s,
+                                      double sample_dt, const ReferenceOptions& options) const override {
+    if (!CheckTheta(theta)) throw std::invalid_argument("theta has the wrong size, a non-finite entry, or w <= 0");
+    const JointHarmonics<double> h = case_.layout.ExpandJoints(theta.data());
+    if (reference) {
+      ChainReferenceRun run = SimulateChainReference(*case_.chain, h, Flat(start_), horizon_s, sample_dt, options);
+      if (!run.ok) throw std::runtime_error("reference integration failed: " + run.message);
+      return std::move(run.samples);
+    }
+    std::vector<ChainSample> out;
+    auto push = [&](double t, const X& x, const std::array<double, N>& tau) {
+      out.push_back({t, {x.q.begin(), x.q.end()}, {x.dq.begin(), x.dq.end()}, {tau.begin(), tau.end()}});
+    };
+    std::array<double, N> tau0{};
+    for (int s = 0, j = 0; j < N; ++j)
+      if (model_.active(j)) tau0[j] = FourierTorque(h.joint[s++], 0.0);
+    push(0.0, start_, tau0);
+    ChainRolloutSteps<DefaultScheme>(model_, grid_, h, start_, 0, grid_.steps(),
+                                     [&](int, double t, const X& x, const std::array<double, N>& tau) { push(t, x, tau); });
+    return out;
+  }
+
+ private:
+  Case case_;
+  ChainModel<N> model_;
+  TimeGrid grid_;
+  X start_;
+  double sqrt_beta_[N];
+};
+
+}  // namespace
+
+std::unique_ptr<const ChainSteering> MakeChainSteering(const Case& c) {
+  if (!c.chain) throw std::invalid_argument("MakeChainSteering: the case has no chain model");
+  switch (c.chain->links) {
+    case 2: return std::make_unique<ChainSteeringOf<2>>(c);
+    case 3: return std::make_unique<ChainSteeringOf<3>>(c);
+    case 4: return std::make_unique<ChainSteeringOf<4>>(c);
+    case 5: return std::make_unique<ChainSteeringOf<5>>(c);
+    case 6: return std::make_unique<ChainSteeringOf<6>>(c);
+    default: throw std::invalid_argument("chain must have 2 to " + std::to_string(kMaxLinks) + " links");
+  }
+}
+
+}  // namespace pendubench

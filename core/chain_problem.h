@@ -1,0 +1,54 @@
+// The steering problem of an n-link chain with any passive joints: what SteeringProblem delegates to
+// when a case's model is not the paper's two-link Pendubot. theta -> x(tf) by ChainRolloutSteps ->
+// ft = E(tf) + sum_j beta_j (q_j(tf) - q_jd)^2 (eq. 19 generalised), the residual r with |r|^2 = ft,
+// the terminal equalities (q(tf) - qd, q'(tf)), their Jacobians by Jets, and the CVODES check.
+//
+// The terminal equalities are dependent in one row, whichever joints are passive. The angular
+// momentum about joint 1, L = sum_k M_1k q_k', obeys dL/dt = tau_1: with joint 1 active its torque
+// is a full period of zero-mean harmonics, so L(tf) = L(0) (as in the two-link case, eqs. 11-15);
+// with joint 1 passive L is constant along the whole motion (a first-order nonholonomic
+// constraint). Either way L(tf) = L(0) for every theta, so once q'(tf) = 0 on n - 1 joints the last
+// follows: the 2n rows have rank at most 2n - 1 (tests/core/problem_test.cc checks it).
+#pragma once
+
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "core/case.h"
+#include "core/problem_interface.h"
+#include "core/reference.h"
+
+namespace pendubench {
+
+class ChainSteering {
+ public:
+  virtual ~ChainSteering() = default;
+  virtual int links() const = 0;
+  int num_residuals() const { return 2 * links(); }    // sqrt(beta_j) dq_j, then the Cholesky form of E
+  int num_constraints() const { return 2 * links(); }  // q(tf) - qd, q'(tf)
+  virtual int steps() const = 0;
+
+  virtual double Fitness(std::span<const double> theta) const = 0;
+  virtual bool Residuals(std::span<const double> theta, std::span<double> r) const = 0;
+  virtual bool Jacobian(std::span<const double> theta, std::span<double> r, std::span<double> jacobian) const = 0;
+  virtual bool Constraints(std::span<const double> theta, std::span<double> c, double* fitness) const = 0;
+  virtual bool ConstraintJacobian(std::span<const double> theta, std::span<double> c, std::span<double> jacobian,
+                                  double* fitness) const = 0;
+  // x(tf) = (q, q') by the fast integrator (2n values). False on failure.
+  virtual bool Terminal(std::span<const double> theta, std::span<double> x) const = 0;
+  virtual TerminalReport Evaluate(std::span<const double> theta) const = 0;
+  virtual TerminalReport Verify(std::span<const double> theta, const ReferenceOptions& options) const = 0;
+  // The energy and the angular momentum about joint 1 of a state (q, q').
+  virtual double KineticEnergy(std::span<const double> x) const = 0;
+  virtual double AngularMomentum(std::span<const double> x) const = 0;
+  // Sampled: by the fast integrator at every step over [0, tf], or by CVODES every sample_dt.
+  virtual std::vector<ChainSample> Trajectory(std::span<const double> theta, bool reference, double horizon_s,
+                                              double sample_dt, const ReferenceOptions& options) const = 0;
+};
+
+// For a case with `chain` set (2..kMaxLinks links). The case's layout must have one series per
+// active joint. Throws std::invalid_argument otherwise.
+std::unique_ptr<const ChainSteering> MakeChainSteering(const Case& c);
+
+}  // namespace pendubench

@@ -1,0 +1,136 @@
+#include "core/chain_problem.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <vector>
+
+#include "core/problem.h"
+#include "tests/core/test_cases.h"
+
+namespace pendubench {
+namespace {
+
+const char* const kChainCases[] = {"three_link_passive_last", "three_link_passive_middle", "three_link_passive_first",
+                                   "four_link_passive_third"};
+
+std::vector<double> SomeTheta(const SteeringProblem& p) {
+  std::vector<double> theta(p.num_parameters());
+  theta[0] = 4.5;
+  for (size_t j = 1; j < theta.size(); ++j) theta[j] = 1.2 * std::sin(1.3 * double(j)) + 0.4;
+  return theta;
+}
+
+TEST(ChainProblem, ResidualsJacobiansAndReportsForEveryPattern) {
+  for (const char* name : kChainCases) {
+    SCOPED_TRACE(name);
+    const SteeringProblem p(testing::LoadNamedCase(name));
+    ASSERT_NE(p.chain(), nullptr);
+    const int links = p.links(), m = 2 * links, n = p.num_parameters();
+    EXPECT_EQ(p.num_residuals(), m);
+    EXPECT_EQ(p.num_constraints(), m);
+    EXPECT_FALSE(p.has_segments());
+    const std::vector<double> theta = SomeTheta(p);
+    // |r|^2 = ft, and the constraints carry the same terminal state.
+    std::vector<double> r(m), c(m), jac(m * n), cjac(m * n), rj(m), cj(m);
+    ASSERT_TRUE(p.Residuals(theta, r));
+    double sum = 0;
+    for (double v : r) sum += v * v;
+    const double ft = p.Fitness(theta);
+    EXPECT_NEAR(sum, ft, 1e-13 * ft);
+    double fc = 0;
+    ASSERT_TRUE(p.Constraints(theta, c, &fc));
+    EXPECT_NEAR(fc, ft, 1e-13 * ft);
+    // Jacobians against central differences.
+    ASSERT_TRUE(p.Jacobian(theta, rj, jac));
+    ASSERT_TRUE(p.ConstraintJacobian(theta, cj, cjac, nullptr));
+    for (int i = 0; i < m; ++i) {
+      EXPECT_NEAR(rj[i], r[i], 1e-13);
+      EXPECT_NEAR(cj[i], c[i], 1e-13);
+    }
+    for (int j = 0; j < n; ++j) {
+      const double h = 1e-6 * std::max(1.0, std::abs(theta[j]));
+      std::vector<double> tp = theta, tm = theta, rp(m), rm(m), cp(m), cm(m);
+      tp[j] += h;
+      tm[j] -= h;
+      ASSERT_TRUE(p.Residuals(tp, rp) && p.Residuals(tm, rm));
+      ASSERT_TRUE(p.Constraints(tp, cp, nullptr) && p.Constraints(tm, cm, nullptr));
+      for (int i = 0; i < m; ++i) {
+        const double fd = (rp[i] - rm[i]) / (2 * h), fdc = (cp[i] - cm[i]) / (2 * h);
+        EXPECT_NEAR(jac[i * n + j], fd, 1e-6 * std::max(1.0, std::abs(fd))) << "r" << i << " d" << j;
+        EXPECT_NEAR(cjac[i * n + j], fdc, 1e-6 * std::max(1.0, std::abs(fdc))) << "c" << i << " d" << j;
+      }
+    }
+    // The fast integrator and CVODES agree at the default steps; the report has every joint.
+    const TerminalReport fast = p.Evaluate(theta), ref = p.Verify(theta);
+    ASSERT_TRUE(fast.ok && ref.ok) << ref.message;
+    ASSERT_EQ(ref.q.size(), size_t(links));
+    ASSERT_EQ(ref.err_q.size(), size_t(links));
+    for (int j = 0; j < links; ++j) {
+      EXPECT_NEAR(fast.q[j], ref.q[j], 1e-8);
+      EXPECT_NEAR(fast.dq[j], ref.dq[j], 1e-8);
+      EXPECT_NEAR(ref.err_q[j], ref.q[j] - p.problem_case().target_q[j], 1e-15);
+    }
+    EXPECT_NEAR(fast.ft, ft, 1e-15 * ft);
+    EXPECT_EQ(ref.x.q1, ref.q[0]);
+    EXPECT_EQ(ref.err_q2, ref.err_q[1]);
+    // Two-link-only entry points refuse.
+    State<double> x;
+    EXPECT_THROW(p.Terminal(theta, &x), std::logic_error);
+    EXPECT_THROW(p.model(), std::logic_error);
+  }
+}
+
+// The terminal equalities have rank 2n - 1: L(tf) = L(0) for every theta (joint 1 active: a full
+// period of zero-mean torque; joint 1 passive: L conserved), so dL(x(tf))/dtheta = 0 is a left
+// null vector of dc/dtheta (c = (q - qd, q')), and no other dependency remains.
+TEST(ChainProblem, TerminalEqualitiesHaveOneDependentRow) {
+  for (const char* name : kChainCases) {
+    SCOPED_TRACE(name);
+    const SteeringProblem p(testing::LoadNamedCase(name));
+    const ChainSteering& chain = *p.chain();
+    const int links = p.links(), m = 2 * links, n = p.num_parameters();
+    const std::vector<double> theta = SomeTheta(p);
+    std::vector<double> c(m), cjac(m * n), x(m);
+    ASSERT_TRUE(p.ConstraintJacobian(theta, c, cjac, nullptr));
+    ASSERT_TRUE(chain.Terminal(theta, x));
+    // L(tf) = L(0) = 0 from rest, to the integrator's error.
+    EXPECT_LT(std::abs(chain.AngularMomentum(x)), 1e-8);
+    // dL/dx by central differences, then dL/dtheta = dL/dx dx/dtheta (dx/dtheta = dc/dtheta).
+    Eigen::MatrixXd jc = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(cjac.data(), m, n);
+    Eigen::RowVectorXd dl(m);
+    for (int i = 0; i < m; ++i) {
+      std::vector<double> xp = x, xm = x;
+      xp[i] += 1e-6;
+      xm[i] -= 1e-6;
+      dl[i] = (chain.AngularMomentum(xp) - chain.AngularMomentum(xm)) / 2e-6;
+    }
+    const Eigen::RowVectorXd dl_dtheta = dl * jc;
+    EXPECT_LT(dl_dtheta.norm(), 1e-6 * dl.norm() * jc.norm());
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(jc);
+    const Eigen::VectorXd sv = svd.singularValues();
+    EXPECT_LT(sv[m - 1], 1e-6 * sv[0]);  // the dependent row
+    EXPECT_GT(sv[m - 2], 1e-4 * sv[0]);  // and only one
+  }
+}
+
+TEST(ChainProblem, BadThetaGivesDefinedFailure) {
+  const SteeringProblem p(testing::LoadNamedCase("three_link_passive_middle"));
+  std::vector<double> theta = SomeTheta(p);
+  theta[2] = std::nan("");
+  EXPECT_EQ(p.Fitness(theta), Problem::kFailureFitness);
+  std::vector<double> r(6), jac(6 * theta.size());
+  EXPECT_FALSE(p.Residuals(theta, r));
+  EXPECT_FALSE(p.Jacobian(theta, r, jac));
+  EXPECT_FALSE(p.Verify(theta).ok);
+  theta = SomeTheta(p);
+  theta[0] = -1;
+  EXPECT_EQ(p.Fitness(theta), Problem::kFailureFitness);
+  EXPECT_FALSE(p.Evaluate(theta).ok);
+  theta.pop_back();
+  EXPECT_EQ(p.Fitness(theta), Problem::kFailureFitness);
+}
+
+}  // namespace
+}  // namespace pendubench
