@@ -147,6 +147,80 @@ void BM_JacobianCaseA(benchmark::State& state) {
 }
 BENCHMARK(BM_JacobianCaseA);
 
+// One multiple-shooting segment (10 of the 80 steps) with d end / d(theta, start): the Jacobian
+// ipopt.multiple_shooting asks for per segment.
+void BM_SegmentJacobianCaseA(benchmark::State& state) {
+  const SteeringProblem& p = ProblemA();
+  std::vector<double> theta = kPaperThetaA;
+  const State<double> start{0.1, -0.2, 0.5, -0.3};
+  State<double> end;
+  std::vector<double> jac(4 * (theta.size() + 4));
+  const long before = g_allocs.load();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(theta.data());
+    benchmark::DoNotOptimize(p.SegmentJacobian(theta, start, 30, 40, &end, jac));
+    benchmark::ClobberMemory();
+  }
+  SetAllocs(state, before);
+  state.counters["directions"] = static_cast<double>(theta.size() + 4);
+}
+BENCHMARK(BM_SegmentJacobianCaseA);
+
+// ---- n-link chains: the three-link passive-middle case (16 free parameters) ----
+
+const SteeringProblem& ProblemThreeLink() {
+  static const SteeringProblem p(NamedCase("three_link_passive_middle"));
+  return p;
+}
+
+std::vector<double> ThreeLinkTheta() {
+  std::vector<double> theta(ProblemThreeLink().num_parameters());
+  theta[0] = 4.5;
+  for (size_t j = 1; j < theta.size(); ++j) theta[j] = 1.2 * std::sin(1.3 * double(j)) + 0.4;
+  return theta;
+}
+
+// Terminal error against CVODES at rtol 1e-13, over every joint's angle and rate.
+double ThreeLinkError(const std::vector<double>& theta) {
+  const SteeringProblem& p = ProblemThreeLink();
+  std::vector<double> x(2 * p.links());
+  if (!p.chain()->Terminal(theta, x)) return INFINITY;
+  const TerminalReport ref = p.chain()->Verify(theta, TightReference());
+  double e = 0;
+  for (int j = 0; j < p.links(); ++j)
+    e = std::max({e, std::abs(x[j] - ref.q[j]), std::abs(x[p.links() + j] - ref.dq[j])});
+  return e;
+}
+
+void BM_FitnessThreeLink(benchmark::State& state) {
+  const SteeringProblem& p = ProblemThreeLink();
+  std::vector<double> theta = ThreeLinkTheta();
+  const long before = g_allocs.load();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(theta.data());
+    benchmark::DoNotOptimize(p.Fitness(theta));
+  }
+  SetAllocs(state, before);
+  state.counters["terminal_err"] = ThreeLinkError(theta);
+  state.counters["parameters"] = p.num_parameters();
+}
+BENCHMARK(BM_FitnessThreeLink);
+
+void BM_JacobianThreeLink(benchmark::State& state) {
+  const SteeringProblem& p = ProblemThreeLink();
+  std::vector<double> theta = ThreeLinkTheta();
+  std::vector<double> r(p.num_residuals()), jac(p.num_residuals() * theta.size());
+  const long before = g_allocs.load();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(theta.data());
+    benchmark::DoNotOptimize(p.Jacobian(theta, r, jac));
+    benchmark::ClobberMemory();
+  }
+  SetAllocs(state, before);
+  state.counters["parameters"] = p.num_parameters();
+}
+BENCHMARK(BM_JacobianThreeLink);
+
 void BM_VerifyCaseA(benchmark::State& state) {
   const SteeringProblem& p = ProblemA();
   TerminalReport rep;

@@ -10,7 +10,7 @@
 //   title        string, default "". One line for reports.
 //   notes        array of strings, default []. Each starts with "ours:" or "paper:" so that every
 //                assumption is labelled by who made it.
-//   [model]      required. Exactly one of two forms:
+//   [model]      required. Exactly one of three forms:
 //     a          [a1, a2, a3] kg m^2 (eq. 4), with
 //     l1, l2     link lengths, m, > 0; required with `a` (used only by the kinematics).
 //   or
@@ -21,6 +21,15 @@
 //       I        kg m^2, >= 0
 //       inertia_about  "com" | "joint", required: where I is taken about (Case A hinges on it).
 //     The model must satisfy a2 > 0 and a1 a2 > a3^2 (M positive definite for every q2).
+//   or
+//     [[model.links]]  an n-link chain, n = 2..6, one table per link (base first) with m, L, Lc, I,
+//                      inertia_about as above; with
+//     passive    array of 1-based joint numbers (>= 1 passive, >= 1 active). Then start.q, start.dq
+//                and target.q take n angles, fitness.beta (one number or n) replaces beta1/beta2,
+//                the controller has one series per active joint (names Aj_i, phij_i when there are
+//                several; the first active joint's first phase fixed at 0 by default), and
+//                disturbance, observer and target.tip are refused. Two links with passive = [2]
+//                load as the two-link model.
 //   [start]      required.
 //     q          [q1, q2] rad, required.
 //     dq         [dq1, dq2] rad/s, default [0, 0].

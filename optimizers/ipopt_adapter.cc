@@ -529,6 +529,9 @@ Result IpoptShooting::Minimize(Objective& objective, const RunContext& run) cons
     if (!steering)
       return FinishRun(objective, run, Status::kInvalidOptions,
                        "ipopt.shooting: objective '" + options_.objective + "' needs the Pendubot steering problem");
+    if (options_.objective == "effort" && steering->layout().num_series() > 1)
+      return FinishRun(objective, run, Status::kInvalidOptions,
+                       "ipopt.shooting: objective 'effort' covers one torque series; the case has one per active joint");
     index = IndexOf(steering->layout());
     goal = options_.objective == "effort" ? ShootingNlp::Goal::kEffort : ShootingNlp::Goal::kTime;
     if (goal == ShootingNlp::Goal::kTime && index.w < 0)
@@ -634,6 +637,9 @@ Result IpoptMultipleShooting::Minimize(Objective& objective, const RunContext& r
   if (!steering)
     return FinishRun(objective, run, Status::kInvalidOptions,
                      "ipopt.multiple_shooting: needs the Pendubot steering problem (segment states are its states)");
+  if (!steering->has_segments())
+    return FinishRun(objective, run, Status::kInvalidOptions,
+                     "ipopt.multiple_shooting: segments exist for the two-link model only, not for an n-link chain");
   if (run.start && static_cast<int>(run.start->size()) != n)
     return FinishRun(objective, run, Status::kInvalidOptions, "start has the wrong number of parameters");
   if (options_.segments > steering->steps())

@@ -45,7 +45,11 @@ void AddSimulateCommand(CLI::App& app) {
     TerminalReport report = reference ? problem.Verify(theta) : problem.Evaluate(theta);
     std::string csv;
     if (!args->out.empty()) {
-      csv = TrajectoryCsv(problem.Trajectory(theta, reference, args->horizon_s, args->sample_dt), problem.model());
+      csv = problem.chain()
+                ? ChainTrajectoryCsv(problem.chain()->Trajectory(theta, reference, args->horizon_s, args->sample_dt,
+                                                                 problem.reference_options()),
+                                     *problem.chain())
+                : TrajectoryCsv(problem.Trajectory(theta, reference, args->horizon_s, args->sample_dt), problem.model());
       WriteFileAtomic(args->out, csv);
     }
     if (args->json) {

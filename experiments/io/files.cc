@@ -3,6 +3,7 @@
 #include <toml++/toml.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -35,11 +36,50 @@ nlohmann::json ReportJson(const TerminalReport& r) {
   j["tf_s"] = r.tf_s;
   j["peak_torque_nm"] = r.peak_torque_nm;
   j["effort"] = r.effort;
+  // Joints 3..n of a chain (joints 1 and 2 are the keys above).
+  for (size_t k = 2; k < r.q.size(); ++k) {
+    const std::string n = std::to_string(k + 1);
+    j["q" + n] = r.q[k];
+    j["dq" + n] = r.dq[k];
+    j["err_q" + n] = r.err_q[k];
+  }
   if (!r.message.empty()) j["message"] = r.message;
   return j;
 }
 
 std::string ReportText(const TerminalReport& r, const Case& c) {
+  if (c.chain) {  // one column per joint
+    std::ostringstream s;
+    char buf[64];
+    auto row = [&](const char* label, const std::vector<double>& v, const char* fmt, const char* unit) {
+      s << label;
+      for (double x : v) {
+        std::snprintf(buf, sizeof buf, fmt, x);
+        s << ' ' << buf;
+      }
+      s << unit << "\n";
+    };
+    s << "case        " << c.name << " (" << c.source << ")\n";
+    s << "integrator  " << r.integrator << (r.ok ? "" : "  FAILED: ") << r.message << "\n";
+    s << "links       " << c.chain->links << ", passive joints";
+    for (int j : c.chain->passive) s << ' ' << j;
+    s << "\n";
+    row("q(tf)      ", r.q, "%+.10f", " rad");
+    row("target     ", c.target_q, "%+.6f", " rad");
+    row("q'(tf)     ", r.dq, "%+.3e", " rad/s");
+    row("errors     ", r.err_q, "%+.3e", " rad");
+    std::snprintf(buf, sizeof buf, "%.3e", r.energy);
+    s << "E(tf)       " << buf << " J\n";
+    std::snprintf(buf, sizeof buf, "%.3e   (eps0 %.0e: %s)", r.ft, c.eps0, r.ok && r.ft <= c.eps0 ? "met" : "not met");
+    s << "ft          " << buf << "\n";
+    std::snprintf(buf, sizeof buf, "%.6f", r.tf_s);
+    s << "tf          " << buf << " s\n";
+    std::snprintf(buf, sizeof buf, "%.4f", r.peak_torque_nm);
+    s << "peak |u|    " << buf << " N m (largest over the active joints)\n";
+    std::snprintf(buf, sizeof buf, "%.4f", r.effort);
+    s << "int u^2 dt  " << buf << " N^2 m^2 s (summed over the active joints)\n";
+    return s.str();
+  }
   char buf[1024];
   std::snprintf(buf, sizeof buf,
                 "case        %s (%s)\n"
@@ -84,6 +124,27 @@ std::string TrajectoryCsv(const std::vector<Sample>& samples, const PendubotMode
     s << ExactText(p.t) << ',' << ExactText(p.x.q1) << ',' << ExactText(p.x.q2) << ',' << ExactText(p.x.dq1) << ',' << ExactText(p.x.dq2) << ','
       << ExactText(p.tau1) << ',' << ExactText(p.d1) << ',' << ExactText(p.d_hat1) << ',' << ExactText(p.d_hat2) << ','
       << ExactText(model.KineticEnergy(p.x)) << ',' << ExactText(model.AngularMomentum(p.x)) << '\n';
+  }
+  return s.str();
+}
+
+std::string ChainTrajectoryCsv(const std::vector<ChainSample>& samples, const ChainSteering& chain) {
+  std::ostringstream s;
+  const int n = chain.links();
+  s << "t_s";
+  for (const char* prefix : {"q", "dq"})
+    for (int j = 1; j <= n; ++j) s << ',' << prefix << j;
+  for (int j = 1; j <= n; ++j) s << ",tau" << j << "_nm";
+  s << ",energy_j,momentum\n";
+  std::vector<double> x(2 * n);
+  for (const ChainSample& p : samples) {
+    s << ExactText(p.t);
+    for (int j = 0; j < n; ++j) s << ',' << ExactText(p.q[j]);
+    for (int j = 0; j < n; ++j) s << ',' << ExactText(p.dq[j]);
+    for (int j = 0; j < n; ++j) s << ',' << ExactText(p.tau[j]);
+    std::copy(p.q.begin(), p.q.end(), x.begin());
+    std::copy(p.dq.begin(), p.dq.end(), x.begin() + n);
+    s << ',' << ExactText(chain.KineticEnergy(x)) << ',' << ExactText(chain.AngularMomentum(x)) << '\n';
   }
   return s.str();
 }

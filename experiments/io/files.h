@@ -25,6 +25,8 @@ void WriteFileAtomic(const std::string& path, const std::string& content);
 
 // Columns: t_s, q1, q2, dq1, dq2, tau1_nm, d1_nm, d_hat1_nm, d_hat2_nm, energy_j, momentum.
 std::string TrajectoryCsv(const std::vector<Sample>& samples, const PendubotModel& model);
+// The same for an n-link chain: t_s, q1..qn, dq1..dqn, tau1_nm..taun_nm, energy_j, momentum.
+std::string ChainTrajectoryCsv(const std::vector<ChainSample>& samples, const ChainSteering& chain);
 
 // A solution file: the case, how it was found, every harmonic parameter by name (fixed ones too)
 // and the verified report.

@@ -201,6 +201,26 @@ struct RunRows {
   bool success = false, error = false;
 };
 
+// The columns an n-link suite adds after phi1..phiD: err_qJ and dqJ for joints 3..n of the widest
+// chain, then every parameter name of the multi-series layouts (A1_1, phi3_2, ...), first seen first.
+// Empty for two-link suites, whose runs.csv stays as it was.
+std::vector<std::string> ChainColumns(const Suite& suite) {
+  int links = 2;
+  std::vector<std::string> names;
+  for (const SuiteInstance& s : suite.instances) {
+    const Case& c = s.problem_case;
+    links = std::max(links, c.links());
+    if (c.layout.num_series() > 1)
+      for (const ParameterSpec& p : c.layout.parameters())
+        if (p.name != "w" && std::find(names.begin(), names.end(), p.name) == names.end()) names.push_back(p.name);
+  }
+  std::vector<std::string> cols;
+  for (int j = 3; j <= links; ++j) cols.push_back("err_q" + std::to_string(j));
+  for (int j = 3; j <= links; ++j) cols.push_back("dq" + std::to_string(j));
+  cols.insert(cols.end(), names.begin(), names.end());
+  return cols;
+}
+
 RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
   const SuiteInstance& inst = suite.instances[spec.instance];
   const OptimizerVariant& var = suite.variants[spec.variant];
@@ -244,8 +264,23 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
     const int d = c.layout.harmonics();
     auto at = [&](int j) { return have ? ExactText(full[j]) : std::string(); };
     values.push_back(at(0));
-    for (int i = 0; i < max_harmonics; ++i) values.push_back(i < d ? at(1 + i) : "");
-    for (int i = 0; i < max_harmonics; ++i) values.push_back(i < d ? at(1 + d + i) : "");
+    const bool one_series = c.layout.num_series() == 1;  // else the named columns below
+    for (int i = 0; i < max_harmonics; ++i) values.push_back(one_series && i < d ? at(1 + i) : "");
+    for (int i = 0; i < max_harmonics; ++i) values.push_back(one_series && i < d ? at(1 + d + i) : "");
+    for (const std::string& col : ChainColumns(suite)) {
+      std::string cell;
+      const bool joint_err = col.rfind("err_q", 0) == 0, joint_dq = col.rfind("dq", 0) == 0;
+      if (have && (joint_err || joint_dq)) {
+        const size_t j = std::stoul(col.substr(joint_err ? 5 : 2)) - 1;
+        const std::vector<double>& v_j = joint_err ? v.err_q : v.dq;
+        if (j < v_j.size()) cell = ExactText(v_j[j]);
+      } else if (have && !one_series) {
+        const auto& ps = c.layout.parameters();
+        for (size_t k = 0; k < ps.size(); ++k)
+          if (ps[k].name == col) cell = at(static_cast<int>(k));
+      }
+      values.push_back(cell);
+    }
     values.insert(values.end(), {std::to_string(r.rollouts), std::to_string(r.derivative_rollouts),
                                  std::to_string(r.cost), have ? ExactText(v.peak_torque_nm) : "",
                                  have ? ExactText(v.effort) : "", std::to_string(r.backend_code)});
@@ -256,7 +291,7 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
   } catch (const std::exception& e) {  // the sweep goes on; the row says what happened
     status = "backend_error";
     message = std::string("exception: ") + e.what();
-    values.assign(8 + 1 + 2 * max_harmonics + 6, "");
+    values.assign(8 + 1 + 2 * max_harmonics + ChainColumns(suite).size() + 6, "");
     values[0] = "0";
     out.trace_rows.clear();
   }
@@ -391,6 +426,7 @@ std::vector<std::string> RunsCsvHeader(const Suite& suite) {
   const int d = MaxHarmonics(suite);
   for (int i = 1; i <= d; ++i) h.push_back("A" + std::to_string(i));
   for (int i = 1; i <= d; ++i) h.push_back("phi" + std::to_string(i));
+  for (const std::string& c : ChainColumns(suite)) h.push_back(c);
   for (const char* c : {"rollouts", "derivative_rollouts", "cost", "peak_torque_nm", "effort", "backend_code", "message",
                         "wall_s", "cpu_s"})
     h.push_back(c);

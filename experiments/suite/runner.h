@@ -17,6 +17,10 @@
 //   ft               best ft by the fast integrator
 //   verified_ft, err_q1, err_q2, dq1, dq2, tf_s   the reference integrator's report of the best point
 //   w, A1..AD, phi1..phiD   the best point's harmonic parameters (fixed ones too); D the largest in the suite
+//                    (empty for a chain case with several series: its parameters have the named columns below)
+//   err_q3..err_qN, dq3..dqN, then A1_1.., phi1_1.., ...   only in suites with n-link chains: joints 3..N of
+//                    the widest chain (err_q1, err_q2, dq1, dq2 above are joints 1 and 2), then one column per
+//                    parameter name of the cases with a series per active joint (Aj_i, phij_i), empty elsewhere
 //   rollouts, derivative_rollouts, cost   the Objective's counts (cost = rollouts + (n + 1) derivative_rollouts)
 //   peak_torque_nm, effort   max |u| and the integral of u^2 over [0, tf]
 //   backend_code, message    the library's code; the stop reason (CSV-quoted)
