@@ -49,6 +49,14 @@ class ChainSteeringOf final : public ChainSteering {
   int links() const override { return N; }
   int steps() const override { return grid_.steps(); }
 
+  std::vector<int> independent_constraints() const override {
+    std::vector<int> rows;
+    const bool at_rest_momentum = std::abs(model_.AngularMomentum(start_)) <= 1e-12;
+    for (int i = 0; i < 2 * N; ++i)
+      if (!(at_rest_momentum && i == N)) rows.push_back(i);
+    return rows;
+  }
+
   bool CheckTheta(std::span<const double> theta) const {
     if (static_cast<int>(theta.size()) != case_.layout.num_free()) return false;
     for (double v : theta)

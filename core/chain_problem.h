@@ -28,6 +28,10 @@ class ChainSteering {
   int num_residuals() const { return 2 * links(); }    // sqrt(beta_j) dq_j, then the Cholesky form of E
   int num_constraints() const { return 2 * links(); }  // q(tf) - qd, q'(tf)
   virtual int steps() const = 0;
+  // All 2 n rows, less q1'(tf) (row n) when the start has no angular momentum about joint 1: then
+  // L(tf) = 0 for every theta, and q_j'(tf) = 0 for j >= 2 with L(tf) = M_11 q1'(tf) = 0 gives
+  // q1'(tf) = 0 because M_11 > 0.
+  virtual std::vector<int> independent_constraints() const = 0;
 
   virtual double Fitness(std::span<const double> theta) const = 0;
   virtual bool Residuals(std::span<const double> theta, std::span<double> r) const = 0;

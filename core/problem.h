@@ -26,8 +26,9 @@ namespace pendubench {
 
 // The two-link Pendubot is computed here; a case with an n-link chain (Case::chain) is delegated to
 // ChainSteering (core/chain_problem.h) behind the same methods, with 2 n residuals and constraints.
-// The two-link-only methods (model, Terminal, segments, Trajectory) throw std::logic_error on a chain.
-class SteeringProblem final : public Problem {
+// The two-link-only methods (model, Terminal, segments, Trajectory) throw std::logic_error on a chain,
+// and a chain offers no segments capability (yet).
+class SteeringProblem final : public Problem, private ShootingSegments {
  public:
   static constexpr int kNumResiduals = 4;    // two links: (sqrt(b1) dq1, sqrt(b2) dq2, R^T q'/sqrt 2)
   static constexpr int kNumConstraints = 4;  // two links: (q1 - q1d, q2 - q2d, q1', q2') at tf
@@ -38,8 +39,6 @@ class SteeringProblem final : public Problem {
   int links() const { return case_.links(); }
   // The chain behind an n-link case, null for the two-link Pendubot.
   const ChainSteering* chain() const { return chain_.get(); }
-  // Multiple-shooting segments (SegmentEnd, SegmentJacobian) exist for the two-link model only.
-  bool has_segments() const { return chain_ == nullptr; }
   const PendubotModel& model() const;
   const ControllerLayout& layout() const { return case_.layout; }
   int num_parameters() const override { return case_.layout.num_free(); }
@@ -47,7 +46,20 @@ class SteeringProblem final : public Problem {
   int num_residuals() const override { return chain_ ? chain_->num_residuals() : kNumResiduals; }
   int num_constraints() const override { return chain_ ? chain_->num_constraints() : kNumConstraints; }
   double eps0() const override { return case_.eps0; }
-  int steps() const { return grid_.steps(); }
+  int steps() const override { return grid_.steps(); }
+
+  std::vector<std::string> parameter_names() const override { return case_.layout.free_names(); }
+  // (q1, q2, q2') at tf when the start has no angular momentum about joint 1: then L(tf) = L(0) = 0
+  // for every theta (a zero-mean torque, eq. 11), and q2'(tf) = 0 with L(tf) = 0 gives q1'(tf) = 0
+  // because M11 > 0. All four otherwise.
+  std::vector<int> independent_constraints() const override;
+  const ShootingSegments* segments() const override { return chain_ ? nullptr : this; }
+  bool has_effort_and_duration() const override { return true; }
+  bool duration_is_free() const override { return layout().parameters()[0].free; }
+  // Integral of u^2 over one period: (tf / 2) sum A_i^2 = (pi / w) sum A_i^2, summed over the active
+  // joints' series. Duration: 2 pi / w.
+  double Effort(std::span<const double> theta, std::span<double> gradient) const override;
+  double Duration(std::span<const double> theta, std::span<double> gradient) const override;
 
   // eq. 19: E(tf) + beta1 (q1(tf) - q1d)^2 + beta2 (q2(tf) - q2d)^2. kFailureFitness on failure.
   double Fitness(std::span<const double> theta) const override;
@@ -87,6 +99,14 @@ class SteeringProblem final : public Problem {
   Harmonics<double> HarmonicsOf(std::span<const double> theta) const;
 
  private:
+  // ShootingSegments, on the state (q1, q2, q1', q2') and the grid's steps.
+  int state_size() const override { return 4; }
+  std::vector<double> initial_state() const override;
+  std::vector<double> target_state() const override;
+  std::vector<int> terminal_rows() const override { return independent_constraints(); }
+  bool Segment(std::span<const double> theta, std::span<const double> start, int step_begin, int step_end,
+               std::span<double> end, std::span<double> jacobian) const override;
+
   template <typename T>
   void ResidualsFromState(const State<T>& x, T* r) const;
   TerminalReport ReportFrom(const State<double>& x, std::span<const double> theta, const char* integrator) const;

@@ -30,7 +30,7 @@ TEST(ChainProblem, ResidualsJacobiansAndReportsForEveryPattern) {
     const int links = p.links(), m = 2 * links, n = p.num_parameters();
     EXPECT_EQ(p.num_residuals(), m);
     EXPECT_EQ(p.num_constraints(), m);
-    EXPECT_FALSE(p.has_segments());
+    EXPECT_EQ(p.segments(), nullptr);  // no multiple shooting for chains (yet)
     const std::vector<double> theta = SomeTheta(p);
     // |r|^2 = ft, and the constraints carry the same terminal state.
     std::vector<double> r(m), c(m), jac(m * n), cjac(m * n), rj(m), cj(m);
@@ -112,6 +112,15 @@ TEST(ChainProblem, TerminalEqualitiesHaveOneDependentRow) {
     const Eigen::VectorXd sv = svd.singularValues();
     EXPECT_LT(sv[m - 1], 1e-6 * sv[0]);  // the dependent row
     EXPECT_GT(sv[m - 2], 1e-4 * sv[0]);  // and only one
+    // The structural statement: every row but q1'(tf), and those rows have full rank.
+    std::vector<int> expected;
+    for (int i = 0; i < m; ++i)
+      if (i != links) expected.push_back(i);
+    EXPECT_EQ(p.independent_constraints(), expected);
+    Eigen::MatrixXd kept(m - 1, n);
+    for (int k = 0; k < m - 1; ++k) kept.row(k) = jc.row(expected[k]);
+    const Eigen::VectorXd sk = Eigen::JacobiSVD<Eigen::MatrixXd>(kept).singularValues();
+    EXPECT_GT(sk[m - 2], 1e-4 * sk[0]);
   }
 }
 
