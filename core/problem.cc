@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "core/tangent.h"
+
 namespace pendubench {
 namespace {
 
@@ -22,22 +24,38 @@ bool FiniteState(const State<T>& x) {
          std::isfinite(Scalar(x.dq2));
 }
 
-// The fixed Jet widths the Jacobian is compiled for; a problem uses the smallest that fits.
-template <int N>
-using JetN = ceres::Jet<double, N>;
-
 }  // namespace
 
-double TerminalReport::max_angle_error() const { return std::max(std::abs(err_q1), std::abs(err_q2)); }
-double TerminalReport::max_speed() const { return std::max(std::abs(x.dq1), std::abs(x.dq2)); }
+double TerminalReport::max_angle_error() const {
+  double m = std::max(std::abs(err_q1), std::abs(err_q2));
+  for (double e : err_q) m = std::max(m, std::abs(e));
+  return m;
+}
+double TerminalReport::max_speed() const {
+  double m = std::max(std::abs(x.dq1), std::abs(x.dq2));
+  for (double v : dq) m = std::max(m, std::abs(v));
+  return m;
+}
 
 SteeringProblem::SteeringProblem(Case c)
     : case_(std::move(c)),
-      model_(case_.model),
+      chain_(case_.chain ? std::shared_ptr<const ChainSteering>(MakeChainSteering(case_)) : nullptr),
       grid_(DefaultScheme{}, case_.integrator.resolved_steps(), case_.layout.harmonics()),
       sqrt_beta1_(std::sqrt(case_.beta1)),
       sqrt_beta2_(std::sqrt(case_.beta2)) {
-  if (num_parameters() > 2 * kMaxHarmonics + 1) throw std::invalid_argument("too many free parameters");
+  if (!chain_) {
+    model_.emplace(case_.model);
+    if (num_parameters() > 2 * kMaxHarmonics + 1) throw std::invalid_argument("too many free parameters");
+  }
+}
+
+const PendubotModel& SteeringProblem::model() const {
+  if (!model_) throw std::logic_error("SteeringProblem::model(): the case is an n-link chain, not the two-link model");
+  return *model_;
+}
+
+void SteeringProblem::RequireTwoLink(const char* what) const {
+  if (chain_) throw std::logic_error(std::string(what) + " is available for the two-link model only");
 }
 
 bool SteeringProblem::CheckTheta(std::span<const double> theta) const {
@@ -50,20 +68,23 @@ bool SteeringProblem::CheckTheta(std::span<const double> theta) const {
 }
 
 Harmonics<double> SteeringProblem::HarmonicsOf(std::span<const double> theta) const {
+  RequireTwoLink("HarmonicsOf (use layout().ExpandJoints)");
   return layout().Expand(theta.data());
 }
 
 bool SteeringProblem::Terminal(std::span<const double> theta, State<double>* x) const {
+  RequireTwoLink("Terminal(State)");
   if (!CheckTheta(theta)) return false;
-  *x = Rollout<DefaultScheme>(model_, grid_, layout().Expand(theta.data()), case_.start);
+  *x = Rollout<DefaultScheme>(*model_, grid_, layout().Expand(theta.data()), case_.start);
   return FiniteState(*x);
 }
 
 double SteeringProblem::Fitness(std::span<const double> theta) const {
+  if (chain_) return chain_->Fitness(theta);
   State<double> x;
   if (!Terminal(theta, &x)) return kFailureFitness;
   const double e1 = x.q1 - case_.target.q1, e2 = x.q2 - case_.target.q2;
-  const double ft = model_.KineticEnergy(x) + case_.beta1 * e1 * e1 + case_.beta2 * e2 * e2;
+  const double ft = model_->KineticEnergy(x) + case_.beta1 * e1 * e1 + case_.beta2 * e2 * e2;
   return std::isfinite(ft) ? std::min(ft, kFailureFitness) : kFailureFitness;
 }
 
@@ -85,6 +106,7 @@ void SteeringProblem::ResidualsFromState(const State<T>& x, T* r) const {
 }
 
 bool SteeringProblem::Residuals(std::span<const double> theta, std::span<double> r) const {
+  if (chain_) return chain_->Residuals(theta, r);
   State<double> x;
   if (r.size() != kNumResiduals) throw std::invalid_argument("Residuals: r must have 4 entries");
   if (!Terminal(theta, &x)) {
@@ -95,92 +117,23 @@ bool SteeringProblem::Residuals(std::span<const double> theta, std::span<double>
   return std::all_of(r.begin(), r.end(), [](double v) { return std::isfinite(v); });
 }
 
-namespace {
-
-// One forward-mode rollout with N dual components; fills out (4 values) and d_out (4 x n).
-// kind 0: residuals, 1: constraints.
-template <int N, typename Residual>
-bool JetRollout(const PendubotModel& model, const TimeGrid& grid, const ControllerLayout& layout,
-                const State<double>& x0, std::span<const double> theta, const Residual& residual,
-                std::span<double> out, std::span<double> d_out) {
-  using J = JetN<N>;
-  const int n = static_cast<int>(theta.size());
-  J th[N];
-  for (int j = 0; j < n; ++j) th[j] = J(theta[j], j);
-  const State<J> x = Rollout<DefaultScheme>(model, grid, layout.Expand(th), x0);
-  if (!FiniteState(x)) return false;
-  J r[4];
-  residual(x, r);
-  for (int i = 0; i < 4; ++i) {
-    out[i] = r[i].a;
-    for (int j = 0; j < n; ++j) d_out[i * n + j] = r[i].v[j];
-    if (!std::isfinite(r[i].a) || !r[i].v.allFinite()) return false;
-  }
-  return true;
-}
-
-template <typename Residual>
-bool DispatchJet(const PendubotModel& model, const TimeGrid& grid, const ControllerLayout& layout,
-                 const State<double>& x0, std::span<const double> theta, const Residual& residual,
-                 std::span<double> out, std::span<double> d_out) {
-  const size_t n = theta.size();
-  if (n <= 4) return JetRollout<4>(model, grid, layout, x0, theta, residual, out, d_out);
-  if (n <= 8) return JetRollout<8>(model, grid, layout, x0, theta, residual, out, d_out);
-  if (n <= 12) return JetRollout<12>(model, grid, layout, x0, theta, residual, out, d_out);
-  if (n <= 16) return JetRollout<16>(model, grid, layout, x0, theta, residual, out, d_out);
-  if (n <= 24) return JetRollout<24>(model, grid, layout, x0, theta, residual, out, d_out);
-  return JetRollout<2 * kMaxHarmonics + 1>(model, grid, layout, x0, theta, residual, out, d_out);
-}
-
-// One forward-mode segment rollout with N >= n + 4 dual components: theta in components 0..n-1,
-// the start state in n..n+3. Fills end and d end / d(theta, start) (4 x (n + 4), row-major).
-template <int N>
-bool SegmentJetRollout(const PendubotModel& model, const TimeGrid& grid, const ControllerLayout& layout,
-                       std::span<const double> theta, const State<double>& start, int step_begin, int step_end,
-                       State<double>* end, std::span<double> jacobian) {
-  using J = JetN<N>;
-  const int n = static_cast<int>(theta.size()), w = n + 4;
-  J th[N];
-  for (int j = 0; j < n; ++j) th[j] = J(theta[j], j);
-  const State<J> x0{J(start.q1, n), J(start.q2, n + 1), J(start.dq1, n + 2), J(start.dq2, n + 3)};
-  const State<J> x = RolloutSteps<DefaultScheme>(model, grid, layout.Expand(th), x0, step_begin, step_end,
-                                                 [](int, const J&, const State<J>&, const J&) {});
-  const J* rows[4] = {&x.q1, &x.q2, &x.dq1, &x.dq2};
-  for (int i = 0; i < 4; ++i) {
-    if (!std::isfinite(rows[i]->a) || !rows[i]->v.allFinite()) return false;
-    for (int j = 0; j < w; ++j) jacobian[static_cast<size_t>(i) * w + j] = rows[i]->v[j];
-  }
-  *end = {x.q1.a, x.q2.a, x.dq1.a, x.dq2.a};
-  return true;
-}
-
-}  // namespace
-
 bool SteeringProblem::SegmentEnd(std::span<const double> theta, const State<double>& start, int step_begin,
                                  int step_end, State<double>* end) const {
+  RequireTwoLink("SegmentEnd");
   if (!CheckTheta(theta) || !FiniteState(start)) return false;
-  *end = RolloutSteps<DefaultScheme>(model_, grid_, layout().Expand(theta.data()), start, step_begin, step_end,
+  *end = RolloutSteps<DefaultScheme>(*model_, grid_, layout().Expand(theta.data()), start, step_begin, step_end,
                                      [](int, double, const State<double>&, double) {});
   return FiniteState(*end);
 }
 
 bool SteeringProblem::SegmentJacobian(std::span<const double> theta, const State<double>& start, int step_begin,
                                       int step_end, State<double>* end, std::span<double> jacobian) const {
+  RequireTwoLink("SegmentJacobian");
   const size_t n = num_parameters();
   if (jacobian.size() != 4 * (n + 4))
     throw std::invalid_argument("SegmentJacobian: the Jacobian must be 4 x (n + 4)");
-  bool ok = CheckTheta(theta) && FiniteState(start);
-  if (ok) {
-    // The smallest compiled Jet width that fits n + 4 (n <= 2 kMaxHarmonics + 1).
-    const auto run = [&]<int N>(std::integral_constant<int, N>) {
-      return SegmentJetRollout<N>(model_, grid_, layout(), theta, start, step_begin, step_end, end, jacobian);
-    };
-    if (n + 4 <= 8) ok = run(std::integral_constant<int, 8>{});
-    else if (n + 4 <= 12) ok = run(std::integral_constant<int, 12>{});
-    else if (n + 4 <= 16) ok = run(std::integral_constant<int, 16>{});
-    else if (n + 4 <= 24) ok = run(std::integral_constant<int, 24>{});
-    else ok = run(std::integral_constant<int, 2 * kMaxHarmonics + 1 + 4>{});
-  }
+  const bool ok = CheckTheta(theta) && FiniteState(start) &&
+                  TangentRollout(*model_, grid_, layout(), theta, start, true, step_begin, step_end, end, jacobian);
   if (!ok) {
     *end = {std::nan(""), std::nan(""), std::nan(""), std::nan("")};
     std::fill(jacobian.begin(), jacobian.end(), std::nan(""));
@@ -190,12 +143,30 @@ bool SteeringProblem::SegmentJacobian(std::span<const double> theta, const State
 
 bool SteeringProblem::Jacobian(std::span<const double> theta, std::span<double> r,
                                std::span<double> jacobian) const {
+  if (chain_) return chain_->Jacobian(theta, r, jacobian);
   const size_t n = num_parameters();
   if (r.size() != kNumResiduals || jacobian.size() != kNumResiduals * n)
     throw std::invalid_argument("Jacobian: r must have 4 entries and the Jacobian 4 x n");
-  bool ok = CheckTheta(theta) &&
-            DispatchJet(model_, grid_, layout(), case_.start, theta,
-                        [this](const auto& x, auto* out) { ResidualsFromState(x, out); }, r, jacobian);
+  // x(tf) and dx/dtheta, then r = g(x) and dr/dtheta = dg/dx dx/dtheta (dg/dx by a Jet over x).
+  State<double> x;
+  double dx[4 * (2 * kMaxHarmonics + 1)];
+  bool ok = CheckTheta(theta) && TangentRollout(*model_, grid_, layout(), theta, case_.start, false, 0, grid_.steps(),
+                                                &x, std::span<double>(dx, 4 * n));
+  if (ok) {
+    using J4 = ceres::Jet<double, 4>;
+    const State<J4> xj{J4(x.q1, 0), J4(x.q2, 1), J4(x.dq1, 2), J4(x.dq2, 3)};
+    J4 rj[kNumResiduals];
+    ResidualsFromState(xj, rj);
+    for (int i = 0; i < kNumResiduals; ++i) {
+      r[i] = rj[i].a;
+      for (size_t j = 0; j < n; ++j) {
+        double sum = 0;
+        for (int k = 0; k < 4; ++k) sum += rj[i].v[k] * dx[k * n + j];
+        jacobian[i * n + j] = sum;
+      }
+      ok = ok && std::isfinite(r[i]) && rj[i].v.allFinite();
+    }
+  }
   if (!ok) {
     std::fill(r.begin(), r.end(), std::nan(""));
     std::fill(jacobian.begin(), jacobian.end(), std::nan(""));
@@ -205,11 +176,12 @@ bool SteeringProblem::Jacobian(std::span<const double> theta, std::span<double> 
 
 double SteeringProblem::FitnessFromConstraints(std::span<const double> c) const {
   const State<double> x{c[0] + case_.target.q1, c[1] + case_.target.q2, c[2], c[3]};
-  const double ft = model_.KineticEnergy(x) + case_.beta1 * c[0] * c[0] + case_.beta2 * c[1] * c[1];
+  const double ft = model_->KineticEnergy(x) + case_.beta1 * c[0] * c[0] + case_.beta2 * c[1] * c[1];
   return std::isfinite(ft) ? std::min(ft, kFailureFitness) : kFailureFitness;
 }
 
 bool SteeringProblem::Constraints(std::span<const double> theta, std::span<double> c, double* fitness) const {
+  if (chain_) return chain_->Constraints(theta, c, fitness);
   State<double> x;
   if (c.size() != kNumConstraints) throw std::invalid_argument("Constraints: c must have 4 entries");
   if (!Terminal(theta, &x)) {
@@ -227,18 +199,20 @@ bool SteeringProblem::Constraints(std::span<const double> theta, std::span<doubl
 
 bool SteeringProblem::ConstraintJacobian(std::span<const double> theta, std::span<double> c,
                                          std::span<double> jacobian, double* fitness) const {
+  if (chain_) return chain_->ConstraintJacobian(theta, c, jacobian, fitness);
   const size_t n = num_parameters();
   if (c.size() != kNumConstraints || jacobian.size() != kNumConstraints * n)
     throw std::invalid_argument("ConstraintJacobian: c must have 4 entries and the Jacobian 4 x n");
-  const Angles qd = case_.target;
-  bool ok = CheckTheta(theta) && DispatchJet(model_, grid_, layout(), case_.start, theta,
-                                             [qd](const auto& x, auto* out) {
-                                               out[0] = x.q1 - qd.q1;
-                                               out[1] = x.q2 - qd.q2;
-                                               out[2] = x.dq1;
-                                               out[3] = x.dq2;
-                                             },
-                                             c, jacobian);
+  // c = x(tf) - (qd, 0), so dc/dtheta is dx/dtheta itself.
+  State<double> x;
+  const bool ok = CheckTheta(theta) &&
+                  TangentRollout(*model_, grid_, layout(), theta, case_.start, false, 0, grid_.steps(), &x, jacobian);
+  if (ok) {
+    c[0] = x.q1 - case_.target.q1;
+    c[1] = x.q2 - case_.target.q2;
+    c[2] = x.dq1;
+    c[3] = x.dq2;
+  }
   if (!ok) {
     std::fill(c.begin(), c.end(), std::nan(""));
     std::fill(jacobian.begin(), jacobian.end(), std::nan(""));
@@ -268,7 +242,10 @@ TerminalReport SteeringProblem::ReportFrom(const State<double>& x, std::span<con
   }
   rep.err_q1 = x.q1 - case_.target.q1;
   rep.err_q2 = x.q2 - case_.target.q2;
-  rep.energy = model_.KineticEnergy(x);
+  rep.q = {x.q1, x.q2};
+  rep.dq = {x.dq1, x.dq2};
+  rep.err_q = {rep.err_q1, rep.err_q2};
+  rep.energy = model_->KineticEnergy(x);
   rep.ft = rep.energy + case_.beta1 * rep.err_q1 * rep.err_q1 + case_.beta2 * rep.err_q2 * rep.err_q2;
   rep.ok = FiniteState(x) && std::isfinite(rep.ft);
   if (!rep.ok) rep.message = "non-finite terminal state";
@@ -276,6 +253,7 @@ TerminalReport SteeringProblem::ReportFrom(const State<double>& x, std::span<con
 }
 
 TerminalReport SteeringProblem::Evaluate(std::span<const double> theta) const {
+  if (chain_) return chain_->Evaluate(theta);
   State<double> x;
   if (!CheckTheta(theta)) {
     TerminalReport rep;
@@ -302,6 +280,7 @@ TerminalReport SteeringProblem::Verify(std::span<const double> theta) const {
 }
 
 TerminalReport SteeringProblem::Verify(std::span<const double> theta, const ReferenceOptions& options) const {
+  if (chain_) return chain_->Verify(theta, options);
   if (!CheckTheta(theta)) {
     TerminalReport rep;
     rep.integrator = "cvodes";
@@ -310,7 +289,7 @@ TerminalReport SteeringProblem::Verify(std::span<const double> theta, const Refe
     return rep;
   }
   const ReferenceRun run =
-      SimulateReference(model_, HarmonicsOf(theta), case_.start, 0.0, 0.0, options);
+      SimulateReference(*model_, HarmonicsOf(theta), case_.start, 0.0, 0.0, options);
   TerminalReport rep = ReportFrom(run.at_tf, theta, "cvodes");
   if (!run.ok) {
     rep.ok = false;
@@ -322,17 +301,18 @@ TerminalReport SteeringProblem::Verify(std::span<const double> theta, const Refe
 
 std::vector<Sample> SteeringProblem::Trajectory(std::span<const double> theta, bool reference, double horizon_s,
                                                 double sample_dt) const {
+  RequireTwoLink("Trajectory (use chain()->Trajectory)");
   if (!CheckTheta(theta)) throw std::invalid_argument("theta has the wrong size, a non-finite entry, or w <= 0");
   const Harmonics<double> h = HarmonicsOf(theta);
   if (reference) {
-    ReferenceRun run = SimulateReference(model_, h, case_.start, horizon_s, sample_dt, reference_options());
+    ReferenceRun run = SimulateReference(*model_, h, case_.start, horizon_s, sample_dt, reference_options());
     if (!run.ok) throw std::runtime_error("reference integration failed: " + run.message);
     return std::move(run.samples);
   }
   std::vector<Sample> out;
   out.reserve(grid_.steps() + 1);
   out.push_back({0.0, case_.start, FourierTorque(h, 0.0), 0, 0, 0});
-  Rollout<DefaultScheme>(model_, grid_, h, case_.start, [&](int, double t, const State<double>& x, double u) {
+  Rollout<DefaultScheme>(*model_, grid_, h, case_.start, [&](int, double t, const State<double>& x, double u) {
     out.push_back({t, x, u, 0, 0, 0});
   });
   return out;
@@ -341,7 +321,8 @@ std::vector<Sample> SteeringProblem::Trajectory(std::span<const double> theta, b
 // --- Capabilities: constraint structure, multiple-shooting segments, closed forms -----------------
 
 std::vector<int> SteeringProblem::independent_constraints() const {
-  if (std::abs(model_.AngularMomentum(case_.start)) <= 1e-12) return {0, 1, 3};
+  if (chain_) return chain_->independent_constraints();
+  if (std::abs(model_->AngularMomentum(case_.start)) <= 1e-12) return {0, 1, 3};
   return {0, 1, 2, 3};
 }
 
@@ -374,13 +355,16 @@ double SteeringProblem::Effort(std::span<const double> theta, std::span<double> 
   const int d = layout().harmonics();
   const std::vector<int>& free = layout().free_positions();
   const double w = full[0];
+  // Amplitudes sit at 1 + 2 d s + i for series s, harmonic i (one series for the two-link model).
+  auto is_amplitude = [d](int p) { return p > 0 && (p - 1) % (2 * d) < d; };
   double sum_a2 = 0;
-  for (int i = 0; i < d; ++i) sum_a2 += full[1 + i] * full[1 + i];
+  for (int p = 1; p < static_cast<int>(full.size()); ++p)
+    if (is_amplitude(p)) sum_a2 += full[p] * full[p];
   std::fill(gradient.begin(), gradient.end(), 0.0);
   for (size_t j = 0; j < free.size() && !gradient.empty(); ++j) {
     const int p = free[j];
     if (p == 0) gradient[j] = -M_PI * sum_a2 / (w * w);
-    else if (p <= d) gradient[j] = 2 * M_PI * full[p] / w;
+    else if (is_amplitude(p)) gradient[j] = 2 * M_PI * full[p] / w;
   }
   return M_PI * sum_a2 / w;
 }
