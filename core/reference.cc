@@ -76,6 +76,10 @@ bool Finite(const State<double>& x) {
 struct Problem {
   const PendubotModel* model = nullptr;
   const Harmonics<double>* h = nullptr;
+  // Instead of h: any torque on [0, tf_s) with the times where it jumps (SimulateReferenceTorque).
+  const std::function<double(double)>* torque = nullptr;
+  double tf_s = 0;
+  const std::vector<double>* torque_breaks = nullptr;
   const Disturbance* disturbance = nullptr;  // null: none
   double observer_gain = 0;                  // c; <= 0: observer off and z not integrated
   bool observer_on() const { return observer_gain > 0; }
@@ -110,7 +114,7 @@ struct Forces {
 Forces EvalForces(const Problem& pr, double t, const State<double>& x, double z1, double z2,
                   bool torque_on, double active_from_s) {
   Forces f;
-  const double u = torque_on ? HarmonicSum(*pr.h, t) : 0.0;
+  const double u = !torque_on ? 0.0 : pr.torque != nullptr ? (*pr.torque)(t) : HarmonicSum(*pr.h, t);
   // Breakpoints are merged within kSameTimeS: a start that close to the segment's left end counts.
   if (pr.disturbance != nullptr) f.d1 = pr.disturbance->At(t, active_from_s + kSameTimeS);
   if (pr.observer_on()) {
@@ -209,14 +213,17 @@ std::vector<double> SampleTimes(double tf, double t_end, double sample_dt, const
 ReferenceRun Integrate(Problem& pr, const State<double>& x0, double horizon_s, double sample_dt,
                        const ReferenceOptions& options) {
   ReferenceRun run;
-  const Harmonics<double>& h = *pr.h;
 
   // Input checks that CVODES would otherwise turn into obscure failures.
-  if (!(std::isfinite(h.w) && h.w > 0)) {
+  if (pr.torque != nullptr) {
+    if (!(std::isfinite(pr.tf_s) && pr.tf_s > 0)) {
+      run.message = "invalid torque: tf must be finite and positive";
+      return run;
+    }
+  } else if (!(std::isfinite(pr.h->w) && pr.h->w > 0)) {
     run.message = "invalid harmonics: w must be finite and positive";
     return run;
-  }
-  if (h.d < 0 || h.d > kMaxHarmonics) {
+  } else if (pr.h->d < 0 || pr.h->d > kMaxHarmonics) {
     run.message = "invalid harmonics: D out of range";
     return run;
   }
@@ -232,7 +239,7 @@ ReferenceRun Integrate(Problem& pr, const State<double>& x0, double horizon_s, d
     run.message = "invalid reference options: need rtol > 0, atol >= 0, max_steps > 0";
     return run;
   }
-  const double tf = 2.0 * M_PI / h.w;
+  const double tf = pr.torque != nullptr ? pr.tf_s : 2.0 * M_PI / pr.h->w;
   const double t_end = std::max(horizon_s, tf);
   if (sample_dt > 0 && t_end / sample_dt > kMaxSamples) {
     run.message = "sample_dt too small: more than 5e7 samples";
@@ -246,6 +253,10 @@ ReferenceRun Integrate(Problem& pr, const State<double>& x0, double horizon_s, d
     for (const DisturbanceTerm& term : pr.disturbance->terms) {
       if (term.start_s > kSameTimeS && term.start_s < t_end - kSameTimeS) breaks.push_back(term.start_s);
     }
+  }
+  if (pr.torque_breaks != nullptr) {
+    for (double b : *pr.torque_breaks)
+      if (b > kSameTimeS && b < tf - kSameTimeS) breaks.push_back(b);
   }
   // tf and the end first so that a start within kSameTimeS of either is merged into it.
   std::stable_sort(breaks.begin() + 2, breaks.end());
@@ -392,6 +403,17 @@ ReferenceRun SimulateReference(const PendubotModel& model, const Harmonics<doubl
   Problem pr;
   pr.model = &model;
   pr.h = &h;
+  return Integrate(pr, x0, horizon_s, sample_dt, options);
+}
+
+ReferenceRun SimulateReferenceTorque(const PendubotModel& model, const std::function<double(double)>& torque,
+                                     double tf_s, const std::vector<double>& breaks, const State<double>& x0,
+                                     double horizon_s, double sample_dt, const ReferenceOptions& options) {
+  Problem pr;
+  pr.model = &model;
+  pr.torque = &torque;
+  pr.tf_s = tf_s;
+  pr.torque_breaks = &breaks;
   return Integrate(pr, x0, horizon_s, sample_dt, options);
 }
 

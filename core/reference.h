@@ -3,6 +3,7 @@
 // its own SUNContext, so calls from several threads are safe.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,13 @@ struct ReferenceRun {
 // sample_dt <= 0: only tf and the end are sampled.
 ReferenceRun SimulateReference(const PendubotModel& model, const Harmonics<double>& h, const State<double>& x0,
                                double horizon_s, double sample_dt, const ReferenceOptions& options);
+
+// Open loop with any torque u(t) on [0, tf_s), zero from tf_s on, no disturbance (a collocation
+// solution's interpolant). `breaks` are times in (0, tf_s) where u or a derivative of it jumps (the
+// interpolant's knots): CVODES stops and restarts there, as at tf.
+ReferenceRun SimulateReferenceTorque(const PendubotModel& model, const std::function<double(double)>& torque,
+                                     double tf_s, const std::vector<double>& breaks, const State<double>& x0,
+                                     double horizon_s, double sample_dt, const ReferenceOptions& options);
 
 // Closed loop with the disturbance of the case and, when `observer_gain` > 0, the nonlinear
 // disturbance observer of eqs. 20-22 (state z integrated with the plant; tau1' = tau1 - d_hat1, also

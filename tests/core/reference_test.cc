@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -402,6 +403,27 @@ TEST(Reference, FailuresAreReported) {
   EXPECT_NE(closed.message.find("CV_"), std::string::npos) << closed.message;
 
   EXPECT_THROW(ObserverGainByRule(model, h, kRest, 3.0, 2.0, ReferenceOptions{}), std::runtime_error);
+}
+
+TEST(Reference, AnyTorqueWithBreaksMatchesTheHarmonics) {
+  // The same Fourier torque given as a function, with and without restarts inside (0, tf): the
+  // states agree with the harmonic path (restarts perturb at the level of rtol, grown over the
+  // horizon), and the torque is cut at tf.
+  const PendubotModel model = CaseAModel();
+  const Harmonics<double> h = PaperHarmonics();
+  const double tf = 2 * M_PI / h.w;
+  const std::function<double(double)> u = [&](double t) { return FourierTorque(h, t); };
+  const ReferenceRun a = SimulateReference(model, h, kRest, 2.0, 0.1, ReferenceOptions{});
+  for (const std::vector<double>& breaks : {std::vector<double>{}, std::vector<double>{0.1, 0.5, 0.9, tf}}) {
+    const ReferenceRun b = SimulateReferenceTorque(model, u, tf, breaks, kRest, 2.0, 0.1, ReferenceOptions{});
+    ASSERT_TRUE(b.ok) << b.message;
+    EXPECT_NEAR(b.at_tf.q1, a.at_tf.q1, 1e-8);
+    EXPECT_NEAR(b.at_tf.dq2, a.at_tf.dq2, 1e-8);
+    EXPECT_NEAR(b.at_end.q2, a.at_end.q2, 1e-8);
+    ASSERT_EQ(a.samples.size(), b.samples.size());
+    EXPECT_EQ(b.samples.back().tau1, 0.0);  // past tf
+  }
+  EXPECT_FALSE(SimulateReferenceTorque(model, u, -1.0, {}, kRest, 0.0, 0.0, ReferenceOptions{}).ok);
 }
 
 }  // namespace

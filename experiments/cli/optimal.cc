@@ -1,0 +1,192 @@
+// `pendubench optimal`: the free-control optimum of a case by Hermite-Simpson collocation on Ipopt
+// (core/collocation.h), solved at N and, as a mesh check, at 2N intervals, and verified by
+// re-simulating the interpolated torque with the CVODES reference.
+#include <filesystem>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <sstream>
+
+#include "core/collocation.h"
+#include "experiments/cli/commands.h"
+#include "experiments/io/files.h"
+#include "experiments/suite/suite.h"
+#include "optimizers/collocation_ipopt.h"
+
+namespace pendubench {
+namespace {
+
+constexpr double kMeshTolerance = 0.01;  // N and 2N optima must agree to 1%
+constexpr double kDefaultTimeGuessS = 2.0;
+constexpr int kCoarseIntervals = 25;  // the straight-line guess is first solved on this mesh
+
+Case LoadOptimalCase(const std::string& file, const std::string& instance) {
+  if (instance.empty()) return LoadCase(file);
+  Suite suite;
+  try {
+    suite = LoadSuite(file);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("--instance " + instance + " needs a suite file: " + e.what());
+  }
+  std::string names;
+  for (const SuiteInstance& i : suite.instances) {
+    if (i.problem_case.name == instance) return i.problem_case;
+    names += (names.empty() ? "" : ", ") + i.problem_case.name;
+  }
+  throw std::invalid_argument(file + ": --instance '" + instance + "': no such instance; the suite has " + names);
+}
+
+// The 2N problem's guess: the N solution's own interpolants on the finer grid.
+std::vector<double> Refine(const HermiteSimpson& coarse, const std::vector<double>& z, const HermiteSimpson& fine) {
+  return fine.Pack([&](double t, double* x) { coarse.StateAt(z.data(), t, x); },
+                   [&](double t) { return coarse.Torque(z.data(), std::min(t, std::nextafter(coarse.tf(z.data()), 0.0))); },
+                   coarse.tf(z.data()));
+}
+
+std::string ControlsCsv(const HermiteSimpson& t, const std::vector<double>& z) {
+  std::ostringstream s;
+  s << "# interpolation: " << HermiteSimpson::kInterpolation
+    << " (on each interval the quadratic through u at its knots and midpoint; zero from tf on)\n";
+  s << "t_s,u_nm,node\n";
+  const double h = t.tf(z.data()) / t.intervals();
+  for (int k = 0; k <= t.intervals(); ++k) {
+    s << ExactText(k * h) << "," << ExactText(z[t.torque_index(k)]) << ",knot\n";
+    if (k < t.intervals())
+      s << ExactText((k + 0.5) * h) << "," << ExactText(z[t.midpoint_torque_index(k)]) << ",midpoint\n";
+  }
+  return s.str();
+}
+
+}  // namespace
+
+void AddOptimalCommand(CLI::App& app) {
+  struct Args {
+    std::string case_file, objective, start_from, instance, out;
+    double tf_s = 0, umax_nm = 0;
+    int intervals = 100;
+    bool json = false, print = false;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "optimal", "the free-control optimum of a case by Hermite-Simpson collocation on Ipopt, verified by CVODES");
+  cmd->add_option("case", args->case_file, "case file (TOML), or a suite file with --instance")->required();
+  cmd->add_option("--objective", args->objective, "effort (integral of u^2 at fixed tf), time (min tf), feasible")
+      ->required()
+      ->check(CLI::IsMember({"effort", "time", "feasible"}));
+  cmd->add_option("--tf", args->tf_s, "final time in s (effort, feasible; time: the initial guess)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--umax", args->umax_nm, "torque bound |u| <= umax in N m (required for time)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--knots", args->intervals, "collocation intervals N (N + 1 knots); the mesh check uses 2N")
+      ->check(CLI::Range(2, 5000));
+  cmd->add_option("--start-from", args->start_from,
+                  "warm start from a Fourier solution file written by `solve` (default: a straight line)");
+  cmd->add_option("--instance", args->instance, "the instance of a suite file to use as the case (e.g. targets#3)");
+  cmd->add_option("--out", args->out, "folder for controls.csv, trajectory.csv and report.json");
+  cmd->add_flag("--json", args->json, "print the report as one JSON object");
+  cmd->add_flag("--ipopt-output", args->print, "show Ipopt's iteration log");
+  cmd->callback([args] {
+    const Case c = LoadOptimalCase(args->case_file, args->instance);
+    std::optional<Harmonics<double>> fourier;
+    if (!args->start_from.empty())
+      fourier = c.layout.Expand(ReadSolutionTheta(args->start_from, c.layout).data());
+
+    CollocationSpec spec;
+    spec.intervals = args->intervals;
+    spec.objective = CollocationObjectiveFromString(args->objective);
+    if (args->umax_nm > 0) spec.umax_nm = args->umax_nm;
+    if (args->tf_s > 0) {
+      spec.tf_s = args->tf_s;
+    } else if (fourier) {
+      spec.tf_s = 2 * M_PI / fourier->w;  // the warm start's own period
+    } else if (spec.objective == CollocationObjective::kTime) {
+      spec.tf_s = kDefaultTimeGuessS;
+    } else {
+      throw std::invalid_argument("optimal: --objective " + args->objective +
+                                  " needs --tf (or a --start-from solution whose period it takes)");
+    }
+    if (spec.objective == CollocationObjective::kTime && !(args->umax_nm > 0))
+      throw std::invalid_argument("optimal: --objective time needs --umax (the minimum time is zero without a bound)");
+    if (spec.objective == CollocationObjective::kTime)
+      spec.tf_max_s = std::max(spec.tf_max_s, 4 * spec.tf_s);
+    const HermiteSimpson transcription = PendubotTranscription(c, spec);
+    CollocationSpec fine_spec = spec;
+    fine_spec.intervals = 2 * spec.intervals;
+    const HermiteSimpson fine = PendubotTranscription(c, fine_spec);
+
+    CollocationSolverOptions solver;
+    solver.print_level = args->print ? 5 : 0;
+    std::vector<double> guess;
+    if (fourier) {
+      guess = FourierGuess(c, transcription, *fourier, spec.tf_s);
+    } else if (spec.intervals > kCoarseIntervals) {
+      // From the straight line, L-BFGS needs hundreds of iterations at fine meshes: solve a coarse
+      // mesh first and start from its interpolants.
+      CollocationSpec coarse_spec = spec;
+      coarse_spec.intervals = kCoarseIntervals;
+      const HermiteSimpson coarse = PendubotTranscription(c, coarse_spec);
+      const CollocationSolution first = SolveCollocation(coarse, StraightLineGuess(c, coarse, spec.tf_s), solver);
+      guess = Refine(coarse, first.z, transcription);
+    } else {
+      guess = StraightLineGuess(c, transcription, spec.tf_s);
+    }
+    const CollocationSolution sol = SolveCollocation(transcription, guess, solver);
+    const CollocationSolution mesh = SolveCollocation(fine, Refine(transcription, sol.z, fine), solver);
+    const CollocationCheck check = VerifyCollocation(c, transcription, sol.z, 0.005, ReferenceOptions{});
+
+    const double difference = std::abs(mesh.objective - sol.objective) / std::max(std::abs(sol.objective), 1e-300);
+    const bool feasible_only = spec.objective == CollocationObjective::kFeasible;
+    const bool mesh_agrees = sol.converged && mesh.converged && (feasible_only || difference <= kMeshTolerance);
+    const bool success = sol.converged && check.report.ok && check.report.ft <= c.eps0;
+
+    nlohmann::json j;
+    j["case"] = c.name;
+    j["objective"] = args->objective;
+    j["intervals"] = spec.intervals;
+    j["interpolation"] = HermiteSimpson::kInterpolation;
+    j["tf_s"] = transcription.tf(sol.z.data());
+    j["umax_nm"] = std::isfinite(spec.umax_nm) ? nlohmann::json(spec.umax_nm) : nlohmann::json(nullptr);
+    j["guess"] = fourier ? args->start_from
+                         : spec.intervals > kCoarseIntervals
+                             ? "straight_line, solved on " + std::to_string(kCoarseIntervals) + " intervals first"
+                             : std::string("straight_line");
+    j["objective_value"] = sol.objective;
+    j["effort"] = transcription.Effort(sol.z.data());
+    j["peak_torque_nm"] = transcription.PeakTorque(sol.z.data());
+    j["ipopt"] = {{"status", sol.status},       {"converged", sol.converged}, {"iterations", sol.iterations},
+                  {"max_defect", sol.max_defect}, {"wall_s", sol.wall_s}};
+    j["mesh"] = {{"intervals", fine_spec.intervals}, {"objective_value", mesh.objective},
+                 {"tf_s", fine.tf(mesh.z.data())},    {"status", mesh.status},
+                 {"relative_difference", difference}, {"agrees", mesh_agrees}};
+    j["verified"] = ReportJson(check.report);
+    j["eps0"] = c.eps0;
+    j["success"] = success;
+
+    if (!args->out.empty()) {
+      namespace fs = std::filesystem;
+      const fs::path dir(args->out);
+      WriteFileAtomic((dir / "controls.csv").string(), ControlsCsv(transcription, sol.z));
+      WriteFileAtomic((dir / "trajectory.csv").string(), TrajectoryCsv(check.samples, PendubotModel(c.model)));
+      WriteFileAtomic((dir / "report.json").string(), j.dump(2) + "\n");
+    }
+    if (args->json) {
+      std::cout << j.dump() << "\n";
+      return;
+    }
+    std::cout << "optimal " << args->objective << " on " << c.name << ", " << spec.intervals
+              << " Hermite-Simpson intervals, guess " << j["guess"].get<std::string>() << "\n"
+              << "  ipopt      " << sol.status << ", " << sol.iterations << " iterations, max defect "
+              << sol.max_defect << ", " << sol.wall_s << " s\n"
+              << "  optimum    " << sol.objective << " (tf " << j["tf_s"].get<double>() << " s, effort "
+              << j["effort"].get<double>() << ", peak |u| " << j["peak_torque_nm"].get<double>() << " N m)\n"
+              << "  mesh 2N    " << mesh.objective << " (" << mesh.status << "), relative difference " << difference
+              << (mesh_agrees ? " (agrees)" : " (does NOT agree to 1%)") << "\n"
+              << "  verified   ft " << check.report.ft << " by CVODES (errors " << check.report.err_q1 << ", "
+              << check.report.err_q2 << " rad; dq " << check.report.x.dq1 << ", " << check.report.x.dq2
+              << " rad/s): " << (success ? "success" : "NOT a success") << " at eps0 " << c.eps0 << "\n";
+    if (!check.report.ok) std::cout << "  reference  " << check.report.message << "\n";
+  });
+}
+
+}  // namespace pendubench

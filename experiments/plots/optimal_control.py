@@ -1,0 +1,295 @@
+#!/usr/bin/env python3
+"""The free-control study (results/optimal_control/): how far the paper's Fourier family is from the
+free-control optimum of the same rest-to-rest problem, by `pendubench optimal`.
+
+Inputs (committed): the verified Fourier solutions of results/comparison/cases/runs.csv (Cases A
+and B) and results/comparison/all/runs.csv (the 20 random tip targets of
+experiments/suites/comparison.toml), up to --per-instance distinct solutions per instance, in run
+order. For each one:
+  (a) the minimum effort (integral of u^2) at the solution's tf, warm-started from it;
+  (b) the minimum time at the solution's peak |u|, warm-started from it.
+and for Case A (c) the best Fourier effort at tf = 2 pi / 4.57 s as D goes 1..8 (w fixed,
+ipopt.shooting with the effort objective from --starts seeded uniform points of the box).
+
+Usage: /usr/bin/python3 experiments/plots/optimal_control.py [--binary build/pendubench]
+       [--out results/optimal_control] [--jobs 2] [--per-instance 5] [--knots 50] [--starts 6]
+Writes fourier_vs_free.csv, effort_vs_harmonics.csv, summary.{csv,md,tex}, figures/*.png and README.md.
+"""
+import argparse
+import concurrent.futures
+import json
+import math
+import random
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pandas as pd
+
+CASE_FILES = {"case_a": "experiments/cases/case_a.toml", "case_b": "experiments/cases/case_b.toml"}
+SUITE = "experiments/suites/comparison.toml"
+TF_SWEEP_S = 2 * math.pi / 4.57  # the printed solution's period (eq. 24)
+
+
+def exact(v):
+    return repr(float(v))
+
+
+def case_args(row):
+    """The `optimal` arguments naming the row's problem: a case file or a suite instance."""
+    if row["case"] in CASE_FILES:
+        return [CASE_FILES[row["case"]]]
+    return [SUITE, "--instance", f"{row['case']}#{int(row['instance'])}"]
+
+
+def solution_toml(row, d):
+    names = ["w"] + [f"A{i}" for i in range(1, d + 1)] + [f"phi{i}" for i in range(1, d + 1)]
+    body = "\n".join(f"{n} = {exact(row[n])}" for n in names)
+    return f'case = "{row["case"]}"\noptimizer = "{row["optimizer"]}"\n# seed {int(row["seed"])}\n\n[theta]\n{body}\n'
+
+
+def select(runs_csv, per_instance, groups):
+    d = pd.read_csv(runs_csv)
+    s = d[(d.success == 1) & d.group.isin(groups)].copy()
+    # Distinct solutions: the same tf and effort to 4 digits is the same local solution.
+    s["key"] = s.tf_s.round(4).astype(str) + "/" + s.effort.round(4).astype(str)
+    s = s.drop_duplicates(["case", "instance", "key"]).sort_values("run", kind="stable")
+    return s.groupby(["case", "instance"], sort=False).head(per_instance)
+
+
+def run(binary, args):
+    p = subprocess.run([binary, "optimal", *args, "--json"], capture_output=True, text=True)
+    if p.returncode != 0:
+        raise RuntimeError(f"pendubench optimal {' '.join(args)}: exit {p.returncode}: {p.stderr.strip()}")
+    return json.loads(p.stdout)
+
+
+def study_row(binary, knots, row, tmp):
+    sol = Path(tmp) / f"run{int(row['run'])}_{row['case']}_{int(row['instance'])}.toml"
+    sol.write_text(solution_toml(row, 4))
+    base = case_args(row) + ["--start-from", str(sol), "--knots", str(knots)]
+    eff = run(binary, base + ["--objective", "effort", "--tf", exact(row["tf_s"])])
+    tim = run(binary, base + ["--objective", "time", "--umax", exact(row["peak_torque_nm"])])
+    return {
+        "group": row["group"], "instance": f"{row['case']}#{int(row['instance'])}" if row["case"] not in CASE_FILES else row["case"],
+        "optimizer": row["optimizer"], "seed": int(row["seed"]), "fourier_tf_s": row["tf_s"],
+        "fourier_effort": row["effort"], "fourier_peak_nm": row["peak_torque_nm"], "fourier_verified_ft": row["verified_ft"],
+        "free_effort": eff["objective_value"], "free_effort_2n": eff["mesh"]["objective_value"],
+        "effort_mesh_difference": eff["mesh"]["relative_difference"], "effort_mesh_agrees": eff["mesh"]["agrees"],
+        "effort_ipopt": eff["ipopt"]["status"], "effort_verified_ft": eff["verified"]["ft"], "effort_success": eff["success"],
+        "effort_ratio": row["effort"] / eff["objective_value"],
+        "free_tf_s": tim["tf_s"], "free_tf_2n_s": tim["mesh"]["tf_s"], "time_mesh_difference": tim["mesh"]["relative_difference"],
+        "time_mesh_agrees": tim["mesh"]["agrees"], "time_ipopt": tim["ipopt"]["status"],
+        "time_peak_nm": tim["verified"]["peak_torque_nm"], "time_verified_ft": tim["verified"]["ft"],
+        "time_success": tim["success"], "time_ratio": row["tf_s"] / tim["tf_s"],
+    }
+
+
+def harmonics_case(d, w, tmp):
+    text = Path(CASE_FILES["case_a"]).read_text()
+    text = re.sub(r"harmonics = \d+", f"harmonics = {d}", text)
+    text = re.sub(r"fixed = \{[^}]*\}", f"fixed = {{ phi1 = 0.0, w = {exact(w)} }}", text)
+    text = re.sub(r"\[paper\][\s\S]*", "", text)  # the printed solution has D = 4
+    path = Path(tmp) / f"case_a_d{d}.toml"
+    path.write_text(text)
+    return path
+
+
+def sweep_row(binary, d, start_index, tmp):
+    w = 2 * math.pi / TF_SWEEP_S
+    case = harmonics_case(d, w, tmp)
+    rng = random.Random(1000 * d + start_index)  # the start of each (D, start) pair, reproducibly
+    start = [rng.uniform(-10, 10) for _ in range(d)] + [rng.uniform(0, 2 * math.pi) for _ in range(d - 1)]
+    args = [binary, "solve", str(case), "--optimizer", "ipopt.shooting", "--set", "objective=effort",
+            "--budget", "20000", "--json"]
+    if start:
+        args += ["--start", ",".join(exact(v) for v in start)]
+    p = subprocess.run(args, capture_output=True, text=True)
+    if p.returncode != 0:
+        raise RuntimeError(f"{' '.join(args)}: exit {p.returncode}: {p.stderr.strip()}")
+    r = json.loads(p.stdout)
+    v = r["verified"]
+    return {"harmonics": d, "start": start_index, "status": r["status"], "success": r["success"],
+            "verified_ft": v["ft"], "effort": v["effort"], "tf_s": v["tf_s"]}
+
+
+def latex(df):
+    cols = list(df.columns)
+    lines = ["\\begin{tabular}{" + "l" + "r" * (len(cols) - 1) + "}", " & ".join(c.replace("_", "\\_") for c in cols) + " \\\\", "\\hline"]
+    for _, r in df.iterrows():
+        lines.append(" & ".join(f"{v:.4g}" if isinstance(v, float) else str(v).replace("_", "\\_").replace("#", "\\#") for v in r) + " \\\\")
+    return "\n".join(lines + ["\\end{tabular}", ""])
+
+
+def markdown(df):
+    cols = list(df.columns)
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for _, r in df.iterrows():
+        lines.append("| " + " | ".join(f"{v:.4g}" if isinstance(v, float) else str(v) for v in r) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def summarise(rows):
+    out = []
+    for group, g in [("all", rows)] + list(rows.groupby("group", sort=False)):
+        ok = g[g.effort_success & g.effort_mesh_agrees]
+        okt = g[g.time_success & g.time_mesh_agrees]
+        out.append({
+            "group": group, "solutions": len(g),
+            "effort_verified": len(ok), "effort_ratio_median": ok.effort_ratio.median() if len(ok) else math.nan,
+            "effort_ratio_q1": ok.effort_ratio.quantile(0.25) if len(ok) else math.nan,
+            "effort_ratio_q3": ok.effort_ratio.quantile(0.75) if len(ok) else math.nan,
+            "effort_ratio_min": ok.effort_ratio.min() if len(ok) else math.nan,
+            "time_verified": len(okt), "time_ratio_median": okt.time_ratio.median() if len(okt) else math.nan,
+            "time_ratio_q1": okt.time_ratio.quantile(0.25) if len(okt) else math.nan,
+            "time_ratio_q3": okt.time_ratio.quantile(0.75) if len(okt) else math.nan,
+            "time_ratio_min": okt.time_ratio.min() if len(okt) else math.nan,
+        })
+    return pd.DataFrame(out)
+
+
+def figures(out, binary, knots, rows, sweep, tmp):
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("matplotlib missing: no figures", file=sys.stderr)
+        return []
+    fig_dir = out / "figures"
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    made = []
+    # Torque profiles: the first Case A Fourier solution, its free-effort and free-time optima.
+    a = rows[rows.group == "case_a"]
+    if len(a):
+        r = a.iloc[0]
+        runs = pd.read_csv("results/comparison/cases/runs.csv")
+        src = runs[(runs.optimizer == r.optimizer) & (runs.seed == r.seed) & (runs.case == "case_a")].iloc[0]
+        sol = Path(tmp) / "profile.toml"
+        sol.write_text(solution_toml(src, 4))
+        fig, ax = plt.subplots(figsize=(7, 4))
+        t = [src.tf_s * k / 400 for k in range(401)]
+        u = [sum(src[f"A{i}"] * math.sin(i * src.w * x + src[f"phi{i}"]) for i in range(1, 5)) for x in t]
+        ax.plot(t, u, label=f"Fourier, D = 4 ({src.optimizer}): effort {src.effort:.3g}")
+        for objective, extra, style in [("effort", ["--tf", exact(src.tf_s)], "--"), ("time", ["--umax", exact(src.peak_torque_nm)], ":")]:
+            d = Path(tmp) / f"profile_{objective}"
+            run(binary, [CASE_FILES["case_a"], "--start-from", str(sol), "--knots", str(knots), "--objective", objective, "--out", str(d), *extra])
+            c = pd.read_csv(d / "controls.csv", comment="#")
+            rep = json.load(open(d / "report.json"))
+            label = f"free, min effort: {rep['effort']:.3g}" if objective == "effort" else f"free, min time at |u| <= {src.peak_torque_nm:.3g}: tf {rep['tf_s']:.3g} s"
+            ax.plot(c.t_s, c.u_nm, style, label=label)
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("u (N m)")
+        ax.set_title("Case A: torque profiles")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(fig_dir / "torque_profiles.png", dpi=120)
+        plt.close(fig)
+        made.append("figures/torque_profiles.png")
+    if len(sweep):
+        best = sweep[sweep.success].groupby("harmonics").effort.min()
+        free = run(binary, [CASE_FILES["case_a"], "--objective", "effort", "--tf", exact(TF_SWEEP_S), "--knots", str(knots)])
+        fig, ax = plt.subplots(figsize=(6, 4))
+        ax.plot(best.index, best.values, "o-", label="best verified Fourier solution")
+        ax.axhline(free["objective_value"], color="k", ls="--", label="free control (collocation)")
+        ax.set_xlabel("harmonics D")
+        ax.set_ylabel("effort, integral of u^2 (N^2 m^2 s)")
+        ax.set_yscale("log")
+        ax.set_title(f"Case A at tf = {TF_SWEEP_S:.4f} s")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(fig_dir / "effort_vs_harmonics.png", dpi=120)
+        plt.close(fig)
+        made.append("figures/effort_vs_harmonics.png")
+    return made
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--binary", default="build/pendubench")
+    ap.add_argument("--out", default="results/optimal_control")
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--per-instance", type=int, default=5)
+    ap.add_argument("--knots", type=int, default=50)
+    ap.add_argument("--starts", type=int, default=6)
+    a = ap.parse_args()
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    picked = pd.concat([select("results/comparison/cases/runs.csv", a.per_instance, ["case_a", "case_b"]),
+                        select("results/comparison/all/runs.csv", a.per_instance, ["targets"])])
+    with tempfile.TemporaryDirectory() as tmp, concurrent.futures.ThreadPoolExecutor(a.jobs) as pool:
+        rows = list(pool.map(lambda r: study_row(a.binary, a.knots, r, tmp), [r for _, r in picked.iterrows()]))
+        rows = pd.DataFrame(rows)
+        rows.to_csv(out / "fourier_vs_free.csv", index=False, float_format="%.17g")
+        jobs = [(d, s) for d in range(1, 9) for s in range(a.starts)]
+        sweep = pd.DataFrame(list(pool.map(lambda js: sweep_row(a.binary, js[0], js[1], tmp), jobs)))
+        sweep.to_csv(out / "effort_vs_harmonics.csv", index=False, float_format="%.17g")
+        free_sweep = run(a.binary, [CASE_FILES["case_a"], "--objective", "effort", "--tf", exact(TF_SWEEP_S), "--knots", str(a.knots)])
+        made = figures(out, a.binary, a.knots, rows, sweep, tmp)
+    summary = summarise(rows)
+    summary.to_csv(out / "summary.csv", index=False, float_format="%.17g")
+    (out / "summary.md").write_text(markdown(summary))
+    (out / "summary.tex").write_text(latex(summary))
+    per_d = sweep.groupby("harmonics").agg(verified=("success", "sum"), starts=("success", "size"))
+    per_d["best_effort"] = sweep[sweep.success].groupby("harmonics").effort.min()
+    per_d["ratio_to_free"] = per_d.best_effort / free_sweep["objective_value"]
+    per_d = per_d.reset_index()
+    (out / "effort_vs_harmonics.md").write_text(markdown(per_d))
+    (out / "effort_vs_harmonics.tex").write_text(latex(per_d))
+    write_readme(out, a, summary, per_d, free_sweep, rows, made)
+
+
+def write_readme(out, a, summary, per_d, free_sweep, rows, made):
+    s = summary.set_index("group")
+    al = s.loc["all"]
+    lines = [
+        "# Free control against the Fourier family",
+        "",
+        "The paper's torque is one period of a Fourier series. With the torque free (any function of time,",
+        "`pendubench optimal`: Hermite-Simpson collocation on Ipopt, the torque's interpolant re-simulated by",
+        "CVODES), the same rest-to-rest problem has a minimum effort at a given tf and a minimum tf at a given",
+        "torque bound: lower bounds for every Fourier solution. Regenerate with:",
+        "",
+        f"    /usr/bin/python3 experiments/plots/optimal_control.py --jobs {a.jobs} --per-instance {a.per_instance} --knots {a.knots} --starts {a.starts}",
+        "",
+        "Inputs: the verified (ft <= 1e-10 by CVODES) Fourier solutions (D = 4, phi1 = 0) of",
+        "`results/comparison/cases/runs.csv` (Cases A and B) and `results/comparison/all/runs.csv` (20 random",
+        f"tip targets), up to {a.per_instance} distinct solutions per instance in run order: {int(al.solutions)} solutions. For each,",
+        "warm-started from it, at N = " + str(a.knots) + " intervals with a 2N mesh check:",
+        "",
+        "- effort ratio = the Fourier solution's effort / the minimum effort at its tf (>= 1 by construction);",
+        "- time ratio = its tf / the minimum tf with |u| bounded by its peak |u| (>= 1 by construction).",
+        "",
+        "A free optimum counts only if Ipopt converged, its torque re-simulated by CVODES reaches ft <= 1e-10",
+        "and the N and 2N optima agree to 1%.",
+        "",
+        "## Headline (from `summary.csv`)",
+        "",
+        f"- Median effort ratio Fourier/free: **{al.effort_ratio_median:.3g}** (quartiles {al.effort_ratio_q1:.3g}-{al.effort_ratio_q3:.3g},"
+        f" smallest {al.effort_ratio_min:.3g}; {int(al.effort_verified)}/{int(al.solutions)} free optima verified).",
+        f"- Median time ratio Fourier/free: **{al.time_ratio_median:.3g}** (quartiles {al.time_ratio_q1:.3g}-{al.time_ratio_q3:.3g},"
+        f" smallest {al.time_ratio_min:.3g}; {int(al.time_verified)}/{int(al.solutions)} verified).",
+        "",
+        "Per group:",
+        "",
+        (out / "summary.md").read_text(),
+        f"## Effort against D (Case A, tf = 2 pi / 4.57 = {TF_SWEEP_S:.4f} s, from `effort_vs_harmonics.csv`)",
+        "",
+        f"w fixed, phi1 = 0, `ipopt.shooting` with the effort objective from {a.starts} seeded uniform starts per D,",
+        "20 000 rollouts each; best verified effort per D against the free-control minimum "
+        f"{free_sweep['objective_value']:.6g} N^2 m^2 s (verified ft {free_sweep['verified']['ft']:.2g}, mesh difference {free_sweep['mesh']['relative_difference']:.2g}).",
+        "",
+        (out / "effort_vs_harmonics.md").read_text(),
+        "Files: `fourier_vs_free.csv` (one row per Fourier solution, both optima, their Ipopt status, mesh",
+        "check and verified ft), `effort_vs_harmonics.csv` (every sweep run), `summary.{csv,md,tex}`,",
+        "`effort_vs_harmonics.{md,tex}`" + (", " + ", ".join(f"`{m}`" for m in made) if made else "") + ".",
+        "",
+    ]
+    (out / "README.md").write_text("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
