@@ -62,7 +62,7 @@ std::string ControlsCsv(const HermiteSimpson& t, const std::vector<double>& z) {
 
 void AddOptimalCommand(CLI::App& app) {
   struct Args {
-    std::string case_file, objective, start_from, instance, out;
+    std::string case_file, objective, start_from, instance, out, hessian = "auto";
     double tf_s = 0, umax_nm = 0;
     int intervals = 100;
     bool json = false, print = false;
@@ -85,6 +85,10 @@ void AddOptimalCommand(CLI::App& app) {
   cmd->add_option("--instance", args->instance, "the instance of a suite file to use as the case (e.g. targets#3)");
   cmd->add_option("--out", args->out, "folder for controls.csv, trajectory.csv and report.json");
   cmd->add_flag("--json", args->json, "print the report as one JSON object");
+  cmd->add_option("--hessian", args->hessian,
+                  "Ipopt's Hessian: auto (differenced from a Fourier start and for the 2N check, staged from the "
+                  "straight line), staged, differenced, limited-memory (optimizers/collocation_ipopt.h)")
+      ->check(CLI::IsMember({"auto", "staged", "differenced", "limited-memory"}));
   cmd->add_flag("--ipopt-output", args->print, "show Ipopt's iteration log");
   cmd->callback([args] {
     const Case c = LoadOptimalCase(args->case_file, args->instance);
@@ -115,8 +119,12 @@ void AddOptimalCommand(CLI::App& app) {
     fine_spec.intervals = 2 * spec.intervals;
     const HermiteSimpson fine = PendubotTranscription(c, fine_spec);
 
-    CollocationSolverOptions solver;
-    solver.print_level = args->print ? 5 : 0;
+    // Newton steps from a feasible Fourier trajectory stay near it; L-BFGS from there can climb to a
+    // worse local optimum. From the straight line Newton can land on a spurious high-effort one.
+    CollocationSolverOptions solver, near;
+    solver.print_level = near.print_level = args->print ? 5 : 0;
+    near.hessian = args->hessian == "auto" ? "differenced" : args->hessian;
+    solver.hessian = args->hessian != "auto" ? args->hessian : fourier ? "differenced" : "staged";
     std::vector<double> guess;
     if (fourier) {
       guess = FourierGuess(c, transcription, *fourier, spec.tf_s);
@@ -132,7 +140,7 @@ void AddOptimalCommand(CLI::App& app) {
       guess = StraightLineGuess(c, transcription, spec.tf_s);
     }
     const CollocationSolution sol = SolveCollocation(transcription, guess, solver);
-    const CollocationSolution mesh = SolveCollocation(fine, Refine(transcription, sol.z, fine), solver);
+    const CollocationSolution mesh = SolveCollocation(fine, Refine(transcription, sol.z, fine), near);
     const CollocationCheck check = VerifyCollocation(c, transcription, sol.z, 0.005, ReferenceOptions{});
 
     const double difference = std::abs(mesh.objective - sol.objective) / std::max(std::abs(sol.objective), 1e-300);
@@ -154,7 +162,7 @@ void AddOptimalCommand(CLI::App& app) {
     j["objective_value"] = sol.objective;
     j["effort"] = transcription.Effort(sol.z.data());
     j["peak_torque_nm"] = transcription.PeakTorque(sol.z.data());
-    j["ipopt"] = {{"status", sol.status},       {"converged", sol.converged}, {"iterations", sol.iterations},
+    j["ipopt"] = {{"status", sol.status},       {"hessian", solver.hessian},       {"converged", sol.converged}, {"iterations", sol.iterations},
                   {"max_defect", sol.max_defect}, {"wall_s", sol.wall_s}};
     j["mesh"] = {{"intervals", fine_spec.intervals}, {"objective_value", mesh.objective},
                  {"tf_s", fine.tf(mesh.z.data())},    {"status", mesh.status},

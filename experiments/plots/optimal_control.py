@@ -4,15 +4,16 @@ free-control optimum of the same rest-to-rest problem, by `pendubench optimal`.
 
 Inputs (committed): the verified Fourier solutions of results/comparison/cases/runs.csv (Cases A
 and B) and results/comparison/all/runs.csv (the 20 random tip targets of
-experiments/suites/comparison.toml), up to --per-instance distinct solutions per instance, in run
-order. For each one:
+experiments/suites/comparison.toml), the first --per-case distinct solutions of Cases A and B and
+--per-target of each target, in run order. For each one:
   (a) the minimum effort (integral of u^2) at the solution's tf, warm-started from it;
   (b) the minimum time at the solution's peak |u|, warm-started from it.
 and for Case A (c) the best Fourier effort at tf = 2 pi / 4.57 s as D goes 1..8 (w fixed,
 ipopt.shooting with the effort objective from --starts seeded uniform points of the box).
 
 Usage: /usr/bin/python3 experiments/plots/optimal_control.py [--binary build/pendubench]
-       [--out results/optimal_control] [--jobs 2] [--per-instance 5] [--knots 50] [--starts 6]
+       [--out results/optimal_control] [--jobs 2] [--per-case 5] [--per-target 3] [--knots 200]
+       [--time-knots 400] [--starts 6]
 Writes fourier_vs_free.csv, effort_vs_harmonics.csv, summary.{csv,md,tex}, figures/*.png and README.md.
 """
 import argparse
@@ -67,12 +68,14 @@ def run(binary, args):
     return json.loads(p.stdout)
 
 
-def study_row(binary, knots, row, tmp):
+def study_row(binary, knots, time_knots, row, tmp):
     sol = Path(tmp) / f"run{int(row['run'])}_{row['case']}_{int(row['instance'])}.toml"
     sol.write_text(solution_toml(row, 4))
-    base = case_args(row) + ["--start-from", str(sol), "--knots", str(knots)]
-    eff = run(binary, base + ["--objective", "effort", "--tf", exact(row["tf_s"])])
-    tim = run(binary, base + ["--objective", "time", "--umax", exact(row["peak_torque_nm"])])
+    base = case_args(row) + ["--start-from", str(sol)]
+    eff = run(binary, base + ["--knots", str(knots), "--objective", "effort", "--tf", exact(row["tf_s"])])
+    tim = run(binary, base + ["--knots", str(time_knots), "--objective", "time", "--umax", exact(row["peak_torque_nm"])])
+    print(f"{row['case']}#{int(row['instance'])} run {int(row['run'])}: effort ratio {row['effort'] / eff['objective_value']:.4g},"
+          f" time ratio {row['tf_s'] / tim['tf_s']:.4g}", file=sys.stderr, flush=True)
     return {
         "group": row["group"], "instance": f"{row['case']}#{int(row['instance'])}" if row["case"] not in CASE_FILES else row["case"],
         "optimizer": row["optimizer"], "seed": int(row["seed"]), "fourier_tf_s": row["tf_s"],
@@ -151,7 +154,7 @@ def summarise(rows):
     return pd.DataFrame(out)
 
 
-def figures(out, binary, knots, rows, sweep, tmp):
+def figures(out, binary, knots, time_knots, rows, sweep, tmp):
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -174,9 +177,10 @@ def figures(out, binary, knots, rows, sweep, tmp):
         t = [src.tf_s * k / 400 for k in range(401)]
         u = [sum(src[f"A{i}"] * math.sin(i * src.w * x + src[f"phi{i}"]) for i in range(1, 5)) for x in t]
         ax.plot(t, u, label=f"Fourier, D = 4 ({src.optimizer}): effort {src.effort:.3g}")
-        for objective, extra, style in [("effort", ["--tf", exact(src.tf_s)], "--"), ("time", ["--umax", exact(src.peak_torque_nm)], ":")]:
+        for objective, extra, style in [("effort", ["--tf", exact(src.tf_s), "--knots", str(knots)], "--"),
+                                        ("time", ["--umax", exact(src.peak_torque_nm), "--knots", str(time_knots)], ":")]:
             d = Path(tmp) / f"profile_{objective}"
-            run(binary, [CASE_FILES["case_a"], "--start-from", str(sol), "--knots", str(knots), "--objective", objective, "--out", str(d), *extra])
+            run(binary, [CASE_FILES["case_a"], "--start-from", str(sol), "--objective", objective, "--out", str(d), *extra])
             c = pd.read_csv(d / "controls.csv", comment="#")
             rep = json.load(open(d / "report.json"))
             label = f"free, min effort: {rep['effort']:.3g}" if objective == "effort" else f"free, min time at |u| <= {src.peak_torque_nm:.3g}: tf {rep['tf_s']:.3g} s"
@@ -212,23 +216,26 @@ def main():
     ap.add_argument("--binary", default="build/pendubench")
     ap.add_argument("--out", default="results/optimal_control")
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--per-instance", type=int, default=5)
-    ap.add_argument("--knots", type=int, default=50)
+    ap.add_argument("--per-case", type=int, default=5, help="distinct solutions of Cases A and B each")
+    ap.add_argument("--per-target", type=int, default=3, help="distinct solutions of each random target")
+    ap.add_argument("--knots", type=int, default=200, help="intervals for the effort optima")
+    ap.add_argument("--time-knots", type=int, default=400,
+                    help="intervals for the time optima (bang-bang: the switches inside intervals need a finer mesh)")
     ap.add_argument("--starts", type=int, default=6)
     a = ap.parse_args()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    picked = pd.concat([select("results/comparison/cases/runs.csv", a.per_instance, ["case_a", "case_b"]),
-                        select("results/comparison/all/runs.csv", a.per_instance, ["targets"])])
+    picked = pd.concat([select("results/comparison/cases/runs.csv", a.per_case, ["case_a", "case_b"]),
+                        select("results/comparison/all/runs.csv", a.per_target, ["targets"])])
     with tempfile.TemporaryDirectory() as tmp, concurrent.futures.ThreadPoolExecutor(a.jobs) as pool:
-        rows = list(pool.map(lambda r: study_row(a.binary, a.knots, r, tmp), [r for _, r in picked.iterrows()]))
+        rows = list(pool.map(lambda r: study_row(a.binary, a.knots, a.time_knots, r, tmp), [r for _, r in picked.iterrows()]))
         rows = pd.DataFrame(rows)
         rows.to_csv(out / "fourier_vs_free.csv", index=False, float_format="%.17g")
         jobs = [(d, s) for d in range(1, 9) for s in range(a.starts)]
         sweep = pd.DataFrame(list(pool.map(lambda js: sweep_row(a.binary, js[0], js[1], tmp), jobs)))
         sweep.to_csv(out / "effort_vs_harmonics.csv", index=False, float_format="%.17g")
         free_sweep = run(a.binary, [CASE_FILES["case_a"], "--objective", "effort", "--tf", exact(TF_SWEEP_S), "--knots", str(a.knots)])
-        made = figures(out, a.binary, a.knots, rows, sweep, tmp)
+        made = figures(out, a.binary, a.knots, a.time_knots, rows, sweep, tmp)
     summary = summarise(rows)
     summary.to_csv(out / "summary.csv", index=False, float_format="%.17g")
     (out / "summary.md").write_text(markdown(summary))
@@ -253,12 +260,14 @@ def write_readme(out, a, summary, per_d, free_sweep, rows, made):
         "CVODES), the same rest-to-rest problem has a minimum effort at a given tf and a minimum tf at a given",
         "torque bound: lower bounds for every Fourier solution. Regenerate with:",
         "",
-        f"    /usr/bin/python3 experiments/plots/optimal_control.py --jobs {a.jobs} --per-instance {a.per_instance} --knots {a.knots} --starts {a.starts}",
+        f"    /usr/bin/python3 experiments/plots/optimal_control.py --jobs {a.jobs} --per-case {a.per_case} --per-target {a.per_target} --knots {a.knots} --time-knots {a.time_knots} --starts {a.starts}",
         "",
         "Inputs: the verified (ft <= 1e-10 by CVODES) Fourier solutions (D = 4, phi1 = 0) of",
         "`results/comparison/cases/runs.csv` (Cases A and B) and `results/comparison/all/runs.csv` (20 random",
-        f"tip targets), up to {a.per_instance} distinct solutions per instance in run order: {int(al.solutions)} solutions. For each,",
-        "warm-started from it, at N = " + str(a.knots) + " intervals with a 2N mesh check:",
+        f"tip targets), the first {a.per_case} distinct solutions of Cases A and B each and {a.per_target} of each target, in run",
+        f"order: {int(al.solutions)} solutions. For each,",
+        f"warm-started from it, at N = {a.knots} intervals (effort) and N = {a.time_knots} (time: its bang-bang switches",
+        "fall inside intervals, so the interpolated torque needs the finer mesh to verify), each with a 2N mesh check:",
         "",
         "- effort ratio = the Fourier solution's effort / the minimum effort at its tf (>= 1 by construction);",
         "- time ratio = its tf / the minimum tf with |u| bounded by its peak |u| (>= 1 by construction).",
