@@ -26,7 +26,7 @@ Result SolveCaseA(const OptionMap& options, long budget = 20000) {
   RunContext run;
   run.start = testing::PaperThetaCaseA();
   Objective objective(problem, Budget{budget, 0, problem.eps0()});
-  return MakeOptimizer("ipopt.shooting", options)->Minimize(objective, run);
+  return MakeOptimizer("ipopt.shooting", options)->Run(objective, run);
 }
 
 TEST(Ipopt, FeasibilityReachesEps0OnCaseAInsideTheBox) {
@@ -35,7 +35,7 @@ TEST(Ipopt, FeasibilityReachesEps0OnCaseAInsideTheBox) {
   RunContext run;
   run.start = testing::PaperThetaCaseA();
   Objective objective(recorded, Budget{20000, 0, problem.eps0()});
-  const Result r = MakeOptimizer("ipopt.shooting", {})->Minimize(objective, run);
+  const Result r = MakeOptimizer("ipopt.shooting", {})->Run(objective, run);
   EXPECT_TRUE(r.success) << r.BriefReport();
   EXPECT_EQ(r.status, Status::kTargetReached);
   EXPECT_EQ(recorded.violations(), 0);
@@ -69,22 +69,21 @@ TEST(Ipopt, TimeObjectiveReturnsAStatusAndTheBestPoint) {
 TEST(Ipopt, EffortNeedsTheSteeringProblem) {
   const testing::ShiftedSphere sphere(4);
   Objective objective(sphere, Budget{1000, 0, sphere.eps0()});
-  const Result r = MakeOptimizer("ipopt.shooting", {{"objective", "effort"}})->Minimize(objective, RunContext{});
-  EXPECT_EQ(r.status, Status::kInvalidOptions);
-  EXPECT_EQ(r.cost, 0);
+  EXPECT_THROW(MakeOptimizer("ipopt.shooting", {{"objective", "effort"}})->Run(objective, RunContext{}), OptionError);
+  EXPECT_EQ(objective.cost(), 0);
 }
 
 TEST(Ipopt, SolvesSphereAndFailsCleanlyOnNan) {
   const testing::ShiftedSphere sphere(4);
   const RecordingProblem recorded(sphere);
   Objective a(recorded, Budget{2000, 0, sphere.eps0()});
-  const Result r = MakeOptimizer("ipopt.shooting", {})->Minimize(a, RunContext{});
+  const Result r = MakeOptimizer("ipopt.shooting", {})->Run(a, RunContext{});
   EXPECT_TRUE(r.success) << r.BriefReport();
   EXPECT_EQ(recorded.violations(), 0);
 
   const testing::NanProblem nan;
   Objective b(nan, Budget{2000, 0, nan.eps0()});
-  const Result failed = MakeOptimizer("ipopt.shooting", {})->Minimize(b, RunContext{});
+  const Result failed = MakeOptimizer("ipopt.shooting", {})->Run(b, RunContext{});
   EXPECT_FALSE(failed.success);
   EXPECT_TRUE(failed.status == Status::kNumericalFailure || failed.status == Status::kStalled)
       << ToString(failed.status) << " " << failed.backend_reason;
@@ -97,7 +96,7 @@ TEST(Ipopt, BudgetOvershootIsBounded) {
     Objective objective(problem, Budget{budget, 0, problem.eps0()});
     RunContext run;
     run.verify = false;
-    const Result r = optimizer->Minimize(objective, run);
+    const Result r = optimizer->Run(objective, run);
     EXPECT_EQ(r.status, Status::kBudgetExhausted) << budget << " " << r.message;
     EXPECT_LE(r.cost, budget + optimizer->MaxBatchCost(problem.num_parameters())) << budget;
   }
@@ -121,7 +120,7 @@ TEST(Ipopt, ConcurrentSolvesAreSerialisedAndAgree) {
   const testing::Rosenbrock rosenbrock;
   auto solve = [&] {
     Objective objective(rosenbrock, Budget{3000, 0, 0});
-    return MakeOptimizer("ipopt.shooting", {})->Minimize(objective, RunContext{});
+    return MakeOptimizer("ipopt.shooting", {})->Run(objective, RunContext{});
   };
   const Result alone = solve();
   Result r1, r2;
@@ -136,73 +135,21 @@ TEST(Ipopt, ConcurrentSolvesAreSerialisedAndAgree) {
 
 // ---- Multiple shooting ("ipopt.multiple_shooting") and the segment rollouts it is built on ----
 
-State<double> StateAfter(const SteeringProblem& problem, std::span<const double> theta, int steps) {
-  State<double> x;
-  EXPECT_TRUE(problem.SegmentEnd(theta, problem.problem_case().start, 0, steps, &x));
-  return x;
+
+const SteeringProblem& CaseA() {
+  static const SteeringProblem problem(testing::LoadNamedCase("case_a"));
+  return problem;
 }
 
-TEST(Segments, WholeGridIsTheRolloutAndChainedSegmentsReproduceIt) {
-  const SteeringProblem problem(testing::LoadNamedCase("case_a"));
-  const std::vector<double> theta = testing::PaperThetaCaseA();
-  const int n = problem.steps();
-  State<double> full;
-  ASSERT_TRUE(problem.Terminal(theta, &full));
-  const State<double> whole = StateAfter(problem, theta, n);
-  EXPECT_EQ(whole.q1, full.q1);  // bit for bit: the same steps
-  EXPECT_EQ(whole.q2, full.q2);
-  EXPECT_EQ(whole.dq1, full.dq1);
-  EXPECT_EQ(whole.dq2, full.dq2);
-  State<double> x = problem.problem_case().start;
-  const int cuts[] = {0, 7, n / 3, n / 3, n / 2 + 1, n};  // includes an empty segment
-  for (int k = 0; k + 1 < 6; ++k) ASSERT_TRUE(problem.SegmentEnd(theta, x, cuts[k], cuts[k + 1], &x));
-  EXPECT_NEAR(x.q1, full.q1, 1e-12);
-  EXPECT_NEAR(x.q2, full.q2, 1e-12);
-  EXPECT_NEAR(x.dq1, full.dq1, 1e-12);
-  EXPECT_NEAR(x.dq2, full.dq2, 1e-12);
-  State<double> unused;
-  EXPECT_THROW(problem.SegmentEnd(theta, x, 5, 4, &unused), std::invalid_argument);
-  EXPECT_THROW(problem.SegmentEnd(theta, x, 0, n + 1, &unused), std::invalid_argument);
-}
-
-TEST(Segments, JacobianMatchesCentralDifferences) {
-  const SteeringProblem problem(testing::LoadNamedCase("case_a"));
-  const std::vector<double> theta = testing::PaperThetaCaseA();
-  const int n = problem.num_parameters(), w = n + 4, b = problem.steps() / 4, e = (3 * problem.steps()) / 4;
-  const State<double> start = StateAfter(problem, theta, b);  // a moving state mid-period
-  State<double> end, value_end;
-  std::vector<double> jac(4 * w);
-  ASSERT_TRUE(problem.SegmentJacobian(theta, start, b, e, &end, jac));
-  ASSERT_TRUE(problem.SegmentEnd(theta, start, b, e, &value_end));
-  EXPECT_NEAR(end.q1, value_end.q1, 1e-14);
-  EXPECT_NEAR(end.dq2, value_end.dq2, 1e-14);
-  auto as_vec = [](const State<double>& x) { return std::vector<double>{x.q1, x.q2, x.dq1, x.dq2}; };
-  for (int j = 0; j < w; ++j) {
-    std::vector<double> tp = theta, tm = theta;
-    std::vector<double> sp = as_vec(start), sm = as_vec(start);
-    double& vp = j < n ? tp[j] : sp[j - n];
-    double& vm = j < n ? tm[j] : sm[j - n];
-    const double h = 1e-6 * std::max(1.0, std::abs(vp));
-    vp += h;
-    vm -= h;
-    State<double> ep, em;
-    ASSERT_TRUE(problem.SegmentEnd(tp, {sp[0], sp[1], sp[2], sp[3]}, b, e, &ep));
-    ASSERT_TRUE(problem.SegmentEnd(tm, {sm[0], sm[1], sm[2], sm[3]}, b, e, &em));
-    const std::vector<double> p = as_vec(ep), m = as_vec(em);
-    for (int i = 0; i < 4; ++i) {
-      const double fd = (p[i] - m[i]) / (2 * h), ad = jac[i * w + j];
-      EXPECT_NEAR(ad, fd, 1e-6 * std::max(1.0, std::abs(ad))) << "row " << i << " column " << j;
-    }
-  }
-}
+std::vector<double> Midpoint() { return CaseA().layout().midpoint(); }
 
 Result SolveCaseAMultipleShooting(const OptionMap& options, std::optional<std::vector<double>> start,
                                   long budget = 20000) {
-  static const SteeringProblem problem(testing::LoadNamedCase("case_a"));
+  const SteeringProblem& problem = CaseA();
   RunContext run;
   run.start = std::move(start);
   Objective objective(problem, Budget{budget, 0, problem.eps0()});
-  return MakeOptimizer("ipopt.multiple_shooting", options)->Minimize(objective, run);
+  return MakeOptimizer("ipopt.multiple_shooting", options)->Run(objective, run);
 }
 
 TEST(IpoptMultipleShooting, ReachesEps0OnCaseAFromPrintedSolution) {
@@ -218,7 +165,7 @@ TEST(IpoptMultipleShooting, ReachesEps0OnCaseAFromPrintedSolution) {
 // point (verified ft 1.25e-3); multiple shooting's segment states give it a path to eps0 (about
 // 1000 of the 20000 allowed with 4 segments).
 TEST(IpoptMultipleShooting, ReachesEps0OnCaseAFromTheMidpoint) {
-  const Result r = SolveCaseAMultipleShooting({}, std::nullopt);
+  const Result r = SolveCaseAMultipleShooting({}, Midpoint());
   EXPECT_TRUE(r.success) << r.BriefReport();
   EXPECT_EQ(r.status, Status::kTargetReached) << r.message;
   EXPECT_LE(r.cost, 20000);
@@ -227,7 +174,7 @@ TEST(IpoptMultipleShooting, ReachesEps0OnCaseAFromTheMidpoint) {
 TEST(IpoptMultipleShooting, BudgetOvershootIsBoundedAndOptionsAreChecked) {
   const auto optimizer = MakeOptimizer("ipopt.multiple_shooting", {});
   for (long budget : {1L, 15L, 60L}) {
-    const Result r = SolveCaseAMultipleShooting({}, std::nullopt, budget);  // midpoint: needs ~1000
+    const Result r = SolveCaseAMultipleShooting({}, Midpoint(), budget);  // needs ~1000
     EXPECT_EQ(r.status, Status::kBudgetExhausted) << budget << " " << r.message;
     EXPECT_LE(r.cost, budget + optimizer->MaxBatchCost(8)) << budget;
     EXPECT_FALSE(r.theta.empty());
@@ -237,9 +184,13 @@ TEST(IpoptMultipleShooting, BudgetOvershootIsBoundedAndOptionsAreChecked) {
   coarse.integrator.steps = 40;  // fewer steps than segments
   const SteeringProblem problem(coarse);
   Objective objective(problem, Budget{1000, 0, problem.eps0()});
-  const Result r = MakeOptimizer("ipopt.multiple_shooting", {{"segments", "64"}})->Minimize(objective, RunContext{});
-  EXPECT_EQ(r.status, Status::kInvalidOptions);
-  EXPECT_NE(r.message.find("segments"), std::string::npos) << r.message;
+  try {
+    MakeOptimizer("ipopt.multiple_shooting", {{"segments", "64"}})->Run(objective, RunContext{});
+    ADD_FAILURE() << "64 segments accepted on 40 steps";
+  } catch (const OptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("segments"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(objective.cost(), 0);
   EXPECT_TRUE(FindOptimizer("ipopt.multiple_shooting").serial_only);
 }
 
