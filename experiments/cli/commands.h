@@ -11,5 +11,6 @@ void AddSolveCommand(CLI::App& app);       // solve.cc
 void AddOptimizersCommand(CLI::App& app);  // solve.cc
 void AddRunCommands(CLI::App& app);        // run.cc: run, report, merge
 void AddPaperCommand(CLI::App& app);       // paper.cc
+void AddExportCommand(CLI::App& app);      // export.cc
 
 }  // namespace pendubench

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   pendubench::AddOptimizersCommand(app);
   pendubench::AddRunCommands(app);
   pendubench::AddPaperCommand(app);
+  pendubench::AddExportCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -276,6 +276,14 @@ int MaxHarmonics(const Suite& suite) {
   return d;
 }
 
+nlohmann::json VariantsJson(const Suite& suite) {
+  nlohmann::json variants = nlohmann::json::array();
+  for (const OptimizerVariant& v : suite.variants)
+    variants.push_back({{"label", v.label}, {"optimizer", v.optimizer}, {"options", v.options},
+                        {"start", v.random_start ? "random" : "default"}});
+  return variants;
+}
+
 nlohmann::json Manifest(const Suite& suite, const RunnerOptions& o, const std::string& start, int total_runs) {
   nlohmann::json m;
   const BuildInfo& b = GetBuildInfo();
@@ -301,10 +309,8 @@ nlohmann::json Manifest(const Suite& suite, const RunnerOptions& o, const std::s
   m["bootstrap"] = suite.bootstrap;
   m["repetitions"] = suite.repetitions;
   m["instances"] = suite.instances.size();
-  m["variants"] = nlohmann::json::array();
-  for (const OptimizerVariant& v : suite.variants)
-    m["variants"].push_back({{"label", v.label}, {"optimizer", v.optimizer}, {"options", v.options},
-                             {"start", v.random_start ? "random" : "default"}});
+  m["variants"] = VariantsJson(suite);
+  if (!o.labels.empty()) m["labels"] = o.labels;
   m["runs"] = {{"suite_total", total_runs}};
   return m;
 }
@@ -359,8 +365,10 @@ uint64_t RunSeed(const std::string& suite, const std::string& case_name, int ins
 
 std::vector<RunSpec> MakeRunList(const Suite& suite) {
   std::vector<RunSpec> runs;
+  const size_t file_variants = std::min<size_t>(std::max(0, suite.file_variants), suite.variants.size());
+  for (auto [first, last] : {std::pair<size_t, size_t>{0, file_variants}, {file_variants, suite.variants.size()}})
   for (size_t i = 0; i < suite.instances.size(); ++i)
-    for (size_t v = 0; v < suite.variants.size(); ++v)
+    for (size_t v = first; v < last; ++v)
       for (int r = 0; r < suite.repetitions; ++r) {
         RunSpec s;
         s.index = static_cast<int>(runs.size());
@@ -456,9 +464,14 @@ SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options) {
                     manifest_path = (dir / "manifest.json").string();
   const std::string header = Join(RunsCsvHeader(suite), ',');
   const std::vector<RunSpec> all = MakeRunList(suite);
+  std::set<std::string> labels(options.labels.begin(), options.labels.end());
+  for (const std::string& l : labels)
+    if (std::none_of(suite.variants.begin(), suite.variants.end(), [&](const OptimizerVariant& v) { return v.label == l; }))
+      throw std::invalid_argument("run: no optimizer variant labelled '" + l + "' in " + suite.path);
   std::vector<RunSpec> mine;
   for (const RunSpec& r : all)
-    if (options.shard.Takes(r.index)) mine.push_back(r);
+    if (options.shard.Takes(r.index) && (labels.empty() || labels.count(suite.variants[r.variant].label)))
+      mine.push_back(r);
 
   SweepOutcome outcome;
   outcome.shard_runs = static_cast<int>(mine.size());
@@ -484,6 +497,9 @@ SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options) {
     if (m.contains("case_files") && m["case_files"] != nlohmann::json(suite.case_files))
       throw std::invalid_argument("--resume: a case file of the suite changed since " + manifest_path +
                                   " was written (see its case_files hashes); run the suite into a new --out folder");
+    if (m.contains("variants") && m["variants"] != VariantsJson(suite))
+      throw std::invalid_argument("--resume: " + manifest_path + " lists other optimizer variants than this run; "
+                                  "run it into a new --out folder");
     if (m.value("shard", std::string()) != options.shard.ToString())
       throw std::invalid_argument("--resume: " + manifest_path + " is for shard " + m.value("shard", std::string()) +
                                   ", not " + options.shard.ToString());
@@ -602,6 +618,12 @@ void MergeRuns(const std::vector<std::string>& dirs, const std::string& out_dir)
       first = m;
     } else if (hash != first.value("/suite/sha256"_json_pointer, std::string())) {
       throw std::invalid_argument("merge: " + d + " ran a different suite file (SHA-256 " + hash + ") than " + dirs[0]);
+    } else {  // another folder of the same suite file may have run added variants (the Python runner's)
+      for (const auto& v : m.value("variants", nlohmann::json::array()))
+        if (std::find(first["variants"].begin(), first["variants"].end(), v) == first["variants"].end())
+          first["variants"].push_back(v);
+      first["runs"]["suite_total"] = std::max(first.value("/runs/suite_total"_json_pointer, 0L),
+                                              m.value("/runs/suite_total"_json_pointer, 0L));
     }
     shards.push_back(m.value("shard", std::string("?")));
     std::vector<std::string> lines = CompleteLines((p / "runs.csv").string());
@@ -627,6 +649,7 @@ void MergeRuns(const std::vector<std::string>& dirs, const std::string& out_dir)
   first["runs"]["completed"] = completed;
   first["runs"].erase("shard");
   first["runs"].erase("this_invocation");
+  first.erase("labels");
   const long total = first.value("/runs/suite_total"_json_pointer, 0L);
   if (completed < total)
     std::cerr << "merge: " << completed << " of " << total << " runs present (" << total - completed << " missing)\n";

@@ -1,5 +1,6 @@
-// The suite runner: the run list (instances x variants x repetitions, in that order), a pool of
-// worker threads over runs, runs.csv / trace.csv / manifest.json, resume, shards and merge.
+// The suite runner: the run list (instances x variants x repetitions, in that order; variants added
+// after loading follow in a second such block), a pool of worker threads over runs, runs.csv /
+// trace.csv / manifest.json, resume, shards and merge.
 //
 // Reproducible by construction: run i's seed is HashStrings({suite, case, instance, label,
 // repetition}) (FNV-1a 64 + SplitMix64 finaliser), each run is single-threaded, and the files are
@@ -70,6 +71,7 @@ struct RunnerOptions {
   bool progress = true;                       // progress on stderr
   const std::atomic<bool>* stop = nullptr;    // set (e.g. by SIGINT): hand out no new run
   std::string command_line;                   // recorded in the manifest
+  std::vector<std::string> labels;            // run only these variants' runs (empty: every variant)
 };
 
 struct SweepOutcome {
@@ -87,6 +89,8 @@ struct SweepOutcome {
 SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options);
 
 // Joins shards' folders into out_dir: same suite hash, same header, no run twice; rows in run order.
+// Folders that ran different variants of one suite file (the C++ and the Python optimizers) merge
+// too: the manifest lists every folder's variants.
 void MergeRuns(const std::vector<std::string>& dirs, const std::string& out_dir);
 
 // CSV helpers shared with the report.

@@ -429,6 +429,7 @@ Suite LoadSuite(const std::string& path) {
     for (int e = 2; std::pow(10.0, e) > eps_min * (1 + 1e-9); --e) s.targets.push_back(std::pow(10.0, e));
     s.targets.push_back(eps_min);
   }
+  s.file_variants = static_cast<int>(s.variants.size());
   return s;
 }
 

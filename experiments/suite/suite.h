@@ -62,6 +62,9 @@ struct Suite {
   std::string name, description;
   std::vector<SuiteInstance> instances;
   std::vector<OptimizerVariant> variants;
+  // Variants past the first file_variants were added after loading (the Python suite runner adds
+  // its optimizers): their runs are numbered after the file's, so the file's runs keep their indices.
+  int file_variants = 0;
   int repetitions = 1;
   long max_cost = 0;        // rollout cost budget per run; 0: none
   double max_wall_s = 0;    // wall budget per run; 0: none

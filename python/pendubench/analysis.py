@@ -1,0 +1,58 @@
+"""Run folders as pandas DataFrames with typed columns: seeds as unsigned 64-bit integers, counts as
+nullable integers (empty in a row whose run raised before counting), success as bool, and floats
+parsed exactly (the files hold round-trip decimal text).
+
+The columns are those of experiments/suite/runner.h (runs.csv, trace.csv) and of the report's
+summary.csv (experiments/analysis/report.cc)."""
+from pathlib import Path
+
+import pandas as pd
+
+_RUN_INTS = {"run": "int64", "instance": "int64", "repetition": "int64", "seed": "uint64",
+             "dimension": "int64", "rollouts": "Int64", "derivative_rollouts": "Int64",
+             "cost": "Int64", "backend_code": "Int64"}
+_RUN_TEXT = ["suite", "group", "case", "label", "optimizer", "status", "message"]
+_TRACE = {"run": "int64", "rollouts": "int64", "derivative_rollouts": "int64", "cost": "int64",
+          "ft": "float64", "wall_s": "float64"}
+_SUMMARY_TEXT = ["group", "label", "optimizer"]
+_SUMMARY_INTS = {"instances": "int64", "runs": "int64", "successes": "int64", "errors": "int64"}
+
+
+def _csv(folder, name):
+    path = Path(folder) / name
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: not found (expected a run folder written by `pendubench run` "
+                                f"or `python3 -m pendubench.suite`)")
+    return path
+
+
+def load_runs(folder):
+    """runs.csv of a run folder: one row per run."""
+    path = _csv(folder, "runs.csv")
+    header = pd.read_csv(path, nrows=0).columns
+    dtype = {c: t for c, t in _RUN_INTS.items() if c in header}
+    dtype.update({c: "string" for c in _RUN_TEXT if c in header})
+    dtype.update({c: "float64" for c in header if c not in dtype and c != "success"})
+    runs = pd.read_csv(path, dtype=dtype, keep_default_na=False, float_precision="round_trip",
+                       na_values={c: [""] for c in header if c not in _RUN_TEXT})
+    runs["success"] = runs["success"].astype("int64").astype(bool)
+    for c in _RUN_TEXT:
+        if c in runs:
+            runs[c] = runs[c].fillna("")
+    return runs
+
+
+def load_trace(folder):
+    """trace.csv of a run folder: the anytime trace, several rows per run."""
+    return pd.read_csv(_csv(folder, "trace.csv"), dtype=_TRACE, float_precision="round_trip")
+
+
+def load_summary(folder):
+    """summary.csv written by `pendubench report`: one row per (group, label)."""
+    path = _csv(folder, "summary.csv")
+    header = pd.read_csv(path, nrows=0).columns
+    dtype = {c: "string" for c in _SUMMARY_TEXT}
+    dtype.update(_SUMMARY_INTS)
+    dtype.update({c: "float64" for c in header if c not in dtype})
+    return pd.read_csv(path, dtype=dtype, keep_default_na=False, na_values={c: [""] for c in header},
+                       float_precision="round_trip")

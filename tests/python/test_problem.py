@@ -1,0 +1,90 @@
+"""The bound problem is the C++ one: the same ft as `pendubench simulate`, derivatives that match
+finite differences, the CVODES report as a dict, clear errors on bad input."""
+import json
+
+import numpy as np
+import pytest
+
+import pendubench
+from conftest import CASE_A, cli
+
+
+def test_fitness_equals_simulate_bit_for_bit(problem_a, case_a):
+    theta = case_a.paper_theta
+    report = json.loads(cli("simulate", CASE_A, "--json").stdout)
+    assert problem_a.fitness(theta) == report["ft"]
+    assert problem_a.evaluate(theta)["ft"] == report["ft"]
+    reference = json.loads(cli("simulate", CASE_A, "--json", "--reference").stdout)
+    verified = problem_a.verify(theta)
+    assert verified["integrator"] == "cvodes"
+    assert verified["ft"] == reference["ft"]
+    # The printed solution misses by about 0.04 rad (PAPER-NOTES): ft near 1.8e-4.
+    assert 1e-4 < verified["ft"] < 3e-4
+
+
+def test_layout_and_bounds(problem_a, case_a):
+    assert problem_a.names == ["w", "A1", "A2", "A3", "A4", "phi2", "phi3", "phi4"]
+    lower, upper = problem_a.bounds
+    assert lower.shape == upper.shape == (problem_a.dimension,)
+    assert np.all(lower < upper)
+    full = problem_a.full_values(case_a.paper_theta)
+    assert full[0] == case_a.paper_theta[0] and len(full) == 9 and full[5] == 0.0  # phi1 fixed at 0
+
+
+def test_residual_is_the_fitness_as_a_sum_of_squares(problem_a, case_a):
+    theta = case_a.paper_theta
+    r = problem_a.residual(theta)
+    assert r.shape == (4,)
+    assert np.isclose(r @ r, problem_a.fitness(theta), rtol=1e-12)
+
+
+def test_jacobian_matches_central_differences(problem_a, case_a):
+    theta = np.array(case_a.paper_theta)
+    r, jac = problem_a.jacobian(theta)
+    np.testing.assert_allclose(r, problem_a.residual(theta), rtol=1e-12, atol=1e-15)
+    fd = np.empty_like(jac)
+    for k in range(theta.size):
+        h = 1e-6 * max(1.0, abs(theta[k]))
+        e = np.zeros_like(theta)
+        e[k] = h
+        fd[:, k] = (problem_a.residual(theta + e) - problem_a.residual(theta - e)) / (2 * h)
+    np.testing.assert_allclose(jac, fd, rtol=1e-5, atol=1e-7)
+    c, cjac = problem_a.constraint_jacobian(theta)
+    np.testing.assert_array_equal(c, problem_a.constraints(theta))
+    fdc = np.empty_like(cjac)
+    for k in range(theta.size):
+        h = 1e-6 * max(1.0, abs(theta[k]))
+        e = np.zeros_like(theta)
+        e[k] = h
+        fdc[:, k] = (problem_a.constraints(theta + e) - problem_a.constraints(theta - e)) / (2 * h)
+    np.testing.assert_allclose(cjac, fdc, rtol=1e-5, atol=1e-7)
+
+
+def test_objective_jacobian_is_the_problem_jacobian(problem_a, case_a):
+    objective = pendubench.Objective(problem_a)
+    r1, j1 = objective.jacobian(case_a.paper_theta)
+    r2, j2 = problem_a.jacobian(case_a.paper_theta)
+    np.testing.assert_array_equal(j1, j2)
+    np.testing.assert_array_equal(r1, r2)
+
+
+def test_batch_equals_single(problem_a):
+    rng = np.random.default_rng(3)
+    lower, upper = problem_a.bounds
+    x = lower + rng.random((7, problem_a.dimension)) * (upper - lower)
+    single = np.array([problem_a.fitness(row) for row in x])
+    np.testing.assert_array_equal(problem_a.fitness_batch(x), single)
+    np.testing.assert_array_equal(pendubench.Objective(problem_a, threads=2).fitness_batch(x), single)
+
+
+def test_bad_input_is_refused_with_a_clear_message(problem_a, tmp_path):
+    with pytest.raises(ValueError, match="expected a 1-d array of 8 values"):
+        problem_a.fitness(np.zeros(3))
+    with pytest.raises(ValueError, match=r"expected a \(k, 8\) array"):
+        problem_a.fitness_batch(np.zeros((2, 3)))
+    bad = tmp_path / "bad.toml"
+    bad.write_text(CASE_A.read_text().replace("[start]", "[start]\nbogus_key = 1", 1))
+    with pytest.raises(pendubench.CaseError, match="bad.toml"):
+        pendubench.load_case(str(bad))
+    with pytest.raises(pendubench.CaseError, match="nowhere.toml"):
+        pendubench.load_case(str(tmp_path / "nowhere.toml"))
