@@ -45,7 +45,9 @@ def on_bound_counts(runs_csv, case_file, optimizers):
 
 def main(root):
     root = Path(root)
-    cases, labels = load(root / "cases")
+    # The scipy optimizers (python3 -m pendubench.suite) merged with the C++ runs, when present.
+    merged = root / "cases_scipy"
+    cases, labels = load(merged if (merged / "summary.csv").exists() else root / "cases")
     broad, _ = load(root / "all")
     mc = json.load(open(root / "cases" / "manifest.json"))
     local = ["ceres.lm", "ceres.dogleg", "nlopt.ld_lbfgs"]
@@ -63,10 +65,23 @@ def main(root):
         "    build/pendubench report results/comparison/cases",
         "    build/pendubench run experiments/suites/comparison.toml --jobs 2 --out results/comparison/all",
         "    build/pendubench report results/comparison/all",
+        "    PYTHONPATH=build/python /usr/bin/python3 -m pendubench.suite experiments/suites/comparison_cases.toml \\",
+        "        --scipy --jobs 2 --out results/comparison/scipy",
+        "    build/pendubench merge results/comparison/cases results/comparison/scipy --out results/comparison/cases_scipy",
+        "    build/pendubench report results/comparison/cases_scipy",
         "    /usr/bin/python3 experiments/plots/comparison_readme.py results/comparison",
         "",
         f"`cases/`: {mc['runs']['completed']} runs in {mc['sweep_wall_s']:.0f} s; `all/`: {ma['runs']['completed']} runs "
         f"in {ma['sweep_wall_s']:.0f} s (2 jobs on the 2-core development machine, git {ma.get('git_commit', '?')[:10]}).",
+    ]
+    if (root / "scipy" / "manifest.json").exists():
+        ms = json.load(open(root / "scipy" / "manifest.json"))
+        out += [
+            f"`scipy/`: the scipy.optimize adapters (python/pendubench/scipy_optimizers.py) on the same suite file, "
+            f"budget and seed rule: {ms['runs']['completed']} runs in {ms['sweep_wall_s']:.0f} s; `cases_scipy/` merges them "
+            "with `cases/` (the table's Case A and B columns).",
+        ]
+    out += [
         "Each folder has runs.csv, trace.csv, manifest.json, summary.{csv,md,tex} (with Wilson intervals,",
         "bootstrap intervals of ERT, quartiles of ft, tf and peak torque, rank-sum tests with Holm",
         "correction), ECDF and profile CSVs, and figures/.",

@@ -343,5 +343,45 @@ TEST(RunnerInProcess, AnExceptionBecomesABackendErrorRowAndTheSweepGoesOn) {
   EXPECT_EQ(t.rows[11][t.Column("rollouts")], "40");
 }
 
+// Variants added after loading (the Python runner's) are numbered after the file's runs, run alone
+// with RunnerOptions::labels, and merge with a run of the file's own variants.
+TEST(RunnerInProcess, AddedVariantsFollowTheFilesRunsAndMerge) {
+  TempDir d;
+  const Suite file = LoadSuite(kSmoke);
+  Suite suite = file;
+  OptimizerVariant extra = suite.variants[0];
+  extra.label = "added";
+  suite.variants.push_back(extra);
+  const std::vector<RunSpec> base = MakeRunList(file), all = MakeRunList(suite);
+  const int per_variant = static_cast<int>(suite.instances.size()) * suite.repetitions;
+  ASSERT_EQ(all.size(), base.size() + per_variant);
+  for (size_t i = 0; i < base.size(); ++i) {
+    EXPECT_EQ(all[i].seed, base[i].seed);
+    EXPECT_EQ(all[i].variant, base[i].variant);
+  }
+  for (size_t i = base.size(); i < all.size(); ++i) {
+    EXPECT_EQ(suite.variants[all[i].variant].label, "added");
+    EXPECT_EQ(all[i].seed, RunSeed(suite.name, suite.instances[all[i].instance].family,
+                                   suite.instances[all[i].instance].instance, "added", all[i].repetition));
+  }
+  RunnerOptions o;
+  o.progress = false;
+  o.out_dir = (d / "file").string();
+  RunSweep(file, o);
+  o.out_dir = (d / "added").string();
+  o.labels = {"added"};
+  EXPECT_EQ(RunSweep(suite, o).finished, per_variant);
+  const CsvTable added = ReadCsv((d / "added/runs.csv").string());
+  ASSERT_EQ(added.rows.size(), static_cast<size_t>(per_variant));
+  EXPECT_EQ(added.rows[0][added.Column("run")], std::to_string(base.size()));
+  MergeRuns({(d / "file").string(), (d / "added").string()}, (d / "merged").string());
+  EXPECT_EQ(ReadCsv((d / "merged/runs.csv").string()).rows.size(), all.size());
+  const std::string manifest = Slurp(d / "merged/manifest.json");
+  EXPECT_NE(manifest.find("\"added\""), std::string::npos);
+  o.labels = {"nobody"};
+  o.out_dir = (d / "none").string();
+  EXPECT_THROW(RunSweep(suite, o), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace pendubench
