@@ -262,17 +262,18 @@ void BindResult(py::module_& m) {
       .def("brief_report", &Result::BriefReport);
 
   m.def(
-      "finish_run",
+      "complete_run",
       [](ObjectiveHandle& h, const RunContext& run, const std::string& status, const std::string& message) {
         const Status s = StatusFromString(status);
         py::gil_scoped_release release;
         std::lock_guard<std::mutex> lock(h.mu);
         h.Get().CloseTrace();
-        return FinishRun(h.Get(), run, s, message);
+        return CompleteRun(h.Get(), run, SearchOutcome(s, message));
       },
       py::arg("objective"), py::arg("context") = RunContext(), py::arg("status") = "converged",
       py::arg("message") = "",
-      "Ends a run searched outside a suite: the Objective's best point, counts and times, verified by CVODES.");
+      "Ends a run searched outside a suite (CompleteRun): the Objective's best point, counts and times, "
+      "verified by CVODES; a convergence away from a solution becomes local_minimum.");
 }
 
 void BindSuite(py::module_& m) {
@@ -283,8 +284,7 @@ void BindSuite(py::module_& m) {
       .def_readonly("case", &SuiteInstance::problem_case);
   py::class_<OptimizerVariant>(m, "OptimizerVariant")
       .def_readonly("label", &OptimizerVariant::label)
-      .def_readonly("optimizer", &OptimizerVariant::optimizer)
-      .def_readonly("random_start", &OptimizerVariant::random_start);
+      .def_readonly("optimizer", &OptimizerVariant::optimizer);
   py::class_<Suite>(m, "Suite", "A suite file (experiments/suite/suite.h), loaded and validated.")
       .def_readonly("path", &Suite::path)
       .def_readonly("name", &Suite::name)
@@ -295,6 +295,10 @@ void BindSuite(py::module_& m) {
       .def_readonly("max_cost", &Suite::max_cost)
       .def_readonly("max_wall_s", &Suite::max_wall_s);
   m.def("load_suite", &LoadSuite, py::arg("path"));
+  m.def(
+      "draw_uniform_start",
+      [](uint64_t seed, const Problem& p) { return ToArray(DrawUniformStart(seed, p.bounds())); }, py::arg("seed"),
+      py::arg("problem"), "The seeded start a local method gets in a run with this seed (DrawUniformStart).");
   m.def("run_seed", &RunSeed, py::arg("suite"), py::arg("case"), py::arg("instance"), py::arg("label"),
         py::arg("repetition"), "The seed of one suite run: the C++ runner's RunSeed.");
   m.def(

@@ -46,6 +46,14 @@ auto Locked(ObjectiveHandle& h, Fn fn) {
   return fn(o);
 }
 
+// Reads the Objective's state under its mutex (the GIL may stay held: a computing call never needs
+// the GIL while it holds the mutex).
+template <class Fn>
+auto Read(ObjectiveHandle& h, Fn fn) {
+  std::lock_guard<std::mutex> lock(h.mu);
+  return fn(h.Get());
+}
+
 py::handle g_run_stopped;
 
 }  // namespace
@@ -151,27 +159,32 @@ are serialised, with the GIL released while C++ computes.)")
             return py::make_tuple(ToArray(c), Matrix(j, m, n));
           },
           py::arg("theta"), "(c, dc/dtheta); one derivative rollout, charged n + 1")
-      .def_property_readonly("stop", [](ObjectiveHandle& h) { return h.Get().Stop(); },
+      .def_property_readonly("stop", [](ObjectiveHandle& h) { return Read(h, [](Objective& o) { return o.Stop(); }); },
                              "True once the budget is spent or the target reached")
-      .def_property_readonly("stop_reason", [](ObjectiveHandle& h) { return std::string(ToString(h.Get().stop_reason())); })
-      .def_property_readonly("remaining_cost", [](ObjectiveHandle& h) { return h.Get().remaining_cost(); })
-      .def_property_readonly("rollouts", [](ObjectiveHandle& h) { return h.Get().rollouts(); })
-      .def_property_readonly("derivative_rollouts", [](ObjectiveHandle& h) { return h.Get().derivative_rollouts(); })
-      .def_property_readonly("cost", [](ObjectiveHandle& h) { return h.Get().cost(); },
+      .def_property_readonly("stop_reason", [](ObjectiveHandle& h) {
+        return Read(h, [](Objective& o) { return std::string(ToString(o.stop_reason())); });
+      })
+      .def_property_readonly("remaining_cost", [](ObjectiveHandle& h) { return Read(h, [](Objective& o) { return o.remaining_cost(); }); })
+      .def_property_readonly("rollouts", [](ObjectiveHandle& h) { return Read(h, [](Objective& o) { return o.rollouts(); }); })
+      .def_property_readonly("derivative_rollouts", [](ObjectiveHandle& h) { return Read(h, [](Objective& o) { return o.derivative_rollouts(); }); })
+      .def_property_readonly("cost", [](ObjectiveHandle& h) { return Read(h, [](Objective& o) { return o.cost(); }); },
                              "rollouts + (n + 1) derivative rollouts")
       .def_property_readonly("derivative_weight", [](ObjectiveHandle& h) { return h.Get().derivative_weight(); })
-      .def_property_readonly("wall_s", [](ObjectiveHandle& h) { return h.Get().wall_s(); })
+      .def_property_readonly("wall_s", [](ObjectiveHandle& h) { return Read(h, [](Objective& o) { return o.wall_s(); }); })
       .def_property_readonly("best_ft", [](ObjectiveHandle& h) -> py::object {
+        std::lock_guard<std::mutex> lock(h.mu);
         if (!h.Get().has_best()) return py::none();
         return py::float_(h.Get().best_ft());
       })
       .def_property_readonly("best_theta", [](ObjectiveHandle& h) -> py::object {
+        std::lock_guard<std::mutex> lock(h.mu);
         if (!h.Get().has_best()) return py::none();
         return ToArray(h.Get().best_theta());
       })
       .def_property_readonly(
           "trace",
           [](ObjectiveHandle& h) {
+            std::lock_guard<std::mutex> lock(h.mu);
             const auto& tr = h.Get().trace();
             const auto k = static_cast<py::ssize_t>(tr.size());
             py::array_t<long> rollouts(k), derivative(k), cost(k);

@@ -4,7 +4,8 @@ Each evaluates only through the Objective, so its cost is counted as for the C++
 value is one rollout, an exact gradient or Jacobian one derivative rollout (n + 1). The budget
 governs: scipy's own iteration limits are set out of reach and the Objective raises
 pendubench.RunStopped once the budget is spent or the target (eps0) reached, which ends the run.
-Local methods start from context.start (the suite's random start) or the box midpoint. Seeded
+Local methods (takes_start = True) start from context.start: the run's seeded uniform point of the
+box in a suite, as the C++ local methods do, or the midpoint when run by hand without one. Seeded
 methods draw from numpy's Generator seeded with the run's seed; DIRECT and SHGO are deterministic.
 
     differential_evolution  DE/rand/1/bin, population 15 n, batched through fitness_batch, no polish
@@ -184,7 +185,7 @@ def trust_constr(objective, context):
     return _outcome(result)
 
 
-# The labels --scipy uses, and which adapters are local (they start from context.start).
+# The labels --scipy uses; the local adapters take the run's start.
 ADAPTERS = {
     "scipy.differential_evolution": differential_evolution,
     "scipy.dual_annealing": dual_annealing,
@@ -194,4 +195,5 @@ ADAPTERS = {
     "scipy.slsqp": slsqp,
     "scipy.trust_constr": trust_constr,
 }
-LOCAL = {least_squares, slsqp, trust_constr}
+for _local in (least_squares, slsqp, trust_constr):
+    _local.takes_start = True

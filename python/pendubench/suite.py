@@ -1,8 +1,7 @@
 """Runs a suite file with Python optimizers through the C++ suite runner.
 
-    python3 -m pendubench.suite SUITE --optimizer LABEL=MODULE:FUNCTION [--optimizer ...]
-                                [--start LABEL=random] [--scipy] --out DIR [--jobs N]
-                                [--shard K/N] [--resume] [--quiet]
+    python3 -m pendubench.suite SUITE --optimizer LABEL=MODULE:FUNCTION [--optimizer ...] [--scipy]
+                                --out DIR [--jobs N] [--shard K/N] [--resume] [--quiet]
 
 The suite's instances, repetitions and budget, the runs' seeds (a hash of suite, case, instance,
 label and repetition), the random starts and the CVODES verification are the C++ runner's, and so
@@ -12,14 +11,14 @@ variants run; their run indices follow the suite file's own runs, so `pendubench
 
 An optimizer is a function f(objective, context): it evaluates only through `objective` (a
 pendubench.Objective: fitness, fitness_batch, residual, jacobian, constraints, constraint_jacobian),
-may use context.seed and context.start (None, or a uniform point of the box for --start
-LABEL=random), and returns None or a dict with status (a pendubench status name such as
-"converged" or "stalled"), message, backend_code, backend_reason. Once the budget is spent or the
+may use context.seed and context.start, and returns None or a dict with status (a pendubench
+status name such as "converged" or "stalled"), message, backend_code, backend_reason. A function
+with the attribute `takes_start = True` is a local method: like the C++ ones it gets the run's
+seeded uniform point of the box as context.start (DrawUniformStart); the others get None. Once the budget is spent or the
 target reached the objective raises pendubench.RunStopped; letting it propagate ends the run
 normally. Any other exception becomes a backend_error row and the sweep goes on.
 
---scipy adds every adapter of pendubench.scipy_optimizers under its label (scipy.*), with random
-starts for the local ones. Exit codes: 0 done, 2 bad input, 130 interrupted (Ctrl-C finishes the
+--scipy adds every adapter of pendubench.scipy_optimizers under its label (scipy.*). Exit codes: 0 done, 2 bad input, 130 interrupted (Ctrl-C finishes the
 running runs; --resume continues).
 """
 import argparse
@@ -41,25 +40,13 @@ def _pairs(values, flag):
 
 
 def variants_from_args(args):
-    """(label, MODULE:FUNCTION, random_start) for each requested Python optimizer."""
+    """(label, MODULE:FUNCTION) for each requested Python optimizer."""
     chosen = _pairs(args.optimizer, "--optimizer")
-    starts = dict(_pairs(args.start, "--start"))
-    for label, value in starts.items():
-        if value not in ("random", "default"):
-            raise ValueError(f"--start {label}={value}: allowed values are random and default")
-    local = set()
     if args.scipy:
         from . import scipy_optimizers
-        for label, function in scipy_optimizers.ADAPTERS.items():
-            chosen.append((label, f"pendubench.scipy_optimizers:{function.__name__}"))
-            if function in scipy_optimizers.LOCAL:
-                local.add(label)
-    labels = [label for label, _ in chosen]
-    for label in starts:
-        if label not in labels:
-            raise ValueError(f"--start {label}: no --optimizer has that label")
-    return [(label, target, starts.get(label, "random" if label in local else "default") == "random")
-            for label, target in chosen]
+        chosen += [(label, f"pendubench.scipy_optimizers:{function.__name__}")
+                   for label, function in scipy_optimizers.ADAPTERS.items()]
+    return chosen
 
 
 def main(argv=None):
@@ -68,8 +55,6 @@ def main(argv=None):
     parser.add_argument("suite", help="suite file (TOML)")
     parser.add_argument("--optimizer", action="append", default=[], metavar="LABEL=MODULE:FUNCTION",
                         help="a Python optimizer f(objective, context) under a label (repeatable)")
-    parser.add_argument("--start", action="append", default=[], metavar="LABEL=random|default",
-                        help="random: pass a uniform point of the box from the run's seed as context.start")
     parser.add_argument("--scipy", action="store_true", help="add every scipy adapter (labels scipy.*)")
     parser.add_argument("--out", default="", help="output folder (default: the suite's output)")
     parser.add_argument("--jobs", type=int, default=1, help="worker threads, one run each")

@@ -46,6 +46,13 @@ def start_recorder(objective, context):
     return {"message": "start " + ",".join(repr(float(v)) for v in context.start)}
 
 
+start_recorder.takes_start = True
+
+
+def no_start(objective, context):
+    return {"status": "stalled", "message": f"start {context.start}"}
+
+
 def bad_status(objective, context):
     lower, upper = objective.bounds
     objective.fitness(lower + 0.05 * (upper - lower))

@@ -1,5 +1,5 @@
 """The Objective counts as a C++ run does, enforces the budget with RunStopped, keeps the best point
-and the trace; finish_run verifies with CVODES."""
+and the trace; complete_run verifies with CVODES."""
 import numpy as np
 import pytest
 
@@ -70,18 +70,19 @@ def test_target_stops_the_run(problem_a, case_a):
         objective.fitness(case_a.paper_theta)
 
 
-def test_finish_run_verifies_the_best_point(problem_a, case_a):
+def test_complete_run_verifies_the_best_point(problem_a, case_a):
     objective = pendubench.Objective(problem_a, max_cost=100)
     objective.fitness(case_a.paper_theta)
-    result = pendubench.finish_run(objective, pendubench.RunContext(seed=5), "converged", "one point")
-    assert result.status == "converged" and result.message == "one point"
+    result = pendubench.complete_run(objective, pendubench.RunContext(seed=5), "converged", "one point")
+    # Converged away from a solution (ft 1.8e-4 > eps0): the run contract says local_minimum.
+    assert result.status == "local_minimum" and "(one point)" in result.message
     np.testing.assert_array_equal(result.theta, case_a.paper_theta)
     assert result.verified["integrator"] == "cvodes"
     assert result.verified["ft"] == problem_a.verify(case_a.paper_theta)["ft"]
     assert not result.success  # 1.8e-4 > eps0
     assert result.rollouts == 1 and result.cost == 1
     with pytest.raises(ValueError, match="unknown status"):
-        pendubench.finish_run(objective, pendubench.RunContext(), "fine")
+        pendubench.complete_run(objective, pendubench.RunContext(), "fine")
 
 
 def test_one_objective_from_two_threads_counts_every_call(problem_a):

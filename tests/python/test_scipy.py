@@ -15,7 +15,7 @@ def run(problem, function, budget, start=None, seed=11):
         status = outcome.get("status", "converged")
     except pendubench.RunStopped:
         status = "budget_exhausted"
-    return pendubench.finish_run(objective, context, status), objective
+    return pendubench.complete_run(objective, context, status), objective
 
 
 @pytest.mark.parametrize("label", sorted(scipy_optimizers.ADAPTERS))

@@ -5,7 +5,6 @@ import subprocess
 import sys
 
 import numpy as np
-import pandas as pd
 import pytest
 
 import pendubench
@@ -124,16 +123,20 @@ def test_resume_runs_nothing_twice(folders):
                                   "--resume", "--out", str(folders / "py")]) == 2
 
 
-def test_random_starts_come_from_the_runs_seed(tmp_path):
-    args = [str(SMOKE), "--optimizer", "st=optimizers_for_tests:start_recorder", "--start", "st=random", "--quiet"]
-    assert pendubench.suite.main([*args, "--out", str(tmp_path / "a")]) == 0
-    assert pendubench.suite.main([*args, "--out", str(tmp_path / "b")]) == 0
-    a, b = pendubench.load_runs(tmp_path / "a"), pendubench.load_runs(tmp_path / "b")
-    pd.testing.assert_series_equal(a["message"], b["message"])
-    starts = np.array([[float(v) for v in m.split(" ", 1)[1].split(",")] for m in a["message"]])
-    assert len(np.unique(starts, axis=0)) == len(starts)  # every run its own start
-    lower, upper = pendubench.SteeringProblem(pendubench.load_suite(str(SMOKE)).instances[0].case).bounds
-    assert np.all(starts >= lower) and np.all(starts <= upper)
+def test_local_methods_start_from_the_runs_seeded_point(tmp_path):
+    args = [str(SMOKE), "--optimizer", "st=optimizers_for_tests:start_recorder",
+            "--optimizer", "none=optimizers_for_tests:no_start", "--quiet", "--out", str(tmp_path / "a")]
+    assert pendubench.suite.main(args) == 0
+    runs = pendubench.load_runs(tmp_path / "a")
+    suite = pendubench.load_suite(str(SMOKE))
+    local = runs[runs["label"] == "st"]
+    for row in local.itertuples():
+        inst = next(i for i in suite.instances if i.family == row.case and i.instance == row.instance)
+        start = [float(v) for v in row.message.split(" ", 1)[1].split(",")]
+        # The C++ run contract's start (DrawUniformStart of the run's seed), exactly.
+        assert start == list(pendubench.draw_uniform_start(row.seed, pendubench.SteeringProblem(inst.case)))
+    assert local["message"].nunique() == len(local)  # every run its own start
+    assert (runs[runs["label"] == "none"]["message"] == "start None").all()  # a global method gets none
 
 
 @pytest.mark.parametrize("optimizer,message", [
