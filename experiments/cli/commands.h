@@ -12,5 +12,6 @@ void AddOptimizersCommand(CLI::App& app);  // solve.cc
 void AddRunCommands(CLI::App& app);        // run.cc: run, report, merge
 void AddPaperCommand(CLI::App& app);       // paper.cc
 void AddOptimalCommand(CLI::App& app);     // optimal.cc
+void AddExportCommand(CLI::App& app);      // export.cc
 
 }  // namespace pendubench
