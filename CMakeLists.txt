@@ -4,7 +4,10 @@ project(pendubench VERSION 0.1.0 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-set(CMAKE_EXPORT_COMPILE_COMMANDS ON)  # build/compile_commands.json for clangd and clang-tidy
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Position-independent code everywhere, so the Python extension links the same libraries as the
+# CLI (one compile of every source).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # build/compile_commands.json for clangd and clang-tidy
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()

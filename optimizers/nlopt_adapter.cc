@@ -259,6 +259,96 @@ void NloptOptimizer::CheckSetup(const Problem& problem, const Budget&) const {
             "must be >= n + 1 = " + std::to_string(n + 1) + " for CRS2");
 }
 
+namespace {
+
+// NLopt's evaluation limit from the remaining cost: the least rollout cost of one NLopt evaluation.
+// L-BFGS and MMA always take the gradient; SLSQP's line search and MLSL's global samples do not,
+// so those count 1 (objective) plus 1 (constraints), and force_stop ends the run when the
+// Objective's budget is spent.
+int MaxEvaluations(const Objective& objective, int algorithm, bool equality, bool zero_objective) {
+  long per_evaluation = 1;
+  if (algorithm == nlopt::LD_LBFGS || algorithm == nlopt::LD_MMA) per_evaluation = objective.derivative_weight();
+  else if (equality && !zero_objective) per_evaluation = 2;
+  const long remaining = objective.remaining_cost();
+  return remaining == LONG_MAX ? 0 : static_cast<int>(std::clamp(remaining / per_evaluation, 1L, long{INT_MAX}));
+}
+
+// Bounds, tolerances, limits, the subsolver and the callbacks on opt; throws NLopt's errors.
+void Configure(nlopt::opt& opt, const NloptOptions& o, const LocalChoice* sub, const Objective& objective,
+               bool equality, int maxeval, Session* session) {
+  const Bounds box = objective.bounds();
+  const int n = objective.dimension();
+  opt.set_lower_bounds(box.lower);
+  opt.set_upper_bounds(box.upper);
+  opt.set_xtol_rel(o.xtol_rel);
+  opt.set_ftol_rel(o.ftol_rel);
+  opt.set_maxeval(maxeval);
+  // stopval is on NLopt's objective, ft only in the box form.
+  if (!equality && objective.budget().target_ft > 0) opt.set_stopval(objective.budget().target_ft);
+  if (o.population > 0) opt.set_population(o.population);
+  if (o.initial_step > 0) {
+    std::vector<double> dx(n);
+    for (int j = 0; j < n; ++j) dx[j] = o.initial_step * (box.upper[j] - box.lower[j]);
+    opt.set_initial_step(dx);
+  }
+  if (sub) {
+    nlopt::opt local(sub->algorithm, n);
+    local.set_xtol_rel(o.local_xtol_rel);
+    local.set_ftol_rel(o.local_ftol_rel);
+    local.set_maxeval(static_cast<int>(o.local_maxeval));
+    opt.set_local_optimizer(local);
+  }
+  session->opt = &opt;
+  opt.set_min_objective(ObjectiveCallback, session);
+  if (equality)
+    opt.add_equality_mconstraint(ConstraintCallback, session,
+                                 std::vector<double>(session->kept.size(), o.constraint_tol));
+}
+
+// How a solve ended: NLopt's code and our status and message for it.
+struct Ending {
+  nlopt::result code = nlopt::FAILURE;
+  Status status = Status::kBackendError;
+  std::string message;
+};
+
+// Runs opt from x and maps every way NLopt can end (return codes and exceptions) to a status.
+Ending Optimize(nlopt::opt& opt, std::vector<double>& x, const Session& session, const Objective& objective) {
+  Ending e;
+  double f = kFailure;
+  try {
+    e.code = opt.optimize(x, f);
+    e.status = StatusOf(e.code, &e.message);
+  } catch (const nlopt::roundoff_limited&) {
+    e = {nlopt::ROUNDOFF_LIMITED, Status::kStalled, "NLopt: roundoff limited further progress"};
+  } catch (const nlopt::forced_stop&) {
+    // Our callbacks force the stop only when the Objective says so; the run contract names the reason.
+    e.code = nlopt::FORCED_STOP;
+    e.status = objective.Stop() ? Status::kBudgetExhausted : Status::kBackendError;
+    e.message = objective.Stop() ? ToString(objective.stop_reason()) : "NLopt: forced stop";
+  } catch (const std::invalid_argument& ex) {
+    e = {nlopt::INVALID_ARGS, Status::kBackendError, std::string("NLopt: invalid argument: ") + ex.what()};
+  } catch (const std::bad_alloc&) {
+    e = {nlopt::OUT_OF_MEMORY, Status::kBackendError, "NLopt: out of memory"};
+  } catch (const std::exception& ex) {
+    e = {opt.last_optimize_result(), Status::kBackendError, std::string("NLopt: ") + ex.what()};
+  }
+  // Once force-stopped, a subsolver may end with FAILURE rather than FORCED_STOP (seen with
+  // AUGLAG around L-BFGS), and AUGLAG passes that on. The stop was ours: say so.
+  if (session.forced && e.code != nlopt::FORCED_STOP && objective.Stop() && e.status == Status::kBackendError) {
+    e.status = Status::kBudgetExhausted;
+    e.message = std::string(ToString(objective.stop_reason())) + " (NLopt then returned " +
+                nlopt_result_to_string(static_cast<nlopt_result>(e.code)) + ")";
+  }
+  if (objective.has_best() && objective.best_ft() >= kFailure && e.status != Status::kBackendError) {
+    e.status = Status::kNumericalFailure;
+    e.message = "every evaluation failed";
+  }
+  return e;
+}
+
+}  // namespace
+
 SearchOutcome NloptOptimizer::Search(Objective& objective, const RunContext& run) const {
   const int n = objective.dimension();
   const Bounds box = objective.bounds();
@@ -274,7 +364,6 @@ SearchOutcome NloptOptimizer::Search(Objective& objective, const RunContext& run
 
   const LocalChoice* sub = NeedsLocal(algorithm_) ? FindLocal(options_.local_algorithm) : nullptr;
   const bool zero_objective = equality && options_.objective == "zero";
-
   Session session{&objective, nullptr, zero_objective, {}, false, {}, {}, {}, {}};
   session.r.resize(objective.problem().num_residuals());
   session.jacobian.resize(session.r.size() * n);
@@ -290,92 +379,21 @@ SearchOutcome NloptOptimizer::Search(Objective& objective, const RunContext& run
     }
     if (objective.Stop()) return {Status::kBudgetExhausted, "budget spent by the constraint-rank check"};
   }
-  const int m_used = static_cast<int>(session.kept.size());
-
-  // The least rollout cost of one NLopt evaluation, for maxeval: L-BFGS and MMA always take the
-  // gradient; SLSQP's line search and MLSL's global samples do not, so those count 1 (objective)
-  // plus 1 (constraints) and force_stop ends the run when the Objective's budget is spent.
-  long per_evaluation = 1;
-  if (algorithm_ == nlopt::LD_LBFGS || algorithm_ == nlopt::LD_MMA) per_evaluation = objective.derivative_weight();
-  else if (equality && !zero_objective) per_evaluation = 2;
-  const long remaining = objective.remaining_cost();
-  const int maxeval =
-      remaining == LONG_MAX ? 0 : static_cast<int>(std::clamp(remaining / per_evaluation, 1L, long{INT_MAX}));
 
   nlopt::opt opt;
   try {
     opt = nlopt::opt(static_cast<nlopt::algorithm>(algorithm_), n);
-    opt.set_lower_bounds(box.lower);
-    opt.set_upper_bounds(box.upper);
-    opt.set_xtol_rel(options_.xtol_rel);
-    opt.set_ftol_rel(options_.ftol_rel);
-    opt.set_maxeval(maxeval);
-    // stopval is on NLopt's objective, ft only in the box form.
-    if (!equality && objective.budget().target_ft > 0) opt.set_stopval(objective.budget().target_ft);
-    if (options_.population > 0) opt.set_population(options_.population);
-    if (options_.initial_step > 0) {
-      std::vector<double> dx(n);
-      for (int j = 0; j < n; ++j) dx[j] = options_.initial_step * (box.upper[j] - box.lower[j]);
-      opt.set_initial_step(dx);
-    }
-    if (sub) {
-      nlopt::opt local(sub->algorithm, n);
-      local.set_xtol_rel(options_.local_xtol_rel);
-      local.set_ftol_rel(options_.local_ftol_rel);
-      local.set_maxeval(static_cast<int>(options_.local_maxeval));
-      opt.set_local_optimizer(local);
-    }
-    session.opt = &opt;
-    opt.set_min_objective(ObjectiveCallback, &session);
-    if (equality)
-      opt.add_equality_mconstraint(ConstraintCallback, &session, std::vector<double>(m_used, options_.constraint_tol));
+    Configure(opt, options_, sub, objective, equality,
+              MaxEvaluations(objective, algorithm_, equality, zero_objective), &session);
   } catch (const std::exception& e) {
     return {Status::kBackendError, name_ + ": NLopt setup failed: " + e.what(), nlopt::FAILURE, "FAILURE"};
   }
-
   // Thread-local in NLopt 2.7 (see the header): seeding here, on the solving thread, suffices.
   nlopt::srand(static_cast<unsigned long>(run.seed));
-  nlopt::result code = nlopt::FAILURE;
-  Status status = Status::kBackendError;
-  std::string message;
-  double f = kFailure;
-  try {
-    code = opt.optimize(x, f);
-    status = StatusOf(code, &message);
-  } catch (const nlopt::roundoff_limited&) {
-    code = nlopt::ROUNDOFF_LIMITED;
-    status = Status::kStalled;
-    message = "NLopt: roundoff limited further progress";
-  } catch (const nlopt::forced_stop&) {
-    code = nlopt::FORCED_STOP;
-    // Our callbacks force the stop only when the Objective says so; the run contract names the reason.
-    status = objective.Stop() ? Status::kBudgetExhausted : Status::kBackendError;
-    message = objective.Stop() ? ToString(objective.stop_reason()) : "NLopt: forced stop";
-  } catch (const std::invalid_argument& e) {
-    code = nlopt::INVALID_ARGS;
-    status = Status::kBackendError;
-    message = std::string("NLopt: invalid argument: ") + e.what();
-  } catch (const std::bad_alloc&) {
-    code = nlopt::OUT_OF_MEMORY;
-    message = "NLopt: out of memory";
-  } catch (const std::exception& e) {
-    code = opt.last_optimize_result();
-    message = std::string("NLopt: ") + e.what();
-  }
-  // Once force-stopped, a subsolver may end with FAILURE rather than FORCED_STOP (seen with
-  // AUGLAG around L-BFGS), and AUGLAG passes that on. The stop was ours: say so.
-  if (session.forced && code != nlopt::FORCED_STOP && objective.Stop() && status == Status::kBackendError) {
-    status = Status::kBudgetExhausted;
-    message = std::string(ToString(objective.stop_reason())) + " (NLopt then returned " +
-              nlopt_result_to_string(static_cast<nlopt_result>(code)) + ")";
-  }
-  if (objective.has_best() && objective.best_ft() >= kFailure && status != Status::kBackendError) {
-    status = Status::kNumericalFailure;
-    message = "every evaluation failed";
-  }
-  if (!dropped.empty()) message += (message.empty() ? "" : "; ") + std::string("dependent constraints dropped: ") + dropped;
-  if (!note.empty()) message += "; " + note;
-  return {status, message, static_cast<int>(code), nlopt_result_to_string(static_cast<nlopt_result>(code))};
+  Ending e = Optimize(opt, x, session, objective);
+  if (!dropped.empty()) e.message += (e.message.empty() ? "" : "; ") + std::string("dependent constraints dropped: ") + dropped;
+  if (!note.empty()) e.message += "; " + note;
+  return {e.status, e.message, static_cast<int>(e.code), nlopt_result_to_string(static_cast<nlopt_result>(e.code))};
 }
 
 void RegisterNlopt() {

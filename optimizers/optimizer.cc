@@ -36,6 +36,7 @@ void EnsureBuiltins() {
     RegisterIpopt();
     RegisterMeta();
     RegisterNlopt();
+    RegisterPortfolio();
   });
 }
 

@@ -5,43 +5,10 @@
 #include <random>
 
 #include "optimizers/backends.h"
+#include "optimizers/inner.h"
 
 namespace pendubench {
 namespace {
-
-// Splits "role.key=value" entries off for an inner optimizer; the rest stay for the meta's own table.
-OptionMap TakePrefixed(OptionMap* values, const std::string& role) {
-  OptionMap inner;
-  const std::string prefix = role + ".";
-  for (auto it = values->begin(); it != values->end();) {
-    if (it->first.size() > prefix.size() && it->first.compare(0, prefix.size(), prefix) == 0) {
-      inner[it->first.substr(prefix.size())] = it->second;
-      it = values->erase(it);
-    } else {
-      ++it;
-    }
-  }
-  return inner;
-}
-
-// Creates the inner optimizer of a role, with errors that say which role and option.
-std::unique_ptr<Optimizer> MakeInner(const std::string& who, const std::string& role, const std::string& name,
-                                     const OptionMap& options, bool must_be_local) {
-  const OptimizerInfo* info = nullptr;
-  try {
-    info = &FindOptimizer(name);
-  } catch (const OptionError& e) {
-    throw OptionError(who + ": option '" + role + "': " + e.what());
-  }
-  Require(info->family != "meta", who, role, "must name a backend, not another meta-optimizer ('" + name + "')");
-  if (must_be_local)
-    Require(info->local, who, role, "must name a local method (one that starts from a point); '" + name + "' is not");
-  try {
-    return MakeOptimizer(name, options);
-  } catch (const OptionError& e) {
-    throw OptionError(who + ": options '" + role + ".*' for " + name + ": " + e.what());
-  }
-}
 
 bool HasStoppingBudget(const Budget& b) { return b.max_cost > 0 || b.max_wall_s > 0; }
 
@@ -74,7 +41,6 @@ void Restarts::CheckSetup(const Problem& problem, const Budget& budget) const {
 }
 
 SearchOutcome Restarts::Search(Objective& objective, const RunContext& run) const {
-  const int n = objective.dimension();
   const Bounds box = objective.bounds();
   std::mt19937_64 rng(run.seed);
   long runs = 0;
@@ -88,9 +54,7 @@ SearchOutcome Restarts::Search(Objective& objective, const RunContext& run) cons
     RunContext inner;
     inner.seed = rng();
     inner.verify = false;
-    std::vector<double> x(n);
-    for (int j = 0; j < n; ++j) x[j] = box.lower[j] + Uniform01(rng()) * (box.upper[j] - box.lower[j]);
-    inner.start = x;
+    inner.start = UniformPoint(rng, box);
     const long cost_before = objective.cost();
     last = local_->Run(objective, inner);
     ++runs;
@@ -140,7 +104,6 @@ void Hybrid::CheckSetup(const Problem& problem, const Budget& budget) const {
 }
 
 SearchOutcome Hybrid::Search(Objective& objective, const RunContext& run) const {
-  const int n = objective.dimension();
   const Bounds box = objective.bounds();
   std::mt19937_64 rng(run.seed);
   RunContext global_run;
@@ -167,9 +130,7 @@ SearchOutcome Hybrid::Search(Objective& objective, const RunContext& run) const 
     RunContext again;
     again.seed = rng();
     again.verify = false;
-    std::vector<double> x(n);
-    for (int j = 0; j < n; ++j) x[j] = box.lower[j] + Uniform01(rng()) * (box.upper[j] - box.lower[j]);
-    again.start = x;
+    again.start = UniformPoint(rng, box);
     const long cost_before = objective.cost();
     local = local_->Run(objective, again);
     ++restarts;

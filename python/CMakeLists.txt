@@ -2,22 +2,11 @@
 # extension (python/*.cc), assembled in build/python so that PYTHONPATH=build/python imports it.
 # `cmake --install` puts the package into PENDUBENCH_PYTHON_INSTALL_DIR under the prefix.
 
-# The extension is a shared object, so it links position-independent copies of the three libraries
-# (the CLI and the benchmarks keep theirs: -fPIC costs nothing there, but changes their code).
-add_library(pendubench_pic STATIC ${CORE_SOURCES} ${OPTIMIZER_SOURCES} ${EXPERIMENT_SOURCES})
-set_target_properties(pendubench_pic PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_include_directories(pendubench_pic PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_definitions(pendubench_pic
-  PUBLIC $<TARGET_PROPERTY:pendubench_core,INTERFACE_COMPILE_DEFINITIONS>
-  PRIVATE $<TARGET_PROPERTY:pendubench_experiments,COMPILE_DEFINITIONS>)
-target_link_libraries(pendubench_pic
-  PUBLIC Eigen3::Eigen Ceres::ceres tomlplusplus::tomlplusplus Threads::Threads nlohmann_json::nlohmann_json
-         pendubench::cli11
-  PRIVATE pendubench::sundials Pagmo::pagmo pendubench::nlopt pendubench::ipopt pendubench_warnings)
-
+# The extension is a shared object linking the project's own libraries, which are built
+# position-independent for that (top-level CMakeLists.txt): one compile of every source, not two.
 set(PENDUBENCH_PYTHON_DIR ${CMAKE_BINARY_DIR}/python/pendubench)
 pybind11_add_module(_pendubench MODULE module.cc objective.cc suite_runner.cc)
-target_link_libraries(_pendubench PRIVATE pendubench_pic pendubench_warnings)
+target_link_libraries(_pendubench PRIVATE pendubench_experiments pendubench_warnings)
 set_target_properties(_pendubench PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PENDUBENCH_PYTHON_DIR})
 
 # The pure-Python files next to the extension, refreshed on every build.

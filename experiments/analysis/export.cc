@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/format.h"
 #include "experiments/cli/build_info.h"
 #include "experiments/io/files.h"
 #include "experiments/suite/runner.h"
@@ -113,7 +114,7 @@ ExportOutcome ExportIoh(const std::string& dir_text, const std::string& out_text
         for (const Run& r : list) {
           const auto& row = *r.row;
           text += "evaluations raw_y\n";
-          for (const auto& [cost, ft] : r.trace) text += std::to_string(cost) + " " + ExactText(ft) + "\n";
+          for (const auto& [cost, ft] : r.trace) text += std::to_string(cost) + " " + FormatNumber(ft) + "\n";
           // The best point was found at the first trace point with the final ft.
           const double best_ft = r.trace.back().second;
           long best_evals = r.trace.back().first;

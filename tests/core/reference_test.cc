@@ -531,6 +531,7 @@ TEST(ChainReference, EnergyWorkMomentumAndPassiveJointsForEveryPattern) {
     if (c.chain->links == 3) CheckChainPhysics<3>(c);
     else CheckChainPhysics<4>(c);
   }
+}
 
 TEST(Reference, AnyTorqueWithBreaksMatchesTheHarmonics) {
   // The same Fourier torque given as a function, with and without restarts inside (0, tf): the

@@ -1,0 +1,146 @@
+#include "optimizers/portfolio.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <sstream>
+
+#include "core/format.h"
+#include "optimizers/backends.h"
+#include "optimizers/inner.h"
+
+namespace pendubench {
+namespace {
+
+std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+// The radical inverse of k in base b: the k-th Halton coordinate.
+double RadicalInverse(long k, int b) {
+  double x = 0, f = 1.0 / b;
+  for (; k > 0; k /= b, f /= b) x += f * static_cast<double>(k % b);
+  return x;
+}
+
+std::vector<int> FirstPrimes(size_t count) {
+  std::vector<int> primes;
+  for (int c = 2; primes.size() < count; ++c)
+    if (std::none_of(primes.begin(), primes.end(), [c](int p) { return c % p == 0; })) primes.push_back(c);
+  return primes;
+}
+
+}  // namespace
+
+const OptionFields<PortfolioOptions>& PortfolioOptions::Fields() {
+  using O = PortfolioOptions;
+  static const auto* fields = [] {
+    auto* f = new OptionFields<O>;
+    f->Add("methods", &O::methods, "registered local methods cycled through, comma-separated, cheapest first")
+        .Add("attempt_cost", &O::attempt_cost, "rollout cost one local solve may spend before the next start")
+        .Add("amplitude_floor", &O::amplitude_floor,
+             "starts keep every amplitude at least this fraction of its bound from zero (0: anywhere)")
+        .Add("starts", &O::starts, "the start sequence: Halton with a seeded rotation, or seeded uniform",
+             {"halton", "uniform"});
+    return f;
+  }();
+  return *fields;
+}
+
+void PortfolioOptions::Validate() const {
+  Require(!SplitList(methods).empty(), "portfolio", "methods", "must name at least one registered local method");
+  Require(attempt_cost >= 10, "portfolio", "attempt_cost", "must be >= 10");
+  Require(amplitude_floor >= 0 && amplitude_floor < 1, "portfolio", "amplitude_floor", "must be in [0, 1)");
+}
+
+Portfolio::Portfolio(PortfolioOptions options) : options_(std::move(options)) {
+  options_.Validate();
+  names_ = SplitList(options_.methods);
+  for (const std::string& name : names_) methods_.push_back(MakeInner("portfolio", "methods", name, {}, true));
+}
+
+void Portfolio::CheckSetup(const Problem& problem, const Budget& budget) const {
+  Require(budget.max_cost > 0 || budget.max_wall_s > 0, "portfolio", "attempt_cost",
+          "needs a cost or wall budget (nothing else ends the attempts)");
+  for (const auto& m : methods_) m->CheckSetup(problem, budget);
+}
+
+long Portfolio::MaxBatchCost(int dimension) const {
+  long most = 0;
+  for (const auto& m : methods_) most = std::max(most, m->MaxBatchCost(dimension));
+  return most;
+}
+
+std::vector<double> Portfolio::Start(const Problem& problem, uint64_t seed, long k) const {
+  const Bounds box = problem.bounds();
+  const std::vector<std::string> names = problem.parameter_names();
+  const size_t n = box.lower.size();
+  std::mt19937_64 rng(HashStrings({"portfolio", std::to_string(seed)}));
+  std::vector<double> u(n);
+  for (double& v : u) v = Uniform01(rng());  // the seeded rotation
+  if (options_.starts == "uniform") {
+    std::mt19937_64 draw(HashStrings({"portfolio", std::to_string(seed), std::to_string(k)}));
+    for (double& v : u) v = Uniform01(draw());
+  } else {
+    const std::vector<int> primes = FirstPrimes(n);
+    for (size_t j = 0; j < n; ++j) u[j] = std::fmod(u[j] + RadicalInverse(k + 1, primes[j]), 1.0);
+  }
+  std::vector<double> x(n);
+  for (size_t j = 0; j < n; ++j) {
+    const double lo = box.lower[j], hi = box.upper[j];
+    const bool amplitude = !names[j].empty() && names[j][0] == 'A' && lo < 0 && hi > 0;
+    if (!amplitude || options_.amplitude_floor == 0) {
+      x[j] = lo + u[j] * (hi - lo);
+      continue;
+    }
+    // Lower half: negative, upper half: positive; magnitude in [floor, 1] of that side's bound.
+    const double side = u[j] < 0.5 ? lo : hi, t = std::fmod(2 * u[j], 1.0);
+    x[j] = side * (options_.amplitude_floor + (1 - options_.amplitude_floor) * t);
+  }
+  return x;
+}
+
+SearchOutcome Portfolio::Search(Objective& objective, const RunContext& run) const {
+  long attempts = 0;
+  std::vector<long> per_method(methods_.size(), 0);
+  Result last;
+  while (!objective.Stop()) {
+    const size_t m = static_cast<size_t>(attempts) % methods_.size();
+    RunContext inner;
+    inner.seed = HashStrings({"portfolio", std::to_string(run.seed), std::to_string(attempts)});
+    inner.verify = false;
+    inner.start = attempts == 0 ? *run.start : Start(objective.problem(), run.seed, attempts - 1);
+    const long cost_before = objective.cost();
+    objective.set_phase_cost_limit(cost_before + options_.attempt_cost);
+    last = methods_[m]->Run(objective, inner);
+    objective.set_phase_cost_limit(0);
+    ++attempts;
+    ++per_method[m];
+    if (objective.cost() == cost_before)
+      return {Status::kBackendError, names_[m] + " made no evaluation: " + last.message};
+  }
+  std::string message = std::to_string(attempts) + " attempts (";
+  for (size_t m = 0; m < methods_.size(); ++m)
+    message += (m ? ", " : "") + std::to_string(per_method[m]) + " " + names_[m];
+  message += "); last: " + last.message;
+  return {Status::kBudgetExhausted, message, static_cast<int>(attempts), last.backend_reason};
+}
+
+void RegisterPortfolio() {
+  OptimizerInfo info;
+  info.name = "portfolio";
+  info.description = "short constrained local solves from seeded space-filling starts, cycling methods, to eps0";
+  info.family = "meta";
+  info.uses_gradient = true;
+  info.uses_constraints = true;
+  info.local = true;
+  info.serial_only = true;  // its default methods include Ipopt (MUMPS: one solve at a time per process)
+  RegisterWithOptions<PortfolioOptions, Portfolio>(info);
+}
+
+}  // namespace pendubench

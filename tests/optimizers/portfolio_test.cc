@@ -1,0 +1,92 @@
+// portfolio: its start sequence, leaving the low-energy basin, and determinism. The conformance
+// suite covers it like every registered optimizer.
+#include "optimizers/portfolio.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "core/objective.h"
+#include "core/problem.h"
+#include "tests/core/test_cases.h"
+
+namespace pendubench {
+namespace {
+
+const SteeringProblem& CaseA() {
+  static const SteeringProblem problem(testing::LoadNamedCase("case_a"));
+  return problem;
+}
+
+TEST(Portfolio, StartsFillTheBoxAndKeepAmplitudesAwayFromZero) {
+  const Portfolio portfolio{PortfolioOptions{}};
+  const Bounds box = CaseA().bounds();
+  const std::vector<std::string> names = CaseA().parameter_names();
+  std::set<std::vector<double>> seen;
+  int low_w = 0, high_w = 0;
+  for (long k = 0; k < 64; ++k) {
+    const std::vector<double> x = portfolio.Start(CaseA(), 7, k);
+    ASSERT_EQ(x.size(), box.lower.size());
+    for (size_t j = 0; j < x.size(); ++j) {
+      EXPECT_GE(x[j], box.lower[j]) << names[j];
+      EXPECT_LE(x[j], box.upper[j]) << names[j];
+      if (names[j][0] == 'A') EXPECT_GE(std::abs(x[j]), 0.2 * 10 - 1e-12) << names[j] << " start " << k;
+    }
+    (x[0] < 6 ? low_w : high_w)++;
+    seen.insert(x);
+  }
+  EXPECT_EQ(seen.size(), 64u);
+  EXPECT_GE(low_w, 24);  // a Halton sequence halves the w range evenly (32 each)
+  EXPECT_GE(high_w, 24);
+  EXPECT_NE(portfolio.Start(CaseA(), 7, 0), portfolio.Start(CaseA(), 8, 0));  // the seed rotates it
+}
+
+// From a start in the low-energy basin (w on its lower bound, amplitudes near zero), where a local
+// method alone stops at a point that is not a solution, the portfolio moves on and reaches eps0.
+TEST(Portfolio, LeavesTheLowEnergyBasinOnCaseA) {
+  const Bounds box = CaseA().bounds();
+  std::vector<double> basin = box.lower;
+  for (size_t j = 1; j <= 4; ++j) basin[j] = 0.01 * j;
+  for (size_t j = 5; j < basin.size(); ++j) basin[j] = 1.0;
+  RunContext run;
+  run.start = basin;
+  {
+    Objective alone(CaseA(), Budget{3000, 0, CaseA().eps0()});
+    const Result r = MakeOptimizer("nlopt.ld_slsqp.eq", {})->Run(alone, run);
+    ASSERT_FALSE(r.success) << "the basin start is not a basin for this method: " << r.BriefReport();
+  }
+  Objective objective(CaseA(), Budget{8000, 0, CaseA().eps0()});
+  const Result r = MakeOptimizer("portfolio", {})->Run(objective, run);
+  EXPECT_TRUE(r.success) << r.BriefReport();
+  EXPECT_EQ(r.status, Status::kTargetReached) << r.message;
+  EXPECT_LE(r.cost, 8000);
+}
+
+TEST(Portfolio, SameSeedSameRunOnOneAndTwoThreads) {
+  auto solve = [](ThreadPool* pool) {
+    Objective objective(CaseA(), Budget{4000, 0, CaseA().eps0()}, pool);
+    RunContext run;
+    run.seed = 11;
+    return MakeOptimizer("portfolio", {})->Run(objective, run);
+  };
+  const Result a = solve(nullptr);
+  ThreadPool pool(2);
+  const Result b = solve(&pool);
+  EXPECT_EQ(a.theta, b.theta);
+  EXPECT_EQ(a.cost, b.cost);
+  EXPECT_EQ(a.status, b.status);
+  EXPECT_EQ(a.message, b.message);
+}
+
+TEST(Portfolio, RefusesBadOptions) {
+  EXPECT_THROW(MakeOptimizer("portfolio", {{"methods", "pso"}}), OptionError);        // takes no start
+  EXPECT_THROW(MakeOptimizer("portfolio", {{"methods", "portfolio"}}), OptionError);  // a meta
+  EXPECT_THROW(MakeOptimizer("portfolio", {{"amplitude_floor", "1"}}), OptionError);
+  EXPECT_THROW(MakeOptimizer("portfolio", {{"attempt_cost", "0"}}), OptionError);
+  Objective unbounded(CaseA(), Budget{0, 0, CaseA().eps0()});
+  EXPECT_THROW(MakeOptimizer("portfolio", {})->Run(unbounded, RunContext{}), OptionError);
+}
+
+}  // namespace
+}  // namespace pendubench
