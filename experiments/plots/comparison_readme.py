@@ -10,6 +10,12 @@ import tomllib
 from pathlib import Path
 
 
+# The scipy adapters in results/comparison/scipy. scipy.shgo (also shipped, pendubench.suite --scipy)
+# is left out for its cost: one Case A run at this budget took 34 s (14 s CPU) on the loaded
+# development machine, most of it in shgo's own Python.
+SCIPY_COMMITTED = ["differential_evolution", "dual_annealing", "direct", "least_squares", "slsqp", "trust_constr"]
+
+
 def load(folder):
     rows = list(csv.DictReader(open(folder / "summary.csv")))
     return {(r["group"], r["label"]): r for r in rows}, [r["label"] for r in rows if r["group"] == rows[0]["group"]]
@@ -66,7 +72,8 @@ def main(root):
         "    build/pendubench run experiments/suites/comparison.toml --jobs 2 --out results/comparison/all",
         "    build/pendubench report results/comparison/all",
         "    PYTHONPATH=build/python /usr/bin/python3 -m pendubench.suite experiments/suites/comparison_cases.toml \\",
-        "        --scipy --jobs 2 --out results/comparison/scipy",
+        *[f"        --optimizer scipy.{f}=pendubench.scipy_optimizers:{f} \\" for f in SCIPY_COMMITTED],
+        "        --jobs 2 --out results/comparison/scipy",
         "    build/pendubench merge results/comparison/cases results/comparison/scipy --out results/comparison/cases_scipy",
         "    build/pendubench report results/comparison/cases_scipy",
         "    /usr/bin/python3 experiments/plots/comparison_readme.py results/comparison",
@@ -79,7 +86,8 @@ def main(root):
         out += [
             f"`scipy/`: the scipy.optimize adapters (python/pendubench/scipy_optimizers.py) on the same suite file, "
             f"budget and seed rule: {ms['runs']['completed']} runs in {ms['sweep_wall_s']:.0f} s; `cases_scipy/` merges them "
-            "with `cases/` (the table's Case A and B columns).",
+            "with `cases/` (the table's Case A and B columns). scipy.shgo is shipped but left out here for its "
+            "cost: one Case A run at this budget took 34 s (14 s CPU), most of it in shgo's own Python.",
         ]
     out += [
         "Each folder has runs.csv, trace.csv, manifest.json, summary.{csv,md,tex} (with Wilson intervals,",
