@@ -43,7 +43,7 @@ def sequence(objective, context):
 
 def start_recorder(objective, context):
     objective.fitness(context.start)
-    return {"message": "start " + ",".join(repr(float(v)) for v in context.start)}
+    return {"status": "stalled", "message": "start " + ",".join(repr(float(v)) for v in context.start)}
 
 
 start_recorder.takes_start = True
