@@ -1,8 +1,7 @@
 // Direct collocation of the free-control rest-to-rest problem: the torque is any function of time
-// (within |u| <= umax), not a Fourier series. Hermite-Simpson in its compressed form (Betts,
-// "Practical Methods for Optimal Control", sec. 4.6; Drake's DirectCollocation): states and torque
-// at the N + 1 knots, the torque also at the N interval midpoints, one defect per state component
-// and interval. The optimum is a lower bound for every Fourier solution of the same case.
+// (within |u| <= umax), not a Fourier series. Hermite-Simpson in its compressed form (as in Drake's
+// DirectCollocation and PSOPT): states and torque at the N + 1 knots, the torque also at the N
+// interval midpoints, one defect per state component and interval. The optimum is a lower bound for every Fourier solution of the same case.
 //
 // Solver independent: it states the NLP (variables, bounds, objective, defects and their sparse
 // Jacobian by forward-mode ceres::Jet); optimizers/collocation_ipopt.h solves it with Ipopt.

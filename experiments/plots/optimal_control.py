@@ -12,7 +12,7 @@ and for Case A (c) the best Fourier effort at tf = 2 pi / 4.57 s as D goes 1..8 
 ipopt.shooting with the effort objective from --starts seeded uniform points of the box).
 
 Usage: /usr/bin/python3 experiments/plots/optimal_control.py [--binary build/pendubench]
-       [--out results/optimal_control] [--jobs 2] [--per-case 5] [--per-target 3] [--knots 200]
+       [--out results/optimal_control] [--jobs 2] [--per-case 5] [--per-target 3] [--targets 20] [--knots 200]
        [--time-knots 400] [--starts 6]
 Writes fourier_vs_free.csv, effort_vs_harmonics.csv, summary.{csv,md,tex}, figures/*.png and README.md.
 """
@@ -52,8 +52,10 @@ def solution_toml(row, d):
     return f'case = "{row["case"]}"\noptimizer = "{row["optimizer"]}"\n# seed {int(row["seed"])}\n\n[theta]\n{body}\n'
 
 
-def select(runs_csv, per_instance, groups):
+def select(runs_csv, per_instance, groups, max_instances=None):
     d = pd.read_csv(runs_csv)
+    if max_instances is not None:
+        d = d[d.instance <= max_instances]  # generated instances are numbered from 1
     s = d[(d.success == 1) & d.group.isin(groups)].copy()
     # Distinct solutions: the same tf and effort to 4 digits is the same local solution.
     s["key"] = s.tf_s.round(4).astype(str) + "/" + s.effort.round(4).astype(str)
@@ -150,11 +152,13 @@ def summarise(rows):
             "time_ratio_q1": okt.time_ratio.quantile(0.25) if len(okt) else math.nan,
             "time_ratio_q3": okt.time_ratio.quantile(0.75) if len(okt) else math.nan,
             "time_ratio_min": okt.time_ratio.min() if len(okt) else math.nan,
+            # The interpolant's peak (fine grid) over the bound imposed at knots and midpoints.
+            "time_peak_over_bound_median": (okt.time_peak_nm / okt.fourier_peak_nm).median() if len(okt) else math.nan,
         })
     return pd.DataFrame(out)
 
 
-def figures(out, binary, knots, time_knots, rows, sweep, tmp):
+def figures(out, binary, knots, time_knots, rows, sweep, free, tmp):
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -195,7 +199,6 @@ def figures(out, binary, knots, time_knots, rows, sweep, tmp):
         made.append("figures/torque_profiles.png")
     if len(sweep):
         best = sweep[sweep.success].groupby("harmonics").effort.min()
-        free = run(binary, [CASE_FILES["case_a"], "--objective", "effort", "--tf", exact(TF_SWEEP_S), "--knots", str(knots)])
         fig, ax = plt.subplots(figsize=(6, 4))
         ax.plot(best.index, best.values, "o-", label="best verified Fourier solution")
         ax.axhline(free["objective_value"], color="k", ls="--", label="free control (collocation)")
@@ -218,24 +221,34 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--per-case", type=int, default=5, help="distinct solutions of Cases A and B each")
     ap.add_argument("--per-target", type=int, default=3, help="distinct solutions of each random target")
+    ap.add_argument("--targets", type=int, default=20, help="the first TARGETS random targets (targets#1..)")
     ap.add_argument("--knots", type=int, default=200, help="intervals for the effort optima")
     ap.add_argument("--time-knots", type=int, default=400,
                     help="intervals for the time optima (bang-bang: the switches inside intervals need a finer mesh)")
     ap.add_argument("--starts", type=int, default=6)
+    ap.add_argument("--tables-only", action="store_true",
+                    help="rewrite the summaries and README.md from the committed CSV and JSON files")
     a = ap.parse_args()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     picked = pd.concat([select("results/comparison/cases/runs.csv", a.per_case, ["case_a", "case_b"]),
-                        select("results/comparison/all/runs.csv", a.per_target, ["targets"])])
-    with tempfile.TemporaryDirectory() as tmp, concurrent.futures.ThreadPoolExecutor(a.jobs) as pool:
-        rows = list(pool.map(lambda r: study_row(a.binary, a.knots, a.time_knots, r, tmp), [r for _, r in picked.iterrows()]))
-        rows = pd.DataFrame(rows)
-        rows.to_csv(out / "fourier_vs_free.csv", index=False, float_format="%.17g")
-        jobs = [(d, s) for d in range(1, 9) for s in range(a.starts)]
-        sweep = pd.DataFrame(list(pool.map(lambda js: sweep_row(a.binary, js[0], js[1], tmp), jobs)))
-        sweep.to_csv(out / "effort_vs_harmonics.csv", index=False, float_format="%.17g")
-        free_sweep = run(a.binary, [CASE_FILES["case_a"], "--objective", "effort", "--tf", exact(TF_SWEEP_S), "--knots", str(a.knots)])
-        made = figures(out, a.binary, a.knots, a.time_knots, rows, sweep, tmp)
+                        select("results/comparison/all/runs.csv", a.per_target, ["targets"], a.targets)])
+    if a.tables_only:  # the committed CSVs and JSON, no solves
+        rows = pd.read_csv(out / "fourier_vs_free.csv")
+        sweep = pd.read_csv(out / "effort_vs_harmonics.csv")
+        free_sweep = json.load(open(out / "free_case_a.json"))
+        made = sorted(str(p.relative_to(out)) for p in (out / "figures").glob("*.png"))
+    else:
+        with tempfile.TemporaryDirectory() as tmp, concurrent.futures.ThreadPoolExecutor(a.jobs) as pool:
+            rows = list(pool.map(lambda r: study_row(a.binary, a.knots, a.time_knots, r, tmp), [r for _, r in picked.iterrows()]))
+            rows = pd.DataFrame(rows)
+            rows.to_csv(out / "fourier_vs_free.csv", index=False, float_format="%.17g")
+            jobs = [(d, s) for d in range(1, 9) for s in range(a.starts)]
+            sweep = pd.DataFrame(list(pool.map(lambda js: sweep_row(a.binary, js[0], js[1], tmp), jobs)))
+            sweep.to_csv(out / "effort_vs_harmonics.csv", index=False, float_format="%.17g")
+            free_sweep = run(a.binary, [CASE_FILES["case_a"], "--objective", "effort", "--tf", exact(TF_SWEEP_S), "--knots", str(a.knots)])
+            (out / "free_case_a.json").write_text(json.dumps(free_sweep, indent=2) + "\n")
+            made = figures(out, a.binary, a.knots, a.time_knots, rows, sweep, free_sweep, tmp)
     summary = summarise(rows)
     summary.to_csv(out / "summary.csv", index=False, float_format="%.17g")
     (out / "summary.md").write_text(markdown(summary))
@@ -258,22 +271,36 @@ def write_readme(out, a, summary, per_d, free_sweep, rows, made):
         "The paper's torque is one period of a Fourier series. With the torque free (any function of time,",
         "`pendubench optimal`: Hermite-Simpson collocation on Ipopt, the torque's interpolant re-simulated by",
         "CVODES), the same rest-to-rest problem has a minimum effort at a given tf and a minimum tf at a given",
-        "torque bound: lower bounds for every Fourier solution. Regenerate with:",
+        "torque bound: lower bounds for every Fourier solution. Regenerate with (add `--tables-only` to",
+        "rewrite the tables and this file from the committed CSV and JSON without solving):",
         "",
-        f"    /usr/bin/python3 experiments/plots/optimal_control.py --jobs {a.jobs} --per-case {a.per_case} --per-target {a.per_target} --knots {a.knots} --time-knots {a.time_knots} --starts {a.starts}",
+        f"    /usr/bin/python3 experiments/plots/optimal_control.py --jobs {a.jobs} --per-case {a.per_case} --per-target {a.per_target} --targets {a.targets} --knots {a.knots} --time-knots {a.time_knots} --starts {a.starts}",
         "",
         "Inputs: the verified (ft <= 1e-10 by CVODES) Fourier solutions (D = 4, phi1 = 0) of",
-        "`results/comparison/cases/runs.csv` (Cases A and B) and `results/comparison/all/runs.csv` (20 random",
-        f"tip targets), the first {a.per_case} distinct solutions of Cases A and B each and {a.per_target} of each target, in run",
-        f"order: {int(al.solutions)} solutions. For each,",
+        "`results/comparison/cases/runs.csv` (Cases A and B) and `results/comparison/all/runs.csv` (the random",
+        f"tip targets), the first {a.per_case} distinct solutions of Cases A and B each and {a.per_target} of each of the first {a.targets} targets, in run",
+        f"order: {int(al.solutions)} solutions (a sample: the 2-core machine's budget). For each,",
         f"warm-started from it, at N = {a.knots} intervals (effort) and N = {a.time_knots} (time: its bang-bang switches",
         "fall inside intervals, so the interpolated torque needs the finer mesh to verify), each with a 2N mesh check:",
         "",
-        "- effort ratio = the Fourier solution's effort / the minimum effort at its tf (>= 1 by construction);",
-        "- time ratio = its tf / the minimum tf with |u| bounded by its peak |u| (>= 1 by construction).",
+        "- effort ratio = the Fourier solution's effort / the minimum effort at its tf;",
+        "- time ratio = its tf / the minimum tf with |u| bounded by its peak |u| at the knots and midpoints.",
         "",
-        "A free optimum counts only if Ipopt converged, its torque re-simulated by CVODES reaches ft <= 1e-10",
-        "and the N and 2N optima agree to 1%.",
+        "Both free optima are local ones, found from the Fourier solution (a feasible point): a better free",
+        "optimum elsewhere would only raise the ratios. A free optimum counts only if Ipopt converged, its",
+        "torque re-simulated by CVODES reaches ft <= 1e-10 and the N and 2N optima agree to 1%.",
+        "",
+        "Caveat on time: the minimum-time torque is bang-bang with a singular arc, and on that arc the",
+        "collocated torque chatters from node to node (`figures/torque_profiles.png`), the usual sign of a",
+        "singular arc in direct collocation. The bound holds at the knots and midpoints only: inside the",
+        "chattering intervals the quadratic interpolant overshoots it (median peak of the interpolant /",
+        f"bound: {al.time_peak_over_bound_median:.3g}, column `time_peak_nm` of `fourier_vs_free.csv`), and the CVODES check re-simulates",
+        "that interpolant. The N and 2N minimum times differ by at most",
+        f"{rows.time_mesh_difference.max():.2g} (relative), so the time ratios are mesh-converged, but they are measured against a",
+        "torque that is not strictly within the bound between nodes; the arc itself is not resolved.",
+        "",
+        "Effort against D below: w fixed, few starts per D and a local method, so the best effort need not",
+        "fall with D; every point is a verified Fourier solution above the free-control line.",
         "",
         "## Headline (from `summary.csv`)",
         "",
