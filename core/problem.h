@@ -8,11 +8,14 @@
 #pragma once
 
 #include <limits>
+#include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "core/case.h"
+#include "core/chain_problem.h"
 #include "core/fourier.h"
 #include "core/model.h"
 #include "core/problem_interface.h"
@@ -21,20 +24,27 @@
 
 namespace pendubench {
 
+// The two-link Pendubot is computed here; a case with an n-link chain (Case::chain) is delegated to
+// ChainSteering (core/chain_problem.h) behind the same methods, with 2 n residuals and constraints.
+// The two-link-only methods (model, Terminal, segments, Trajectory) throw std::logic_error on a chain,
+// and a chain offers no segments capability (yet).
 class SteeringProblem final : public Problem, private ShootingSegments {
  public:
-  static constexpr int kNumResiduals = 4;    // (sqrt(b1) dq1, sqrt(b2) dq2, R^T q'/sqrt 2)
-  static constexpr int kNumConstraints = 4;  // (q1 - q1d, q2 - q2d, q1', q2') at tf
+  static constexpr int kNumResiduals = 4;    // two links: (sqrt(b1) dq1, sqrt(b2) dq2, R^T q'/sqrt 2)
+  static constexpr int kNumConstraints = 4;  // two links: (q1 - q1d, q2 - q2d, q1', q2') at tf
 
   explicit SteeringProblem(Case c);
 
   const Case& problem_case() const { return case_; }
-  const PendubotModel& model() const { return model_; }
+  int links() const { return case_.links(); }
+  // The chain behind an n-link case, null for the two-link Pendubot.
+  const ChainSteering* chain() const { return chain_.get(); }
+  const PendubotModel& model() const;
   const ControllerLayout& layout() const { return case_.layout; }
   int num_parameters() const override { return case_.layout.num_free(); }
   Bounds bounds() const override { return case_.layout.bounds(); }
-  int num_residuals() const override { return kNumResiduals; }
-  int num_constraints() const override { return kNumConstraints; }
+  int num_residuals() const override { return chain_ ? chain_->num_residuals() : kNumResiduals; }
+  int num_constraints() const override { return chain_ ? chain_->num_constraints() : kNumConstraints; }
   double eps0() const override { return case_.eps0; }
   int steps() const override { return grid_.steps(); }
 
@@ -43,10 +53,11 @@ class SteeringProblem final : public Problem, private ShootingSegments {
   // for every theta (a zero-mean torque, eq. 11), and q2'(tf) = 0 with L(tf) = 0 gives q1'(tf) = 0
   // because M11 > 0. All four otherwise.
   std::vector<int> independent_constraints() const override;
-  const ShootingSegments* segments() const override { return this; }
+  const ShootingSegments* segments() const override { return chain_ ? nullptr : this; }
   bool has_effort_and_duration() const override { return true; }
   bool duration_is_free() const override { return layout().parameters()[0].free; }
-  // Integral of u^2 over one period: (tf / 2) sum A_i^2 = (pi / w) sum A_i^2. Duration: 2 pi / w.
+  // Integral of u^2 over one period: (tf / 2) sum A_i^2 = (pi / w) sum A_i^2, summed over the active
+  // joints' series. Duration: 2 pi / w.
   double Effort(std::span<const double> theta, std::span<double> gradient) const override;
   double Duration(std::span<const double> theta, std::span<double> gradient) const override;
 
@@ -100,10 +111,12 @@ class SteeringProblem final : public Problem, private ShootingSegments {
   void ResidualsFromState(const State<T>& x, T* r) const;
   TerminalReport ReportFrom(const State<double>& x, std::span<const double> theta, const char* integrator) const;
   bool CheckTheta(std::span<const double> theta) const;
+  void RequireTwoLink(const char* what) const;
   double FitnessFromConstraints(std::span<const double> c) const;
 
   Case case_;
-  PendubotModel model_;
+  std::shared_ptr<const ChainSteering> chain_;  // null: the two-link Pendubot below
+  std::optional<PendubotModel> model_;
   TimeGrid grid_;
   double sqrt_beta1_, sqrt_beta2_;
 };

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   pendubench::AddRunCommands(app);
   pendubench::AddPaperCommand(app);
   pendubench::AddOptimalCommand(app);
+  pendubench::AddExportCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

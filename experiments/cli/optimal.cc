@@ -92,6 +92,9 @@ void AddOptimalCommand(CLI::App& app) {
   cmd->add_flag("--ipopt-output", args->print, "show Ipopt's iteration log");
   cmd->callback([args] {
     const Case c = LoadOptimalCase(args->case_file, args->instance);
+    if (c.chain)
+      throw std::invalid_argument(c.source + ": model: optimal transcribes the two-link Pendubot only; this case is an " +
+                                  std::to_string(c.links()) + "-link chain");
     std::optional<Harmonics<double>> fourier;
     if (!args->start_from.empty())
       fourier = c.layout.Expand(ReadSolutionTheta(args->start_from, c.layout).data());

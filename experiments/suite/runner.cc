@@ -195,6 +195,26 @@ struct RunRows {
   bool success = false, error = false;
 };
 
+// The columns an n-link suite adds after phi1..phiD: err_qJ and dqJ for joints 3..n of the widest
+// chain, then every parameter name of the multi-series layouts (A1_1, phi3_2, ...), first seen first.
+// Empty for two-link suites, whose runs.csv stays as it was.
+std::vector<std::string> ChainColumns(const Suite& suite) {
+  int links = 2;
+  std::vector<std::string> names;
+  for (const SuiteInstance& s : suite.instances) {
+    const Case& c = s.problem_case;
+    links = std::max(links, c.links());
+    if (c.layout.num_series() > 1)
+      for (const ParameterSpec& p : c.layout.parameters())
+        if (p.name != "w" && std::find(names.begin(), names.end(), p.name) == names.end()) names.push_back(p.name);
+  }
+  std::vector<std::string> cols;
+  for (int j = 3; j <= links; ++j) cols.push_back("err_q" + std::to_string(j));
+  for (int j = 3; j <= links; ++j) cols.push_back("dq" + std::to_string(j));
+  cols.insert(cols.end(), names.begin(), names.end());
+  return cols;
+}
+
 RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
   const SuiteInstance& inst = suite.instances[spec.instance];
   const OptimizerVariant& var = suite.variants[spec.variant];
@@ -231,8 +251,23 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
     const int d = c.layout.harmonics();
     auto at = [&](int j) { return have ? FormatNumber(full[j]) : std::string(); };
     values.push_back(at(0));
-    for (int i = 0; i < max_harmonics; ++i) values.push_back(i < d ? at(1 + i) : "");
-    for (int i = 0; i < max_harmonics; ++i) values.push_back(i < d ? at(1 + d + i) : "");
+    const bool one_series = c.layout.num_series() == 1;  // else the named columns below
+    for (int i = 0; i < max_harmonics; ++i) values.push_back(one_series && i < d ? at(1 + i) : "");
+    for (int i = 0; i < max_harmonics; ++i) values.push_back(one_series && i < d ? at(1 + d + i) : "");
+    for (const std::string& col : ChainColumns(suite)) {
+      std::string cell;
+      const bool joint_err = col.rfind("err_q", 0) == 0, joint_dq = col.rfind("dq", 0) == 0;
+      if (have && (joint_err || joint_dq)) {
+        const size_t j = std::stoul(col.substr(joint_err ? 5 : 2)) - 1;
+        const std::vector<double>& v_j = joint_err ? v.err_q : v.dq;
+        if (j < v_j.size()) cell = ExactText(v_j[j]);
+      } else if (have && !one_series) {
+        const auto& ps = c.layout.parameters();
+        for (size_t k = 0; k < ps.size(); ++k)
+          if (ps[k].name == col) cell = at(static_cast<int>(k));
+      }
+      values.push_back(cell);
+    }
     values.insert(values.end(), {std::to_string(r.rollouts), std::to_string(r.derivative_rollouts),
                                  std::to_string(r.cost), have ? FormatNumber(v.peak_torque_nm) : "",
                                  have ? FormatNumber(v.effort) : "", std::to_string(r.backend_code)});
@@ -243,7 +278,7 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
   } catch (const std::exception& e) {  // the sweep goes on; the row says what happened
     status = "backend_error";
     message = std::string("exception: ") + e.what();
-    values.assign(8 + 1 + 2 * max_harmonics + 6, "");
+    values.assign(8 + 1 + 2 * max_harmonics + ChainColumns(suite).size() + 6, "");
     values[0] = "0";
     out.trace_rows.clear();
   }
@@ -261,6 +296,13 @@ int MaxHarmonics(const Suite& suite) {
   int d = 1;
   for (const SuiteInstance& s : suite.instances) d = std::max(d, s.problem_case.layout.harmonics());
   return d;
+}
+
+nlohmann::json VariantsJson(const Suite& suite) {
+  nlohmann::json variants = nlohmann::json::array();
+  for (const OptimizerVariant& v : suite.variants)
+    variants.push_back({{"label", v.label}, {"optimizer", v.optimizer}, {"options", v.options}});
+  return variants;
 }
 
 nlohmann::json Manifest(const Suite& suite, const RunnerOptions& o, const std::string& start, int total_runs) {
@@ -288,9 +330,8 @@ nlohmann::json Manifest(const Suite& suite, const RunnerOptions& o, const std::s
   m["bootstrap"] = suite.bootstrap;
   m["repetitions"] = suite.repetitions;
   m["instances"] = suite.instances.size();
-  m["variants"] = nlohmann::json::array();
-  for (const OptimizerVariant& v : suite.variants)
-    m["variants"].push_back({{"label", v.label}, {"optimizer", v.optimizer}, {"options", v.options}});
+  m["variants"] = VariantsJson(suite);
+  if (!o.labels.empty()) m["labels"] = o.labels;
   m["runs"] = {{"suite_total", total_runs}};
   return m;
 }
@@ -345,8 +386,10 @@ uint64_t RunSeed(const std::string& suite, const std::string& case_name, int ins
 
 std::vector<RunSpec> MakeRunList(const Suite& suite) {
   std::vector<RunSpec> runs;
+  const size_t file_variants = std::min<size_t>(std::max(0, suite.file_variants), suite.variants.size());
+  for (auto [first, last] : {std::pair<size_t, size_t>{0, file_variants}, {file_variants, suite.variants.size()}})
   for (size_t i = 0; i < suite.instances.size(); ++i)
-    for (size_t v = 0; v < suite.variants.size(); ++v)
+    for (size_t v = first; v < last; ++v)
       for (int r = 0; r < suite.repetitions; ++r) {
         RunSpec s;
         s.index = static_cast<int>(runs.size());
@@ -377,6 +420,7 @@ std::vector<std::string> RunsCsvHeader(const Suite& suite) {
   const int d = MaxHarmonics(suite);
   for (int i = 1; i <= d; ++i) h.push_back("A" + std::to_string(i));
   for (int i = 1; i <= d; ++i) h.push_back("phi" + std::to_string(i));
+  for (const std::string& c : ChainColumns(suite)) h.push_back(c);
   for (const char* c : {"rollouts", "derivative_rollouts", "cost", "peak_torque_nm", "effort", "backend_code", "message",
                         "wall_s", "cpu_s"})
     h.push_back(c);
@@ -442,9 +486,14 @@ SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options) {
                     manifest_path = (dir / "manifest.json").string();
   const std::string header = Join(RunsCsvHeader(suite), ",");
   const std::vector<RunSpec> all = MakeRunList(suite);
+  std::set<std::string> labels(options.labels.begin(), options.labels.end());
+  for (const std::string& l : labels)
+    if (std::none_of(suite.variants.begin(), suite.variants.end(), [&](const OptimizerVariant& v) { return v.label == l; }))
+      throw std::invalid_argument("run: no optimizer variant labelled '" + l + "' in " + suite.path);
   std::vector<RunSpec> mine;
   for (const RunSpec& r : all)
-    if (options.shard.Takes(r.index)) mine.push_back(r);
+    if (options.shard.Takes(r.index) && (labels.empty() || labels.count(suite.variants[r.variant].label)))
+      mine.push_back(r);
 
   SweepOutcome outcome;
   outcome.shard_runs = static_cast<int>(mine.size());
@@ -470,6 +519,9 @@ SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options) {
     if (m.contains("case_files") && m["case_files"] != nlohmann::json(suite.case_files))
       throw std::invalid_argument("--resume: a case file of the suite changed since " + manifest_path +
                                   " was written (see its case_files hashes); run the suite into a new --out folder");
+    if (m.contains("variants") && m["variants"] != VariantsJson(suite))
+      throw std::invalid_argument("--resume: " + manifest_path + " lists other optimizer variants than this run; "
+                                  "run it into a new --out folder");
     if (m.value("shard", std::string()) != options.shard.ToString())
       throw std::invalid_argument("--resume: " + manifest_path + " is for shard " + m.value("shard", std::string()) +
                                   ", not " + options.shard.ToString());
@@ -588,6 +640,12 @@ void MergeRuns(const std::vector<std::string>& dirs, const std::string& out_dir)
       first = m;
     } else if (hash != first.value("/suite/sha256"_json_pointer, std::string())) {
       throw std::invalid_argument("merge: " + d + " ran a different suite file (SHA-256 " + hash + ") than " + dirs[0]);
+    } else {  // another folder of the same suite file may have run added variants (the Python runner's)
+      for (const auto& v : m.value("variants", nlohmann::json::array()))
+        if (std::find(first["variants"].begin(), first["variants"].end(), v) == first["variants"].end())
+          first["variants"].push_back(v);
+      first["runs"]["suite_total"] = std::max(first.value("/runs/suite_total"_json_pointer, 0L),
+                                              m.value("/runs/suite_total"_json_pointer, 0L));
     }
     shards.push_back(m.value("shard", std::string("?")));
     std::vector<std::string> lines = CompleteLines((p / "runs.csv").string());
@@ -613,6 +671,7 @@ void MergeRuns(const std::vector<std::string>& dirs, const std::string& out_dir)
   first["runs"]["completed"] = completed;
   first["runs"].erase("shard");
   first["runs"].erase("this_invocation");
+  first.erase("labels");
   const long total = first.value("/runs/suite_total"_json_pointer, 0L);
   if (completed < total)
     std::cerr << "merge: " << completed << " of " << total << " runs present (" << total - completed << " missing)\n";

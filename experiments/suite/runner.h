@@ -1,5 +1,6 @@
-// The suite runner: the run list (instances x variants x repetitions, in that order), a pool of
-// worker threads over runs, runs.csv / trace.csv / manifest.json, resume, shards and merge.
+// The suite runner: the run list (instances x variants x repetitions, in that order; variants added
+// after loading follow in a second such block), a pool of worker threads over runs, runs.csv /
+// trace.csv / manifest.json, resume, shards and merge.
 //
 // Reproducible by construction: run i's seed is HashStrings({suite, case, instance, label,
 // repetition}) (FNV-1a 64 + SplitMix64 finaliser), each run is single-threaded, and the files are
@@ -17,6 +18,10 @@
 //   ft               best ft by the fast integrator
 //   verified_ft, err_q1, err_q2, dq1, dq2, tf_s   the reference integrator's report of the best point
 //   w, A1..AD, phi1..phiD   the best point's harmonic parameters (fixed ones too); D the largest in the suite
+//                    (empty for a chain case with several series: its parameters have the named columns below)
+//   err_q3..err_qN, dq3..dqN, then A1_1.., phi1_1.., ...   only in suites with n-link chains: joints 3..N of
+//                    the widest chain (err_q1, err_q2, dq1, dq2 above are joints 1 and 2), then one column per
+//                    parameter name of the cases with a series per active joint (Aj_i, phij_i), empty elsewhere
 //   rollouts, derivative_rollouts, cost   the Objective's counts (cost = rollouts + (n + 1) derivative_rollouts)
 //   peak_torque_nm, effort   max |u| and the integral of u^2 over [0, tf]
 //   backend_code, message    the library's code; the stop reason (CSV-quoted)
@@ -70,6 +75,7 @@ struct RunnerOptions {
   bool progress = true;                       // progress on stderr
   const std::atomic<bool>* stop = nullptr;    // set (e.g. by SIGINT): hand out no new run
   std::string command_line;                   // recorded in the manifest
+  std::vector<std::string> labels;            // run only these variants' runs (empty: every variant)
 };
 
 struct SweepOutcome {
@@ -87,6 +93,8 @@ struct SweepOutcome {
 SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options);
 
 // Joins shards' folders into out_dir: same suite hash, same header, no run twice; rows in run order.
+// Folders that ran different variants of one suite file (the C++ and the Python optimizers) merge
+// too: the manifest lists every folder's variants.
 void MergeRuns(const std::vector<std::string>& dirs, const std::string& out_dir);
 
 // CSV helpers shared with the report.
