@@ -86,6 +86,10 @@ TEST(CliOptimal, BadOptionsExitWithCode2AndWriteNothing) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_FALSE(std::filesystem::exists(dir)) << b.args;
   }
+  const CliRun chain = Pendubench("optimal " + std::string(PENDUBENCH_SOURCE_DIR) +
+                                  "/experiments/cases/three_link_passive_middle.toml --objective effort --tf 1" + out);
+  EXPECT_EQ(chain.exit_code, 2);
+  EXPECT_NE(chain.err.find("two-link"), std::string::npos) << chain.err;
   const CliRun missing = Pendubench("optimal /nonexistent/case.toml --objective effort --tf 1" + out);
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_NE(missing.err.find("/nonexistent/case.toml"), std::string::npos) << missing.err;
