@@ -140,30 +140,79 @@ class ChainSteeringOf final : public ChainSteering {
     return std::all_of(r.begin(), r.end(), [](double v) { return std::isfinite(v); });
   }
 
-  // x(tf) and dx/dtheta (2N x n row-major) in passes of kChainJetWidth directions.
-  bool Tangent(std::span<const double> theta, X* x, std::span<double> dx) const {
+  // The state after steps [step_begin, step_end) from x0 and its derivatives, 2N x dirs row-major,
+  // dirs = n (theta) or n + 2N (theta, then the start's q and q'), in passes of kChainJetWidth
+  // directions.
+  bool Tangent(std::span<const double> theta, const X& x0, bool with_start, int step_begin, int step_end, X* x,
+               std::span<double> dx) const {
     using J = ceres::Jet<double, kChainJetWidth>;
-    const int n = static_cast<int>(theta.size());
+    const int n = static_cast<int>(theta.size()), dirs = n + (with_start ? 2 * N : 0);
     J th[kMaxChainParameters];
-    ChainState<J, N> x0;
-    for (int j = 0; j < N; ++j) {
-      x0.q[j] = J(start_.q[j]);
-      x0.dq[j] = J(start_.dq[j]);
-    }
-    for (int first = 0; first < n; first += kChainJetWidth) {
-      const int count = std::min(kChainJetWidth, n - first);
-      for (int j = 0; j < n; ++j) th[j] = j >= first && j < first + count ? J(theta[j], j - first) : J(theta[j]);
-      const ChainState<J, N> xj = ChainRolloutSteps<DefaultScheme>(model_, grid_, case_.layout.ExpandJoints(th),
-                                                                   x0, 0, grid_.steps(), NoVisit{});
+    for (int first = 0; first < dirs; first += kChainJetWidth) {
+      const int count = std::min(kChainJetWidth, dirs - first);
+      auto seeded = [&](double value, int direction) {
+        return direction >= first && direction < first + count ? J(value, direction - first) : J(value);
+      };
+      for (int j = 0; j < n; ++j) th[j] = seeded(theta[j], j);
+      ChainState<J, N> xj0;
+      for (int j = 0; j < N; ++j) {
+        xj0.q[j] = with_start ? seeded(x0.q[j], n + j) : J(x0.q[j]);
+        xj0.dq[j] = with_start ? seeded(x0.dq[j], n + N + j) : J(x0.dq[j]);
+      }
+      const ChainState<J, N> xj = ChainRolloutSteps<DefaultScheme>(model_, grid_, case_.layout.ExpandJoints(th), xj0,
+                                                                   step_begin, step_end, NoVisit{});
       for (int i = 0; i < 2 * N; ++i) {
         const J& v = i < N ? xj.q[i] : xj.dq[i - N];
         if (!std::isfinite(v.a) || !v.v.allFinite()) return false;
-        for (int j = 0; j < count; ++j) dx[static_cast<size_t>(i) * n + first + j] = v.v[j];
+        for (int j = 0; j < count; ++j) dx[static_cast<size_t>(i) * dirs + first + j] = v.v[j];
       }
       for (int j = 0; j < N; ++j) {
         x->q[j] = xj.q[j].a;
         x->dq[j] = xj.dq[j].a;
       }
+    }
+    return true;
+  }
+  bool Tangent(std::span<const double> theta, X* x, std::span<double> dx) const {
+    return Tangent(theta, start_, false, 0, grid_.steps(), x, dx);
+  }
+
+  // ---- ShootingSegments: the chain's state (q, q'), 2N numbers ----
+  int state_size() const override { return 2 * N; }
+  std::vector<double> initial_state() const override { return Flat(start_); }
+  std::vector<double> target_state() const override {
+    std::vector<double> t(case_.target_q);
+    t.resize(2 * N, 0.0);
+    return t;
+  }
+  std::vector<int> terminal_rows() const override { return independent_constraints(); }
+  bool Segment(std::span<const double> theta, std::span<const double> start, int step_begin, int step_end,
+               std::span<double> end, std::span<double> jacobian) const override {
+    if (start.size() != 2 * N || end.size() != 2 * N)
+      throw std::invalid_argument("Segment: states have 2 n = " + std::to_string(2 * N) + " components");
+    if (step_begin < 0 || step_begin > step_end || step_end > steps())
+      throw std::invalid_argument("Segment: step range [" + std::to_string(step_begin) + ", " +
+                                  std::to_string(step_end) + ") outside [0, " + std::to_string(steps()) + "]");
+    if (!jacobian.empty() && jacobian.size() != 2 * N * (theta.size() + 2 * N))
+      throw std::invalid_argument("Segment: the Jacobian must be 2 n x (parameters + 2 n)");
+    const X x0 = Unflat(start);
+    X x1;
+    bool ok = CheckTheta(theta) && Finite(x0);
+    if (ok && jacobian.empty()) {
+      x1 = ChainRolloutSteps<DefaultScheme>(model_, grid_, case_.layout.ExpandJoints(theta.data()), x0, step_begin,
+                                            step_end, NoVisit{});
+      ok = Finite(x1);
+    } else if (ok) {
+      ok = Tangent(theta, x0, true, step_begin, step_end, &x1, jacobian);
+    }
+    if (!ok) {
+      std::fill(end.begin(), end.end(), std::nan(""));
+      std::fill(jacobian.begin(), jacobian.end(), std::nan(""));
+      return false;
+    }
+    for (int j = 0; j < N; ++j) {
+      end[j] = x1.q[j];
+      end[N + j] = x1.dq[j];
     }
     return true;
   }

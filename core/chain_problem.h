@@ -21,13 +21,12 @@
 
 namespace pendubench {
 
-class ChainSteering {
+// Also the chain's multiple-shooting segments (state (q_1..q_n, q_1'..q_n')).
+class ChainSteering : public ShootingSegments {
  public:
-  virtual ~ChainSteering() = default;
   virtual int links() const = 0;
   int num_residuals() const { return 2 * links(); }    // sqrt(beta_j) dq_j, then the Cholesky form of E
   int num_constraints() const { return 2 * links(); }  // q(tf) - qd, q'(tf)
-  virtual int steps() const = 0;
   // All 2 n rows, less q1'(tf) (row n) when the start has no angular momentum about joint 1: then
   // L(tf) = 0 for every theta, and q_j'(tf) = 0 for j >= 2 with L(tf) = M_11 q1'(tf) = 0 gives
   // q1'(tf) = 0 because M_11 > 0.

@@ -26,8 +26,8 @@ namespace pendubench {
 
 // The two-link Pendubot is computed here; a case with an n-link chain (Case::chain) is delegated to
 // ChainSteering (core/chain_problem.h) behind the same methods, with 2 n residuals and constraints.
-// The two-link-only methods (model, Terminal, segments, Trajectory) throw std::logic_error on a chain,
-// and a chain offers no segments capability (yet).
+// The two-link-only methods (model, Terminal, SegmentEnd/SegmentJacobian, Trajectory) throw
+// std::logic_error on a chain; the segments capability is the chain's own (state (q, q'), 2 n numbers).
 class SteeringProblem final : public Problem, private ShootingSegments {
  public:
   static constexpr int kNumResiduals = 4;    // two links: (sqrt(b1) dq1, sqrt(b2) dq2, R^T q'/sqrt 2)
@@ -46,14 +46,16 @@ class SteeringProblem final : public Problem, private ShootingSegments {
   int num_residuals() const override { return chain_ ? chain_->num_residuals() : kNumResiduals; }
   int num_constraints() const override { return chain_ ? chain_->num_constraints() : kNumConstraints; }
   double eps0() const override { return case_.eps0; }
-  int steps() const override { return grid_.steps(); }
+  int steps() const override { return chain_ ? chain_->steps() : grid_.steps(); }
 
   std::vector<std::string> parameter_names() const override { return case_.layout.free_names(); }
   // (q1, q2, q2') at tf when the start has no angular momentum about joint 1: then L(tf) = L(0) = 0
   // for every theta (a zero-mean torque, eq. 11), and q2'(tf) = 0 with L(tf) = 0 gives q1'(tf) = 0
   // because M11 > 0. All four otherwise.
   std::vector<int> independent_constraints() const override;
-  const ShootingSegments* segments() const override { return chain_ ? nullptr : this; }
+  const ShootingSegments* segments() const override {
+    return chain_ ? static_cast<const ShootingSegments*>(chain_.get()) : this;
+  }
   bool has_effort_and_duration() const override { return true; }
   bool duration_is_free() const override { return layout().parameters()[0].free; }
   // Integral of u^2 over one period: (tf / 2) sum A_i^2 = (pi / w) sum A_i^2, summed over the active

@@ -166,6 +166,8 @@ std::string SolutionToml(const Case& c, const std::string& optimizer, uint64_t s
   s << "ft = " << ExactText(verified.ft) << "\ntf_s = " << ExactText(verified.tf_s) << "\nerr_q1 = " << ExactText(verified.err_q1)
     << "\nerr_q2 = " << ExactText(verified.err_q2) << "\ndq1 = " << ExactText(verified.x.dq1) << "\ndq2 = " << ExactText(verified.x.dq2)
     << "\npeak_torque_nm = " << ExactText(verified.peak_torque_nm) << "\neffort = " << ExactText(verified.effort) << "\n";
+  for (size_t k = 2; k < verified.err_q.size(); ++k)  // joints 3..n of a chain
+    s << "err_q" << k + 1 << " = " << ExactText(verified.err_q[k]) << "\ndq" << k + 1 << " = " << ExactText(verified.dq[k]) << "\n";
   return s.str();
 }
 

@@ -181,11 +181,25 @@ std::vector<SuiteInstance> Generate(const Node& g, const std::vector<SuiteInstan
   const uint64_t seed = static_cast<uint64_t>(g.OptInt("seed", 0, INT64_MAX).value_or(1));
   const std::string group = g.OptString("group").value_or(name);
   std::mt19937_64 rng(HashStrings({"generator", name, std::to_string(seed)}));
-  const PendubotModel model(base.model);
   const double pi = M_PI;
+  std::optional<PendubotModel> model;  // the two-link model (tip targets); none for a chain
+  if (!base.chain) model.emplace(base.model);
 
   std::vector<SuiteInstance> out;
-  if (kind == "random_target") {
+  if (base.chain) {
+    // An n-link chain: random target angles only, q1's range for joint 1 and q2's for joints 2..n.
+    if (kind != "random_target" || g.Choice("target", {"angles", "tip"}, "angles") != "angles")
+      g.Fail("kind", "an n-link base (\"" + *base_name + "\") takes kind = \"random_target\" with target = \"angles\" only");
+    for (const char* k : {"radius", "direction", "elbow"})
+      if (g.Has(k)) g.Fail(k, "only allowed with target = \"tip\" on a two-link base");
+    const auto q1 = g.OptRange("q1").value_or(std::array<double, 2>{-pi, pi});
+    const auto q2 = g.OptRange("q2").value_or(std::array<double, 2>{-pi, pi});
+    for (int k = 1; k <= n; ++k) {
+      Case c = base;
+      for (size_t j = 0; j < c.target_q.size(); ++j) c.target_q[j] = Draw(rng, j == 0 ? q1 : q2);
+      out.push_back({group, name, k, std::move(c)});
+    }
+  } else if (kind == "random_target") {
     const std::string target = g.Choice("target", {"angles", "tip"}, "angles");
     if (target == "angles") {
       for (const char* k : {"radius", "direction", "elbow"})
@@ -212,7 +226,7 @@ std::vector<SuiteInstance> Generate(const Node& g, const std::vector<SuiteInstan
       } else {
         const double r = Draw(rng, radius), a = Draw(rng, direction);
         const double u = Uniform01(rng());
-        const auto branches = model.InverseKinematics(Tip{r * std::sin(a), r * std::cos(a)});
+        const auto branches = model->InverseKinematics(Tip{r * std::sin(a), r * std::cos(a)});
         const int b = elbow == "positive" ? 0 : elbow == "negative" ? 1 : (u < 0.5 ? 0 : 1);
         c.target = branches[b];
       }

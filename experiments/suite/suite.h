@@ -17,7 +17,8 @@
 //   [[generators]]                 kind = "random_target" | "random_start" | "model_variation";
 //                                  name (id; instances are NAME#1..NAME#N), base (a listed case's name
 //                                  or a case file), instances (>= 1), seed, group; per kind:
-//       random_target:   target = "angles" (q1 = [lo, hi], q2 = [lo, hi] rad) or "tip" (radius = [lo, hi]
+//       random_target:   target = "angles" (q1 = [lo, hi], q2 = [lo, hi] rad; an n-link base draws joint 1
+//                        from q1 and joints 2..n from q2, its only generator) or "tip" (radius = [lo, hi]
 //                        m inside the reachable annulus, direction = [lo, hi] rad measured from +y,
 //                        elbow = "positive" | "negative" | "random": the sign of q2); start: the base's
 //       random_start:    q1 = [lo, hi], q2 = [lo, hi] rad, at rest; target: the base's

@@ -30,7 +30,8 @@ TEST(ChainProblem, ResidualsJacobiansAndReportsForEveryPattern) {
     const int links = p.links(), m = 2 * links, n = p.num_parameters();
     EXPECT_EQ(p.num_residuals(), m);
     EXPECT_EQ(p.num_constraints(), m);
-    EXPECT_EQ(p.segments(), nullptr);  // no multiple shooting for chains (yet)
+    ASSERT_NE(p.segments(), nullptr);
+    EXPECT_EQ(p.segments()->state_size(), m);
     const std::vector<double> theta = SomeTheta(p);
     // |r|^2 = ft, and the constraints carry the same terminal state.
     std::vector<double> r(m), c(m), jac(m * n), cjac(m * n), rj(m), cj(m);
@@ -122,6 +123,46 @@ TEST(ChainProblem, TerminalEqualitiesHaveOneDependentRow) {
     const Eigen::VectorXd sk = Eigen::JacobiSVD<Eigen::MatrixXd>(kept).singularValues();
     EXPECT_GT(sk[m - 2], 1e-4 * sk[0]);
   }
+}
+
+// Multiple shooting: segments chained over [0, steps) reproduce the single-shooting terminal state,
+// and the segment Jacobian d end / d(theta, start) matches central differences.
+TEST(ChainProblem, SegmentsChainToTheTerminalStateAndHaveTheirJacobian) {
+  const SteeringProblem p(testing::LoadNamedCase("three_link_passive_middle"));
+  const ShootingSegments& seg = *p.segments();
+  const std::vector<double> theta = SomeTheta(p);
+  const int m = seg.state_size(), n = p.num_parameters(), w = n + m;
+  std::vector<double> x = seg.initial_state(), end(m), terminal(m);
+  const int cuts[] = {0, 13, 40, 41, 80};
+  for (int k = 0; k + 1 < 5; ++k) {
+    ASSERT_TRUE(seg.Segment(theta, x, cuts[k], cuts[k + 1], end, {}));
+    x = end;
+  }
+  ASSERT_TRUE(p.chain()->Terminal(theta, terminal));
+  for (int i = 0; i < m; ++i) EXPECT_NEAR(x[i], terminal[i], 1e-13) << i;
+  const std::vector<double> start{0.1, -0.2, 0.3, 0.5, -0.4, 0.2};
+  std::vector<double> jac(m * w), value_end(m);
+  ASSERT_TRUE(seg.Segment(theta, start, 20, 45, end, jac));
+  ASSERT_TRUE(seg.Segment(theta, start, 20, 45, value_end, {}));
+  for (int i = 0; i < m; ++i) EXPECT_EQ(end[i], value_end[i]);
+  for (int j = 0; j < w; ++j) {
+    std::vector<double> tp = theta, tm = theta, sp = start, sm = start, ep(m), em(m);
+    const double h = 1e-6;
+    if (j < n) {
+      tp[j] += h;
+      tm[j] -= h;
+    } else {
+      sp[j - n] += h;
+      sm[j - n] -= h;
+    }
+    ASSERT_TRUE(seg.Segment(tp, sp, 20, 45, ep, {}) && seg.Segment(tm, sm, 20, 45, em, {}));
+    for (int i = 0; i < m; ++i) {
+      const double fd = (ep[i] - em[i]) / (2 * h);
+      EXPECT_NEAR(jac[i * w + j], fd, 1e-6 * std::max(1.0, std::abs(fd))) << "row " << i << " column " << j;
+    }
+  }
+  EXPECT_THROW(seg.Segment(theta, start, 5, 4, end, {}), std::invalid_argument);
+  EXPECT_THROW(seg.Segment(theta, std::vector<double>(4), 0, 1, end, {}), std::invalid_argument);
 }
 
 TEST(ChainProblem, BadThetaGivesDefinedFailure) {

@@ -35,7 +35,8 @@ std::vector<Entry> Entries() {
   auto steering = [](const std::string& c) {
     return Entry{c, [c] { return std::make_unique<SteeringProblem>(testing::LoadNamedCase(c)); }};
   };
-  return {steering("case_a"), steering("case_b"), steering("case_c"),
+  return {steering("case_a"), steering("case_b"), steering("case_c"), steering("three_link_passive_middle"),
+          steering("four_link_passive_third"),
           {"sphere4", [] { return std::make_unique<testing::ShiftedSphere>(4); }},
           {"rosenbrock", [] { return std::make_unique<testing::Rosenbrock>(); }}};
 }

@@ -166,6 +166,35 @@ TEST_P(Conformance, StaysInBoundsAndBudgetAndSetsStatus) {
   EXPECT_FALSE(run.result.theta.empty());
 }
 
+// n = 3: every optimizer runs on a three-link chain (joint 2 passive, 16 parameters, 6 residuals and
+// constraints) through the same interface, or refuses it at set-up with a reason and at no cost.
+TEST_P(Conformance, RunsOrRefusesAThreeLinkChain) {
+  static const SteeringProblem* chain = new SteeringProblem(testing::LoadNamedCase("three_link_passive_middle"));
+  const std::unique_ptr<Optimizer> optimizer = MakeOptimizer(GetParam(), SettingsFor(GetParam()).options);
+  Budget budget;
+  budget.max_cost = 517;
+  try {
+    optimizer->CheckSetup(*chain, budget);
+  } catch (const OptionError& e) {
+    EXPECT_FALSE(std::string(e.what()).empty());
+    Objective objective(*chain, budget);
+    EXPECT_THROW(optimizer->Run(objective, RunContext{}), OptionError);
+    EXPECT_EQ(objective.cost(), 0);
+    return;
+  }
+  const Outcome run = Solve(GetParam(), *chain, budget, 5);
+  const Bounds box = chain->bounds();
+  ASSERT_EQ(run.result.theta.size(), box.lower.size()) << run.result.message;
+  for (size_t j = 0; j < box.lower.size(); ++j) {
+    EXPECT_GE(run.result.theta[j], box.lower[j]) << j;
+    EXPECT_LE(run.result.theta[j], box.upper[j]) << j;
+  }
+  EXPECT_LE(run.result.cost, budget.max_cost + run.max_batch_cost);
+  EXPECT_NE(run.result.status, Status::kBackendError) << run.result.message;
+  EXPECT_EQ(run.result.verified.q.size(), 3u);
+  EXPECT_EQ(run.result.verified.ft, chain->Verify(run.result.theta).ft);
+}
+
 // (8) the start rule of the run contract, the same for every backend: a method that takes a start
 // and is given none begins at DrawUniformStart(seed) (its first evaluated point for a local
 // method); a start outside the box, of the wrong size, or given to a method that takes none is
