@@ -66,12 +66,6 @@ std::string Shell(const std::string& cmd) {
   return out;
 }
 
-std::string Join(const std::vector<std::string>& v, char sep) {
-  std::string s;
-  for (size_t i = 0; i < v.size(); ++i) s += (i ? std::string(1, sep) : "") + v[i];
-  return s;
-}
-
 // Appends whole rows with one write() each, so a kill leaves at most one truncated last line.
 class AppendFile {
  public:
@@ -228,7 +222,7 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
   std::vector<std::string> f = {std::to_string(spec.index), suite.name, inst.group, inst.family,
                                 std::to_string(inst.instance), var.label, var.optimizer,
                                 std::to_string(spec.repetition), std::to_string(spec.seed),
-                                std::to_string(c.layout.num_free()), ExactText(c.eps0)};
+                                std::to_string(c.layout.num_free()), FormatNumber(c.eps0)};
   RunRows out;
   std::string status, message;
   std::vector<std::string> values;  // from ft to backend_code, filled on a normal finish
@@ -250,12 +244,12 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
     out.success = r.success;
     const bool have = !r.theta.empty();
     const TerminalReport& v = r.verified;
-    values = {r.success ? "1" : "0",     have ? ExactText(r.ft) : "",       have ? ExactText(v.ft) : "",
-              have ? ExactText(v.err_q1) : "", have ? ExactText(v.err_q2) : "",   have ? ExactText(v.x.dq1) : "",
-              have ? ExactText(v.x.dq2) : "",  have ? ExactText(v.tf_s) : ""};
+    values = {r.success ? "1" : "0",     have ? FormatNumber(r.ft) : "",       have ? FormatNumber(v.ft) : "",
+              have ? FormatNumber(v.err_q1) : "", have ? FormatNumber(v.err_q2) : "",   have ? FormatNumber(v.x.dq1) : "",
+              have ? FormatNumber(v.x.dq2) : "",  have ? FormatNumber(v.tf_s) : ""};
     const std::vector<double> full = have ? c.layout.FullValues(r.theta) : std::vector<double>();
     const int d = c.layout.harmonics();
-    auto at = [&](int j) { return have ? ExactText(full[j]) : std::string(); };
+    auto at = [&](int j) { return have ? FormatNumber(full[j]) : std::string(); };
     values.push_back(at(0));
     const bool one_series = c.layout.num_series() == 1;  // else the named columns below
     for (int i = 0; i < max_harmonics; ++i) values.push_back(one_series && i < d ? at(1 + i) : "");
@@ -275,12 +269,12 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
       values.push_back(cell);
     }
     values.insert(values.end(), {std::to_string(r.rollouts), std::to_string(r.derivative_rollouts),
-                                 std::to_string(r.cost), have ? ExactText(v.peak_torque_nm) : "",
-                                 have ? ExactText(v.effort) : "", std::to_string(r.backend_code)});
+                                 std::to_string(r.cost), have ? FormatNumber(v.peak_torque_nm) : "",
+                                 have ? FormatNumber(v.effort) : "", std::to_string(r.backend_code)});
     for (const TracePoint& p : objective.trace())
       out.trace_rows += std::to_string(spec.index) + "," + std::to_string(p.rollouts) + "," +
-                        std::to_string(p.derivative_rollouts) + "," + std::to_string(p.cost) + "," + ExactText(p.ft) +
-                        "," + ExactText(p.wall_s) + "\n";
+                        std::to_string(p.derivative_rollouts) + "," + std::to_string(p.cost) + "," + FormatNumber(p.ft) +
+                        "," + FormatNumber(p.wall_s) + "\n";
   } catch (const std::exception& e) {  // the sweep goes on; the row says what happened
     status = "backend_error";
     message = std::string("exception: ") + e.what();
@@ -292,9 +286,9 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
   f.push_back(status);
   f.insert(f.end(), values.begin(), values.end());
   f.push_back(CsvField(OneLine(message)));
-  f.push_back(ExactText(wall_s));
-  f.push_back(ExactText(cpu_s));
-  out.run_row = Join(f, ',') + "\n";
+  f.push_back(FormatNumber(wall_s));
+  f.push_back(FormatNumber(cpu_s));
+  out.run_row = Join(f, ",") + "\n";
   return out;
 }
 
@@ -302,6 +296,13 @@ int MaxHarmonics(const Suite& suite) {
   int d = 1;
   for (const SuiteInstance& s : suite.instances) d = std::max(d, s.problem_case.layout.harmonics());
   return d;
+}
+
+nlohmann::json VariantsJson(const Suite& suite) {
+  nlohmann::json variants = nlohmann::json::array();
+  for (const OptimizerVariant& v : suite.variants)
+    variants.push_back({{"label", v.label}, {"optimizer", v.optimizer}, {"options", v.options}});
+  return variants;
 }
 
 nlohmann::json Manifest(const Suite& suite, const RunnerOptions& o, const std::string& start, int total_runs) {
@@ -329,9 +330,8 @@ nlohmann::json Manifest(const Suite& suite, const RunnerOptions& o, const std::s
   m["bootstrap"] = suite.bootstrap;
   m["repetitions"] = suite.repetitions;
   m["instances"] = suite.instances.size();
-  m["variants"] = nlohmann::json::array();
-  for (const OptimizerVariant& v : suite.variants)
-    m["variants"].push_back({{"label", v.label}, {"optimizer", v.optimizer}, {"options", v.options}});
+  m["variants"] = VariantsJson(suite);
+  if (!o.labels.empty()) m["labels"] = o.labels;
   m["runs"] = {{"suite_total", total_runs}};
   return m;
 }
@@ -386,8 +386,10 @@ uint64_t RunSeed(const std::string& suite, const std::string& case_name, int ins
 
 std::vector<RunSpec> MakeRunList(const Suite& suite) {
   std::vector<RunSpec> runs;
+  const size_t file_variants = std::min<size_t>(std::max(0, suite.file_variants), suite.variants.size());
+  for (auto [first, last] : {std::pair<size_t, size_t>{0, file_variants}, {file_variants, suite.variants.size()}})
   for (size_t i = 0; i < suite.instances.size(); ++i)
-    for (size_t v = 0; v < suite.variants.size(); ++v)
+    for (size_t v = first; v < last; ++v)
       for (int r = 0; r < suite.repetitions; ++r) {
         RunSpec s;
         s.index = static_cast<int>(runs.size());
@@ -482,11 +484,16 @@ SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options) {
   const fs::path dir(options.out_dir);
   const std::string runs_path = (dir / "runs.csv").string(), trace_path = (dir / "trace.csv").string(),
                     manifest_path = (dir / "manifest.json").string();
-  const std::string header = Join(RunsCsvHeader(suite), ',');
+  const std::string header = Join(RunsCsvHeader(suite), ",");
   const std::vector<RunSpec> all = MakeRunList(suite);
+  std::set<std::string> labels(options.labels.begin(), options.labels.end());
+  for (const std::string& l : labels)
+    if (std::none_of(suite.variants.begin(), suite.variants.end(), [&](const OptimizerVariant& v) { return v.label == l; }))
+      throw std::invalid_argument("run: no optimizer variant labelled '" + l + "' in " + suite.path);
   std::vector<RunSpec> mine;
   for (const RunSpec& r : all)
-    if (options.shard.Takes(r.index)) mine.push_back(r);
+    if (options.shard.Takes(r.index) && (labels.empty() || labels.count(suite.variants[r.variant].label)))
+      mine.push_back(r);
 
   SweepOutcome outcome;
   outcome.shard_runs = static_cast<int>(mine.size());
@@ -512,6 +519,9 @@ SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options) {
     if (m.contains("case_files") && m["case_files"] != nlohmann::json(suite.case_files))
       throw std::invalid_argument("--resume: a case file of the suite changed since " + manifest_path +
                                   " was written (see its case_files hashes); run the suite into a new --out folder");
+    if (m.contains("variants") && m["variants"] != VariantsJson(suite))
+      throw std::invalid_argument("--resume: " + manifest_path + " lists other optimizer variants than this run; "
+                                  "run it into a new --out folder");
     if (m.value("shard", std::string()) != options.shard.ToString())
       throw std::invalid_argument("--resume: " + manifest_path + " is for shard " + m.value("shard", std::string()) +
                                   ", not " + options.shard.ToString());
@@ -630,6 +640,12 @@ void MergeRuns(const std::vector<std::string>& dirs, const std::string& out_dir)
       first = m;
     } else if (hash != first.value("/suite/sha256"_json_pointer, std::string())) {
       throw std::invalid_argument("merge: " + d + " ran a different suite file (SHA-256 " + hash + ") than " + dirs[0]);
+    } else {  // another folder of the same suite file may have run added variants (the Python runner's)
+      for (const auto& v : m.value("variants", nlohmann::json::array()))
+        if (std::find(first["variants"].begin(), first["variants"].end(), v) == first["variants"].end())
+          first["variants"].push_back(v);
+      first["runs"]["suite_total"] = std::max(first.value("/runs/suite_total"_json_pointer, 0L),
+                                              m.value("/runs/suite_total"_json_pointer, 0L));
     }
     shards.push_back(m.value("shard", std::string("?")));
     std::vector<std::string> lines = CompleteLines((p / "runs.csv").string());
@@ -655,6 +671,7 @@ void MergeRuns(const std::vector<std::string>& dirs, const std::string& out_dir)
   first["runs"]["completed"] = completed;
   first["runs"].erase("shard");
   first["runs"].erase("this_invocation");
+  first.erase("labels");
   const long total = first.value("/runs/suite_total"_json_pointer, 0L);
   if (completed < total)
     std::cerr << "merge: " << completed << " of " << total << " runs present (" << total - completed << " missing)\n";

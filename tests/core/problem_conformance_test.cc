@@ -158,6 +158,13 @@ TEST_P(ProblemConformance, SegmentsChainToTheTerminalStateWithTheirJacobian) {
     ASSERT_TRUE(problem_->Constraints(x, c, nullptr));
     const std::vector<double> target = segments->target_state();
     for (int i = 0; i < s; ++i) EXPECT_NEAR(b[i] - target[i], c[i], 1e-12) << i;
+    // The whole grid as one segment is the single-shooting rollout, bit for bit; an empty segment
+    // leaves its start unchanged.
+    std::vector<double> whole(s), same(s);
+    ASSERT_TRUE(segments->Segment(x, segments->initial_state(), 0, steps, whole, {}));
+    for (int i = 0; i < s; ++i) EXPECT_EQ(whole[i] - target[i], c[i]) << i;
+    ASSERT_TRUE(segments->Segment(x, a, mid, mid, same, {}));
+    EXPECT_EQ(same, a);
     // d end / d(theta, start) of the second segment.
     std::vector<double> jac(static_cast<size_t>(s) * (n + s)), end(s);
     ASSERT_TRUE(segments->Segment(x, a, mid, steps, end, jac));

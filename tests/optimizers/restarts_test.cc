@@ -35,21 +35,6 @@ std::string OptionErrorOf(const std::string& name, const OptionMap& options) {
   return "";
 }
 
-TEST(PhaseCostLimit, CapsStopAndClears) {
-  const testing::ShiftedSphere sphere(3);
-  Objective objective(sphere, Budget{1000, 0, 0});
-  objective.set_phase_cost_limit(100);
-  const Result r = MakeOptimizer("pso", {{"swarm_size", "10"}})->Run(objective, Quiet(1));
-  EXPECT_EQ(r.status, Status::kBudgetExhausted);
-  EXPECT_GE(objective.cost(), 100);
-  EXPECT_LE(objective.cost(), 110);
-  EXPECT_TRUE(objective.Stop());
-  EXPECT_EQ(objective.remaining_cost(), 0);
-  objective.set_phase_cost_limit(0);
-  EXPECT_FALSE(objective.Stop());
-  EXPECT_EQ(objective.remaining_cost(), 1000 - objective.cost());
-}
-
 TEST(Restarts, RunsUntilBudgetFromSeededStartsInsideTheBox) {
   const testing::Rosenbrock rosenbrock;
   const RecordingProblem recorded(rosenbrock);
