@@ -152,7 +152,7 @@ std::string SolutionToml(const Case& c, const std::string& optimizer, uint64_t s
     values.insert(p.name, full[j]);
     if (!p.free) fixed.push_back(p.name);
   }
-  const toml::table report{{"integrator", verified.integrator},
+  toml::table report{{"integrator", verified.integrator},
                            {"ft", verified.ft},
                            {"tf_s", verified.tf_s},
                            {"err_q1", verified.err_q1},
@@ -161,6 +161,10 @@ std::string SolutionToml(const Case& c, const std::string& optimizer, uint64_t s
                            {"dq2", verified.x.dq2},
                            {"peak_torque_nm", verified.peak_torque_nm},
                            {"effort", verified.effort}};
+  for (size_t k = 2; k < verified.err_q.size(); ++k) {  // joints 3..n of a chain
+    report.insert("err_q" + std::to_string(k + 1), verified.err_q[k]);
+    report.insert("dq" + std::to_string(k + 1), verified.dq[k]);
+  }
   // The seed is a string: TOML integers are signed 64-bit and seeds use all 64 bits.
   const toml::table file{{"case", c.name},        {"optimizer", optimizer}, {"seed", std::to_string(seed)},
                          {"fixed", fixed},        {"theta", values},        {"verified", report}};
