@@ -13,6 +13,17 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 option(PENDUBENCH_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(PENDUBENCH_NATIVE "Tune for the build machine (-march=native)" OFF)
 option(PENDUBENCH_BENCHMARKS "Build the Google Benchmark binaries in bench/" ON)
+set(PENDUBENCH_SANITIZE "" CACHE STRING
+  "Sanitizers for every target, e.g. address,undefined (scripts/test --sanitize builds build-sanitize/)")
+if(PENDUBENCH_SANITIZE)
+  # Every finding stops the test that caused it: no report is only printed.
+  add_compile_options(-fsanitize=${PENDUBENCH_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${PENDUBENCH_SANITIZE})
+endif()
+option(PENDUBENCH_FUZZ "Build the libFuzzer targets of tests/fuzz/ (clang only; tests/fuzz/run)" OFF)
+if(PENDUBENCH_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 include(cmake/Dependencies.cmake)
 

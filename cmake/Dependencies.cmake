@@ -6,6 +6,13 @@ if(TARGET pendubench::sundials)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# Eigen as Debian's libpagmo was compiled with it (baseline x86-64: 16-byte alignment, glibc malloc
+# taken as aligned), in every build: Eigen storage that libpagmo allocates is freed by destructors
+# inlined into our code (pagmo::cmaes, pagmo::xnes), so both sides must pick the same allocator.
+# Eigen would otherwise switch to its handmade aligned allocator under AddressSanitizer or AVX
+# (-march=native), and free() would meet a pointer it did not return.
+set_property(TARGET Eigen3::Eigen APPEND PROPERTY
+  INTERFACE_COMPILE_DEFINITIONS EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MALLOC_ALREADY_ALIGNED=1)
 find_package(Ceres 2.1 REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
 find_package(CLI11 QUIET)            # header-only; Debian's package may ship no config

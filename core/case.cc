@@ -33,7 +33,8 @@
 //     w          [lo, hi] rad/s, lo > 0, default [2, 10] (ours).
 //     amplitude  [lo, hi] N m for every A_i, default [-10, 10] (ours).
 //     phase      [lo, hi] rad for every phi_i, default [0, 2 pi].
-//     fixed      inline table name = value for any of w, A1..AD, phi1..phiD; default { phi1 = 0 }
+//     fixed      inline table name = value for any of w, A1..AD, phi1..phiD, inside the w,
+//                amplitude or phase bounds; default { phi1 = 0 }
 //                (the paper). Given explicitly it replaces that default entirely: fixed = {}
 //                frees phi1.
 //     bounds     inline table name = [lo, hi]: per-parameter overrides of w/amplitude/phase for
@@ -43,7 +44,8 @@
 //     beta1, beta2  >= 0, default 0.001 (eq. 19).
 //     eps0       > 0, default 1e-10.
 //   [integrator]
-//     steps      integer >= 0, fixed steps of the fast 8th-order scheme over [0, tf]; 0 or absent: the built-in default.
+//     steps      integer in [0, 100000], fixed steps of the fast 8th-order scheme over [0, tf]; 0 or
+//                absent: the built-in default; steps x harmonics at most 200000 (memory).
 //     rtol       0 < rtol <= 1e-12, default 1e-12 (the CVODES reference verifies results).
 //     atol       > 0, default 1e-14.
 //   [disturbance]
@@ -59,7 +61,8 @@
 //   [simulation]
 //     horizon    s, > 0; absent: simulate to tf only. Goes to Case::horizon_s.
 //   [paper]      what the paper printed; never used as an input to the optimisers.
-//     solution   1 + 2 D numbers (w, A1..AD, phi1..phiD); must agree with the fixed parameters.
+//     solution   1 + 2 D numbers (w, A1..AD, phi1..phiD); must agree with the fixed parameters and
+//                lie in the bounds of the free ones.
 //     tf         s, > 0.
 #include "core/case.h"
 
@@ -213,6 +216,10 @@ ControllerLayout ParseController(const TomlView& root) {
       if (!p) fixed->Fail(k.str(), "no such parameter; allowed: " + names_allowed);
       p->free = false;
       p->value = fixed->NumberAt(v, fixed->Key(k.str()), kFinite);
+      // A fixed value obeys the same box as a free one: [controller] w, amplitude or phase.
+      if (!(p->value >= p->lower && p->value <= p->upper))
+        fixed->Fail(k.str(), "must lie in its bounds [" + FormatNumber(p->lower) + ", " + FormatNumber(p->upper) +
+                                 "] (controller.w, amplitude or phase), got " + FormatNumber(p->value));
     }
   } else {
     ParameterSpec* phi1 = find("phi1");
@@ -351,6 +358,13 @@ Case ParseCase(const toml::table& table, const std::string& source, const std::s
       if (!((*sol)[0] > 0)) p->FailAt(p->Key("solution") + "[0]", "w must be > 0, got " + FormatNumber((*sol)[0]));
       // The printed solution must be expressible in this layout so that it can be replayed.
       Rethrow(*p, p->Key("solution"), [&] { c.layout.ThetaFromFull(*sol); });
+      for (size_t j = 0; j < sol->size(); ++j) {
+        const ParameterSpec& spec = c.layout.parameters()[j];
+        if (spec.free && !((*sol)[j] >= spec.lower && (*sol)[j] <= spec.upper))
+          p->FailAt(p->Key("solution") + "[" + std::to_string(j) + "]",
+                    spec.name + " must lie in its bounds [" + FormatNumber(spec.lower) + ", " + FormatNumber(spec.upper) +
+                        "] (widen [controller] to replay it), got " + FormatNumber((*sol)[j]));
+      }
       c.paper_solution = *sol;
     }
     c.paper_tf_s = p->OptNumber("tf", kPositive);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <type_traits>
 
@@ -35,6 +36,7 @@ SteeringProblem::SteeringProblem(Case c)
     : case_(std::move(c)),
       model_(case_.model),
       grid_(DefaultScheme{}, case_.integrator.resolved_steps(), case_.layout.harmonics()),
+      fine_grid_(DefaultScheme{}, 2 * case_.integrator.resolved_steps(), case_.layout.harmonics()),
       sqrt_beta1_(std::sqrt(case_.beta1)),
       sqrt_beta2_(std::sqrt(case_.beta2)) {
   if (num_parameters() > 2 * kMaxHarmonics + 1) throw std::invalid_argument("too many free parameters");
@@ -288,6 +290,15 @@ TerminalReport SteeringProblem::Evaluate(std::span<const double> theta) const {
   TerminalReport rep = ReportFrom(x, theta, DefaultScheme::kName);
   if (!rep.ok) rep.ft = kFailureFitness;
   return rep;
+}
+
+double SteeringProblem::FastError(std::span<const double> theta) const {
+  State<double> coarse;
+  if (!Terminal(theta, &coarse)) return std::numeric_limits<double>::infinity();
+  const State<double> fine = Rollout<DefaultScheme>(model_, fine_grid_, layout().Expand(theta.data()), case_.start);
+  if (!FiniteState(fine)) return std::numeric_limits<double>::infinity();
+  return std::max({std::abs(coarse.q1 - fine.q1), std::abs(coarse.q2 - fine.q2), std::abs(coarse.dq1 - fine.dq1),
+                   std::abs(coarse.dq2 - fine.dq2)});
 }
 
 ReferenceOptions SteeringProblem::reference_options() const {

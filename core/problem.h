@@ -74,6 +74,15 @@ class SteeringProblem final : public Problem, private ShootingSegments {
   bool SegmentJacobian(std::span<const double> theta, const State<double>& start, int step_begin, int step_end,
                        State<double>* end, std::span<double> jacobian) const;
 
+  // Whether the fast integrator can be trusted at theta: the largest difference between its
+  // terminal state and the same rollout at twice the steps (for the 8th-order scheme almost all of
+  // the coarse one's error), in rad and rad/s; infinity on failure. About 3 rollouts' time, for
+  // reports and runs: the optimizers keep seeing the fast figure.
+  double FastError(std::span<const double> theta) const;
+  // Above it the fast figure is not trusted: a tenth of the paper's velocity tolerance (1e-5 rad/s);
+  // the default 80 steps give about 2e-11 at the printed Case A solution.
+  static constexpr double kFastErrorTolerance = 1e-6;
+
   // The terminal report from the fast integrator and from the CVODES reference.
   TerminalReport Evaluate(std::span<const double> theta) const override;
   TerminalReport Verify(std::span<const double> theta) const override;
@@ -105,6 +114,7 @@ class SteeringProblem final : public Problem, private ShootingSegments {
   Case case_;
   PendubotModel model_;
   TimeGrid grid_;
+  TimeGrid fine_grid_;  // twice the steps, for FastError
   double sqrt_beta1_, sqrt_beta2_;
 };
 

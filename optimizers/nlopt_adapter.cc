@@ -235,6 +235,7 @@ void NloptOptions::Validate(const std::string& who) const {
   Require(ftol_rel >= 0, who, "ftol_rel", "must be >= 0");
   Require(initial_step >= 0 && initial_step <= 1, who, "initial_step", "must be in [0, 1]");
   Require(population == 0 || population >= 2, who, "population", "must be 0 (NLopt's default) or >= 2");
+  Require(population <= kMaxPopulation, who, "population", "must be <= " + std::to_string(kMaxPopulation));
   Require(local_algorithm.empty() || FindLocal(local_algorithm), who, "local_algorithm",
           "must be one of ln_bobyqa, ln_sbplx, ln_cobyla, ln_neldermead, ld_lbfgs, ld_slsqp, ld_mma");
   Require(local_xtol_rel >= 0, who, "local_xtol_rel", "must be >= 0");

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -121,26 +122,42 @@ class OptionFields {
         if (!ok) fail("one of " + list);
       }
       *out = text;
+    } else if constexpr (std::is_integral_v<V>) {
+      size_t used = 0;
+      long long v = 0;
+      bool in_range = true;
+      try {
+        v = std::stoll(text, &used);
+      } catch (const std::out_of_range&) {
+        in_range = false;
+      } catch (const std::invalid_argument&) {
+        used = 0;
+      }
+      // No silent wrap-around: 4294967298 is not a swarm of 2.
+      in_range = in_range && v >= std::numeric_limits<V>::min() && v <= std::numeric_limits<V>::max();
+      if (in_range && (used == 0 || used != text.size())) fail("an integer");
+      if (!in_range)
+        fail("an integer in [" + std::to_string(std::numeric_limits<V>::min()) + ", " +
+             std::to_string(std::numeric_limits<V>::max()) + "]");
+      *out = static_cast<V>(v);
     } else {
       size_t used = 0;
       try {
-        if constexpr (std::is_integral_v<V>) {
-          const long long v = std::stoll(text, &used);
-          *out = static_cast<V>(v);
-        } else {
-          *out = std::stod(text, &used);
-        }
+        *out = std::stod(text, &used);
       } catch (const std::exception&) {
         used = 0;
       }
-      if (used == 0 || used != text.size()) fail(std::is_integral_v<V> ? "an integer" : "a number");
-      if constexpr (std::is_floating_point_v<V>)
-        if (!std::isfinite(*out)) fail("a finite number");
+      if (used == 0 || used != text.size()) fail("a number");
+      if (!std::isfinite(*out)) fail("a finite number");
     }
   }
 
   std::vector<Field> fields_;
 };
+
+// The largest population or swarm any optimizer accepts: its memory and one generation's cost grow
+// with the size, and a typo must not end in std::bad_alloc.
+inline constexpr int kMaxPopulation = 100000;
 
 // Validation helpers for IsValid-style checks: they throw OptionError naming the option.
 inline void Require(bool ok, const std::string& who, const std::string& option, const std::string& rule) {

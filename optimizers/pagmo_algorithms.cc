@@ -34,6 +34,7 @@ void AddCommon(OptionFields<O>& f) {
 void ValidateCommon(const PagmoCommonOptions& o, const std::string& who, int min_population) {
   Require(o.population_size >= min_population, who, "population_size",
           "must be >= " + std::to_string(min_population) + " (pagmo's minimum for this algorithm)");
+  Require(o.population_size <= kMaxPopulation, who, "population_size", "must be <= " + std::to_string(kMaxPopulation));
   Require(o.max_generations >= 0, who, "max_generations", "must be >= 0");
   Require(o.stall_generations >= 0, who, "stall_generations", "must be >= 0");
 }

@@ -28,6 +28,7 @@ const OptionFields<PaperPsoOptions>& PaperPsoOptions::Fields() {
 void PaperPsoOptions::Validate() const {
   const std::string who = "pso";
   Require(swarm_size >= 2, who, "swarm_size", "must be >= 2");
+  Require(swarm_size <= kMaxPopulation, who, "swarm_size", "must be <= " + std::to_string(kMaxPopulation));
   Require(inertia >= 0, who, "inertia", "must be >= 0");
   Require(c1 >= 0, who, "c1", "must be >= 0");
   Require(c2 >= 0, who, "c2", "must be >= 0");

@@ -18,3 +18,5 @@ endforeach()
 # The installed CMake package works for a project outside this one.
 add_test(NAME install.find_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install.find_package PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+# Fuzz targets: replayed over their seed and regression inputs in every build (tests/fuzz/).
+add_subdirectory(fuzz)

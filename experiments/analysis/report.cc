@@ -14,6 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/problem.h"
 #include "experiments/io/files.h"
 #include "experiments/suite/runner.h"
 #include "experiments/analysis/statistics.h"
@@ -30,6 +31,7 @@ struct RunRecord {
   int instance = 0, repetition = 0, dimension = 0;
   bool success = false;
   double verified_ft = kInf, tf_s = std::nan(""), peak_nm = std::nan(""), cost = 0, wall_s = 0;
+  double fast_error = std::nan("");  // absent in runs.csv files older than the column
   std::string problem() const { return case_name + "#" + std::to_string(instance); }
 };
 
@@ -113,6 +115,7 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
             c_label = col("label"), c_opt = col("optimizer"), c_rep = col("repetition"), c_dim = col("dimension"),
             c_status = col("status"), c_succ = col("success"), c_vft = col("verified_ft"), c_tf = col("tf_s"),
             c_peak = col("peak_torque_nm"), c_cost = col("cost"), c_wall = col("wall_s");
+  const int c_fast = runs_csv.Column("fast_error");
   std::vector<RunRecord> runs;
   for (const auto& r : runs_csv.rows) {
     RunRecord x;
@@ -131,6 +134,7 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
     x.peak_nm = ToNumber(r[c_peak], std::nan(""));
     x.cost = ToNumber(r[c_cost], 0);
     x.wall_s = ToNumber(r[c_wall], 0);
+    if (c_fast >= 0) x.fast_error = ToNumber(r[c_fast], std::nan(""));
     runs.push_back(x);
   }
   std::map<int, std::vector<std::pair<double, double>>> trace;  // run -> (cost, ft)
@@ -171,6 +175,7 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
   // summary.csv and the per-cell numbers the tables reuse.
   struct Stats {
     int n = 0, successes = 0, instances = 0, errors = 0;
+    int fast_untrusted = 0;  // best points where the fast integrator's error check failed
     Interval wilson;
     double ert_cost = kInf, ert_s = kInf;
     Interval ert_cost_ci, ert_s_ci;
@@ -180,7 +185,7 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
   std::ostringstream csv;
   csv << "group,label,optimizer,instances,runs,successes,errors,success_rate,success_lo95,success_hi95,ert_cost,"
          "ert_cost_lo95,ert_cost_hi95,ert_s,ert_s_lo95,ert_s_hi95,verified_ft_q1,verified_ft_median,verified_ft_q3,"
-         "tf_s_q1,tf_s_median,tf_s_q3,peak_torque_nm_q1,peak_torque_nm_median,peak_torque_nm_q3\n";
+         "tf_s_q1,tf_s_median,tf_s_q3,peak_torque_nm_q1,peak_torque_nm_median,peak_torque_nm_q3,fast_untrusted\n";
   for (const Cell& c : cells) {
     Stats s;
     std::vector<double> cost, wall, ft, tf, peak;
@@ -196,6 +201,7 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
       problems.insert(r->problem());
       s.successes += r->success;
       s.errors += r->status == "backend_error" || r->status == "numerical_failure";
+      s.fast_untrusted += r->fast_error > SteeringProblem::kFastErrorTolerance;
     }
     s.n = static_cast<int>(c.runs.size());
     s.instances = static_cast<int>(problems.size());
@@ -214,7 +220,7 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
         << CsvNumber(s.ert_cost_ci.hi) << ',' << CsvNumber(s.ert_s) << ',' << CsvNumber(s.ert_s_ci.lo) << ',' << CsvNumber(s.ert_s_ci.hi)
         << ',' << CsvNumber(s.ft.q1) << ',' << CsvNumber(s.ft.median) << ',' << CsvNumber(s.ft.q3) << ',' << CsvNumber(s.tf.q1) << ','
         << CsvNumber(s.tf.median) << ',' << CsvNumber(s.tf.q3) << ',' << CsvNumber(s.peak.q1) << ',' << CsvNumber(s.peak.median) << ','
-        << CsvNumber(s.peak.q3) << '\n';
+        << CsvNumber(s.peak.q3) << ',' << s.fast_untrusted << '\n';
   }
   write("summary.csv", csv.str());
 

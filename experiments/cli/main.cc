@@ -19,6 +19,12 @@ int main(int argc, char** argv) {
   pendubench::AddPaperCommand(app);
   try {
     app.parse(argc, argv);
+    // A report lost on the way out (a full disk, a closed pipe) is a failure, not a success.
+    std::cout.flush();
+    if (!std::cout) {
+      std::cerr << "pendubench: error: cannot write to standard output\n";
+      return 1;
+    }
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);
     if (dynamic_cast<const CLI::RuntimeError*>(&e)) return e.get_exit_code();  // e.g. 130 after Ctrl-C

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "experiments/cli/commands.h"
+#include "experiments/io/files.h"
 #include "experiments/analysis/report.h"
 #include "experiments/suite/runner.h"
 #include "experiments/suite/suite.h"
@@ -41,6 +42,7 @@ void AddRunCommands(CLI::App& app) {
     const Suite suite = LoadSuite(a->suite);
     RunnerOptions o;
     o.out_dir = a->out.empty() ? suite.output : a->out;
+    CheckOutputFolder(o.out_dir, a->out.empty() ? "output (the suite's)" : "--out");
     o.jobs = a->jobs > 0 ? a->jobs : suite.threads;
     o.shard = ParseShard(a->shard);
     o.resume = a->resume;
@@ -81,7 +83,10 @@ void AddRunCommands(CLI::App& app) {
   CLI::App* merge = app.add_subcommand("merge", "join shards' run folders into one");
   merge->add_option("dirs", m->dirs, "shard folders")->required();
   merge->add_option("--out", m->out, "merged folder")->required();
-  merge->callback([m] { MergeRuns(m->dirs, m->out); });
+  merge->callback([m] {
+    CheckOutputFolder(m->out, "--out");
+    MergeRuns(m->dirs, m->out);
+  });
 }
 
 }  // namespace pendubench

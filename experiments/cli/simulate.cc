@@ -1,12 +1,22 @@
+#include <cmath>
 #include <iostream>
 #include <memory>
 
 #include "core/case.h"
 #include "core/problem.h"
+#include "experiments/cli/checks.h"
 #include "experiments/cli/commands.h"
 #include "experiments/io/files.h"
 
 namespace pendubench {
+namespace {
+
+// Limits checked before any work: a reference run's cost grows with the horizon, a trajectory's
+// memory with its sample count.
+constexpr double kMaxHorizonS = 1000;
+constexpr double kMaxSamples = 1e6;
+
+}  // namespace
 
 void AddSimulateCommand(CLI::App& app) {
   struct Args {
@@ -22,40 +32,64 @@ void AddSimulateCommand(CLI::App& app) {
   theta->excludes(file);
   cmd->add_flag("--reference", args->reference, "use the CVODES reference integrator (default: the fast fixed-step one)");
   cmd->add_flag("--json", args->json, "print the report as one JSON object");
-  cmd->add_option("--horizon", args->horizon_s, "simulate to this time in s (torque zero after tf; reference)")
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--sample-dt", args->sample_dt, "trajectory sample spacing in s for the reference")
-      ->check(CLI::PositiveNumber);
+  cmd->add_option("--horizon", args->horizon_s, "simulate to this time in s, at most 1000 (torque zero after tf; reference)")
+      ->check(FiniteNumber(0, false, kMaxHorizonS));
+  cmd->add_option("--sample-dt", args->sample_dt, "trajectory sample spacing in s for the reference (at most 1e6 samples)")
+      ->check(FiniteNumber(0, true, kMaxHorizonS));
   cmd->add_option("--out", args->out, "write the trajectory to this CSV file");
   cmd->callback([args] {
+    if (!args->out.empty()) CheckOutputFile(args->out, "--out");
     const Case c = LoadCase(args->case_file);
     const SteeringProblem problem(c);
     std::vector<double> theta;
     if (!args->theta.empty()) {
       theta = ParseThetaList(args->theta, c.layout);
+      CheckThetaInBounds(theta, c.layout, "--theta");
     } else if (!args->theta_file.empty()) {
-      theta = ReadSolutionTheta(args->theta_file, c.layout);
+      theta = ReadSolutionTheta(args->theta_file, c.layout);  // checks the bounds
     } else if (c.paper_solution) {
-      theta = c.layout.ThetaFromFull(*c.paper_solution);
+      theta = c.layout.ThetaFromFull(*c.paper_solution);  // checked against the bounds at load
     } else {
       throw std::invalid_argument("simulate: give --theta or --theta-file (the case has no paper solution)");
     }
     // A horizon past tf needs the reference integrator: the fast one covers exactly [0, tf].
     const bool reference = args->reference || args->horizon_s > 0;
-    TerminalReport report = reference ? problem.Verify(theta) : problem.Evaluate(theta);
-    std::string csv;
-    if (!args->out.empty()) {
-      csv = TrajectoryCsv(problem.Trajectory(theta, reference, args->horizon_s, args->sample_dt), problem.model());
-      WriteFileAtomic(args->out, csv);
+    if (reference && !args->out.empty()) {
+      const double tf_s = 2 * M_PI / c.layout.Expand(theta.data()).w;
+      const double samples = std::max(args->horizon_s, tf_s) / args->sample_dt;
+      if (samples > kMaxSamples)
+        throw std::invalid_argument("--sample-dt: " + FormatNumber(args->sample_dt) + " s gives " +
+                                    std::to_string(static_cast<long long>(std::ceil(samples))) +
+                                    " samples; allowed: at most " + std::to_string(static_cast<long long>(kMaxSamples)) +
+                                    " (a larger --sample-dt or a shorter --horizon)");
     }
+    TerminalReport report = reference ? problem.Verify(theta) : problem.Evaluate(theta);
+    // The fast figure comes with its check against twice the steps; the reference needs none.
+    const double fast_error = reference ? 0.0 : problem.FastError(theta);
+    const bool trusted = fast_error <= SteeringProblem::kFastErrorTolerance;
+    if (!args->out.empty())
+      WriteFileAtomic(args->out,
+                      TrajectoryCsv(problem.Trajectory(theta, reference, args->horizon_s, args->sample_dt), problem.model()));
     if (args->json) {
       nlohmann::json j = ReportJson(report);
       j["case"] = c.name;
       j["theta"] = ThetaJson(c.layout, theta);
+      if (!reference) {
+        j["fast_error"] = fast_error;
+        j["fast_trusted"] = trusted;
+      }
       std::cout << j.dump() << "\n";
     } else {
       std::cout << ReportText(report, c);
+      if (!reference)
+        std::cout << "fast check  " << FormatNumber(fast_error, NumberStyle::kScientific, 1)
+                  << " against twice the steps (tolerance " << FormatNumber(SteeringProblem::kFastErrorTolerance)
+                  << (trusted ? "): trusted\n" : "): NOT TRUSTED, check with --reference or more integrator.steps\n");
       if (!args->out.empty()) std::cout << "trajectory  " << args->out << "\n";
+    }
+    if (!report.ok) {
+      std::cerr << "pendubench: simulate: the simulation failed: " << report.message << "\n";
+      throw CLI::RuntimeError(1);
     }
   });
 }

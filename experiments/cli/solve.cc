@@ -1,10 +1,12 @@
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <memory>
 
 #include "core/case.h"
 #include "core/objective.h"
 #include "core/problem.h"
+#include "experiments/cli/checks.h"
 #include "experiments/cli/commands.h"
 #include "experiments/io/files.h"
 #include "optimizers/optimizer.h"
@@ -39,10 +41,12 @@ void AddSolveCommand(CLI::App& app) {
   cmd->add_option("case", args->case_file, "case file (TOML)")->required();
   cmd->add_option("--optimizer", args->optimizer, "registered optimizer (see `pendubench optimizers`)");
   cmd->add_option("--set", args->sets, "optimizer option key=value (repeatable)");
-  cmd->add_option("--seed", args->seed, "random seed; a method that takes a start begins at the seeded uniform point of the box, as `run` does");
+  cmd->add_option("--seed", args->seed, "random seed; a method that takes a start begins at the seeded uniform point of the box, as `run` does")
+      ->check(SeedText());
   cmd->add_option("--budget", args->budget, "rollout cost budget (Jacobians count n + 1); 0 = none")
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--wall", args->wall_s, "wall-time budget in s; 0 = none")->check(CLI::NonNegativeNumber);
+      ->check(IntegerIn(0, INT64_MAX));
+  cmd->add_option("--wall", args->wall_s, "wall-time budget in s; 0 = none")
+      ->check(FiniteNumber(0, false, std::numeric_limits<double>::max()));
   cmd->add_option("--threads", args->threads, "threads for population evaluation")->check(CLI::Range(1, 256));
   cmd->add_option("--start", args->start,
                   "starting point for methods that take one (theta, comma-separated, inside the box); refused by the others");
@@ -55,6 +59,12 @@ void AddSolveCommand(CLI::App& app) {
       "--seed (DrawUniformStart), the same point `run` gives that seed. Budget: --budget 200000 rollouts\n"
       "by default (a Jacobian counts n + 1), --wall none.");
   cmd->callback([args] {
+    namespace fs = std::filesystem;
+    if (!args->out.empty()) {  // refused before any work, not after the search
+      CheckOutputFolder(args->out, "--out");
+      for (const char* name : {"solution.toml", "report.json", "trajectory.csv"})
+        CheckOutputFile((fs::path(args->out) / name).string(), "--out");
+    }
     const Case c = LoadCase(args->case_file);
     const SteeringProblem problem(c);
     const std::unique_ptr<Optimizer> optimizer = MakeOptimizer(args->optimizer, ParseSets(args->sets));
@@ -80,7 +90,6 @@ void AddSolveCommand(CLI::App& app) {
     Objective objective(problem, budget, &pool);
     const Result result = optimizer->Run(objective, run);
     if (!args->out.empty() && !result.theta.empty()) {
-      namespace fs = std::filesystem;
       const fs::path dir(args->out);
       WriteFileAtomic((dir / "solution.toml").string(),
                       SolutionToml(c, args->optimizer, args->seed, result.theta, result.verified));

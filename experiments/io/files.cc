@@ -50,10 +50,69 @@ std::string ReportText(const TerminalReport& r, const Case& c) {
   return buf;
 }
 
+namespace {
+
+namespace fs = std::filesystem;
+
+// What is at `p` without following a final symlink, as a word for messages; "" for a regular file
+// or nothing.
+std::string NotARegularFile(const fs::path& p) {
+  std::error_code ec;
+  const fs::file_status st = fs::symlink_status(p, ec);
+  if (ec || st.type() == fs::file_type::not_found || st.type() == fs::file_type::regular) return "";
+  switch (st.type()) {
+    case fs::file_type::directory: return "a directory";
+    case fs::file_type::symlink: return "a symlink";
+    case fs::file_type::block:
+    case fs::file_type::character: return "a device";
+    case fs::file_type::fifo: return "a pipe";
+    case fs::file_type::socket: return "a socket";
+    default: return "not a regular file";
+  }
+}
+
+// "" when a folder can be made at `dir` (or is there) and written; else the reason.
+std::string FolderProblem(const fs::path& dir) {
+  fs::path p = dir.empty() ? fs::path(".") : dir;
+  std::error_code ec;
+  while (!fs::exists(p, ec)) {  // the nearest existing ancestor decides
+    if (!p.has_parent_path() || p.parent_path() == p) return "no existing folder above it";
+    p = p.parent_path();
+  }
+  if (!fs::is_directory(p, ec)) return p.string() + " is not a folder";
+  if (::access(p.c_str(), W_OK | X_OK) != 0) return "folder " + p.string() + " is not writable";
+  return "";
+}
+
+}  // namespace
+
+void CheckOutputFile(const std::string& path, const std::string& flag) {
+  if (path.empty()) throw std::invalid_argument(flag + ": must name a file, got an empty path");
+  const fs::path p(path);
+  if (const std::string kind = NotARegularFile(p); !kind.empty())
+    throw std::invalid_argument(flag + " " + path + ": is " + kind + "; allowed: a new or a regular file");
+  if (p.filename().empty() || p.filename() == "." || p.filename() == "..")
+    throw std::invalid_argument(flag + " " + path + ": names a folder; allowed: a file name");
+  if (const std::string why = FolderProblem(p.parent_path()); !why.empty())
+    throw std::invalid_argument(flag + " " + path + ": cannot be written (" + why + ")");
+}
+
+void CheckOutputFolder(const std::string& path, const std::string& flag) {
+  if (path.empty()) throw std::invalid_argument(flag + ": must name a folder, got an empty path");
+  std::error_code ec;
+  if (fs::exists(path, ec) && !fs::is_directory(path, ec))
+    throw std::invalid_argument(flag + " " + path + ": exists and is not a folder; allowed: a folder or a new path");
+  if (const std::string why = FolderProblem(path); !why.empty())
+    throw std::invalid_argument(flag + " " + path + ": cannot be written (" + why + ")");
+}
+
 void WriteFileAtomic(const std::string& path, const std::string& content) {
-  namespace fs = std::filesystem;
   const fs::path target(path);
-  if (target.has_parent_path()) fs::create_directories(target.parent_path());
+  if (const std::string kind = NotARegularFile(target); !kind.empty())
+    throw std::runtime_error("cannot write " + path + ": it is " + kind + ", not a regular file");
+  std::error_code ec;
+  if (target.has_parent_path()) fs::create_directories(target.parent_path(), ec);
+  if (ec) throw std::runtime_error("cannot write " + path + ": " + ec.message());
   const fs::path tmp = target.string() + ".tmp." + std::to_string(::getpid());
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
@@ -61,12 +120,16 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
     out << content;
     out.flush();
     if (!out) {
-      std::error_code ec;
       fs::remove(tmp, ec);
-      throw std::runtime_error("cannot write " + tmp.string());
+      throw std::runtime_error("cannot write " + tmp.string() + " (disk full?)");
     }
   }
-  fs::rename(tmp, target);
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    std::error_code ignored;
+    fs::remove(tmp, ignored);
+    throw std::runtime_error("cannot write " + path + ": " + ec.message());
+  }
 }
 
 std::string TrajectoryCsv(const std::vector<Sample>& samples, const PendubotModel& model) {
@@ -107,54 +170,6 @@ std::string SolutionToml(const Case& c, const std::string& optimizer, uint64_t s
        "# parameter by name, `fixed` those the case fixes; [verified] is the reference integrator's report.\n"
     << file << "\n";
   return s.str();
-}
-
-std::vector<double> ReadSolutionTheta(const std::string& path, const ControllerLayout& layout) {
-  const toml::table table = ParseTomlFile(path, "solution");
-  const TomlView root(table, "", path);
-  const TomlView th = root.RequiredTable("theta", "the parameter values by name");
-  std::vector<std::string> names;
-  for (const ParameterSpec& p : layout.parameters()) names.push_back(p.name);
-  th.AllowOnly(names);
-  std::vector<double> full;
-  for (const ParameterSpec& p : layout.parameters()) {
-    if (!th.Has(p.name)) {
-      if (p.free) th.Fail(p.name, "missing; required: a number (a free parameter)");
-      full.push_back(p.value);
-      continue;
-    }
-    full.push_back(th.Number(p.name, NumberRule::Finite()));
-  }
-  try {
-    return layout.ThetaFromFull(full);
-  } catch (const std::invalid_argument& e) {
-    th.FailAt("theta", e.what());
-  }
-}
-
-std::vector<double> ParseThetaList(const std::string& text, const ControllerLayout& layout, const std::string& flag) {
-  std::vector<double> theta;
-  std::stringstream s(text);
-  std::string item;
-  while (std::getline(s, item, ',')) {
-    size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    while (used < item.size() && std::isspace(static_cast<unsigned char>(item[used]))) ++used;
-    if (used == 0 || used != item.size() || !std::isfinite(v))
-      throw std::invalid_argument(flag + ": '" + item + "' is not a finite number");
-    theta.push_back(v);
-  }
-  if (static_cast<int>(theta.size()) != layout.num_free()) {
-    const std::string names = Join(layout.free_names(), ",");
-    throw std::invalid_argument(flag + ": expected " + std::to_string(layout.num_free()) + " values (" + names +
-                                "), got " + std::to_string(theta.size()));
-  }
-  return theta;
 }
 
 nlohmann::json ThetaJson(const ControllerLayout& layout, std::span<const double> theta) {

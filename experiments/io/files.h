@@ -9,6 +9,7 @@
 
 #include "core/format.h"
 #include "core/problem.h"
+#include "experiments/io/theta_input.h"
 #include "optimizers/optimizer.h"
 
 namespace pendubench {
@@ -19,8 +20,17 @@ nlohmann::json ReportJson(const TerminalReport& report);
 // Human-readable multi-line terminal report.
 std::string ReportText(const TerminalReport& report, const Case& c);
 
-// Writes content to path atomically (temporary file in the same folder, then rename).
+// Writes content to path atomically (temporary file in the same folder, then rename). Refuses to
+// replace anything but a regular file (a directory, a device, a symlink); throws std::runtime_error
+// naming the file and the reason, and leaves no temporary file behind.
 void WriteFileAtomic(const std::string& path, const std::string& content);
+
+// Checks, before any work, that `path` can be written as a file: if it exists it is a regular file
+// (not a directory, a device or a symlink), and its folder exists or can be created and is writable.
+// Throws std::invalid_argument starting with "FLAG PATH: " (exit code 2).
+void CheckOutputFile(const std::string& path, const std::string& flag);
+// The same for an output folder: it exists as a folder (a symlink to one is fine) or can be created.
+void CheckOutputFolder(const std::string& path, const std::string& flag);
 
 // Columns: t_s, q1, q2, dq1, dq2, tau1_nm, d1_nm, d_hat1_nm, d_hat2_nm, energy_j, momentum.
 std::string TrajectoryCsv(const std::vector<Sample>& samples, const PendubotModel& model);
@@ -29,13 +39,6 @@ std::string TrajectoryCsv(const std::vector<Sample>& samples, const PendubotMode
 // by name (fixed ones too, also listed in `fixed`) and the verified report.
 std::string SolutionToml(const Case& c, const std::string& optimizer, uint64_t seed, std::span<const double> theta,
                          const TerminalReport& verified);
-// Reads [theta] of a solution file; fixed parameters may be omitted or must equal the case's.
-// Throws InputError naming the file and key.
-std::vector<double> ReadSolutionTheta(const std::string& path, const ControllerLayout& layout);
-// Parses "4.57,3.81,..." into the free parameters in the layout's order; errors name `flag`.
-std::vector<double> ParseThetaList(const std::string& text, const ControllerLayout& layout,
-                                   const std::string& flag = "--theta");
-
 // theta as a JSON object keyed by parameter name, fixed ones included.
 nlohmann::json ThetaJson(const ControllerLayout& layout, std::span<const double> theta);
 nlohmann::json ResultJson(const Result& r, const ControllerLayout& layout);

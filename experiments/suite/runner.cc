@@ -1,6 +1,7 @@
 #include "experiments/suite/runner.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -204,7 +205,7 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
                                 std::to_string(spec.repetition), std::to_string(spec.seed),
                                 std::to_string(c.layout.num_free()), FormatNumber(c.eps0)};
   RunRows out;
-  std::string status, message;
+  std::string status, message, fast_error;
   std::vector<std::string> values;  // from ft to backend_code, filled on a normal finish
   double wall_s = 0, cpu_s = 0;
   try {
@@ -236,6 +237,8 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
     values.insert(values.end(), {std::to_string(r.rollouts), std::to_string(r.derivative_rollouts),
                                  std::to_string(r.cost), have ? FormatNumber(v.peak_torque_nm) : "",
                                  have ? FormatNumber(v.effort) : "", std::to_string(r.backend_code)});
+    // Outside the run's cost and time: whether the fast figure the optimizer saw can be trusted there.
+    if (have) fast_error = FormatNumber(problem.FastError(r.theta));
     for (const TracePoint& p : objective.trace())
       out.trace_rows += std::to_string(spec.index) + "," + std::to_string(p.rollouts) + "," +
                         std::to_string(p.derivative_rollouts) + "," + std::to_string(p.cost) + "," + FormatNumber(p.ft) +
@@ -251,6 +254,7 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
   f.push_back(status);
   f.insert(f.end(), values.begin(), values.end());
   f.push_back(CsvField(OneLine(message)));
+  f.push_back(fast_error);
   f.push_back(FormatNumber(wall_s));
   f.push_back(FormatNumber(cpu_s));
   out.run_row = Join(f, ",") + "\n";
@@ -336,6 +340,45 @@ class Scheduler {
   const std::atomic<bool>* stop_;
 };
 
+// The run folder's lock: an flock on OUT/run.lock, held for the whole sweep. The kernel drops it
+// when the holder exits in any way (kill -9 included), so a lock file left behind is stale by
+// definition and the next run takes it over; a live holder makes a second run or --resume refuse.
+class FolderLock {
+ public:
+  explicit FolderLock(const fs::path& dir) {
+    const std::string path = (dir / "run.lock").string();
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw std::runtime_error("cannot open " + path);
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      char buf[128] = {};
+      const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
+      std::string holder = n > 0 ? std::string(buf, n) : std::string("another process");
+      while (!holder.empty() && holder.back() == '\n') holder.pop_back();
+      ::close(fd_);
+      throw std::invalid_argument(dir.string() + ": in use by a running sweep (" + holder +
+                                  "); wait for it to end or choose another --out");
+    }
+    const std::string me = "pid " + std::to_string(::getpid()) + ", started " + Now() + "\n";
+    if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, me.data(), me.size(), 0) != static_cast<ssize_t>(me.size()))
+      throw std::runtime_error("cannot write " + path);
+  }
+  ~FolderLock() { ::close(fd_); }  // closing releases the flock
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+// Whether a runs.csv row is run `spec` of this suite: its suite, case, label, repetition and seed
+// columns agree with the run list (how resume checks rows when manifest.json is missing).
+bool RowMatches(const std::vector<std::string>& row, const Suite& suite, const RunSpec& spec) {
+  const SuiteInstance& inst = suite.instances[spec.instance];
+  return row.size() > 8 && row[1] == suite.name && row[3] == inst.family && row[4] == std::to_string(inst.instance) &&
+         row[5] == suite.variants[spec.variant].label && row[7] == std::to_string(spec.repetition) &&
+         row[8] == std::to_string(spec.seed);
+}
+
 }  // namespace
 
 uint64_t RunSeed(const std::string& suite, const std::string& case_name, int instance, const std::string& label,
@@ -378,7 +421,7 @@ std::vector<std::string> RunsCsvHeader(const Suite& suite) {
   for (int i = 1; i <= d; ++i) h.push_back("A" + std::to_string(i));
   for (int i = 1; i <= d; ++i) h.push_back("phi" + std::to_string(i));
   for (const char* c : {"rollouts", "derivative_rollouts", "cost", "peak_torque_nm", "effort", "backend_code", "message",
-                        "wall_s", "cpu_s"})
+                        "fast_error", "wall_s", "cpu_s"})
     h.push_back(c);
   return h;
 }
@@ -450,12 +493,17 @@ SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options) {
   outcome.shard_runs = static_cast<int>(mine.size());
   std::set<int> done;
   std::string start_time = Now();
+  fs::create_directories(dir);
+  const FolderLock lock(dir);  // before anything is read or written: one sweep per folder
   const bool have_runs = fs::exists(runs_path);
   if (have_runs && !options.resume)
     throw std::invalid_argument(runs_path + " exists: pass --resume to continue that sweep, or choose another --out");
-  if (options.resume && have_runs) {
-    if (!fs::exists(manifest_path))
-      throw std::invalid_argument(manifest_path + ": missing; cannot check that runs.csv belongs to this suite");
+  // Without manifest.json (a folder of a sweep killed in its first moments by an older version,
+  // or a lost file) resume checks every row against the run list instead, and writes a new one.
+  const bool have_manifest = fs::exists(manifest_path);
+  if (options.resume && have_runs && !have_manifest && options.progress)
+    std::cerr << "run: " << manifest_path << " is missing; keeping only the rows of runs.csv that match this suite's run list\n";
+  if (options.resume && have_runs && have_manifest) {
     nlohmann::json m;
     try {
       m = nlohmann::json::parse(ReadFile(manifest_path));
@@ -474,6 +522,8 @@ SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options) {
       throw std::invalid_argument("--resume: " + manifest_path + " is for shard " + m.value("shard", std::string()) +
                                   ", not " + options.shard.ToString());
     start_time = m.value("start_time", start_time);
+  }
+  if (options.resume && have_runs) {
     // Keep the complete rows of this shard's runs, once each; rewrite without a truncated tail.
     const std::vector<std::string> lines = CompleteLines(runs_path);
     if (lines.empty() || lines[0] != header)
@@ -483,7 +533,9 @@ SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options) {
     for (size_t i = 1; i < lines.size(); ++i) {
       const int idx = RunIndexOf(lines[i]);
       if (idx < 0 || idx >= static_cast<int>(all.size()) || !options.shard.Takes(idx)) continue;
-      if (SplitCsvLine(lines[i]).size() != fields || done.count(idx)) continue;
+      const std::vector<std::string> row = SplitCsvLine(lines[i]);
+      if (row.size() != fields || done.count(idx)) continue;
+      if (!have_manifest && !RowMatches(row, suite, all[idx])) continue;
       done.insert(idx);
       keep.push_back(lines[i]);
     }
@@ -495,15 +547,16 @@ SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options) {
         if (done.count(RunIndexOf(tl[i])) && SplitCsvLine(tl[i]).size() == 6) trace_keep.push_back(tl[i]);
     }
     WriteFileAtomic(trace_path, SortedFile(kTraceCsvHeader, trace_keep));
-  } else {
-    fs::create_directories(dir);
-    WriteFileAtomic(runs_path, header + "\n");
-    WriteFileAtomic(trace_path, std::string(kTraceCsvHeader) + "\n");
   }
   outcome.already_done = static_cast<int>(done.size());
+  // The manifest first: a folder killed at any later moment names its suite, so --resume accepts it.
   nlohmann::json manifest = Manifest(suite, options, start_time, static_cast<int>(all.size()));
   manifest["runs"]["shard"] = mine.size();
   WriteFileAtomic(manifest_path, manifest.dump(2) + "\n");
+  if (!(options.resume && have_runs)) {
+    WriteFileAtomic(runs_path, header + "\n");
+    WriteFileAtomic(trace_path, std::string(kTraceCsvHeader) + "\n");
+  }
 
   std::deque<RunSpec> parallel, serial;
   for (const RunSpec& r : mine)

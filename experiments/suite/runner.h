@@ -20,6 +20,8 @@
 //   rollouts, derivative_rollouts, cost   the Objective's counts (cost = rollouts + (n + 1) derivative_rollouts)
 //   peak_torque_nm, effort   max |u| and the integral of u^2 over [0, tf]
 //   backend_code, message    the library's code; the stop reason (CSV-quoted)
+//   fast_error       SteeringProblem::FastError at the best point: above kFastErrorTolerance (1e-6) the
+//                    fast figure the optimizer saw is not trusted there (the verified one decides)
 //   wall_s, cpu_s    timing (last, so that a comparison can drop them); cpu_s is the worker thread's
 //                    CPU time for the run, verification included
 // trace.csv columns: run, rollouts, derivative_rollouts, cost, ft, wall_s (the Objective's anytime

@@ -200,7 +200,7 @@ namespace {
 
 // Set-up errors of the run contract, found before any run: every variant's CheckSetup on every
 // instance's problem with the suite's budget (e.g. multiple shooting on a grid with too few steps).
-void CheckSetups(const Suite& s, const Node& root) {
+void CheckSetups(const Suite& s, const TomlView& root) {
   const Budget budget{s.max_cost, s.max_wall_s, 0};
   for (const SuiteInstance& inst : s.instances) {
     const SteeringProblem problem(inst.problem_case);
@@ -310,6 +310,13 @@ Suite LoadSuite(const std::string& path) {
     s.variants.push_back(std::move(v));
   }
   if (s.variants.empty()) root.Fail("optimizers", "the suite has no optimizer: give [[optimizers]] entries");
+  const long long runs = static_cast<long long>(s.instances.size()) * static_cast<long long>(s.variants.size()) *
+                         s.repetitions;  // at most 1e5 x 1e6 x (a file's worth of variants): no overflow
+  if (runs > kMaxSuiteRuns)
+    root.Fail("repetitions", "the suite expands to " + std::to_string(runs) + " runs (" +
+                                 std::to_string(s.instances.size()) + " instances x " + std::to_string(s.variants.size()) +
+                                 " optimizers x " + std::to_string(s.repetitions) + " repetitions); allowed: at most " +
+                                 std::to_string(kMaxSuiteRuns));
   CheckSetups(s, root);
 
   double eps_min = 1e300;

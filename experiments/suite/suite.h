@@ -73,6 +73,10 @@ struct Suite {
   int threads = 1;
 };
 
+// The most runs a suite may expand to (instances x optimizers x repetitions), checked at load: the
+// runner keeps one row per run in memory and runs.csv grows by about 300 bytes per run.
+inline constexpr long long kMaxSuiteRuns = 1000000;
+
 // Reads, hashes and validates a suite file. Throws std::invalid_argument ("FILE: key: ...").
 Suite LoadSuite(const std::string& path);
 

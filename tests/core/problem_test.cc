@@ -225,5 +225,27 @@ TEST(Objective, TraceStaysBoundedOverManyImprovements) {
   EXPECT_LE(obj.trace().size(), Objective::kMaxTrace);
 }
 
+// The fast integrator's trust check: small where the fast figure agrees with CVODES, above the
+// tolerance at the box corner where it does not (issue: q = (19.709, 0.982) fast against
+// (20.418, 0.118) by the reference).
+TEST(SteeringProblem, FastErrorFlagsWhereTheFastIntegratorIsWrong) {
+  const SteeringProblem p(LoadNamedCase("case_a"));
+  State<double> fast;
+  const std::vector<double> printed = PaperThetaCaseA();
+  ASSERT_TRUE(p.Terminal(printed, &fast));
+  const double e_printed = p.FastError(printed);
+  EXPECT_LT(e_printed, 1e-9);
+  EXPECT_LT(MaxStateDiff(fast, p.Verify(printed).x), 1e-8);  // and the fast figure is right there
+  const std::vector<double> corner = {2, 10, 10, 10, 10, 2 * M_PI, 2 * M_PI, 2 * M_PI};
+  ASSERT_TRUE(p.Terminal(corner, &fast));
+  const double e_corner = p.FastError(corner);
+  EXPECT_GT(e_corner, SteeringProblem::kFastErrorTolerance);
+  EXPECT_GT(MaxStateDiff(fast, p.Verify(corner).x), 0.1);  // it is wrong there
+  // More steps make the corner trustworthy: the check follows the error, not the point.
+  const SteeringProblem fine(WithSteps(LoadNamedCase("case_a"), 2000));
+  EXPECT_LT(fine.FastError(corner), SteeringProblem::kFastErrorTolerance);
+  EXPECT_EQ(p.FastError(std::vector<double>{std::nan(""), 1, 1, 1, 1, 1, 1, 1}), INFINITY);
+}
+
 }  // namespace
 }  // namespace pendubench

@@ -1,5 +1,6 @@
 // The CLI as a user meets it: `simulate` on the committed cases, its JSON keys, and bad input
-// turned into one line on stderr with exit code 2 and no output file.
+// turned into one line on stderr with exit code 2 and no output file: the rows of
+// tests/corpus/cli/simulate.txt and every malformed case and solution file of the corpus.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
@@ -13,29 +14,13 @@
 #include <fstream>
 #include <string>
 
+#include "cli_run.h"
+
 namespace {
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-CliRun Pendubench(const std::string& args) {
-  const std::filesystem::path err_file =
-      std::filesystem::temp_directory_path() / ("pendubench_err_" + std::to_string(::getpid()));
-  const std::string cmd = std::string(PENDUBENCH_BINARY) + " " + args + " 2>" + err_file.string();
-  CliRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream e(err_file);
-  r.err.assign(std::istreambuf_iterator<char>(e), {});
-  std::filesystem::remove(err_file);
-  return r;
-}
+using pendubench::testing::CliRun;
+using pendubench::testing::CorpusEntry;
+using pendubench::testing::Pendubench;
 
 std::string CaseFile(const std::string& name) {
   return std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/" + name + ".toml";
@@ -119,5 +104,24 @@ TEST(CliSimulate, SolveWritesASolutionThatSimulateReplays) {
   EXPECT_DOUBLE_EQ(nlohmann::json::parse(r.out)["ft"].get<double>(), js["verified"]["ft"].get<double>());
   std::filesystem::remove_all(dir);
 }
+
+TEST(CliSimulate, AReportThatCannotBeWrittenIsAFailure) {
+  const CliRun r = Pendubench("simulate " + CaseFile("case_a") + " > /dev/full");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("cannot write to standard output"), std::string::npos) << r.err;
+}
+
+class SimulateRefuses : public ::testing::TestWithParam<CorpusEntry> {};
+TEST_P(SimulateRefuses, WithExitCodeAndMessage) { pendubench::testing::ExpectRefused(GetParam()); }
+INSTANTIATE_TEST_SUITE_P(Flags, SimulateRefuses, ::testing::ValuesIn(pendubench::testing::CorpusRows("simulate")),
+                         pendubench::testing::EntryName);
+INSTANTIATE_TEST_SUITE_P(CaseFiles, SimulateRefuses,
+                         ::testing::ValuesIn(pendubench::testing::CorpusFiles("case", "simulate {file} --out {tmp}/t.csv")),
+                         pendubench::testing::EntryName);
+INSTANTIATE_TEST_SUITE_P(
+    SolutionFiles, SimulateRefuses,
+    ::testing::ValuesIn(pendubench::testing::CorpusFiles(
+        "solution", "simulate {src}/experiments/cases/case_a.toml --theta-file {file} --out {tmp}/t.csv")),
+    pendubench::testing::EntryName);
 
 }  // namespace

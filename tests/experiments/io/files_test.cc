@@ -45,44 +45,40 @@ TEST(SolutionToml, IsValidTomlThatReadsBackToTheSameTheta) {
   EXPECT_EQ(ReadSolutionTheta(path, c.layout), theta);  // bit for bit: shortest round-trip text
 }
 
-TEST(ReadSolutionTheta, RefusesWithTheFileAndTheKey) {
-  const Case c = testing::LoadNamedCase("case_a");
+TEST(WriteFileAtomic, ReplacesOnlyRegularFilesAndLeavesNoTemporary) {
   const TempDir dir;
-  const std::string full = "w = 4.57\nA1 = 1\nA2 = 1\nA3 = 1\nA4 = 1\nphi2 = 1\nphi3 = 1\nphi4 = 1\n";
-  const struct {
-    std::string text, fragment;
-  } cases[] = {
-      {"x = 1\n", ": theta: missing; required: a table"},
-      {"[theta]\n" + full + "psi = 1\n", ": theta.psi: unknown key; allowed: w, A1"},
-      {"[theta]\nw = 4.57\n", ": theta.A1: missing; required: a number (a free parameter)"},
-      {"[theta]\n" + full + "phi1 = 0.5\n", ": theta: parameter 'phi1' is fixed"},
-      {"[theta]\n" + full.substr(0, full.size() - 9) + "phi4 = \"x\"\n", ": theta.phi4: must be a finite number, got string"},
-      {"[theta]\n" + full.substr(0, full.size() - 9) + "phi4 = nan\n", ": theta.phi4: must be a finite number, got nan"},
-      {"[theta\n", "s.toml:1:"},
-  };
-  for (const auto& e : cases) {
-    const std::string path = dir.Write("s.toml", e.text);
-    try {
-      ReadSolutionTheta(path, c.layout);
-      ADD_FAILURE() << "accepted:\n" << e.text;
-    } catch (const InputError& err) {
-      const std::string m = err.what();
-      EXPECT_EQ(m.rfind(path, 0), 0u) << m;
-      EXPECT_NE(m.find(e.fragment), std::string::npos) << m;
-    }
+  const std::string target = dir.Write("target", "keep\n");
+  fs::create_symlink(target, dir.path / "link");
+  fs::create_directories(dir.path / "sub");
+  EXPECT_THROW(WriteFileAtomic((dir.path / "link").string(), "x"), std::runtime_error);
+  EXPECT_THROW(WriteFileAtomic((dir.path / "sub").string(), "x"), std::runtime_error);
+  EXPECT_TRUE(fs::is_symlink(dir.path / "link"));
+  std::ifstream in(target);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "keep");
+  WriteFileAtomic(target, "new\n");  // a regular file is replaced
+  std::ifstream again(target);
+  std::getline(again, line);
+  EXPECT_EQ(line, "new");
+  int entries = 0;  // target, link, sub: no temporary file left
+  for (const auto& e : fs::directory_iterator(dir.path)) {
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+    ++entries;
   }
+  EXPECT_EQ(entries, 3);
 }
 
-TEST(ParseThetaList, NamesTheFlag) {
-  const Case c = testing::LoadNamedCase("case_a");
-  EXPECT_EQ(ParseThetaList("4.57, 3.81,4.65,3.84,0,4.16,2.41,5.71", c.layout)[1], 3.81);
-  try {
-    ParseThetaList("1,2", c.layout, "--start");
-    ADD_FAILURE();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("--start: expected 8 values (w,A1,A2,A3,A4,phi2,phi3,phi4), got 2", 0), 0u)
-        << e.what();
-  }
+TEST(CheckOutputFile, RefusesWhatWouldBeReplacedWrongly) {
+  const TempDir dir;
+  const std::string file = dir.Write("f", "x");
+  fs::create_symlink(file, dir.path / "l");
+  EXPECT_NO_THROW(CheckOutputFile(file, "--out"));
+  EXPECT_NO_THROW(CheckOutputFile((dir.path / "new/deeper/t.csv").string(), "--out"));
+  for (const std::string& bad : {(dir.path / "l").string(), dir.path.string(), std::string("/dev/null"), file + "/t.csv"})
+    EXPECT_THROW(CheckOutputFile(bad, "--out"), std::invalid_argument) << bad;
+  EXPECT_THROW(CheckOutputFolder(file, "--out"), std::invalid_argument);
+  EXPECT_NO_THROW(CheckOutputFolder((dir.path / "new").string(), "--out"));
 }
 
 }  // namespace

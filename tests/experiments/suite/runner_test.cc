@@ -11,6 +11,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -187,6 +188,88 @@ TEST_F(SmokeRun, ResumeAfterKillNine) {
   ASSERT_EQ(Cli({"run", kSmoke, "--jobs", "2", "--quiet", "--resume", "--out", out.string()}, d / "log2"), 0)
       << Slurp(d / "log2");
   ExpectSameAsFull(out);
+}
+
+// Killed at 20 moments spread (geometrically) over its first second, from before the folder
+// exists to mid-sweep, every folder resumes to the same files as an uninterrupted run.
+TEST_F(SmokeRun, KilledAtTwentyMomentsInItsFirstSecondEveryFolderResumes) {
+  TempDir d;
+  for (int k = 0; k < 20; ++k) {
+    const auto moment = std::chrono::microseconds(static_cast<long>(1000 * std::pow(1000.0, k / 19.0)));
+    const fs::path out = d / std::to_string(k);
+    const pid_t pid = Spawn({"run", kSmoke, "--jobs", "2", "--quiet", "--out", out.string()}, d / "log");
+    std::this_thread::sleep_for(moment);
+    ::kill(pid, SIGKILL);
+    Wait(pid);
+    ASSERT_EQ(Cli({"run", kSmoke, "--jobs", "2", "--quiet", "--resume", "--out", out.string()}, d / "log2"), 0)
+        << "killed after " << moment.count() << " us: " << Slurp(d / "log2");
+    ExpectSameAsFull(out);
+    fs::remove_all(out);
+  }
+}
+
+// A sweep long enough to be caught running: two PSO runs of 10^6 rollouts each.
+std::string WriteLongSuite(const TempDir& dir) {
+  const fs::path path = dir / "long.toml";
+  std::ofstream(path) << "name = \"long\"\nrepetitions = 2\n[budget]\nmax_cost = 1000000\n[[cases]]\nfile = \""
+                      << PENDUBENCH_SOURCE_DIR << "/experiments/cases/case_a.toml\"\n[[optimizers]]\nname = \"pso\"\n";
+  return path.string();
+}
+
+// The holder's pid as the lock file names it, once it is there.
+bool WaitForLockHolder(const fs::path& lock, pid_t pid) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  const std::string want = "pid " + std::to_string(pid) + ",";
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (Slurp(lock).rfind(want, 0) == 0) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return false;
+}
+
+TEST(RunnerCli, ALiveSweepLocksItsFolderAndAStaleLockIsTakenOver) {
+  TempDir d;
+  const std::string suite = WriteLongSuite(d);
+  const fs::path out = d / "l";
+  const pid_t first = Spawn({"run", suite, "--jobs", "1", "--quiet", "--out", out.string()}, d / "log");
+  ASSERT_TRUE(WaitForLockHolder(out / "run.lock", first)) << Slurp(d / "log");
+  for (const bool resume : {true, false}) {
+    std::vector<std::string> args = {"run", suite, "--quiet", "--out", out.string()};
+    if (resume) args.push_back("--resume");
+    EXPECT_EQ(Cli(args, d / "log2"), 2);
+    EXPECT_NE(Slurp(d / "log2").find(out.string() + ": in use by a running sweep (pid " + std::to_string(first)),
+              std::string::npos)
+        << Slurp(d / "log2");
+  }
+  ::kill(first, SIGKILL);
+  Wait(first);
+  ASSERT_TRUE(fs::exists(out / "run.lock"));  // left behind by kill -9: stale, so taken over
+  const pid_t second = Spawn({"run", suite, "--jobs", "1", "--quiet", "--resume", "--out", out.string()}, d / "log3");
+  EXPECT_TRUE(WaitForLockHolder(out / "run.lock", second)) << Slurp(d / "log3");
+  ::kill(second, SIGKILL);
+  Wait(second);
+  EXPECT_EQ(Slurp(d / "log3"), "");  // took the lock without a complaint
+}
+
+TEST_F(SmokeRun, ResumeWithoutAManifestKeepsOnlyRowsOfThisSuite) {
+  TempDir d;
+  fs::copy(Full(), d / "r");
+  fs::remove(d / "r/manifest.json");
+  // Rows 0-5 kept; row 3's seed altered, as if from another suite: it must be run again.
+  std::istringstream in(Slurp(Full() / "runs.csv"));
+  std::string line, kept;
+  const std::string seed3 = ReadCsv((Full() / "runs.csv").string()).rows[3][8];
+  for (int i = 0; i < 7 && std::getline(in, line); ++i) {
+    if (i == 4) line.replace(line.find("," + seed3 + ","), seed3.size() + 2, ",12345,");
+    kept += line + "\n";
+  }
+  std::ofstream(d / "r/runs.csv", std::ios::trunc) << kept;
+  ASSERT_EQ(Cli({"run", kSmoke, "--jobs", "2", "--resume", "--out", (d / "r").string()}, d / "log"), 0)
+      << Slurp(d / "log");
+  EXPECT_NE(Slurp(d / "log").find("manifest.json is missing"), std::string::npos) << Slurp(d / "log");
+  EXPECT_NE(Slurp(d / "log").find("11 runs finished"), std::string::npos) << Slurp(d / "log");
+  ExpectSameAsFull(d / "r");
+  EXPECT_TRUE(fs::exists(d / "r/manifest.json"));
 }
 
 TEST_F(SmokeRun, InterruptFinishesRunningRunsAndExits130) {
