@@ -64,10 +64,24 @@ Portfolio::Portfolio(PortfolioOptions options) : options_(std::move(options)) {
   for (const std::string& name : names_) methods_.push_back(MakeInner("portfolio", "methods", name, {}, true));
 }
 
+std::vector<size_t> Portfolio::Usable(const Problem& problem, const Budget& budget) const {
+  std::vector<size_t> usable;
+  for (size_t m = 0; m < methods_.size(); ++m) {
+    try {
+      methods_[m]->CheckSetup(problem, budget);
+      usable.push_back(m);
+    } catch (const OptionError&) {
+      // this problem lacks what the method needs (e.g. shooting segments): the others go on
+    }
+  }
+  return usable;
+}
+
 void Portfolio::CheckSetup(const Problem& problem, const Budget& budget) const {
   Require(budget.max_cost > 0 || budget.max_wall_s > 0, "portfolio", "attempt_cost",
           "needs a cost or wall budget (nothing else ends the attempts)");
-  for (const auto& m : methods_) m->CheckSetup(problem, budget);
+  Require(!Usable(problem, budget).empty(), "portfolio", "methods",
+          "none of " + options_.methods + " can take this problem");
 }
 
 long Portfolio::MaxBatchCost(int dimension) const {
@@ -106,11 +120,12 @@ std::vector<double> Portfolio::Start(const Problem& problem, uint64_t seed, long
 }
 
 SearchOutcome Portfolio::Search(Objective& objective, const RunContext& run) const {
+  const std::vector<size_t> usable = Usable(objective.problem(), objective.budget());
   long attempts = 0;
   std::vector<long> per_method(methods_.size(), 0);
   Result last;
   while (!objective.Stop()) {
-    const size_t m = static_cast<size_t>(attempts) % methods_.size();
+    const size_t m = usable[static_cast<size_t>(attempts) % usable.size()];
     RunContext inner;
     inner.seed = HashStrings({"portfolio", std::to_string(run.seed), std::to_string(attempts)});
     inner.verify = false;

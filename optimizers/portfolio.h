@@ -42,7 +42,8 @@ struct PortfolioOptions {
 class Portfolio : public Optimizer {
  public:
   explicit Portfolio(PortfolioOptions options);
-  // Needs a cost budget or a wall budget (nothing else ends it); every inner method's own checks.
+  // Needs a cost budget or a wall budget (nothing else ends it) and one method that takes the
+  // problem; the methods that do not (e.g. multiple shooting without segments) are skipped.
   void CheckSetup(const Problem& problem, const Budget& budget) const override;
   bool takes_start() const override { return true; }
   long MaxBatchCost(int dimension) const override;
@@ -52,6 +53,8 @@ class Portfolio : public Optimizer {
 
  private:
   SearchOutcome Search(Objective& objective, const RunContext& run) const override;
+  // The methods (indices into methods_) whose set-up check accepts the problem and budget.
+  std::vector<size_t> Usable(const Problem& problem, const Budget& budget) const;
   PortfolioOptions options_;
   std::vector<std::string> names_;
   std::vector<std::unique_ptr<Optimizer>> methods_;

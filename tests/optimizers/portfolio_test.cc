@@ -31,7 +31,9 @@ TEST(Portfolio, StartsFillTheBoxAndKeepAmplitudesAwayFromZero) {
     for (size_t j = 0; j < x.size(); ++j) {
       EXPECT_GE(x[j], box.lower[j]) << names[j];
       EXPECT_LE(x[j], box.upper[j]) << names[j];
-      if (names[j][0] == 'A') EXPECT_GE(std::abs(x[j]), 0.2 * 10 - 1e-12) << names[j] << " start " << k;
+      if (names[j][0] == 'A') {
+        EXPECT_GE(std::abs(x[j]), 0.2 * 10 - 1e-12) << names[j] << " start " << k;
+      }
     }
     (x[0] < 6 ? low_w : high_w)++;
     seen.insert(x);
@@ -43,7 +45,8 @@ TEST(Portfolio, StartsFillTheBoxAndKeepAmplitudesAwayFromZero) {
 }
 
 // From a start in the low-energy basin (w on its lower bound, amplitudes near zero), where a local
-// method alone stops at a point that is not a solution, the portfolio moves on and reaches eps0.
+// least-squares method on the fitness stops at a point that is not a solution (ceres.lm: verified ft
+// about 3e-4), the portfolio's constrained solves leave it and reach eps0.
 TEST(Portfolio, LeavesTheLowEnergyBasinOnCaseA) {
   const Bounds box = CaseA().bounds();
   std::vector<double> basin = box.lower;
@@ -53,8 +56,9 @@ TEST(Portfolio, LeavesTheLowEnergyBasinOnCaseA) {
   run.start = basin;
   {
     Objective alone(CaseA(), Budget{3000, 0, CaseA().eps0()});
-    const Result r = MakeOptimizer("nlopt.ld_slsqp.eq", {})->Run(alone, run);
+    const Result r = MakeOptimizer("ceres.lm", {})->Run(alone, run);
     ASSERT_FALSE(r.success) << "the basin start is not a basin for this method: " << r.BriefReport();
+    EXPECT_EQ(r.status, Status::kLocalMinimum) << r.message;
   }
   Objective objective(CaseA(), Budget{8000, 0, CaseA().eps0()});
   const Result r = MakeOptimizer("portfolio", {})->Run(objective, run);

@@ -20,12 +20,6 @@ RunContext Seeded(uint64_t seed) {
   return run;
 }
 
-RunContext Quiet(uint64_t seed) {
-  RunContext run = Seeded(seed);
-  run.verify = false;
-  return run;
-}
-
 std::string OptionErrorOf(const std::string& name, const OptionMap& options) {
   try {
     MakeOptimizer(name, options);
