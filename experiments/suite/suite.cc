@@ -95,8 +95,8 @@ std::vector<SuiteInstance> Generate(const TomlView& g, const std::vector<SuiteIn
       g.Fail("kind", "an n-link base (\"" + *base_name + "\") takes kind = \"random_target\" with target = \"angles\" only");
     for (const char* k : {"radius", "direction", "elbow"})
       if (g.Has(k)) g.Fail(k, "only allowed with target = \"tip\" on a two-link base");
-    const auto q1 = g.OptRange("q1").value_or(std::array<double, 2>{-pi, pi});
-    const auto q2 = g.OptRange("q2").value_or(std::array<double, 2>{-pi, pi});
+    const auto q1 = OptRange(g, "q1").value_or(Range{-pi, pi});
+    const auto q2 = OptRange(g, "q2").value_or(Range{-pi, pi});
     for (int k = 1; k <= n; ++k) {
       Case c = base;
       for (size_t j = 0; j < c.target_q.size(); ++j) c.target_q[j] = Draw(rng, j == 0 ? q1 : q2);

@@ -144,7 +144,7 @@ TEST(ChainProblem, SegmentsChainToTheTerminalStateAndHaveTheirJacobian) {
   std::vector<double> jac(m * w), value_end(m);
   ASSERT_TRUE(seg.Segment(theta, start, 20, 45, end, jac));
   ASSERT_TRUE(seg.Segment(theta, start, 20, 45, value_end, {}));
-  for (int i = 0; i < m; ++i) EXPECT_EQ(end[i], value_end[i]);
+  for (int i = 0; i < m; ++i) EXPECT_NEAR(end[i], value_end[i], 1e-13);  // Jet arithmetic rounds differently
   for (int j = 0; j < w; ++j) {
     std::vector<double> tp = theta, tm = theta, sp = start, sm = start, ep(m), em(m);
     const double h = 1e-6;
