@@ -273,7 +273,8 @@ class ChainSteeringOf final : public ChainSteering {
     if (c.size() != 2 * N || jacobian.size() != 2 * N * theta.size())
       throw std::invalid_argument("ConstraintJacobian: c must have 2 n entries and the Jacobian 2 n x parameters");
     X x;
-    const bool ok = CheckTheta(theta) && Tangent(theta, &x, jacobian);
+    // The values from the double rollout, so that c and ft equal Constraints' to the bit.
+    const bool ok = CheckTheta(theta) && Tangent(theta, &x, jacobian) && TerminalState(theta, &x);
     if (ok) {
       ConstraintsOf(x, c);
     } else {

@@ -116,11 +116,12 @@ TEST_P(ProblemConformance, ConstraintsAgreeWithTheReportAndTheirJacobian) {
     EXPECT_DOUBLE_EQ(ft, problem_->Fitness(x));
     EXPECT_DOUBLE_EQ(ft2, ft);
     if (const auto* steering = dynamic_cast<const SteeringProblem*>(problem_.get())) {
-      const TerminalReport rep = steering->Evaluate(x);  // c = (q1 - q1d, q2 - q2d, q1', q2') at tf
-      EXPECT_DOUBLE_EQ(c[0], rep.err_q1);
-      EXPECT_DOUBLE_EQ(c[1], rep.err_q2);
-      EXPECT_DOUBLE_EQ(c[2], rep.x.dq1);
-      EXPECT_DOUBLE_EQ(c[3], rep.x.dq2);
+      const TerminalReport rep = steering->Evaluate(x);  // c = (q - qd, q') at tf, joint by joint
+      const int links = steering->links();
+      for (int j = 0; j < links; ++j) {
+        EXPECT_DOUBLE_EQ(c[j], rep.err_q[j]);
+        EXPECT_DOUBLE_EQ(c[links + j], rep.dq[j]);
+      }
     }
     const auto fd = CentralDifferences(
         [&](std::span<const double> p, std::span<double> out) { problem_->Constraints(p, out, nullptr); }, x, m);
