@@ -27,7 +27,20 @@ endif()
 
 # core/: model, controller, integrators, problem, objective, observer, case loading.
 file(GLOB CORE_SOURCES CONFIGURE_DEPENDS core/*.cc)
+# core/batch_*.cc: the SIMD lanes, each file with its own ISA flags; core/batch.cc picks one at run
+# time, so the rest of the build stays portable.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(core/batch_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-ffp-contract=off")
+  set_source_files_properties(core/batch_avx512.cc PROPERTIES
+    COMPILE_OPTIONS "-mavx512f;-mfma;-ffp-contract=off")
+  set(PENDUBENCH_SIMD_PATHS ON)
+else()
+  list(FILTER CORE_SOURCES EXCLUDE REGEX ".*/core/batch_avx(2|512)\\.cc$")
+endif()
 add_library(pendubench_core STATIC ${CORE_SOURCES})
+if(PENDUBENCH_SIMD_PATHS)
+  target_compile_definitions(pendubench_core PRIVATE PENDUBENCH_HAVE_SIMD_PATHS)
+endif()
 target_include_directories(pendubench_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
                                                   $<INSTALL_INTERFACE:include/pendubench>)
 target_compile_definitions(pendubench_core PUBLIC PENDUBENCH_VERSION="${PROJECT_VERSION}")

@@ -137,12 +137,24 @@ double Objective::Evaluate(std::span<const double> theta) {
 }
 
 void Objective::EvaluateBatch(std::span<const std::vector<double>> thetas, std::span<double> ft) {
+  if (ft.size() != thetas.size()) throw std::invalid_argument("Objective::EvaluateBatch: ft and thetas differ in size");
   const int n = static_cast<int>(thetas.size());
-  auto one = [&](int i) { ft[i] = problem_.Fitness(thetas[i]); };
+  // Work items of one SIMD batch each (padded by the problem); every ft[i] equals Fitness(thetas[i]),
+  // so the grouping, the lane width and the thread count do not change a number.
+  const int lanes = std::max(1, problem_.batch_lanes());
+  const int items = (n + lanes - 1) / lanes;
+  auto one = [&](int k) {
+    const size_t first = static_cast<size_t>(k) * lanes, count = std::min<size_t>(lanes, n - first);
+    if (lanes == 1) {
+      ft[first] = problem_.Fitness(thetas[first]);
+    } else {
+      problem_.FitnessBatch(thetas.subspan(first, count), ft.subspan(first, count));
+    }
+  };
   if (pool_) {
-    pool_->ParallelFor(n, std::ref(one));  // a reference_wrapper: std::function stores it without a heap allocation
+    pool_->ParallelFor(items, std::ref(one));  // a reference_wrapper: std::function stores it without a heap allocation
   } else {
-    for (int i = 0; i < n; ++i) one(i);
+    for (int k = 0; k < items; ++k) one(k);
   }
   for (int i = 0; i < n; ++i) {
     ++rollouts_;

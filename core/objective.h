@@ -46,8 +46,9 @@ class Objective {
 
   // ft of one point; one rollout. Not thread-safe: use EvaluateBatch for populations.
   double Evaluate(std::span<const double> theta);
-  // ft of each point, in parallel over the pool. Counts, best point and trace are updated in index
-  // order afterwards, so the result does not depend on the thread count.
+  // ft of each point, SIMD lanes at a time (Problem::FitnessBatch) and in parallel over the pool.
+  // Counts, best point and trace are updated in index order afterwards, so the result does not
+  // depend on the thread count or the lane width.
   void EvaluateBatch(std::span<const std::vector<double>> thetas, std::span<double> ft);
   // Residuals (one rollout) and residuals with Jacobian (one derivative rollout); both update the
   // best point with |r|^2.

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "core/batch.h"
 #include "core/tangent.h"
 
 namespace pendubench {
@@ -83,9 +84,43 @@ double SteeringProblem::Fitness(std::span<const double> theta) const {
   if (chain_) return chain_->Fitness(theta);
   State<double> x;
   if (!Terminal(theta, &x)) return kFailureFitness;
+  return FitnessFromState(x);
+}
+
+// eq. 19 from x(tf).
+double SteeringProblem::FitnessFromState(const State<double>& x) const {
+  if (!FiniteState(x)) return kFailureFitness;
   const double e1 = x.q1 - case_.target.q1, e2 = x.q2 - case_.target.q2;
   const double ft = model_->KineticEnergy(x) + case_.beta1 * e1 * e1 + case_.beta2 * e2 * e2;
   return std::isfinite(ft) ? std::min(ft, kFailureFitness) : kFailureFitness;
+}
+
+int SteeringProblem::batch_lanes() const { return chain_ ? 1 : SimdLanes(BestSimdPath()); }
+
+void SteeringProblem::FitnessBatch(std::span<const std::vector<double>> thetas, std::span<double> ft) const {
+  if (chain_ || thetas.size() != ft.size()) return Problem::FitnessBatch(thetas, ft);
+  // Chunks on the stack keep the call allocation-free; a point that fails CheckTheta rides in its
+  // lane as a harmless zero-torque series and gets kFailureFitness.
+  constexpr size_t kChunk = 32;
+  Harmonics<double> h[kChunk];
+  State<double> x[kChunk];
+  bool valid[kChunk];
+  const SimdPath path = BestSimdPath();
+  for (size_t first = 0; first < thetas.size(); first += kChunk) {
+    const size_t count = std::min(kChunk, thetas.size() - first);
+    for (size_t i = 0; i < count; ++i) {
+      valid[i] = CheckTheta(thetas[first + i]);
+      if (valid[i]) {
+        h[i] = layout().Expand(thetas[first + i].data());
+      } else {
+        h[i] = Harmonics<double>{};
+        h[i].d = grid_.harmonics();
+        h[i].w = 1.0;
+      }
+    }
+    BatchTerminalStates(path, *model_, grid_, std::span(h, count), case_.start, std::span(x, count));
+    for (size_t i = 0; i < count; ++i) ft[first + i] = valid[i] ? FitnessFromState(x[i]) : kFailureFitness;
+  }
 }
 
 // With M = R R^T (Cholesky, R lower triangular), E = 1/2 |R^T q'|^2, so |r|^2 = ft exactly.

@@ -63,6 +63,10 @@ class SteeringProblem final : public Problem, private ShootingSegments {
 
   // eq. 19: E(tf) + beta1 (q1(tf) - q1d)^2 + beta2 (q2(tf) - q2d)^2. kFailureFitness on failure.
   double Fitness(std::span<const double> theta) const override;
+  // The same fitness for many points, SIMD lanes at a time (core/batch.h, the widest path this CPU
+  // runs); each ft[i] equals Fitness(thetas[i]). A chain evaluates point by point.
+  int batch_lanes() const override;
+  void FitnessBatch(std::span<const std::vector<double>> thetas, std::span<double> ft) const override;
   // r with |r|^2 = ft (Cholesky form of E). False (r filled with NaN) on failure.
   bool Residuals(std::span<const double> theta, std::span<double> r) const override;
   // r and dr/dtheta, row-major kNumResiduals x n. False on failure.
@@ -113,6 +117,7 @@ class SteeringProblem final : public Problem, private ShootingSegments {
   bool CheckTheta(std::span<const double> theta) const;
   void RequireTwoLink(const char* what) const;
   double FitnessFromConstraints(std::span<const double> c) const;
+  double FitnessFromState(const State<double>& x) const;
 
   Case case_;
   std::shared_ptr<const ChainSteering> chain_;  // null: the two-link Pendubot below

@@ -24,4 +24,9 @@ double Problem::Duration(std::span<const double>, std::span<double>) const {
   throw std::logic_error("this problem has no closed-form duration");
 }
 
+void Problem::FitnessBatch(std::span<const std::vector<double>> thetas, std::span<double> ft) const {
+  if (ft.size() != thetas.size()) throw std::invalid_argument("Problem::FitnessBatch: ft and thetas differ in size");
+  for (size_t i = 0; i < thetas.size(); ++i) ft[i] = Fitness(thetas[i]);
+}
+
 }  // namespace pendubench

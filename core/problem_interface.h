@@ -100,6 +100,10 @@ class Problem {
   virtual bool duration_is_free() const { return false; }
   virtual double Effort(std::span<const double> theta, std::span<double> gradient) const;
   virtual double Duration(std::span<const double> theta, std::span<double> gradient) const;
+  // Batched fitness: ft[i] = Fitness(thetas[i]), the same numbers, computed batch_lanes() points
+  // at a time (SIMD lanes) where the problem can. Default: one lane, Fitness point by point.
+  virtual int batch_lanes() const { return 1; }
+  virtual void FitnessBatch(std::span<const std::vector<double>> thetas, std::span<double> ft) const;
 };
 
 }  // namespace pendubench

@@ -228,6 +228,20 @@ inline void SinCosNear(const ceres::Jet<double, N>& q, double q0, double s0, dou
   c->v = -sa * q.v;
 }
 
+// What the rollout needs of its scalar T beyond arithmetic. Primal is the type of the per-step
+// anchors of SinCosNear: double for double and Jet, the whole lane batch for a SIMD batch (whose
+// specialisation is in core/batch_lanes.h, so only the per-ISA files see xsimd).
+template <typename T>
+struct ScalarTraits {
+  using Primal = double;
+  static double Value(const T& x) { return Scalar(x); }
+  static void SinCos(const T& x, T* s, T* c) { rollout_detail::SinCos(x, s, c); }
+  static void SinCosPrimal(double x, double* s, double* c) { ::sincos(x, s, c); }
+  static void SinCosNear(const T& q, double q0, double s0, double c0, T* s, T* c) {
+    rollout_detail::SinCosNear(q, q0, s0, c0, s, c);
+  }
+};
+
 }  // namespace rollout_detail
 
 // The torque basis of one scheme at N steps and D harmonics over the stage nodes of every step.
@@ -272,6 +286,8 @@ PENDUBENCH_FLATTEN State<T> RolloutSteps(const PendubotModel& model, const TimeG
   using std::cos;
   using std::sin;
   using Nodes = rollout_detail::Nodes<Scheme>;
+  using Traits = rollout_detail::ScalarTraits<T>;
+  using P = typename Traits::Primal;
   constexpr int S = Scheme::kStages;
   if (std::string_view(grid.scheme()) != Scheme::kName || grid.harmonics() != h.d)
     throw std::invalid_argument("Rollout: the time grid was built for another scheme or harmonic count");
@@ -281,7 +297,7 @@ PENDUBENCH_FLATTEN State<T> RolloutSteps(const PendubotModel& model, const TimeG
   T s[kMaxHarmonics], c[kMaxHarmonics];  // u = sum_i s_i sin(i th) + c_i cos(i th)
   for (int i = 0; i < d; ++i) {
     T si, ci;
-    rollout_detail::SinCos(h.phi[i], &si, &ci);
+    Traits::SinCos(h.phi[i], &si, &ci);
     s[i] = h.a[i] * ci;
     c[i] = h.a[i] * si;
   }
@@ -292,10 +308,10 @@ PENDUBENCH_FLATTEN State<T> RolloutSteps(const PendubotModel& model, const TimeG
     return u;
   };
   // sin q2 and cos q2 at the step's start; every stage's are taken from them (SinCosNear).
-  double q0 = 0, s0 = 0, c0 = 1;
+  P q0(0.0), s0(0.0), c0(1.0);
   auto f = [&](const State<T>& xs, const T& u) PENDUBENCH_ALWAYS_INLINE {
     T s2, c2;
-    rollout_detail::SinCosNear(xs.q2, q0, s0, c0, &s2, &c2);
+    Traits::SinCosNear(xs.q2, q0, s0, c0, &s2, &c2);
     return model.DerivativeSC(xs, u, c2, s2);
   };
   // dt = tf / N; each tableau entry is scaled by it once per rollout, not per step.
@@ -305,8 +321,8 @@ PENDUBENCH_FLATTEN State<T> RolloutSteps(const PendubotModel& model, const TimeG
   for (int j = step_begin; j < step_end; ++j) {
     const double* rows = grid.row(j, 0);
     const size_t stride = 2 * static_cast<size_t>(d);
-    q0 = rollout_detail::Scalar(x.q2);
-    ::sincos(q0, &s0, &c0);
+    q0 = Traits::Value(x.q2);
+    Traits::SinCosPrimal(q0, &s0, &c0);
     [&]<size_t... I>(std::index_sequence<I...>) {
       auto stage = [&]<size_t Si>(std::integral_constant<size_t, Si>) {
         State<T> acc{};
