@@ -25,6 +25,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/batch.h"
 #include "core/case.h"
 #include "core/objective.h"
 #include "core/parallel.h"
@@ -231,12 +232,14 @@ void BM_VerifyCaseA(benchmark::State& state) {
 BENCHMARK(BM_VerifyCaseA)->Unit(benchmark::kMicrosecond);
 
 // One swarm evaluation of 40 particles through the Objective, on 1 or 2 threads.
+// Point by point (ScalarOnly below), as before the SIMD batches.
+const Problem& ScalarProblemA();
 void BM_PsoGenerationCaseA(benchmark::State& state) {
   const SteeringProblem& p = ProblemA();
   const int threads = static_cast<int>(state.range(0));
   const auto swarm = Swarm(p, 40, 2019);
   ThreadPool pool(threads);
-  Objective objective(p, Budget{}, threads > 1 ? &pool : nullptr);
+  Objective objective(ScalarProblemA(), Budget{}, threads > 1 ? &pool : nullptr);
   std::vector<double> ft(swarm.size());
   const long before = g_allocs.load();
   const double cpu0 = ProcessCpuSeconds();
@@ -258,6 +261,101 @@ void BM_PsoGenerationCaseA(benchmark::State& state) {
   state.counters["threads"] = threads;
 }
 BENCHMARK(BM_PsoGenerationCaseA)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMicrosecond);
+
+// ---- SIMD batches (core/batch.h): points per second as items processed ----
+
+// Path 0 scalar, 1 AVX2, 2 AVX-512; skipped where the CPU lacks it.
+bool SelectPath(benchmark::State& state, int arg, SimdPath* path) {
+  *path = arg == 0 ? SimdPath::kScalar : arg == 1 ? SimdPath::kAvx2 : SimdPath::kAvx512;
+  state.SetLabel(ToString(*path));
+  if (SimdPathSupported(*path)) return true;
+  state.SkipWithError("path not supported on this CPU");
+  return false;
+}
+
+// The fitness of a 40-point swarm through SteeringProblem::FitnessBatch on one path, one thread.
+// Per-point cost is 1 / items_per_second, to set against BM_FitnessCaseA.
+void BM_FitnessBatchCaseA(benchmark::State& state) {
+  const SteeringProblem& p = ProblemA();
+  SimdPath path;
+  if (!SelectPath(state, static_cast<int>(state.range(0)), &path)) return;
+  const auto swarm = Swarm(p, static_cast<int>(state.range(1)), 2019);
+  std::vector<double> ft(swarm.size());
+  const long before = g_allocs.load();
+  for (auto _ : state) {
+    p.FitnessBatch(swarm, ft, path);
+    benchmark::ClobberMemory();
+  }
+  SetAllocs(state, before);
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(swarm.size()));
+  // Accuracy: each lane against the scalar fitness (the same numbers), and the swarm's median error
+  // against the tight reference.
+  double worst_rel = 0;
+  for (size_t i = 0; i < swarm.size(); ++i)
+    worst_rel = std::max(worst_rel, std::abs(ft[i] - p.Fitness(swarm[i])) / std::abs(p.Fitness(swarm[i])));
+  state.counters["max_rel_diff_vs_scalar"] = worst_rel;
+  std::vector<double> errs;
+  for (const auto& x : swarm) errs.push_back(FastError(p, x));
+  std::sort(errs.begin(), errs.end());
+  state.counters["terminal_err"] = errs[errs.size() / 2];
+  state.counters["lanes"] = SimdLanes(path);
+}
+BENCHMARK(BM_FitnessBatchCaseA)->Args({0, 40})->Args({1, 40})->Args({2, 40})->Args({2, 8});
+
+// The Pendubot without its batch capability: Objective::EvaluateBatch then evaluates point by
+// point, as before the SIMD path existed (the baseline of BM_PsoGenerationBatchCaseA).
+class ScalarOnly final : public Problem {
+ public:
+  explicit ScalarOnly(const Problem& p) : p_(p) {}
+  int num_parameters() const override { return p_.num_parameters(); }
+  Bounds bounds() const override { return p_.bounds(); }
+  int num_residuals() const override { return p_.num_residuals(); }
+  int num_constraints() const override { return p_.num_constraints(); }
+  double eps0() const override { return p_.eps0(); }
+  double Fitness(std::span<const double> t) const override { return p_.Fitness(t); }
+  bool Residuals(std::span<const double> t, std::span<double> r) const override { return p_.Residuals(t, r); }
+  bool Jacobian(std::span<const double> t, std::span<double> r, std::span<double> j) const override {
+    return p_.Jacobian(t, r, j);
+  }
+  bool Constraints(std::span<const double> t, std::span<double> c, double* f) const override {
+    return p_.Constraints(t, c, f);
+  }
+  bool ConstraintJacobian(std::span<const double> t, std::span<double> c, std::span<double> j,
+                          double* f) const override {
+    return p_.ConstraintJacobian(t, c, j, f);
+  }
+  TerminalReport Verify(std::span<const double> t) const override { return p_.Verify(t); }
+  TerminalReport Evaluate(std::span<const double> t) const override { return p_.Evaluate(t); }
+
+ private:
+  const Problem& p_;
+};
+
+// One swarm evaluation of 40 particles through the Objective with the batch capability (the widest
+// path this CPU runs), on 1 or 2 threads: set against BM_PsoGenerationCaseA.
+void BM_PsoGenerationBatchCaseA(benchmark::State& state) {
+  const SteeringProblem& p = ProblemA();
+  const int threads = static_cast<int>(state.range(0));
+  const auto swarm = Swarm(p, 40, 2019);
+  ThreadPool pool(threads);
+  Objective objective(p, Budget{}, threads > 1 ? &pool : nullptr);
+  std::vector<double> ft(swarm.size());
+  const long before = g_allocs.load();
+  for (auto _ : state) {
+    objective.EvaluateBatch(swarm, ft);
+    benchmark::ClobberMemory();
+  }
+  SetAllocs(state, before);
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(swarm.size()));
+  state.SetLabel(ToString(BestSimdPath()));
+  state.counters["threads"] = threads;
+  state.counters["lanes"] = p.batch_lanes();
+}
+const Problem& ScalarProblemA() {
+  static const ScalarOnly p(ProblemA());
+  return p;
+}
+BENCHMARK(BM_PsoGenerationBatchCaseA)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 // The residual r (|r|^2 = ft) with SteeringProblem::Jacobian, for Ceres.
 // Stops the solve once ft = |r|^2 = 2 cost reaches the case's eps0 (the paper's success threshold).

@@ -7,7 +7,6 @@
 #include <stdexcept>
 #include <type_traits>
 
-#include "core/batch.h"
 #include "core/tangent.h"
 
 namespace pendubench {
@@ -98,6 +97,11 @@ double SteeringProblem::FitnessFromState(const State<double>& x) const {
 int SteeringProblem::batch_lanes() const { return chain_ ? 1 : SimdLanes(BestSimdPath()); }
 
 void SteeringProblem::FitnessBatch(std::span<const std::vector<double>> thetas, std::span<double> ft) const {
+  FitnessBatch(thetas, ft, BestSimdPath());
+}
+
+void SteeringProblem::FitnessBatch(std::span<const std::vector<double>> thetas, std::span<double> ft,
+                                   SimdPath path) const {
   if (chain_ || thetas.size() != ft.size()) return Problem::FitnessBatch(thetas, ft);
   // Chunks on the stack keep the call allocation-free; a point that fails CheckTheta rides in its
   // lane as a harmless zero-torque series and gets kFailureFitness.
@@ -105,7 +109,6 @@ void SteeringProblem::FitnessBatch(std::span<const std::vector<double>> thetas, 
   Harmonics<double> h[kChunk];
   State<double> x[kChunk];
   bool valid[kChunk];
-  const SimdPath path = BestSimdPath();
   for (size_t first = 0; first < thetas.size(); first += kChunk) {
     const size_t count = std::min(kChunk, thetas.size() - first);
     for (size_t i = 0; i < count; ++i) {

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "core/batch.h"
 #include "core/case.h"
 #include "core/chain_problem.h"
 #include "core/fourier.h"
@@ -67,6 +68,9 @@ class SteeringProblem final : public Problem, private ShootingSegments {
   // runs); each ft[i] equals Fitness(thetas[i]). A chain evaluates point by point.
   int batch_lanes() const override;
   void FitnessBatch(std::span<const std::vector<double>> thetas, std::span<double> ft) const override;
+  // The same on a chosen path (tests and benchmarks compare them); throws std::invalid_argument on a
+  // path this CPU cannot run or a size mismatch.
+  void FitnessBatch(std::span<const std::vector<double>> thetas, std::span<double> ft, SimdPath path) const;
   // r with |r|^2 = ft (Cholesky form of E). False (r filled with NaN) on failure.
   bool Residuals(std::span<const double> theta, std::span<double> r) const override;
   // r and dr/dtheta, row-major kNumResiduals x n. False on failure.

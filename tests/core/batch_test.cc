@@ -99,12 +99,16 @@ TEST(BatchTest, ProblemFitnessBatchEqualsFitness) {
   pts.thetas[3][1] = NAN;
   pts.thetas[7][0] = -1.0;
   pts.thetas.push_back(testing::PaperThetaCaseA());
-  std::vector<double> ft(pts.thetas.size());
-  p.FitnessBatch(pts.thetas, ft);
-  for (size_t i = 0; i < ft.size(); ++i) EXPECT_EQ(ft[i], p.Fitness(pts.thetas[i])) << "point " << i;
-  EXPECT_EQ(ft[3], Problem::kFailureFitness);
-  EXPECT_EQ(ft[7], Problem::kFailureFitness);
-  EXPECT_LT(ft.back(), 1e-2);  // the paper's printed solution lands near the target
+  for (SimdPath path : kPaths) {
+    if (!SimdPathSupported(path)) continue;
+    std::vector<double> ft(pts.thetas.size());
+    p.FitnessBatch(pts.thetas, ft, path);
+    for (size_t i = 0; i < ft.size(); ++i)
+      EXPECT_EQ(ft[i], p.Fitness(pts.thetas[i])) << ToString(path) << " point " << i;
+    EXPECT_EQ(ft[3], Problem::kFailureFitness);
+    EXPECT_EQ(ft[7], Problem::kFailureFitness);
+    EXPECT_LT(ft.back(), 1e-2);  // the paper's printed solution lands near the target
+  }
 }
 
 // EvaluateBatch gives the same numbers, counts and best point serially, on a pool, and point by
