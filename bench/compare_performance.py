@@ -54,12 +54,32 @@ def main():
                         "verified_ft": b["BM_CeresSolveCaseA"]["verified_ft"],
                         "iterations": b["BM_CeresSolveCaseA"]["iterations"]},
         "scipy": {},
+        "batch": {},
     }
+    # SIMD batches (core/batch.h): CPU us per point = 1 / items_per_second, against the scalar fitness.
+    for name, r in b.items():
+        m = re.match(r"BM_FitnessBatchCaseA/(\d)/(\d+)$", name)
+        if m and "items_per_second" in r:
+            per_point = 1e6 / r["items_per_second"]
+            res["batch"][f"{r.get('label', m.group(1))}/{m.group(2)}"] = {
+                "points": int(m.group(2)), "lanes": r["lanes"], "cpu_us_per_point": per_point,
+                "ratio_to_scalar_fitness": per_point / fit["cpu_us"],
+                "max_rel_diff_vs_scalar": r["max_rel_diff_vs_scalar"], "terminal_err_median": r["terminal_err"]}
+    psob1 = b.get("BM_PsoGenerationBatchCaseA/1/real_time")
+    if psob1:
+        res["pso_generation"]["batch_threads1_cpu_us"] = psob1["cpu_us"]
+        res["pso_generation"]["scalar_threads1_cpu_us"] = pso1["cpu_us"]
+        res["pso_generation"]["batch_speedup_threads1_cpu"] = pso1["cpu_us"] / psob1["cpu_us"]
+        res["pso_generation"]["batch_speedup_threads1_wall"] = pso1["real_us"] / psob1["real_us"]
+        res["pso_generation"]["batch_path"] = psob1.get("label", "")
     scipy_ft = {m: s["ft"] for m, s in scipy["methods"].items()}
     for m, s in scipy["methods"].items():
         res["scipy"][m] = {"cpu_us": s["cpu_us_per_eval"], "real_us": s["us_per_eval"], "terminal_err": s["terminal_err"],
                            "rtol": s["rtol"], "atol": s["atol"], "nfev": s["nfev"],
                            "ratio_scipy_over_ours": s["cpu_us_per_eval"] / fit["cpu_us"]}
+    best_scipy = min(s["cpu_us"] for s in res["scipy"].values()) if res["scipy"] else None
+    for v in res["batch"].values():
+        v["ratio_fastest_scipy_over_batch"] = best_scipy / v["cpu_us_per_point"] if best_scipy else None
     with open(os.path.join(out, "comparison.json"), "w") as f:
         json.dump(res, f, indent=2)
 
@@ -92,6 +112,24 @@ def main():
     L.append(f"| Ceres LM solve from the printed solution | {res['ceres_solve']['cpu_ms']:.2f} ms, "
              f"{res['ceres_solve']['iterations']:.0f} iterations, verified ft {res['ceres_solve']['verified_ft']:.1e}, "
              f"terminal_err {res['ceres_solve']['terminal_err']:.1e} |")
+    if res["batch"]:
+        L.append("\n## SIMD batches (one point per lane, one thread)\n")
+        L.append("CPU us per point = 1 / items_per_second of `BM_FitnessBatchCaseA` (the swarm's fitness through "
+                 "`SteeringProblem::FitnessBatch`), set against `BM_FitnessCaseA` above. max_rel_diff_vs_scalar: "
+                 "largest |ft_lane - ft_scalar| / ft_scalar over the swarm.\n")
+        L.append("| path | lanes | points | us per point | / scalar fitness | max_rel_diff_vs_scalar | "
+                 "swarm terminal_err (median) | fastest scipy / batch |")
+        L.append("|---|---:|---:|---:|---:|---:|---:|---:|")
+        for key, v in res["batch"].items():
+            L.append(f"| {key.split('/')[0]} | {v['lanes']:.0f} | {v['points']} | {v['cpu_us_per_point']:.2f} | "
+                     f"{v['ratio_to_scalar_fitness']:.3f} (1/{1 / v['ratio_to_scalar_fitness']:.2f}) | "
+                     f"{v['max_rel_diff_vs_scalar']:.1e} | {v['terminal_err_median']:.1e} | "
+                     f"{v['ratio_fastest_scipy_over_batch']:.0f} |")
+        pg = res["pso_generation"]
+        if "batch_speedup_threads1_cpu" in pg:
+            L.append(f"\nPSO generation, 40 particles, 1 thread, point by point / batched ({pg['batch_path']}): "
+                     f"{pg['scalar_threads1_cpu_us']:.0f} / {pg['batch_threads1_cpu_us']:.0f} us CPU, "
+                     f"speedup {pg['batch_speedup_threads1_cpu']:.2f} (wall {pg['batch_speedup_threads1_wall']:.2f}).")
     text = "\n".join(L) + "\n"
     with open(os.path.join(out, "comparison.md"), "w") as f:
         f.write(text)
