@@ -27,8 +27,8 @@ namespace pendubench {
 
 // The two-link Pendubot is computed here; a case with an n-link chain (Case::chain) is delegated to
 // ChainSteering (core/chain_problem.h) behind the same methods, with 2 n residuals and constraints.
-// The two-link-only methods (model, Terminal, segments, Trajectory) throw std::logic_error on a chain,
-// and a chain offers no segments capability (yet).
+// The two-link-only methods (model, Terminal, SegmentEnd/SegmentJacobian, Trajectory) throw
+// std::logic_error on a chain; the segments capability is the chain's own (state (q, q'), 2 n numbers).
 class SteeringProblem final : public Problem, private ShootingSegments {
  public:
   static constexpr int kNumResiduals = 4;    // two links: (sqrt(b1) dq1, sqrt(b2) dq2, R^T q'/sqrt 2)
@@ -47,14 +47,16 @@ class SteeringProblem final : public Problem, private ShootingSegments {
   int num_residuals() const override { return chain_ ? chain_->num_residuals() : kNumResiduals; }
   int num_constraints() const override { return chain_ ? chain_->num_constraints() : kNumConstraints; }
   double eps0() const override { return case_.eps0; }
-  int steps() const override { return grid_.steps(); }
+  int steps() const override { return chain_ ? chain_->steps() : grid_.steps(); }
 
   std::vector<std::string> parameter_names() const override { return case_.layout.free_names(); }
   // (q1, q2, q2') at tf when the start has no angular momentum about joint 1: then L(tf) = L(0) = 0
   // for every theta (a zero-mean torque, eq. 11), and q2'(tf) = 0 with L(tf) = 0 gives q1'(tf) = 0
   // because M11 > 0. All four otherwise.
   std::vector<int> independent_constraints() const override;
-  const ShootingSegments* segments() const override { return chain_ ? nullptr : this; }
+  const ShootingSegments* segments() const override {
+    return chain_ ? static_cast<const ShootingSegments*>(chain_.get()) : this;
+  }
   bool has_effort_and_duration() const override { return true; }
   bool duration_is_free() const override { return layout().parameters()[0].free; }
   // Integral of u^2 over one period: (tf / 2) sum A_i^2 = (pi / w) sum A_i^2, summed over the active
@@ -93,6 +95,15 @@ class SteeringProblem final : public Problem, private ShootingSegments {
   bool SegmentJacobian(std::span<const double> theta, const State<double>& start, int step_begin, int step_end,
                        State<double>* end, std::span<double> jacobian) const;
 
+  // Whether the fast integrator can be trusted at theta: the largest difference between its
+  // terminal state and the same rollout at twice the steps (for the 8th-order scheme almost all of
+  // the coarse one's error), in rad and rad/s; infinity on failure. About 3 rollouts' time, for
+  // reports and runs: the optimizers keep seeing the fast figure.
+  double FastError(std::span<const double> theta) const;
+  // Above it the fast figure is not trusted: a tenth of the paper's velocity tolerance (1e-5 rad/s);
+  // the default 80 steps give about 2e-11 at the printed Case A solution.
+  static constexpr double kFastErrorTolerance = 1e-6;
+
   // The terminal report from the fast integrator and from the CVODES reference.
   TerminalReport Evaluate(std::span<const double> theta) const override;
   TerminalReport Verify(std::span<const double> theta) const override;
@@ -127,6 +138,7 @@ class SteeringProblem final : public Problem, private ShootingSegments {
   std::shared_ptr<const ChainSteering> chain_;  // null: the two-link Pendubot below
   std::optional<PendubotModel> model_;
   TimeGrid grid_;
+  TimeGrid fine_grid_;  // twice the steps, for FastError
   double sqrt_beta1_, sqrt_beta2_;
 };
 
