@@ -311,7 +311,7 @@ TerminalReport SteeringProblem::Evaluate(std::span<const double> theta) const {
 double SteeringProblem::FastError(std::span<const double> theta) const {
   State<double> coarse;
   if (!Terminal(theta, &coarse)) return std::numeric_limits<double>::infinity();
-  const State<double> fine = Rollout<DefaultScheme>(model_, fine_grid_, layout().Expand(theta.data()), case_.start);
+  const State<double> fine = Rollout<DefaultScheme>(*model_, fine_grid_, layout().Expand(theta.data()), case_.start);
   if (!FiniteState(fine)) return std::numeric_limits<double>::infinity();
   return std::max({std::abs(coarse.q1 - fine.q1), std::abs(coarse.q2 - fine.q2), std::abs(coarse.dq1 - fine.dq1),
                    std::abs(coarse.dq2 - fine.dq2)});
