@@ -113,7 +113,7 @@ ExportOutcome ExportIoh(const std::string& dir_text, const std::string& out_text
         for (const Run& r : list) {
           const auto& row = *r.row;
           text += "evaluations raw_y\n";
-          for (const auto& [cost, ft] : r.trace) text += std::to_string(cost) + " " + ExactText(ft) + "\n";
+          for (const auto& [cost, ft] : r.trace) text += std::to_string(cost) + " " + FormatNumber(ft) + "\n";
           // The best point was found at the first trace point with the final ft.
           const double best_ft = r.trace.back().second;
           long best_evals = r.trace.back().first;

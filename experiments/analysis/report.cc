@@ -87,13 +87,61 @@ std::string LatexEscape(const std::string& s) {
   return out;
 }
 
-ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& options) {
-  const fs::path dir(dir_text);
+namespace {
+
+// The state of one report, filled step by step: the run files, then the cells, then the numbers the
+// tables share.
+struct ReportJob {
+  struct Stats {
+    int n = 0, successes = 0, instances = 0, errors = 0;
+    Interval wilson;
+    double ert_cost = kInf, ert_s = kInf;
+    Interval ert_cost_ci, ert_s_ci;
+    Quartiles ft, tf, peak;
+  };
+  struct Test {
+    std::string group, a, b;
+    size_t na, nb;
+    RankSum r;
+    double p_holm;
+  };
+
+  fs::path dir;
+  std::string dir_text;
+  ReportOptions options;
+  nlohmann::json manifest;
+  std::vector<RunRecord> runs;
+  std::map<int, std::vector<std::pair<double, double>>> trace;  // run -> (cost, ft)
+  std::vector<double> targets;
+  int draws = 1000;
+  std::string suite_name;
+  std::vector<std::string> groups, labels;  // in run-list order
+  std::vector<Cell> cells;
+  std::vector<double> cost_grid;
+  std::vector<Stats> stats;  // one per cell
+  std::vector<Test> tests;
+  ReportOutcome outcome;
+
+  void Write(const std::string& name, const std::string& content) {
+    WriteFileAtomic((dir / name).string(), content);
+    outcome.files.push_back((dir / name).string());
+  }
+
+  void ReadRunFiles();
+  void ArrangeCells();
+  void WriteSummaryCsv();
+  void WriteRankSums();
+  void WriteEcdfAndConvergence();
+  void WriteProfiles();
+  void WriteTables();
+  void MakeFigures();
+};
+
+void ReportJob::ReadRunFiles() {
   for (const char* f : {"runs.csv", "trace.csv", "manifest.json"})
     if (!fs::is_regular_file(dir / f))
       throw std::invalid_argument("report: " + (dir / f).string() + ": missing (run `pendubench run SUITE --out " +
                                   dir_text + "` first)");
-  nlohmann::json manifest;
   {
     std::ifstream in(dir / "manifest.json");
     try {
@@ -113,7 +161,6 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
             c_label = col("label"), c_opt = col("optimizer"), c_rep = col("repetition"), c_dim = col("dimension"),
             c_status = col("status"), c_succ = col("success"), c_vft = col("verified_ft"), c_tf = col("tf_s"),
             c_peak = col("peak_torque_nm"), c_cost = col("cost"), c_wall = col("wall_s");
-  std::vector<RunRecord> runs;
   for (const auto& r : runs_csv.rows) {
     RunRecord x;
     x.run = std::stoi(r[c_run]);
@@ -133,24 +180,22 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
     x.wall_s = ToNumber(r[c_wall], 0);
     runs.push_back(x);
   }
-  std::map<int, std::vector<std::pair<double, double>>> trace;  // run -> (cost, ft)
   for (const auto& r : trace_csv.rows)
     trace[std::stoi(r[0])].push_back({ToNumber(r[3], 0), ToNumber(r[4], kInf)});
 
-  std::vector<double> targets = manifest.value("targets", std::vector<double>{});
+  targets = manifest.value("targets", std::vector<double>{});
   if (targets.empty()) targets = {1e2, 1e-10};
-  const int draws = std::max(1000, manifest.value("bootstrap", 1000));
-  const std::string suite_name = manifest.value("/suite/name"_json_pointer, std::string("?"));
+  draws = std::max(1000, manifest.value("bootstrap", 1000));
+  suite_name = manifest.value("/suite/name"_json_pointer, std::string("?"));
+}
 
-  // Groups and labels in run-list order.
-  std::vector<std::string> groups, labels;
+void ReportJob::ArrangeCells() {
   std::map<std::string, std::string> optimizer_of;
   for (const RunRecord& r : runs) {
     if (std::find(groups.begin(), groups.end(), r.group) == groups.end()) groups.push_back(r.group);
     if (std::find(labels.begin(), labels.end(), r.label) == labels.end()) labels.push_back(r.label);
     optimizer_of[r.label] = r.optimizer;
   }
-  std::vector<Cell> cells;
   for (const auto& g : groups)
     for (const auto& l : labels) {
       Cell c{g, l, optimizer_of[l], {}};
@@ -160,23 +205,11 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
     }
   double max_cost = 1;
   for (const RunRecord& r : runs) max_cost = std::max(max_cost, r.cost);
-  const std::vector<double> cost_grid = LogGrid(1, max_cost, 60);
+  cost_grid = LogGrid(1, max_cost, 60);
+}
 
-  ReportOutcome outcome;
-  auto write = [&](const std::string& name, const std::string& content) {
-    WriteFileAtomic((dir / name).string(), content);
-    outcome.files.push_back((dir / name).string());
-  };
-
-  // summary.csv and the per-cell numbers the tables reuse.
-  struct Stats {
-    int n = 0, successes = 0, instances = 0, errors = 0;
-    Interval wilson;
-    double ert_cost = kInf, ert_s = kInf;
-    Interval ert_cost_ci, ert_s_ci;
-    Quartiles ft, tf, peak;
-  };
-  std::vector<Stats> stats;
+// summary.csv and the per-cell numbers the tables reuse.
+void ReportJob::WriteSummaryCsv() {
   std::ostringstream csv;
   csv << "group,label,optimizer,instances,runs,successes,errors,success_rate,success_lo95,success_hi95,ert_cost,"
          "ert_cost_lo95,ert_cost_hi95,ert_s,ert_s_lo95,ert_s_hi95,verified_ft_q1,verified_ft_median,verified_ft_q3,"
@@ -216,16 +249,11 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
         << CsvNumber(s.tf.median) << ',' << CsvNumber(s.tf.q3) << ',' << CsvNumber(s.peak.q1) << ',' << CsvNumber(s.peak.median) << ','
         << CsvNumber(s.peak.q3) << '\n';
   }
-  write("summary.csv", csv.str());
+  Write("summary.csv", csv.str());
+}
 
-  // Rank-sum tests on verified ft within each group, Holm over the group's pairs.
-  struct Test {
-    std::string group, a, b;
-    size_t na, nb;
-    RankSum r;
-    double p_holm;
-  };
-  std::vector<Test> tests;
+// Rank-sum tests on verified ft within each group, Holm over the group's pairs.
+void ReportJob::WriteRankSums() {
   for (const auto& g : groups) {
     std::vector<const Cell*> gc;
     for (const Cell& c : cells)
@@ -244,201 +272,218 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
     for (size_t k = 0; k < gt.size(); ++k) gt[k].p_holm = adj[k];
     tests.insert(tests.end(), gt.begin(), gt.end());
   }
-  {
-    std::ostringstream s;
-    s << "group,label_a,label_b,runs_a,runs_b,u,z,p,p_holm\n";
-    for (const Test& t : tests)
-      s << CsvField(t.group) << ',' << CsvField(t.a) << ',' << CsvField(t.b) << ',' << t.na << ',' << t.nb << ','
-        << CsvNumber(t.r.u) << ',' << CsvNumber(t.r.z) << ',' << CsvNumber(t.r.p) << ',' << CsvNumber(t.p_holm) << '\n';
-    write("ranksum.csv", s.str());
-  }
+  std::ostringstream s;
+  s << "group,label_a,label_b,runs_a,runs_b,u,z,p,p_holm\n";
+  for (const Test& t : tests)
+    s << CsvField(t.group) << ',' << CsvField(t.a) << ',' << CsvField(t.b) << ',' << t.na << ',' << t.nb << ','
+      << CsvNumber(t.r.u) << ',' << CsvNumber(t.r.z) << ',' << CsvNumber(t.r.p) << ',' << CsvNumber(t.p_holm) << '\n';
+  Write("ranksum.csv", s.str());
+}
 
-  // Fixed-target ECDFs and convergence quartiles against cost.
-  {
-    std::ostringstream e, conv;
-    e << "group,label,cost,fraction,runs,instances,targets\n";
-    conv << "group,label,cost,ft_q1,ft_median,ft_q3,runs\n";
-    for (size_t k = 0; k < cells.size(); ++k) {
-      const Cell& c = cells[k];
-      std::vector<double> hits;
-      std::vector<std::vector<double>> at_grid(cost_grid.size());
-      for (const RunRecord* r : c.runs) {
-        const auto& tr = trace[r->run];
-        for (double target : targets) {
-          double hit = kInf;
-          for (const auto& [cost, ft] : tr)
-            if (ft <= target) {
-              hit = cost;
-              break;
-            }
-          hits.push_back(hit);
-        }
-        size_t p = 0;
-        double best = kInf;
-        for (size_t g = 0; g < cost_grid.size(); ++g) {
-          while (p < tr.size() && tr[p].first <= cost_grid[g]) best = std::min(best, tr[p++].second);
-          at_grid[g].push_back(best);
-        }
+// Fixed-target ECDFs and convergence quartiles against cost.
+void ReportJob::WriteEcdfAndConvergence() {
+  std::ostringstream e, conv;
+  e << "group,label,cost,fraction,runs,instances,targets\n";
+  conv << "group,label,cost,ft_q1,ft_median,ft_q3,runs\n";
+  for (size_t k = 0; k < cells.size(); ++k) {
+    const Cell& c = cells[k];
+    std::vector<double> hits;
+    std::vector<std::vector<double>> at_grid(cost_grid.size());
+    for (const RunRecord* r : c.runs) {
+      const auto& tr = trace[r->run];
+      for (double target : targets) {
+        double hit = kInf;
+        for (const auto& [cost, ft] : tr)
+          if (ft <= target) {
+            hit = cost;
+            break;
+          }
+        hits.push_back(hit);
       }
-      const std::vector<double> y = Ecdf(hits, cost_grid);
+      size_t p = 0;
+      double best = kInf;
       for (size_t g = 0; g < cost_grid.size(); ++g) {
-        e << CsvField(c.group) << ',' << CsvField(c.label) << ',' << CsvNumber(cost_grid[g]) << ',' << CsvNumber(y[g]) << ','
-          << c.runs.size() << ',' << stats[k].instances << ',' << targets.size() << '\n';
-        // Runs with no point yet count as +inf, so the quartiles are of all runs.
-        std::vector<double> v = at_grid[g];
-        std::sort(v.begin(), v.end());
-        auto q = [&](double p) {
-          const double pos = p * (v.size() - 1);
-          const size_t lo = static_cast<size_t>(std::floor(pos)), hi = std::min(lo + 1, v.size() - 1);
-          if (std::isinf(v[lo]) || std::isinf(v[hi])) return v[hi];
-          return v[lo] + (pos - lo) * (v[hi] - v[lo]);
-        };
-        conv << CsvField(c.group) << ',' << CsvField(c.label) << ',' << CsvNumber(cost_grid[g]) << ',' << CsvNumber(q(0.25))
-             << ',' << CsvNumber(q(0.5)) << ',' << CsvNumber(q(0.75)) << ',' << v.size() << '\n';
+        while (p < tr.size() && tr[p].first <= cost_grid[g]) best = std::min(best, tr[p++].second);
+        at_grid[g].push_back(best);
       }
     }
-    write("ecdf.csv", e.str());
-    write("convergence.csv", conv.str());
+    const std::vector<double> y = Ecdf(hits, cost_grid);
+    for (size_t g = 0; g < cost_grid.size(); ++g) {
+      e << CsvField(c.group) << ',' << CsvField(c.label) << ',' << CsvNumber(cost_grid[g]) << ',' << CsvNumber(y[g]) << ','
+        << c.runs.size() << ',' << stats[k].instances << ',' << targets.size() << '\n';
+      // Runs with no point yet count as +inf, so the quartiles are of all runs.
+      std::vector<double> v = at_grid[g];
+      std::sort(v.begin(), v.end());
+      auto q = [&](double p) {
+        const double pos = p * (v.size() - 1);
+        const size_t lo = static_cast<size_t>(std::floor(pos)), hi = std::min(lo + 1, v.size() - 1);
+        if (std::isinf(v[lo]) || std::isinf(v[hi])) return v[hi];
+        return v[lo] + (pos - lo) * (v[hi] - v[lo]);
+      };
+      conv << CsvField(c.group) << ',' << CsvField(c.label) << ',' << CsvNumber(cost_grid[g]) << ',' << CsvNumber(q(0.25))
+           << ',' << CsvNumber(q(0.5)) << ',' << CsvNumber(q(0.75)) << ',' << v.size() << '\n';
+    }
   }
+  Write("ecdf.csv", e.str());
+  Write("convergence.csv", conv.str());
+}
 
-  // Performance profiles (ERT per instance) and data profiles (per instance and repetition).
-  {
-    std::ostringstream pp, dp;
-    pp << "group,label,tau,rho,problems\n";
-    dp << "group,label,alpha,fraction,problems\n";
-    std::vector<std::string> profile_groups = groups;
-    if (groups.size() > 1) profile_groups.push_back("all");
-    for (const std::string& g : profile_groups) {
-      std::vector<std::string> problems;
-      std::map<std::string, int> dim;
-      int reps = 0;
-      for (const RunRecord& r : runs)
-        if (g == "all" || r.group == g) {
-          if (std::find(problems.begin(), problems.end(), r.problem()) == problems.end()) problems.push_back(r.problem());
-          dim[r.problem()] = r.dimension;
-          reps = std::max(reps, r.repetition + 1);
-        }
-      std::vector<std::vector<double>> t(problems.size(), std::vector<double>(labels.size(), kInf));
-      std::vector<std::vector<double>> d(problems.size() * reps, std::vector<double>(labels.size(), kInf));
-      std::vector<int> ddim(problems.size() * reps);
-      for (size_t p = 0; p < problems.size(); ++p) {
-        for (int q = 0; q < reps; ++q) ddim[p * reps + q] = dim[problems[p]];
-        for (size_t l = 0; l < labels.size(); ++l) {
-          std::vector<double> cost;
-          std::vector<bool> succ;
-          for (const RunRecord& r : runs)
-            if (r.problem() == problems[p] && r.label == labels[l] && (g == "all" || r.group == g)) {
-              cost.push_back(r.cost);
-              succ.push_back(r.success);
-              if (r.success) d[p * reps + r.repetition][l] = r.cost;
-            }
-          t[p][l] = Ert(cost, succ);
-        }
+// Performance profiles (ERT per instance) and data profiles (per instance and repetition).
+void ReportJob::WriteProfiles() {
+  std::ostringstream pp, dp;
+  pp << "group,label,tau,rho,problems\n";
+  dp << "group,label,alpha,fraction,problems\n";
+  std::vector<std::string> profile_groups = groups;
+  if (groups.size() > 1) profile_groups.push_back("all");
+  for (const std::string& g : profile_groups) {
+    std::vector<std::string> problems;
+    std::map<std::string, int> dim;
+    int reps = 0;
+    for (const RunRecord& r : runs)
+      if (g == "all" || r.group == g) {
+        if (std::find(problems.begin(), problems.end(), r.problem()) == problems.end()) problems.push_back(r.problem());
+        dim[r.problem()] = r.dimension;
+        reps = std::max(reps, r.repetition + 1);
       }
-      const std::vector<Curve> perf = PerformanceProfiles(t), data = DataProfiles(d, ddim);
+    std::vector<std::vector<double>> t(problems.size(), std::vector<double>(labels.size(), kInf));
+    std::vector<std::vector<double>> d(problems.size() * reps, std::vector<double>(labels.size(), kInf));
+    std::vector<int> ddim(problems.size() * reps);
+    for (size_t p = 0; p < problems.size(); ++p) {
+      for (int q = 0; q < reps; ++q) ddim[p * reps + q] = dim[problems[p]];
       for (size_t l = 0; l < labels.size(); ++l) {
-        // The curve from tau = 1 on: rho(1) is the share of problems the variant solved best.
-        const double rho1 = !perf[l].x.empty() && perf[l].x[0] <= 1 ? perf[l].y[0] : 0.0;
-        pp << CsvField(g) << ',' << CsvField(labels[l]) << ",1," << CsvNumber(rho1) << ',' << problems.size() << '\n';
-        for (size_t i = 0; i < perf[l].x.size(); ++i)
-          if (perf[l].x[i] > 1)
-            pp << CsvField(g) << ',' << CsvField(labels[l]) << ',' << CsvNumber(perf[l].x[i]) << ',' << CsvNumber(perf[l].y[i])
-               << ',' << problems.size() << '\n';
-        for (size_t i = 0; i < data[l].x.size(); ++i)
-          dp << CsvField(g) << ',' << CsvField(labels[l]) << ',' << CsvNumber(data[l].x[i]) << ',' << CsvNumber(data[l].y[i])
-             << ',' << d.size() << '\n';
+        std::vector<double> cost;
+        std::vector<bool> succ;
+        for (const RunRecord& r : runs)
+          if (r.problem() == problems[p] && r.label == labels[l] && (g == "all" || r.group == g)) {
+            cost.push_back(r.cost);
+            succ.push_back(r.success);
+            if (r.success) d[p * reps + r.repetition][l] = r.cost;
+          }
+        t[p][l] = Ert(cost, succ);
       }
     }
-    write("perf_profile.csv", pp.str());
-    write("data_profile.csv", dp.str());
-  }
-
-  // summary.md and summary.tex.
-  {
-    std::ostringstream md, tex;
-    const std::string hash = manifest.value("/suite/sha256"_json_pointer, std::string());
-    md << "# Suite " << suite_name << "\n\n";
-    md << "Suite file `" << manifest.value("/suite/path"_json_pointer, std::string()) << "` (SHA-256 `" << hash
-       << "`), " << runs.size() << " runs; budget " << manifest.value("/budget/max_cost"_json_pointer, 0L)
-       << " rollout cost";
-    const double wall = manifest.value("/budget/max_wall_s"_json_pointer, 0.0);
-    if (wall > 0) md << " and " << wall << " s wall";
-    md << " per run. Success: verified ft <= eps0 (CVODES reference). ERT: the cost (or seconds) of all runs "
-          "until success or end, over the number of successes (COCO), with a 95% percentile bootstrap interval ("
-       << draws << " draws). Success intervals: 95% Wilson.\n\n";
-    tex << "% pendubench report of suite " << LatexEscape(suite_name) << " (SHA-256 " << hash
-        << "); needs \\usepackage{booktabs}\n";
-    for (const std::string& g : groups) {
-      int n = 0;
-      std::set<std::string> inst;
-      for (const RunRecord& r : runs)
-        if (r.group == g) ++n, inst.insert(r.problem());
-      md << "## Group " << g << " (" << n << " runs on " << inst.size() << " instances)\n\n";
-      md << "| variant | optimizer | runs | instances | success [95% CI] | ERT cost [95% CI] | ERT s [95% CI] | "
-            "verified ft median [q1, q3] | tf s median | peak torque N m median |\n";
-      md << "|---|---|---:|---:|---|---|---|---|---:|---:|\n";
-      tex << "\\begin{table}\n\\centering\n\\caption{Suite " << LatexEscape(suite_name) << ", group "
-          << LatexEscape(g) << ": " << n << " runs on " << inst.size() << " instances.}\n";
-      tex << "\\begin{tabular}{llrrlllr}\n\\toprule\nVariant & Optimizer & Runs & Inst. & Success [95\\% CI] & "
-             "ERT cost [95\\% CI] & Verified $f_t$ median & $t_f$ (s) \\\\\n\\midrule\n";
-      for (size_t k = 0; k < cells.size(); ++k) {
-        if (cells[k].group != g) continue;
-        const Stats& s = stats[k];
-        const Cell& c = cells[k];
-        char succ[96];
-        std::snprintf(succ, sizeof succ, "%d/%d = %.2f [%.2f, %.2f]", s.successes, s.n, double(s.successes) / s.n,
-                      s.wilson.lo, s.wilson.hi);
-        const std::string ert = Shown(s.ert_cost, NumberStyle::kGeneral, 4) + " [" + Shown(s.ert_cost_ci.lo, NumberStyle::kGeneral, 4) + ", " +
-                                Shown(s.ert_cost_ci.hi, NumberStyle::kGeneral, 4) + "]";
-        const std::string ert_s = Shown(s.ert_s, NumberStyle::kGeneral, 3) + " [" + Shown(s.ert_s_ci.lo, NumberStyle::kGeneral, 3) + ", " + Shown(s.ert_s_ci.hi, NumberStyle::kGeneral, 3) + "]";
-        md << "| " << c.label << " | " << c.optimizer << " | " << s.n << " | " << s.instances << " | " << succ << " | "
-           << ert << " | " << ert_s << " | " << Shown(s.ft.median, NumberStyle::kGeneral, 3) << " [" << Shown(s.ft.q1, NumberStyle::kGeneral, 3) << ", " << Shown(s.ft.q3, NumberStyle::kGeneral, 3)
-           << "] | " << Shown(s.tf.median, NumberStyle::kFixed, 4) << " | " << Shown(s.peak.median, NumberStyle::kFixed, 3) << " |\n";
-        tex << LatexEscape(c.label) << " & " << LatexEscape(c.optimizer) << " & " << s.n << " & " << s.instances
-            << " & " << LatexEscape(succ) << " & " << LatexEscape(ert) << " & " << LatexEscape(Shown(s.ft.median, NumberStyle::kGeneral, 3))
-            << " & " << Shown(s.tf.median, NumberStyle::kFixed, 4) << " \\\\\n";
-      }
-      tex << "\\bottomrule\n\\end{tabular}\n\\end{table}\n\n";
-      md << "\n";
-      bool any = false;
-      for (const Test& t : tests)
-        if (t.group == g) {
-          if (!any)
-            md << "Rank-sum tests on verified ft (Mann-Whitney U, normal approximation with tie correction; Holm over "
-                  "this group's pairs):\n\n| a | b | runs a | runs b | U | z | p | p (Holm) |\n|---|---|---:|---:|---:|"
-                  "---:|---:|---:|\n";
-          any = true;
-          md << "| " << t.a << " | " << t.b << " | " << t.na << " | " << t.nb << " | " << Shown(t.r.u, NumberStyle::kFixed, 1) << " | "
-             << Shown(t.r.z, NumberStyle::kFixed, 3) << " | " << Shown(t.r.p, NumberStyle::kGeneral, 3) << " | " << Shown(t.p_holm, NumberStyle::kGeneral, 3) << " |\n";
-        }
-      if (any) md << "\n";
+    const std::vector<Curve> perf = PerformanceProfiles(t), data = DataProfiles(d, ddim);
+    for (size_t l = 0; l < labels.size(); ++l) {
+      // The curve from tau = 1 on: rho(1) is the share of problems the variant solved best.
+      const double rho1 = !perf[l].x.empty() && perf[l].x[0] <= 1 ? perf[l].y[0] : 0.0;
+      pp << CsvField(g) << ',' << CsvField(labels[l]) << ",1," << CsvNumber(rho1) << ',' << problems.size() << '\n';
+      for (size_t i = 0; i < perf[l].x.size(); ++i)
+        if (perf[l].x[i] > 1)
+          pp << CsvField(g) << ',' << CsvField(labels[l]) << ',' << CsvNumber(perf[l].x[i]) << ',' << CsvNumber(perf[l].y[i])
+             << ',' << problems.size() << '\n';
+      for (size_t i = 0; i < data[l].x.size(); ++i)
+        dp << CsvField(g) << ',' << CsvField(labels[l]) << ',' << CsvNumber(data[l].x[i]) << ',' << CsvNumber(data[l].y[i])
+           << ',' << d.size() << '\n';
     }
-    write("summary.md", md.str());
-    write("summary.tex", tex.str());
   }
+  Write("perf_profile.csv", pp.str());
+  Write("data_profile.csv", dp.str());
+}
 
-  if (!options.figures) return outcome;
+// summary.md and summary.tex.
+void ReportJob::WriteTables() {
+  std::ostringstream md, tex;
+  const std::string hash = manifest.value("/suite/sha256"_json_pointer, std::string());
+  md << "# Suite " << suite_name << "\n\n";
+  md << "Suite file `" << manifest.value("/suite/path"_json_pointer, std::string()) << "` (SHA-256 `" << hash
+     << "`), " << runs.size() << " runs; budget " << manifest.value("/budget/max_cost"_json_pointer, 0L)
+     << " rollout cost";
+  const double wall = manifest.value("/budget/max_wall_s"_json_pointer, 0.0);
+  if (wall > 0) md << " and " << wall << " s wall";
+  md << " per run. Success: verified ft <= eps0 (CVODES reference). ERT: the cost (or seconds) of all runs "
+        "until success or end, over the number of successes (COCO), with a 95% percentile bootstrap interval ("
+     << draws << " draws). Success intervals: 95% Wilson.\n\n";
+  tex << "% pendubench report of suite " << LatexEscape(suite_name) << " (SHA-256 " << hash
+      << "); needs \\usepackage{booktabs}\n";
+  for (const std::string& g : groups) {
+    int n = 0;
+    std::set<std::string> inst;
+    for (const RunRecord& r : runs)
+      if (r.group == g) ++n, inst.insert(r.problem());
+    md << "## Group " << g << " (" << n << " runs on " << inst.size() << " instances)\n\n";
+    md << "| variant | optimizer | runs | instances | success [95% CI] | ERT cost [95% CI] | ERT s [95% CI] | "
+          "verified ft median [q1, q3] | tf s median | peak torque N m median |\n";
+    md << "|---|---|---:|---:|---|---|---|---|---:|---:|\n";
+    tex << "\\begin{table}\n\\centering\n\\caption{Suite " << LatexEscape(suite_name) << ", group "
+        << LatexEscape(g) << ": " << n << " runs on " << inst.size() << " instances.}\n";
+    tex << "\\begin{tabular}{llrrlllr}\n\\toprule\nVariant & Optimizer & Runs & Inst. & Success [95\\% CI] & "
+           "ERT cost [95\\% CI] & Verified $f_t$ median & $t_f$ (s) \\\\\n\\midrule\n";
+    for (size_t k = 0; k < cells.size(); ++k) {
+      if (cells[k].group != g) continue;
+      const Stats& s = stats[k];
+      const Cell& c = cells[k];
+      char succ[96];
+      std::snprintf(succ, sizeof succ, "%d/%d = %.2f [%.2f, %.2f]", s.successes, s.n, double(s.successes) / s.n,
+                    s.wilson.lo, s.wilson.hi);
+      const std::string ert = Shown(s.ert_cost, NumberStyle::kGeneral, 4) + " [" + Shown(s.ert_cost_ci.lo, NumberStyle::kGeneral, 4) + ", " +
+                              Shown(s.ert_cost_ci.hi, NumberStyle::kGeneral, 4) + "]";
+      const std::string ert_s = Shown(s.ert_s, NumberStyle::kGeneral, 3) + " [" + Shown(s.ert_s_ci.lo, NumberStyle::kGeneral, 3) + ", " + Shown(s.ert_s_ci.hi, NumberStyle::kGeneral, 3) + "]";
+      md << "| " << c.label << " | " << c.optimizer << " | " << s.n << " | " << s.instances << " | " << succ << " | "
+         << ert << " | " << ert_s << " | " << Shown(s.ft.median, NumberStyle::kGeneral, 3) << " [" << Shown(s.ft.q1, NumberStyle::kGeneral, 3) << ", " << Shown(s.ft.q3, NumberStyle::kGeneral, 3)
+         << "] | " << Shown(s.tf.median, NumberStyle::kFixed, 4) << " | " << Shown(s.peak.median, NumberStyle::kFixed, 3) << " |\n";
+      tex << LatexEscape(c.label) << " & " << LatexEscape(c.optimizer) << " & " << s.n << " & " << s.instances
+          << " & " << LatexEscape(succ) << " & " << LatexEscape(ert) << " & " << LatexEscape(Shown(s.ft.median, NumberStyle::kGeneral, 3))
+          << " & " << Shown(s.tf.median, NumberStyle::kFixed, 4) << " \\\\\n";
+    }
+    tex << "\\bottomrule\n\\end{tabular}\n\\end{table}\n\n";
+    md << "\n";
+    bool any = false;
+    for (const Test& t : tests)
+      if (t.group == g) {
+        if (!any)
+          md << "Rank-sum tests on verified ft (Mann-Whitney U, normal approximation with tie correction; Holm over "
+                "this group's pairs):\n\n| a | b | runs a | runs b | U | z | p | p (Holm) |\n|---|---|---:|---:|---:|"
+                "---:|---:|---:|\n";
+        any = true;
+        md << "| " << t.a << " | " << t.b << " | " << t.na << " | " << t.nb << " | " << Shown(t.r.u, NumberStyle::kFixed, 1) << " | "
+           << Shown(t.r.z, NumberStyle::kFixed, 3) << " | " << Shown(t.r.p, NumberStyle::kGeneral, 3) << " | " << Shown(t.p_holm, NumberStyle::kGeneral, 3) << " |\n";
+      }
+    if (any) md << "\n";
+  }
+  Write("summary.md", md.str());
+  Write("summary.tex", tex.str());
+}
+
+void ReportJob::MakeFigures() {
+  if (!options.figures) return;
   const std::string script = FindScript(options);
   if (script.empty()) {
     outcome.figures_note = "figures skipped: experiments/plots/suite_figures.py not found (set PENDUBENCH_FIGURE_SCRIPT)";
-    return outcome;
+    return;
   }
   if (::access(options.python.c_str(), X_OK) != 0) {
     outcome.figures_note = "figures skipped: " + options.python + " not found";
-    return outcome;
+    return;
   }
   const std::string check = "'" + options.python + "' -c 'import matplotlib' >/dev/null 2>&1";
   if (std::system(check.c_str()) != 0) {
     outcome.figures_note = "figures skipped: matplotlib is not installed for " + options.python;
-    return outcome;
+    return;
   }
   const std::string cmd = "MPLBACKEND=Agg '" + options.python + "' '" + script + "' '" + dir.string() + "'";
   if (std::system(cmd.c_str()) != 0) {
     outcome.figures_note = "figures failed: " + cmd;
-    return outcome;
+    return;
   }
   outcome.files.push_back((dir / "figures").string());
-  return outcome;
+}
+
+}  // namespace
+
+ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& options) {
+  ReportJob job;
+  job.dir = fs::path(dir_text);
+  job.dir_text = dir_text;
+  job.options = options;
+  job.ReadRunFiles();
+  job.ArrangeCells();
+  job.WriteSummaryCsv();
+  job.WriteRankSums();
+  job.WriteEcdfAndConvergence();
+  job.WriteProfiles();
+  job.WriteTables();
+  job.MakeFigures();
+  return job.outcome;
 }
 
 }  // namespace pendubench

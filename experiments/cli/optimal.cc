@@ -51,9 +51,9 @@ std::string ControlsCsv(const HermiteSimpson& t, const std::vector<double>& z) {
   s << "t_s,u_nm,node\n";
   const double h = t.tf(z.data()) / t.intervals();
   for (int k = 0; k <= t.intervals(); ++k) {
-    s << ExactText(k * h) << "," << ExactText(z[t.torque_index(k)]) << ",knot\n";
+    s << FormatNumber(k * h) << "," << FormatNumber(z[t.torque_index(k)]) << ",knot\n";
     if (k < t.intervals())
-      s << ExactText((k + 0.5) * h) << "," << ExactText(z[t.midpoint_torque_index(k)]) << ",midpoint\n";
+      s << FormatNumber((k + 0.5) * h) << "," << FormatNumber(z[t.midpoint_torque_index(k)]) << ",midpoint\n";
   }
   return s.str();
 }

@@ -130,13 +130,13 @@ std::string ChainTrajectoryCsv(const std::vector<ChainSample>& samples, const Ch
   s << ",energy_j,momentum\n";
   std::vector<double> x(2 * n);
   for (const ChainSample& p : samples) {
-    s << ExactText(p.t);
-    for (int j = 0; j < n; ++j) s << ',' << ExactText(p.q[j]);
-    for (int j = 0; j < n; ++j) s << ',' << ExactText(p.dq[j]);
-    for (int j = 0; j < n; ++j) s << ',' << ExactText(p.tau[j]);
+    s << FormatNumber(p.t);
+    for (int j = 0; j < n; ++j) s << ',' << FormatNumber(p.q[j]);
+    for (int j = 0; j < n; ++j) s << ',' << FormatNumber(p.dq[j]);
+    for (int j = 0; j < n; ++j) s << ',' << FormatNumber(p.tau[j]);
     std::copy(p.q.begin(), p.q.end(), x.begin());
     std::copy(p.dq.begin(), p.dq.end(), x.begin() + n);
-    s << ',' << ExactText(chain.KineticEnergy(x)) << ',' << ExactText(chain.AngularMomentum(x)) << '\n';
+    s << ',' << FormatNumber(chain.KineticEnergy(x)) << ',' << FormatNumber(chain.AngularMomentum(x)) << '\n';
   }
   return s.str();
 }

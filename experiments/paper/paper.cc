@@ -191,35 +191,85 @@ double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
-}  // namespace
 
-void PaperJobOptions::Validate() const {
-  auto need = [](bool ok, const std::string& what) {
-    if (!ok) throw std::invalid_argument("paper: " + what);
-  };
-  need(seeds >= 1, "--seeds must be >= 1");
-  need(budget >= 1, "--budget must be >= 1");
-  need(sweep_seeds >= 0, "--sweep-seeds must be >= 0");
-  need(sweep_budget >= 1, "--sweep-budget must be >= 1");
-  need(threads >= 1, "--threads must be >= 1");
-  need(sample_dt_s > 0 && sample_dt_s <= 0.1, "--sample-dt must be in (0, 0.1] s");
-  need(!out_dir.empty(), "--out must not be empty");
-}
+// A summary per (case, setting): medians over successful runs, verified ft over all.
+struct Summary {
+  std::string case_name, setting, description;
+  long budget = 0;
+  int runs = 0, successes = 0;
+  Quartiles rollouts, wall, ft, tf, peak;
+  const Run* best = nullptr;  // lowest verified ft
+};
 
-void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
-  opt.Validate();
-  const auto t_start = std::chrono::steady_clock::now();
-  const fs::path cases(opt.cases_dir), out(opt.out_dir);
-  const Case case_a = LoadCase((cases / "case_a.toml").string());
-  const Case case_b = LoadCase((cases / "case_b.toml").string());
-  const Case case_c = LoadCase((cases / "case_c.toml").string());
-  const SteeringProblem problem_a(case_a), problem_b(case_b), problem_c(case_c);
-  const std::vector<double> printed = PrintedTheta(case_a);
-  fs::create_directories(out / "trajectories");
+// A controller replayed in Case C's closed loop.
+struct Controller {
+  std::string name, file;
+  std::vector<double> theta;
+};
 
-  // --- PSO runs: the paper's settings on A and B, and the Case A settings sweep -----------------
-  const Setting paper_setting{"paper", "paper: swarm 40, clamp, no velocity limit", {}, opt.budget, opt.seeds};
+struct CaseCHeadline {
+  double rule_gain = 0, used_gain = 0, err_nominal = 0, err_off = 0, err_on = 0;
+  std::string gain_from;
+};
+
+// The state of one paper job, filled step by step; each step writes its own files.
+struct PaperJob {
+  PaperJob(const PaperJobOptions& options, std::ostream& log_stream)
+      : opt(options),
+        log(log_stream),
+        t_start(std::chrono::steady_clock::now()),
+        cases(opt.cases_dir),
+        out(opt.out_dir),
+        case_a(LoadCase((cases / "case_a.toml").string())),
+        case_b(LoadCase((cases / "case_b.toml").string())),
+        case_c(LoadCase((cases / "case_c.toml").string())),
+        problem_a(case_a),
+        problem_b(case_b),
+        problem_c(case_c),
+        printed(PrintedTheta(case_a)) {}
+
+  const PaperJobOptions& opt;
+  std::ostream& log;
+  const std::chrono::steady_clock::time_point t_start;
+  const fs::path cases, out;
+  const Case case_a, case_b, case_c;
+  const SteeringProblem problem_a, problem_b, problem_c;
+  const std::vector<double> printed;  // eq. 24
+
+  // RunPso
+  Setting paper_setting;
   std::vector<Setting> sweep;
+  std::vector<Run> runs;
+  // Summarise
+  std::vector<Summary> summaries;  // [0] Case A, [1] Case B with the paper's settings, then the sweep
+  Table summary;
+  // StudyPrintedSolution
+  TerminalReport printed_fast, printed_cv;
+  Result refined_printed, refined_best_a;
+  double refined_distance = 0;
+  const Run* best_a = nullptr;
+  const Run* nearest = nullptr;
+  double nearest_distance = INFINITY;
+  bool nearest_is_solution = false;
+  Table printed_table;
+  // RunCaseC
+  double horizon = 0;
+  std::vector<Controller> controllers;
+  Table c_table, c_sweep;
+  std::vector<CaseCHeadline> c_head;
+
+  void RunPso();
+  void WriteRuns() const;
+  void Summarise();
+  void StudyPrintedSolution();
+  void WriteTrajectories() const;
+  void RunCaseC();
+  void WriteReadme() const;
+};
+
+// PSO runs: the paper's settings on A and B, and the Case A settings sweep.
+void PaperJob::RunPso() {
+  paper_setting = {"paper", "paper: swarm 40, clamp, no velocity limit", {}, opt.budget, opt.seeds};
   if (opt.sweep_seeds > 0) {
     auto add = [&](std::string name, std::string description, OptionMap o, long budget) {
       sweep.push_back({std::move(name), std::move(description), std::move(o), budget, opt.sweep_seeds});
@@ -232,7 +282,6 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
   }
   for (const Setting& s : sweep) MakeOptimizer("pso", s.options);  // bad options fail before any run
 
-  std::vector<Run> runs;
   auto queue = [&](const SteeringProblem& p, const Setting& s) {
     for (int k = 0; k < s.seeds; ++k) {
       Run r;
@@ -260,8 +309,10 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
     if (!r.error.empty())
       throw std::runtime_error("paper: run " + r.problem->problem_case().name + " " + r.setting->name + " seed " +
                                std::to_string(r.seed) + " threw: " + r.error);
+}
 
-  // --- runs.csv and convergence.csv -----------------------------------------------------------
+// runs.csv and convergence.csv.
+void PaperJob::WriteRuns() const {
   Table runs_table;
   runs_table.header = {"case", "setting", "seed", "status", "success", "ft_rk4", "ft_cvodes", "err_q1_rad",
                        "err_q2_rad", "dq1_rad_s", "dq2_rad_s", "tf_s", "peak_torque_nm", "rollouts", "wall_s",
@@ -286,16 +337,10 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
   }
   Write(out / "runs.csv", runs_table.Csv());
   Write(out / "convergence.csv", conv.str());
+}
 
-  // --- summary per (case, setting) ---------------------------------------------------------------
-  struct Summary {
-    std::string case_name, setting, description;
-    long budget = 0;
-    int runs = 0, successes = 0;
-    Quartiles rollouts, wall, ft, tf, peak;
-    const Run* best = nullptr;  // lowest verified ft
-  };
-  std::vector<Summary> summaries;
+// The summary per (case, setting).
+void PaperJob::Summarise() {
   auto summarise = [&](const SteeringProblem& p, const Setting& s) {
     Summary m;
     m.case_name = p.problem_case().name;
@@ -326,7 +371,6 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
   summarise(problem_b, paper_setting);
   for (const Setting& s : sweep) summarise(problem_a, s);
 
-  Table summary;
   summary.header = {"case", "setting", "budget", "success", "rollouts to eps0", "wall s to eps0", "verified ft",
                     "tf s (min/med/max)", "peak torque N m (min/med/max)"};
   for (const Summary& m : summaries)
@@ -338,20 +382,19 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
   Write(out / "summary.tex",
         summary.Latex("The paper's PSO over seeds: success at eps0 = 1e-10 (verified by CVODES); medians "
                       "[quartiles] over successful runs; verified ft over all runs"));
-  const Summary& sum_a = summaries[0];
-  const Summary& sum_b = summaries[1];
-  log << "paper: case A " << sum_a.successes << "/" << sum_a.runs << ", case B " << sum_b.successes << "/"
-      << sum_b.runs << " reach eps0\n";
+  log << "paper: case A " << summaries[0].successes << "/" << summaries[0].runs << ", case B " << summaries[1].successes << "/"
+      << summaries[1].runs << " reach eps0\n";
 
-  // --- the printed solution (eq. 24): replay with both integrators, refine, nearest PSO solution -----
-  const TerminalReport printed_fast = problem_a.Evaluate(printed), printed_cv = problem_a.Verify(printed);
-  const Result refined_printed = Refine(problem_a, printed);
-  const double refined_distance = ThetaDistance(case_a.layout, refined_printed.theta, printed);
-  const Run* best_a = sum_a.best;
-  const Result refined_best_a = Refine(problem_a, best_a->result.theta);
-  const Run* nearest = nullptr;
-  double nearest_distance = INFINITY;
-  bool nearest_is_solution = false;
+}
+
+// The printed solution (eq. 24): replayed with both integrators, refined, and the nearest PSO solution.
+void PaperJob::StudyPrintedSolution() {
+  printed_fast = problem_a.Evaluate(printed);
+  printed_cv = problem_a.Verify(printed);
+  refined_printed = Refine(problem_a, printed);
+  refined_distance = ThetaDistance(case_a.layout, refined_printed.theta, printed);
+  best_a = summaries[0].best;
+  refined_best_a = Refine(problem_a, best_a->result.theta);
   for (int pass = 0; pass < 2 && !nearest; ++pass)  // successful runs first; else any run
     for (const Run& r : runs)
       if (r.problem == &problem_a && (pass == 1 || r.result.success)) {
@@ -363,7 +406,6 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
         }
       }
 
-  Table printed_table;
   printed_table.header = {"controller", "integrator", "q1(tf) rad", "q2(tf) rad", "dq1(tf) rad/s", "dq2(tf) rad/s",
                           "E(tf) J", "ft", "tf s", "peak torque N m", "distance to printed", "rollout cost"};
   auto report_row = [&](const std::string& name, const TerminalReport& t, double distance, std::string cost) {
@@ -406,36 +448,32 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
   }
   log << "paper: printed solution replayed and refined after " << FormatNumber(Seconds(t_start), NumberStyle::kFixed, 1) << " s\n";
 
-  // --- trajectories for Figs. 2 and 3 -----------------------------------------------------------
+}
+
+// Trajectories for Figs. 2 and 3.
+void PaperJob::WriteTrajectories() const {
   auto trajectory = [&](const SteeringProblem& p, std::span<const double> th, const std::string& file) {
     const double tf = 2 * M_PI / p.HarmonicsOf(th).w;
     Write(out / "trajectories" / file, TrajectoryCsv(p.Trajectory(th, true, tf + 0.5, opt.sample_dt_s), p.model()));
   };
   trajectory(problem_a, best_a->result.theta, "case_a_pso.csv");
   trajectory(problem_a, printed, "case_a_printed.csv");
-  trajectory(problem_b, sum_b.best->result.theta, "case_b_pso.csv");
+  trajectory(problem_b, summaries[1].best->result.theta, "case_b_pso.csv");
 
-  // --- Case C: closed loop with the disturbance observer (eqs. 20-22) ---------------------------------
+}
+
+// Case C: the closed loop with the disturbance observer (eqs. 20-22).
+void PaperJob::RunCaseC() {
   const ReferenceOptions ref = problem_c.reference_options();
-  const double horizon = case_c.horizon_s > 0 ? case_c.horizon_s : 3.0;
-  struct Controller {
-    std::string name, file;
-    std::vector<double> theta;
-  };
-  const std::vector<Controller> controllers = {
+  horizon = case_c.horizon_s > 0 ? case_c.horizon_s : 3.0;
+  controllers = {
       {"printed (eq. 24)", "printed", PrintedTheta(case_c)},
       {"best PSO for Case A, refined by LM", "pso", refined_best_a.theta},
   };
   const std::vector<double> gain_sweep = {10, 20, 50, 100, 200, 400};
-  Table c_table, c_sweep;
   c_table.header = {"controller", "observer", "gain c", "gain from", "q1(horizon) rad", "q2(horizon) rad",
                     "dq1(horizon) rad/s", "dq2(horizon) rad/s", "max angle error after tf rad"};
   c_sweep.header = {"controller", "gain c", "max angle error after tf rad", "angle error at horizon rad"};
-  struct CaseCHeadline {
-    double rule_gain = 0, used_gain = 0, err_nominal = 0, err_off = 0, err_on = 0;
-    std::string gain_from;
-  };
-  std::vector<CaseCHeadline> c_head;
   for (const Controller& k : controllers) {
     const Harmonics<double> h = case_c.layout.Expand(k.theta.data());
     const double tf = 2 * M_PI / h.w;
@@ -481,7 +519,10 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
   Write(out / "case_c_gain_sweep.md", c_sweep.Markdown());
   log << "paper: case C done after " << FormatNumber(Seconds(t_start), NumberStyle::kFixed, 1) << " s\n";
 
-  // --- README.md: the paper's claims against ours, every number from the tables above ---------------
+}
+
+// README.md: the paper's claims against ours, every number from the tables above.
+void PaperJob::WriteReadme() const {
   const double total_s = Seconds(t_start);
   const BuildInfo& build = GetBuildInfo();
   std::ostringstream md;
@@ -503,18 +544,18 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
 
   md << "## Case A (Section 4.1, Fig. 2)\n\n| | paper | ours |\n|---|---|---|\n"
      << "| control time tf | about 1.4 s (2 pi / 4.57 = " << FormatNumber(2 * M_PI / 4.57, NumberStyle::kFixed, 4) << " s) | "
-     << (sum_a.successes ? "solutions found: " + Range(sum_a.tf) + " s (min/median/max)" : "no run reached eps0")
+     << (summaries[0].successes ? "solutions found: " + Range(summaries[0].tf) + " s (min/median/max)" : "no run reached eps0")
      << "; best run " << FormatNumber(best_a->result.verified.tf_s, NumberStyle::kFixed, 4) << " s |\n"
      << "| printed solution (eq. 24) | meets the target | CVODES: ft " << FormatNumber(printed_cv.ft, NumberStyle::kScientific, 2) << ", errors "
      << FormatNumber(printed_cv.err_q1, NumberStyle::kFixed, 4) << ", " << FormatNumber(printed_cv.err_q2, NumberStyle::kFixed, 4) << " rad (" << printed_fast.integrator << ": ft "
      << FormatNumber(printed_fast.ft, NumberStyle::kScientific, 2) << "): rounded to two decimals, it misses eps0 |\n"
-     << "| PSO success at eps0 | not reported | " << sum_a.successes << "/" << sum_a.runs << " runs within "
-     << opt.budget << " rollouts; verified ft median [quartiles] " << MedianIqr(sum_a.ft) << " |\n"
+     << "| PSO success at eps0 | not reported | " << summaries[0].successes << "/" << summaries[0].runs << " runs within "
+     << opt.budget << " rollouts; verified ft median [quartiles] " << MedianIqr(summaries[0].ft) << " |\n"
      << "| cost to eps0 | not reported | "
-     << (sum_a.successes ? MedianIqr(sum_a.rollouts, NumberStyle::kFixed, 0) + " rollouts, " + MedianIqr(sum_a.wall, NumberStyle::kFixed, 2) + " s"
+     << (summaries[0].successes ? MedianIqr(summaries[0].rollouts, NumberStyle::kFixed, 0) + " rollouts, " + MedianIqr(summaries[0].wall, NumberStyle::kFixed, 2) + " s"
                          : "-")
      << " |\n"
-     << "| peak torque | Fig. 2 | " << (sum_a.successes ? Range(sum_a.peak, NumberStyle::kFixed, 2) + " N m among solutions" : "-")
+     << "| peak torque | Fig. 2 | " << (summaries[0].successes ? Range(summaries[0].peak, NumberStyle::kFixed, 2) + " N m among solutions" : "-")
      << "; printed " << FormatNumber(printed_cv.peak_torque_nm, NumberStyle::kFixed, 2) << " N m |\n"
      << "| nearest exact solution to eq. 24 | - | LM from eq. 24: ft " << FormatNumber(refined_printed.verified.ft, NumberStyle::kScientific, 2)
      << " at distance " << FormatNumber(refined_distance, NumberStyle::kGeneral, 3) << " (cost " << refined_printed.cost
@@ -535,15 +576,15 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
   md << "## Case B (Section 4.2, Fig. 3)\n\n| | paper | ours |\n|---|---|---|\n"
      << "| speed | faster than the nilpotent-approximation method of its reference [8] (its time is cut from our "
         "copy) | tf "
-     << (sum_b.successes ? Range(sum_b.tf) + " s (min/median/max among solutions)" : "-")
+     << (summaries[1].successes ? Range(summaries[1].tf) + " s (min/median/max among solutions)" : "-")
      << "; the comparison cannot be quantified without the cut numbers |\n"
-     << "| PSO success at eps0 | not reported | " << sum_b.successes << "/" << sum_b.runs << " runs within "
-     << opt.budget << " rollouts; verified ft median [quartiles] " << MedianIqr(sum_b.ft) << " |\n"
+     << "| PSO success at eps0 | not reported | " << summaries[1].successes << "/" << summaries[1].runs << " runs within "
+     << opt.budget << " rollouts; verified ft median [quartiles] " << MedianIqr(summaries[1].ft) << " |\n"
      << "| cost to eps0 | not reported | "
-     << (sum_b.successes ? MedianIqr(sum_b.rollouts, NumberStyle::kFixed, 0) + " rollouts, " + MedianIqr(sum_b.wall, NumberStyle::kFixed, 2) + " s"
+     << (summaries[1].successes ? MedianIqr(summaries[1].rollouts, NumberStyle::kFixed, 0) + " rollouts, " + MedianIqr(summaries[1].wall, NumberStyle::kFixed, 2) + " s"
                          : "-")
      << " |\n"
-     << "| peak torque | Fig. 3 | " << (sum_b.successes ? Range(sum_b.peak, NumberStyle::kFixed, 2) + " N m among solutions" : "-")
+     << "| peak torque | Fig. 3 | " << (summaries[1].successes ? Range(summaries[1].peak, NumberStyle::kFixed, 2) + " N m among solutions" : "-")
      << " |\n\n"
      << case_b.title << ". Assumptions (from `experiments/cases/case_b.toml`):\n\n" << Notes(case_b) << "\n";
 
@@ -572,6 +613,34 @@ void RunPaperJob(const PaperJobOptions& opt, std::ostream& log) {
      << c_table.Markdown() << "\nGain sweep (horizon " << FormatNumber(horizon, NumberStyle::kGeneral, 6) << " s):\n\n" << c_sweep.Markdown();
   Write(out / "README.md", md.str());
   log << "paper: wrote " << out.string() << " in " << FormatNumber(total_s, NumberStyle::kFixed, 1) << " s\n";
+}
+
+}  // namespace
+
+void PaperJobOptions::Validate() const {
+  auto need = [](bool ok, const std::string& what) {
+    if (!ok) throw std::invalid_argument("paper: " + what);
+  };
+  need(seeds >= 1, "--seeds must be >= 1");
+  need(budget >= 1, "--budget must be >= 1");
+  need(sweep_seeds >= 0, "--sweep-seeds must be >= 0");
+  need(sweep_budget >= 1, "--sweep-budget must be >= 1");
+  need(threads >= 1, "--threads must be >= 1");
+  need(sample_dt_s > 0 && sample_dt_s <= 0.1, "--sample-dt must be in (0, 0.1] s");
+  need(!out_dir.empty(), "--out must not be empty");
+}
+
+void RunPaperJob(const PaperJobOptions& options, std::ostream& log) {
+  options.Validate();
+  PaperJob job(options, log);
+  fs::create_directories(job.out / "trajectories");
+  job.RunPso();
+  job.WriteRuns();
+  job.Summarise();
+  job.StudyPrintedSolution();
+  job.WriteTrajectories();
+  job.RunCaseC();
+  job.WriteReadme();
 }
 
 }  // namespace pendubench

@@ -260,7 +260,7 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
       if (have && (joint_err || joint_dq)) {
         const size_t j = std::stoul(col.substr(joint_err ? 5 : 2)) - 1;
         const std::vector<double>& v_j = joint_err ? v.err_q : v.dq;
-        if (j < v_j.size()) cell = ExactText(v_j[j]);
+        if (j < v_j.size()) cell = FormatNumber(v_j[j]);
       } else if (have && !one_series) {
         const auto& ps = c.layout.parameters();
         for (size_t k = 0; k < ps.size(); ++k)
