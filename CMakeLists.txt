@@ -58,6 +58,15 @@ target_compile_definitions(pendubench_experiments PRIVATE
   PENDUBENCH_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
   PENDUBENCH_LIBRARY_VERSIONS="SUNDIALS ${SUNDIALS_VERSION}, NLopt ${NLopt_VERSION}, pagmo ${Pagmo_VERSION}, Ipopt ${IPOPT_VERSION}, toml++ ${tomlplusplus_VERSION}")
 
+# The git commit of the source the binary is built from (experiments/cli/build_info.cc), refreshed at
+# every build; the header changes only when the commit or the tree's state does.
+add_custom_target(pendubench_git_info
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/git_info.h
+          -P ${CMAKE_SOURCE_DIR}/cmake/GitInfo.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/git_info.h)
+add_dependencies(pendubench_experiments pendubench_git_info)
+set_source_files_properties(experiments/cli/build_info.cc PROPERTIES INCLUDE_DIRECTORIES ${CMAKE_BINARY_DIR}/generated)
+
 add_executable(pendubench experiments/cli/main.cc)
 target_link_libraries(pendubench PRIVATE pendubench_experiments pendubench_warnings)
 

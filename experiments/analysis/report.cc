@@ -28,8 +28,11 @@ struct RunRecord {
   int run = 0;
   std::string group, case_name, label, optimizer, status;
   int instance = 0, repetition = 0, dimension = 0;
-  bool success = false;
+  bool success = false, marginal = false;
   double verified_ft = kInf, tf_s = std::nan(""), peak_nm = std::nan(""), cost = 0, wall_s = 0;
+  double verified_ft_check = std::nan(""), eps0 = 0;
+  std::string ended_at;  // failure anatomy (experiments/analysis/anatomy.h); empty in older runs.csv
+  bool error() const { return status == "backend_error" || status == "numerical_failure"; }
   std::string problem() const { return case_name + "#" + std::to_string(instance); }
 };
 
@@ -49,6 +52,21 @@ std::string CsvNumber(double v) { return std::isnan(v) ? "" : FormatNumber(v); }
 // Markdown and LaTeX cells: a dash where there is no value.
 std::string Shown(double v, NumberStyle style, int precision) {
   return std::isnan(v) ? "-" : FormatNumber(v, style, precision);
+}
+
+// The summaries' other targets besides eps0, as factors of it: a looser and a tighter one.
+struct OtherTarget {
+  double factor;
+  const char* name;  // CSV column suffix
+  const char* shown;
+};
+constexpr OtherTarget kOtherTargets[] = {{100, "100eps0", "100 eps0"}, {0.01, "eps0_100", "eps0/100"}};
+
+// The failure kinds of EndedAt, in table order ("bound:NAMES" counts as "bound").
+constexpr const char* kEndings[] = {"error", "low_energy_basin", "bound", "elsewhere"};
+
+std::string EndingKind(const std::string& ended_at) {
+  return ended_at.rfind("bound:", 0) == 0 ? "bound" : ended_at;
 }
 
 struct Cell {  // one (group, variant)
@@ -93,11 +111,18 @@ namespace {
 // tables share.
 struct ReportJob {
   struct Stats {
-    int n = 0, successes = 0, instances = 0, errors = 0;
+    int n = 0, successes = 0, marginal = 0, failures = 0, instances = 0, errors = 0;
     Interval wilson;
     double ert_cost = kInf, ert_s = kInf;
     Interval ert_cost_ci, ert_s_ci;
-    Quartiles ft, tf, peak;
+    Quartiles ft, tf, peak;  // verified ft over all runs; tf and peak torque over successes
+    Quartiles success_ft;    // verified ft among successes
+    int near_eps0 = 0;       // successes with verified ft in (0.9 eps0, eps0]
+    std::map<std::string, int> endings;  // failures per kind of kEndings
+    std::string top_bound;  // the most frequent bound:NAMES among failures, and how often
+    int top_bound_n = 0;
+    int other_successes[2] = {0, 0};  // at kOtherTargets
+    double other_ert_cost[2] = {kInf, kInf};
   };
   struct Test {
     std::string group, a, b;
@@ -120,6 +145,7 @@ struct ReportJob {
   std::vector<double> cost_grid;
   std::vector<Stats> stats;  // one per cell
   std::vector<Test> tests;
+  bool has_check = false;  // runs.csv has the reference's second figure (verified_ft_check)
   ReportOutcome outcome;
 
   void Write(const std::string& name, const std::string& content) {
@@ -160,7 +186,11 @@ void ReportJob::ReadRunFiles() {
   const int c_run = col("run"), c_group = col("group"), c_case = col("case"), c_inst = col("instance"),
             c_label = col("label"), c_opt = col("optimizer"), c_rep = col("repetition"), c_dim = col("dimension"),
             c_status = col("status"), c_succ = col("success"), c_vft = col("verified_ft"), c_tf = col("tf_s"),
-            c_peak = col("peak_torque_nm"), c_cost = col("cost"), c_wall = col("wall_s");
+            c_peak = col("peak_torque_nm"), c_cost = col("cost"), c_wall = col("wall_s"), c_eps0 = col("eps0");
+  // Columns that older runs.csv files lack.
+  const int c_check = runs_csv.Column("verified_ft_check"), c_marginal = runs_csv.Column("marginal"),
+            c_ended = runs_csv.Column("ended_at");
+  has_check = c_check >= 0;
   for (const auto& r : runs_csv.rows) {
     RunRecord x;
     x.run = std::stoi(r[c_run]);
@@ -178,6 +208,10 @@ void ReportJob::ReadRunFiles() {
     x.peak_nm = ToNumber(r[c_peak], std::nan(""));
     x.cost = ToNumber(r[c_cost], 0);
     x.wall_s = ToNumber(r[c_wall], 0);
+    x.eps0 = ToNumber(r[c_eps0], 0);
+    if (c_check >= 0) x.verified_ft_check = ToNumber(r[c_check], std::nan(""));
+    if (c_marginal >= 0) x.marginal = r[c_marginal] == "1";
+    if (c_ended >= 0) x.ended_at = r[c_ended];
     runs.push_back(x);
   }
   for (const auto& r : trace_csv.rows)
@@ -185,6 +219,18 @@ void ReportJob::ReadRunFiles() {
 
   targets = manifest.value("targets", std::vector<double>{});
   if (targets.empty()) targets = {1e2, 1e-10};
+  // COCO-style: only the targets below the typical starting ft (the median first trace point), so
+  // that a runtime ECDF does not start at the share of targets every run meets at once.
+  std::vector<double> first;
+  for (const auto& [run, tr] : trace)
+    if (!tr.empty()) first.push_back(tr.front().second);
+  const Quartiles start = ComputeQuartiles(first);
+  if (start.n > 0) {
+    std::vector<double> below;
+    for (double t : targets)
+      if (t < start.median) below.push_back(t);
+    if (!below.empty()) targets = below;
+  }
   draws = std::max(1000, manifest.value("bootstrap", 1000));
   suite_name = manifest.value("/suite/name"_json_pointer, std::string("?"));
 }
@@ -208,28 +254,70 @@ void ReportJob::ArrangeCells() {
   cost_grid = LogGrid(1, max_cost, 60);
 }
 
+// The cost at the first trace point at or below target (fast ft); kInf if none.
+double FirstHit(const std::vector<std::pair<double, double>>& trace, double target) {
+  for (const auto& [cost, ft] : trace)
+    if (ft <= target) return cost;
+  return kInf;
+}
+
+// A run's verified success at another target: both reference figures at or below it.
+bool SucceedsAt(const RunRecord& r, double target) {
+  return r.verified_ft <= target && (std::isnan(r.verified_ft_check) || r.verified_ft_check <= target);
+}
+
 // summary.csv and the per-cell numbers the tables reuse.
 void ReportJob::WriteSummaryCsv() {
   std::ostringstream csv;
   csv << "group,label,optimizer,instances,runs,successes,errors,success_rate,success_lo95,success_hi95,ert_cost,"
          "ert_cost_lo95,ert_cost_hi95,ert_s,ert_s_lo95,ert_s_hi95,verified_ft_q1,verified_ft_median,verified_ft_q3,"
-         "tf_s_q1,tf_s_median,tf_s_q3,peak_torque_nm_q1,peak_torque_nm_median,peak_torque_nm_q3\n";
+         "success_tf_s_q1,success_tf_s_median,success_tf_s_q3,success_peak_torque_nm_q1,success_peak_torque_nm_median,"
+         "success_peak_torque_nm_q3,marginal,failures,success_verified_ft_q1,success_verified_ft_median,"
+         "success_verified_ft_q3,successes_near_eps0";
+  for (const OtherTarget& t : kOtherTargets) csv << ",successes_" << t.name << ",ert_cost_" << t.name;
+  for (const char* e : kEndings) csv << ",ended_" << e;
+  csv << ",ended_bound_most\n";
   for (const Cell& c : cells) {
     Stats s;
-    std::vector<double> cost, wall, ft, tf, peak;
+    std::vector<double> cost, wall, ft, tf, peak, success_ft;
     std::vector<bool> succ;
+    std::vector<double> other_cost[2];
+    std::vector<bool> other_succ[2];
     std::set<std::string> problems;
+    std::map<std::string, int> bounds;
     for (const RunRecord* r : c.runs) {
       cost.push_back(r->cost);
       wall.push_back(r->wall_s);
       succ.push_back(r->success);
       ft.push_back(r->verified_ft);
-      tf.push_back(r->tf_s);
-      peak.push_back(r->peak_nm);
+      if (r->success) {
+        tf.push_back(r->tf_s);
+        peak.push_back(r->peak_nm);
+        success_ft.push_back(r->verified_ft);
+        s.near_eps0 += r->verified_ft > 0.9 * r->eps0;
+      }
       problems.insert(r->problem());
       s.successes += r->success;
-      s.errors += r->status == "backend_error" || r->status == "numerical_failure";
+      s.marginal += r->marginal;
+      s.errors += r->error();
+      if (!r->success && !r->marginal) {
+        ++s.failures;
+        const std::string kind = r->error() ? "error" : r->ended_at.empty() ? "" : EndingKind(r->ended_at);
+        if (!kind.empty()) ++s.endings[kind];
+        if (kind == "bound") ++bounds[r->ended_at];
+      }
+      for (int k = 0; k < 2; ++k) {
+        const double target = kOtherTargets[k].factor * r->eps0;
+        const bool ok = SucceedsAt(*r, target);
+        // A success pays up to its first recorded hit (at most one 10% trace step late), else all.
+        const double hit = ok ? FirstHit(trace[r->run], target) : kInf;
+        other_succ[k].push_back(ok);
+        other_cost[k].push_back(std::min(hit, r->cost));
+        s.other_successes[k] += ok;
+      }
     }
+    for (const auto& [name, n] : bounds)
+      if (n > s.top_bound_n) s.top_bound = name, s.top_bound_n = n;
     s.n = static_cast<int>(c.runs.size());
     s.instances = static_cast<int>(problems.size());
     s.wilson = WilsonInterval(s.successes, s.n);
@@ -237,17 +325,24 @@ void ReportJob::WriteSummaryCsv() {
     s.ert_s = Ert(wall, succ);
     s.ert_cost_ci = BootstrapErt(cost, succ, draws, HashStrings({c.group, c.label, "cost"}));
     s.ert_s_ci = BootstrapErt(wall, succ, draws, HashStrings({c.group, c.label, "wall"}));
+    for (int k = 0; k < 2; ++k) s.other_ert_cost[k] = Ert(other_cost[k], other_succ[k]);
     s.ft = ComputeQuartiles(ft);
     s.tf = ComputeQuartiles(tf);
     s.peak = ComputeQuartiles(peak);
+    s.success_ft = ComputeQuartiles(success_ft);
     stats.push_back(s);
+    auto q = [](const Quartiles& x) {
+      return x.n ? CsvNumber(x.q1) + ',' + CsvNumber(x.median) + ',' + CsvNumber(x.q3) : std::string(",,");
+    };
     csv << CsvField(c.group) << ',' << CsvField(c.label) << ',' << CsvField(c.optimizer) << ',' << s.instances << ','
         << s.n << ',' << s.successes << ',' << s.errors << ',' << CsvNumber(double(s.successes) / s.n) << ','
-        << CsvNumber(s.wilson.lo) << ',' << CsvNumber(s.wilson.hi) << ',' << CsvNumber(s.ert_cost) << ',' << CsvNumber(s.ert_cost_ci.lo) << ','
-        << CsvNumber(s.ert_cost_ci.hi) << ',' << CsvNumber(s.ert_s) << ',' << CsvNumber(s.ert_s_ci.lo) << ',' << CsvNumber(s.ert_s_ci.hi)
-        << ',' << CsvNumber(s.ft.q1) << ',' << CsvNumber(s.ft.median) << ',' << CsvNumber(s.ft.q3) << ',' << CsvNumber(s.tf.q1) << ','
-        << CsvNumber(s.tf.median) << ',' << CsvNumber(s.tf.q3) << ',' << CsvNumber(s.peak.q1) << ',' << CsvNumber(s.peak.median) << ','
-        << CsvNumber(s.peak.q3) << '\n';
+        << CsvNumber(s.wilson.lo) << ',' << CsvNumber(s.wilson.hi) << ',' << CsvNumber(s.ert_cost) << ','
+        << CsvNumber(s.ert_cost_ci.lo) << ',' << CsvNumber(s.ert_cost_ci.hi) << ',' << CsvNumber(s.ert_s) << ','
+        << CsvNumber(s.ert_s_ci.lo) << ',' << CsvNumber(s.ert_s_ci.hi) << ',' << q(s.ft) << ',' << q(s.tf) << ','
+        << q(s.peak) << ',' << s.marginal << ',' << s.failures << ',' << q(s.success_ft) << ',' << s.near_eps0;
+    for (int k = 0; k < 2; ++k) csv << ',' << s.other_successes[k] << ',' << CsvNumber(s.other_ert_cost[k]);
+    for (const char* e : kEndings) csv << ',' << (s.endings.count(e) ? s.endings.at(e) : 0);
+    csv << ',' << CsvField(s.top_bound) << '\n';
   }
   Write("summary.csv", csv.str());
 }
@@ -390,9 +485,17 @@ void ReportJob::WriteTables() {
      << " rollout cost";
   const double wall = manifest.value("/budget/max_wall_s"_json_pointer, 0.0);
   if (wall > 0) md << " and " << wall << " s wall";
-  md << " per run. Success: verified ft <= eps0 (CVODES reference). ERT: the cost (or seconds) of all runs "
-        "until success or end, over the number of successes (COCO), with a 95% percentile bootstrap interval ("
-     << draws << " draws). Success intervals: 95% Wilson.\n\n";
+  md << " per run. "
+     << (has_check ? "Success: verified ft <= eps0 by both reference settings (CVODES BDF and Adams-Moulton); "
+                     "marginal: the two straddle eps0 (neither success nor failure); failure: both above eps0. "
+                   : "Success: verified ft <= eps0 (CVODES reference; this runs.csv has one reference figure, so "
+                     "no run is marginal). ")
+     << "ERT: the cost "
+        "(or seconds) of all runs until success or end, over the number of successes (COCO), with a 95% "
+        "percentile bootstrap interval ("
+     << draws << " draws). Success intervals: 95% Wilson. At 100 eps0 and eps0/100 a success is a verified ft "
+        "at or below that target, and it costs up to its first trace point there. tf and peak torque: medians "
+        "over successes.\n\n";
   tex << "% pendubench report of suite " << LatexEscape(suite_name) << " (SHA-256 " << hash
       << "); needs \\usepackage{booktabs}\n";
   for (const std::string& g : groups) {
@@ -401,13 +504,22 @@ void ReportJob::WriteTables() {
     for (const RunRecord& r : runs)
       if (r.group == g) ++n, inst.insert(r.problem());
     md << "## Group " << g << " (" << n << " runs on " << inst.size() << " instances)\n\n";
-    md << "| variant | optimizer | runs | instances | success [95% CI] | ERT cost [95% CI] | ERT s [95% CI] | "
-          "verified ft median [q1, q3] | tf s median | peak torque N m median |\n";
-    md << "|---|---|---:|---:|---|---|---|---|---:|---:|\n";
+    md << "| variant | optimizer | runs | instances | success at eps0 [95% CI] | marginal | ERT cost [95% CI] | "
+          "ERT s [95% CI] | success (ERT cost) at 100 eps0 | ... at eps0/100 | verified ft median [q1, q3], all runs | "
+          "tf s median, successes | peak torque N m median, successes |\n";
+    md << "|---|---|---:|---:|---|---:|---|---|---|---|---|---:|---:|\n";
+    std::ostringstream anatomy;
+    anatomy << "Verified ft among successes, and where the failures ended (error: numerical failure or backend "
+               "error; basin: w on its lower bound with small amplitudes; bound: a parameter on a box bound, the "
+               "most frequent set named; experiments/analysis/anatomy.h):\n\n"
+               "| variant | successes | verified ft median [q1, q3], successes | in (0.9 eps0, eps0] | failures | "
+               "error | basin | bound | elsewhere |\n|---|---:|---|---:|---:|---:|---:|---|---:|\n";
     tex << "\\begin{table}\n\\centering\n\\caption{Suite " << LatexEscape(suite_name) << ", group "
-        << LatexEscape(g) << ": " << n << " runs on " << inst.size() << " instances.}\n";
-    tex << "\\begin{tabular}{llrrlllr}\n\\toprule\nVariant & Optimizer & Runs & Inst. & Success [95\\% CI] & "
-           "ERT cost [95\\% CI] & Verified $f_t$ median & $t_f$ (s) \\\\\n\\midrule\n";
+        << LatexEscape(g) << ": " << n << " runs on " << inst.size()
+        << " instances; success at eps0, marginal runs apart; verified $f_t$ median over all runs, $t_f$ median "
+           "over successes.}\n";
+    tex << "\\begin{tabular}{llrrlrllr}\n\\toprule\nVariant & Optimizer & Runs & Inst. & Success [95\\% CI] & "
+           "Marg. & ERT cost [95\\% CI] & Verified $f_t$ median & $t_f$ (s) \\\\\n\\midrule\n";
     for (size_t k = 0; k < cells.size(); ++k) {
       if (cells[k].group != g) continue;
       const Stats& s = stats[k];
@@ -418,15 +530,27 @@ void ReportJob::WriteTables() {
       const std::string ert = Shown(s.ert_cost, NumberStyle::kGeneral, 4) + " [" + Shown(s.ert_cost_ci.lo, NumberStyle::kGeneral, 4) + ", " +
                               Shown(s.ert_cost_ci.hi, NumberStyle::kGeneral, 4) + "]";
       const std::string ert_s = Shown(s.ert_s, NumberStyle::kGeneral, 3) + " [" + Shown(s.ert_s_ci.lo, NumberStyle::kGeneral, 3) + ", " + Shown(s.ert_s_ci.hi, NumberStyle::kGeneral, 3) + "]";
+      auto other = [&](int k) {
+        return std::to_string(s.other_successes[k]) + "/" + std::to_string(s.n) + " (" +
+               Shown(s.other_ert_cost[k], NumberStyle::kGeneral, 4) + ")";
+      };
+      auto ended = [&](const char* e) { return std::to_string(s.endings.count(e) ? s.endings.at(e) : 0); };
+      std::string bound = ended("bound");
+      if (s.top_bound_n > 0) bound += " (" + s.top_bound.substr(6) + ": " + std::to_string(s.top_bound_n) + ")";
+      anatomy << "| " << c.label << " | " << s.successes << " | " << Shown(s.success_ft.median, NumberStyle::kGeneral, 3)
+              << " [" << Shown(s.success_ft.q1, NumberStyle::kGeneral, 3) << ", "
+              << Shown(s.success_ft.q3, NumberStyle::kGeneral, 3) << "] | " << s.near_eps0 << " | " << s.failures
+              << " | " << ended("error") << " | " << ended("low_energy_basin") << " | " << bound << " | "
+              << ended("elsewhere") << " |\n";
       md << "| " << c.label << " | " << c.optimizer << " | " << s.n << " | " << s.instances << " | " << succ << " | "
-         << ert << " | " << ert_s << " | " << Shown(s.ft.median, NumberStyle::kGeneral, 3) << " [" << Shown(s.ft.q1, NumberStyle::kGeneral, 3) << ", " << Shown(s.ft.q3, NumberStyle::kGeneral, 3)
+         << s.marginal << " | " << ert << " | " << ert_s << " | " << other(0) << " | " << other(1) << " | " << Shown(s.ft.median, NumberStyle::kGeneral, 3) << " [" << Shown(s.ft.q1, NumberStyle::kGeneral, 3) << ", " << Shown(s.ft.q3, NumberStyle::kGeneral, 3)
          << "] | " << Shown(s.tf.median, NumberStyle::kFixed, 4) << " | " << Shown(s.peak.median, NumberStyle::kFixed, 3) << " |\n";
       tex << LatexEscape(c.label) << " & " << LatexEscape(c.optimizer) << " & " << s.n << " & " << s.instances
-          << " & " << LatexEscape(succ) << " & " << LatexEscape(ert) << " & " << LatexEscape(Shown(s.ft.median, NumberStyle::kGeneral, 3))
+          << " & " << LatexEscape(succ) << " & " << s.marginal << " & " << LatexEscape(ert) << " & " << LatexEscape(Shown(s.ft.median, NumberStyle::kGeneral, 3))
           << " & " << Shown(s.tf.median, NumberStyle::kFixed, 4) << " \\\\\n";
     }
     tex << "\\bottomrule\n\\end{tabular}\n\\end{table}\n\n";
-    md << "\n";
+    md << "\n" << anatomy.str() << "\n";
     bool any = false;
     for (const Test& t : tests)
       if (t.group == g) {

@@ -11,6 +11,12 @@ struct BuildInfo {
   std::string flags;       // CMAKE_CXX_FLAGS of the build type
   std::string build_type;  // Release, Debug
   std::string libraries;   // "Ceres 2.1.0, SUNDIALS 6.4.1, ..."
+  // The source the binary was built from (cmake/GitInfo.cmake, at build time): the commit ("unknown"
+  // outside a git checkout), whether tracked files differed from it, and the SHA-256 of that
+  // difference (`git diff HEAD`; empty when clean), so that two dirty builds are told apart.
+  std::string git_commit;
+  bool git_dirty = false;
+  std::string git_diff_sha256;
 };
 
 const BuildInfo& GetBuildInfo();

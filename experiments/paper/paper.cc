@@ -314,7 +314,7 @@ void PaperJob::RunPso() {
 // runs.csv and convergence.csv.
 void PaperJob::WriteRuns() const {
   Table runs_table;
-  runs_table.header = {"case", "setting", "seed", "status", "success", "ft_rk4", "ft_cvodes", "err_q1_rad",
+  runs_table.header = {"case", "setting", "seed", "status", "success", "ft_fast", "ft_cvodes", "err_q1_rad",
                        "err_q2_rad", "dq1_rad_s", "dq2_rad_s", "tf_s", "peak_torque_nm", "rollouts", "wall_s",
                        "distance_to_printed"};
   for (const ParameterSpec& p : case_a.layout.parameters()) runs_table.header.push_back(p.name);
@@ -534,7 +534,8 @@ void PaperJob::WriteReadme() const {
      << "Budgets: " << opt.seeds << " PSO runs (seeds 1.." << opt.seeds << ") per case with the paper's settings, "
      << opt.budget << " rollouts each; settings sweep on Case A: " << opt.sweep_seeds << " seeds x "
      << opt.sweep_budget << " rollouts per setting (3x for the budget row). Success: ft <= eps0 = 1e-10 re-simulated "
-     << "by CVODES (rtol 1e-12). Runs in parallel over " << opt.threads
+     << "by CVODES (rtol 1e-12); in `runs.csv`, `ft_fast` is by the case's fast scheme (" << printed_fast.integrator
+     << ") and `ft_cvodes` by the reference. Runs in parallel over " << opt.threads
      << " threads, each run single-threaded and deterministic in its seed. One rollout = one fixed-step "
      << printed_fast.integrator << " simulation over [0, tf] (" << problem_a.steps() << " steps). This job took " << FormatNumber(total_s, NumberStyle::kFixed, 0) << " s.\n\n"
      << "Files: `runs.csv` (one row per run), `summary.{csv,md,tex}`, `convergence.csv` (best ft against "

@@ -2,9 +2,14 @@
 """Figures of a pendubench report: reads only the CSV files `pendubench report DIR` wrote and
 writes DIR/figures/{convergence,ecdf,perf_profile,data_profile}_GROUP.{png,pdf}.
 
+With more than eight variants a figure becomes small multiples, one panel per optimizer family (the
+paper's PSO, pagmo, NLopt global, NLopt local, gradient-based, constrained, meta), at most eight
+series per panel with no repeated colour in a panel, and shared axes. Cost axes mark the budget.
+
 Usage: /usr/bin/python3 experiments/plots/suite_figures.py DIR   (needs matplotlib; Agg backend)
 """
 import csv
+import json
 import math
 import os
 import re
@@ -39,24 +44,88 @@ def safe(name):
     return re.sub(r"[^A-Za-z0-9_.-]", "_", name)
 
 
-STYLES = ("-", "--", ":", "-.")
+PER_PANEL = 8
+FAMILIES = ("paper PSO", "pagmo", "NLopt global", "NLopt local", "gradient-based", "constrained", "meta")
+
+
+def family(optimizer):
+    """The family of a registered optimizer's name, for the panels."""
+    if optimizer == "pso":
+        return "paper PSO"
+    if optimizer.startswith("pagmo."):
+        return "pagmo"
+    if optimizer.endswith(".eq") or optimizer.startswith(("ipopt.", "nlopt.auglag")):
+        return "constrained"
+    if optimizer.startswith(("nlopt.gn_", "nlopt.g_", "nlopt.gd_")):
+        return "NLopt global"
+    if optimizer.startswith("nlopt.ln_"):
+        return "NLopt local"
+    if optimizer.startswith(("nlopt.ld_", "ceres.")):
+        return "gradient-based"
+    return "meta"
 
 
 def style(k):
-    """Colour and line style of the k-th variant: 10 colours, then the next line style."""
-    return {"color": plt.cm.tab10(k % 10), "linestyle": STYLES[(k // 10) % len(STYLES)]}
+    """Colour of the k-th series of a panel (at most eight per panel: no colour repeats)."""
+    return {"color": plt.cm.tab10(k % 10), "linestyle": "-"}
 
 
-def figure(n):
-    """A figure for n variants; with many, wider to leave room for the legend on the right."""
-    return plt.subplots(figsize=(6, 4) if n <= 8 else (9, 4.5))
+def panels(labels, optimizer_of):
+    """[(title, [label, ...])]: one panel when few, else one per family, split at eight series."""
+    labels = list(labels)
+    if len(labels) <= PER_PANEL:
+        return [("", labels)]
+    out = []
+    for fam in FAMILIES:
+        members = [l for l in labels if family(optimizer_of.get(l, l)) == fam]
+        for i in range(0, len(members), PER_PANEL):
+            part = members[i:i + PER_PANEL]
+            out.append((fam if len(members) <= PER_PANEL else f"{fam} ({i // PER_PANEL + 1})", part))
+    return out
 
 
-def legend(ax, n):
-    if n <= 8:
-        ax.legend(fontsize=8)
-    else:
-        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
+def figure(parts):
+    """One axis per panel, shared axes, three panels a row."""
+    n = len(parts)
+    cols = 1 if n == 1 else min(3, n)
+    rows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(6, 4) if n == 1 else (4.6 * cols, 3.4 * rows),
+                             sharex=True, sharey=True, squeeze=False)
+    flat = [a for row in axes for a in row]
+    for a in flat[n:]:
+        a.set_visible(False)
+    return fig, flat[:n]
+
+
+def legend(ax):
+    ax.legend(fontsize=7 if ax.get_title() else 8)
+
+
+def mark_budget(ax, budget):
+    if budget:
+        ax.axvline(budget, color="0.5", linewidth=0.8, linestyle="--", zorder=0)
+        ax.annotate("budget", (budget, 1), xycoords=("data", "axes fraction"), fontsize=7, color="0.4",
+                    ha="right", va="top", rotation=90)
+
+
+def draw(d, out, csv_name, stem, plot, setup, optimizer_of, budget=None):
+    """Every group of CSV file csv_name as panels; plot(ax, k, label, rows) draws one series."""
+    for group, labels in by_group_label(read(os.path.join(d, csv_name))).items():
+        parts = panels(labels, optimizer_of)
+        fig, axes = figure(parts)
+        for ax, (title, members) in zip(axes, parts):
+            for k, label in enumerate(members):
+                plot(ax, k, label, labels[label])
+            setup(ax, group, labels)
+            if title:
+                ax.set_title(title, fontsize=9)
+            mark_budget(ax, budget)
+            legend(ax)
+        if len(parts) > 1:
+            fig.suptitle(f"{stem.replace('_', ' ')}: {group}")
+            for ax in axes:
+                ax.label_outer()
+        save(fig, out, f"{stem}_{safe(group)}")
 
 
 def save(fig, folder, stem):
@@ -72,46 +141,55 @@ def main():
     out = os.path.join(d, "figures")
     os.makedirs(out, exist_ok=True)
 
-    for group, labels in by_group_label(read(os.path.join(d, "convergence.csv"))).items():
-        fig, ax = figure(len(labels))
-        for k, (label, rows) in enumerate(labels.items()):
-            x = [num(r["cost"]) for r in rows]
-            med = [num(r["ft_median"]) for r in rows]
-            q1 = [num(r["ft_q1"]) for r in rows]
-            q3 = [num(r["ft_q3"]) for r in rows]
-            ax.step(x, med, where="post", label=f"{label} ({rows[0]['runs']} runs)", **style(k))
-            ax.fill_between(x, q1, q3, step="post", alpha=0.12 if len(labels) > 8 else 0.2, color=style(k)["color"])
-        ax.set(xscale="log", yscale="log", xlabel="rollout cost", ylabel="best ft (median, quartiles)",
-               title=f"convergence: {group}")
-        legend(ax, len(labels))
-        save(fig, out, f"convergence_{safe(group)}")
+    optimizer_of = {r["label"]: r["optimizer"] for r in read(os.path.join(d, "summary.csv"))}
+    budget = None
+    if os.path.exists(os.path.join(d, "manifest.json")):
+        with open(os.path.join(d, "manifest.json")) as f:
+            budget = json.load(f).get("budget", {}).get("max_cost") or None
 
-    for group, labels in by_group_label(read(os.path.join(d, "ecdf.csv"))).items():
-        fig, ax = figure(len(labels))
-        for k, (label, rows) in enumerate(labels.items()):
-            ax.step([num(r["cost"]) for r in rows], [num(r["fraction"]) for r in rows], where="post",
-                    label=f"{label} ({rows[0]['runs']} runs, {rows[0]['instances']} inst.)", **style(k))
+    def convergence(ax, k, label, rows):
+        x = [num(r["cost"]) for r in rows]
+        ax.step(x, [num(r["ft_median"]) for r in rows], where="post", label=f"{label} ({rows[0]['runs']} runs)",
+                **style(k))
+        ax.fill_between(x, [num(r["ft_q1"]) for r in rows], [num(r["ft_q3"]) for r in rows], step="post", alpha=0.15,
+                        color=style(k)["color"])
+
+    def convergence_axes(ax, group, labels):
+        ax.set(xscale="log", yscale="log", xlabel="rollout cost", ylabel="best ft (median, quartiles)")
+        if not ax.get_title():
+            ax.set_title(f"convergence: {group}")
+
+    draw(d, out, "convergence.csv", "convergence", convergence, convergence_axes, optimizer_of, budget)
+
+    def ecdf(ax, k, label, rows):
+        ax.step([num(r["cost"]) for r in rows], [num(r["fraction"]) for r in rows], where="post",
+                label=f"{label} ({rows[0]['runs']} runs, {rows[0]['instances']} inst.)", **style(k))
+
+    def ecdf_axes(ax, group, labels):
+        first = next(iter(labels.values()))[0]
         ax.set(xscale="log", ylim=(0, 1.02), xlabel="rollout cost",
-               ylabel=f"fraction of (run, target) pairs ({rows[0]['targets']} targets)", title=f"ECDF: {group}")
-        legend(ax, len(labels))
-        save(fig, out, f"ecdf_{safe(group)}")
+               ylabel=f"fraction of (run, target) pairs ({first['targets']} targets)")
+        if not ax.get_title():
+            ax.set_title(f"ECDF: {group}")
+
+    draw(d, out, "ecdf.csv", "ecdf", ecdf, ecdf_axes, optimizer_of, budget)
 
     for name, xcol, ycol, xlabel in (("perf_profile", "tau", "rho", "performance ratio tau (ERT)"),
                                      ("data_profile", "alpha", "fraction", "cost / (n + 1)")):
-        for group, labels in by_group_label(read(os.path.join(d, f"{name}.csv"))).items():
-            fig, ax = figure(len(labels))
-            for k, (label, rows) in enumerate(labels.items()):
-                x = [num(r[xcol]) for r in rows]
-                y = [num(r[ycol]) for r in rows]
-                if name == "data_profile":
-                    x, y = [x[0] if x else 1.0] + x, [0.0] + y
-                ax.step(x, y, where="post", label=label, **style(k))
-            problems = next(iter(labels.values()))[0]["problems"]
-            ax.set(xscale="log", ylim=(0, 1.02), xlabel=xlabel, ylabel=f"fraction of {problems} problems",
-                   title=f"{name.replace('_', ' ')}: {group}")
-            legend(ax, len(labels))
-            save(fig, out, f"{name}_{safe(group)}")
+        def profile(ax, k, label, rows, name=name, xcol=xcol, ycol=ycol):
+            x = [num(r[xcol]) for r in rows]
+            y = [num(r[ycol]) for r in rows]
+            if name == "data_profile":
+                x, y = [x[0] if x else 1.0] + x, [0.0] + y
+            ax.step(x, y, where="post", label=label, **style(k))
 
+        def profile_axes(ax, group, labels, name=name, xlabel=xlabel):
+            problems = next(iter(labels.values()))[0]["problems"]
+            ax.set(xscale="log", ylim=(0, 1.02), xlabel=xlabel, ylabel=f"fraction of {problems} problems")
+            if not ax.get_title():
+                ax.set_title(f"{name.replace('_', ' ')}: {group}")
+
+        draw(d, out, f"{name}.csv", name, profile, profile_axes, optimizer_of)
 
 if __name__ == "__main__":
     main()

@@ -25,6 +25,7 @@
 
 #include "core/objective.h"
 #include "core/problem.h"
+#include "experiments/analysis/anatomy.h"
 #include "experiments/cli/build_info.h"
 #include "experiments/io/files.h"
 #include "optimizers/optimizer.h"
@@ -53,17 +54,6 @@ std::string Now() {
   char buf[32];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
   return buf;
-}
-
-std::string Shell(const std::string& cmd) {
-  std::string out;
-  if (FILE* p = popen(cmd.c_str(), "r")) {
-    char buf[256];
-    while (fgets(buf, sizeof buf, p)) out += buf;
-    if (pclose(p) != 0) return "";
-  }
-  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-  return out;
 }
 
 // Appends whole rows with one write() each, so a kill leaves at most one truncated last line.
@@ -270,7 +260,8 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
     }
     values.insert(values.end(), {std::to_string(r.rollouts), std::to_string(r.derivative_rollouts),
                                  std::to_string(r.cost), have ? FormatNumber(v.peak_torque_nm) : "",
-                                 have ? FormatNumber(v.effort) : "", std::to_string(r.backend_code)});
+                                 have ? FormatNumber(v.effort) : "", std::to_string(r.backend_code),
+                                 EndedAt(c.layout, r.theta, r.success, IsError(ToString(r.status)))});
     for (const TracePoint& p : objective.trace())
       out.trace_rows += std::to_string(spec.index) + "," + std::to_string(p.rollouts) + "," +
                         std::to_string(p.derivative_rollouts) + "," + std::to_string(p.cost) + "," + FormatNumber(p.ft) +
@@ -278,8 +269,9 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
   } catch (const std::exception& e) {  // the sweep goes on; the row says what happened
     status = "backend_error";
     message = std::string("exception: ") + e.what();
-    values.assign(8 + 1 + 2 * max_harmonics + ChainColumns(suite).size() + 6, "");
+    values.assign(8 + 1 + 2 * max_harmonics + ChainColumns(suite).size() + 7, "");
     values[0] = "0";
+    values.back() = "error";  // ended_at
     out.trace_rows.clear();
   }
   out.error = IsError(status);
@@ -305,20 +297,24 @@ nlohmann::json VariantsJson(const Suite& suite) {
   return variants;
 }
 
+// What built this binary; --resume compares it with the manifest's.
+nlohmann::json BuildJson() {
+  const BuildInfo& b = GetBuildInfo();
+  return {{"version", b.version},         {"compiler", b.compiler},     {"flags", b.flags},
+          {"build_type", b.build_type},   {"libraries", b.libraries},   {"git_commit", b.git_commit},
+          {"git_dirty", b.git_dirty},     {"git_diff_sha256", b.git_diff_sha256}};
+}
+
 nlohmann::json Manifest(const Suite& suite, const RunnerOptions& o, const std::string& start, int total_runs) {
   nlohmann::json m;
   const BuildInfo& b = GetBuildInfo();
-  std::string dir = fs::path(suite.path).parent_path().string();
-  if (dir.empty()) dir = ".";
-  const std::string git = Shell("git -C '" + dir + "' rev-parse HEAD 2>/dev/null");
   char host[256] = "";
   ::gethostname(host, sizeof host - 1);
   m["suite"] = {{"path", suite.path}, {"name", suite.name}, {"sha256", suite.sha256}, {"description", suite.description}};
   m["case_files"] = suite.case_files;
-  m["git_commit"] = git.empty() ? nlohmann::json(nullptr) : nlohmann::json(git);
-  if (!git.empty()) m["git_dirty"] = !Shell("git -C '" + dir + "' status --porcelain 2>/dev/null").empty();
-  m["build"] = {{"version", b.version}, {"compiler", b.compiler}, {"flags", b.flags}, {"build_type", b.build_type},
-                {"libraries", b.libraries}};
+  m["git_commit"] = b.git_commit;  // of the binary that ran (embedded at build time)
+  m["git_dirty"] = b.git_dirty;
+  m["build"] = BuildJson();
   m["host"] = host;
   m["command"] = o.command_line;
   m["start_time"] = start;
@@ -421,8 +417,8 @@ std::vector<std::string> RunsCsvHeader(const Suite& suite) {
   for (int i = 1; i <= d; ++i) h.push_back("A" + std::to_string(i));
   for (int i = 1; i <= d; ++i) h.push_back("phi" + std::to_string(i));
   for (const std::string& c : ChainColumns(suite)) h.push_back(c);
-  for (const char* c : {"rollouts", "derivative_rollouts", "cost", "peak_torque_nm", "effort", "backend_code", "message",
-                        "wall_s", "cpu_s"})
+  for (const char* c : {"rollouts", "derivative_rollouts", "cost", "peak_torque_nm", "effort", "backend_code",
+                        "ended_at", "message", "wall_s", "cpu_s"})
     h.push_back(c);
   return h;
 }
@@ -522,6 +518,11 @@ SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options) {
     if (m.contains("variants") && m["variants"] != VariantsJson(suite))
       throw std::invalid_argument("--resume: " + manifest_path + " lists other optimizer variants than this run; "
                                   "run it into a new --out folder");
+    if (m.value("build", nlohmann::json()) != BuildJson())
+      throw std::invalid_argument("--resume: " + manifest_path + " was written by another build (git " +
+                                  m.value("/build/git_commit"_json_pointer, std::string("?")) + ") than this binary (git " +
+                                  GetBuildInfo().git_commit + (GetBuildInfo().git_dirty ? ", modified" : "") +
+                                  "); finish it with that build, or run the suite into a new --out folder");
     if (m.value("shard", std::string()) != options.shard.ToString())
       throw std::invalid_argument("--resume: " + manifest_path + " is for shard " + m.value("shard", std::string()) +
                                   ", not " + options.shard.ToString());

@@ -24,7 +24,10 @@
 //                    parameter name of the cases with a series per active joint (Aj_i, phij_i), empty elsewhere
 //   rollouts, derivative_rollouts, cost   the Objective's counts (cost = rollouts + (n + 1) derivative_rollouts)
 //   peak_torque_nm, effort   max |u| and the integral of u^2 over [0, tf]
-//   backend_code, message    the library's code; the stop reason (CSV-quoted)
+//   backend_code     the library's code
+//   ended_at         where an unsuccessful run ended (experiments/analysis/anatomy.h): error,
+//                    low_energy_basin, bound:NAMES or elsewhere; empty for a success
+//   message          the stop reason (CSV-quoted)
 //   wall_s, cpu_s    timing (last, so that a comparison can drop them); cpu_s is the worker thread's
 //                    CPU time for the run, verification included
 // trace.csv columns: run, rollouts, derivative_rollouts, cost, ft, wall_s (the Objective's anytime

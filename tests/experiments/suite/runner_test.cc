@@ -275,6 +275,16 @@ TEST(RunnerCli, ResumeRefusesAChangedSuiteOrCaseFile) {
   std::ofstream(d / "cases/case_b.toml", std::ios::app) << "# edited\n";
   EXPECT_EQ(Cli(resume, d / "log3"), 2);
   EXPECT_NE(Slurp(d / "log3").find("a case file of the suite changed"), std::string::npos) << Slurp(d / "log3");
+  // A folder written by another build (here: another commit in the manifest) is refused too.
+  std::ofstream(d / "cases/case_b.toml", std::ios::trunc) << Slurp(fs::path(PENDUBENCH_SOURCE_DIR) / "experiments/cases/case_b.toml");
+  EXPECT_EQ(Cli(resume, d / "log4"), 0);
+  std::string manifest = Slurp(d / "o/manifest.json");
+  const size_t at = manifest.find("\"git_commit\": \"", manifest.find("\"build\""));
+  ASSERT_NE(at, std::string::npos) << manifest;
+  manifest.insert(at + 15, "0000");
+  std::ofstream(d / "o/manifest.json", std::ios::trunc) << manifest;
+  EXPECT_EQ(Cli(resume, d / "log5"), 2);
+  EXPECT_NE(Slurp(d / "log5").find("was written by another build"), std::string::npos) << Slurp(d / "log5");
 }
 
 // Test optimizers: one that throws, one that records how many of it run at once.
