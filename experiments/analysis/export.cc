@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/format.h"
 #include "experiments/cli/build_info.h"
 #include "experiments/io/files.h"
 #include "experiments/suite/runner.h"

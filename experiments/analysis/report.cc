@@ -14,6 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/problem.h"
 #include "experiments/io/files.h"
 #include "experiments/suite/runner.h"
 #include "experiments/analysis/statistics.h"
@@ -32,6 +33,7 @@ struct RunRecord {
   double verified_ft = kInf, tf_s = std::nan(""), peak_nm = std::nan(""), cost = 0, wall_s = 0;
   double verified_ft_check = std::nan(""), eps0 = 0;
   std::string ended_at;  // failure anatomy (experiments/analysis/anatomy.h); empty in older runs.csv
+  double fast_error = std::nan("");  // absent in runs.csv files older than the column
   bool error() const { return status == "backend_error" || status == "numerical_failure"; }
   std::string problem() const { return case_name + "#" + std::to_string(instance); }
 };
@@ -112,6 +114,7 @@ namespace {
 struct ReportJob {
   struct Stats {
     int n = 0, successes = 0, marginal = 0, failures = 0, instances = 0, errors = 0;
+    int fast_untrusted = 0;  // best points where the fast integrator's error check failed
     Interval wilson;
     double ert_cost = kInf, ert_s = kInf;
     Interval ert_cost_ci, ert_s_ci;
@@ -189,7 +192,7 @@ void ReportJob::ReadRunFiles() {
             c_peak = col("peak_torque_nm"), c_cost = col("cost"), c_wall = col("wall_s"), c_eps0 = col("eps0");
   // Columns that older runs.csv files lack.
   const int c_check = runs_csv.Column("verified_ft_check"), c_marginal = runs_csv.Column("marginal"),
-            c_ended = runs_csv.Column("ended_at");
+            c_ended = runs_csv.Column("ended_at"), c_fast = runs_csv.Column("fast_error");
   has_check = c_check >= 0;
   for (const auto& r : runs_csv.rows) {
     RunRecord x;
@@ -212,6 +215,7 @@ void ReportJob::ReadRunFiles() {
     if (c_check >= 0) x.verified_ft_check = ToNumber(r[c_check], std::nan(""));
     if (c_marginal >= 0) x.marginal = r[c_marginal] == "1";
     if (c_ended >= 0) x.ended_at = r[c_ended];
+    if (c_fast >= 0) x.fast_error = ToNumber(r[c_fast], std::nan(""));
     runs.push_back(x);
   }
   for (const auto& r : trace_csv.rows)
@@ -276,7 +280,7 @@ void ReportJob::WriteSummaryCsv() {
          "success_verified_ft_q3,successes_near_eps0";
   for (const OtherTarget& t : kOtherTargets) csv << ",successes_" << t.name << ",ert_cost_" << t.name;
   for (const char* e : kEndings) csv << ",ended_" << e;
-  csv << ",ended_bound_most\n";
+  csv << ",ended_bound_most,fast_untrusted\n";
   for (const Cell& c : cells) {
     Stats s;
     std::vector<double> cost, wall, ft, tf, peak, success_ft;
@@ -300,6 +304,7 @@ void ReportJob::WriteSummaryCsv() {
       s.successes += r->success;
       s.marginal += r->marginal;
       s.errors += r->error();
+      s.fast_untrusted += r->fast_error > SteeringProblem::kFastErrorTolerance;
       if (!r->success && !r->marginal) {
         ++s.failures;
         const std::string kind = r->error() ? "error" : r->ended_at.empty() ? "" : EndingKind(r->ended_at);
@@ -342,7 +347,7 @@ void ReportJob::WriteSummaryCsv() {
         << q(s.peak) << ',' << s.marginal << ',' << s.failures << ',' << q(s.success_ft) << ',' << s.near_eps0;
     for (int k = 0; k < 2; ++k) csv << ',' << s.other_successes[k] << ',' << CsvNumber(s.other_ert_cost[k]);
     for (const char* e : kEndings) csv << ',' << (s.endings.count(e) ? s.endings.at(e) : 0);
-    csv << ',' << CsvField(s.top_bound) << '\n';
+    csv << ',' << CsvField(s.top_bound) << ',' << s.fast_untrusted << '\n';
   }
   Write("summary.csv", csv.str());
 }

@@ -28,6 +28,8 @@
 //   ended_at         where an unsuccessful run ended (experiments/analysis/anatomy.h): error,
 //                    low_energy_basin, bound:NAMES or elsewhere; empty for a success
 //   message          the stop reason (CSV-quoted)
+//   fast_error       SteeringProblem::FastError at the best point: above kFastErrorTolerance (1e-6) the
+//                    fast figure the optimizer saw is not trusted there (the verified one decides)
 //   wall_s, cpu_s    timing (last, so that a comparison can drop them); cpu_s is the worker thread's
 //                    CPU time for the run, verification included
 // trace.csv columns: run, rollouts, derivative_rollouts, cost, ft, wall_s (the Objective's anytime
