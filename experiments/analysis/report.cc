@@ -29,9 +29,12 @@ struct RunRecord {
   int run = 0;
   std::string group, case_name, label, optimizer, status;
   int instance = 0, repetition = 0, dimension = 0;
-  bool success = false;
+  bool success = false, marginal = false;
   double verified_ft = kInf, tf_s = std::nan(""), peak_nm = std::nan(""), cost = 0, wall_s = 0;
+  double verified_ft_check = std::nan(""), eps0 = 0;
+  std::string ended_at;  // failure anatomy (experiments/analysis/anatomy.h); empty in older runs.csv
   double fast_error = std::nan("");  // absent in runs.csv files older than the column
+  bool error() const { return status == "backend_error" || status == "numerical_failure"; }
   std::string problem() const { return case_name + "#" + std::to_string(instance); }
 };
 
@@ -51,6 +54,21 @@ std::string CsvNumber(double v) { return std::isnan(v) ? "" : FormatNumber(v); }
 // Markdown and LaTeX cells: a dash where there is no value.
 std::string Shown(double v, NumberStyle style, int precision) {
   return std::isnan(v) ? "-" : FormatNumber(v, style, precision);
+}
+
+// The summaries' other targets besides eps0, as factors of it: a looser and a tighter one.
+struct OtherTarget {
+  double factor;
+  const char* name;  // CSV column suffix
+  const char* shown;
+};
+constexpr OtherTarget kOtherTargets[] = {{100, "100eps0", "100 eps0"}, {0.01, "eps0_100", "eps0/100"}};
+
+// The failure kinds of EndedAt, in table order ("bound:NAMES" counts as "bound").
+constexpr const char* kEndings[] = {"error", "low_energy_basin", "bound", "elsewhere"};
+
+std::string EndingKind(const std::string& ended_at) {
+  return ended_at.rfind("bound:", 0) == 0 ? "bound" : ended_at;
 }
 
 struct Cell {  // one (group, variant)
@@ -89,13 +107,70 @@ std::string LatexEscape(const std::string& s) {
   return out;
 }
 
-ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& options) {
-  const fs::path dir(dir_text);
+namespace {
+
+// The state of one report, filled step by step: the run files, then the cells, then the numbers the
+// tables share.
+struct ReportJob {
+  struct Stats {
+    int n = 0, successes = 0, marginal = 0, failures = 0, instances = 0, errors = 0;
+    int fast_untrusted = 0;  // best points where the fast integrator's error check failed
+    Interval wilson;
+    double ert_cost = kInf, ert_s = kInf;
+    Interval ert_cost_ci, ert_s_ci;
+    Quartiles ft, tf, peak;  // verified ft over all runs; tf and peak torque over successes
+    Quartiles success_ft;    // verified ft among successes
+    int near_eps0 = 0;       // successes with verified ft in (0.9 eps0, eps0]
+    std::map<std::string, int> endings;  // failures per kind of kEndings
+    std::string top_bound;  // the most frequent bound:NAMES among failures, and how often
+    int top_bound_n = 0;
+    int other_successes[2] = {0, 0};  // at kOtherTargets
+    double other_ert_cost[2] = {kInf, kInf};
+  };
+  struct Test {
+    std::string group, a, b;
+    size_t na, nb;
+    RankSum r;
+    double p_holm;
+  };
+
+  fs::path dir;
+  std::string dir_text;
+  ReportOptions options;
+  nlohmann::json manifest;
+  std::vector<RunRecord> runs;
+  std::map<int, std::vector<std::pair<double, double>>> trace;  // run -> (cost, ft)
+  std::vector<double> targets;
+  int draws = 1000;
+  std::string suite_name;
+  std::vector<std::string> groups, labels;  // in run-list order
+  std::vector<Cell> cells;
+  std::vector<double> cost_grid;
+  std::vector<Stats> stats;  // one per cell
+  std::vector<Test> tests;
+  bool has_check = false;  // runs.csv has the reference's second figure (verified_ft_check)
+  ReportOutcome outcome;
+
+  void Write(const std::string& name, const std::string& content) {
+    WriteFileAtomic((dir / name).string(), content);
+    outcome.files.push_back((dir / name).string());
+  }
+
+  void ReadRunFiles();
+  void ArrangeCells();
+  void WriteSummaryCsv();
+  void WriteRankSums();
+  void WriteEcdfAndConvergence();
+  void WriteProfiles();
+  void WriteTables();
+  void MakeFigures();
+};
+
+void ReportJob::ReadRunFiles() {
   for (const char* f : {"runs.csv", "trace.csv", "manifest.json"})
     if (!fs::is_regular_file(dir / f))
       throw std::invalid_argument("report: " + (dir / f).string() + ": missing (run `pendubench run SUITE --out " +
                                   dir_text + "` first)");
-  nlohmann::json manifest;
   {
     std::ifstream in(dir / "manifest.json");
     try {
@@ -114,9 +189,11 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
   const int c_run = col("run"), c_group = col("group"), c_case = col("case"), c_inst = col("instance"),
             c_label = col("label"), c_opt = col("optimizer"), c_rep = col("repetition"), c_dim = col("dimension"),
             c_status = col("status"), c_succ = col("success"), c_vft = col("verified_ft"), c_tf = col("tf_s"),
-            c_peak = col("peak_torque_nm"), c_cost = col("cost"), c_wall = col("wall_s");
-  const int c_fast = runs_csv.Column("fast_error");
-  std::vector<RunRecord> runs;
+            c_peak = col("peak_torque_nm"), c_cost = col("cost"), c_wall = col("wall_s"), c_eps0 = col("eps0");
+  // Columns that older runs.csv files lack.
+  const int c_check = runs_csv.Column("verified_ft_check"), c_marginal = runs_csv.Column("marginal"),
+            c_ended = runs_csv.Column("ended_at"), c_fast = runs_csv.Column("fast_error");
+  has_check = c_check >= 0;
   for (const auto& r : runs_csv.rows) {
     RunRecord x;
     x.run = std::stoi(r[c_run]);
@@ -134,27 +211,41 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
     x.peak_nm = ToNumber(r[c_peak], std::nan(""));
     x.cost = ToNumber(r[c_cost], 0);
     x.wall_s = ToNumber(r[c_wall], 0);
+    x.eps0 = ToNumber(r[c_eps0], 0);
+    if (c_check >= 0) x.verified_ft_check = ToNumber(r[c_check], std::nan(""));
+    if (c_marginal >= 0) x.marginal = r[c_marginal] == "1";
+    if (c_ended >= 0) x.ended_at = r[c_ended];
     if (c_fast >= 0) x.fast_error = ToNumber(r[c_fast], std::nan(""));
     runs.push_back(x);
   }
-  std::map<int, std::vector<std::pair<double, double>>> trace;  // run -> (cost, ft)
   for (const auto& r : trace_csv.rows)
     trace[std::stoi(r[0])].push_back({ToNumber(r[3], 0), ToNumber(r[4], kInf)});
 
-  std::vector<double> targets = manifest.value("targets", std::vector<double>{});
+  targets = manifest.value("targets", std::vector<double>{});
   if (targets.empty()) targets = {1e2, 1e-10};
-  const int draws = std::max(1000, manifest.value("bootstrap", 1000));
-  const std::string suite_name = manifest.value("/suite/name"_json_pointer, std::string("?"));
+  // COCO-style: only the targets below the typical starting ft (the median first trace point), so
+  // that a runtime ECDF does not start at the share of targets every run meets at once.
+  std::vector<double> first;
+  for (const auto& [run, tr] : trace)
+    if (!tr.empty()) first.push_back(tr.front().second);
+  const Quartiles start = ComputeQuartiles(first);
+  if (start.n > 0) {
+    std::vector<double> below;
+    for (double t : targets)
+      if (t < start.median) below.push_back(t);
+    if (!below.empty()) targets = below;
+  }
+  draws = std::max(1000, manifest.value("bootstrap", 1000));
+  suite_name = manifest.value("/suite/name"_json_pointer, std::string("?"));
+}
 
-  // Groups and labels in run-list order.
-  std::vector<std::string> groups, labels;
+void ReportJob::ArrangeCells() {
   std::map<std::string, std::string> optimizer_of;
   for (const RunRecord& r : runs) {
     if (std::find(groups.begin(), groups.end(), r.group) == groups.end()) groups.push_back(r.group);
     if (std::find(labels.begin(), labels.end(), r.label) == labels.end()) labels.push_back(r.label);
     optimizer_of[r.label] = r.optimizer;
   }
-  std::vector<Cell> cells;
   for (const auto& g : groups)
     for (const auto& l : labels) {
       Cell c{g, l, optimizer_of[l], {}};
@@ -164,45 +255,74 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
     }
   double max_cost = 1;
   for (const RunRecord& r : runs) max_cost = std::max(max_cost, r.cost);
-  const std::vector<double> cost_grid = LogGrid(1, max_cost, 60);
+  cost_grid = LogGrid(1, max_cost, 60);
+}
 
-  ReportOutcome outcome;
-  auto write = [&](const std::string& name, const std::string& content) {
-    WriteFileAtomic((dir / name).string(), content);
-    outcome.files.push_back((dir / name).string());
-  };
+// The cost at the first trace point at or below target (fast ft); kInf if none.
+double FirstHit(const std::vector<std::pair<double, double>>& trace, double target) {
+  for (const auto& [cost, ft] : trace)
+    if (ft <= target) return cost;
+  return kInf;
+}
 
-  // summary.csv and the per-cell numbers the tables reuse.
-  struct Stats {
-    int n = 0, successes = 0, instances = 0, errors = 0;
-    int fast_untrusted = 0;  // best points where the fast integrator's error check failed
-    Interval wilson;
-    double ert_cost = kInf, ert_s = kInf;
-    Interval ert_cost_ci, ert_s_ci;
-    Quartiles ft, tf, peak;
-  };
-  std::vector<Stats> stats;
+// A run's verified success at another target: both reference figures at or below it.
+bool SucceedsAt(const RunRecord& r, double target) {
+  return r.verified_ft <= target && (std::isnan(r.verified_ft_check) || r.verified_ft_check <= target);
+}
+
+// summary.csv and the per-cell numbers the tables reuse.
+void ReportJob::WriteSummaryCsv() {
   std::ostringstream csv;
   csv << "group,label,optimizer,instances,runs,successes,errors,success_rate,success_lo95,success_hi95,ert_cost,"
          "ert_cost_lo95,ert_cost_hi95,ert_s,ert_s_lo95,ert_s_hi95,verified_ft_q1,verified_ft_median,verified_ft_q3,"
-         "tf_s_q1,tf_s_median,tf_s_q3,peak_torque_nm_q1,peak_torque_nm_median,peak_torque_nm_q3,fast_untrusted\n";
+         "success_tf_s_q1,success_tf_s_median,success_tf_s_q3,success_peak_torque_nm_q1,success_peak_torque_nm_median,"
+         "success_peak_torque_nm_q3,marginal,failures,success_verified_ft_q1,success_verified_ft_median,"
+         "success_verified_ft_q3,successes_near_eps0";
+  for (const OtherTarget& t : kOtherTargets) csv << ",successes_" << t.name << ",ert_cost_" << t.name;
+  for (const char* e : kEndings) csv << ",ended_" << e;
+  csv << ",ended_bound_most,fast_untrusted\n";
   for (const Cell& c : cells) {
     Stats s;
-    std::vector<double> cost, wall, ft, tf, peak;
+    std::vector<double> cost, wall, ft, tf, peak, success_ft;
     std::vector<bool> succ;
+    std::vector<double> other_cost[2];
+    std::vector<bool> other_succ[2];
     std::set<std::string> problems;
+    std::map<std::string, int> bounds;
     for (const RunRecord* r : c.runs) {
       cost.push_back(r->cost);
       wall.push_back(r->wall_s);
       succ.push_back(r->success);
       ft.push_back(r->verified_ft);
-      tf.push_back(r->tf_s);
-      peak.push_back(r->peak_nm);
+      if (r->success) {
+        tf.push_back(r->tf_s);
+        peak.push_back(r->peak_nm);
+        success_ft.push_back(r->verified_ft);
+        s.near_eps0 += r->verified_ft > 0.9 * r->eps0;
+      }
       problems.insert(r->problem());
       s.successes += r->success;
-      s.errors += r->status == "backend_error" || r->status == "numerical_failure";
+      s.marginal += r->marginal;
+      s.errors += r->error();
       s.fast_untrusted += r->fast_error > SteeringProblem::kFastErrorTolerance;
+      if (!r->success && !r->marginal) {
+        ++s.failures;
+        const std::string kind = r->error() ? "error" : r->ended_at.empty() ? "" : EndingKind(r->ended_at);
+        if (!kind.empty()) ++s.endings[kind];
+        if (kind == "bound") ++bounds[r->ended_at];
+      }
+      for (int k = 0; k < 2; ++k) {
+        const double target = kOtherTargets[k].factor * r->eps0;
+        const bool ok = SucceedsAt(*r, target);
+        // A success pays up to its first recorded hit (at most one 10% trace step late), else all.
+        const double hit = ok ? FirstHit(trace[r->run], target) : kInf;
+        other_succ[k].push_back(ok);
+        other_cost[k].push_back(std::min(hit, r->cost));
+        s.other_successes[k] += ok;
+      }
     }
+    for (const auto& [name, n] : bounds)
+      if (n > s.top_bound_n) s.top_bound = name, s.top_bound_n = n;
     s.n = static_cast<int>(c.runs.size());
     s.instances = static_cast<int>(problems.size());
     s.wilson = WilsonInterval(s.successes, s.n);
@@ -210,28 +330,30 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
     s.ert_s = Ert(wall, succ);
     s.ert_cost_ci = BootstrapErt(cost, succ, draws, HashStrings({c.group, c.label, "cost"}));
     s.ert_s_ci = BootstrapErt(wall, succ, draws, HashStrings({c.group, c.label, "wall"}));
+    for (int k = 0; k < 2; ++k) s.other_ert_cost[k] = Ert(other_cost[k], other_succ[k]);
     s.ft = ComputeQuartiles(ft);
     s.tf = ComputeQuartiles(tf);
     s.peak = ComputeQuartiles(peak);
+    s.success_ft = ComputeQuartiles(success_ft);
     stats.push_back(s);
+    auto q = [](const Quartiles& x) {
+      return x.n ? CsvNumber(x.q1) + ',' + CsvNumber(x.median) + ',' + CsvNumber(x.q3) : std::string(",,");
+    };
     csv << CsvField(c.group) << ',' << CsvField(c.label) << ',' << CsvField(c.optimizer) << ',' << s.instances << ','
         << s.n << ',' << s.successes << ',' << s.errors << ',' << CsvNumber(double(s.successes) / s.n) << ','
-        << CsvNumber(s.wilson.lo) << ',' << CsvNumber(s.wilson.hi) << ',' << CsvNumber(s.ert_cost) << ',' << CsvNumber(s.ert_cost_ci.lo) << ','
-        << CsvNumber(s.ert_cost_ci.hi) << ',' << CsvNumber(s.ert_s) << ',' << CsvNumber(s.ert_s_ci.lo) << ',' << CsvNumber(s.ert_s_ci.hi)
-        << ',' << CsvNumber(s.ft.q1) << ',' << CsvNumber(s.ft.median) << ',' << CsvNumber(s.ft.q3) << ',' << CsvNumber(s.tf.q1) << ','
-        << CsvNumber(s.tf.median) << ',' << CsvNumber(s.tf.q3) << ',' << CsvNumber(s.peak.q1) << ',' << CsvNumber(s.peak.median) << ','
-        << CsvNumber(s.peak.q3) << ',' << s.fast_untrusted << '\n';
+        << CsvNumber(s.wilson.lo) << ',' << CsvNumber(s.wilson.hi) << ',' << CsvNumber(s.ert_cost) << ','
+        << CsvNumber(s.ert_cost_ci.lo) << ',' << CsvNumber(s.ert_cost_ci.hi) << ',' << CsvNumber(s.ert_s) << ','
+        << CsvNumber(s.ert_s_ci.lo) << ',' << CsvNumber(s.ert_s_ci.hi) << ',' << q(s.ft) << ',' << q(s.tf) << ','
+        << q(s.peak) << ',' << s.marginal << ',' << s.failures << ',' << q(s.success_ft) << ',' << s.near_eps0;
+    for (int k = 0; k < 2; ++k) csv << ',' << s.other_successes[k] << ',' << CsvNumber(s.other_ert_cost[k]);
+    for (const char* e : kEndings) csv << ',' << (s.endings.count(e) ? s.endings.at(e) : 0);
+    csv << ',' << CsvField(s.top_bound) << ',' << s.fast_untrusted << '\n';
   }
-  write("summary.csv", csv.str());
+  Write("summary.csv", csv.str());
+}
 
-  // Rank-sum tests on verified ft within each group, Holm over the group's pairs.
-  struct Test {
-    std::string group, a, b;
-    size_t na, nb;
-    RankSum r;
-    double p_holm;
-  };
-  std::vector<Test> tests;
+// Rank-sum tests on verified ft within each group, Holm over the group's pairs.
+void ReportJob::WriteRankSums() {
   for (const auto& g : groups) {
     std::vector<const Cell*> gc;
     for (const Cell& c : cells)
@@ -250,201 +372,247 @@ ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& opti
     for (size_t k = 0; k < gt.size(); ++k) gt[k].p_holm = adj[k];
     tests.insert(tests.end(), gt.begin(), gt.end());
   }
-  {
-    std::ostringstream s;
-    s << "group,label_a,label_b,runs_a,runs_b,u,z,p,p_holm\n";
-    for (const Test& t : tests)
-      s << CsvField(t.group) << ',' << CsvField(t.a) << ',' << CsvField(t.b) << ',' << t.na << ',' << t.nb << ','
-        << CsvNumber(t.r.u) << ',' << CsvNumber(t.r.z) << ',' << CsvNumber(t.r.p) << ',' << CsvNumber(t.p_holm) << '\n';
-    write("ranksum.csv", s.str());
-  }
+  std::ostringstream s;
+  s << "group,label_a,label_b,runs_a,runs_b,u,z,p,p_holm\n";
+  for (const Test& t : tests)
+    s << CsvField(t.group) << ',' << CsvField(t.a) << ',' << CsvField(t.b) << ',' << t.na << ',' << t.nb << ','
+      << CsvNumber(t.r.u) << ',' << CsvNumber(t.r.z) << ',' << CsvNumber(t.r.p) << ',' << CsvNumber(t.p_holm) << '\n';
+  Write("ranksum.csv", s.str());
+}
 
-  // Fixed-target ECDFs and convergence quartiles against cost.
-  {
-    std::ostringstream e, conv;
-    e << "group,label,cost,fraction,runs,instances,targets\n";
-    conv << "group,label,cost,ft_q1,ft_median,ft_q3,runs\n";
-    for (size_t k = 0; k < cells.size(); ++k) {
-      const Cell& c = cells[k];
-      std::vector<double> hits;
-      std::vector<std::vector<double>> at_grid(cost_grid.size());
-      for (const RunRecord* r : c.runs) {
-        const auto& tr = trace[r->run];
-        for (double target : targets) {
-          double hit = kInf;
-          for (const auto& [cost, ft] : tr)
-            if (ft <= target) {
-              hit = cost;
-              break;
-            }
-          hits.push_back(hit);
-        }
-        size_t p = 0;
-        double best = kInf;
-        for (size_t g = 0; g < cost_grid.size(); ++g) {
-          while (p < tr.size() && tr[p].first <= cost_grid[g]) best = std::min(best, tr[p++].second);
-          at_grid[g].push_back(best);
-        }
+// Fixed-target ECDFs and convergence quartiles against cost.
+void ReportJob::WriteEcdfAndConvergence() {
+  std::ostringstream e, conv;
+  e << "group,label,cost,fraction,runs,instances,targets\n";
+  conv << "group,label,cost,ft_q1,ft_median,ft_q3,runs\n";
+  for (size_t k = 0; k < cells.size(); ++k) {
+    const Cell& c = cells[k];
+    std::vector<double> hits;
+    std::vector<std::vector<double>> at_grid(cost_grid.size());
+    for (const RunRecord* r : c.runs) {
+      const auto& tr = trace[r->run];
+      for (double target : targets) {
+        double hit = kInf;
+        for (const auto& [cost, ft] : tr)
+          if (ft <= target) {
+            hit = cost;
+            break;
+          }
+        hits.push_back(hit);
       }
-      const std::vector<double> y = Ecdf(hits, cost_grid);
+      size_t p = 0;
+      double best = kInf;
       for (size_t g = 0; g < cost_grid.size(); ++g) {
-        e << CsvField(c.group) << ',' << CsvField(c.label) << ',' << CsvNumber(cost_grid[g]) << ',' << CsvNumber(y[g]) << ','
-          << c.runs.size() << ',' << stats[k].instances << ',' << targets.size() << '\n';
-        // Runs with no point yet count as +inf, so the quartiles are of all runs.
-        std::vector<double> v = at_grid[g];
-        std::sort(v.begin(), v.end());
-        auto q = [&](double p) {
-          const double pos = p * (v.size() - 1);
-          const size_t lo = static_cast<size_t>(std::floor(pos)), hi = std::min(lo + 1, v.size() - 1);
-          if (std::isinf(v[lo]) || std::isinf(v[hi])) return v[hi];
-          return v[lo] + (pos - lo) * (v[hi] - v[lo]);
-        };
-        conv << CsvField(c.group) << ',' << CsvField(c.label) << ',' << CsvNumber(cost_grid[g]) << ',' << CsvNumber(q(0.25))
-             << ',' << CsvNumber(q(0.5)) << ',' << CsvNumber(q(0.75)) << ',' << v.size() << '\n';
+        while (p < tr.size() && tr[p].first <= cost_grid[g]) best = std::min(best, tr[p++].second);
+        at_grid[g].push_back(best);
       }
     }
-    write("ecdf.csv", e.str());
-    write("convergence.csv", conv.str());
+    const std::vector<double> y = Ecdf(hits, cost_grid);
+    for (size_t g = 0; g < cost_grid.size(); ++g) {
+      e << CsvField(c.group) << ',' << CsvField(c.label) << ',' << CsvNumber(cost_grid[g]) << ',' << CsvNumber(y[g]) << ','
+        << c.runs.size() << ',' << stats[k].instances << ',' << targets.size() << '\n';
+      // Runs with no point yet count as +inf, so the quartiles are of all runs.
+      std::vector<double> v = at_grid[g];
+      std::sort(v.begin(), v.end());
+      auto q = [&](double p) {
+        const double pos = p * (v.size() - 1);
+        const size_t lo = static_cast<size_t>(std::floor(pos)), hi = std::min(lo + 1, v.size() - 1);
+        if (std::isinf(v[lo]) || std::isinf(v[hi])) return v[hi];
+        return v[lo] + (pos - lo) * (v[hi] - v[lo]);
+      };
+      conv << CsvField(c.group) << ',' << CsvField(c.label) << ',' << CsvNumber(cost_grid[g]) << ',' << CsvNumber(q(0.25))
+           << ',' << CsvNumber(q(0.5)) << ',' << CsvNumber(q(0.75)) << ',' << v.size() << '\n';
+    }
   }
+  Write("ecdf.csv", e.str());
+  Write("convergence.csv", conv.str());
+}
 
-  // Performance profiles (ERT per instance) and data profiles (per instance and repetition).
-  {
-    std::ostringstream pp, dp;
-    pp << "group,label,tau,rho,problems\n";
-    dp << "group,label,alpha,fraction,problems\n";
-    std::vector<std::string> profile_groups = groups;
-    if (groups.size() > 1) profile_groups.push_back("all");
-    for (const std::string& g : profile_groups) {
-      std::vector<std::string> problems;
-      std::map<std::string, int> dim;
-      int reps = 0;
-      for (const RunRecord& r : runs)
-        if (g == "all" || r.group == g) {
-          if (std::find(problems.begin(), problems.end(), r.problem()) == problems.end()) problems.push_back(r.problem());
-          dim[r.problem()] = r.dimension;
-          reps = std::max(reps, r.repetition + 1);
-        }
-      std::vector<std::vector<double>> t(problems.size(), std::vector<double>(labels.size(), kInf));
-      std::vector<std::vector<double>> d(problems.size() * reps, std::vector<double>(labels.size(), kInf));
-      std::vector<int> ddim(problems.size() * reps);
-      for (size_t p = 0; p < problems.size(); ++p) {
-        for (int q = 0; q < reps; ++q) ddim[p * reps + q] = dim[problems[p]];
-        for (size_t l = 0; l < labels.size(); ++l) {
-          std::vector<double> cost;
-          std::vector<bool> succ;
-          for (const RunRecord& r : runs)
-            if (r.problem() == problems[p] && r.label == labels[l] && (g == "all" || r.group == g)) {
-              cost.push_back(r.cost);
-              succ.push_back(r.success);
-              if (r.success) d[p * reps + r.repetition][l] = r.cost;
-            }
-          t[p][l] = Ert(cost, succ);
-        }
+// Performance profiles (ERT per instance) and data profiles (per instance and repetition).
+void ReportJob::WriteProfiles() {
+  std::ostringstream pp, dp;
+  pp << "group,label,tau,rho,problems\n";
+  dp << "group,label,alpha,fraction,problems\n";
+  std::vector<std::string> profile_groups = groups;
+  if (groups.size() > 1) profile_groups.push_back("all");
+  for (const std::string& g : profile_groups) {
+    std::vector<std::string> problems;
+    std::map<std::string, int> dim;
+    int reps = 0;
+    for (const RunRecord& r : runs)
+      if (g == "all" || r.group == g) {
+        if (std::find(problems.begin(), problems.end(), r.problem()) == problems.end()) problems.push_back(r.problem());
+        dim[r.problem()] = r.dimension;
+        reps = std::max(reps, r.repetition + 1);
       }
-      const std::vector<Curve> perf = PerformanceProfiles(t), data = DataProfiles(d, ddim);
+    std::vector<std::vector<double>> t(problems.size(), std::vector<double>(labels.size(), kInf));
+    std::vector<std::vector<double>> d(problems.size() * reps, std::vector<double>(labels.size(), kInf));
+    std::vector<int> ddim(problems.size() * reps);
+    for (size_t p = 0; p < problems.size(); ++p) {
+      for (int q = 0; q < reps; ++q) ddim[p * reps + q] = dim[problems[p]];
       for (size_t l = 0; l < labels.size(); ++l) {
-        // The curve from tau = 1 on: rho(1) is the share of problems the variant solved best.
-        const double rho1 = !perf[l].x.empty() && perf[l].x[0] <= 1 ? perf[l].y[0] : 0.0;
-        pp << CsvField(g) << ',' << CsvField(labels[l]) << ",1," << CsvNumber(rho1) << ',' << problems.size() << '\n';
-        for (size_t i = 0; i < perf[l].x.size(); ++i)
-          if (perf[l].x[i] > 1)
-            pp << CsvField(g) << ',' << CsvField(labels[l]) << ',' << CsvNumber(perf[l].x[i]) << ',' << CsvNumber(perf[l].y[i])
-               << ',' << problems.size() << '\n';
-        for (size_t i = 0; i < data[l].x.size(); ++i)
-          dp << CsvField(g) << ',' << CsvField(labels[l]) << ',' << CsvNumber(data[l].x[i]) << ',' << CsvNumber(data[l].y[i])
-             << ',' << d.size() << '\n';
+        std::vector<double> cost;
+        std::vector<bool> succ;
+        for (const RunRecord& r : runs)
+          if (r.problem() == problems[p] && r.label == labels[l] && (g == "all" || r.group == g)) {
+            cost.push_back(r.cost);
+            succ.push_back(r.success);
+            if (r.success) d[p * reps + r.repetition][l] = r.cost;
+          }
+        t[p][l] = Ert(cost, succ);
       }
     }
-    write("perf_profile.csv", pp.str());
-    write("data_profile.csv", dp.str());
-  }
-
-  // summary.md and summary.tex.
-  {
-    std::ostringstream md, tex;
-    const std::string hash = manifest.value("/suite/sha256"_json_pointer, std::string());
-    md << "# Suite " << suite_name << "\n\n";
-    md << "Suite file `" << manifest.value("/suite/path"_json_pointer, std::string()) << "` (SHA-256 `" << hash
-       << "`), " << runs.size() << " runs; budget " << manifest.value("/budget/max_cost"_json_pointer, 0L)
-       << " rollout cost";
-    const double wall = manifest.value("/budget/max_wall_s"_json_pointer, 0.0);
-    if (wall > 0) md << " and " << wall << " s wall";
-    md << " per run. Success: verified ft <= eps0 (CVODES reference). ERT: the cost (or seconds) of all runs "
-          "until success or end, over the number of successes (COCO), with a 95% percentile bootstrap interval ("
-       << draws << " draws). Success intervals: 95% Wilson.\n\n";
-    tex << "% pendubench report of suite " << LatexEscape(suite_name) << " (SHA-256 " << hash
-        << "); needs \\usepackage{booktabs}\n";
-    for (const std::string& g : groups) {
-      int n = 0;
-      std::set<std::string> inst;
-      for (const RunRecord& r : runs)
-        if (r.group == g) ++n, inst.insert(r.problem());
-      md << "## Group " << g << " (" << n << " runs on " << inst.size() << " instances)\n\n";
-      md << "| variant | optimizer | runs | instances | success [95% CI] | ERT cost [95% CI] | ERT s [95% CI] | "
-            "verified ft median [q1, q3] | tf s median | peak torque N m median |\n";
-      md << "|---|---|---:|---:|---|---|---|---|---:|---:|\n";
-      tex << "\\begin{table}\n\\centering\n\\caption{Suite " << LatexEscape(suite_name) << ", group "
-          << LatexEscape(g) << ": " << n << " runs on " << inst.size() << " instances.}\n";
-      tex << "\\begin{tabular}{llrrlllr}\n\\toprule\nVariant & Optimizer & Runs & Inst. & Success [95\\% CI] & "
-             "ERT cost [95\\% CI] & Verified $f_t$ median & $t_f$ (s) \\\\\n\\midrule\n";
-      for (size_t k = 0; k < cells.size(); ++k) {
-        if (cells[k].group != g) continue;
-        const Stats& s = stats[k];
-        const Cell& c = cells[k];
-        char succ[96];
-        std::snprintf(succ, sizeof succ, "%d/%d = %.2f [%.2f, %.2f]", s.successes, s.n, double(s.successes) / s.n,
-                      s.wilson.lo, s.wilson.hi);
-        const std::string ert = Shown(s.ert_cost, NumberStyle::kGeneral, 4) + " [" + Shown(s.ert_cost_ci.lo, NumberStyle::kGeneral, 4) + ", " +
-                                Shown(s.ert_cost_ci.hi, NumberStyle::kGeneral, 4) + "]";
-        const std::string ert_s = Shown(s.ert_s, NumberStyle::kGeneral, 3) + " [" + Shown(s.ert_s_ci.lo, NumberStyle::kGeneral, 3) + ", " + Shown(s.ert_s_ci.hi, NumberStyle::kGeneral, 3) + "]";
-        md << "| " << c.label << " | " << c.optimizer << " | " << s.n << " | " << s.instances << " | " << succ << " | "
-           << ert << " | " << ert_s << " | " << Shown(s.ft.median, NumberStyle::kGeneral, 3) << " [" << Shown(s.ft.q1, NumberStyle::kGeneral, 3) << ", " << Shown(s.ft.q3, NumberStyle::kGeneral, 3)
-           << "] | " << Shown(s.tf.median, NumberStyle::kFixed, 4) << " | " << Shown(s.peak.median, NumberStyle::kFixed, 3) << " |\n";
-        tex << LatexEscape(c.label) << " & " << LatexEscape(c.optimizer) << " & " << s.n << " & " << s.instances
-            << " & " << LatexEscape(succ) << " & " << LatexEscape(ert) << " & " << LatexEscape(Shown(s.ft.median, NumberStyle::kGeneral, 3))
-            << " & " << Shown(s.tf.median, NumberStyle::kFixed, 4) << " \\\\\n";
-      }
-      tex << "\\bottomrule\n\\end{tabular}\n\\end{table}\n\n";
-      md << "\n";
-      bool any = false;
-      for (const Test& t : tests)
-        if (t.group == g) {
-          if (!any)
-            md << "Rank-sum tests on verified ft (Mann-Whitney U, normal approximation with tie correction; Holm over "
-                  "this group's pairs):\n\n| a | b | runs a | runs b | U | z | p | p (Holm) |\n|---|---|---:|---:|---:|"
-                  "---:|---:|---:|\n";
-          any = true;
-          md << "| " << t.a << " | " << t.b << " | " << t.na << " | " << t.nb << " | " << Shown(t.r.u, NumberStyle::kFixed, 1) << " | "
-             << Shown(t.r.z, NumberStyle::kFixed, 3) << " | " << Shown(t.r.p, NumberStyle::kGeneral, 3) << " | " << Shown(t.p_holm, NumberStyle::kGeneral, 3) << " |\n";
-        }
-      if (any) md << "\n";
+    const std::vector<Curve> perf = PerformanceProfiles(t), data = DataProfiles(d, ddim);
+    for (size_t l = 0; l < labels.size(); ++l) {
+      // The curve from tau = 1 on: rho(1) is the share of problems the variant solved best.
+      const double rho1 = !perf[l].x.empty() && perf[l].x[0] <= 1 ? perf[l].y[0] : 0.0;
+      pp << CsvField(g) << ',' << CsvField(labels[l]) << ",1," << CsvNumber(rho1) << ',' << problems.size() << '\n';
+      for (size_t i = 0; i < perf[l].x.size(); ++i)
+        if (perf[l].x[i] > 1)
+          pp << CsvField(g) << ',' << CsvField(labels[l]) << ',' << CsvNumber(perf[l].x[i]) << ',' << CsvNumber(perf[l].y[i])
+             << ',' << problems.size() << '\n';
+      for (size_t i = 0; i < data[l].x.size(); ++i)
+        dp << CsvField(g) << ',' << CsvField(labels[l]) << ',' << CsvNumber(data[l].x[i]) << ',' << CsvNumber(data[l].y[i])
+           << ',' << d.size() << '\n';
     }
-    write("summary.md", md.str());
-    write("summary.tex", tex.str());
   }
+  Write("perf_profile.csv", pp.str());
+  Write("data_profile.csv", dp.str());
+}
 
-  if (!options.figures) return outcome;
+// summary.md and summary.tex.
+void ReportJob::WriteTables() {
+  std::ostringstream md, tex;
+  const std::string hash = manifest.value("/suite/sha256"_json_pointer, std::string());
+  md << "# Suite " << suite_name << "\n\n";
+  md << "Suite file `" << manifest.value("/suite/path"_json_pointer, std::string()) << "` (SHA-256 `" << hash
+     << "`), " << runs.size() << " runs; budget " << manifest.value("/budget/max_cost"_json_pointer, 0L)
+     << " rollout cost";
+  const double wall = manifest.value("/budget/max_wall_s"_json_pointer, 0.0);
+  if (wall > 0) md << " and " << wall << " s wall";
+  md << " per run. "
+     << (has_check ? "Success: verified ft <= eps0 by both reference settings (CVODES BDF and Adams-Moulton); "
+                     "marginal: the two straddle eps0 (neither success nor failure); failure: both above eps0. "
+                   : "Success: verified ft <= eps0 (CVODES reference; this runs.csv has one reference figure, so "
+                     "no run is marginal). ")
+     << "ERT: the cost "
+        "(or seconds) of all runs until success or end, over the number of successes (COCO), with a 95% "
+        "percentile bootstrap interval ("
+     << draws << " draws). Success intervals: 95% Wilson. At 100 eps0 and eps0/100 a success is a verified ft "
+        "at or below that target, and it costs up to its first trace point there. tf and peak torque: medians "
+        "over successes.\n\n";
+  tex << "% pendubench report of suite " << LatexEscape(suite_name) << " (SHA-256 " << hash
+      << "); needs \\usepackage{booktabs}\n";
+  for (const std::string& g : groups) {
+    int n = 0;
+    std::set<std::string> inst;
+    for (const RunRecord& r : runs)
+      if (r.group == g) ++n, inst.insert(r.problem());
+    md << "## Group " << g << " (" << n << " runs on " << inst.size() << " instances)\n\n";
+    md << "| variant | optimizer | runs | instances | success at eps0 [95% CI] | marginal | ERT cost [95% CI] | "
+          "ERT s [95% CI] | success (ERT cost) at 100 eps0 | ... at eps0/100 | verified ft median [q1, q3], all runs | "
+          "tf s median, successes | peak torque N m median, successes |\n";
+    md << "|---|---|---:|---:|---|---:|---|---|---|---|---|---:|---:|\n";
+    std::ostringstream anatomy;
+    anatomy << "Verified ft among successes, and where the failures ended (error: numerical failure or backend "
+               "error; basin: w on its lower bound with small amplitudes; bound: a parameter on a box bound, the "
+               "most frequent set named; experiments/analysis/anatomy.h):\n\n"
+               "| variant | successes | verified ft median [q1, q3], successes | in (0.9 eps0, eps0] | failures | "
+               "error | basin | bound | elsewhere |\n|---|---:|---|---:|---:|---:|---:|---|---:|\n";
+    tex << "\\begin{table}\n\\centering\n\\caption{Suite " << LatexEscape(suite_name) << ", group "
+        << LatexEscape(g) << ": " << n << " runs on " << inst.size()
+        << " instances; success at eps0, marginal runs apart; verified $f_t$ median over all runs, $t_f$ median "
+           "over successes.}\n";
+    tex << "\\begin{tabular}{llrrlrllr}\n\\toprule\nVariant & Optimizer & Runs & Inst. & Success [95\\% CI] & "
+           "Marg. & ERT cost [95\\% CI] & Verified $f_t$ median & $t_f$ (s) \\\\\n\\midrule\n";
+    for (size_t k = 0; k < cells.size(); ++k) {
+      if (cells[k].group != g) continue;
+      const Stats& s = stats[k];
+      const Cell& c = cells[k];
+      char succ[96];
+      std::snprintf(succ, sizeof succ, "%d/%d = %.2f [%.2f, %.2f]", s.successes, s.n, double(s.successes) / s.n,
+                    s.wilson.lo, s.wilson.hi);
+      const std::string ert = Shown(s.ert_cost, NumberStyle::kGeneral, 4) + " [" + Shown(s.ert_cost_ci.lo, NumberStyle::kGeneral, 4) + ", " +
+                              Shown(s.ert_cost_ci.hi, NumberStyle::kGeneral, 4) + "]";
+      const std::string ert_s = Shown(s.ert_s, NumberStyle::kGeneral, 3) + " [" + Shown(s.ert_s_ci.lo, NumberStyle::kGeneral, 3) + ", " + Shown(s.ert_s_ci.hi, NumberStyle::kGeneral, 3) + "]";
+      auto other = [&](int k) {
+        return std::to_string(s.other_successes[k]) + "/" + std::to_string(s.n) + " (" +
+               Shown(s.other_ert_cost[k], NumberStyle::kGeneral, 4) + ")";
+      };
+      auto ended = [&](const char* e) { return std::to_string(s.endings.count(e) ? s.endings.at(e) : 0); };
+      std::string bound = ended("bound");
+      if (s.top_bound_n > 0) bound += " (" + s.top_bound.substr(6) + ": " + std::to_string(s.top_bound_n) + ")";
+      anatomy << "| " << c.label << " | " << s.successes << " | " << Shown(s.success_ft.median, NumberStyle::kGeneral, 3)
+              << " [" << Shown(s.success_ft.q1, NumberStyle::kGeneral, 3) << ", "
+              << Shown(s.success_ft.q3, NumberStyle::kGeneral, 3) << "] | " << s.near_eps0 << " | " << s.failures
+              << " | " << ended("error") << " | " << ended("low_energy_basin") << " | " << bound << " | "
+              << ended("elsewhere") << " |\n";
+      md << "| " << c.label << " | " << c.optimizer << " | " << s.n << " | " << s.instances << " | " << succ << " | "
+         << s.marginal << " | " << ert << " | " << ert_s << " | " << other(0) << " | " << other(1) << " | " << Shown(s.ft.median, NumberStyle::kGeneral, 3) << " [" << Shown(s.ft.q1, NumberStyle::kGeneral, 3) << ", " << Shown(s.ft.q3, NumberStyle::kGeneral, 3)
+         << "] | " << Shown(s.tf.median, NumberStyle::kFixed, 4) << " | " << Shown(s.peak.median, NumberStyle::kFixed, 3) << " |\n";
+      tex << LatexEscape(c.label) << " & " << LatexEscape(c.optimizer) << " & " << s.n << " & " << s.instances
+          << " & " << LatexEscape(succ) << " & " << s.marginal << " & " << LatexEscape(ert) << " & " << LatexEscape(Shown(s.ft.median, NumberStyle::kGeneral, 3))
+          << " & " << Shown(s.tf.median, NumberStyle::kFixed, 4) << " \\\\\n";
+    }
+    tex << "\\bottomrule\n\\end{tabular}\n\\end{table}\n\n";
+    md << "\n" << anatomy.str() << "\n";
+    bool any = false;
+    for (const Test& t : tests)
+      if (t.group == g) {
+        if (!any)
+          md << "Rank-sum tests on verified ft (Mann-Whitney U, normal approximation with tie correction; Holm over "
+                "this group's pairs):\n\n| a | b | runs a | runs b | U | z | p | p (Holm) |\n|---|---|---:|---:|---:|"
+                "---:|---:|---:|\n";
+        any = true;
+        md << "| " << t.a << " | " << t.b << " | " << t.na << " | " << t.nb << " | " << Shown(t.r.u, NumberStyle::kFixed, 1) << " | "
+           << Shown(t.r.z, NumberStyle::kFixed, 3) << " | " << Shown(t.r.p, NumberStyle::kGeneral, 3) << " | " << Shown(t.p_holm, NumberStyle::kGeneral, 3) << " |\n";
+      }
+    if (any) md << "\n";
+  }
+  Write("summary.md", md.str());
+  Write("summary.tex", tex.str());
+}
+
+void ReportJob::MakeFigures() {
+  if (!options.figures) return;
   const std::string script = FindScript(options);
   if (script.empty()) {
     outcome.figures_note = "figures skipped: experiments/plots/suite_figures.py not found (set PENDUBENCH_FIGURE_SCRIPT)";
-    return outcome;
+    return;
   }
   if (::access(options.python.c_str(), X_OK) != 0) {
     outcome.figures_note = "figures skipped: " + options.python + " not found";
-    return outcome;
+    return;
   }
   const std::string check = "'" + options.python + "' -c 'import matplotlib' >/dev/null 2>&1";
   if (std::system(check.c_str()) != 0) {
     outcome.figures_note = "figures skipped: matplotlib is not installed for " + options.python;
-    return outcome;
+    return;
   }
   const std::string cmd = "MPLBACKEND=Agg '" + options.python + "' '" + script + "' '" + dir.string() + "'";
   if (std::system(cmd.c_str()) != 0) {
     outcome.figures_note = "figures failed: " + cmd;
-    return outcome;
+    return;
   }
   outcome.files.push_back((dir / "figures").string());
-  return outcome;
+}
+
+}  // namespace
+
+ReportOutcome WriteReport(const std::string& dir_text, const ReportOptions& options) {
+  ReportJob job;
+  job.dir = fs::path(dir_text);
+  job.dir_text = dir_text;
+  job.options = options;
+  job.ReadRunFiles();
+  job.ArrangeCells();
+  job.WriteSummaryCsv();
+  job.WriteRankSums();
+  job.WriteEcdfAndConvergence();
+  job.WriteProfiles();
+  job.WriteTables();
+  job.MakeFigures();
+  return job.outcome;
 }
 
 }  // namespace pendubench
