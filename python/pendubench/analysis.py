@@ -11,10 +11,10 @@ import pandas as pd
 _RUN_INTS = {"run": "int64", "instance": "int64", "repetition": "int64", "seed": "uint64",
              "dimension": "int64", "rollouts": "Int64", "derivative_rollouts": "Int64",
              "cost": "Int64", "backend_code": "Int64"}
-_RUN_TEXT = ["suite", "group", "case", "label", "optimizer", "status", "message"]
+_RUN_TEXT = ["suite", "group", "case", "label", "optimizer", "status", "ended_at", "message"]
 _TRACE = {"run": "int64", "rollouts": "int64", "derivative_rollouts": "int64", "cost": "int64",
           "ft": "float64", "wall_s": "float64"}
-_SUMMARY_TEXT = ["group", "label", "optimizer"]
+_SUMMARY_TEXT = ["group", "label", "optimizer", "ended_bound_most"]
 _SUMMARY_INTS = {"instances": "int64", "runs": "int64", "successes": "int64", "errors": "int64"}
 
 
