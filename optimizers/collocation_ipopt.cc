@@ -10,41 +10,13 @@
 #include <mutex>
 #include <stdexcept>
 
+#include "optimizers/ipopt_common.h"
+
 namespace pendubench {
 namespace {
 
 using Ipopt::Index;
 using Ipopt::Number;
-
-std::mutex& CollocationMutex() {  // MUMPS keeps global state
-  static std::mutex m;
-  return m;
-}
-
-const char* StatusName(Ipopt::ApplicationReturnStatus s) {
-  switch (s) {
-    case Ipopt::Solve_Succeeded: return "Solve_Succeeded";
-    case Ipopt::Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
-    case Ipopt::Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
-    case Ipopt::Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
-    case Ipopt::Diverging_Iterates: return "Diverging_Iterates";
-    case Ipopt::User_Requested_Stop: return "User_Requested_Stop";
-    case Ipopt::Feasible_Point_Found: return "Feasible_Point_Found";
-    case Ipopt::Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
-    case Ipopt::Restoration_Failed: return "Restoration_Failed";
-    case Ipopt::Error_In_Step_Computation: return "Error_In_Step_Computation";
-    case Ipopt::Maximum_CpuTime_Exceeded: return "Maximum_CpuTime_Exceeded";
-    case Ipopt::Not_Enough_Degrees_Of_Freedom: return "Not_Enough_Degrees_Of_Freedom";
-    case Ipopt::Invalid_Problem_Definition: return "Invalid_Problem_Definition";
-    case Ipopt::Invalid_Option: return "Invalid_Option";
-    case Ipopt::Invalid_Number_Detected: return "Invalid_Number_Detected";
-    case Ipopt::Unrecoverable_Exception: return "Unrecoverable_Exception";
-    case Ipopt::NonIpopt_Exception_Thrown: return "NonIpopt_Exception_Thrown";
-    case Ipopt::Insufficient_Memory: return "Insufficient_Memory";
-    case Ipopt::Internal_Error: return "Internal_Error";
-  }
-  return "unknown";
-}
 
 class CollocationNlp final : public Ipopt::TNLP {
  public:
@@ -156,7 +128,7 @@ void Phase(const HermiteSimpson& transcription, const CollocationSolverOptions& 
     if (!nlp->final_x().empty()) out->z = nlp->final_x();
     out->iterations += nlp->iterations();
   }
-  out->status = StatusName(status);
+  out->status = IpoptStatusName(status);
   out->converged = status == Ipopt::Solve_Succeeded || status == Ipopt::Solved_To_Acceptable_Level;
 }
 
@@ -176,7 +148,7 @@ CollocationSolution SolveCollocation(const HermiteSimpson& transcription, const 
   CollocationSolution out;
   const auto t0 = std::chrono::steady_clock::now();
   {
-    const std::lock_guard<std::mutex> lock(CollocationMutex());
+    const std::lock_guard<std::mutex> lock(IpoptMutex());
     out.z = start;
     if (options.hessian == "limited-memory") {
       Phase(transcription, options, false, options.tol, &out);

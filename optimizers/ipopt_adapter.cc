@@ -13,43 +13,13 @@
 
 #include "optimizers/backends.h"
 #include "optimizers/constraint_rank.h"
+#include "optimizers/ipopt_common.h"
 
 namespace pendubench {
 namespace {
 
 using Ipopt::Index;
 using Ipopt::Number;
-
-// MUMPS keeps global state: one Ipopt solve at a time in this process.
-std::mutex& IpoptMutex() {
-  static std::mutex m;
-  return m;
-}
-
-const char* StatusName(Ipopt::ApplicationReturnStatus s) {
-  switch (s) {
-    case Ipopt::Solve_Succeeded: return "Solve_Succeeded";
-    case Ipopt::Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
-    case Ipopt::Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
-    case Ipopt::Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
-    case Ipopt::Diverging_Iterates: return "Diverging_Iterates";
-    case Ipopt::User_Requested_Stop: return "User_Requested_Stop";
-    case Ipopt::Feasible_Point_Found: return "Feasible_Point_Found";
-    case Ipopt::Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
-    case Ipopt::Restoration_Failed: return "Restoration_Failed";
-    case Ipopt::Error_In_Step_Computation: return "Error_In_Step_Computation";
-    case Ipopt::Maximum_CpuTime_Exceeded: return "Maximum_CpuTime_Exceeded";
-    case Ipopt::Not_Enough_Degrees_Of_Freedom: return "Not_Enough_Degrees_Of_Freedom";
-    case Ipopt::Invalid_Problem_Definition: return "Invalid_Problem_Definition";
-    case Ipopt::Invalid_Option: return "Invalid_Option";
-    case Ipopt::Invalid_Number_Detected: return "Invalid_Number_Detected";
-    case Ipopt::Unrecoverable_Exception: return "Unrecoverable_Exception";
-    case Ipopt::NonIpopt_Exception_Thrown: return "NonIpopt_Exception_Thrown";
-    case Ipopt::Insufficient_Memory: return "Insufficient_Memory";
-    case Ipopt::Internal_Error: return "Internal_Error";
-  }
-  return "unknown";
-}
 
 Status MapStatus(Ipopt::ApplicationReturnStatus s) {
   switch (s) {
@@ -462,7 +432,7 @@ SearchOutcome IpoptShooting::Search(Objective& objective, const RunContext& run)
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(options_.print_level > 0);
   Ipopt::ApplicationReturnStatus status = Configure(options_, *app);
   if (status != Ipopt::Solve_Succeeded)
-    return {Status::kBackendError, "ipopt: initialisation failed", status, StatusName(status)};
+    return {Status::kBackendError, "ipopt: initialisation failed", status, IpoptStatusName(status)};
 
   // An interior-point method needs a full-rank constraint Jacobian (constraint_rank.h).
   std::string note;
@@ -470,7 +440,7 @@ SearchOutcome IpoptShooting::Search(Objective& objective, const RunContext& run)
   Ipopt::SmartPtr<ShootingNlp> nlp = new ShootingNlp(objective, goal, start, kept);
   status = app->OptimizeTNLP(Ipopt::GetRawPtr(nlp));
 
-  SearchOutcome out{MapStatus(status), StatusName(status), status, StatusName(status)};
+  SearchOutcome out{MapStatus(status), IpoptStatusName(status), status, IpoptStatusName(status)};
   // Our stop (the callback, or an evaluation refused past the budget, which Ipopt reports as an
   // invalid number): the contract names target or budget; backend_reason keeps Ipopt's word.
   if (nlp->refused()) out.status = Status::kBudgetExhausted;
@@ -533,7 +503,7 @@ SearchOutcome IpoptMultipleShooting::Search(Objective& objective, const RunConte
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(options_.print_level > 0);
   Ipopt::ApplicationReturnStatus status = Configure(options_, *app);
   if (status != Ipopt::Solve_Succeeded)
-    return {Status::kBackendError, "ipopt: initialisation failed", status, StatusName(status)};
+    return {Status::kBackendError, "ipopt: initialisation failed", status, IpoptStatusName(status)};
 
   Ipopt::SmartPtr<MultipleShootingNlp> nlp =
       new MultipleShootingNlp(objective, *objective.problem().segments(), options_.segments);
@@ -542,7 +512,7 @@ SearchOutcome IpoptMultipleShooting::Search(Objective& objective, const RunConte
     return {Status::kNumericalFailure, "ipopt.multiple_shooting: the rollout of the start failed"};
   }
   status = app->OptimizeTNLP(Ipopt::GetRawPtr(nlp));
-  SearchOutcome out{MapStatus(status), StatusName(status), status, StatusName(status)};
+  SearchOutcome out{MapStatus(status), IpoptStatusName(status), status, IpoptStatusName(status)};
   if (nlp->refused()) out.status = Status::kBudgetExhausted;
   if (out.status == Status::kBudgetExhausted) out.message.clear();
   // The Objective has seen only near-feasible points: record the final iterate's true point.
