@@ -89,6 +89,14 @@ def main(root):
             "with `cases/` (the table's Case A and B columns). scipy.shgo is shipped but left out here for its "
             "cost: one Case A run at this budget took 34 s (14 s CPU), most of it in shgo's own Python.",
         ]
+        mc = json.load(open(root / "cases" / "manifest.json"))
+        mcs = json.load(open(root / "cases_scipy" / "manifest.json"))
+        if mc["suite"]["sha256"] != mcs["suite"]["sha256"]:
+            out += [
+                "`cases/` was run again after `cases_scipy/` was merged (its suite file gained `portfolio`): the "
+                "table's Case A and B columns are still the merged, earlier run; `cases/summary.md` has the new one, "
+                "portfolio included. `merge` refuses to combine the two until `scipy/` is run on the current file.",
+            ]
     out += [
         "Each folder has runs.csv, trace.csv, manifest.json, summary.{csv,md,tex} (with Wilson intervals,",
         "bootstrap intervals of ERT, quartiles of ft, tf and peak torque, rank-sum tests with Holm",

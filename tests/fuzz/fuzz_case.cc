@@ -20,7 +20,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const pendubench::Case c = pendubench::ParseCase(table, "fuzz.toml");
     // What the loader promises downstream code.
     const pendubench::ModelParams& m = c.model;
-    if (!(m.a2 > 0 && m.a1 * m.a2 > m.a3 * m.a3) || !(c.eps0 > 0) || c.layout.num_free() < 1 ||
+    // Two-link models: M positive definite (a chain's links are checked by ChainFromLinks).
+    if ((!c.chain && !(m.a2 > 0 && m.a1 * m.a2 > m.a3 * m.a3)) || !(c.eps0 > 0) || c.layout.num_free() < 1 ||
         c.integrator.resolved_steps() > pendubench::IntegratorSettings::kMaxSteps)
       std::abort();
     for (const pendubench::ParameterSpec& p : c.layout.parameters())
