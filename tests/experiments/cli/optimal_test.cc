@@ -12,29 +12,12 @@
 #include <fstream>
 #include <string>
 
+#include "tests/experiments/cli/cli_run.h"
+
 namespace {
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-CliRun Pendubench(const std::string& args) {
-  const std::filesystem::path err_file =
-      std::filesystem::temp_directory_path() / ("pendubench_optimal_err_" + std::to_string(::getpid()));
-  const std::string cmd = std::string(PENDUBENCH_BINARY) + " " + args + " 2>" + err_file.string();
-  CliRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream e(err_file);
-  r.err.assign(std::istreambuf_iterator<char>(e), {});
-  std::filesystem::remove(err_file);
-  return r;
-}
+using pendubench::testing::CliRun;
+using pendubench::testing::Pendubench;
 
 std::string CaseA() { return std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/case_a.toml"; }
 
