@@ -250,7 +250,8 @@ void BM_PsoGenerationCaseA(benchmark::State& state) {
   // CPU seconds of all threads per particle: equal on 1 and 2 threads when the pool adds no
   // overhead, whatever the machine's load does to the wall time.
   state.counters["process_cpu_us_per_item"] =
-      (ProcessCpuSeconds() - cpu0) * 1e6 / (static_cast<double>(state.iterations()) * static_cast<double>(swarm.size()));
+      (ProcessCpuSeconds() - cpu0) * 1e6 /
+      (static_cast<double>(state.iterations()) * static_cast<double>(swarm.size()));
   SetAllocs(state, before);
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(swarm.size()));
   std::vector<double> errs;
@@ -485,7 +486,14 @@ void BM_FitnessVsSteps(benchmark::State& state) {
 BENCHMARK_TEMPLATE(BM_FitnessVsSteps, Rk4Scheme)->Arg(100)->Arg(200)->Arg(350)->Arg(700)->Arg(1400)->Arg(2800);
 BENCHMARK_TEMPLATE(BM_FitnessVsSteps, Rk6Scheme)->Arg(60)->Arg(80)->Arg(120)->Arg(160)->Arg(200)->Arg(300);
 BENCHMARK_TEMPLATE(BM_FitnessVsSteps, Dop853Scheme)
-    ->Arg(20)->Arg(30)->Arg(40)->Arg(50)->Arg(60)->Arg(80)->Arg(120)->Arg(160);
+    ->Arg(20)
+    ->Arg(30)
+    ->Arg(40)
+    ->Arg(50)
+    ->Arg(60)
+    ->Arg(80)
+    ->Arg(120)
+    ->Arg(160);
 
 // Accuracy across the box: fitness over 60 uniform points of the bounds (a mixed, realistic
 // workload), with the median, 90th percentile and worst terminal error over those points.
@@ -524,7 +532,11 @@ void BM_BoxAccuracy(benchmark::State& state) {
 BENCHMARK_TEMPLATE(BM_BoxAccuracy, Rk4Scheme)->Args({0, 700})->Args({1, 700})->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(BM_BoxAccuracy, Rk6Scheme)->Args({0, 160})->Args({1, 160})->Unit(benchmark::kMicrosecond);
 BENCHMARK_TEMPLATE(BM_BoxAccuracy, Dop853Scheme)
-    ->Args({0, 60})->Args({0, 80})->Args({0, 120})->Args({1, 80})->Unit(benchmark::kMicrosecond);
+    ->Args({0, 60})
+    ->Args({0, 80})
+    ->Args({0, 120})
+    ->Args({1, 80})
+    ->Unit(benchmark::kMicrosecond);
 
 // The reference integrator over longer horizons (torque zero after tf). Accuracy: after tf the
 // arm coasts, so E must stay constant; energy_drift = |E(end) - E(tf)|.
@@ -534,8 +546,8 @@ void BM_ReferenceVsHorizon(benchmark::State& state) {
   const Harmonics<double> h = p.HarmonicsOf(kPaperThetaA);
   ReferenceRun run;
   for (auto _ : state)
-    benchmark::DoNotOptimize(run = SimulateReference(p.model(), h, p.problem_case().start, horizon_s, 0.0,
-                                                      p.reference_options()));
+    benchmark::DoNotOptimize(
+        run = SimulateReference(p.model(), h, p.problem_case().start, horizon_s, 0.0, p.reference_options()));
   state.counters["terminal_err"] = MaxDiff(run.at_tf, ReferenceTerminal(p, kPaperThetaA));
   state.counters["energy_drift"] = std::abs(p.model().KineticEnergy(run.at_end) - p.model().KineticEnergy(run.at_tf));
   state.counters["horizon_s"] = horizon_s;

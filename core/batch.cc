@@ -59,13 +59,13 @@ int SimdLanes(SimdPath path) {
 }
 
 void BatchTerminalStates(SimdPath path, const PendubotModel& model, const TimeGrid& grid,
-                         std::span<const Harmonics<double>> h, const State<double>& x0,
-                         std::span<State<double>> out) {
+                         std::span<const Harmonics<double>> h, const State<double>& x0, std::span<State<double>> out) {
   if (out.size() != h.size()) throw std::invalid_argument("BatchTerminalStates: out and h differ in size");
   if (std::string_view(grid.scheme()) != DefaultScheme::kName)
     throw std::invalid_argument("BatchTerminalStates: the grid was built for another scheme");
   for (const Harmonics<double>& p : h)
-    if (p.d != grid.harmonics()) throw std::invalid_argument("BatchTerminalStates: harmonic count differs from the grid's");
+    if (p.d != grid.harmonics())
+      throw std::invalid_argument("BatchTerminalStates: harmonic count differs from the grid's");
   if (!SimdPathSupported(path))
     throw std::invalid_argument(std::string("BatchTerminalStates: this CPU or build cannot run the ") + ToString(path) +
                                 " path");

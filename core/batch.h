@@ -26,7 +26,6 @@ int SimdLanes(SimdPath path);
 // == h.size(), all h with grid.harmonics() harmonics. Throws std::invalid_argument on a size
 // mismatch, another grid, or a path this CPU cannot run.
 void BatchTerminalStates(SimdPath path, const PendubotModel& model, const TimeGrid& grid,
-                         std::span<const Harmonics<double>> h, const State<double>& x0,
-                         std::span<State<double>> out);
+                         std::span<const Harmonics<double>> h, const State<double>& x0, std::span<State<double>> out);
 
 }  // namespace pendubench

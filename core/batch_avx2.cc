@@ -4,7 +4,7 @@
 namespace pendubench {
 
 void TerminalStatesAvx2(const PendubotModel& model, const TimeGrid& grid, std::span<const Harmonics<double>> h,
-                      const State<double>& x0, std::span<State<double>> out) {
+                        const State<double>& x0, std::span<State<double>> out) {
   TerminalStatesLanes<xsimd::fma3<xsimd::avx2>>(model, grid, h, x0, out);
 }
 

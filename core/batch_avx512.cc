@@ -4,7 +4,7 @@
 namespace pendubench {
 
 void TerminalStatesAvx512(const PendubotModel& model, const TimeGrid& grid, std::span<const Harmonics<double>> h,
-                      const State<double>& x0, std::span<State<double>> out) {
+                          const State<double>& x0, std::span<State<double>> out) {
   TerminalStatesLanes<xsimd::avx512f>(model, grid, h, x0, out);
 }
 

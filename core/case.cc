@@ -93,9 +93,7 @@ double Disturbance::At(double t, double started_by_s) const {
     if (started_by_s < term.start_s) continue;
     switch (term.kind) {
       case DisturbanceTerm::Kind::kConstant:
-      case DisturbanceTerm::Kind::kStep:
-        d += term.value;
-        break;
+      case DisturbanceTerm::Kind::kStep: d += term.value; break;
       case DisturbanceTerm::Kind::kSinusoid:
         d += term.amplitude * std::sin(term.omega_rad_s * t + term.phase_rad);
         break;
@@ -127,7 +125,8 @@ auto Rethrow(const TomlView& t, const std::string& key, F&& f) {
 ModelParams ParseModel(const TomlView& root) {
   const TomlView m = root.RequiredTable("model", "either a = [a1, a2, a3], l1, l2 or [model.link1] and [model.link2]");
   m.AllowOnly({"a", "l1", "l2", "link1", "link2", "links", "passive"});
-  if (m.Has("passive")) m.Fail("passive", "only allowed with [[model.links]] (the two-link forms have joint 2 passive)");
+  if (m.Has("passive"))
+    m.Fail("passive", "only allowed with [[model.links]] (the two-link forms have joint 2 passive)");
   const bool lumped = m.Has("a"), physical = m.Has("link1") || m.Has("link2");
   if (lumped && physical)
     m.FailAt(m.path(), "give either a = [a1, a2, a3] with l1, l2 or [model.link1] and [model.link2], not both");
@@ -187,7 +186,9 @@ Angles ParseTarget(const TomlView& root, const ModelParams& model) {
   const auto xy = t.Numbers("tip", 2, "[x, y] in m");
   const auto elbow = t.OptChoice("elbow", {"up", "down"});
   if (!elbow) t.Fail("elbow", "missing; required with tip: \"up\" (q2 >= 0) or \"down\" (q2 <= 0)");
-  const auto branches = Rethrow(t, t.Key("tip"), [&] { return PendubotModel(model).InverseKinematics({xy[0], xy[1]}); });
+  const auto branches = Rethrow(t, t.Key("tip"), [&] {
+    return PendubotModel(model).InverseKinematics({xy[0], xy[1]});
+  });
   return branches[*elbow == "up" ? 0 : 1];
 }
 
@@ -219,8 +220,8 @@ ControllerLayout ParseController(const TomlView& root, const std::vector<int>& a
       if (p.name == name) return &p;
     return nullptr;
   };
-  std::string names_allowed =
-      "w, A1.." + std::string("A") + std::to_string(d) + ", phi1..phi" + std::to_string(d) + " (harmonics = " + std::to_string(d) + ")";
+  std::string names_allowed = "w, A1.." + std::string("A") + std::to_string(d) + ", phi1..phi" + std::to_string(d) +
+                              " (harmonics = " + std::to_string(d) + ")";
   if (active.size() > 1) {
     names_allowed = "w";
     for (int j : active)
@@ -302,7 +303,6 @@ Disturbance ParseDisturbance(const TomlView& root) {
   return dist;
 }
 
-
 // ---- n-link chains: [[model.links]], model.passive, n-angle start and target ----
 
 ChainParams ParseChainModel(const TomlView& root) {
@@ -353,7 +353,8 @@ void ParseChainStartTarget(const TomlView& root, Case* c) {
   const TomlView s = root.RequiredTable("start", "q = " + q_shape + " and optionally dq");
   s.AllowOnly({"q", "dq"});
   c->start_q = s.Numbers("q", n, q_shape);
-  c->start_dq = s.OptNumbers("dq", n, "[dq1..dq" + std::to_string(n) + "] in rad/s").value_or(std::vector<double>(n, 0.0));
+  c->start_dq =
+      s.OptNumbers("dq", n, "[dq1..dq" + std::to_string(n) + "] in rad/s").value_or(std::vector<double>(n, 0.0));
   const TomlView t = root.RequiredTable("target", "q = " + q_shape);
   t.AllowOnly({"q", "tip", "elbow"});
   for (const char* k : {"tip", "elbow"})
@@ -367,10 +368,12 @@ std::vector<double> ParseChainBeta(const TomlView& root, size_t n) {
   const auto f = root.OptTable("fitness");
   if (!f) return beta;
   for (const char* k : {"beta1", "beta2"})
-    if (f->Has(k)) f->Fail(k, "not allowed with [[model.links]]; give beta = [b1..b" + std::to_string(n) + "] or one number");
+    if (f->Has(k))
+      f->Fail(k, "not allowed with [[model.links]]; give beta = [b1..b" + std::to_string(n) + "] or one number");
   const toml::node* b = f->Get("beta");
   if (!b) return beta;
-  if (b->is_array()) return f->NumbersAt(*b, f->Key("beta"), n, "[b1..b" + std::to_string(n) + "], one per joint", kNonNegative);
+  if (b->is_array())
+    return f->NumbersAt(*b, f->Key("beta"), n, "[b1..b" + std::to_string(n) + "], one per joint", kNonNegative);
   const double v = f->NumberAt(*b, f->Key("beta"), kNonNegative);
   return std::vector<double>(n, v);
 }
@@ -385,7 +388,7 @@ Case ParseCase(const toml::table& table, const std::string& source, const std::s
   c.source = key.empty() ? source : source + ": " + key;
 
   c.name = root.Id("name", "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-",
-                    "letters, digits, '_' or '-'");
+                   "letters, digits, '_' or '-'");
   c.title = root.OptString("title").value_or("");
   if (const toml::node* n = root.Get("notes")) {
     const auto* a = n->as_array();
@@ -445,17 +448,19 @@ Case ParseCase(const toml::table& table, const std::string& source, const std::s
     t->AllowOnly({"steps", "rtol", "atol"});
     c.integrator.steps = static_cast<int>(
         t->OptInteger("steps", 0, IntegratorSettings::kMaxSteps,
-                      "an integer >= 0 and <= " + std::to_string(IntegratorSettings::kMaxSteps) + " (0: the default of " +
-                          std::to_string(IntegratorSettings::kDefaultSteps) + ")")
+                      "an integer >= 0 and <= " + std::to_string(IntegratorSettings::kMaxSteps) +
+                          " (0: the default of " + std::to_string(IntegratorSettings::kDefaultSteps) + ")")
             .value_or(0));
     // The torque table holds (steps x stage nodes x 2 D) doubles: bound it so a case cannot exhaust memory.
     const long long table = static_cast<long long>(c.integrator.resolved_steps()) * c.layout.harmonics();
     if (table > IntegratorSettings::kMaxStepsTimesHarmonics)
-      t->Fail("steps", "must satisfy steps x harmonics <= " + std::to_string(IntegratorSettings::kMaxStepsTimesHarmonics) +
-                           ", got " + std::to_string(c.integrator.resolved_steps()) + " x " +
-                           std::to_string(c.layout.harmonics()));
-    const NumberRule rtol{"a number with 0 < rtol <= 1e-12 (the reference integrator verifies results and needs tight tolerances)",
-                    [](double v) { return v > 0 && v <= 1e-12; }};
+      t->Fail("steps",
+              "must satisfy steps x harmonics <= " + std::to_string(IntegratorSettings::kMaxStepsTimesHarmonics) +
+                  ", got " + std::to_string(c.integrator.resolved_steps()) + " x " +
+                  std::to_string(c.layout.harmonics()));
+    const NumberRule rtol{
+        "a number with 0 < rtol <= 1e-12 (the reference integrator verifies results and needs tight tolerances)",
+        [](double v) { return v > 0 && v <= 1e-12; }};
     c.integrator.rtol = t->Number("rtol", rtol, c.integrator.rtol);
     c.integrator.atol = t->Number("atol", kPositive, c.integrator.atol);
   }
@@ -464,7 +469,7 @@ Case ParseCase(const toml::table& table, const std::string& source, const std::s
     o->AllowOnly({"gain", "margin"});
     c.observer.gain = o->OptNumber("gain", kPositive);
     const NumberRule margin{"a finite number > 1 (the rule c > a3 max|q2'| needs a margin)",
-                      [](double v) { return std::isfinite(v) && v > 1; }};
+                            [](double v) { return std::isfinite(v) && v > 1; }};
     c.observer.margin = o->Number("margin", margin, c.observer.margin);
   }
   if (const auto s = root.OptTable("simulation")) {
@@ -485,8 +490,9 @@ Case ParseCase(const toml::table& table, const std::string& source, const std::s
         const ParameterSpec& spec = c.layout.parameters()[j];
         if (spec.free && !((*sol)[j] >= spec.lower && (*sol)[j] <= spec.upper))
           p->FailAt(p->Key("solution") + "[" + std::to_string(j) + "]",
-                    spec.name + " must lie in its bounds [" + FormatNumber(spec.lower) + ", " + FormatNumber(spec.upper) +
-                        "] (widen [controller] to replay it), got " + FormatNumber((*sol)[j]));
+                    spec.name + " must lie in its bounds [" + FormatNumber(spec.lower) + ", " +
+                        FormatNumber(spec.upper) + "] (widen [controller] to replay it), got " +
+                        FormatNumber((*sol)[j]));
       }
       c.paper_solution = *sol;
     }

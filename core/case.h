@@ -11,7 +11,6 @@
 #include "core/model.h"
 #include "core/toml_view.h"
 
-
 namespace pendubench {
 
 // One additive term of the joint-1 disturbance d1(t), N m. Zero before start_s.
@@ -42,10 +41,10 @@ struct ObserverSettings {
 };
 
 struct IntegratorSettings {
-  int steps = 0;               // fixed steps of the fast scheme (DefaultScheme, core/rollout.h: the
-                               // 8th-order RK of DOP853) over [0, tf]; 0: the built-in default
-  double rtol = 1e-12;         // CVODES reference: relative tolerance (at most 1e-12 for verification)
-  double atol = 1e-14;         // CVODES reference: absolute tolerance
+  int steps = 0;        // fixed steps of the fast scheme (DefaultScheme, core/rollout.h: the
+                        // 8th-order RK of DOP853) over [0, tf]; 0: the built-in default
+  double rtol = 1e-12;  // CVODES reference: relative tolerance (at most 1e-12 for verification)
+  double atol = 1e-14;  // CVODES reference: absolute tolerance
   // Case A's terminal error at the printed solution is about 2e-11 with 80 steps (criterion: at
   // most 1e-8); see DefaultScheme in core/rollout.h for the accuracy across the case bounds.
   static constexpr int kDefaultSteps = 80;
@@ -63,17 +62,17 @@ struct Case {
   std::vector<std::string> notes;  // assumptions, each labelled as ours or the paper's
 
   ModelParams model;
-  State<double> start;             // (q1, q2, q1', q2') at t = 0
-  Angles target;                   // qd; a tip target is resolved to angles at load time
+  State<double> start;  // (q1, q2, q1', q2') at t = 0
+  Angles target;        // qd; a tip target is resolved to angles at load time
 
   ControllerLayout layout = ControllerLayout::Paper(4);
   double beta1 = 1e-3, beta2 = 1e-3;  // eq. 19
   double eps0 = 1e-10;                // stop and success threshold on ft
   IntegratorSettings integrator;
 
-  Disturbance disturbance;            // Case C
+  Disturbance disturbance;  // Case C
   ObserverSettings observer;
-  double horizon_s = 0;               // simulated horizon for closed-loop reports; 0: tf only
+  double horizon_s = 0;  // simulated horizon for closed-loop reports; 0: tf only
 
   // An n-link chain ([[model.links]] with model.passive): set unless the model is the paper's
   // two-link Pendubot (joint 2 passive), which keeps the fields above. When set, `model`, `start`,

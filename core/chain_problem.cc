@@ -30,14 +30,11 @@ class ChainSteeringOf final : public ChainSteering {
   using X = ChainState<double, N>;
 
   explicit ChainSteeringOf(const Case& c)
-      : case_(c),
-        model_(*c.chain),
-        grid_(DefaultScheme{}, c.integrator.resolved_steps(), c.layout.harmonics()) {
+      : case_(c), model_(*c.chain), grid_(DefaultScheme{}, c.integrator.resolved_steps(), c.layout.harmonics()) {
     if (case_.layout.num_series() != static_cast<int>(case_.chain->active().size()) ||
         case_.layout.active_joints() != case_.chain->active())
       throw std::invalid_argument("chain: the controller needs one series per active joint");
-    if (case_.start_q.size() != N || case_.start_dq.size() != N || case_.target_q.size() != N ||
-        case_.beta.size() != N)
+    if (case_.start_q.size() != N || case_.start_dq.size() != N || case_.target_q.size() != N || case_.beta.size() != N)
       throw std::invalid_argument("chain: start, target and beta need one entry per joint");
     for (int j = 0; j < N; ++j) {
       start_.q[j] = case_.start_q[j];
@@ -262,8 +259,10 @@ class ChainSteeringOf final : public ChainSteering {
     if (c.size() != 2 * N) throw std::invalid_argument("Constraints: c must have 2 n entries");
     X x;
     const bool ok = TerminalState(theta, &x);
-    if (ok) ConstraintsOf(x, c);
-    else std::fill(c.begin(), c.end(), std::nan(""));
+    if (ok)
+      ConstraintsOf(x, c);
+    else
+      std::fill(c.begin(), c.end(), std::nan(""));
     if (fitness) *fitness = ok ? FitnessOf(x) : Problem::kFailureFitness;
     return ok;
   }
@@ -373,8 +372,8 @@ class ChainSteeringOf final : public ChainSteering {
   double KineticEnergy(std::span<const double> x) const override { return model_.KineticEnergy(Unflat(x)); }
   double AngularMomentum(std::span<const double> x) const override { return model_.AngularMomentum(Unflat(x)); }
 
-  std::vector<ChainSample> Trajectory(std::span<const double> theta, bool reference, double horizon_s,
-                                      double sample_dt, const ReferenceOptions& options) const override {
+  std::vector<ChainSample> Trajectory(std::span<const double> theta, bool reference, double horizon_s, double sample_dt,
+                                      const ReferenceOptions& options) const override {
     if (!CheckTheta(theta)) throw std::invalid_argument("theta has the wrong size, a non-finite entry, or w <= 0");
     const JointHarmonics<double> h = case_.layout.ExpandJoints(theta.data());
     if (reference) {
@@ -390,8 +389,9 @@ class ChainSteeringOf final : public ChainSteering {
     for (int s = 0, j = 0; j < N; ++j)
       if (model_.active(j)) tau0[j] = FourierTorque(h.joint[s++], 0.0);
     push(0.0, start_, tau0);
-    ChainRolloutSteps<DefaultScheme>(model_, grid_, h, start_, 0, grid_.steps(),
-                                     [&](int, double t, const X& x, const std::array<double, N>& tau) { push(t, x, tau); });
+    ChainRolloutSteps<DefaultScheme>(
+        model_, grid_, h, start_, 0, grid_.steps(),
+        [&](int, double t, const X& x, const std::array<double, N>& tau) { push(t, x, tau); });
     return out;
   }
 

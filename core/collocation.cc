@@ -60,8 +60,8 @@ void CollocationSpec::Validate(int states) const {
   if (!(std::isfinite(tf_s) && tf_s > 0)) fail("tf_s", "must be a finite time > 0 s, got " + Text(tf_s));
   if (objective == CollocationObjective::kTime) {
     if (!(std::isfinite(tf_min_s) && tf_min_s > 0 && std::isfinite(tf_max_s) && tf_min_s < tf_max_s))
-      fail("tf_min_s, tf_max_s", "must satisfy 0 < tf_min_s < tf_max_s, finite; got " + Text(tf_min_s) + ", " +
-                                     Text(tf_max_s));
+      fail("tf_min_s, tf_max_s",
+           "must satisfy 0 < tf_min_s < tf_max_s, finite; got " + Text(tf_min_s) + ", " + Text(tf_max_s));
     if (!std::isfinite(umax_nm)) fail("umax_nm", "the time objective needs a finite torque bound");
   }
   if (!(umax_nm > 0)) fail("umax_nm", "must be > 0 N m (infinity: unbounded), got " + Text(umax_nm));
@@ -159,8 +159,8 @@ bool HermiteSimpson::Defects(const double* z, double* c) const {
   const double h = tf(z) / spec_.intervals;
   bool finite = true;
   for (int k = 0; k < spec_.intervals; ++k) {
-    IntervalDefect<double>(z + state_index(k), z + state_index(k + 1), z[torque_index(k)],
-                           z[midpoint_torque_index(k)], z[torque_index(k + 1)], h, c + n_ * k);
+    IntervalDefect<double>(z + state_index(k), z + state_index(k + 1), z[torque_index(k)], z[midpoint_torque_index(k)],
+                           z[torque_index(k + 1)], h, c + n_ * k);
     for (int i = 0; i < n_; ++i) finite = finite && std::isfinite(c[n_ * k + i]);
   }
   return finite;
@@ -266,9 +266,8 @@ bool HermiteSimpson::LagrangianHessian(const double* z, double objective_factor,
       for (int i = 0; i < n_; ++i) g[j] += lambda[i] * d[i].v[j];
     }
   };
-  const double effort_scale = spec_.objective == CollocationObjective::kEffort
-                                  ? objective_factor * spec_.tf_s / spec_.intervals / 15.0
-                                  : 0.0;
+  const double effort_scale =
+      spec_.objective == CollocationObjective::kEffort ? objective_factor * spec_.tf_s / spec_.intervals / 15.0 : 0.0;
   int e = 0;
   bool finite = true;
   for (int k = 0; k < spec_.intervals; ++k) {

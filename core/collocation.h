@@ -1,7 +1,8 @@
 // Direct collocation of the free-control rest-to-rest problem: the torque is any function of time
 // (within |u| <= umax), not a Fourier series. Hermite-Simpson in its compressed form (as in Drake's
 // DirectCollocation and PSOPT): states and torque at the N + 1 knots, the torque also at the N
-// interval midpoints, one defect per state component and interval. The optimum is a lower bound for every Fourier solution of the same case.
+// interval midpoints, one defect per state component and interval. The optimum is a lower bound for every Fourier
+// solution of the same case.
 //
 // Solver independent: it states the NLP (variables, bounds, objective, defects and their sparse
 // Jacobian by forward-mode ceres::Jet); optimizers/collocation_ipopt.h solves it with Ipopt.
@@ -63,7 +64,7 @@ struct CollocationSpec {
   double tf_min_s = 0.05;  // time: bounds of the free tf
   double tf_max_s = 20.0;
   double umax_nm = std::numeric_limits<double>::infinity();  // |u| <= umax at knots and midpoints
-  std::vector<double> start, target;  // full states at t = 0 and t = tf (bounds of x_0 and x_N)
+  std::vector<double> start, target;                         // full states at t = 0 and t = tf (bounds of x_0 and x_N)
 
   // Throws std::invalid_argument naming the field and what is allowed.
   void Validate(int states) const;

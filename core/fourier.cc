@@ -55,7 +55,8 @@ ControllerLayout::ControllerLayout(std::vector<ParameterSpec> full, std::vector<
     }
   }
   const ParameterSpec& w = full_[0];
-  if (w.free ? !(w.lower > 0) : !(w.value > 0)) throw std::invalid_argument("controller parameter 'w': must be > 0 (tf = 2 pi / w)");
+  if (w.free ? !(w.lower > 0) : !(w.value > 0))
+    throw std::invalid_argument("controller parameter 'w': must be > 0 (tf = 2 pi / w)");
   if (free_index_.empty()) throw std::invalid_argument("controller layout has no free parameter");
 }
 

@@ -17,10 +17,10 @@ inline constexpr int kMaxActiveJoints = 5;
 // The full harmonic parameter set, any scalar type.
 template <typename T>
 struct Harmonics {
-  int d = 0;                     // number of harmonics D
-  T w{};                         // fundamental frequency, rad/s
-  T a[kMaxHarmonics]{};          // amplitudes A_i, N m
-  T phi[kMaxHarmonics]{};        // phases phi_i, rad
+  int d = 0;               // number of harmonics D
+  T w{};                   // fundamental frequency, rad/s
+  T a[kMaxHarmonics]{};    // amplitudes A_i, N m
+  T phi[kMaxHarmonics]{};  // phases phi_i, rad
 };
 
 // One series per active joint of a chain, all sharing w (and so tf): joint[k] drives the k-th
@@ -49,9 +49,9 @@ struct Bounds {
 // One entry of the full parameter list (w, A1..AD, phi1..phiD; for several active joints w, then per
 // joint j: Aj_1..Aj_D, phij_1..phij_D).
 struct ParameterSpec {
-  std::string name;     // "w", "A3", "phi2": the CSV column and TOML key
-  bool free = true;     // false: held at `value`
-  double value = 0;     // the fixed value, or a default starting point when free
+  std::string name;  // "w", "A3", "phi2": the CSV column and TOML key
+  bool free = true;  // false: held at `value`
+  double value = 0;  // the fixed value, or a default starting point when free
   double lower = 0, upper = 0;
 };
 
@@ -83,7 +83,7 @@ class ControllerLayout {
   const std::vector<int>& free_positions() const { return free_index_; }
   const std::vector<ParameterSpec>& parameters() const { return full_; }  // all 1 + 2D
   std::vector<std::string> free_names() const;
-  Bounds bounds() const;             // of theta
+  Bounds bounds() const;  // of theta
   std::vector<double> midpoint() const;
 
   // theta (free parameters) -> full harmonic set. Templated so Jets flow through.
@@ -114,8 +114,7 @@ class ControllerLayout {
       hs.w = w;
       const int base = 1 + 2 * d_ * s;
       for (int i = 0; i < d_; ++i) hs.a[i] = full_[base + i].free ? theta[k++] : T(full_[base + i].value);
-      for (int i = 0; i < d_; ++i)
-        hs.phi[i] = full_[base + d_ + i].free ? theta[k++] : T(full_[base + d_ + i].value);
+      for (int i = 0; i < d_; ++i) hs.phi[i] = full_[base + d_ + i].free ? theta[k++] : T(full_[base + d_ + i].value);
     }
     return h;
   }

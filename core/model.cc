@@ -93,7 +93,6 @@ std::array<Angles, 2> PendubotModel::InverseKinematics(Tip tip) const {
   return out;
 }
 
-
 bool ChainParams::IsPassive(int joint) const {
   return std::find(passive.begin(), passive.end(), joint) != passive.end();
 }

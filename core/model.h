@@ -19,10 +19,10 @@ struct ModelParams {
 enum class InertiaAbout { kCentreOfMass, kJoint };
 
 struct LinkParams {
-  double m = 0;    // kg
-  double l = 0;    // m, joint to joint
-  double lc = 0;   // m, joint to centre of mass
-  double i = 0;    // kg m^2
+  double m = 0;   // kg
+  double l = 0;   // m, joint to joint
+  double lc = 0;  // m, joint to centre of mass
+  double i = 0;   // kg m^2
   InertiaAbout about = InertiaAbout::kCentreOfMass;
 };
 
@@ -126,7 +126,6 @@ class PendubotModel {
  private:
   ModelParams p_;
 };
-
 
 // ---- planar chains of n links (n = 2..kMaxLinks), any set of passive joints ----
 //

@@ -78,8 +78,7 @@ const ShootingSegments& SegmentsOf(const Problem& problem, std::span<const int> 
 
 }  // namespace
 
-bool Objective::ChainSegments(std::span<const double> theta, std::span<const int> boundaries,
-                              std::span<double> ends) {
+bool Objective::ChainSegments(std::span<const double> theta, std::span<const int> boundaries, std::span<double> ends) {
   const ShootingSegments& segments = SegmentsOf(problem_, boundaries);
   const size_t s = segments.state_size(), k = boundaries.size() - 1;
   if (ends.size() != k * s) throw std::invalid_argument("Objective::ChainSegments: ends has the wrong size");
@@ -93,8 +92,8 @@ bool Objective::ChainSegments(std::span<const double> theta, std::span<const int
   return ok;
 }
 
-bool Objective::Segments(std::span<const double> theta, std::span<const double> starts,
-                         std::span<const int> boundaries, std::span<double> ends, std::span<double> jacobians) {
+bool Objective::Segments(std::span<const double> theta, std::span<const double> starts, std::span<const int> boundaries,
+                         std::span<double> ends, std::span<double> jacobians) {
   const ShootingSegments& segments = SegmentsOf(problem_, boundaries);
   const size_t s = segments.state_size(), k = boundaries.size() - 1, w = theta.size() + s;
   if (starts.size() != k * s || ends.size() != k * s || (!jacobians.empty() && jacobians.size() != k * s * w))
@@ -102,7 +101,7 @@ bool Objective::Segments(std::span<const double> theta, std::span<const double> 
   bool ok = true;
   for (size_t i = 0; i < k && ok; ++i)
     ok = segments.Segment(theta, starts.subspan(i * s, s), boundaries[i], boundaries[i + 1], ends.subspan(i * s, s),
-                           jacobians.empty() ? jacobians : jacobians.subspan(i * s * w, s * w));
+                          jacobians.empty() ? jacobians : jacobians.subspan(i * s * w, s * w));
   if (jacobians.empty()) {
     ++rollouts_;
   } else {
@@ -184,8 +183,7 @@ bool Objective::Constraints(std::span<const double> theta, std::span<double> c) 
   return ok;
 }
 
-bool Objective::ConstraintJacobian(std::span<const double> theta, std::span<double> c,
-                                   std::span<double> jacobian) {
+bool Objective::ConstraintJacobian(std::span<const double> theta, std::span<double> c, std::span<double> jacobian) {
   double ft = Problem::kFailureFitness;
   const bool ok = problem_.ConstraintJacobian(theta, c, jacobian, &ft);
   ++derivative_rollouts_;

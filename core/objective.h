@@ -17,9 +17,9 @@
 namespace pendubench {
 
 struct Budget {
-  long max_cost = 0;          // rollouts + (n + 1) * derivative rollouts; 0: unlimited
-  double max_wall_s = 0;      // 0: unlimited
-  double target_ft = 0;       // stop once the best ft (fast integrator) is <= this; 0: never
+  long max_cost = 0;      // rollouts + (n + 1) * derivative rollouts; 0: unlimited
+  double max_wall_s = 0;  // 0: unlimited
+  double target_ft = 0;   // stop once the best ft (fast integrator) is <= this; 0: never
 };
 
 enum class StopReason { kNone, kTargetReached, kCostExhausted, kWallTimeExhausted };

@@ -170,8 +170,7 @@ bool SteeringProblem::SegmentJacobian(std::span<const double> theta, const State
                                       int step_end, State<double>* end, std::span<double> jacobian) const {
   RequireTwoLink("SegmentJacobian");
   const size_t n = num_parameters();
-  if (jacobian.size() != 4 * (n + 4))
-    throw std::invalid_argument("SegmentJacobian: the Jacobian must be 4 x (n + 4)");
+  if (jacobian.size() != 4 * (n + 4)) throw std::invalid_argument("SegmentJacobian: the Jacobian must be 4 x (n + 4)");
   const bool ok = CheckTheta(theta) && FiniteState(start) &&
                   TangentRollout(*model_, grid_, layout(), theta, start, true, step_begin, step_end, end, jacobian);
   if (!ok) {
@@ -181,8 +180,7 @@ bool SteeringProblem::SegmentJacobian(std::span<const double> theta, const State
   return ok;
 }
 
-bool SteeringProblem::Jacobian(std::span<const double> theta, std::span<double> r,
-                               std::span<double> jacobian) const {
+bool SteeringProblem::Jacobian(std::span<const double> theta, std::span<double> r, std::span<double> jacobian) const {
   if (chain_) return chain_->Jacobian(theta, r, jacobian);
   const size_t n = num_parameters();
   if (r.size() != kNumResiduals || jacobian.size() != kNumResiduals * n)
@@ -237,8 +235,8 @@ bool SteeringProblem::Constraints(std::span<const double> theta, std::span<doubl
   return true;
 }
 
-bool SteeringProblem::ConstraintJacobian(std::span<const double> theta, std::span<double> c,
-                                         std::span<double> jacobian, double* fitness) const {
+bool SteeringProblem::ConstraintJacobian(std::span<const double> theta, std::span<double> c, std::span<double> jacobian,
+                                         double* fitness) const {
   if (chain_) return chain_->ConstraintJacobian(theta, c, jacobian, fitness);
   const size_t n = num_parameters();
   if (c.size() != kNumConstraints || jacobian.size() != kNumConstraints * n)
@@ -338,8 +336,7 @@ TerminalReport SteeringProblem::Verify(std::span<const double> theta, const Refe
     rep.message = "theta has the wrong size, a non-finite entry, or w <= 0";
     return rep;
   }
-  const ReferenceRun run =
-      SimulateReference(*model_, HarmonicsOf(theta), case_.start, 0.0, 0.0, options);
+  const ReferenceRun run = SimulateReference(*model_, HarmonicsOf(theta), case_.start, 0.0, 0.0, options);
   TerminalReport rep = ReportFrom(run.at_tf, theta, "cvodes");
   if (!run.ok) {
     rep.ok = false;
@@ -387,8 +384,8 @@ bool SteeringProblem::Segment(std::span<const double> theta, std::span<const dou
                               int step_end, std::span<double> end, std::span<double> jacobian) const {
   if (start.size() != 4 || end.size() != 4) throw std::invalid_argument("Segment: states have 4 components");
   if (step_begin < 0 || step_begin > step_end || step_end > steps())
-    throw std::invalid_argument("Segment: step range [" + std::to_string(step_begin) + ", " +
-                                std::to_string(step_end) + ") outside [0, " + std::to_string(steps()) + "]");
+    throw std::invalid_argument("Segment: step range [" + std::to_string(step_begin) + ", " + std::to_string(step_end) +
+                                ") outside [0, " + std::to_string(steps()) + "]");
   const State<double> x0{start[0], start[1], start[2], start[3]};
   State<double> x1;
   const bool ok = jacobian.empty() ? SegmentEnd(theta, x0, step_begin, step_end, &x1)
@@ -413,8 +410,10 @@ double SteeringProblem::Effort(std::span<const double> theta, std::span<double> 
   std::fill(gradient.begin(), gradient.end(), 0.0);
   for (size_t j = 0; j < free.size() && !gradient.empty(); ++j) {
     const int p = free[j];
-    if (p == 0) gradient[j] = -M_PI * sum_a2 / (w * w);
-    else if (is_amplitude(p)) gradient[j] = 2 * M_PI * full[p] / w;
+    if (p == 0)
+      gradient[j] = -M_PI * sum_a2 / (w * w);
+    else if (is_amplitude(p))
+      gradient[j] = 2 * M_PI * full[p] / w;
   }
   return M_PI * sum_a2 / w;
 }

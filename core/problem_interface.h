@@ -16,11 +16,11 @@ namespace pendubench {
 // without a Pendubot behind them fill ft, ok and message only.
 struct TerminalReport {
   bool ok = false;
-  std::string message;     // failure reason; empty when ok
-  std::string integrator;  // the fast scheme ("dop853", "rk4"), "cvodes", or the test problem's name
-  State<double> x;         // state at tf
-  double energy = 0;       // E(tf), J
-  double ft = 0;           // eq. 19
+  std::string message;            // failure reason; empty when ok
+  std::string integrator;         // the fast scheme ("dop853", "rk4"), "cvodes", or the test problem's name
+  State<double> x;                // state at tf
+  double energy = 0;              // E(tf), J
+  double ft = 0;                  // eq. 19
   double err_q1 = 0, err_q2 = 0;  // q(tf) - qd, rad
   double tf_s = 0;
   double peak_torque_nm = 0;  // max |u(t)| over [0, tf)

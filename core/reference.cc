@@ -86,10 +86,10 @@ struct Problem {
   int size() const { return observer_on() ? 6 : 4; }
 
   // Per segment [t_a, t_b].
-  bool torque_on = true;      // the segment lies before tf (eq. 9)
+  bool torque_on = true;  // the segment lies before tf (eq. 9)
   double segment_start_s = 0;
 
-  std::string last_error;     // CVODES's own message for the latest failure
+  std::string last_error;  // CVODES's own message for the latest failure
 };
 
 // Observer quantities at one point (eqs. 20-22): d_hat = z + p(q'), p(q') = c (q1', q1' + q2').
@@ -111,8 +111,8 @@ struct Forces {
   double tau1 = 0, d1 = 0;
   ObserverValues obs;
 };
-Forces EvalForces(const Problem& pr, double t, const State<double>& x, double z1, double z2,
-                  bool torque_on, double active_from_s) {
+Forces EvalForces(const Problem& pr, double t, const State<double>& x, double z1, double z2, bool torque_on,
+                  double active_from_s) {
   Forces f;
   const double u = !torque_on ? 0.0 : pr.torque != nullptr ? (*pr.torque)(t) : HarmonicSum(*pr.h, t);
   // Breakpoints are merged within kSameTimeS: a start that close to the segment's left end counts.
@@ -182,8 +182,7 @@ std::string Describe(const char* call, long flag, double t, const Problem& pr) {
 // Sorts and drops entries within kSameTimeS of an earlier one; the earlier (or a pinned) value wins.
 void SortUnique(std::vector<double>& v) {
   std::sort(v.begin(), v.end());
-  v.erase(std::unique(v.begin(), v.end(), [](double a, double b) { return std::abs(a - b) <= kSameTimeS; }),
-          v.end());
+  v.erase(std::unique(v.begin(), v.end(), [](double a, double b) { return std::abs(a - b) <= kSameTimeS; }), v.end());
 }
 
 // The ascending, duplicate-free sample times: k * sample_dt from 0 (none when sample_dt <= 0), plus
@@ -442,7 +441,6 @@ double ObserverGainByRule(const PendubotModel& model, const Harmonics<double>& h
   return margin * model.params().a3 * nominal.max_abs_dq2;
 }
 
-
 namespace {
 
 // The chain's right-hand side for one n, chosen once per run.
@@ -492,9 +490,8 @@ void ChainErrorHandler(int, const char*, const char* function, char* msg, void* 
 }
 
 template <int N>
-ChainReferenceRun IntegrateChain(const ChainParams& chain, const JointHarmonics<double>& h,
-                                 std::span<const double> x0, double horizon_s, double sample_dt,
-                                 const ReferenceOptions& options) {
+ChainReferenceRun IntegrateChain(const ChainParams& chain, const JointHarmonics<double>& h, std::span<const double> x0,
+                                 double horizon_s, double sample_dt, const ReferenceOptions& options) {
   ChainReferenceRun run;
   const ChainModel<N> model(chain);
   ChainRhsData pr;
@@ -586,7 +583,8 @@ ChainReferenceRun IntegrateChain(const ChainParams& chain, const JointHarmonics<
     while (true) {
       const long remaining = options.max_steps - steps_before - segment_steps;
       if (remaining <= 0) return fail("CVode", CV_TOO_MUCH_WORK, tret);
-      if ((flag = CVodeSetMaxNumSteps(mem.get(), remaining)) != CV_SUCCESS) return fail("CVodeSetMaxNumSteps", flag, tret);
+      if ((flag = CVodeSetMaxNumSteps(mem.get(), remaining)) != CV_SUCCESS)
+        return fail("CVodeSetMaxNumSteps", flag, tret);
       const bool sample_here = next < times.size() && times[next] <= t_b;
       const double tout = sample_here ? times[next] : t_b;
       pr.last_error.clear();

@@ -68,7 +68,6 @@ ReferenceRun SimulateClosedLoop(const PendubotModel& model, const Harmonics<doub
 double ObserverGainByRule(const PendubotModel& model, const Harmonics<double>& h, const State<double>& x0,
                           double horizon_s, double margin, const ReferenceOptions& options);
 
-
 // ---- n-link chains (ChainModel), open loop ----
 
 struct ChainSample {

@@ -26,7 +26,6 @@
 #include "core/fourier.h"
 #include "core/model.h"
 
-
 #if defined(__GNUC__)
 #define PENDUBENCH_ALWAYS_INLINE __attribute__((always_inline))
 #define PENDUBENCH_FLATTEN __attribute__((flatten))
@@ -93,31 +92,22 @@ struct Dop853Scheme {
       {5.26001519587677318785587544488e-2},
       {1.97250569845378994544595329183e-2, 5.91751709536136983633785987549e-2},
       {2.95875854768068491816892993775e-2, 0, 8.87627564304205475450678981324e-2},
-      {2.41365134159266685502369798665e-1, 0, -8.84549479328286085344864962717e-1,
-       9.24834003261792003115737966543e-1},
-      {3.7037037037037037037037037037e-2, 0, 0, 1.70828608729473871279604482173e-1,
-       1.25467687566822425016691814123e-1},
-      {3.7109375e-2, 0, 0, 1.70252211019544039314978060272e-1, 6.02165389804559606850219397283e-2,
-       -1.7578125e-2},
-      {3.70920001185047927108779319836e-2, 0, 0, 1.70383925712239993810214054705e-1,
-       1.07262030446373284651809199168e-1, -1.53194377486244017527936158236e-2,
-       8.27378916381402288758473766002e-3},
-      {6.24110958716075717114429577812e-1, 0, 0, -3.36089262944694129406857109825,
-       -8.68219346841726006818189891453e-1, 2.75920996994467083049415600797e1,
-       2.01540675504778934086186788979e1, -4.34898841810699588477366255144e1},
-      {4.77662536438264365890433908527e-1, 0, 0, -2.48811461997166764192642586468,
-       -5.90290826836842996371446475743e-1, 2.12300514481811942347288949897e1,
-       1.52792336328824235832596922938e1, -3.32882109689848629194453265587e1,
+      {2.41365134159266685502369798665e-1, 0, -8.84549479328286085344864962717e-1, 9.24834003261792003115737966543e-1},
+      {3.7037037037037037037037037037e-2, 0, 0, 1.70828608729473871279604482173e-1, 1.25467687566822425016691814123e-1},
+      {3.7109375e-2, 0, 0, 1.70252211019544039314978060272e-1, 6.02165389804559606850219397283e-2, -1.7578125e-2},
+      {3.70920001185047927108779319836e-2, 0, 0, 1.70383925712239993810214054705e-1, 1.07262030446373284651809199168e-1,
+       -1.53194377486244017527936158236e-2, 8.27378916381402288758473766002e-3},
+      {6.24110958716075717114429577812e-1, 0, 0, -3.36089262944694129406857109825, -8.68219346841726006818189891453e-1,
+       2.75920996994467083049415600797e1, 2.01540675504778934086186788979e1, -4.34898841810699588477366255144e1},
+      {4.77662536438264365890433908527e-1, 0, 0, -2.48811461997166764192642586468, -5.90290826836842996371446475743e-1,
+       2.12300514481811942347288949897e1, 1.52792336328824235832596922938e1, -3.32882109689848629194453265587e1,
        -2.03312017085086261358222928593e-2},
-      {-9.3714243008598732571704021658e-1, 0, 0, 5.18637242884406370830023853209,
-       1.09143734899672957818500254654, -8.14978701074692612513997267357,
-       -1.85200656599969598641566180701e1, 2.27394870993505042818970056734e1,
+      {-9.3714243008598732571704021658e-1, 0, 0, 5.18637242884406370830023853209, 1.09143734899672957818500254654,
+       -8.14978701074692612513997267357, -1.85200656599969598641566180701e1, 2.27394870993505042818970056734e1,
        2.49360555267965238987089396762, -3.0467644718982195003823669022},
-      {2.27331014751653820792359768449, 0, 0, -1.05344954667372501984066689879e1,
-       -2.00087205822486249909675718444, -1.79589318631187989172765950534e1,
-       2.79488845294199600508499808837e1, -2.85899827713502369474065508674,
-       -8.87285693353062954433549289258, 1.23605671757943030647266201528e1,
-       6.43392746015763530355970484046e-1},
+      {2.27331014751653820792359768449, 0, 0, -1.05344954667372501984066689879e1, -2.00087205822486249909675718444,
+       -1.79589318631187989172765950534e1, 2.79488845294199600508499808837e1, -2.85899827713502369474065508674,
+       -8.87285693353062954433549289258, 1.23605671757943030647266201528e1, 6.43392746015763530355970484046e-1},
   }};
   static constexpr std::array<double, 12> b{5.42937341165687622380535766363e-2,
                                             0,
@@ -344,7 +334,8 @@ PENDUBENCH_FLATTEN State<T> RolloutSteps(const PendubotModel& model, const TimeG
           };
           (add(std::integral_constant<size_t, J>{}), ...);
           (void)add;  // stage 0 has no terms
-        }(std::make_index_sequence<Si>{});
+        }
+        (std::make_index_sequence<Si>{});
         constexpr int node = Nodes::Of(Si);
         const T u = torque(rows + node * stride);
         if (any) {
@@ -376,7 +367,8 @@ PENDUBENCH_FLATTEN State<T> RolloutSteps(const PendubotModel& model, const TimeG
       x.q2 += dt * acc.q2;
       x.dq1 += dt * acc.dq1;
       x.dq2 += dt * acc.dq2;
-    }(std::make_index_sequence<S>{});
+    }
+    (std::make_index_sequence<S>{});
     visit(j + 1, dt * double(j + 1), x, torque(grid.row(j + 1, 0)));
   }
   return x;
@@ -398,17 +390,15 @@ State<T> Rollout(const PendubotModel& model, const TimeGrid& grid, const Harmoni
 
 // Classical RK4 over a grid built by TimeGrid(steps, harmonics).
 template <typename T, typename Visit>
-State<T> RolloutRK4(const PendubotModel& model, const TimeGrid& grid, const Harmonics<T>& h,
-                    const State<double>& x0, Visit&& visit) {
+State<T> RolloutRK4(const PendubotModel& model, const TimeGrid& grid, const Harmonics<T>& h, const State<double>& x0,
+                    Visit&& visit) {
   return Rollout<Rk4Scheme>(model, grid, h, x0, std::forward<Visit>(visit));
 }
 
 template <typename T>
-State<T> RolloutRK4(const PendubotModel& model, const TimeGrid& grid, const Harmonics<T>& h,
-                    const State<double>& x0) {
+State<T> RolloutRK4(const PendubotModel& model, const TimeGrid& grid, const Harmonics<T>& h, const State<double>& x0) {
   return Rollout<Rk4Scheme>(model, grid, h, x0);
 }
-
 
 // ---- the same explicit Runge-Kutta rollout for an n-link chain (ChainModel<N>) ----
 // One series per active joint (JointHarmonics, all sharing w), the same tabulated torque basis, and
@@ -416,9 +406,8 @@ State<T> RolloutRK4(const PendubotModel& model, const TimeGrid& grid, const Harm
 // SinCosNear. visit(step, t, x, tau) sees the joint torques at the step's end. Not flattened: five
 // chain sizes times two scalars of a forcibly inlined 12-stage body would dominate the build.
 template <typename Scheme, int N, typename T, typename Visit>
-ChainState<T, N> ChainRolloutSteps(const ChainModel<N>& model, const TimeGrid& grid,
-                                                      const JointHarmonics<T>& h, const ChainState<T, N>& x0,
-                                                      int step_begin, int step_end, Visit&& visit) {
+ChainState<T, N> ChainRolloutSteps(const ChainModel<N>& model, const TimeGrid& grid, const JointHarmonics<T>& h,
+                                   const ChainState<T, N>& x0, int step_begin, int step_end, Visit&& visit) {
   using Nodes = rollout_detail::Nodes<Scheme>;
   using X = ChainState<T, N>;
   constexpr int S = Scheme::kStages;

@@ -18,8 +18,8 @@ struct NoVisit {
 // fills those columns of the 4 x dirs Jacobian and, on the first pass, the end state.
 template <int K>
 bool TangentPass(const PendubotModel& model, const TimeGrid& grid, const ControllerLayout& layout,
-                 std::span<const double> theta, const State<double>& start, int step_begin, int step_end,
-                 int first, int count, int dirs, State<double>* end, std::span<double> jacobian) {
+                 std::span<const double> theta, const State<double>& start, int step_begin, int step_end, int first,
+                 int count, int dirs, State<double>* end, std::span<double> jacobian) {
   using J = ceres::Jet<double, K>;
   const int n = static_cast<int>(theta.size());
   auto seeded = [&](double value, int direction) {
@@ -28,8 +28,7 @@ bool TangentPass(const PendubotModel& model, const TimeGrid& grid, const Control
   };
   J th[2 * kMaxHarmonics + 1];
   for (int j = 0; j < n; ++j) th[j] = seeded(theta[j], j);
-  const State<J> x0{seeded(start.q1, n), seeded(start.q2, n + 1), seeded(start.dq1, n + 2),
-                    seeded(start.dq2, n + 3)};
+  const State<J> x0{seeded(start.q1, n), seeded(start.q2, n + 1), seeded(start.dq1, n + 2), seeded(start.dq2, n + 3)};
   const State<J> x = RolloutSteps<DefaultScheme>(model, grid, layout.Expand(th), x0, step_begin, step_end, NoVisit{});
   const J* rows[4] = {&x.q1, &x.q2, &x.dq1, &x.dq2};
   for (int i = 0; i < 4; ++i) {
@@ -48,8 +47,7 @@ bool TangentRollout(const PendubotModel& model, const TimeGrid& grid, const Cont
   const int dirs = static_cast<int>(theta.size()) + (with_start ? 4 : 0);
   constexpr int kNarrow = kTangentWidths[0], kWide = kTangentWidths[1];
   if (dirs <= kNarrow)
-    return TangentPass<kNarrow>(model, grid, layout, theta, start, step_begin, step_end, 0, dirs, dirs, end,
-                                jacobian);
+    return TangentPass<kNarrow>(model, grid, layout, theta, start, step_begin, step_end, 0, dirs, dirs, end, jacobian);
   for (int first = 0; first < dirs; first += kWide)
     if (!TangentPass<kWide>(model, grid, layout, theta, start, step_begin, step_end, first,
                             std::min(kWide, dirs - first), dirs, end, jacobian))

@@ -162,8 +162,7 @@ std::vector<double> TomlView::Numbers(std::string_view k, size_t size, const std
 std::pair<double, double> TomlView::IntervalAt(const toml::node& n, const std::string& key, const NumberRule& lower,
                                                bool allow_equal) const {
   const auto v = NumbersAt(n, key, 2, "[lo, hi]", NumberRule::Finite());
-  if (!lower.ok(v[0]))
-    FailAt(key + "[0]", "lower bound must be " + lower.what + ", got " + FormatNumber(v[0]));
+  if (!lower.ok(v[0])) FailAt(key + "[0]", "lower bound must be " + lower.what + ", got " + FormatNumber(v[0]));
   if (!(v[0] < v[1] || (allow_equal && v[0] == v[1])))
     FailAt(key, std::string("must have lo ") + (allow_equal ? "<=" : "<") + " hi, got [" + FormatNumber(v[0]) + ", " +
                     FormatNumber(v[1]) + "]");

@@ -65,11 +65,13 @@ const OptionFields<CeresOptions>& CeresOptions::Fields() {
     f->Add("max_num_iterations", &CeresOptions::max_num_iterations,
            "Ceres iteration limit (the rollout budget normally stops first)")
         .Add("function_tolerance", &CeresOptions::function_tolerance, "relative cost change that counts as converged")
-        .Add("gradient_tolerance", &CeresOptions::gradient_tolerance, "projected-gradient max-norm that counts as converged")
+        .Add("gradient_tolerance", &CeresOptions::gradient_tolerance,
+             "projected-gradient max-norm that counts as converged")
         .Add("parameter_tolerance", &CeresOptions::parameter_tolerance, "relative step size that counts as converged")
         .Add("initial_trust_region_radius", &CeresOptions::initial_trust_region_radius,
              "starting trust-region radius (LM: inverse of the initial damping)")
-        .Add("linear_solver", &CeresOptions::linear_solver, "dense solver for the step", {"dense_qr", "dense_normal_cholesky"});
+        .Add("linear_solver", &CeresOptions::linear_solver, "dense solver for the step",
+             {"dense_qr", "dense_normal_cholesky"});
     return f;
   }();
   return *fields;
@@ -83,72 +85,73 @@ void CeresOptions::Validate(const std::string& who) const {
   Require(initial_trust_region_radius > 0, who, "initial_trust_region_radius", "must be > 0");
 }
 
-CeresOptimizer::CeresOptimizer(Strategy strategy, CeresOptions options) : strategy_(strategy), options_(std::move(options)) {
+CeresOptimizer::CeresOptimizer(Strategy strategy, CeresOptions options)
+    : strategy_(strategy), options_(std::move(options)) {
   options_.Validate(Name(strategy_));
 }
 
 SearchOutcome CeresOptimizer::Search(Objective& objective, const RunContext& run) const {
-    const int n = objective.dimension();
-    const Bounds box = objective.bounds();
-    std::vector<double> x = *run.start;  // inside the box (the run contract checks it)
+  const int n = objective.dimension();
+  const Bounds box = objective.bounds();
+  std::vector<double> x = *run.start;  // inside the box (the run contract checks it)
 
-    ceres::Problem::Options problem_options;
-    problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-    ceres::Problem problem(problem_options);
-    ObjectiveCost cost(objective);
-    problem.AddResidualBlock(&cost, nullptr, x.data());
-    for (int j = 0; j < n; ++j) {
-      problem.SetParameterLowerBound(x.data(), j, box.lower[j]);
-      problem.SetParameterUpperBound(x.data(), j, box.upper[j]);
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  ObjectiveCost cost(objective);
+  problem.AddResidualBlock(&cost, nullptr, x.data());
+  for (int j = 0; j < n; ++j) {
+    problem.SetParameterLowerBound(x.data(), j, box.lower[j]);
+    problem.SetParameterUpperBound(x.data(), j, box.upper[j]);
+  }
+
+  ceres::Solver::Options o;
+  o.minimizer_type = ceres::TRUST_REGION;
+  o.trust_region_strategy_type =
+      strategy_ == Strategy::kLevenbergMarquardt ? ceres::LEVENBERG_MARQUARDT : ceres::DOGLEG;
+  o.linear_solver_type = options_.linear_solver == "dense_qr" ? ceres::DENSE_QR : ceres::DENSE_NORMAL_CHOLESKY;
+  o.max_num_iterations = options_.max_num_iterations;
+  o.function_tolerance = options_.function_tolerance;
+  o.gradient_tolerance = options_.gradient_tolerance;
+  o.parameter_tolerance = options_.parameter_tolerance;
+  o.initial_trust_region_radius = options_.initial_trust_region_radius;
+  o.max_solver_time_in_seconds = 1e9;  // the Objective's wall budget governs
+  o.num_threads = 1;                   // determinism; populations are not what Ceres parallelises
+  o.minimizer_progress_to_stdout = false;
+  o.logging_type = ceres::SILENT;
+  StopCallback callback(objective);
+  o.callbacks.push_back(&callback);
+  std::string error;
+  if (!o.IsValid(&error)) throw OptionError(std::string(Name(strategy_)) + ": " + error);
+
+  ceres::Solver::Summary summary;
+  ceres::Solve(o, &problem, &summary);
+
+  const int code = static_cast<int>(summary.termination_type);
+  std::string reason = ceres::TerminationTypeToString(summary.termination_type);
+  if (!summary.message.empty()) reason += ": " + summary.message;
+  Status status;
+  std::string message;
+  if (cost.refused() || summary.termination_type == ceres::USER_SUCCESS ||
+      summary.termination_type == ceres::USER_FAILURE) {
+    status = Status::kBudgetExhausted;  // the run contract says target or budget
+  } else {
+    switch (summary.termination_type) {
+      case ceres::CONVERGENCE:
+        status = Status::kConverged;
+        message = summary.message;
+        break;
+      case ceres::NO_CONVERGENCE:
+        status = Status::kStalled;
+        message = "iteration limit: " + summary.message;
+        break;
+      default:
+        status = Status::kNumericalFailure;
+        message = summary.message;
+        break;
     }
-
-    ceres::Solver::Options o;
-    o.minimizer_type = ceres::TRUST_REGION;
-    o.trust_region_strategy_type =
-        strategy_ == Strategy::kLevenbergMarquardt ? ceres::LEVENBERG_MARQUARDT : ceres::DOGLEG;
-    o.linear_solver_type = options_.linear_solver == "dense_qr" ? ceres::DENSE_QR : ceres::DENSE_NORMAL_CHOLESKY;
-    o.max_num_iterations = options_.max_num_iterations;
-    o.function_tolerance = options_.function_tolerance;
-    o.gradient_tolerance = options_.gradient_tolerance;
-    o.parameter_tolerance = options_.parameter_tolerance;
-    o.initial_trust_region_radius = options_.initial_trust_region_radius;
-    o.max_solver_time_in_seconds = 1e9;  // the Objective's wall budget governs
-    o.num_threads = 1;                   // determinism; populations are not what Ceres parallelises
-    o.minimizer_progress_to_stdout = false;
-    o.logging_type = ceres::SILENT;
-    StopCallback callback(objective);
-    o.callbacks.push_back(&callback);
-    std::string error;
-    if (!o.IsValid(&error)) throw OptionError(std::string(Name(strategy_)) + ": " + error);
-
-    ceres::Solver::Summary summary;
-    ceres::Solve(o, &problem, &summary);
-
-    const int code = static_cast<int>(summary.termination_type);
-    std::string reason = ceres::TerminationTypeToString(summary.termination_type);
-    if (!summary.message.empty()) reason += ": " + summary.message;
-    Status status;
-    std::string message;
-    if (cost.refused() || summary.termination_type == ceres::USER_SUCCESS ||
-        summary.termination_type == ceres::USER_FAILURE) {
-      status = Status::kBudgetExhausted;  // the run contract says target or budget
-    } else {
-      switch (summary.termination_type) {
-        case ceres::CONVERGENCE:
-          status = Status::kConverged;
-          message = summary.message;
-          break;
-        case ceres::NO_CONVERGENCE:
-          status = Status::kStalled;
-          message = "iteration limit: " + summary.message;
-          break;
-        default:
-          status = Status::kNumericalFailure;
-          message = summary.message;
-          break;
-      }
-    }
-    return {status, message, code, reason};
+  }
+  return {status, message, code, reason};
 }
 
 void RegisterCeres() {

@@ -15,10 +15,10 @@
 namespace pendubench {
 
 struct CeresOptions {
-  int max_num_iterations = 10000;     // Ceres iteration limit; the rollout budget normally stops first
-  double function_tolerance = 1e-16;  // |d cost| / cost below this: converged
-  double gradient_tolerance = 1e-20;  // max-norm of the projected gradient below this: converged
-  double parameter_tolerance = 1e-14; // |step| / (|x| + tol) below this: converged
+  int max_num_iterations = 10000;            // Ceres iteration limit; the rollout budget normally stops first
+  double function_tolerance = 1e-16;         // |d cost| / cost below this: converged
+  double gradient_tolerance = 1e-20;         // max-norm of the projected gradient below this: converged
+  double parameter_tolerance = 1e-14;        // |step| / (|x| + tol) below this: converged
   double initial_trust_region_radius = 1e4;  // Ceres' default
   std::string linear_solver = "dense_qr";    // the dense systems are tiny (4 x n)
 

@@ -61,8 +61,8 @@ class CollocationNlp final : public Ipopt::TNLP {
     return t_.DefectJacobian(x, values);
   }
 
-  bool eval_h(Index, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool, Index,
-              Index* rows, Index* cols, Number* values) override {
+  bool eval_h(Index, const Number* x, bool, Number obj_factor, Index, const Number* lambda, bool, Index, Index* rows,
+              Index* cols, Number* values) override {
     if (values == nullptr) {
       t_.HessianStructure(rows, cols);
       return true;

@@ -33,13 +33,13 @@ struct CollocationSolverOptions {
 };
 
 struct CollocationSolution {
-  bool converged = false;    // Ipopt reported Solve_Succeeded or Solved_To_Acceptable_Level
-  std::string status;        // Ipopt's return status by name
+  bool converged = false;  // Ipopt reported Solve_Succeeded or Solved_To_Acceptable_Level
+  std::string status;      // Ipopt's return status by name
   int iterations = 0;
-  double objective = 0;      // at z
-  double max_defect = 0;     // max |defect| at z
+  double objective = 0;   // at z
+  double max_defect = 0;  // max |defect| at z
   double wall_s = 0;
-  std::vector<double> z;     // the final iterate (the guess if Ipopt returned none)
+  std::vector<double> z;  // the final iterate (the guess if Ipopt returned none)
 };
 
 // Solves from the guess (clamped into the bounds). Never throws for a solver failure: the status

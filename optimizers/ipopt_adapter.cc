@@ -25,22 +25,18 @@ Status MapStatus(Ipopt::ApplicationReturnStatus s) {
   switch (s) {
     case Ipopt::Solve_Succeeded:
     case Ipopt::Solved_To_Acceptable_Level:
-    case Ipopt::Feasible_Point_Found:
-      return Status::kConverged;
+    case Ipopt::Feasible_Point_Found: return Status::kConverged;
     case Ipopt::Maximum_Iterations_Exceeded:
     case Ipopt::Maximum_CpuTime_Exceeded:
     case Ipopt::User_Requested_Stop:  // our callback: the run contract says target or budget
       return Status::kBudgetExhausted;
     case Ipopt::Infeasible_Problem_Detected:
     case Ipopt::Restoration_Failed:
-    case Ipopt::Search_Direction_Becomes_Too_Small:
-      return Status::kStalled;
+    case Ipopt::Search_Direction_Becomes_Too_Small: return Status::kStalled;
     case Ipopt::Diverging_Iterates:
     case Ipopt::Invalid_Number_Detected:
-    case Ipopt::Error_In_Step_Computation:
-      return Status::kNumericalFailure;
-    default:
-      return Status::kBackendError;
+    case Ipopt::Error_In_Step_Computation: return Status::kNumericalFailure;
+    default: return Status::kBackendError;
   }
 }
 
@@ -70,8 +66,13 @@ class ShootingNlp final : public Ipopt::TNLP {
 
   // kept: the constraints Ipopt sees (indices into the problem's).
   ShootingNlp(Objective& objective, Goal goal, std::vector<double> start, std::vector<int> kept)
-      : objective_(objective), goal_(goal), start_(std::move(start)), box_(objective.bounds()),
-        n_(objective.dimension()), m_all_(objective.problem().num_constraints()), m_(static_cast<int>(kept.size())),
+      : objective_(objective),
+        goal_(goal),
+        start_(std::move(start)),
+        box_(objective.bounds()),
+        n_(objective.dimension()),
+        m_all_(objective.problem().num_constraints()),
+        m_(static_cast<int>(kept.size())),
         kept_(std::move(kept)) {}
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& style) override {
@@ -209,8 +210,14 @@ class MultipleShootingNlp final : public Ipopt::TNLP {
   static constexpr double kFeasibleCheck = 1e-6;  // max |g| below which the true point is evaluated
 
   MultipleShootingNlp(Objective& objective, const ShootingSegments& segments, int count)
-      : objective_(objective), box_(objective.bounds()), n_(objective.dimension()), s_(segments.state_size()),
-        k_(count), nz_(n_ + s_ * (count - 1)), initial_(segments.initial_state()), target_(segments.target_state()),
+      : objective_(objective),
+        box_(objective.bounds()),
+        n_(objective.dimension()),
+        s_(segments.state_size()),
+        k_(count),
+        nz_(n_ + s_ * (count - 1)),
+        initial_(segments.initial_state()),
+        target_(segments.target_state()),
         terminal_rows_(segments.terminal_rows()) {
     for (int k = 0; k <= k_; ++k) begin_.push_back(static_cast<int>(static_cast<long>(segments.steps()) * k / k_));
     m_ = s_ * (k_ - 1) + static_cast<int>(terminal_rows_.size());
@@ -392,7 +399,8 @@ const OptionFields<IpoptOptions>& IpoptOptions::Fields() {
         .Add("constr_viol_tol", &IpoptOptions::constr_viol_tol, "max |terminal error| at convergence (rad, rad/s)")
         .Add("max_iter", &IpoptOptions::max_iter, "Ipopt iteration limit (the rollout budget normally stops first)")
         .Add("print_level", &IpoptOptions::print_level, "Ipopt console output level, 0-12 (0: silent)")
-        .Add("mu_strategy", &IpoptOptions::mu_strategy, "barrier parameter update (adaptive fails on Case A effort)", {"monotone", "adaptive"})
+        .Add("mu_strategy", &IpoptOptions::mu_strategy, "barrier parameter update (adaptive fails on Case A effort)",
+             {"monotone", "adaptive"})
         .Add("rank_tol", &IpoptOptions::rank_tol,
              "drop constraints whose gradients depend on others at the start; 0 keeps all")
         .Add("limited_memory_max_history", &IpoptOptions::limited_memory_max_history,

@@ -72,13 +72,13 @@ class IpoptShooting : public Optimizer {
 // solve) and once for the final iterate. Needs a problem that offers shooting segments.
 // Threads: the same process-wide lock as ipopt.shooting.
 struct IpoptMultipleShootingOptions {
-  int segments = 4;                       // shooting segments K (equal step ranges; 1: single shooting)
-  double tol = 1e-10;                     // Ipopt's overall (scaled NLP error) tolerance
-  double constr_viol_tol = 1e-10;         // max |c_i| at convergence (rad, rad/s)
-  int max_iter = 3000;                    // Ipopt iteration limit; the rollout budget normally stops first
-  int print_level = 0;                    // Ipopt's console output level (0: silent)
-  std::string mu_strategy = "monotone";   // barrier update: monotone or adaptive
-  int limited_memory_max_history = 6;     // L-BFGS pairs of the Hessian approximation
+  int segments = 4;                      // shooting segments K (equal step ranges; 1: single shooting)
+  double tol = 1e-10;                    // Ipopt's overall (scaled NLP error) tolerance
+  double constr_viol_tol = 1e-10;        // max |c_i| at convergence (rad, rad/s)
+  int max_iter = 3000;                   // Ipopt iteration limit; the rollout budget normally stops first
+  int print_level = 0;                   // Ipopt's console output level (0: silent)
+  std::string mu_strategy = "monotone";  // barrier update: monotone or adaptive
+  int limited_memory_max_history = 6;    // L-BFGS pairs of the Hessian approximation
 
   static const OptionFields<IpoptMultipleShootingOptions>& Fields();
   void Validate() const;  // throws OptionError naming the option

@@ -23,8 +23,9 @@ struct LocalChoice {
   nlopt::algorithm algorithm;
 };
 constexpr LocalChoice kLocalChoices[] = {
-    {"ln_bobyqa", nlopt::LN_BOBYQA}, {"ln_sbplx", nlopt::LN_SBPLX}, {"ln_cobyla", nlopt::LN_COBYLA},
-    {"ln_neldermead", nlopt::LN_NELDERMEAD}, {"ld_lbfgs", nlopt::LD_LBFGS}, {"ld_slsqp", nlopt::LD_SLSQP},
+    {"ln_bobyqa", nlopt::LN_BOBYQA}, {"ln_sbplx", nlopt::LN_SBPLX},
+    {"ln_cobyla", nlopt::LN_COBYLA}, {"ln_neldermead", nlopt::LN_NELDERMEAD},
+    {"ld_lbfgs", nlopt::LD_LBFGS},   {"ld_slsqp", nlopt::LD_SLSQP},
     {"ld_mma", nlopt::LD_MMA},
 };
 
@@ -74,9 +75,8 @@ constexpr Spec kSpecs[] = {
      "NLopt ISRES: improved stochastic ranking evolution strategy"},
     {"nlopt.gn_esch", nlopt::GN_ESCH, NloptForm::kBox, false, kTolerances | kPopulation, "",
      "NLopt ESCH: evolutionary algorithm"},
-    {"nlopt.g_mlsl_lds", nlopt::G_MLSL_LDS, NloptForm::kBox, false,
-     kTolerances | kStep | kPopulation | kLocal, "ln_bobyqa",
-     "NLopt MLSL on a Sobol sequence: multi-level single-linkage starts of a local subsolver"},
+    {"nlopt.g_mlsl_lds", nlopt::G_MLSL_LDS, NloptForm::kBox, false, kTolerances | kStep | kPopulation | kLocal,
+     "ln_bobyqa", "NLopt MLSL on a Sobol sequence: multi-level single-linkage starts of a local subsolver"},
     {"nlopt.ln_bobyqa", nlopt::LN_BOBYQA, NloptForm::kBox, true, kTolerances | kStep, "",
      "NLopt BOBYQA: bound-constrained quadratic-model trust region, derivative-free"},
     {"nlopt.ln_sbplx", nlopt::LN_SBPLX, NloptForm::kBox, true, kTolerances | kStep, "",
@@ -168,8 +168,7 @@ double ObjectiveCallback(unsigned n, const double* x, double* grad, void* data) 
     const double ft = s.objective->Evaluate(theta);
     return std::isfinite(ft) ? std::min(ft, kFailure) : kFailure;
   }
-  if (!s.objective->Jacobian(theta, s.r, s.jacobian) || !AllFinite(s.r) || !AllFinite(s.jacobian))
-    return kFailure;
+  if (!s.objective->Jacobian(theta, s.r, s.jacobian) || !AllFinite(s.r) || !AllFinite(s.jacobian)) return kFailure;
   double ft = 0;
   for (double ri : s.r) ft += ri * ri;
   if (!(ft < kFailure)) return kFailure;
@@ -191,8 +190,8 @@ void ConstraintCallback(unsigned m, double* result, unsigned n, const double* x,
     return fail();
   }
   const std::span<const double> theta(x, n);
-  const bool ok = grad ? s.objective->ConstraintJacobian(theta, s.c, s.constraint_jacobian)
-                       : s.objective->Constraints(theta, s.c);
+  const bool ok =
+      grad ? s.objective->ConstraintJacobian(theta, s.c, s.constraint_jacobian) : s.objective->Constraints(theta, s.c);
   if (!ok || !AllFinite(s.c) || (grad && !AllFinite(s.constraint_jacobian))) return fail();
   for (unsigned k = 0; k < m; ++k) {
     const int i = s.kept[k];
@@ -204,24 +203,14 @@ void ConstraintCallback(unsigned m, double* result, unsigned n, const double* x,
 // NLopt's return codes that are not thrown.
 Status StatusOf(nlopt::result code, std::string* message) {
   switch (code) {
-    case nlopt::STOPVAL_REACHED:
-      *message = "NLopt: ft reached the target (stopval)";
-      return Status::kTargetReached;
-    case nlopt::FTOL_REACHED:
-      *message = "NLopt: relative change of ft below ftol_rel";
-      return Status::kConverged;
-    case nlopt::XTOL_REACHED:
-      *message = "NLopt: relative step below xtol_rel";
-      return Status::kConverged;
+    case nlopt::STOPVAL_REACHED: *message = "NLopt: ft reached the target (stopval)"; return Status::kTargetReached;
+    case nlopt::FTOL_REACHED: *message = "NLopt: relative change of ft below ftol_rel"; return Status::kConverged;
+    case nlopt::XTOL_REACHED: *message = "NLopt: relative step below xtol_rel"; return Status::kConverged;
     case nlopt::MAXEVAL_REACHED:
       *message = "NLopt: evaluation limit (the remaining budget) reached";
       return Status::kBudgetExhausted;
-    case nlopt::MAXTIME_REACHED:
-      *message = "NLopt: time limit reached";
-      return Status::kBudgetExhausted;
-    case nlopt::SUCCESS:
-      *message = "NLopt: success";
-      return Status::kConverged;
+    case nlopt::MAXTIME_REACHED: *message = "NLopt: time limit reached"; return Status::kBudgetExhausted;
+    case nlopt::SUCCESS: *message = "NLopt: success"; return Status::kConverged;
     default:
       *message = std::string("NLopt returned ") + nlopt_result_to_string(static_cast<nlopt_result>(code));
       return Status::kBackendError;
@@ -268,8 +257,10 @@ namespace {
 // Objective's budget is spent.
 int MaxEvaluations(const Objective& objective, int algorithm, bool equality, bool zero_objective) {
   long per_evaluation = 1;
-  if (algorithm == nlopt::LD_LBFGS || algorithm == nlopt::LD_MMA) per_evaluation = objective.derivative_weight();
-  else if (equality && !zero_objective) per_evaluation = 2;
+  if (algorithm == nlopt::LD_LBFGS || algorithm == nlopt::LD_MMA)
+    per_evaluation = objective.derivative_weight();
+  else if (equality && !zero_objective)
+    per_evaluation = 2;
   const long remaining = objective.remaining_cost();
   return remaining == LONG_MAX ? 0 : static_cast<int>(std::clamp(remaining / per_evaluation, 1L, long{INT_MAX}));
 }
@@ -375,8 +366,10 @@ SearchOutcome NloptOptimizer::Search(Objective& objective, const RunContext& run
   if (equality) {
     session.kept = KeptConstraints(objective, x, options_.rank_tol, &note);
     for (int i = 0, k = 0; i < m; ++i) {
-      if (k < static_cast<int>(session.kept.size()) && session.kept[k] == i) ++k;
-      else dropped += (dropped.empty() ? "" : ", ") + std::to_string(i);
+      if (k < static_cast<int>(session.kept.size()) && session.kept[k] == i)
+        ++k;
+      else
+        dropped += (dropped.empty() ? "" : ", ") + std::to_string(i);
     }
     if (objective.Stop()) return {Status::kBudgetExhausted, "budget spent by the constraint-rank check"};
   }
@@ -384,15 +377,16 @@ SearchOutcome NloptOptimizer::Search(Objective& objective, const RunContext& run
   nlopt::opt opt;
   try {
     opt = nlopt::opt(static_cast<nlopt::algorithm>(algorithm_), n);
-    Configure(opt, options_, sub, objective, equality,
-              MaxEvaluations(objective, algorithm_, equality, zero_objective), &session);
+    Configure(opt, options_, sub, objective, equality, MaxEvaluations(objective, algorithm_, equality, zero_objective),
+              &session);
   } catch (const std::exception& e) {
     return {Status::kBackendError, name_ + ": NLopt setup failed: " + e.what(), nlopt::FAILURE, "FAILURE"};
   }
   // Thread-local in NLopt 2.7 (see the header): seeding here, on the solving thread, suffices.
   nlopt::srand(static_cast<unsigned long>(run.seed));
   Ending e = Optimize(opt, x, session, objective);
-  if (!dropped.empty()) e.message += (e.message.empty() ? "" : "; ") + std::string("dependent constraints dropped: ") + dropped;
+  if (!dropped.empty())
+    e.message += (e.message.empty() ? "" : "; ") + std::string("dependent constraints dropped: ") + dropped;
   if (!note.empty()) e.message += "; " + note;
   return {e.status, e.message, static_cast<int>(e.code), nlopt_result_to_string(static_cast<nlopt_result>(e.code))};
 }

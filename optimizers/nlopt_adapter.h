@@ -30,15 +30,15 @@ enum class NloptForm {
 
 // One option struct for every NLopt algorithm; each algorithm registers only the fields it uses.
 struct NloptOptions {
-  double xtol_rel = 0;           // stop when a step changes theta by less than this, relatively; 0 = off
-  double ftol_rel = 0;           // stop when ft changes by less than this, relatively; 0 = off
-  double initial_step = 0;       // first step as a fraction of each box width; 0 = NLopt's heuristic
-  int population = 0;            // population / samples per iteration; 0 = NLopt's default
-  std::string local_algorithm;   // subsolver of MLSL and AUGLAG ("ln_bobyqa", "ld_lbfgs", ...)
-  double local_xtol_rel = 1e-10; // the subsolver's xtol_rel
-  double local_ftol_rel = 0;     // the subsolver's ftol_rel; 0 = off
-  long local_maxeval = 0;        // evaluations per subsolver run; 0 = only the overall budget
-  double constraint_tol = 1e-8;  // |c_i| accepted as feasible, per terminal condition (equality form)
+  double xtol_rel = 0;                // stop when a step changes theta by less than this, relatively; 0 = off
+  double ftol_rel = 0;                // stop when ft changes by less than this, relatively; 0 = off
+  double initial_step = 0;            // first step as a fraction of each box width; 0 = NLopt's heuristic
+  int population = 0;                 // population / samples per iteration; 0 = NLopt's default
+  std::string local_algorithm;        // subsolver of MLSL and AUGLAG ("ln_bobyqa", "ld_lbfgs", ...)
+  double local_xtol_rel = 1e-10;      // the subsolver's xtol_rel
+  double local_ftol_rel = 0;          // the subsolver's ftol_rel; 0 = off
+  long local_maxeval = 0;             // evaluations per subsolver run; 0 = only the overall budget
+  double constraint_tol = 1e-8;       // |c_i| accepted as feasible, per terminal condition (equality form)
   std::string objective = "fitness";  // equality form: "fitness" (min ft s.t. c = 0) or "zero"
                                       // (feasibility only: half the rollouts; ft is still recorded)
   // Equality form: drop a constraint whose gradient at the start lies within this relative distance

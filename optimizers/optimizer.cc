@@ -107,8 +107,10 @@ Result Optimizer::Run(Objective& objective, const RunContext& run) const {
   CheckSetup(objective.problem(), objective.budget());
   RunContext context = run;
   if (takes_start()) {
-    if (context.start) ValidateStart(objective.problem(), *context.start);
-    else context.start = DrawUniformStart(context.seed, objective.bounds());
+    if (context.start)
+      ValidateStart(objective.problem(), *context.start);
+    else
+      context.start = DrawUniformStart(context.seed, objective.bounds());
   } else if (context.start) {
     throw std::invalid_argument("start: this method samples the box and takes no start");
   }
@@ -129,15 +131,12 @@ Result CompleteRun(const Objective& objective, const RunContext& run, SearchOutc
   std::string message = std::move(outcome.message);
   const bool error = r.status == Status::kBackendError || r.status == Status::kNumericalFailure;
   switch (objective.stop_reason()) {
-    case StopReason::kTargetReached:
-      r.status = Status::kTargetReached;
-      break;
+    case StopReason::kTargetReached: r.status = Status::kTargetReached; break;
     case StopReason::kCostExhausted:
     case StopReason::kWallTimeExhausted:
       if (!error) r.status = Status::kBudgetExhausted;
       break;
-    case StopReason::kNone:
-      break;
+    case StopReason::kNone: break;
   }
   if (!error && r.status != outcome.status && message.empty()) message = ToString(objective.stop_reason());
   r.rollouts = objective.rollouts();

@@ -58,15 +58,15 @@ struct SearchOutcome {
 
 struct Result {
   Status status = Status::kBackendError;
-  std::string message;             // human-readable stop reason
-  std::vector<double> theta;       // best point found (free parameters); empty if none
+  std::string message;                   // human-readable stop reason
+  std::vector<double> theta;             // best point found (free parameters); empty if none
   double ft = Problem::kFailureFitness;  // best ft by the fast integrator
-  TerminalReport verified;         // the reference integrator's report of theta
-  bool success = false;            // verified.ok and verified.ft <= eps0
+  TerminalReport verified;               // the reference integrator's report of theta
+  bool success = false;                  // verified.ok and verified.ft <= eps0
   long rollouts = 0, derivative_rollouts = 0, cost = 0;
   double wall_s = 0, cpu_s = 0;
-  int backend_code = 0;            // the library's own return code, where it has one
-  std::string backend_reason;      // ... and its name
+  int backend_code = 0;        // the library's own return code, where it has one
+  std::string backend_reason;  // ... and its name
 
   // One paragraph: status, verified ft, terminal errors, tf, counts, time.
   std::string BriefReport() const;
@@ -110,8 +110,8 @@ struct OptimizerInfo {
   bool needs_bounds = true;
   bool uses_gradient = false;
   bool uses_constraints = false;
-  bool local = false;       // takes a start (RunContext::start, else the seeded uniform point)
-  bool serial_only = false; // never two runs at once in one process (Ipopt's MUMPS is not thread-safe)
+  bool local = false;        // takes a start (RunContext::start, else the seeded uniform point)
+  bool serial_only = false;  // never two runs at once in one process (Ipopt's MUMPS is not thread-safe)
   std::vector<OptionDoc> options;
 };
 

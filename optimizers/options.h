@@ -87,15 +87,21 @@ class OptionFields {
   }
   template <class V>
   static std::string TypeName() {
-    if constexpr (std::is_same_v<V, bool>) return "bool";
-    else if constexpr (std::is_integral_v<V>) return "int";
-    else if constexpr (std::is_floating_point_v<V>) return "float";
-    else return "string";
+    if constexpr (std::is_same_v<V, bool>)
+      return "bool";
+    else if constexpr (std::is_integral_v<V>)
+      return "int";
+    else if constexpr (std::is_floating_point_v<V>)
+      return "float";
+    else
+      return "string";
   }
   template <class V>
   static std::string ToText(const V& v) {
-    if constexpr (std::is_same_v<V, bool>) return v ? "true" : "false";
-    else if constexpr (std::is_same_v<V, std::string>) return v;
+    if constexpr (std::is_same_v<V, bool>)
+      return v ? "true" : "false";
+    else if constexpr (std::is_same_v<V, std::string>)
+      return v;
     else {
       std::ostringstream s;
       s << v;
@@ -108,9 +114,12 @@ class OptionFields {
       throw OptionError(who + ": option '" + f.name + "' = '" + text + "': expected " + allowed);
     };
     if constexpr (std::is_same_v<V, bool>) {
-      if (text == "true" || text == "1") *out = true;
-      else if (text == "false" || text == "0") *out = false;
-      else fail("true or false");
+      if (text == "true" || text == "1")
+        *out = true;
+      else if (text == "false" || text == "0")
+        *out = false;
+      else
+        fail("true or false");
     } else if constexpr (std::is_same_v<V, std::string>) {
       if (!f.choices.empty()) {
         bool ok = false;

@@ -34,7 +34,7 @@ std::pair<pagmo::vector_double, pagmo::vector_double> ObjectiveUdp::get_bounds()
 }
 
 SearchOutcome SearchPagmo(Objective& objective, const RunContext& run, const PagmoRunSpec& spec,
-                const PagmoAlgorithmMaker& make) {
+                          const PagmoAlgorithmMaker& make) {
   try {
     const int n = objective.dimension();
     const Bounds box = objective.bounds();
@@ -62,8 +62,9 @@ SearchOutcome SearchPagmo(Objective& objective, const RunContext& run, const Pag
       ++evaluations;
       return false;
     };
-    const unsigned generations =
-        !spec.single_call ? 1u : spec.max_generations > 0 ? static_cast<unsigned>(spec.max_generations) : ~0u;
+    const unsigned generations = !spec.single_call          ? 1u
+                                 : spec.max_generations > 0 ? static_cast<unsigned>(spec.max_generations)
+                                                            : ~0u;
     pagmo::algorithm algorithm = make(algorithm_seed, generations);
     pagmo::population pop(pagmo::problem(ObjectiveUdp(&objective, spec.single_call ? &should_stop : nullptr)), 0u,
                           population_seed);
@@ -79,8 +80,7 @@ SearchOutcome SearchPagmo(Objective& objective, const RunContext& run, const Pag
       any_finite = any_finite || ft[i] < Problem::kFailureFitness;
       pop.push_back(xs[i], {std::isfinite(ft[i]) ? ft[i] : Problem::kFailureFitness});
     }
-    if (!any_finite)
-      return SearchOutcome{Status::kNumericalFailure, "every point of the initial population failed"};
+    if (!any_finite) return SearchOutcome{Status::kNumericalFailure, "every point of the initial population failed"};
 
     best = objective.best_ft();
     if (spec.single_call) {
@@ -101,7 +101,7 @@ SearchOutcome SearchPagmo(Objective& objective, const RunContext& run, const Pag
         since_improvement = 0;
       } else if (spec.stall_generations > 0 && ++since_improvement >= spec.stall_generations) {
         return SearchOutcome{Status::kStalled,
-                         "no improvement in " + std::to_string(spec.stall_generations) + " generations"};
+                             "no improvement in " + std::to_string(spec.stall_generations) + " generations"};
       }
       if (!objective.Stop() && Collapsed(pop))
         return SearchOutcome{Status::kStalled, "population collapsed to a single point"};

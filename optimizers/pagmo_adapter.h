@@ -50,10 +50,10 @@ struct StopEvolve {};
 
 // What the shared loop needs besides the algorithm.
 struct PagmoRunSpec {
-  std::string name;              // the registered name, for messages
-  int population_size = 20;      // individuals evaluated per generation
-  long max_generations = 0;      // 0: only the budget and the target stop the run
-  long stall_generations = 0;    // stop (stalled) after this many generations without a better best; 0: never
+  std::string name;            // the registered name, for messages
+  int population_size = 20;    // individuals evaluated per generation
+  long max_generations = 0;    // 0: only the budget and the target stop the run
+  long stall_generations = 0;  // stop (stalled) after this many generations without a better best; 0: never
   // One long evolve call ended from the UDP, for algorithms whose state does not survive between
   // calls (pagmo 2.18's pso); the maker then gets the generation count to build the algorithm with.
   bool single_call = false;

@@ -42,7 +42,8 @@ void ValidateCommon(const PagmoCommonOptions& o, const std::string& who, int min
 // pagmo's "-1 = automatic, else in [lo, hi]" coefficients; open_low: (0, hi].
 void RequireAutoOr(double v, bool open_low, const std::string& who, const std::string& option) {
   const bool in = open_low ? (v > 0 && v <= 1) : (v >= 0 && v <= 1);
-  Require(v == -1 || in, who, option, open_low ? "must be -1 (automatic) or in (0, 1]" : "must be -1 (automatic) or in [0, 1]");
+  Require(v == -1 || in, who, option,
+          open_low ? "must be -1 (automatic) or in (0, 1]" : "must be -1 (automatic) or in [0, 1]");
 }
 
 std::vector<unsigned> ParseVariants(const std::string& text, const std::string& who) {
@@ -130,7 +131,8 @@ const OptionFields<PagmoXnesOptions>& PagmoXnesOptions::Fields() {
   static const auto* fields = [] {
     auto* f = new OptionFields<PagmoXnesOptions>;
     AddCommon(*f);
-    f->Add("sigma0", &PagmoXnesOptions::sigma0, "initial search width as a fraction of the box width in (0, 1]; -1 = 0.5")
+    f->Add("sigma0", &PagmoXnesOptions::sigma0,
+           "initial search width as a fraction of the box width in (0, 1]; -1 = 0.5")
         .Add("eta_mu", &PagmoXnesOptions::eta_mu, "learning rate of the mean in (0, 1]; -1 = automatic")
         .Add("eta_sigma", &PagmoXnesOptions::eta_sigma, "learning rate of the step size in (0, 1]; -1 = automatic")
         .Add("eta_b", &PagmoXnesOptions::eta_b, "learning rate of the covariance in (0, 1]; -1 = automatic");
@@ -237,23 +239,24 @@ void RegisterPagmo() {
   // gen = 1 except for pso (single_call): the shared loop calls evolve once per generation. memory =
   // true where pagmo has it, or each call would restart the adaptation. force_bounds: points stay
   // in the box.
-  RegisterOne<PagmoCmaesOptions>("pagmo.cmaes", "pagmo CMA-ES (bounds forced, memory across generations)",
-                                 [](const PagmoCmaesOptions& o) {
-                                   return [o](unsigned seed, unsigned gen) {
-                                     return pagmo::algorithm(pagmo::cmaes(gen, o.cc, o.cs, o.c1, o.cmu, o.sigma0,
-                                                                          kNoTolerance, kNoTolerance, true, true, seed));
-                                   };
-                                 });
-  RegisterOne<PagmoXnesOptions>("pagmo.xnes", "pagmo exponential natural evolution strategy (bounds forced)",
-                                [](const PagmoXnesOptions& o) {
-                                  return [o](unsigned seed, unsigned gen) {
-                                    return pagmo::algorithm(pagmo::xnes(gen, o.eta_mu, o.eta_sigma, o.eta_b, o.sigma0,
-                                                                        kNoTolerance, kNoTolerance, true, true, seed));
-                                  };
-                                });
+  RegisterOne<PagmoCmaesOptions>(
+      "pagmo.cmaes", "pagmo CMA-ES (bounds forced, memory across generations)", [](const PagmoCmaesOptions& o) {
+        return [o](unsigned seed, unsigned gen) {
+          return pagmo::algorithm(
+              pagmo::cmaes(gen, o.cc, o.cs, o.c1, o.cmu, o.sigma0, kNoTolerance, kNoTolerance, true, true, seed));
+        };
+      });
+  RegisterOne<PagmoXnesOptions>(
+      "pagmo.xnes", "pagmo exponential natural evolution strategy (bounds forced)", [](const PagmoXnesOptions& o) {
+        return [o](unsigned seed, unsigned gen) {
+          return pagmo::algorithm(
+              pagmo::xnes(gen, o.eta_mu, o.eta_sigma, o.eta_b, o.sigma0, kNoTolerance, kNoTolerance, true, true, seed));
+        };
+      });
   RegisterOne<PagmoDeOptions>("pagmo.de", "pagmo differential evolution (fixed F and CR)", [](const PagmoDeOptions& o) {
     return [o](unsigned seed, unsigned gen) {
-      return pagmo::algorithm(pagmo::de(gen, o.f, o.cr, static_cast<unsigned>(o.variant), kNoTolerance, kNoTolerance, seed));
+      return pagmo::algorithm(
+          pagmo::de(gen, o.f, o.cr, static_cast<unsigned>(o.variant), kNoTolerance, kNoTolerance, seed));
     };
   });
   RegisterOne<PagmoSadeOptions>("pagmo.sade", "pagmo self-adaptive differential evolution (jDE / iDE)",

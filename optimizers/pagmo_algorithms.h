@@ -13,9 +13,9 @@ namespace pendubench {
 
 // Fields every pagmo algorithm has (the shared loop's own limits).
 struct PagmoCommonOptions {
-  int population_size = 20;     // individuals per generation (pagmo: the population's size)
-  long max_generations = 0;     // generation limit; 0 = budget only
-  long stall_generations = 0;   // stop as stalled after this many generations without improvement; 0 = never
+  int population_size = 20;    // individuals per generation (pagmo: the population's size)
+  long max_generations = 0;    // generation limit; 0 = budget only
+  long stall_generations = 0;  // stop as stalled after this many generations without improvement; 0 = never
 };
 
 struct PagmoCmaesOptions : PagmoCommonOptions {
@@ -54,20 +54,20 @@ struct PagmoSadeOptions : PagmoCommonOptions {
 
 struct PagmoDe1220Options : PagmoCommonOptions {
   std::string allowed_variants = "2,3,7,10,13,14,15,16";  // comma-separated mutation variants, each 1..18
-  int variant_adptv = 1;  // F and CR self-adaptation: 1 = jDE, 2 = iDE
+  int variant_adptv = 1;                                  // F and CR self-adaptation: 1 = jDE, 2 = iDE
   static const OptionFields<PagmoDe1220Options>& Fields();
   void Validate() const;
 };
 
 struct PagmoPsoOptions : PagmoCommonOptions {
   PagmoPsoOptions() { population_size = 40; }  // as the paper's PSO here (pso)
-  double omega = 0.5;     // inertia weight gamma (eq. 23: 0.5), in [0, 1]
-  double eta1 = 2.8;      // cognitive coefficient C1 (eq. 23: 2.8), in [0, 4]
-  double eta2 = 1.3;      // social coefficient C2 (eq. 23: 1.3), in [0, 4]
-  double max_vel = 1.0;   // max |v_j| as a fraction of the box width, in (0, 1] (1: the loosest pagmo allows)
-  int variant = 1;        // 1..6; 1 = inertia weight with r1, r2 drawn per dimension (the paper's eq. 18)
-  int neighb_type = 1;    // topology 1..4: 1 = gbest (the paper's g), 2 = lbest, 3 = von Neumann, 4 = random
-  int neighb_param = 4;   // neighbourhood size for lbest / random topologies, >= 1
+  double omega = 0.5;                          // inertia weight gamma (eq. 23: 0.5), in [0, 1]
+  double eta1 = 2.8;                           // cognitive coefficient C1 (eq. 23: 2.8), in [0, 4]
+  double eta2 = 1.3;                           // social coefficient C2 (eq. 23: 1.3), in [0, 4]
+  double max_vel = 1.0;  // max |v_j| as a fraction of the box width, in (0, 1] (1: the loosest pagmo allows)
+  int variant = 1;       // 1..6; 1 = inertia weight with r1, r2 drawn per dimension (the paper's eq. 18)
+  int neighb_type = 1;   // topology 1..4: 1 = gbest (the paper's g), 2 = lbest, 3 = von Neumann, 4 = random
+  int neighb_param = 4;  // neighbourhood size for lbest / random topologies, >= 1
   static const OptionFields<PagmoPsoOptions>& Fields();
   void Validate() const;
 };

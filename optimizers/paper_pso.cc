@@ -17,8 +17,7 @@ const OptionFields<PaperPsoOptions>& PaperPsoOptions::Fields() {
         .Add("c2", &PaperPsoOptions::c2, "social coefficient C2 (eq. 23: 1.3)")
         .Add("boundary", &PaperPsoOptions::boundary, "what a particle leaving the box does",
              {"clamp", "reflect", "redraw"})
-        .Add("velocity_limit", &PaperPsoOptions::velocity_limit,
-             "max |v_j| as a fraction of the box width; 0 = none")
+        .Add("velocity_limit", &PaperPsoOptions::velocity_limit, "max |v_j| as a fraction of the box width; 0 = none")
         .Add("max_generations", &PaperPsoOptions::max_generations, "generation limit; 0 = budget only");
     return f;
   }();
@@ -69,7 +68,7 @@ SearchOutcome PaperPso::Search(Objective& objective, const RunContext& run) cons
       }
     }
     if (g.empty()) return SearchOutcome{Status::kNumericalFailure, "every particle failed"};
-    if (objective.Stop()) break;  // Step 3: eps0 or budget
+    if (objective.Stop()) break;       // Step 3: eps0 or budget
     for (int k = 0; k < swarm; ++k) {  // eq. 18
       for (int j = 0; j < n; ++j) {
         const double r1 = uniform(), r2 = uniform();

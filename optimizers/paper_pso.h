@@ -11,14 +11,14 @@
 namespace pendubench {
 
 struct PaperPsoOptions {
-  int swarm_size = 40;           // N particles (not given by the paper; ours)
-  double inertia = 0.5;          // gamma (eq. 23)
-  double c1 = 2.8;               // cognitive coefficient C1 (eq. 23)
-  double c2 = 1.3;               // social coefficient C2 (eq. 23)
+  int swarm_size = 40;             // N particles (not given by the paper; ours)
+  double inertia = 0.5;            // gamma (eq. 23)
+  double c1 = 2.8;                 // cognitive coefficient C1 (eq. 23)
+  double c2 = 1.3;                 // social coefficient C2 (eq. 23)
   std::string boundary = "clamp";  // clamp: x to the box, that velocity component to 0; reflect:
                                    // mirror x and reverse v; redraw: new uniform x, v = 0
-  double velocity_limit = 0;     // |v_j| <= limit * (upper_j - lower_j); 0: no limit (the paper has none)
-  long max_generations = 0;      // 0: only the budget and eps0 stop the swarm
+  double velocity_limit = 0;       // |v_j| <= limit * (upper_j - lower_j); 0: no limit (the paper has none)
+  long max_generations = 0;        // 0: only the budget and eps0 stop the swarm
 
   static const OptionFields<PaperPsoOptions>& Fields();
   void Validate() const;  // throws OptionError naming the option

@@ -31,7 +31,7 @@ namespace pendubench {
 
 struct PortfolioOptions {
   std::string methods = "nlopt.ld_slsqp.eq,ipopt.multiple_shooting";  // cycled, comma-separated
-  long attempt_cost = 3000;       // cost cap of one local solve
+  long attempt_cost = 3000;                                           // cost cap of one local solve
   double amplitude_floor = 0.2;   // |A_i| >= floor * bound at the starts; 0: anywhere in the box
   std::string starts = "halton";  // halton | uniform
 

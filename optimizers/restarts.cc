@@ -159,7 +159,8 @@ void RegisterMeta() {
   {
     OptimizerInfo info;
     info.name = "hybrid";
-    info.description = "a global method on a share of the budget, a local method polishing its best point, then restarts";
+    info.description =
+        "a global method on a share of the budget, a local method polishing its best point, then restarts";
     info.family = "meta";
     info.uses_gradient = true;  // with the default local method, ceres.lm
     info.options = HybridOptions::Fields().Describe(HybridOptions{});

@@ -66,9 +66,9 @@ py::tuple BoundsTuple(const Bounds& b) { return py::make_tuple(ToArray(b.lower),
 
 std::span<const double> ThetaSpan(const Vector& theta, int n, const char* what) {
   if (theta.ndim() != 1 || theta.shape(0) != n)
-    throw py::value_error(std::string(what) + ": expected a 1-d array of " + std::to_string(n) + " values, got shape (" +
-                          (theta.ndim() == 0 ? std::string() : std::to_string(theta.shape(0))) +
-                          (theta.ndim() > 1 ? ", ..." : "") + ")");
+    throw py::value_error(
+        std::string(what) + ": expected a 1-d array of " + std::to_string(n) + " values, got shape (" +
+        (theta.ndim() == 0 ? std::string() : std::to_string(theta.shape(0))) + (theta.ndim() > 1 ? ", ..." : "") + ")");
   return {theta.data(), static_cast<size_t>(n)};
 }
 
@@ -82,10 +82,11 @@ void BindCase(py::module_& m) {
       .def_readonly("beta1", &Case::beta1)
       .def_readonly("beta2", &Case::beta2)
       .def_property_readonly("a", [](const Case& c) { return py::make_tuple(c.model.a1, c.model.a2, c.model.a3); })
-      .def_property_readonly("start", [](const Case& c) { return py::make_tuple(c.start.q1, c.start.q2, c.start.dq1, c.start.dq2); })
+      .def_property_readonly(
+          "start", [](const Case& c) { return py::make_tuple(c.start.q1, c.start.q2, c.start.dq1, c.start.dq2); })
       .def_property_readonly("target", [](const Case& c) { return py::make_tuple(c.target.q1, c.target.q2); })
-      .def_property_readonly("names", [](const Case& c) { return c.layout.free_names(); },
-                             "the free parameters, theta's order")
+      .def_property_readonly(
+          "names", [](const Case& c) { return c.layout.free_names(); }, "the free parameters, theta's order")
       .def_property_readonly(
           "paper_theta",
           [](const Case& c) -> py::object {
@@ -100,7 +101,8 @@ void BindCase(py::module_& m) {
 void BindProblem(py::module_& m) {
   py::class_<Problem>(m, "Problem", "What an Objective evaluates (core/problem_interface.h).")
       .def_property_readonly("dimension", &Problem::num_parameters)
-      .def_property_readonly("bounds", [](const Problem& p) { return BoundsTuple(p.bounds()); }, "(lower, upper)")
+      .def_property_readonly(
+          "bounds", [](const Problem& p) { return BoundsTuple(p.bounds()); }, "(lower, upper)")
       .def_property_readonly("num_residuals", &Problem::num_residuals)
       .def_property_readonly("num_constraints", &Problem::num_constraints)
       .def_property_readonly("eps0", &Problem::eps0)
@@ -214,7 +216,8 @@ void BindProblem(py::module_& m) {
           },
           py::arg("theta"), "the terminal report by the CVODES reference, as a dict (decides success)");
 
-  py::class_<SteeringProblem, Problem>(m, "SteeringProblem", "The Pendubot steering problem of a case (core/problem.h).")
+  py::class_<SteeringProblem, Problem>(m, "SteeringProblem",
+                                       "The Pendubot steering problem of a case (core/problem.h).")
       .def(py::init<Case>(), py::arg("case"))
       .def(py::init([](const std::string& path) { return SteeringProblem(LoadCase(path)); }), py::arg("path"))
       .def_property_readonly("case", &SteeringProblem::problem_case, py::return_value_policy::reference_internal)
@@ -270,8 +273,7 @@ void BindResult(py::module_& m) {
         h.Get().CloseTrace();
         return CompleteRun(h.Get(), run, SearchOutcome(s, message));
       },
-      py::arg("objective"), py::arg("context") = RunContext(), py::arg("status") = "converged",
-      py::arg("message") = "",
+      py::arg("objective"), py::arg("context") = RunContext(), py::arg("status") = "converged", py::arg("message") = "",
       "Ends a run searched outside a suite (CompleteRun): the Objective's best point, counts and times, "
       "verified by CVODES; a convergence away from a solution becomes local_minimum.");
 }
@@ -296,9 +298,9 @@ void BindSuite(py::module_& m) {
       .def_readonly("max_wall_s", &Suite::max_wall_s);
   m.def("load_suite", &LoadSuite, py::arg("path"));
   m.def(
-      "draw_uniform_start",
-      [](uint64_t seed, const Problem& p) { return ToArray(DrawUniformStart(seed, p.bounds())); }, py::arg("seed"),
-      py::arg("problem"), "The seeded start a local method gets in a run with this seed (DrawUniformStart).");
+      "draw_uniform_start", [](uint64_t seed, const Problem& p) { return ToArray(DrawUniformStart(seed, p.bounds())); },
+      py::arg("seed"), py::arg("problem"),
+      "The seeded start a local method gets in a run with this seed (DrawUniformStart).");
   m.def("run_seed", &RunSeed, py::arg("suite"), py::arg("case"), py::arg("instance"), py::arg("label"),
         py::arg("repetition"), "The seed of one suite run: the C++ runner's RunSeed.");
   m.def(
@@ -306,8 +308,9 @@ void BindSuite(py::module_& m) {
       [](const Suite& s) {
         py::list out;
         for (const RunSpec& r : MakeRunList(s))
-          out.append(py::dict(py::arg("run") = r.index, py::arg("instance") = r.instance, py::arg("variant") = r.variant,
-                              py::arg("repetition") = r.repetition, py::arg("seed") = r.seed));
+          out.append(py::dict(py::arg("run") = r.index, py::arg("instance") = r.instance,
+                              py::arg("variant") = r.variant, py::arg("repetition") = r.repetition,
+                              py::arg("seed") = r.seed));
         return out;
       },
       py::arg("suite"), "The suite's run list with each run's seed, as the C++ runner makes it.");

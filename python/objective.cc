@@ -84,8 +84,9 @@ are serialised, with the GIL released while C++ computes.)")
            py::arg("threads") = 1,
            "max_cost: rollouts + (n + 1) derivative rollouts, 0 unlimited; target_ft: stop once best ft <= it, "
            "0 never; threads: for fitness_batch")
-      .def_property_readonly("problem", [](ObjectiveHandle& h) { return h.problem; },
-                             "the problem (None for a suite run's Objective: evaluate through the Objective)")
+      .def_property_readonly(
+          "problem", [](ObjectiveHandle& h) { return h.problem; },
+          "the problem (None for a suite run's Objective: evaluate through the Objective)")
       .def_property_readonly("dimension", [](ObjectiveHandle& h) { return h.Get().dimension(); })
       .def_property_readonly("bounds",
                              [](ObjectiveHandle& h) {
@@ -159,28 +160,38 @@ are serialised, with the GIL released while C++ computes.)")
             return py::make_tuple(ToArray(c), Matrix(j, m, n));
           },
           py::arg("theta"), "(c, dc/dtheta); one derivative rollout, charged n + 1")
-      .def_property_readonly("stop", [](ObjectiveHandle& h) { return Read(h, [](Objective& o) { return o.Stop(); }); },
-                             "True once the budget is spent or the target reached")
-      .def_property_readonly("stop_reason", [](ObjectiveHandle& h) {
-        return Read(h, [](Objective& o) { return std::string(ToString(o.stop_reason())); });
-      })
-      .def_property_readonly("remaining_cost", [](ObjectiveHandle& h) { return Read(h, [](Objective& o) { return o.remaining_cost(); }); })
-      .def_property_readonly("rollouts", [](ObjectiveHandle& h) { return Read(h, [](Objective& o) { return o.rollouts(); }); })
-      .def_property_readonly("derivative_rollouts", [](ObjectiveHandle& h) { return Read(h, [](Objective& o) { return o.derivative_rollouts(); }); })
-      .def_property_readonly("cost", [](ObjectiveHandle& h) { return Read(h, [](Objective& o) { return o.cost(); }); },
-                             "rollouts + (n + 1) derivative rollouts")
+      .def_property_readonly(
+          "stop", [](ObjectiveHandle& h) { return Read(h, [](Objective& o) { return o.Stop(); }); },
+          "True once the budget is spent or the target reached")
+      .def_property_readonly("stop_reason",
+                             [](ObjectiveHandle& h) {
+                               return Read(h, [](Objective& o) { return std::string(ToString(o.stop_reason())); });
+                             })
+      .def_property_readonly(
+          "remaining_cost", [](ObjectiveHandle& h) { return Read(h, [](Objective& o) { return o.remaining_cost(); }); })
+      .def_property_readonly("rollouts",
+                             [](ObjectiveHandle& h) { return Read(h, [](Objective& o) { return o.rollouts(); }); })
+      .def_property_readonly(
+          "derivative_rollouts",
+          [](ObjectiveHandle& h) { return Read(h, [](Objective& o) { return o.derivative_rollouts(); }); })
+      .def_property_readonly(
+          "cost", [](ObjectiveHandle& h) { return Read(h, [](Objective& o) { return o.cost(); }); },
+          "rollouts + (n + 1) derivative rollouts")
       .def_property_readonly("derivative_weight", [](ObjectiveHandle& h) { return h.Get().derivative_weight(); })
-      .def_property_readonly("wall_s", [](ObjectiveHandle& h) { return Read(h, [](Objective& o) { return o.wall_s(); }); })
-      .def_property_readonly("best_ft", [](ObjectiveHandle& h) -> py::object {
-        std::lock_guard<std::mutex> lock(h.mu);
-        if (!h.Get().has_best()) return py::none();
-        return py::float_(h.Get().best_ft());
-      })
-      .def_property_readonly("best_theta", [](ObjectiveHandle& h) -> py::object {
-        std::lock_guard<std::mutex> lock(h.mu);
-        if (!h.Get().has_best()) return py::none();
-        return ToArray(h.Get().best_theta());
-      })
+      .def_property_readonly("wall_s",
+                             [](ObjectiveHandle& h) { return Read(h, [](Objective& o) { return o.wall_s(); }); })
+      .def_property_readonly("best_ft",
+                             [](ObjectiveHandle& h) -> py::object {
+                               std::lock_guard<std::mutex> lock(h.mu);
+                               if (!h.Get().has_best()) return py::none();
+                               return py::float_(h.Get().best_ft());
+                             })
+      .def_property_readonly("best_theta",
+                             [](ObjectiveHandle& h) -> py::object {
+                               std::lock_guard<std::mutex> lock(h.mu);
+                               if (!h.Get().has_best()) return py::none();
+                               return ToArray(h.Get().best_theta());
+                             })
       .def_property_readonly(
           "trace",
           [](ObjectiveHandle& h) {

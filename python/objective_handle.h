@@ -28,10 +28,10 @@ class RunStopped : public std::runtime_error {
 };
 
 struct ObjectiveHandle {
-  std::unique_ptr<ThreadPool> pool;     // owned handles only
-  std::unique_ptr<Objective> owned;     // owned handles only
-  Objective* objective = nullptr;       // null once the lending run has ended
-  py::object problem;                   // the Python problem of an owned handle; None when lent
+  std::unique_ptr<ThreadPool> pool;  // owned handles only
+  std::unique_ptr<Objective> owned;  // owned handles only
+  Objective* objective = nullptr;    // null once the lending run has ended
+  py::object problem;                // the Python problem of an owned handle; None when lent
   std::mutex mu;
 
   Objective& Get() {

@@ -51,8 +51,9 @@ class PythonOptimizer final : public Optimizer {
       if (e.matches(RunStoppedType())) {
         outcome = SearchOutcome(Status::kBudgetExhausted);  // CompleteRun says which: budget or target
       } else {
-        outcome = SearchOutcome(Status::kBackendError, "python " + py::str(e.type().attr("__name__")).cast<std::string>() +
-                                                           ": " + py::str(e.value()).cast<std::string>());
+        outcome =
+            SearchOutcome(Status::kBackendError, "python " + py::str(e.type().attr("__name__")).cast<std::string>() +
+                                                     ": " + py::str(e.value()).cast<std::string>());
       }
     } catch (const std::exception& e) {  // a bad return value (unknown status, not a dict)
       outcome = SearchOutcome(Status::kBackendError,
@@ -80,7 +81,8 @@ std::tuple<std::string, std::string, bool> CheckTarget(const std::string& label,
     if (!PyCallable_Check(fn.ptr())) throw std::invalid_argument("not callable");
     return {module, function, py::bool_(py::getattr(fn, "takes_start", py::bool_(false))).cast<bool>()};
   } catch (const std::exception& e) {
-    throw std::invalid_argument("--optimizer " + label + "=" + target + ": cannot use " + target + " (" + e.what() + ")");
+    throw std::invalid_argument("--optimizer " + label + "=" + target + ": cannot use " + target + " (" + e.what() +
+                                ")");
   }
 }
 
@@ -95,10 +97,11 @@ void RegisterOnce(const std::string& name, const std::string& module, const std:
   info.family = "python";
   info.needs_bounds = false;
   info.local = takes_start;
-  RegisterOptimizer(std::move(info), [module, function, takes_start](const OptionMap& options) -> std::unique_ptr<Optimizer> {
-    if (!options.empty()) throw OptionError("python optimizers take no suite options");
-    return std::make_unique<PythonOptimizer>(module, function, takes_start);
-  });
+  RegisterOptimizer(std::move(info),
+                    [module, function, takes_start](const OptionMap& options) -> std::unique_ptr<Optimizer> {
+                      if (!options.empty()) throw OptionError("python optimizers take no suite options");
+                      return std::make_unique<PythonOptimizer>(module, function, takes_start);
+                    });
 }
 
 bool ValidLabel(const std::string& s) {

@@ -6,8 +6,8 @@
 namespace pendubench {
 
 namespace {
-constexpr double kOnBound = 1e-6;       // of the box width
-constexpr double kBasinW = 1e-3;        // of the box width, above w's lower bound
+constexpr double kOnBound = 1e-6;         // of the box width
+constexpr double kBasinW = 1e-3;          // of the box width, above w's lower bound
 constexpr double kBasinAmplitude = 0.05;  // of the amplitude's bound
 }  // namespace
 
@@ -23,7 +23,8 @@ std::string EndedAt(const ControllerLayout& layout, std::span<const double> thet
     const double width = p.upper - p.lower, v = theta[k];
     if (p.name == "w") w_low = v - p.lower <= kBasinW * width;
     if (p.name.rfind("A", 0) == 0)
-      amplitudes_small = amplitudes_small && std::abs(v) <= kBasinAmplitude * std::max(std::abs(p.lower), std::abs(p.upper));
+      amplitudes_small =
+          amplitudes_small && std::abs(v) <= kBasinAmplitude * std::max(std::abs(p.lower), std::abs(p.upper));
     if (v - p.lower <= kOnBound * width || p.upper - v <= kOnBound * width)
       on_bound += (on_bound.empty() ? "" : "+") + p.name;
   }

@@ -100,15 +100,17 @@ ExportOutcome ExportIoh(const std::string& dir_text, const std::string& out_text
       j["function_name"] = FileName(family);
       j["maximization"] = false;
       j["algorithm"] = {{"name", label}, {"info", "optimizer " + optimizer_of[label]}};
-      j["experiment_attributes"] = nlohmann::json::array(
-          {{{"optimizer", optimizer_of[label]}}, {{"budget_cost", std::to_string(max_cost)}},
-           {{"evaluations", "rollout cost: rollouts + (n + 1) derivative rollouts"}},
-           {{"raw_y", "best-so-far ft (eq. 19), fast integrator"}}});
+      j["experiment_attributes"] =
+          nlohmann::json::array({{{"optimizer", optimizer_of[label]}},
+                                 {{"budget_cost", std::to_string(max_cost)}},
+                                 {{"evaluations", "rollout cost: rollouts + (n + 1) derivative rollouts"}},
+                                 {{"raw_y", "best-so-far ft (eq. 19), fast integrator"}}});
       j["run_attributes"] = {"verified_ft", "success"};
       j["attributes"] = {"evaluations", "raw_y"};
       j["scenarios"] = nlohmann::json::array();
       for (const auto& [dim, list] : by_dim) {
-        const std::string dat = "data_" + stem + "/IOHprofiler_f" + std::to_string(fid) + "_DIM" + std::to_string(dim) + ".dat";
+        const std::string dat =
+            "data_" + stem + "/IOHprofiler_f" + std::to_string(fid) + "_DIM" + std::to_string(dim) + ".dat";
         std::string text;
         nlohmann::json scenario = {{"dimension", dim}, {"path", dat}, {"runs", nlohmann::json::array()}};
         for (const Run& r : list) {
@@ -126,11 +128,12 @@ ExportOutcome ExportIoh(const std::string& dir_text, const std::string& out_text
           std::vector<double> x;
           for (int c = c_w; c < c_rollouts; ++c)
             if (!row[c].empty()) x.push_back(std::stod(row[c]));
-          scenario["runs"].push_back({{"instance", std::max(1, std::stoi(row[c_instance]))},
-                                      {"evals", row[c_cost].empty() ? r.trace.back().first : std::stol(row[c_cost])},
-                                      {"best", {{"evals", best_evals}, {"y", row[c_ft].empty() ? best_ft : Number(row[c_ft])}, {"x", x}}},
-                                      {"verified_ft", row[c_verified].empty() ? nullptr : nlohmann::json(Number(row[c_verified]))},
-                                      {"success", Number(row[c_success])}});
+          scenario["runs"].push_back(
+              {{"instance", std::max(1, std::stoi(row[c_instance]))},
+               {"evals", row[c_cost].empty() ? r.trace.back().first : std::stol(row[c_cost])},
+               {"best", {{"evals", best_evals}, {"y", row[c_ft].empty() ? best_ft : Number(row[c_ft])}, {"x", x}}},
+               {"verified_ft", row[c_verified].empty() ? nullptr : nlohmann::json(Number(row[c_verified]))},
+               {"success", Number(row[c_success])}});
         }
         fs::create_directories((algorithm_dir / dat).parent_path());
         WriteFileAtomic((algorithm_dir / dat).string(), text);

@@ -15,9 +15,9 @@
 #include <stdexcept>
 
 #include "core/problem.h"
+#include "experiments/analysis/statistics.h"
 #include "experiments/io/files.h"
 #include "experiments/suite/runner.h"
-#include "experiments/analysis/statistics.h"
 #include "experiments/suite/suite.h"
 
 namespace pendubench {
@@ -32,7 +32,7 @@ struct RunRecord {
   bool success = false, marginal = false;
   double verified_ft = kInf, tf_s = std::nan(""), peak_nm = std::nan(""), cost = 0, wall_s = 0;
   double verified_ft_check = std::nan(""), eps0 = 0;
-  std::string ended_at;  // failure anatomy (experiments/analysis/anatomy.h); empty in older runs.csv
+  std::string ended_at;              // failure anatomy (experiments/analysis/anatomy.h); empty in older runs.csv
   double fast_error = std::nan("");  // absent in runs.csv files older than the column
   bool error() const { return status == "backend_error" || status == "numerical_failure"; }
   std::string problem() const { return case_name + "#" + std::to_string(instance); }
@@ -67,9 +67,7 @@ constexpr OtherTarget kOtherTargets[] = {{100, "100eps0", "100 eps0"}, {0.01, "e
 // The failure kinds of EndedAt, in table order ("bound:NAMES" counts as "bound").
 constexpr const char* kEndings[] = {"error", "low_energy_basin", "bound", "elsewhere"};
 
-std::string EndingKind(const std::string& ended_at) {
-  return ended_at.rfind("bound:", 0) == 0 ? "bound" : ended_at;
-}
+std::string EndingKind(const std::string& ended_at) { return ended_at.rfind("bound:", 0) == 0 ? "bound" : ended_at; }
 
 struct Cell {  // one (group, variant)
   std::string group, label, optimizer;
@@ -98,7 +96,16 @@ std::string LatexEscape(const std::string& s) {
   for (char c : s) {
     switch (c) {
       case '\\': out += "\\textbackslash{}"; break;
-      case '&': case '%': case '$': case '#': case '_': case '{': case '}': out += '\\'; out += c; break;
+      case '&':
+      case '%':
+      case '$':
+      case '#':
+      case '_':
+      case '{':
+      case '}':
+        out += '\\';
+        out += c;
+        break;
       case '~': out += "\\textasciitilde{}"; break;
       case '^': out += "\\textasciicircum{}"; break;
       default: out += c;
@@ -118,11 +125,11 @@ struct ReportJob {
     Interval wilson;
     double ert_cost = kInf, ert_s = kInf;
     Interval ert_cost_ci, ert_s_ci;
-    Quartiles ft, tf, peak;  // verified ft over all runs; tf and peak torque over successes
-    Quartiles success_ft;    // verified ft among successes
-    int near_eps0 = 0;       // successes with verified ft in (0.9 eps0, eps0]
+    Quartiles ft, tf, peak;              // verified ft over all runs; tf and peak torque over successes
+    Quartiles success_ft;                // verified ft among successes
+    int near_eps0 = 0;                   // successes with verified ft in (0.9 eps0, eps0]
     std::map<std::string, int> endings;  // failures per kind of kEndings
-    std::string top_bound;  // the most frequent bound:NAMES among failures, and how often
+    std::string top_bound;               // the most frequent bound:NAMES among failures, and how often
     int top_bound_n = 0;
     int other_successes[2] = {0, 0};  // at kOtherTargets
     double other_ert_cost[2] = {kInf, kInf};
@@ -218,8 +225,7 @@ void ReportJob::ReadRunFiles() {
     if (c_fast >= 0) x.fast_error = ToNumber(r[c_fast], std::nan(""));
     runs.push_back(x);
   }
-  for (const auto& r : trace_csv.rows)
-    trace[std::stoi(r[0])].push_back({ToNumber(r[3], 0), ToNumber(r[4], kInf)});
+  for (const auto& r : trace_csv.rows) trace[std::stoi(r[0])].push_back({ToNumber(r[3], 0), ToNumber(r[4], kInf)});
 
   targets = manifest.value("targets", std::vector<double>{});
   if (targets.empty()) targets = {1e2, 1e-10};
@@ -409,8 +415,8 @@ void ReportJob::WriteEcdfAndConvergence() {
     }
     const std::vector<double> y = Ecdf(hits, cost_grid);
     for (size_t g = 0; g < cost_grid.size(); ++g) {
-      e << CsvField(c.group) << ',' << CsvField(c.label) << ',' << CsvNumber(cost_grid[g]) << ',' << CsvNumber(y[g]) << ','
-        << c.runs.size() << ',' << stats[k].instances << ',' << targets.size() << '\n';
+      e << CsvField(c.group) << ',' << CsvField(c.label) << ',' << CsvNumber(cost_grid[g]) << ',' << CsvNumber(y[g])
+        << ',' << c.runs.size() << ',' << stats[k].instances << ',' << targets.size() << '\n';
       // Runs with no point yet count as +inf, so the quartiles are of all runs.
       std::vector<double> v = at_grid[g];
       std::sort(v.begin(), v.end());
@@ -420,8 +426,8 @@ void ReportJob::WriteEcdfAndConvergence() {
         if (std::isinf(v[lo]) || std::isinf(v[hi])) return v[hi];
         return v[lo] + (pos - lo) * (v[hi] - v[lo]);
       };
-      conv << CsvField(c.group) << ',' << CsvField(c.label) << ',' << CsvNumber(cost_grid[g]) << ',' << CsvNumber(q(0.25))
-           << ',' << CsvNumber(q(0.5)) << ',' << CsvNumber(q(0.75)) << ',' << v.size() << '\n';
+      conv << CsvField(c.group) << ',' << CsvField(c.label) << ',' << CsvNumber(cost_grid[g]) << ','
+           << CsvNumber(q(0.25)) << ',' << CsvNumber(q(0.5)) << ',' << CsvNumber(q(0.75)) << ',' << v.size() << '\n';
     }
   }
   Write("ecdf.csv", e.str());
@@ -469,11 +475,11 @@ void ReportJob::WriteProfiles() {
       pp << CsvField(g) << ',' << CsvField(labels[l]) << ",1," << CsvNumber(rho1) << ',' << problems.size() << '\n';
       for (size_t i = 0; i < perf[l].x.size(); ++i)
         if (perf[l].x[i] > 1)
-          pp << CsvField(g) << ',' << CsvField(labels[l]) << ',' << CsvNumber(perf[l].x[i]) << ',' << CsvNumber(perf[l].y[i])
-             << ',' << problems.size() << '\n';
+          pp << CsvField(g) << ',' << CsvField(labels[l]) << ',' << CsvNumber(perf[l].x[i]) << ','
+             << CsvNumber(perf[l].y[i]) << ',' << problems.size() << '\n';
       for (size_t i = 0; i < data[l].x.size(); ++i)
-        dp << CsvField(g) << ',' << CsvField(labels[l]) << ',' << CsvNumber(data[l].x[i]) << ',' << CsvNumber(data[l].y[i])
-           << ',' << d.size() << '\n';
+        dp << CsvField(g) << ',' << CsvField(labels[l]) << ',' << CsvNumber(data[l].x[i]) << ','
+           << CsvNumber(data[l].y[i]) << ',' << d.size() << '\n';
     }
   }
   Write("perf_profile.csv", pp.str());
@@ -485,9 +491,8 @@ void ReportJob::WriteTables() {
   std::ostringstream md, tex;
   const std::string hash = manifest.value("/suite/sha256"_json_pointer, std::string());
   md << "# Suite " << suite_name << "\n\n";
-  md << "Suite file `" << manifest.value("/suite/path"_json_pointer, std::string()) << "` (SHA-256 `" << hash
-     << "`), " << runs.size() << " runs; budget " << manifest.value("/budget/max_cost"_json_pointer, 0L)
-     << " rollout cost";
+  md << "Suite file `" << manifest.value("/suite/path"_json_pointer, std::string()) << "` (SHA-256 `" << hash << "`), "
+     << runs.size() << " runs; budget " << manifest.value("/budget/max_cost"_json_pointer, 0L) << " rollout cost";
   const double wall = manifest.value("/budget/max_wall_s"_json_pointer, 0.0);
   if (wall > 0) md << " and " << wall << " s wall";
   md << " per run. "
@@ -498,7 +503,8 @@ void ReportJob::WriteTables() {
      << "ERT: the cost "
         "(or seconds) of all runs until success or end, over the number of successes (COCO), with a 95% "
         "percentile bootstrap interval ("
-     << draws << " draws). Success intervals: 95% Wilson. At 100 eps0 and eps0/100 a success is a verified ft "
+     << draws
+     << " draws). Success intervals: 95% Wilson. At 100 eps0 and eps0/100 a success is a verified ft "
         "at or below that target, and it costs up to its first trace point there. tf and peak torque: medians "
         "over successes.\n\n";
   tex << "% pendubench report of suite " << LatexEscape(suite_name) << " (SHA-256 " << hash
@@ -519,8 +525,8 @@ void ReportJob::WriteTables() {
                "most frequent set named; experiments/analysis/anatomy.h):\n\n"
                "| variant | successes | verified ft median [q1, q3], successes | in (0.9 eps0, eps0] | failures | "
                "error | basin | bound | elsewhere |\n|---|---:|---|---:|---:|---:|---:|---|---:|\n";
-    tex << "\\begin{table}\n\\centering\n\\caption{Suite " << LatexEscape(suite_name) << ", group "
-        << LatexEscape(g) << ": " << n << " runs on " << inst.size()
+    tex << "\\begin{table}\n\\centering\n\\caption{Suite " << LatexEscape(suite_name) << ", group " << LatexEscape(g)
+        << ": " << n << " runs on " << inst.size()
         << " instances; success at eps0, marginal runs apart; verified $f_t$ median over all runs, $t_f$ median "
            "over successes.}\n";
     tex << "\\begin{tabular}{llrrlrllr}\n\\toprule\nVariant & Optimizer & Runs & Inst. & Success [95\\% CI] & "
@@ -532,9 +538,12 @@ void ReportJob::WriteTables() {
       char succ[96];
       std::snprintf(succ, sizeof succ, "%d/%d = %.2f [%.2f, %.2f]", s.successes, s.n, double(s.successes) / s.n,
                     s.wilson.lo, s.wilson.hi);
-      const std::string ert = Shown(s.ert_cost, NumberStyle::kGeneral, 4) + " [" + Shown(s.ert_cost_ci.lo, NumberStyle::kGeneral, 4) + ", " +
+      const std::string ert = Shown(s.ert_cost, NumberStyle::kGeneral, 4) + " [" +
+                              Shown(s.ert_cost_ci.lo, NumberStyle::kGeneral, 4) + ", " +
                               Shown(s.ert_cost_ci.hi, NumberStyle::kGeneral, 4) + "]";
-      const std::string ert_s = Shown(s.ert_s, NumberStyle::kGeneral, 3) + " [" + Shown(s.ert_s_ci.lo, NumberStyle::kGeneral, 3) + ", " + Shown(s.ert_s_ci.hi, NumberStyle::kGeneral, 3) + "]";
+      const std::string ert_s = Shown(s.ert_s, NumberStyle::kGeneral, 3) + " [" +
+                                Shown(s.ert_s_ci.lo, NumberStyle::kGeneral, 3) + ", " +
+                                Shown(s.ert_s_ci.hi, NumberStyle::kGeneral, 3) + "]";
       auto other = [&](int k) {
         return std::to_string(s.other_successes[k]) + "/" + std::to_string(s.n) + " (" +
                Shown(s.other_ert_cost[k], NumberStyle::kGeneral, 4) + ")";
@@ -542,17 +551,21 @@ void ReportJob::WriteTables() {
       auto ended = [&](const char* e) { return std::to_string(s.endings.count(e) ? s.endings.at(e) : 0); };
       std::string bound = ended("bound");
       if (s.top_bound_n > 0) bound += " (" + s.top_bound.substr(6) + ": " + std::to_string(s.top_bound_n) + ")";
-      anatomy << "| " << c.label << " | " << s.successes << " | " << Shown(s.success_ft.median, NumberStyle::kGeneral, 3)
-              << " [" << Shown(s.success_ft.q1, NumberStyle::kGeneral, 3) << ", "
+      anatomy << "| " << c.label << " | " << s.successes << " | "
+              << Shown(s.success_ft.median, NumberStyle::kGeneral, 3) << " ["
+              << Shown(s.success_ft.q1, NumberStyle::kGeneral, 3) << ", "
               << Shown(s.success_ft.q3, NumberStyle::kGeneral, 3) << "] | " << s.near_eps0 << " | " << s.failures
               << " | " << ended("error") << " | " << ended("low_energy_basin") << " | " << bound << " | "
               << ended("elsewhere") << " |\n";
       md << "| " << c.label << " | " << c.optimizer << " | " << s.n << " | " << s.instances << " | " << succ << " | "
-         << s.marginal << " | " << ert << " | " << ert_s << " | " << other(0) << " | " << other(1) << " | " << Shown(s.ft.median, NumberStyle::kGeneral, 3) << " [" << Shown(s.ft.q1, NumberStyle::kGeneral, 3) << ", " << Shown(s.ft.q3, NumberStyle::kGeneral, 3)
-         << "] | " << Shown(s.tf.median, NumberStyle::kFixed, 4) << " | " << Shown(s.peak.median, NumberStyle::kFixed, 3) << " |\n";
-      tex << LatexEscape(c.label) << " & " << LatexEscape(c.optimizer) << " & " << s.n << " & " << s.instances
-          << " & " << LatexEscape(succ) << " & " << s.marginal << " & " << LatexEscape(ert) << " & " << LatexEscape(Shown(s.ft.median, NumberStyle::kGeneral, 3))
-          << " & " << Shown(s.tf.median, NumberStyle::kFixed, 4) << " \\\\\n";
+         << s.marginal << " | " << ert << " | " << ert_s << " | " << other(0) << " | " << other(1) << " | "
+         << Shown(s.ft.median, NumberStyle::kGeneral, 3) << " [" << Shown(s.ft.q1, NumberStyle::kGeneral, 3) << ", "
+         << Shown(s.ft.q3, NumberStyle::kGeneral, 3) << "] | " << Shown(s.tf.median, NumberStyle::kFixed, 4) << " | "
+         << Shown(s.peak.median, NumberStyle::kFixed, 3) << " |\n";
+      tex << LatexEscape(c.label) << " & " << LatexEscape(c.optimizer) << " & " << s.n << " & " << s.instances << " & "
+          << LatexEscape(succ) << " & " << s.marginal << " & " << LatexEscape(ert) << " & "
+          << LatexEscape(Shown(s.ft.median, NumberStyle::kGeneral, 3)) << " & "
+          << Shown(s.tf.median, NumberStyle::kFixed, 4) << " \\\\\n";
     }
     tex << "\\bottomrule\n\\end{tabular}\n\\end{table}\n\n";
     md << "\n" << anatomy.str() << "\n";
@@ -564,8 +577,9 @@ void ReportJob::WriteTables() {
                 "this group's pairs):\n\n| a | b | runs a | runs b | U | z | p | p (Holm) |\n|---|---|---:|---:|---:|"
                 "---:|---:|---:|\n";
         any = true;
-        md << "| " << t.a << " | " << t.b << " | " << t.na << " | " << t.nb << " | " << Shown(t.r.u, NumberStyle::kFixed, 1) << " | "
-           << Shown(t.r.z, NumberStyle::kFixed, 3) << " | " << Shown(t.r.p, NumberStyle::kGeneral, 3) << " | " << Shown(t.p_holm, NumberStyle::kGeneral, 3) << " |\n";
+        md << "| " << t.a << " | " << t.b << " | " << t.na << " | " << t.nb << " | "
+           << Shown(t.r.u, NumberStyle::kFixed, 1) << " | " << Shown(t.r.z, NumberStyle::kFixed, 3) << " | "
+           << Shown(t.r.p, NumberStyle::kGeneral, 3) << " | " << Shown(t.p_holm, NumberStyle::kGeneral, 3) << " |\n";
       }
     if (any) md << "\n";
   }
@@ -577,7 +591,8 @@ void ReportJob::MakeFigures() {
   if (!options.figures) return;
   const std::string script = FindScript(options);
   if (script.empty()) {
-    outcome.figures_note = "figures skipped: experiments/plots/suite_figures.py not found (set PENDUBENCH_FIGURE_SCRIPT)";
+    outcome.figures_note =
+        "figures skipped: experiments/plots/suite_figures.py not found (set PENDUBENCH_FIGURE_SCRIPT)";
     return;
   }
   if (::access(options.python.c_str(), X_OK) != 0) {

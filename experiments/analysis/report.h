@@ -29,7 +29,7 @@ namespace pendubench {
 struct ReportOptions {
   bool figures = true;
   std::string python = "/usr/bin/python3";  // needs matplotlib (the pyenv python3 on PATH has none)
-  std::string script;  // empty: $PENDUBENCH_FIGURE_SCRIPT, then next to the binary's source tree
+  std::string script;                       // empty: $PENDUBENCH_FIGURE_SCRIPT, then next to the binary's source tree
 };
 
 struct ReportOutcome {

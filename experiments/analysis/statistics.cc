@@ -101,8 +101,8 @@ std::vector<Curve> PerformanceProfiles(const std::vector<std::vector<double>>& t
     for (double v : row) best = std::min(best, v);
     for (size_t s = 0; s < solvers; ++s)
       ratios[s].push_back(std::isfinite(best) && std::isfinite(row[s]) && best > 0 ? row[s] / best
-                          : std::isfinite(row[s]) && best == 0 && row[s] == 0 ? 1.0
-                                                                              : kInf);
+                          : std::isfinite(row[s]) && best == 0 && row[s] == 0      ? 1.0
+                                                                                   : kInf);
   }
   for (size_t s = 0; s < solvers; ++s) out[s] = StepCurve(ratios[s], problems);
   return out;

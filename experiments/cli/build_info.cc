@@ -1,7 +1,7 @@
 #include "experiments/cli/build_info.h"
 
-#include <Eigen/Core>
 #include <ceres/version.h>
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -17,8 +17,8 @@ const BuildInfo& GetBuildInfo() {
     b.flags = PENDUBENCH_CXX_FLAGS;
     b.build_type = PENDUBENCH_BUILD_TYPE;
     std::ostringstream libs;
-    libs << "Ceres " << CERES_VERSION_STRING << ", Eigen " << EIGEN_WORLD_VERSION << "." << EIGEN_MAJOR_VERSION
-         << "." << EIGEN_MINOR_VERSION << ", nlohmann_json " << NLOHMANN_JSON_VERSION_MAJOR << "."
+    libs << "Ceres " << CERES_VERSION_STRING << ", Eigen " << EIGEN_WORLD_VERSION << "." << EIGEN_MAJOR_VERSION << "."
+         << EIGEN_MINOR_VERSION << ", nlohmann_json " << NLOHMANN_JSON_VERSION_MAJOR << "."
          << NLOHMANN_JSON_VERSION_MINOR << "." << NLOHMANN_JSON_VERSION_PATCH << ", " << PENDUBENCH_LIBRARY_VERSIONS;
     b.libraries = libs.str();
     b.git_commit = PENDUBENCH_GIT_COMMIT;

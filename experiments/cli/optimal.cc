@@ -8,8 +8,8 @@
 #include <optional>
 #include <sstream>
 
-#include "core/format.h"
 #include "core/collocation.h"
+#include "core/format.h"
 #include "experiments/cli/commands.h"
 #include "experiments/io/files.h"
 #include "experiments/suite/suite.h"
@@ -40,9 +40,10 @@ Case LoadOptimalCase(const std::string& file, const std::string& instance) {
 
 // The 2N problem's guess: the N solution's own interpolants on the finer grid.
 std::vector<double> Refine(const HermiteSimpson& coarse, const std::vector<double>& z, const HermiteSimpson& fine) {
-  return fine.Pack([&](double t, double* x) { coarse.StateAt(z.data(), t, x); },
-                   [&](double t) { return coarse.Torque(z.data(), std::min(t, std::nextafter(coarse.tf(z.data()), 0.0))); },
-                   coarse.tf(z.data()));
+  return fine.Pack(
+      [&](double t, double* x) { coarse.StateAt(z.data(), t, x); },
+      [&](double t) { return coarse.Torque(z.data(), std::min(t, std::nextafter(coarse.tf(z.data()), 0.0))); },
+      coarse.tf(z.data()));
 }
 
 std::string ControlsCsv(const HermiteSimpson& t, const std::vector<double>& z) {
@@ -94,11 +95,11 @@ void AddOptimalCommand(CLI::App& app) {
   cmd->callback([args] {
     const Case c = LoadOptimalCase(args->case_file, args->instance);
     if (c.chain)
-      throw std::invalid_argument(c.source + ": model: optimal transcribes the two-link Pendubot only; this case is an " +
+      throw std::invalid_argument(c.source +
+                                  ": model: optimal transcribes the two-link Pendubot only; this case is an " +
                                   std::to_string(c.links()) + "-link chain");
     std::optional<Harmonics<double>> fourier;
-    if (!args->start_from.empty())
-      fourier = c.layout.Expand(ReadSolutionTheta(args->start_from, c.layout).data());
+    if (!args->start_from.empty()) fourier = c.layout.Expand(ReadSolutionTheta(args->start_from, c.layout).data());
 
     CollocationSpec spec;
     spec.intervals = args->intervals;
@@ -116,8 +117,7 @@ void AddOptimalCommand(CLI::App& app) {
     }
     if (spec.objective == CollocationObjective::kTime && !(args->umax_nm > 0))
       throw std::invalid_argument("optimal: --objective time needs --umax (the minimum time is zero without a bound)");
-    if (spec.objective == CollocationObjective::kTime)
-      spec.tf_max_s = std::max(spec.tf_max_s, 4 * spec.tf_s);
+    if (spec.objective == CollocationObjective::kTime) spec.tf_max_s = std::max(spec.tf_max_s, 4 * spec.tf_s);
     const HermiteSimpson transcription = PendubotTranscription(c, spec);
     CollocationSpec fine_spec = spec;
     fine_spec.intervals = 2 * spec.intervals;
@@ -160,15 +160,15 @@ void AddOptimalCommand(CLI::App& app) {
     j["tf_s"] = transcription.tf(sol.z.data());
     j["umax_nm"] = std::isfinite(spec.umax_nm) ? nlohmann::json(spec.umax_nm) : nlohmann::json(nullptr);
     j["guess"] = fourier ? args->start_from
-                         : spec.intervals > kCoarseIntervals
-                             ? "straight_line, solved on " + std::to_string(kCoarseIntervals) + " intervals first"
-                             : std::string("straight_line");
+                 : spec.intervals > kCoarseIntervals
+                     ? "straight_line, solved on " + std::to_string(kCoarseIntervals) + " intervals first"
+                     : std::string("straight_line");
     j["objective_value"] = sol.objective;
     j["effort"] = transcription.Effort(sol.z.data());
     j["peak_torque_nm"] = transcription.PeakTorque(sol.z.data());
-    j["ipopt"] = {{"status", sol.status},       {"hessian", solver.hessian},       {"converged", sol.converged}, {"iterations", sol.iterations},
-                  {"max_defect", sol.max_defect}, {"wall_s", sol.wall_s}};
-    j["mesh"] = {{"intervals", fine_spec.intervals}, {"objective_value", mesh.objective},
+    j["ipopt"] = {{"status", sol.status},         {"hessian", solver.hessian},    {"converged", sol.converged},
+                  {"iterations", sol.iterations}, {"max_defect", sol.max_defect}, {"wall_s", sol.wall_s}};
+    j["mesh"] = {{"intervals", fine_spec.intervals},  {"objective_value", mesh.objective},
                  {"tf_s", fine.tf(mesh.z.data())},    {"status", mesh.status},
                  {"relative_difference", difference}, {"agrees", mesh_agrees}};
     j["verified"] = ReportJson(check.report);
@@ -188,8 +188,8 @@ void AddOptimalCommand(CLI::App& app) {
     }
     std::cout << "optimal " << args->objective << " on " << c.name << ", " << spec.intervals
               << " Hermite-Simpson intervals, guess " << j["guess"].get<std::string>() << "\n"
-              << "  ipopt      " << sol.status << ", " << sol.iterations << " iterations, max defect "
-              << sol.max_defect << ", " << sol.wall_s << " s\n"
+              << "  ipopt      " << sol.status << ", " << sol.iterations << " iterations, max defect " << sol.max_defect
+              << ", " << sol.wall_s << " s\n"
               << "  optimum    " << sol.objective << " (tf " << j["tf_s"].get<double>() << " s, effort "
               << j["effort"].get<double>() << ", peak |u| " << j["peak_torque_nm"].get<double>() << " N m)\n"
               << "  mesh 2N    " << mesh.objective << " (" << mesh.status << "), relative difference " << difference

@@ -19,7 +19,8 @@ void AddPaperCommand(CLI::App& app) {
       ->check(IntegerIn(0, 100000));
   cmd->add_option("--sweep-budget", o->sweep_budget, "rollouts per sweep run")->check(IntegerIn(1, INT64_MAX));
   cmd->add_option("--threads", o->threads, "runs in parallel (each run is single-threaded)")->check(IntegerIn(1, 1024));
-  cmd->add_option("--sample-dt", o->sample_dt_s, "spacing of the trajectory CSVs in s")->check(FiniteNumber(0, true, 0.1));
+  cmd->add_option("--sample-dt", o->sample_dt_s, "spacing of the trajectory CSVs in s")
+      ->check(FiniteNumber(0, true, 0.1));
   cmd->callback([o, cmd] {
     CheckOutputFolder(o->out_dir, "--out");
     std::string line = "pendubench paper";

@@ -3,9 +3,9 @@
 #include <iostream>
 #include <memory>
 
+#include "experiments/analysis/report.h"
 #include "experiments/cli/commands.h"
 #include "experiments/io/files.h"
-#include "experiments/analysis/report.h"
 #include "experiments/suite/runner.h"
 #include "experiments/suite/suite.h"
 
@@ -57,8 +57,8 @@ void AddRunCommands(CLI::App& app) {
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);
     std::cerr << "run: " << r.finished << " runs finished (" << r.unsuccessful << " unsuccessful, " << r.errors
-              << " errors), " << r.already_done << " already done, " << r.shard_runs << " in shard " << o.shard.ToString()
-              << ", " << r.wall_s << " s; results in " << o.out_dir << "\n";
+              << " errors), " << r.already_done << " already done, " << r.shard_runs << " in shard "
+              << o.shard.ToString() << ", " << r.wall_s << " s; results in " << o.out_dir << "\n";
     if (r.interrupted) throw CLI::RuntimeError("interrupted", 130);
   });
 

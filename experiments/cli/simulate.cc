@@ -30,11 +30,14 @@ void AddSimulateCommand(CLI::App& app) {
   auto* theta = cmd->add_option("--theta", args->theta, "free parameters in the layout's order, comma-separated");
   auto* file = cmd->add_option("--theta-file", args->theta_file, "a solution file written by `solve`");
   theta->excludes(file);
-  cmd->add_flag("--reference", args->reference, "use the CVODES reference integrator (default: the fast fixed-step one)");
+  cmd->add_flag("--reference", args->reference,
+                "use the CVODES reference integrator (default: the fast fixed-step one)");
   cmd->add_flag("--json", args->json, "print the report as one JSON object");
-  cmd->add_option("--horizon", args->horizon_s, "simulate to this time in s, at most 1000 (torque zero after tf; reference)")
+  cmd->add_option("--horizon", args->horizon_s,
+                  "simulate to this time in s, at most 1000 (torque zero after tf; reference)")
       ->check(FiniteNumber(0, false, kMaxHorizonS));
-  cmd->add_option("--sample-dt", args->sample_dt, "trajectory sample spacing in s for the reference (at most 1e6 samples)")
+  cmd->add_option("--sample-dt", args->sample_dt,
+                  "trajectory sample spacing in s for the reference (at most 1e6 samples)")
       ->check(FiniteNumber(0, true, kMaxHorizonS));
   cmd->add_option("--out", args->out, "write the trajectory to this CSV file");
   cmd->callback([args] {
@@ -58,10 +61,10 @@ void AddSimulateCommand(CLI::App& app) {
       const double tf_s = 2 * M_PI / c.layout.Expand(theta.data()).w;
       const double samples = std::max(args->horizon_s, tf_s) / args->sample_dt;
       if (samples > kMaxSamples)
-        throw std::invalid_argument("--sample-dt: " + FormatNumber(args->sample_dt) + " s gives " +
-                                    std::to_string(static_cast<long long>(std::ceil(samples))) +
-                                    " samples; allowed: at most " + std::to_string(static_cast<long long>(kMaxSamples)) +
-                                    " (a larger --sample-dt or a shorter --horizon)");
+        throw std::invalid_argument(
+            "--sample-dt: " + FormatNumber(args->sample_dt) + " s gives " +
+            std::to_string(static_cast<long long>(std::ceil(samples))) + " samples; allowed: at most " +
+            std::to_string(static_cast<long long>(kMaxSamples)) + " (a larger --sample-dt or a shorter --horizon)");
     }
     TerminalReport report = reference ? problem.Verify(theta) : problem.Evaluate(theta);
     // The fast figure comes with its check against twice the steps (two-link models); the reference
@@ -70,13 +73,13 @@ void AddSimulateCommand(CLI::App& app) {
     const double fast_error = checked ? problem.FastError(theta) : 0.0;
     const bool trusted = fast_error <= SteeringProblem::kFastErrorTolerance;
     if (!args->out.empty())
-      WriteFileAtomic(args->out,
-                      problem.chain()
-                          ? ChainTrajectoryCsv(problem.chain()->Trajectory(theta, reference, args->horizon_s,
-                                                                           args->sample_dt, problem.reference_options()),
-                                               *problem.chain())
-                          : TrajectoryCsv(problem.Trajectory(theta, reference, args->horizon_s, args->sample_dt),
-                                          problem.model()));
+      WriteFileAtomic(
+          args->out,
+          problem.chain()
+              ? ChainTrajectoryCsv(problem.chain()->Trajectory(theta, reference, args->horizon_s, args->sample_dt,
+                                                               problem.reference_options()),
+                                   *problem.chain())
+              : TrajectoryCsv(problem.Trajectory(theta, reference, args->horizon_s, args->sample_dt), problem.model()));
     if (args->json) {
       nlohmann::json j = ReportJson(report);
       j["case"] = c.name;

@@ -41,15 +41,18 @@ void AddSolveCommand(CLI::App& app) {
   cmd->add_option("case", args->case_file, "case file (TOML)")->required();
   cmd->add_option("--optimizer", args->optimizer, "registered optimizer (see `pendubench optimizers`)");
   cmd->add_option("--set", args->sets, "optimizer option key=value (repeatable)");
-  cmd->add_option("--seed", args->seed, "random seed; a method that takes a start begins at the seeded uniform point of the box, as `run` does")
+  cmd->add_option(
+         "--seed", args->seed,
+         "random seed; a method that takes a start begins at the seeded uniform point of the box, as `run` does")
       ->check(SeedText());
   cmd->add_option("--budget", args->budget, "rollout cost budget (Jacobians count n + 1); 0 = none")
       ->check(IntegerIn(0, INT64_MAX));
   cmd->add_option("--wall", args->wall_s, "wall-time budget in s; 0 = none")
       ->check(FiniteNumber(0, false, std::numeric_limits<double>::max()));
   cmd->add_option("--threads", args->threads, "threads for population evaluation")->check(CLI::Range(1, 256));
-  cmd->add_option("--start", args->start,
-                  "starting point for methods that take one (theta, comma-separated, inside the box); refused by the others");
+  cmd->add_option(
+      "--start", args->start,
+      "starting point for methods that take one (theta, comma-separated, inside the box); refused by the others");
   cmd->add_option("--out", args->out, "folder for solution.toml, report.json and trajectory.csv");
   cmd->add_flag("--json", args->json, "print the result as one JSON object");
   cmd->footer(

@@ -1,8 +1,8 @@
 #include "experiments/io/files.h"
 
+#include <unistd.h>
 #include "core/format.h"
 #include "core/toml_view.h"
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -86,8 +86,8 @@ std::string ReportText(const TerminalReport& r, const Case& c) {
                 "peak |u|    %.4f N m\n"
                 "int u^2 dt  %.4f N^2 m^2 s\n",
                 c.name.c_str(), c.source.c_str(), r.integrator.c_str(), r.ok ? "" : "  FAILED: ", r.message.c_str(),
-                r.x.q1, r.x.q2, c.target.q1, c.target.q2, r.x.dq1, r.x.dq2, r.err_q1, r.err_q2, r.energy, r.ft,
-                c.eps0, r.ok && r.ft <= c.eps0 ? "met" : "not met", r.tf_s, r.peak_torque_nm, r.effort);
+                r.x.q1, r.x.q2, c.target.q1, c.target.q2, r.x.dq1, r.x.dq2, r.err_q1, r.err_q2, r.energy, r.ft, c.eps0,
+                r.ok && r.ft <= c.eps0 ? "met" : "not met", r.tf_s, r.peak_torque_nm, r.effort);
   return buf;
 }
 
@@ -177,9 +177,10 @@ std::string TrajectoryCsv(const std::vector<Sample>& samples, const PendubotMode
   std::ostringstream s;
   s << "t_s,q1,q2,dq1,dq2,tau1_nm,d1_nm,d_hat1_nm,d_hat2_nm,energy_j,momentum\n";
   for (const Sample& p : samples) {
-    s << FormatNumber(p.t) << ',' << FormatNumber(p.x.q1) << ',' << FormatNumber(p.x.q2) << ',' << FormatNumber(p.x.dq1) << ',' << FormatNumber(p.x.dq2) << ','
-      << FormatNumber(p.tau1) << ',' << FormatNumber(p.d1) << ',' << FormatNumber(p.d_hat1) << ',' << FormatNumber(p.d_hat2) << ','
-      << FormatNumber(model.KineticEnergy(p.x)) << ',' << FormatNumber(model.AngularMomentum(p.x)) << '\n';
+    s << FormatNumber(p.t) << ',' << FormatNumber(p.x.q1) << ',' << FormatNumber(p.x.q2) << ',' << FormatNumber(p.x.dq1)
+      << ',' << FormatNumber(p.x.dq2) << ',' << FormatNumber(p.tau1) << ',' << FormatNumber(p.d1) << ','
+      << FormatNumber(p.d_hat1) << ',' << FormatNumber(p.d_hat2) << ',' << FormatNumber(model.KineticEnergy(p.x)) << ','
+      << FormatNumber(model.AngularMomentum(p.x)) << '\n';
   }
   return s.str();
 }
@@ -216,21 +217,21 @@ std::string SolutionToml(const Case& c, const std::string& optimizer, uint64_t s
     if (!p.free) fixed.push_back(p.name);
   }
   toml::table report{{"integrator", verified.integrator},
-                           {"ft", verified.ft},
-                           {"tf_s", verified.tf_s},
-                           {"err_q1", verified.err_q1},
-                           {"err_q2", verified.err_q2},
-                           {"dq1", verified.x.dq1},
-                           {"dq2", verified.x.dq2},
-                           {"peak_torque_nm", verified.peak_torque_nm},
-                           {"effort", verified.effort}};
+                     {"ft", verified.ft},
+                     {"tf_s", verified.tf_s},
+                     {"err_q1", verified.err_q1},
+                     {"err_q2", verified.err_q2},
+                     {"dq1", verified.x.dq1},
+                     {"dq2", verified.x.dq2},
+                     {"peak_torque_nm", verified.peak_torque_nm},
+                     {"effort", verified.effort}};
   for (size_t k = 2; k < verified.err_q.size(); ++k) {  // joints 3..n of a chain
     report.insert("err_q" + std::to_string(k + 1), verified.err_q[k]);
     report.insert("dq" + std::to_string(k + 1), verified.dq[k]);
   }
   // The seed is a string: TOML integers are signed 64-bit and seeds use all 64 bits.
-  const toml::table file{{"case", c.name},        {"optimizer", optimizer}, {"seed", std::to_string(seed)},
-                         {"fixed", fixed},        {"theta", values},        {"verified", report}};
+  const toml::table file{{"case", c.name}, {"optimizer", optimizer}, {"seed", std::to_string(seed)},
+                         {"fixed", fixed}, {"theta", values},        {"verified", report}};
   std::ostringstream s;
   s << "# pendubench solution: load with `pendubench simulate CASE --theta-file FILE`; [theta] lists every\n"
        "# parameter by name, `fixed` those the case fixes; [verified] is the reference integrator's report.\n"

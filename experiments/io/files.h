@@ -14,7 +14,6 @@
 
 namespace pendubench {
 
-
 // Keys: q1, q2, dq1, dq2, E, ft, err_q1, err_q2, tf_s, peak_torque_nm, effort, integrator, ok.
 nlohmann::json ReportJson(const TerminalReport& report);
 // Human-readable multi-line terminal report.

@@ -18,9 +18,9 @@
 #include "core/parallel.h"
 #include "core/problem.h"
 #include "core/reference.h"
+#include "experiments/analysis/statistics.h"
 #include "experiments/cli/build_info.h"
 #include "experiments/io/files.h"
-#include "experiments/analysis/statistics.h"
 #include "optimizers/optimizer.h"
 
 namespace pendubench {
@@ -169,8 +169,7 @@ Result Refine(const SteeringProblem& problem, const std::vector<double>& start) 
 double MaxAngleErrorAfter(const ReferenceRun& run, double tf_s, Angles target) {
   double e = 0;
   for (const Sample& s : run.samples)
-    if (s.t >= tf_s - 1e-12)
-      e = std::max({e, std::abs(s.x.q1 - target.q1), std::abs(s.x.q2 - target.q2)});
+    if (s.t >= tf_s - 1e-12) e = std::max({e, std::abs(s.x.q1 - target.q1), std::abs(s.x.q2 - target.q2)});
   return e;
 }
 
@@ -190,7 +189,6 @@ std::string Notes(const Case& c) {
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
-
 
 // A summary per (case, setting): medians over successful runs, verified ft over all.
 struct Summary {
@@ -314,20 +312,31 @@ void PaperJob::RunPso() {
 // runs.csv and convergence.csv.
 void PaperJob::WriteRuns() const {
   Table runs_table;
-  runs_table.header = {"case", "setting", "seed", "status", "success", "ft_fast", "ft_cvodes", "err_q1_rad",
-                       "err_q2_rad", "dq1_rad_s", "dq2_rad_s", "tf_s", "peak_torque_nm", "rollouts", "wall_s",
-                       "distance_to_printed"};
+  runs_table.header = {"case",           "setting",   "seed",      "status",
+                       "success",        "ft_fast",   "ft_cvodes", "err_q1_rad",
+                       "err_q2_rad",     "dq1_rad_s", "dq2_rad_s", "tf_s",
+                       "peak_torque_nm", "rollouts",  "wall_s",    "distance_to_printed"};
   for (const ParameterSpec& p : case_a.layout.parameters()) runs_table.header.push_back(p.name);
   std::ostringstream conv;
   conv << "case,setting,seed,rollouts,ft\n";
   for (const Run& r : runs) {
     const Result& x = r.result;
     const bool is_a = r.problem == &problem_a;
-    std::vector<std::string> row = {r.problem->problem_case().name, r.setting->name, std::to_string(r.seed),
-                                    ToString(x.status), x.success ? "1" : "0", FormatNumber(x.ft), FormatNumber(x.verified.ft),
-                                    FormatNumber(x.verified.err_q1), FormatNumber(x.verified.err_q2), FormatNumber(x.verified.x.dq1),
-                                    FormatNumber(x.verified.x.dq2), FormatNumber(x.verified.tf_s), FormatNumber(x.verified.peak_torque_nm),
-                                    std::to_string(x.rollouts), FormatNumber(x.wall_s, NumberStyle::kFixed, 4),
+    std::vector<std::string> row = {r.problem->problem_case().name,
+                                    r.setting->name,
+                                    std::to_string(r.seed),
+                                    ToString(x.status),
+                                    x.success ? "1" : "0",
+                                    FormatNumber(x.ft),
+                                    FormatNumber(x.verified.ft),
+                                    FormatNumber(x.verified.err_q1),
+                                    FormatNumber(x.verified.err_q2),
+                                    FormatNumber(x.verified.x.dq1),
+                                    FormatNumber(x.verified.x.dq2),
+                                    FormatNumber(x.verified.tf_s),
+                                    FormatNumber(x.verified.peak_torque_nm),
+                                    std::to_string(x.rollouts),
+                                    FormatNumber(x.wall_s, NumberStyle::kFixed, 4),
                                     is_a ? FormatNumber(ThetaDistance(case_a.layout, x.theta, printed)) : ""};
     for (double v : r.problem->layout().FullValues(x.theta)) row.push_back(FormatNumber(v));
     runs_table.rows.push_back(row);
@@ -371,20 +380,27 @@ void PaperJob::Summarise() {
   summarise(problem_b, paper_setting);
   for (const Setting& s : sweep) summarise(problem_a, s);
 
-  summary.header = {"case", "setting", "budget", "success", "rollouts to eps0", "wall s to eps0", "verified ft",
-                    "tf s (min/med/max)", "peak torque N m (min/med/max)"};
+  summary.header = {"case",
+                    "setting",
+                    "budget",
+                    "success",
+                    "rollouts to eps0",
+                    "wall s to eps0",
+                    "verified ft",
+                    "tf s (min/med/max)",
+                    "peak torque N m (min/med/max)"};
   for (const Summary& m : summaries)
     summary.rows.push_back({m.case_name, m.description, std::to_string(m.budget),
-                            std::to_string(m.successes) + "/" + std::to_string(m.runs), MedianIqr(m.rollouts, NumberStyle::kFixed, 0),
-                            MedianIqr(m.wall, NumberStyle::kFixed, 2), MedianIqr(m.ft), Range(m.tf), Range(m.peak, NumberStyle::kFixed, 2)});
+                            std::to_string(m.successes) + "/" + std::to_string(m.runs),
+                            MedianIqr(m.rollouts, NumberStyle::kFixed, 0), MedianIqr(m.wall, NumberStyle::kFixed, 2),
+                            MedianIqr(m.ft), Range(m.tf), Range(m.peak, NumberStyle::kFixed, 2)});
   Write(out / "summary.csv", summary.Csv());
   Write(out / "summary.md", summary.Markdown());
   Write(out / "summary.tex",
         summary.Latex("The paper's PSO over seeds: success at eps0 = 1e-10 (verified by CVODES); medians "
                       "[quartiles] over successful runs; verified ft over all runs"));
-  log << "paper: case A " << summaries[0].successes << "/" << summaries[0].runs << ", case B " << summaries[1].successes << "/"
-      << summaries[1].runs << " reach eps0\n";
-
+  log << "paper: case A " << summaries[0].successes << "/" << summaries[0].runs << ", case B " << summaries[1].successes
+      << "/" << summaries[1].runs << " reach eps0\n";
 }
 
 // The printed solution (eq. 24): replayed with both integrators, refined, and the nearest PSO solution.
@@ -406,19 +422,23 @@ void PaperJob::StudyPrintedSolution() {
         }
       }
 
-  printed_table.header = {"controller", "integrator", "q1(tf) rad", "q2(tf) rad", "dq1(tf) rad/s", "dq2(tf) rad/s",
-                          "E(tf) J", "ft", "tf s", "peak torque N m", "distance to printed", "rollout cost"};
+  printed_table.header = {"controller",          "integrator",  "q1(tf) rad", "q2(tf) rad", "dq1(tf) rad/s",
+                          "dq2(tf) rad/s",       "E(tf) J",     "ft",         "tf s",       "peak torque N m",
+                          "distance to printed", "rollout cost"};
   auto report_row = [&](const std::string& name, const TerminalReport& t, double distance, std::string cost) {
-    printed_table.rows.push_back({name, t.integrator, FormatNumber(t.x.q1, NumberStyle::kFixed, 6), FormatNumber(t.x.q2, NumberStyle::kFixed, 6), FormatNumber(t.x.dq1, NumberStyle::kScientific, 2),
-                                  FormatNumber(t.x.dq2, NumberStyle::kScientific, 2), FormatNumber(t.energy, NumberStyle::kScientific, 2), FormatNumber(t.ft, NumberStyle::kScientific, 2), FormatNumber(t.tf_s, NumberStyle::kFixed, 4),
-                                  FormatNumber(t.peak_torque_nm, NumberStyle::kFixed, 3), FormatNumber(distance, NumberStyle::kGeneral, 3), std::move(cost)});
+    printed_table.rows.push_back(
+        {name, t.integrator, FormatNumber(t.x.q1, NumberStyle::kFixed, 6), FormatNumber(t.x.q2, NumberStyle::kFixed, 6),
+         FormatNumber(t.x.dq1, NumberStyle::kScientific, 2), FormatNumber(t.x.dq2, NumberStyle::kScientific, 2),
+         FormatNumber(t.energy, NumberStyle::kScientific, 2), FormatNumber(t.ft, NumberStyle::kScientific, 2),
+         FormatNumber(t.tf_s, NumberStyle::kFixed, 4), FormatNumber(t.peak_torque_nm, NumberStyle::kFixed, 3),
+         FormatNumber(distance, NumberStyle::kGeneral, 3), std::move(cost)});
   };
   report_row("printed (eq. 24)", printed_fast, 0, "-");
   report_row("printed (eq. 24)", printed_cv, 0, "-");
   report_row("printed, refined by LM", refined_printed.verified, refined_distance,
              std::to_string(refined_printed.cost));
-  report_row(std::string("nearest PSO ") + (nearest_is_solution ? "solution" : "run") + " (" +
-                 nearest->setting->name + ", seed " + std::to_string(nearest->seed) + ")",
+  report_row(std::string("nearest PSO ") + (nearest_is_solution ? "solution" : "run") + " (" + nearest->setting->name +
+                 ", seed " + std::to_string(nearest->seed) + ")",
              nearest->result.verified, nearest_distance, std::to_string(nearest->result.rollouts));
   report_row("best PSO run (" + best_a->setting->name + ", seed " + std::to_string(best_a->seed) + ")",
              best_a->result.verified, ThetaDistance(case_a.layout, best_a->result.theta, printed),
@@ -446,8 +466,8 @@ void PaperJob::StudyPrintedSolution() {
     Write(out / "case_a_theta.csv", theta_table.Csv());
     Write(out / "case_a_theta.md", theta_table.Markdown());
   }
-  log << "paper: printed solution replayed and refined after " << FormatNumber(Seconds(t_start), NumberStyle::kFixed, 1) << " s\n";
-
+  log << "paper: printed solution replayed and refined after " << FormatNumber(Seconds(t_start), NumberStyle::kFixed, 1)
+      << " s\n";
 }
 
 // Trajectories for Figs. 2 and 3.
@@ -459,7 +479,6 @@ void PaperJob::WriteTrajectories() const {
   trajectory(problem_a, best_a->result.theta, "case_a_pso.csv");
   trajectory(problem_a, printed, "case_a_printed.csv");
   trajectory(problem_b, summaries[1].best->result.theta, "case_b_pso.csv");
-
 }
 
 // Case C: the closed loop with the disturbance observer (eqs. 20-22).
@@ -471,7 +490,8 @@ void PaperJob::RunCaseC() {
       {"best PSO for Case A, refined by LM", "pso", refined_best_a.theta},
   };
   const std::vector<double> gain_sweep = {10, 20, 50, 100, 200, 400};
-  c_table.header = {"controller", "observer", "gain c", "gain from", "q1(horizon) rad", "q2(horizon) rad",
+  c_table.header = {"controller",         "observer",           "gain c",
+                    "gain from",          "q1(horizon) rad",    "q2(horizon) rad",
                     "dq1(horizon) rad/s", "dq2(horizon) rad/s", "max angle error after tf rad"};
   c_sweep.header = {"controller", "gain c", "max angle error after tf rad", "angle error at horizon rad"};
   for (const Controller& k : controllers) {
@@ -479,8 +499,10 @@ void PaperJob::RunCaseC() {
     const double tf = 2 * M_PI / h.w;
     const double rule = ObserverGainByRule(problem_c.model(), h, case_c.start, horizon, case_c.observer.margin, ref);
     const double used = case_c.observer.gain.value_or(rule);
-    const std::string from = case_c.observer.gain ? "case file observer.gain"
-                                                  : "rule c = " + FormatNumber(case_c.observer.margin, NumberStyle::kGeneral, 6) + " a3 max abs(q2')";
+    const std::string from =
+        case_c.observer.gain
+            ? "case file observer.gain"
+            : "rule c = " + FormatNumber(case_c.observer.margin, NumberStyle::kGeneral, 6) + " a3 max abs(q2')";
     const ReferenceRun nominal =
         SimulateClosedLoop(problem_c.model(), h, case_c.start, Disturbance{}, 0.0, horizon, opt.sample_dt_s, ref);
     const ReferenceRun off =
@@ -490,8 +512,10 @@ void PaperJob::RunCaseC() {
     for (const ReferenceRun* r : {&nominal, &off, &on})
       if (!r->ok) throw std::runtime_error("paper: case C closed loop failed: " + r->message);
     auto row = [&](const std::string& observer, const ReferenceRun& r, const std::string& gain, const std::string& f) {
-      c_table.rows.push_back({k.name, observer, gain, f, FormatNumber(r.at_end.q1, NumberStyle::kFixed, 4), FormatNumber(r.at_end.q2, NumberStyle::kFixed, 4),
-                              FormatNumber(r.at_end.dq1, NumberStyle::kGeneral, 3), FormatNumber(r.at_end.dq2, NumberStyle::kGeneral, 3),
+      c_table.rows.push_back({k.name, observer, gain, f, FormatNumber(r.at_end.q1, NumberStyle::kFixed, 4),
+                              FormatNumber(r.at_end.q2, NumberStyle::kFixed, 4),
+                              FormatNumber(r.at_end.dq1, NumberStyle::kGeneral, 3),
+                              FormatNumber(r.at_end.dq2, NumberStyle::kGeneral, 3),
                               FormatNumber(MaxAngleErrorAfter(r, tf, case_c.target), NumberStyle::kFixed, 4)});
     };
     row("no disturbance, off", nominal, "-", "-");
@@ -506,10 +530,14 @@ void PaperJob::RunCaseC() {
     for (double c : gains) {
       const ReferenceRun r =
           SimulateClosedLoop(problem_c.model(), h, case_c.start, case_c.disturbance, c, horizon, opt.sample_dt_s, ref);
-      if (!r.ok) throw std::runtime_error("paper: case C gain sweep failed at c = " + FormatNumber(c, NumberStyle::kGeneral, 3) + ": " + r.message);
-      const double end_err = std::max(std::abs(r.at_end.q1 - case_c.target.q1), std::abs(r.at_end.q2 - case_c.target.q2));
+      if (!r.ok)
+        throw std::runtime_error("paper: case C gain sweep failed at c = " + FormatNumber(c, NumberStyle::kGeneral, 3) +
+                                 ": " + r.message);
+      const double end_err =
+          std::max(std::abs(r.at_end.q1 - case_c.target.q1), std::abs(r.at_end.q2 - case_c.target.q2));
       c_sweep.rows.push_back({k.name, FormatNumber(c, NumberStyle::kGeneral, 3) + (c == rule ? " (rule)" : ""),
-                              FormatNumber(MaxAngleErrorAfter(r, tf, case_c.target), NumberStyle::kFixed, 4), FormatNumber(end_err, NumberStyle::kFixed, 4)});
+                              FormatNumber(MaxAngleErrorAfter(r, tf, case_c.target), NumberStyle::kFixed, 4),
+                              FormatNumber(end_err, NumberStyle::kFixed, 4)});
     }
   }
   Write(out / "case_c.csv", c_table.Csv());
@@ -518,7 +546,6 @@ void PaperJob::RunCaseC() {
   Write(out / "case_c_gain_sweep.csv", c_sweep.Csv());
   Write(out / "case_c_gain_sweep.md", c_sweep.Markdown());
   log << "paper: case C done after " << FormatNumber(Seconds(t_start), NumberStyle::kFixed, 1) << " s\n";
-
 }
 
 // README.md: the paper's claims against ours, every number from the tables above.
@@ -529,46 +556,57 @@ void PaperJob::WriteReadme() const {
   const std::string command = opt.command.empty() ? "scripts/reproduce" : opt.command;
   md << "# Paper reproduction: results\n\n"
      << "Generated by `pendubench paper` (" << build.version << ", " << build.compiler << ", " << build.build_type
-     << "). Regenerate everything, figures included, with `scripts/reproduce`; this job alone: `" << command
-     << "`.\n\n"
+     << "). Regenerate everything, figures included, with `scripts/reproduce`; this job alone: `" << command << "`.\n\n"
      << "Budgets: " << opt.seeds << " PSO runs (seeds 1.." << opt.seeds << ") per case with the paper's settings, "
-     << opt.budget << " rollouts each; settings sweep on Case A: " << opt.sweep_seeds << " seeds x "
-     << opt.sweep_budget << " rollouts per setting (3x for the budget row). Success: ft <= eps0 = 1e-10 re-simulated "
+     << opt.budget << " rollouts each; settings sweep on Case A: " << opt.sweep_seeds << " seeds x " << opt.sweep_budget
+     << " rollouts per setting (3x for the budget row). Success: ft <= eps0 = 1e-10 re-simulated "
      << "by CVODES (rtol 1e-12); in `runs.csv`, `ft_fast` is by the case's fast scheme (" << printed_fast.integrator
      << ") and `ft_cvodes` by the reference. Runs in parallel over " << opt.threads
      << " threads, each run single-threaded and deterministic in its seed. One rollout = one fixed-step "
-     << printed_fast.integrator << " simulation over [0, tf] (" << problem_a.steps() << " steps). This job took " << FormatNumber(total_s, NumberStyle::kFixed, 0) << " s.\n\n"
+     << printed_fast.integrator << " simulation over [0, tf] (" << problem_a.steps() << " steps). This job took "
+     << FormatNumber(total_s, NumberStyle::kFixed, 0) << " s.\n\n"
      << "Files: `runs.csv` (one row per run), `summary.{csv,md,tex}`, `convergence.csv` (best ft against "
      << "rollouts, per run), `case_a_printed.{csv,md,tex}`, `case_a_theta.{csv,md}`, `case_c.{csv,md,tex}`, "
      << "`case_c_gain_sweep.{csv,md}`, `trajectories/*.csv` (CVODES, every " << opt.sample_dt_s << " s), "
      << "`figures/` (by `experiments/plots/paper_figures.py`, from these CSV files only).\n\n";
 
   md << "## Case A (Section 4.1, Fig. 2)\n\n| | paper | ours |\n|---|---|---|\n"
-     << "| control time tf | about 1.4 s (2 pi / 4.57 = " << FormatNumber(2 * M_PI / 4.57, NumberStyle::kFixed, 4) << " s) | "
-     << (summaries[0].successes ? "solutions found: " + Range(summaries[0].tf) + " s (min/median/max)" : "no run reached eps0")
+     << "| control time tf | about 1.4 s (2 pi / 4.57 = " << FormatNumber(2 * M_PI / 4.57, NumberStyle::kFixed, 4)
+     << " s) | "
+     << (summaries[0].successes ? "solutions found: " + Range(summaries[0].tf) + " s (min/median/max)"
+                                : "no run reached eps0")
      << "; best run " << FormatNumber(best_a->result.verified.tf_s, NumberStyle::kFixed, 4) << " s |\n"
-     << "| printed solution (eq. 24) | meets the target | CVODES: ft " << FormatNumber(printed_cv.ft, NumberStyle::kScientific, 2) << ", errors "
-     << FormatNumber(printed_cv.err_q1, NumberStyle::kFixed, 4) << ", " << FormatNumber(printed_cv.err_q2, NumberStyle::kFixed, 4) << " rad (" << printed_fast.integrator << ": ft "
+     << "| printed solution (eq. 24) | meets the target | CVODES: ft "
+     << FormatNumber(printed_cv.ft, NumberStyle::kScientific, 2) << ", errors "
+     << FormatNumber(printed_cv.err_q1, NumberStyle::kFixed, 4) << ", "
+     << FormatNumber(printed_cv.err_q2, NumberStyle::kFixed, 4) << " rad (" << printed_fast.integrator << ": ft "
      << FormatNumber(printed_fast.ft, NumberStyle::kScientific, 2) << "): rounded to two decimals, it misses eps0 |\n"
-     << "| PSO success at eps0 | not reported | " << summaries[0].successes << "/" << summaries[0].runs << " runs within "
-     << opt.budget << " rollouts; verified ft median [quartiles] " << MedianIqr(summaries[0].ft) << " |\n"
-     << "| cost to eps0 | not reported | "
-     << (summaries[0].successes ? MedianIqr(summaries[0].rollouts, NumberStyle::kFixed, 0) + " rollouts, " + MedianIqr(summaries[0].wall, NumberStyle::kFixed, 2) + " s"
-                         : "-")
+     << "| PSO success at eps0 | not reported | " << summaries[0].successes << "/" << summaries[0].runs
+     << " runs within " << opt.budget << " rollouts; verified ft median [quartiles] " << MedianIqr(summaries[0].ft)
      << " |\n"
-     << "| peak torque | Fig. 2 | " << (summaries[0].successes ? Range(summaries[0].peak, NumberStyle::kFixed, 2) + " N m among solutions" : "-")
+     << "| cost to eps0 | not reported | "
+     << (summaries[0].successes ? MedianIqr(summaries[0].rollouts, NumberStyle::kFixed, 0) + " rollouts, " +
+                                      MedianIqr(summaries[0].wall, NumberStyle::kFixed, 2) + " s"
+                                : "-")
+     << " |\n"
+     << "| peak torque | Fig. 2 | "
+     << (summaries[0].successes ? Range(summaries[0].peak, NumberStyle::kFixed, 2) + " N m among solutions" : "-")
      << "; printed " << FormatNumber(printed_cv.peak_torque_nm, NumberStyle::kFixed, 2) << " N m |\n"
-     << "| nearest exact solution to eq. 24 | - | LM from eq. 24: ft " << FormatNumber(refined_printed.verified.ft, NumberStyle::kScientific, 2)
-     << " at distance " << FormatNumber(refined_distance, NumberStyle::kGeneral, 3) << " (cost " << refined_printed.cost
+     << "| nearest exact solution to eq. 24 | - | LM from eq. 24: ft "
+     << FormatNumber(refined_printed.verified.ft, NumberStyle::kScientific, 2) << " at distance "
+     << FormatNumber(refined_distance, NumberStyle::kGeneral, 3) << " (cost " << refined_printed.cost
      << " rollouts); nearest PSO " << (nearest_is_solution ? "solution" : "run") << ": distance "
      << FormatNumber(nearest_distance, NumberStyle::kGeneral, 3) << " |\n"
-     << "| best PSO run polished by LM | - | ft " << FormatNumber(best_a->result.verified.ft, NumberStyle::kScientific, 2) << " -> "
+     << "| best PSO run polished by LM | - | ft "
+     << FormatNumber(best_a->result.verified.ft, NumberStyle::kScientific, 2) << " -> "
      << FormatNumber(refined_best_a.verified.ft, NumberStyle::kScientific, 2) << " (" << refined_best_a.cost
      << " more rollouts) |\n\n"
      << "Distances are Euclidean in (w, A1..A4, phi1..phi4), phase differences wrapped to (-pi, pi] and left out "
         "where both amplitudes are below 0.05 N m (eq. 24 prints A4 = 0, so phi4 has no effect).\n\n"
      << case_a.title << ". Assumptions (from `experiments/cases/case_a.toml`):\n\n"
-     << Notes(case_a) << "\n" << printed_table.Markdown() << "\n" << "Controllers:\n\n";
+     << Notes(case_a) << "\n"
+     << printed_table.Markdown() << "\n"
+     << "Controllers:\n\n";
   {
     std::ifstream in((out / "case_a_theta.md").string());
     md << std::string(std::istreambuf_iterator<char>(in), {}) << "\n";
@@ -579,15 +617,19 @@ void PaperJob::WriteReadme() const {
         "copy) | tf "
      << (summaries[1].successes ? Range(summaries[1].tf) + " s (min/median/max among solutions)" : "-")
      << "; the comparison cannot be quantified without the cut numbers |\n"
-     << "| PSO success at eps0 | not reported | " << summaries[1].successes << "/" << summaries[1].runs << " runs within "
-     << opt.budget << " rollouts; verified ft median [quartiles] " << MedianIqr(summaries[1].ft) << " |\n"
-     << "| cost to eps0 | not reported | "
-     << (summaries[1].successes ? MedianIqr(summaries[1].rollouts, NumberStyle::kFixed, 0) + " rollouts, " + MedianIqr(summaries[1].wall, NumberStyle::kFixed, 2) + " s"
-                         : "-")
+     << "| PSO success at eps0 | not reported | " << summaries[1].successes << "/" << summaries[1].runs
+     << " runs within " << opt.budget << " rollouts; verified ft median [quartiles] " << MedianIqr(summaries[1].ft)
      << " |\n"
-     << "| peak torque | Fig. 3 | " << (summaries[1].successes ? Range(summaries[1].peak, NumberStyle::kFixed, 2) + " N m among solutions" : "-")
+     << "| cost to eps0 | not reported | "
+     << (summaries[1].successes ? MedianIqr(summaries[1].rollouts, NumberStyle::kFixed, 0) + " rollouts, " +
+                                      MedianIqr(summaries[1].wall, NumberStyle::kFixed, 2) + " s"
+                                : "-")
+     << " |\n"
+     << "| peak torque | Fig. 3 | "
+     << (summaries[1].successes ? Range(summaries[1].peak, NumberStyle::kFixed, 2) + " N m among solutions" : "-")
      << " |\n\n"
-     << case_b.title << ". Assumptions (from `experiments/cases/case_b.toml`):\n\n" << Notes(case_b) << "\n";
+     << case_b.title << ". Assumptions (from `experiments/cases/case_b.toml`):\n\n"
+     << Notes(case_b) << "\n";
 
   md << "## PSO settings (Cases A and B)\n\nThe paper gives gamma = 0.5, C1 = 2.8, C2 = 1.3 (eq. 23) and nothing "
         "else; swarm size, boundary rule, velocity limit and budget are ours. C1 + C2 = 4.1 with gamma = 0.5 lies "
@@ -600,9 +642,10 @@ void PaperJob::WriteReadme() const {
   for (size_t i = 0; i < controllers.size(); ++i) {
     const CaseCHeadline& h = c_head[i];
     md << "| " << controllers[i].name << " | diverges without the observer (Fig. 4), converges with it (Fig. 5); "
-       << "gain cut | largest angle error after tf: " << FormatNumber(h.err_off, NumberStyle::kFixed, 3) << " rad off, " << FormatNumber(h.err_on, NumberStyle::kFixed, 3)
-       << " rad on with c = " << FormatNumber(h.used_gain, NumberStyle::kGeneral, 3) << " (" << h.gain_from << ", margin "
-       << FormatNumber(case_c.observer.margin, NumberStyle::kGeneral, 6) << "); undisturbed "
+       << "gain cut | largest angle error after tf: " << FormatNumber(h.err_off, NumberStyle::kFixed, 3) << " rad off, "
+       << FormatNumber(h.err_on, NumberStyle::kFixed, 3)
+       << " rad on with c = " << FormatNumber(h.used_gain, NumberStyle::kGeneral, 3) << " (" << h.gain_from
+       << ", margin " << FormatNumber(case_c.observer.margin, NumberStyle::kGeneral, 6) << "); undisturbed "
        << FormatNumber(h.err_nominal, NumberStyle::kFixed, 3) << " rad |\n";
   }
   md << "\nWith the rule's gain the observer reduces the error but does not remove it: the estimate d_hat1 lags "
@@ -610,8 +653,10 @@ void PaperJob::WriteReadme() const {
         "roughly as 1/c (gain sweep below); `observer.gain` in the case file sets c. The printed solution is "
         "rounded and misses the target even without disturbance, so the PSO solution (refined by LM) is shown "
         "too.\n\n"
-     << case_c.title << ". Assumptions (from `experiments/cases/case_c.toml`):\n\n" << Notes(case_c) << "\n"
-     << c_table.Markdown() << "\nGain sweep (horizon " << FormatNumber(horizon, NumberStyle::kGeneral, 6) << " s):\n\n" << c_sweep.Markdown();
+     << case_c.title << ". Assumptions (from `experiments/cases/case_c.toml`):\n\n"
+     << Notes(case_c) << "\n"
+     << c_table.Markdown() << "\nGain sweep (horizon " << FormatNumber(horizon, NumberStyle::kGeneral, 6) << " s):\n\n"
+     << c_sweep.Markdown();
   Write(out / "README.md", md.str());
   log << "paper: wrote " << out.string() << " in " << FormatNumber(total_s, NumberStyle::kFixed, 1) << " s\n";
 }

@@ -13,13 +13,13 @@ namespace pendubench {
 struct PaperJobOptions {
   std::string cases_dir = "experiments/cases";  // case_a.toml, case_b.toml, case_c.toml
   std::string out_dir = "results/paper";
-  int seeds = 30;                 // PSO runs per case with the paper's settings (seeds 1..seeds)
-  long budget = 80000;            // rollouts per PSO run, Cases A and B
-  int sweep_seeds = 6;            // runs per alternative setting in the Case A settings sweep (0: no sweep)
-  long sweep_budget = 80000;      // rollouts per sweep run
-  int threads = 2;                // runs in parallel (each run is single-threaded)
-  double sample_dt_s = 0.01;      // spacing of the trajectory CSVs
-  std::string command;            // the command line that regenerates the outputs, for the README
+  int seeds = 30;             // PSO runs per case with the paper's settings (seeds 1..seeds)
+  long budget = 80000;        // rollouts per PSO run, Cases A and B
+  int sweep_seeds = 6;        // runs per alternative setting in the Case A settings sweep (0: no sweep)
+  long sweep_budget = 80000;  // rollouts per sweep run
+  int threads = 2;            // runs in parallel (each run is single-threaded)
+  double sample_dt_s = 0.01;  // spacing of the trajectory CSVs
+  std::string command;        // the command line that regenerates the outputs, for the README
 
   void Validate() const;  // throws std::invalid_argument naming the option
 };

@@ -40,7 +40,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read " + path);
@@ -120,9 +119,7 @@ std::string OneLine(std::string s) {
   return s;
 }
 
-bool IsError(const std::string& status) {
-  return status == "backend_error" || status == "numerical_failure";
-}
+bool IsError(const std::string& status) { return status == "backend_error" || status == "numerical_failure"; }
 
 // Progress on stderr: a redrawn bar on a terminal, a plain line every 10% or 10 s otherwise.
 class Progress {
@@ -154,13 +151,12 @@ class Progress {
     std::fflush(stderr);
   }
   void Interrupted() {
-    if (enabled_) std::fprintf(stderr, "%sinterrupted: finishing the running runs, starting no new ones\n", tty_ ? "\n" : "");
+    if (enabled_)
+      std::fprintf(stderr, "%sinterrupted: finishing the running runs, starting no new ones\n", tty_ ? "\n" : "");
   }
 
  private:
-  double Elapsed() const {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  }
+  double Elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
   std::string Eta(double t) const {
     if (done_ == 0) return "ETA ?";
     char buf[64];
@@ -211,10 +207,17 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
   const SuiteInstance& inst = suite.instances[spec.instance];
   const OptimizerVariant& var = suite.variants[spec.variant];
   const Case& c = inst.problem_case;
-  std::vector<std::string> f = {std::to_string(spec.index), suite.name, inst.group, inst.family,
-                                std::to_string(inst.instance), var.label, var.optimizer,
-                                std::to_string(spec.repetition), std::to_string(spec.seed),
-                                std::to_string(c.layout.num_free()), FormatNumber(c.eps0)};
+  std::vector<std::string> f = {std::to_string(spec.index),
+                                suite.name,
+                                inst.group,
+                                inst.family,
+                                std::to_string(inst.instance),
+                                var.label,
+                                var.optimizer,
+                                std::to_string(spec.repetition),
+                                std::to_string(spec.seed),
+                                std::to_string(c.layout.num_free()),
+                                FormatNumber(c.eps0)};
   RunRows out;
   std::string status, message, fast_error;
   std::vector<std::string> values;  // from ft to backend_code, filled on a normal finish
@@ -236,9 +239,14 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
     out.success = r.success;
     const bool have = !r.theta.empty();
     const TerminalReport& v = r.verified;
-    values = {r.success ? "1" : "0",     have ? FormatNumber(r.ft) : "",       have ? FormatNumber(v.ft) : "",
-              have ? FormatNumber(v.err_q1) : "", have ? FormatNumber(v.err_q2) : "",   have ? FormatNumber(v.x.dq1) : "",
-              have ? FormatNumber(v.x.dq2) : "",  have ? FormatNumber(v.tf_s) : ""};
+    values = {r.success ? "1" : "0",
+              have ? FormatNumber(r.ft) : "",
+              have ? FormatNumber(v.ft) : "",
+              have ? FormatNumber(v.err_q1) : "",
+              have ? FormatNumber(v.err_q2) : "",
+              have ? FormatNumber(v.x.dq1) : "",
+              have ? FormatNumber(v.x.dq2) : "",
+              have ? FormatNumber(v.tf_s) : ""};
     const std::vector<double> full = have ? c.layout.FullValues(r.theta) : std::vector<double>();
     const int d = c.layout.harmonics();
     auto at = [&](int j) { return have ? FormatNumber(full[j]) : std::string(); };
@@ -260,16 +268,16 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
       }
       values.push_back(cell);
     }
-    values.insert(values.end(), {std::to_string(r.rollouts), std::to_string(r.derivative_rollouts),
-                                 std::to_string(r.cost), have ? FormatNumber(v.peak_torque_nm) : "",
-                                 have ? FormatNumber(v.effort) : "", std::to_string(r.backend_code),
-                                 EndedAt(c.layout, r.theta, r.success, IsError(ToString(r.status)))});
+    values.insert(values.end(),
+                  {std::to_string(r.rollouts), std::to_string(r.derivative_rollouts), std::to_string(r.cost),
+                   have ? FormatNumber(v.peak_torque_nm) : "", have ? FormatNumber(v.effort) : "",
+                   std::to_string(r.backend_code), EndedAt(c.layout, r.theta, r.success, IsError(ToString(r.status)))});
     // Outside the run's cost and time: whether the fast figure the optimizer saw can be trusted there.
     if (have) fast_error = FormatNumber(problem.FastError(r.theta));
     for (const TracePoint& p : objective.trace())
       out.trace_rows += std::to_string(spec.index) + "," + std::to_string(p.rollouts) + "," +
-                        std::to_string(p.derivative_rollouts) + "," + std::to_string(p.cost) + "," + FormatNumber(p.ft) +
-                        "," + FormatNumber(p.wall_s) + "\n";
+                        std::to_string(p.derivative_rollouts) + "," + std::to_string(p.cost) + "," +
+                        FormatNumber(p.ft) + "," + FormatNumber(p.wall_s) + "\n";
   } catch (const std::exception& e) {  // the sweep goes on; the row says what happened
     status = "backend_error";
     message = std::string("exception: ") + e.what();
@@ -305,9 +313,10 @@ nlohmann::json VariantsJson(const Suite& suite) {
 // What built this binary; --resume compares it with the manifest's.
 nlohmann::json BuildJson() {
   const BuildInfo& b = GetBuildInfo();
-  return {{"version", b.version},         {"compiler", b.compiler},     {"flags", b.flags},
-          {"build_type", b.build_type},   {"libraries", b.libraries},   {"git_commit", b.git_commit},
-          {"git_dirty", b.git_dirty},     {"git_diff_sha256", b.git_diff_sha256}};
+  return {{"version", b.version},     {"compiler", b.compiler},
+          {"flags", b.flags},         {"build_type", b.build_type},
+          {"libraries", b.libraries}, {"git_commit", b.git_commit},
+          {"git_dirty", b.git_dirty}, {"git_diff_sha256", b.git_diff_sha256}};
 }
 
 nlohmann::json Manifest(const Suite& suite, const RunnerOptions& o, const std::string& start, int total_runs) {
@@ -315,7 +324,8 @@ nlohmann::json Manifest(const Suite& suite, const RunnerOptions& o, const std::s
   const BuildInfo& b = GetBuildInfo();
   char host[256] = "";
   ::gethostname(host, sizeof host - 1);
-  m["suite"] = {{"path", suite.path}, {"name", suite.name}, {"sha256", suite.sha256}, {"description", suite.description}};
+  m["suite"] = {
+      {"path", suite.path}, {"name", suite.name}, {"sha256", suite.sha256}, {"description", suite.description}};
   m["case_files"] = suite.case_files;
   m["git_commit"] = b.git_commit;  // of the binary that ran (embedded at build time)
   m["git_dirty"] = b.git_dirty;
@@ -428,17 +438,18 @@ std::vector<RunSpec> MakeRunList(const Suite& suite) {
   std::vector<RunSpec> runs;
   const size_t file_variants = std::min<size_t>(std::max(0, suite.file_variants), suite.variants.size());
   for (auto [first, last] : {std::pair<size_t, size_t>{0, file_variants}, {file_variants, suite.variants.size()}})
-  for (size_t i = 0; i < suite.instances.size(); ++i)
-    for (size_t v = first; v < last; ++v)
-      for (int r = 0; r < suite.repetitions; ++r) {
-        RunSpec s;
-        s.index = static_cast<int>(runs.size());
-        s.instance = static_cast<int>(i);
-        s.variant = static_cast<int>(v);
-        s.repetition = r;
-        s.seed = RunSeed(suite.name, suite.instances[i].family, suite.instances[i].instance, suite.variants[v].label, r);
-        runs.push_back(s);
-      }
+    for (size_t i = 0; i < suite.instances.size(); ++i)
+      for (size_t v = first; v < last; ++v)
+        for (int r = 0; r < suite.repetitions; ++r) {
+          RunSpec s;
+          s.index = static_cast<int>(runs.size());
+          s.instance = static_cast<int>(i);
+          s.variant = static_cast<int>(v);
+          s.repetition = r;
+          s.seed =
+              RunSeed(suite.name, suite.instances[i].family, suite.instances[i].instance, suite.variants[v].label, r);
+          runs.push_back(s);
+        }
   return runs;
 }
 
@@ -454,9 +465,9 @@ Shard ParseShard(const std::string& text) {
 }
 
 std::vector<std::string> RunsCsvHeader(const Suite& suite) {
-  std::vector<std::string> h = {"run",        "suite",   "group",  "case",   "instance", "label",  "optimizer",
-                                "repetition", "seed",    "dimension", "eps0", "status",  "success", "ft",
-                                "verified_ft", "err_q1", "err_q2", "dq1",    "dq2",      "tf_s",   "w"};
+  std::vector<std::string> h = {"run",         "suite",  "group",     "case", "instance", "label",   "optimizer",
+                                "repetition",  "seed",   "dimension", "eps0", "status",   "success", "ft",
+                                "verified_ft", "err_q1", "err_q2",    "dq1",  "dq2",      "tf_s",    "w"};
   const int d = MaxHarmonics(suite);
   for (int i = 1; i <= d; ++i) h.push_back("A" + std::to_string(i));
   for (int i = 1; i <= d; ++i) h.push_back("phi" + std::to_string(i));
@@ -481,9 +492,12 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
   for (size_t i = 0; i < line.size(); ++i) {
     const char c = line[i];
     if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') cur += '"', ++i;
-      else if (c == '"') quoted = false;
-      else cur += c;
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"')
+        cur += '"', ++i;
+      else if (c == '"')
+        quoted = false;
+      else
+        cur += c;
     } else if (c == '"') {
       quoted = true;
     } else if (c == ',') {
@@ -528,7 +542,8 @@ SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options) {
   const std::vector<RunSpec> all = MakeRunList(suite);
   std::set<std::string> labels(options.labels.begin(), options.labels.end());
   for (const std::string& l : labels)
-    if (std::none_of(suite.variants.begin(), suite.variants.end(), [&](const OptimizerVariant& v) { return v.label == l; }))
+    if (std::none_of(suite.variants.begin(), suite.variants.end(),
+                     [&](const OptimizerVariant& v) { return v.label == l; }))
       throw std::invalid_argument("run: no optimizer variant labelled '" + l + "' in " + suite.path);
   std::vector<RunSpec> mine;
   for (const RunSpec& r : all)
@@ -548,7 +563,8 @@ SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options) {
   // or a lost file) resume checks every row against the run list instead, and writes a new one.
   const bool have_manifest = fs::exists(manifest_path);
   if (options.resume && have_runs && !have_manifest && options.progress)
-    std::cerr << "run: " << manifest_path << " is missing; keeping only the rows of runs.csv that match this suite's run list\n";
+    std::cerr << "run: " << manifest_path
+              << " is missing; keeping only the rows of runs.csv that match this suite's run list\n";
   if (options.resume && have_runs && have_manifest) {
     nlohmann::json m;
     try {
@@ -565,12 +581,14 @@ SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options) {
       throw std::invalid_argument("--resume: a case file of the suite changed since " + manifest_path +
                                   " was written (see its case_files hashes); run the suite into a new --out folder");
     if (m.contains("variants") && m["variants"] != VariantsJson(suite))
-      throw std::invalid_argument("--resume: " + manifest_path + " lists other optimizer variants than this run; "
+      throw std::invalid_argument("--resume: " + manifest_path +
+                                  " lists other optimizer variants than this run; "
                                   "run it into a new --out folder");
     if (m.value("build", nlohmann::json()) != BuildJson())
       throw std::invalid_argument("--resume: " + manifest_path + " was written by another build (git " +
-                                  m.value("/build/git_commit"_json_pointer, std::string("?")) + ") than this binary (git " +
-                                  GetBuildInfo().git_commit + (GetBuildInfo().git_dirty ? ", modified" : "") +
+                                  m.value("/build/git_commit"_json_pointer, std::string("?")) +
+                                  ") than this binary (git " + GetBuildInfo().git_commit +
+                                  (GetBuildInfo().git_dirty ? ", modified" : "") +
                                   "); finish it with that build, or run the suite into a new --out folder");
     if (m.value("shard", std::string()) != options.shard.ToString())
       throw std::invalid_argument("--resume: " + manifest_path + " is for shard " + m.value("shard", std::string()) +
@@ -699,8 +717,8 @@ void MergeRuns(const std::vector<std::string>& dirs, const std::string& out_dir)
       for (const auto& v : m.value("variants", nlohmann::json::array()))
         if (std::find(first["variants"].begin(), first["variants"].end(), v) == first["variants"].end())
           first["variants"].push_back(v);
-      first["runs"]["suite_total"] = std::max(first.value("/runs/suite_total"_json_pointer, 0L),
-                                              m.value("/runs/suite_total"_json_pointer, 0L));
+      first["runs"]["suite_total"] =
+          std::max(first.value("/runs/suite_total"_json_pointer, 0L), m.value("/runs/suite_total"_json_pointer, 0L));
     }
     shards.push_back(m.value("shard", std::string("?")));
     std::vector<std::string> lines = CompleteLines((p / "runs.csv").string());
@@ -710,7 +728,8 @@ void MergeRuns(const std::vector<std::string>& dirs, const std::string& out_dir)
     for (size_t i = 1; i < lines.size(); ++i) {
       const int idx = RunIndexOf(lines[i]);
       if (!seen.emplace(idx, d).second)
-        throw std::invalid_argument("merge: run " + std::to_string(idx) + " appears in both " + seen[idx] + " and " + d);
+        throw std::invalid_argument("merge: run " + std::to_string(idx) + " appears in both " + seen[idx] + " and " +
+                                    d);
       rows.push_back(lines[i]);
       ++completed;
     }

@@ -50,9 +50,9 @@
 namespace pendubench {
 
 struct RunSpec {
-  int index = 0;       // in the full run list
-  int instance = 0;    // into Suite::instances
-  int variant = 0;     // into Suite::variants
+  int index = 0;     // in the full run list
+  int instance = 0;  // into Suite::instances
+  int variant = 0;   // into Suite::variants
   int repetition = 0;
   uint64_t seed = 0;
 };
@@ -77,18 +77,18 @@ struct RunnerOptions {
   int jobs = 1;
   Shard shard;
   bool resume = false;
-  bool progress = true;                       // progress on stderr
-  const std::atomic<bool>* stop = nullptr;    // set (e.g. by SIGINT): hand out no new run
-  std::string command_line;                   // recorded in the manifest
-  std::vector<std::string> labels;            // run only these variants' runs (empty: every variant)
+  bool progress = true;                     // progress on stderr
+  const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT): hand out no new run
+  std::string command_line;                 // recorded in the manifest
+  std::vector<std::string> labels;          // run only these variants' runs (empty: every variant)
 };
 
 struct SweepOutcome {
-  int shard_runs = 0;      // runs of this shard
-  int already_done = 0;    // found complete in runs.csv (resume)
-  int finished = 0;        // run now
-  int unsuccessful = 0;    // of those, not verified to eps0
-  int errors = 0;          // of those, backend_error / numerical_failure
+  int shard_runs = 0;    // runs of this shard
+  int already_done = 0;  // found complete in runs.csv (resume)
+  int finished = 0;      // run now
+  int unsuccessful = 0;  // of those, not verified to eps0
+  int errors = 0;        // of those, backend_error / numerical_failure
   bool interrupted = false;
   double wall_s = 0;
 };
@@ -103,7 +103,7 @@ SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options);
 void MergeRuns(const std::vector<std::string>& dirs, const std::string& out_dir);
 
 // CSV helpers shared with the report.
-std::string CsvField(const std::string& s);                  // quotes when needed
+std::string CsvField(const std::string& s);                      // quotes when needed
 std::vector<std::string> SplitCsvLine(const std::string& line);  // one line, RFC 4180 quoting
 struct CsvTable {
   std::vector<std::string> header;

@@ -52,8 +52,8 @@ std::string FileSha256(const std::string& path) {
   return Sha256Hex(buf.str());
 }
 
-std::vector<SuiteInstance> Generate(const TomlView& g, const std::vector<SuiteInstance>& listed, const std::string& suite_dir,
-                                    std::map<std::string, std::string>* case_files) {
+std::vector<SuiteInstance> Generate(const TomlView& g, const std::vector<SuiteInstance>& listed,
+                                    const std::string& suite_dir, std::map<std::string, std::string>* case_files) {
   const std::string kind = Choice(g, "kind", {"random_target", "random_start", "model_variation"}, "");
   if (kind.empty()) g.Fail("kind", "missing; allowed: random_target, random_start, model_variation");
   std::vector<std::string> allowed = {"kind", "name", "base", "instances", "seed", "group"};
@@ -92,7 +92,8 @@ std::vector<SuiteInstance> Generate(const TomlView& g, const std::vector<SuiteIn
   if (base.chain) {
     // An n-link chain: random target angles only, q1's range for joint 1 and q2's for joints 2..n.
     if (kind != "random_target" || Choice(g, "target", {"angles", "tip"}, "angles") != "angles")
-      g.Fail("kind", "an n-link base (\"" + *base_name + "\") takes kind = \"random_target\" with target = \"angles\" only");
+      g.Fail("kind",
+             "an n-link base (\"" + *base_name + "\") takes kind = \"random_target\" with target = \"angles\" only");
     for (const char* k : {"radius", "direction", "elbow"})
       if (g.Has(k)) g.Fail(k, "only allowed with target = \"tip\" on a two-link base");
     const auto q1 = OptRange(g, "q1").value_or(Range{-pi, pi});
@@ -115,10 +116,11 @@ std::vector<SuiteInstance> Generate(const TomlView& g, const std::vector<SuiteIn
     const auto q2 = OptRange(g, "q2").value_or(Range{-pi, pi});
     const double l1 = base.model.l1, l2 = base.model.l2;
     const double r_min = std::abs(l1 - l2), r_max = l1 + l2;
-    const auto radius = OptRange(g, "radius").value_or(
-        Range{r_min + 0.05 * (r_max - r_min), r_max - 0.05 * (r_max - r_min)});
+    const auto radius =
+        OptRange(g, "radius").value_or(Range{r_min + 0.05 * (r_max - r_min), r_max - 0.05 * (r_max - r_min)});
     if (radius.first < r_min || radius.second > r_max)
-      g.Fail("radius", "must lie inside the reachable annulus [" + FormatNumber(r_min) + ", " + FormatNumber(r_max) + "] m of the base model");
+      g.Fail("radius", "must lie inside the reachable annulus [" + FormatNumber(r_min) + ", " + FormatNumber(r_max) +
+                           "] m of the base model");
     const auto direction = OptRange(g, "direction").value_or(Range{-pi, pi});
     const std::string elbow = Choice(g, "elbow", {"positive", "negative", "random"}, "random");
     for (int k = 1; k <= n; ++k) {
@@ -144,7 +146,8 @@ std::vector<SuiteInstance> Generate(const TomlView& g, const std::vector<SuiteIn
       out.push_back({group, name, k, std::move(c)});
     }
   } else {
-    const double rel = g.OptNumber("relative", {"a number in (0, 1)", [](double v) { return v > 0 && v < 1; }}).value_or(0.1);
+    const double rel =
+        g.OptNumber("relative", {"a number in (0, 1)", [](double v) { return v > 0 && v < 1; }}).value_or(0.1);
     for (int k = 1; k <= n; ++k) {
       Case c = base;
       bool ok = false;
@@ -169,17 +172,16 @@ std::vector<SuiteInstance> Generate(const TomlView& g, const std::vector<SuiteIn
 
 }  // namespace
 
-
 std::string Sha256Hex(const std::string& bytes) {
   static const uint32_t k[64] = {
-      0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4, 0xab1c5ed5, 0xd807aa98,
-      0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe, 0x9bdc06a7, 0xc19bf174, 0xe49b69c1, 0xefbe4786,
-      0x0fc19dc6, 0x240ca1cc, 0x2de92c6f, 0x4a7484aa, 0x5cb0a9dc, 0x76f988da, 0x983e5152, 0xa831c66d, 0xb00327c8,
-      0xbf597fc7, 0xc6e00bf3, 0xd5a79147, 0x06ca6351, 0x14292967, 0x27b70a85, 0x2e1b2138, 0x4d2c6dfc, 0x53380d13,
-      0x650a7354, 0x766a0abb, 0x81c2c92e, 0x92722c85, 0xa2bfe8a1, 0xa81a664b, 0xc24b8b70, 0xc76c51a3, 0xd192e819,
-      0xd6990624, 0xf40e3585, 0x106aa070, 0x19a4c116, 0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a,
-      0x5b9cca4f, 0x682e6ff3, 0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7,
-      0xc67178f2};
+      0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4, 0xab1c5ed5,
+      0xd807aa98, 0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe, 0x9bdc06a7, 0xc19bf174,
+      0xe49b69c1, 0xefbe4786, 0x0fc19dc6, 0x240ca1cc, 0x2de92c6f, 0x4a7484aa, 0x5cb0a9dc, 0x76f988da,
+      0x983e5152, 0xa831c66d, 0xb00327c8, 0xbf597fc7, 0xc6e00bf3, 0xd5a79147, 0x06ca6351, 0x14292967,
+      0x27b70a85, 0x2e1b2138, 0x4d2c6dfc, 0x53380d13, 0x650a7354, 0x766a0abb, 0x81c2c92e, 0x92722c85,
+      0xa2bfe8a1, 0xa81a664b, 0xc24b8b70, 0xc76c51a3, 0xd192e819, 0xd6990624, 0xf40e3585, 0x106aa070,
+      0x19a4c116, 0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a, 0x5b9cca4f, 0x682e6ff3,
+      0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7, 0xc67178f2};
   uint32_t h[8] = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a, 0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
   std::string m = bytes;
   const uint64_t bits = static_cast<uint64_t>(bytes.size()) * 8;
@@ -222,7 +224,8 @@ void CheckSetups(const Suite& s, const TomlView& root) {
       try {
         MakeOptimizer(s.variants[i].optimizer, s.variants[i].options)->CheckSetup(problem, budget);
       } catch (const std::invalid_argument& e) {
-        root.Fail("optimizers", "'" + s.variants[i].label + "' cannot run on '" + inst.problem_case.name + "': " + e.what());
+        root.Fail("optimizers",
+                  "'" + s.variants[i].label + "' cannot run on '" + inst.problem_case.name + "': " + e.what());
       }
     }
   }
@@ -252,8 +255,12 @@ Suite LoadSuite(const std::string& path) {
   if (!budget) root.Fail("budget", "missing; required: [budget] with max_cost (rollouts) and/or max_wall_s");
   budget->AllowOnly({"max_cost", "max_wall_s"});
   s.max_cost = budget->OptInteger("max_cost", 0, INT64_MAX).value_or(0);
-  s.max_wall_s = budget->OptNumber("max_wall_s", {"a finite number >= 0 (seconds; 0: none)", [](double v) { return std::isfinite(v) && v >= 0; }}).value_or(0);
-  if (s.max_cost == 0 && s.max_wall_s == 0) budget->Fail("max_cost", "give max_cost > 0 and/or max_wall_s > 0 (a run must stop)");
+  s.max_wall_s = budget
+                     ->OptNumber("max_wall_s", {"a finite number >= 0 (seconds; 0: none)",
+                                                [](double v) { return std::isfinite(v) && v >= 0; }})
+                     .value_or(0);
+  if (s.max_cost == 0 && s.max_wall_s == 0)
+    budget->Fail("max_cost", "give max_cost > 0 and/or max_wall_s > 0 (a run must stop)");
 
   // Cases, then generators (which may name a listed case as their base).
   std::set<std::string> names;
@@ -275,7 +282,8 @@ Suite LoadSuite(const std::string& path) {
       if (c.Has("inline")) throw std::invalid_argument(e.what());
       c.Fail("file", e.what());
     }
-    if (!names.insert(loaded.name).second) c.Fail("file", "case name \"" + loaded.name + "\" appears twice in the suite");
+    if (!names.insert(loaded.name).second)
+      c.Fail("file", "case name \"" + loaded.name + "\" appears twice in the suite");
     const std::string group = c.OptString("group").value_or(loaded.name);
     const std::string family = loaded.name;
     s.instances.push_back({group, family, 0, std::move(loaded)});
@@ -328,9 +336,9 @@ Suite LoadSuite(const std::string& path) {
                          s.repetitions;  // at most 1e5 x 1e6 x (a file's worth of variants): no overflow
   if (runs > kMaxSuiteRuns)
     root.Fail("repetitions", "the suite expands to " + std::to_string(runs) + " runs (" +
-                                 std::to_string(s.instances.size()) + " instances x " + std::to_string(s.variants.size()) +
-                                 " optimizers x " + std::to_string(s.repetitions) + " repetitions); allowed: at most " +
-                                 std::to_string(kMaxSuiteRuns));
+                                 std::to_string(s.instances.size()) + " instances x " +
+                                 std::to_string(s.variants.size()) + " optimizers x " + std::to_string(s.repetitions) +
+                                 " repetitions); allowed: at most " + std::to_string(kMaxSuiteRuns));
   CheckSetups(s, root);
 
   double eps_min = 1e300;
@@ -346,7 +354,7 @@ Suite LoadSuite(const std::string& path) {
         const auto v = a->get(i)->value<double>();
         if (!v || !std::isfinite(*v) || *v <= 0 || (!s.targets.empty() && *v >= s.targets.back()))
           st->Fail("targets", "must be a non-empty array of numbers > 0, strictly decreasing; element " +
-                                   std::to_string(i) + " is not");
+                                  std::to_string(i) + " is not");
         s.targets.push_back(*v);
       }
     }

@@ -44,22 +44,22 @@ namespace pendubench {
 
 // One problem of the suite: a listed case (instance 0) or a generated instance (1..N).
 struct SuiteInstance {
-  std::string group;      // statistics are aggregated per group
-  std::string family;     // the listed case's or the generator's name
-  int instance = 0;       // 0: a listed case; k >= 1: the generator's k-th instance
-  Case problem_case;      // its name is the family for listed cases and FAMILY#k for generated ones
+  std::string group;   // statistics are aggregated per group
+  std::string family;  // the listed case's or the generator's name
+  int instance = 0;    // 0: a listed case; k >= 1: the generator's k-th instance
+  Case problem_case;   // its name is the family for listed cases and FAMILY#k for generated ones
 };
 
 struct OptimizerVariant {
   std::string label;      // unique in the suite; enters the seed
   std::string optimizer;  // registered name
   OptionMap options;
-  bool serial_only = false;   // from the registry: at most one such run at a time per process
+  bool serial_only = false;  // from the registry: at most one such run at a time per process
 };
 
 struct Suite {
-  std::string path;         // as given
-  std::string sha256;       // of the file's bytes
+  std::string path;                               // as given
+  std::string sha256;                             // of the file's bytes
   std::map<std::string, std::string> case_files;  // each case file, as the suite names it -> SHA-256
   std::string name, description;
   std::vector<SuiteInstance> instances;
@@ -68,9 +68,9 @@ struct Suite {
   // its optimizers): their runs are numbered after the file's, so the file's runs keep their indices.
   int file_variants = 0;
   int repetitions = 1;
-  long max_cost = 0;        // rollout cost budget per run; 0: none
-  double max_wall_s = 0;    // wall budget per run; 0: none
-  std::optional<double> eps0;  // override of every case's eps0
+  long max_cost = 0;            // rollout cost budget per run; 0: none
+  double max_wall_s = 0;        // wall budget per run; 0: none
+  std::optional<double> eps0;   // override of every case's eps0
   std::vector<double> targets;  // fixed-target statistics, strictly decreasing
   int bootstrap = 1000;
   std::string output;

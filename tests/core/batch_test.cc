@@ -52,8 +52,8 @@ TEST_P(BatchPathTest, EveryLaneMatchesScalarRollout) {
     const State<double>& a = out[i];
     const State<double>& b = pts.scalar[i];
     EXPECT_TRUE(Close(a.q1, b.q1) && Close(a.q2, b.q2) && Close(a.dq1, b.dq1) && Close(a.dq2, b.dq2))
-        << "point " << i << ": q1 " << a.q1 << " vs " << b.q1 << ", q2 " << a.q2 << " vs " << b.q2 << ", dq1 "
-        << a.dq1 << " vs " << b.dq1 << ", dq2 " << a.dq2 << " vs " << b.dq2;
+        << "point " << i << ": q1 " << a.q1 << " vs " << b.q1 << ", q2 " << a.q2 << " vs " << b.q2 << ", dq1 " << a.dq1
+        << " vs " << b.dq1 << ", dq2 " << a.dq2 << " vs " << b.dq2;
     bitwise += a.q1 == b.q1 && a.q2 == b.q2 && a.dq1 == b.dq1 && a.dq2 == b.dq2;
   }
   // The lanes do the scalar's operations in its order (core/batch_lanes.h), so they agree exactly.

@@ -1,11 +1,11 @@
 #include "core/case.h"
 
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <string_view>
-#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -14,7 +14,9 @@ namespace {
 
 const std::string kCases = std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/";
 
-Case FromString(const std::string& text) { return ParseCase(toml::parse(std::string_view(text), std::string_view("t.toml")), "t.toml"); }
+Case FromString(const std::string& text) {
+  return ParseCase(toml::parse(std::string_view(text), std::string_view("t.toml")), "t.toml");
+}
 
 // The CaseError message for `text`, or a test failure when it loads.
 std::string ErrorOf(const std::string& text) {
@@ -33,9 +35,9 @@ const std::string kStart = "[start]\nq = [0.0, 0.0]\n";
 const std::string kTarget = "[target]\nq = [0.5, -1.0]\n";
 const std::string kValid = kName + kModel + kStart + kTarget;
 
-#define EXPECT_ERROR(text, fragment)                                \
-  do {                                                              \
-    const std::string message = ErrorOf(text);                      \
+#define EXPECT_ERROR(text, fragment)                                 \
+  do {                                                               \
+    const std::string message = ErrorOf(text);                       \
     EXPECT_NE(message.find(fragment), std::string::npos) << message; \
   } while (0)
 
@@ -54,8 +56,7 @@ TEST(CaseFiles, CaseA) {
   EXPECT_EQ(c.target.q2, -1.0);
   EXPECT_EQ(c.layout.harmonics(), 4);
   EXPECT_EQ(c.layout.num_free(), 8);
-  EXPECT_EQ(c.layout.free_names(),
-            (std::vector<std::string>{"w", "A1", "A2", "A3", "A4", "phi2", "phi3", "phi4"}));
+  EXPECT_EQ(c.layout.free_names(), (std::vector<std::string>{"w", "A1", "A2", "A3", "A4", "phi2", "phi3", "phi4"}));
   const Bounds b = c.layout.bounds();
   EXPECT_EQ(b.lower[0], 2.0);
   EXPECT_EQ(b.upper[0], 10.0);
@@ -188,15 +189,19 @@ TEST(Case, DisturbanceTerms) {
 TEST(CaseErrors, UnknownKeys) {
   EXPECT_ERROR("colour = 1\n" + kValid, "t.toml: colour: unknown key; allowed: name, title");
   EXPECT_ERROR(kValid + "[fitness]\nbeta3 = 1\n", "t.toml: fitness.beta3: unknown key; allowed: beta1, beta2, eps0");
-  EXPECT_ERROR(kName + "[model.link1]\nm = 1\nL = 1\nLc = 0.5\nI = 0.3\ninertia_about = \"com\"\nmass = 2\n", "model.link1.mass: unknown key");
+  EXPECT_ERROR(kName + "[model.link1]\nm = 1\nL = 1\nLc = 0.5\nI = 0.3\ninertia_about = \"com\"\nmass = 2\n",
+               "model.link1.mass: unknown key");
   EXPECT_ERROR(kValid + "[disturbance]\nterms = [{ kind = \"constant\", value = 1, omega = 2 }]\n",
                "disturbance.terms[0].omega: unknown key; allowed: kind, value, start");
 }
 
 TEST(CaseErrors, WrongTypes) {
-  EXPECT_ERROR(kValid + "[fitness]\nbeta1 = \"small\"\n", "t.toml: fitness.beta1: must be a finite number >= 0, got string \"small\"");
-  EXPECT_ERROR(kValid + "[controller]\nharmonics = 4.0\n", "controller.harmonics: must be an integer from 1 to 16, got float 4");
-  EXPECT_ERROR(kName + "[model]\na = [1.333, \"x\", 0.5]\nl1 = 1\nl2 = 1\n" + kStart + kTarget, "model.a[1]: must be a finite number");
+  EXPECT_ERROR(kValid + "[fitness]\nbeta1 = \"small\"\n",
+               "t.toml: fitness.beta1: must be a finite number >= 0, got string \"small\"");
+  EXPECT_ERROR(kValid + "[controller]\nharmonics = 4.0\n",
+               "controller.harmonics: must be an integer from 1 to 16, got float 4");
+  EXPECT_ERROR(kName + "[model]\na = [1.333, \"x\", 0.5]\nl1 = 1\nl2 = 1\n" + kStart + kTarget,
+               "model.a[1]: must be a finite number");
   EXPECT_ERROR(kName + kModel + "[start]\nq = [0.0]\n" + kTarget, "start.q: must be an array of 2 numbers");
   EXPECT_ERROR("name = 3\n" + kModel + kStart + kTarget, "t.toml: name: must be a string, got integer 3");
   EXPECT_ERROR("model = 3\n" + kName, "model: must be a table, got integer 3");
@@ -207,7 +212,8 @@ TEST(CaseErrors, MissingFields) {
   EXPECT_ERROR(kName + kStart + kTarget, "t.toml: model: missing");
   EXPECT_ERROR(kName + kModel + kTarget, "t.toml: start: missing");
   EXPECT_ERROR(kName + "[model]\na = [1.333, 0.333, 0.5]\nl1 = 1\n" + kStart + kTarget, "model.l2: missing");
-  EXPECT_ERROR(kValid + "[disturbance]\nterms = [{ kind = \"step\", value = 1 }]\n", "disturbance.terms[0].start: missing");
+  EXPECT_ERROR(kValid + "[disturbance]\nterms = [{ kind = \"step\", value = 1 }]\n",
+               "disturbance.terms[0].start: missing");
 }
 
 TEST(CaseErrors, InvalidValues) {
@@ -217,22 +223,29 @@ TEST(CaseErrors, InvalidValues) {
   EXPECT_ERROR(kValid + "[fitness]\neps0 = 0\n", "fitness.eps0: must be a finite number > 0, got 0");
   EXPECT_ERROR(kValid + "[integrator]\nrtol = 1e-8\n", "integrator.rtol: must be a number with 0 < rtol <= 1e-12");
   EXPECT_ERROR(kValid + "[integrator]\nsteps = -1\n", "integrator.steps: must be an integer >= 0");
-  EXPECT_ERROR(kValid + "[controller]\nharmonics = 0\n", "controller.harmonics: must be an integer from 1 to 16, got 0");
-  EXPECT_ERROR(kValid + "[controller]\nharmonics = 99\n", "controller.harmonics: must be an integer from 1 to 16, got 99");
-  EXPECT_ERROR(kValid + "[controller]\nfixed = { phi7 = 0 }\n", "controller.fixed.phi7: no such parameter; allowed: w, A1..A4, phi1..phi4");
+  EXPECT_ERROR(kValid + "[controller]\nharmonics = 0\n",
+               "controller.harmonics: must be an integer from 1 to 16, got 0");
+  EXPECT_ERROR(kValid + "[controller]\nharmonics = 99\n",
+               "controller.harmonics: must be an integer from 1 to 16, got 99");
+  EXPECT_ERROR(kValid + "[controller]\nfixed = { phi7 = 0 }\n",
+               "controller.fixed.phi7: no such parameter; allowed: w, A1..A4, phi1..phi4");
   EXPECT_ERROR(kValid + "[controller]\nbounds = { phi1 = [0, 1] }\n", "controller.bounds.phi1: is fixed");
   EXPECT_ERROR(kValid + "[controller]\nw = [0, 10]\n", "controller.w[0]: lower bound must be a finite number > 0");
   EXPECT_ERROR(kValid + "[controller]\namplitude = [5, -5]\n", "controller.amplitude: must have lo < hi");
   EXPECT_ERROR(kValid + "[observer]\nmargin = 1\n", "observer.margin: must be a finite number > 1");
   EXPECT_ERROR(kValid + "[paper]\nsolution = [4.57, 1, 2]\n", "paper.solution: must be an array of 9 numbers");
-  EXPECT_ERROR(kValid + "[paper]\nsolution = [4.57, 1, 2, 3, 0, 0.5, 1, 2, 3]\n", "paper.solution: parameter 'phi1' is fixed");
+  EXPECT_ERROR(kValid + "[paper]\nsolution = [4.57, 1, 2, 3, 0, 0.5, 1, 2, 3]\n",
+               "paper.solution: parameter 'phi1' is fixed");
   EXPECT_ERROR("name = \"a b\"\n" + kModel + kStart + kTarget, "t.toml: name: must be a non-empty id");
-  EXPECT_ERROR("name = \"t\"\nnotes = [\"unlabelled\"]\n" + kModel + kStart + kTarget, "notes[0]: must start with \"ours:\" or \"paper:\"");
+  EXPECT_ERROR("name = \"t\"\nnotes = [\"unlabelled\"]\n" + kModel + kStart + kTarget,
+               "notes[0]: must start with \"ours:\" or \"paper:\"");
 }
 
 TEST(CaseErrors, ModelForms) {
-  EXPECT_ERROR(kName + "[model]\na = [1.333, 0.333, 0.5]\nl1 = 1\nl2 = 1\n"
-                       "[model.link1]\nm = 1\nL = 1\nLc = 0.5\nI = 0.3\ninertia_about = \"com\"\n" + kStart + kTarget,
+  EXPECT_ERROR(kName +
+                   "[model]\na = [1.333, 0.333, 0.5]\nl1 = 1\nl2 = 1\n"
+                   "[model.link1]\nm = 1\nL = 1\nLc = 0.5\nI = 0.3\ninertia_about = \"com\"\n" +
+                   kStart + kTarget,
                "t.toml: model: give either a = [a1, a2, a3] with l1, l2 or [model.link1] and [model.link2], not both");
   EXPECT_ERROR(kName + "[model]\n" + kStart + kTarget, "found neither");
   EXPECT_ERROR(kName + "[model.link1]\nm = 1\nL = 1\nLc = 0.5\nI = 0.3\ninertia_about = \"com\"\n" + kStart + kTarget,
@@ -244,15 +257,18 @@ TEST(CaseErrors, ModelForms) {
 }
 
 TEST(CaseErrors, Targets) {
-  EXPECT_ERROR(kName + kModel + kStart + "[target]\ntip = [3.0, 0.0]\nelbow = \"up\"\n", "t.toml: target.tip: tip (3, 0) is unreachable");
+  EXPECT_ERROR(kName + kModel + kStart + "[target]\ntip = [3.0, 0.0]\nelbow = \"up\"\n",
+               "t.toml: target.tip: tip (3, 0) is unreachable");
   EXPECT_ERROR(kName + kModel + kStart + "[target]\ntip = [1.0, 0.0]\n", "target.elbow: missing");
   EXPECT_ERROR(kName + kModel + kStart + "[target]\nq = [0, 0]\ntip = [1.0, 0.0]\n", "target: give either q");
-  EXPECT_ERROR(kName + kModel + kStart + "[target]\ntip = [1.0, 0.0]\nelbow = \"left\"\n", "target.elbow: must be one of \"up\" | \"down\"");
+  EXPECT_ERROR(kName + kModel + kStart + "[target]\ntip = [1.0, 0.0]\nelbow = \"left\"\n",
+               "target.elbow: must be one of \"up\" | \"down\"");
 }
 
 TEST(CaseErrors, Disturbance) {
-  EXPECT_ERROR(kValid + "[disturbance]\nterms = [{ kind = \"ramp\", value = 1 }]\n",
-               "t.toml: disturbance.terms[0].kind: must be one of \"constant\" | \"step\" | \"sinusoid\", got \"ramp\"");
+  EXPECT_ERROR(
+      kValid + "[disturbance]\nterms = [{ kind = \"ramp\", value = 1 }]\n",
+      "t.toml: disturbance.terms[0].kind: must be one of \"constant\" | \"step\" | \"sinusoid\", got \"ramp\"");
   EXPECT_ERROR(kValid + "[disturbance]\nterms = [3]\n", "disturbance.terms[0]: must be a table");
   EXPECT_ERROR(kValid + "[disturbance]\nterms = [{ kind = \"sinusoid\", amplitude = 1, omega = 2, value = 3 }]\n",
                "disturbance.terms[0].value: unknown key");
@@ -299,12 +315,12 @@ TEST(CaseErrors, FileMessagesStartWithThePath) {
   EXPECT_THROW(LoadCase(dir.Write("x", "") + ".missing"), CaseError);
 }
 
-
 // ---- n-link chains ----
 
 std::string Links(int n, const std::string& passive) {
   std::string t = "[model]\npassive = " + passive + "\n";
-  for (int k = 0; k < n; ++k) t += "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.5\nI = 0.3333333333333333\ninertia_about = \"joint\"\n";
+  for (int k = 0; k < n; ++k)
+    t += "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.5\nI = 0.3333333333333333\ninertia_about = \"joint\"\n";
   return t;
 }
 std::string Angles(int n, const char* table) {
@@ -312,7 +328,9 @@ std::string Angles(int n, const char* table) {
   for (int k = 0; k < n; ++k) t += std::string(k ? ", " : "") + "0.1";
   return t + "]\n";
 }
-std::string ChainCase(int n, const std::string& passive) { return kName + Links(n, passive) + Angles(n, "start") + Angles(n, "target"); }
+std::string ChainCase(int n, const std::string& passive) {
+  return kName + Links(n, passive) + Angles(n, "start") + Angles(n, "target");
+}
 
 TEST(CaseFiles, ChainCases) {
   struct Expect {
@@ -321,8 +339,9 @@ TEST(CaseFiles, ChainCases) {
     std::vector<int> passive;
     int free;  // w + 8 per active joint - the fixed phase
   };
-  for (const Expect& e : {Expect{"three_link_passive_last", 3, {3}, 16}, Expect{"three_link_passive_middle", 3, {2}, 16},
-                          Expect{"three_link_passive_first", 3, {1}, 16}, Expect{"four_link_passive_third", 4, {3}, 24}}) {
+  for (const Expect& e :
+       {Expect{"three_link_passive_last", 3, {3}, 16}, Expect{"three_link_passive_middle", 3, {2}, 16},
+        Expect{"three_link_passive_first", 3, {1}, 16}, Expect{"four_link_passive_third", 4, {3}, 24}}) {
     SCOPED_TRACE(e.name);
     const Case c = LoadCase(kCases + e.name + ".toml");
     ASSERT_TRUE(c.chain);
@@ -345,7 +364,8 @@ TEST(CaseFiles, ChainCases) {
 }
 
 TEST(Case, ChainNamesParametersPerJointAndTakesBetaPerJoint) {
-  const Case c = FromString(ChainCase(3, "[2]") + "[controller]\nharmonics = 2\nbounds = { A3_2 = [-1, 1] }\n"
+  const Case c = FromString(ChainCase(3, "[2]") +
+                            "[controller]\nharmonics = 2\nbounds = { A3_2 = [-1, 1] }\n"
                             "[fitness]\nbeta = [1, 2, 3]\n");
   EXPECT_EQ(c.layout.free_names(),
             (std::vector<std::string>{"w", "A1_1", "A1_2", "phi1_2", "A3_1", "A3_2", "phi3_1", "phi3_2"}));
@@ -372,29 +392,37 @@ TEST(Case, TwoChainLinksWithJointTwoPassiveAreThePendubot) {
 TEST(CaseErrors, ChainModels) {
   EXPECT_ERROR(ChainCase(3, "[4]"), "t.toml: model.passive[0]: joint 4 does not exist; joints are numbered 1..3");
   EXPECT_ERROR(ChainCase(3, "[0]"), "model.passive[0]: joint 0 does not exist");
-  EXPECT_ERROR(ChainCase(3, "[1, 2, 3]"), "t.toml: model: model field 'passive' names every joint; at least one must be active");
+  EXPECT_ERROR(ChainCase(3, "[1, 2, 3]"),
+               "t.toml: model: model field 'passive' names every joint; at least one must be active");
   EXPECT_ERROR(ChainCase(3, "[]"), "at least one joint");
   EXPECT_ERROR(ChainCase(3, "[2.0]"), "model.passive[0]: must be an integer joint number");
   EXPECT_ERROR(ChainCase(7, "[2]"), "t.toml: model.links: must list 2 to 6 links, got 7");
   EXPECT_ERROR(ChainCase(1, "[1]"), "t.toml: model.links: must list 2 to 6 links, got 1");
-  EXPECT_ERROR(kName + "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.5\nI = 0.3\ninertia_about = \"joint\"\n"
-                       "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.0\nI = 0.0\ninertia_about = \"com\"\n" +
+  EXPECT_ERROR(kName +
+                   "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.5\nI = 0.3\ninertia_about = \"joint\"\n"
+                   "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.0\nI = 0.0\ninertia_about = \"com\"\n" +
                    Angles(2, "start") + Angles(2, "target"),
                "model.passive: missing");
-  EXPECT_ERROR(kName + "[model]\npassive = [1]\n[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.5\nI = 0.3\ninertia_about = \"joint\"\n"
-                       "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.0\nI = 0.0\ninertia_about = \"com\"\n" +
-                   Angles(2, "start") + Angles(2, "target"),
-               "not positive definite");
-  EXPECT_ERROR(kName + "[model]\npassive = [2]\n[[model.links]]\nm = -1.0\nL = 1.0\nLc = 0.5\nI = 0.3\ninertia_about = \"joint\"\n"
-                       "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.5\nI = 0.3\ninertia_about = \"joint\"\n",
-               "t.toml: model.links[0].m: must be a finite number > 0, got -1");
-  EXPECT_ERROR(kName + Links(3, "[2]") + "[[model.links]]\nm = 1\nL = 1\nLc = 0.5\nI = 0.3\ninertia_about = \"joint\"\nmass = 1\n",
+  EXPECT_ERROR(
+      kName +
+          "[model]\npassive = [1]\n[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.5\nI = 0.3\ninertia_about = \"joint\"\n"
+          "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.0\nI = 0.0\ninertia_about = \"com\"\n" +
+          Angles(2, "start") + Angles(2, "target"),
+      "not positive definite");
+  EXPECT_ERROR(
+      kName +
+          "[model]\npassive = [2]\n[[model.links]]\nm = -1.0\nL = 1.0\nLc = 0.5\nI = 0.3\ninertia_about = \"joint\"\n"
+          "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.5\nI = 0.3\ninertia_about = \"joint\"\n",
+      "t.toml: model.links[0].m: must be a finite number > 0, got -1");
+  EXPECT_ERROR(kName + Links(3, "[2]") +
+                   "[[model.links]]\nm = 1\nL = 1\nLc = 0.5\nI = 0.3\ninertia_about = \"joint\"\nmass = 1\n",
                "model.links[3].mass: unknown key");
   EXPECT_ERROR(kName + "[model]\nl1 = 1\n" + Links(3, "[2]").substr(8), "model.l1: not allowed with [[model.links]]");
   EXPECT_ERROR(kValid + "[model.x]\n", "unknown key");
   EXPECT_ERROR(kName + "[model]\na = [1.333, 0.333, 0.5]\nl1 = 1.0\nl2 = 1.0\npassive = [2]\n" + kStart + kTarget,
                "model.passive: only allowed with [[model.links]]");
-  EXPECT_ERROR(kName + Links(3, "[2]") + Angles(2, "start") + Angles(3, "target"), "start.q: must be an array of 3 numbers");
+  EXPECT_ERROR(kName + Links(3, "[2]") + Angles(2, "start") + Angles(3, "target"),
+               "start.q: must be an array of 3 numbers");
   EXPECT_ERROR(kName + Links(3, "[2]") + Angles(3, "start") + "[target]\ntip = [1.0, 1.0]\nelbow = \"up\"\n",
                "target.tip: a tip target is available for the two-link model only");
   EXPECT_ERROR(ChainCase(3, "[2]") + "[fitness]\nbeta1 = 0.1\n", "fitness.beta1: not allowed with [[model.links]]");

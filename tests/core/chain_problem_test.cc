@@ -99,7 +99,8 @@ TEST(ChainProblem, TerminalEqualitiesHaveOneDependentRow) {
     // L(tf) = L(0) = 0 from rest, to the integrator's error.
     EXPECT_LT(std::abs(chain.AngularMomentum(x)), 1e-8);
     // dL/dx by central differences, then dL/dtheta = dL/dx dx/dtheta (dx/dtheta = dc/dtheta).
-    Eigen::MatrixXd jc = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(cjac.data(), m, n);
+    Eigen::MatrixXd jc =
+        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(cjac.data(), m, n);
     Eigen::RowVectorXd dl(m);
     for (int i = 0; i < m; ++i) {
       std::vector<double> xp = x, xm = x;

@@ -77,9 +77,9 @@ TEST(Collocation, DoubleIntegratorMinimumTimeIsBangBang) {
 TEST(Collocation, DefectsVanishOnAnExactlyIntegratedTrajectory) {
   // u = 2 - 3 t: x = t^2 - t^3/2, v = 2 t - 3 t^2/2. A cubic state is integrated exactly by the scheme.
   const HermiteSimpson t = DoubleIntegratorTranscription(7, 1.3, CollocationObjective::kFeasible);
-  const std::vector<double> z = t.Pack(
-      [](double s, double* x) { x[0] = s * s - s * s * s / 2, x[1] = 2 * s - 1.5 * s * s; },
-      [](double s) { return 2 - 3 * s; }, 1.3);
+  const std::vector<double> z =
+      t.Pack([](double s, double* x) { x[0] = s * s - s * s * s / 2, x[1] = 2 * s - 1.5 * s * s; },
+             [](double s) { return 2 - 3 * s; }, 1.3);
   std::vector<double> c(t.num_constraints());
   ASSERT_TRUE(t.Defects(z.data(), c.data()));
   EXPECT_LT(MaxAbs(c), 1e-14);

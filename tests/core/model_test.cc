@@ -49,7 +49,7 @@ TEST(Model, DerivativeSatisfiesEquationOfMotionAndPassiveJoint) {
   const State<double> d = m.Derivative(x, tau);
   const auto M = m.Inertia(x.q2);
   const auto H = m.Coriolis(x);
-  EXPECT_NEAR(M[0] * d.dq1 + M[1] * d.dq2 + H[0], tau, 1e-12);    // eq. 1, row 1
+  EXPECT_NEAR(M[0] * d.dq1 + M[1] * d.dq2 + H[0], tau, 1e-12);     // eq. 1, row 1
   EXPECT_NEAR(m.PassiveJointResidual(x, d.dq1, d.dq2), 0, 1e-12);  // eq. 7
 }
 

@@ -9,8 +9,8 @@
 
 #include <cmath>
 #include <functional>
-#include <ostream>
 #include <memory>
+#include <ostream>
 #include <random>
 #include <string>
 #include <vector>
@@ -35,7 +35,10 @@ std::vector<Entry> Entries() {
   auto steering = [](const std::string& c) {
     return Entry{c, [c] { return std::make_unique<SteeringProblem>(testing::LoadNamedCase(c)); }};
   };
-  return {steering("case_a"), steering("case_b"), steering("case_c"), steering("three_link_passive_middle"),
+  return {steering("case_a"),
+          steering("case_b"),
+          steering("case_c"),
+          steering("three_link_passive_middle"),
           steering("four_link_passive_third"),
           {"sphere4", [] { return std::make_unique<testing::ShiftedSphere>(4); }},
           {"rosenbrock", [] { return std::make_unique<testing::Rosenbrock>(); }}};
@@ -57,8 +60,8 @@ class ProblemConformance : public ::testing::TestWithParam<Entry> {
     return out;
   }
   // Central differences of f: R^n -> R^m, row-major m x n.
-  static std::vector<double> CentralDifferences(const std::function<void(std::span<const double>, std::span<double>)>& f,
-                                                std::vector<double> x, int m) {
+  static std::vector<double> CentralDifferences(
+      const std::function<void(std::span<const double>, std::span<double>)>& f, std::vector<double> x, int m) {
     const int n = static_cast<int>(x.size());
     std::vector<double> jac(static_cast<size_t>(m) * n), plus(m), minus(m);
     for (int j = 0; j < n; ++j) {
@@ -99,8 +102,8 @@ TEST_P(ProblemConformance, ResidualJacobianMatchesCentralDifferences) {
     ASSERT_TRUE(problem_->Jacobian(x, r, jac));
     ASSERT_TRUE(problem_->Residuals(x, r0));
     ExpectClose(r, r0, 1e-12, "the Jacobian's residuals against Residuals'");
-    const auto fd = CentralDifferences([&](std::span<const double> p, std::span<double> out) { problem_->Residuals(p, out); },
-                                       x, m);
+    const auto fd = CentralDifferences(
+        [&](std::span<const double> p, std::span<double> out) { problem_->Residuals(p, out); }, x, m);
     ExpectClose(jac, fd, 1e-6, "dr/dtheta");
   }
 }
@@ -139,7 +142,8 @@ TEST_P(ProblemConformance, IndependentConstraintsAreIndependent) {
   for (const auto& x : Points(3)) {
     std::vector<double> c(m), jac(static_cast<size_t>(m) * n), kept;
     ASSERT_TRUE(problem_->ConstraintJacobian(x, c, jac, nullptr));
-    for (int i : rows) kept.insert(kept.end(), jac.begin() + static_cast<long>(i) * n, jac.begin() + static_cast<long>(i + 1) * n);
+    for (int i : rows)
+      kept.insert(kept.end(), jac.begin() + static_cast<long>(i) * n, jac.begin() + static_cast<long>(i + 1) * n);
     EXPECT_EQ(IndependentRows(kept, static_cast<int>(rows.size()), n, 1e-6).size(), rows.size());
     if (static_cast<int>(rows.size()) < m) {
       EXPECT_EQ(IndependentRows(jac, m, n, 1e-6).size(), rows.size()) << "a dropped row is independent";

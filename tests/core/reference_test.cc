@@ -303,8 +303,7 @@ TEST(Reference, ObserverWithRuleGainConverges) {
   ASSERT_TRUE(nominal.ok) << nominal.message;
   EXPECT_DOUBLE_EQ(c, 2.0 * 0.5 * nominal.max_abs_dq2);
   ASSERT_GT(c, 1.0);
-  const ReferenceRun run =
-      SimulateClosedLoop(model, h, kRest, Constant(0.2), c, horizon_s, 1e-2, ReferenceOptions{});
+  const ReferenceRun run = SimulateClosedLoop(model, h, kRest, Constant(0.2), c, horizon_s, 1e-2, ReferenceOptions{});
   ASSERT_TRUE(run.ok) << run.message;
   EXPECT_LT(std::abs(run.samples.back().d_hat1 - 0.2), 1e-7);
   EXPECT_LT(std::abs(run.samples.back().d_hat2), 1e-7);
@@ -404,7 +403,6 @@ TEST(Reference, FailuresAreReported) {
 
   EXPECT_THROW(ObserverGainByRule(model, h, kRest, 3.0, 2.0, ReferenceOptions{}), std::runtime_error);
 }
-
 
 // ---- n-link chains: the same physics for three links (each passive pattern) and four ----
 
@@ -516,8 +514,10 @@ void CheckChainPhysics(const Case& c) {
     for (int j = 0; j < N; ++j) {
       double lhs = hc[j];
       for (int l = 0; l < N; ++l) lhs += m[j][l] * ddq[l];
-      if (!model.active(j)) worst = std::max(worst, std::abs(lhs));
-      else scale = std::max(scale, std::abs(s.tau[j]));
+      if (!model.active(j))
+        worst = std::max(worst, std::abs(lhs));
+      else
+        scale = std::max(scale, std::abs(s.tau[j]));
     }
   }
   EXPECT_GT(scale, 0.5);
@@ -528,8 +528,10 @@ TEST(ChainReference, EnergyWorkMomentumAndPassiveJointsForEveryPattern) {
   for (const char* name : kChainCases) {
     const Case c = LoadCase(std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/" + name + ".toml");
     ASSERT_TRUE(c.chain);
-    if (c.chain->links == 3) CheckChainPhysics<3>(c);
-    else CheckChainPhysics<4>(c);
+    if (c.chain->links == 3)
+      CheckChainPhysics<3>(c);
+    else
+      CheckChainPhysics<4>(c);
   }
 }
 

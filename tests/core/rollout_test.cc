@@ -17,8 +17,9 @@ TEST(ChainRollout, TwoLinksReproduceThePendubotAtEveryStep) {
   for (const char* name : {"case_a", "case_b"}) {
     const SteeringProblem p(testing::LoadNamedCase(name));
     const Case& c = p.problem_case();
-    const std::vector<double> theta = name == std::string("case_a") ? testing::PaperThetaCaseA()
-                                                                    : std::vector<double>{3.0, 1.0, -2.0, 0.5, 0.3, 1.0, 2.0, 3.0};
+    const std::vector<double> theta = name == std::string("case_a")
+                                          ? testing::PaperThetaCaseA()
+                                          : std::vector<double>{3.0, 1.0, -2.0, 0.5, 0.3, 1.0, 2.0, 3.0};
     const TimeGrid grid(DefaultScheme{}, c.integrator.resolved_steps(), c.layout.harmonics());
     std::vector<State<double>> two;
     Rollout<DefaultScheme>(p.model(), grid, c.layout.Expand(theta.data()), c.start,
@@ -26,11 +27,12 @@ TEST(ChainRollout, TwoLinksReproduceThePendubotAtEveryStep) {
     const ChainModel<2> chain(ChainFromLumped(c.model));
     const ChainState<double, 2> x0{{c.start.q1, c.start.q2}, {c.start.dq1, c.start.dq2}};
     std::vector<ChainState<double, 2>> many;
-    ChainRolloutSteps<DefaultScheme>(chain, grid, c.layout.ExpandJoints(theta.data()), x0, 0, grid.steps(),
-                                     [&](int, double, const ChainState<double, 2>& x, const std::array<double, 2>& tau) {
-                                       EXPECT_EQ(tau[1], 0.0);  // joint 2 is passive
-                                       many.push_back(x);
-                                     });
+    ChainRolloutSteps<DefaultScheme>(
+        chain, grid, c.layout.ExpandJoints(theta.data()), x0, 0, grid.steps(),
+        [&](int, double, const ChainState<double, 2>& x, const std::array<double, 2>& tau) {
+          EXPECT_EQ(tau[1], 0.0);  // joint 2 is passive
+          many.push_back(x);
+        });
     ASSERT_EQ(two.size(), many.size());
     // Relative to each component's size: the rounding of two formulations (relative angles and a
     // closed-form 2x2 inverse against absolute angles and LDL^T) accumulated over 80 steps; measured
@@ -45,7 +47,8 @@ TEST(ChainRollout, TwoLinksReproduceThePendubotAtEveryStep) {
 }
 
 TEST(ChainRollout, RejectsALayoutWithoutOneSeriesPerActiveJoint) {
-  const ChainModel<3> chain(ChainFromLinks(std::vector<LinkParams>(3, {1, 1, 0.5, 1.0 / 3, InertiaAbout::kJoint}), {2}));
+  const ChainModel<3> chain(
+      ChainFromLinks(std::vector<LinkParams>(3, {1, 1, 0.5, 1.0 / 3, InertiaAbout::kJoint}), {2}));
   const TimeGrid grid(DefaultScheme{}, 10, 2);
   JointHarmonics<double> h;
   h.joints = 1;  // joints 1 and 3 are active: two series needed

@@ -58,8 +58,8 @@ TEST(TangentRollout, SegmentJacobianMatchesCentralDifferencesForEveryPassLayout)
       const double fd[4] = {(ep.q1 - em.q1) / (2 * h), (ep.q2 - em.q2) / (2 * h), (ep.dq1 - em.dq1) / (2 * h),
                             (ep.dq2 - em.dq2) / (2 * h)};
       for (int i = 0; i < 4; ++i)
-        EXPECT_NEAR(jac[i * w + j], fd[i], 1e-6 * std::max(1.0, std::abs(fd[i]))) << "D " << d << " row " << i
-                                                                                    << " column " << j;
+        EXPECT_NEAR(jac[i * w + j], fd[i], 1e-6 * std::max(1.0, std::abs(fd[i])))
+            << "D " << d << " row " << i << " column " << j;
     }
   }
 }

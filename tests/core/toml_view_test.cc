@@ -2,9 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 namespace pendubench {
 namespace {
@@ -38,7 +38,8 @@ TEST_F(TomlViewTest, EveryMessageNamesTheFileAndTheDottedKey) {
   const auto list = v.Tables("list");
   ASSERT_EQ(list.size(), 2u);
   EXPECT_EQ(list[0].OptInteger("n", 1, 3), 1);
-  EXPECT_EQ(ErrorOf([&] { list[1].OptInteger("n", 1, 3); }), "f.toml: list[1].n: must be an integer in [1, 3], got float 2.5");
+  EXPECT_EQ(ErrorOf([&] { list[1].OptInteger("n", 1, 3); }),
+            "f.toml: list[1].n: must be an integer in [1, 3], got float 2.5");
   EXPECT_EQ(ErrorOf([&] { v.AllowOnly({"list"}); }), "f.toml: a: unknown key; allowed: list");
   EXPECT_EQ(ErrorOf([&] { v.RequiredTable("z", "things"); }), "f.toml: z: missing; required: a table with things");
 }
@@ -47,14 +48,17 @@ TEST_F(TomlViewTest, NumbersIntervalsChoicesAndIds) {
   const TomlView v = View("x = 3\nr = [2, 1]\ne = [1, 1]\nk = \"b\"\nid = \"a b\"\nbig = 9223372036854775807\n");
   EXPECT_EQ(v.Number("x", NumberRule::Finite()), 3.0);  // integers widen
   EXPECT_EQ(v.Number("missing", NumberRule::Finite(), 7.0), 7.0);
-  EXPECT_EQ(ErrorOf([&] { v.Number("missing", NumberRule::Finite()); }), "f.toml: missing: missing; required: a finite number");
+  EXPECT_EQ(ErrorOf([&] { v.Number("missing", NumberRule::Finite()); }),
+            "f.toml: missing: missing; required: a finite number");
   EXPECT_EQ(ErrorOf([&] { v.OptInterval("r", NumberRule::Finite()); }), "f.toml: r: must have lo < hi, got [2, 1]");
   EXPECT_EQ(v.OptInterval("e", NumberRule::Finite(), true)->second, 1.0);
   EXPECT_EQ(ErrorOf([&] { v.OptInterval("e", NumberRule::Finite()); }), "f.toml: e: must have lo < hi, got [1, 1]");
   EXPECT_EQ(ErrorOf([&] { v.OptChoice("k", {"a", "c"}); }), "f.toml: k: must be one of \"a\" | \"c\", got \"b\"");
   EXPECT_EQ(ErrorOf([&] { v.Id("id", "ab", "a or b"); }), "f.toml: id: must be a non-empty id of a or b, got \"a b\"");
-  EXPECT_EQ(ErrorOf([&] { v.OptInteger("big", 0, 100); }), "f.toml: big: must be an integer in [0, 100], got 9223372036854775807");
-  EXPECT_EQ(ErrorOf([&] { v.Numbers("x", 2, "[p, q]"); }), "f.toml: x: must be an array of 2 numbers [p, q], got integer 3");
+  EXPECT_EQ(ErrorOf([&] { v.OptInteger("big", 0, 100); }),
+            "f.toml: big: must be an integer in [0, 100], got 9223372036854775807");
+  EXPECT_EQ(ErrorOf([&] { v.Numbers("x", 2, "[p, q]"); }),
+            "f.toml: x: must be an array of 2 numbers [p, q], got integer 3");
 }
 
 TEST(ParseTomlFile, SyntaxErrorsCarryLineAndColumn) {

@@ -39,11 +39,11 @@ using testing::ShiftedSphere;
 // Per-optimizer settings for this suite: the one place to tune a backend. Anything not listed
 // runs with its defaults and kDefaultSettings.
 struct ConformanceSettings {
-  OptionMap options;               // applied in every check (e.g. a smaller population)
-  long sphere_budget = 20000;      // cost allowed for the sphere check
-  int sphere_dimension = 4;        // ShiftedSphere(n)
-  double sphere_tolerance = 1e-10; // verified ft the sphere check must reach (eps0 of the paper)
-  std::string why;                 // the reason for any setting that differs from the defaults
+  OptionMap options;                // applied in every check (e.g. a smaller population)
+  long sphere_budget = 20000;       // cost allowed for the sphere check
+  int sphere_dimension = 4;         // ShiftedSphere(n)
+  double sphere_tolerance = 1e-10;  // verified ft the sphere check must reach (eps0 of the paper)
+  std::string why;                  // the reason for any setting that differs from the defaults
   // Needs a capability the generic problems lack (shooting segments): they must be refused at set-up
   // (checked), and the bounds, budget and determinism checks run on Case A instead; the solving
   // check is GradientConformance's.
@@ -60,13 +60,21 @@ const std::map<std::string, ConformanceSettings>& SettingsTable() {
       // paper's PSO reach 1e-10 on ShiftedSphere(4) in 1100..3700 of the 20000 allowed).
       {"nlopt.gn_isres", {{}, 40000, 4, 1e-10, "ISRES's stochastic ranking converges slowly: 1e-10 at about 27000"}},
       {"nlopt.gn_isres.eq", {{}, 60000, 4, 1e-10, "as gn_isres, and the equality constraints slow it further"}},
-      {"nlopt.gn_esch", {{}, 20000, 4, 1e-2,
-                         "ESCH with NLopt's default population reaches 1e-3 at 20000 and 1e-5 at 50000: it "
-                         "must make 3 decades of progress from the box (ft ~ 30), not reach eps0"}},
-      {"ipopt.multiple_shooting", {{}, 20000, 4, 1e-10,
-                                   "multiple shooting needs a problem that offers shooting segments "
-                                   "(Problem::segments): it refuses the others at set-up",
-                                   true}},
+      {"nlopt.gn_esch",
+       {{},
+        20000,
+        4,
+        1e-2,
+        "ESCH with NLopt's default population reaches 1e-3 at 20000 and 1e-5 at 50000: it "
+        "must make 3 decades of progress from the box (ft ~ 30), not reach eps0"}},
+      {"ipopt.multiple_shooting",
+       {{},
+        20000,
+        4,
+        1e-10,
+        "multiple shooting needs a problem that offers shooting segments "
+        "(Problem::segments): it refuses the others at set-up",
+        true}},
   };
   return *table;
 }
@@ -76,7 +84,6 @@ const ConformanceSettings& SettingsFor(const std::string& name) {
   return it == SettingsTable().end() ? kDefaultSettings : it->second;
 }
 // ---------------------------------------------------------------------------------------------
-
 
 std::vector<std::string> AllNames() {
   std::vector<std::string> names;
@@ -103,7 +110,8 @@ struct Outcome {
   long max_batch_cost = 0;
 };
 
-Outcome Solve(const std::string& name, const Problem& problem, Budget budget, uint64_t seed, ThreadPool* pool = nullptr) {
+Outcome Solve(const std::string& name, const Problem& problem, Budget budget, uint64_t seed,
+              ThreadPool* pool = nullptr) {
   const std::unique_ptr<Optimizer> optimizer = MakeOptimizer(name, SettingsFor(name).options);
   Objective objective(problem, budget, pool);
   RunContext run;

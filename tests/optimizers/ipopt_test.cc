@@ -132,9 +132,7 @@ TEST(Ipopt, ConcurrentSolvesAreSerialisedAndAgree) {
   EXPECT_EQ(r1.cost, alone.cost);
 }
 
-
 // ---- Multiple shooting ("ipopt.multiple_shooting") and the segment rollouts it is built on ----
-
 
 const SteeringProblem& CaseA() {
   static const SteeringProblem problem(testing::LoadNamedCase("case_a"));

@@ -26,7 +26,7 @@ std::vector<std::string> NloptNames() {
 }
 
 Result Solve(const std::string& name, const Problem& p, Budget budget, uint64_t seed = 7, OptionMap options = {},
-           std::optional<std::vector<double>> start = std::nullopt) {
+             std::optional<std::vector<double>> start = std::nullopt) {
   Objective objective(p, budget);
   RunContext run;
   run.seed = seed;
@@ -37,11 +37,10 @@ Result Solve(const std::string& name, const Problem& p, Budget budget, uint64_t 
 TEST(Nlopt, RegistersEveryAlgorithmWithWhatItNeeds) {
   const std::vector<std::string> names = NloptNames();
   const std::set<std::string> got(names.begin(), names.end());
-  const std::set<std::string> want{
-      "nlopt.gn_direct_l", "nlopt.gn_crs2_lm",   "nlopt.gn_isres",   "nlopt.gn_esch",     "nlopt.g_mlsl_lds",
-      "nlopt.ln_bobyqa",   "nlopt.ln_sbplx",     "nlopt.ln_cobyla",  "nlopt.ln_neldermead", "nlopt.ld_slsqp",
-      "nlopt.ld_mma",      "nlopt.ld_lbfgs",     "nlopt.gn_isres.eq", "nlopt.ln_cobyla.eq", "nlopt.ld_slsqp.eq",
-      "nlopt.auglag.eq"};
+  const std::set<std::string> want{"nlopt.gn_direct_l",   "nlopt.gn_crs2_lm",   "nlopt.gn_isres",    "nlopt.gn_esch",
+                                   "nlopt.g_mlsl_lds",    "nlopt.ln_bobyqa",    "nlopt.ln_sbplx",    "nlopt.ln_cobyla",
+                                   "nlopt.ln_neldermead", "nlopt.ld_slsqp",     "nlopt.ld_mma",      "nlopt.ld_lbfgs",
+                                   "nlopt.gn_isres.eq",   "nlopt.ln_cobyla.eq", "nlopt.ld_slsqp.eq", "nlopt.auglag.eq"};
   EXPECT_EQ(got, want);
   for (const std::string& name : names) {
     const OptimizerInfo& info = FindOptimizer(name);
@@ -62,10 +61,14 @@ TEST(Nlopt, RefusesUnknownAndInvalidOptionsNamingThem) {
     }
   }
   const std::vector<std::pair<std::string, OptionMap>> bad{
-      {"nlopt.gn_crs2_lm", {{"population", "-1"}}},       {"nlopt.ln_bobyqa", {{"initial_step", "2"}}},
-      {"nlopt.ld_lbfgs", {{"xtol_rel", "-1e-3"}}},        {"nlopt.ln_cobyla.eq", {{"constraint_tol", "0"}}},
-      {"nlopt.g_mlsl_lds", {{"local_algorithm", "gn_direct"}}}, {"nlopt.auglag.eq", {{"local_maxeval", "-5"}}},
-      {"nlopt.ld_slsqp.eq", {{"objective", "effort"}}},   {"nlopt.ld_slsqp.eq", {{"rank_tol", "1"}}},
+      {"nlopt.gn_crs2_lm", {{"population", "-1"}}},
+      {"nlopt.ln_bobyqa", {{"initial_step", "2"}}},
+      {"nlopt.ld_lbfgs", {{"xtol_rel", "-1e-3"}}},
+      {"nlopt.ln_cobyla.eq", {{"constraint_tol", "0"}}},
+      {"nlopt.g_mlsl_lds", {{"local_algorithm", "gn_direct"}}},
+      {"nlopt.auglag.eq", {{"local_maxeval", "-5"}}},
+      {"nlopt.ld_slsqp.eq", {{"objective", "effort"}}},
+      {"nlopt.ld_slsqp.eq", {{"rank_tol", "1"}}},
       {"nlopt.ln_bobyqa", {{"population", "10"}}},  // not an option of BOBYQA
   };
   for (const auto& [name, options] : bad) {
@@ -114,8 +117,7 @@ TEST(Nlopt, KeepsTheBudgetToOneBatch) {
     const Result r = Solve(name, rosenbrock, Budget{budget, 0, 0});
     EXPECT_GE(r.cost, 1) << name;
     EXPECT_LE(r.cost, budget + MakeOptimizer(name, {})->MaxBatchCost(2)) << name;
-    EXPECT_TRUE(r.status == Status::kBudgetExhausted || r.status == Status::kConverged ||
-                r.status == Status::kStalled)
+    EXPECT_TRUE(r.status == Status::kBudgetExhausted || r.status == Status::kConverged || r.status == Status::kStalled)
         << name << ": " << ToString(r.status) << " " << r.message;
     if (!name.ends_with(".eq")) {
       EXPECT_EQ(r.status, Status::kBudgetExhausted) << name;
@@ -137,9 +139,9 @@ TEST(Nlopt, NanProblemGivesNumericalFailureNotACrash) {
 // it, from the paper's printed solution (eq. 24, rounded to two decimals; ft there is 1.8e-4).
 TEST(Nlopt, ReachesEps0OnCaseAFromThePrintedSolution) {
   const SteeringProblem problem(testing::LoadNamedCase("case_a"));
-  for (const std::string name : {"nlopt.ld_slsqp", "nlopt.ld_mma", "nlopt.ld_lbfgs", "nlopt.ld_slsqp.eq",
-                                 "nlopt.auglag.eq", "nlopt.ln_bobyqa", "nlopt.ln_sbplx", "nlopt.ln_neldermead",
-                                 "nlopt.ln_cobyla.eq"}) {
+  for (const std::string name :
+       {"nlopt.ld_slsqp", "nlopt.ld_mma", "nlopt.ld_lbfgs", "nlopt.ld_slsqp.eq", "nlopt.auglag.eq", "nlopt.ln_bobyqa",
+        "nlopt.ln_sbplx", "nlopt.ln_neldermead", "nlopt.ln_cobyla.eq"}) {
     const Result r = Solve(name, problem, Budget{20000, 0, problem.eps0()}, 1, {}, testing::PaperThetaCaseA());
     EXPECT_TRUE(r.success) << name << ": " << r.BriefReport();
     EXPECT_EQ(r.status, Status::kTargetReached) << name;
@@ -216,7 +218,8 @@ TEST(Nlopt, RefusesABadStartOrPopulationBeforeEvaluating) {
 
 TEST(Nlopt, MlslWithAGradientSubsolverSolvesTheSphere) {
   const testing::ShiftedSphere sphere(4);
-  const Result r = Solve("nlopt.g_mlsl_lds", sphere, Budget{5000, 0, sphere.eps0()}, 1, {{"local_algorithm", "ld_lbfgs"}});
+  const Result r =
+      Solve("nlopt.g_mlsl_lds", sphere, Budget{5000, 0, sphere.eps0()}, 1, {{"local_algorithm", "ld_lbfgs"}});
   EXPECT_TRUE(r.success) << r.BriefReport();
   EXPECT_GT(r.derivative_rollouts, 0);
 }

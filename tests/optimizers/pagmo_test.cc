@@ -67,8 +67,10 @@ TEST(PagmoMemory, XnesStepwiseEqualsOneLongEvolveOnlyWithMemory) {
 TEST(PagmoMemory, SadeAndDe1220StepwiseEqualOneLongEvolveWithMemory) {
   EXPECT_TRUE(StepwiseEqualsOneCall([](unsigned gen) { return pagmo::sade(gen, 2u, 1u, 0, 0, true, 7u); }, 10, 30));
   EXPECT_TRUE(StepwiseEqualsOneCall(
-      [](unsigned gen) { return pagmo::de1220(gen, {2u, 3u, 7u, 10u, 13u, 14u, 15u, 16u}, 1u, 0, 0, true, 7u); }, 10,
-      30));
+      [](unsigned gen) {
+        return pagmo::de1220(gen, {2u, 3u, 7u, 10u, 13u, 14u, 15u, 16u}, 1u, 0, 0, true, 7u);
+      },
+      10, 30));
 }
 
 // pagmo 2.18's pso is the exception: its memory keeps only the velocities, and each call restarts
@@ -98,8 +100,8 @@ std::string RefusalMessage(const std::string& name, const OptionMap& options) {
 TEST(PagmoOptions, PopulationBelowPagmoMinimumIsRefusedAndWouldThrow) {
   struct Case {
     std::string name;
-    unsigned minimum;     // ours: pagmo's stated minimum
-    unsigned throws_at;   // the largest population pagmo throws on
+    unsigned minimum;    // ours: pagmo's stated minimum
+    unsigned throws_at;  // the largest population pagmo throws on
     pagmo::algorithm algorithm;
   };
   const std::vector<Case> cases = {
@@ -173,8 +175,8 @@ TEST(PagmoAdapter, GenerationAndStallLimitsGiveStalled) {
   Budget budget;
   budget.max_cost = 100000;
   Objective objective(sphere, budget);
-  const Result r = MakeOptimizer("pagmo.de", {{"population_size", "10"}, {"max_generations", "7"}})
-                       ->Run(objective, RunContext{});
+  const Result r =
+      MakeOptimizer("pagmo.de", {{"population_size", "10"}, {"max_generations", "7"}})->Run(objective, RunContext{});
   EXPECT_EQ(r.status, Status::kStalled);
   EXPECT_EQ(r.rollouts, 10 + 7 * 10);  // the initial population, then one population per generation
 
@@ -193,8 +195,8 @@ TEST(PagmoAdapter, PsoSingleCallHonoursGenerationAndStallLimits) {
   Budget budget;
   budget.max_cost = 100000;
   Objective objective(sphere, budget);
-  const Result r = MakeOptimizer("pagmo.pso", {{"population_size", "10"}, {"max_generations", "7"}})
-                       ->Run(objective, RunContext{});
+  const Result r =
+      MakeOptimizer("pagmo.pso", {{"population_size", "10"}, {"max_generations", "7"}})->Run(objective, RunContext{});
   EXPECT_EQ(r.status, Status::kStalled);
   EXPECT_EQ(r.message, "generation limit reached");
   EXPECT_EQ(r.rollouts, 10 + 7 * 10);

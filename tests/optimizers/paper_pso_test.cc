@@ -17,8 +17,7 @@ using testing::RecordingProblem;
 using testing::Rosenbrock;
 using testing::ShiftedSphere;
 
-Result RunPso(const Problem& f, const OptionMap& options, Budget budget, uint64_t seed,
-              ThreadPool* pool = nullptr) {
+Result RunPso(const Problem& f, const OptionMap& options, Budget budget, uint64_t seed, ThreadPool* pool = nullptr) {
   Objective objective(f, budget, pool);
   RunContext run;
   run.seed = seed;

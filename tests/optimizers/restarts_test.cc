@@ -93,8 +93,8 @@ TEST(Meta, PrefixedOptionsPassThroughAndBadOnesAreRefused) {
   EXPECT_NE(OptionErrorOf("restarts", {{"local.no_such_option", "1"}}).find("no_such_option"), std::string::npos);
   EXPECT_NE(OptionErrorOf("hybrid", {{"global.no_such_option", "1"}}).find("no_such_option"), std::string::npos);
   EXPECT_NE(OptionErrorOf("restarts", {{"global.swarm_size", "20"}}).find("global.swarm_size"), std::string::npos);
-  EXPECT_NE(OptionErrorOf("restarts", {{"local", "pso"}}).find("local"), std::string::npos);      // not local
-  EXPECT_NE(OptionErrorOf("restarts", {{"local", "restarts"}}).find("local"), std::string::npos); // meta
+  EXPECT_NE(OptionErrorOf("restarts", {{"local", "pso"}}).find("local"), std::string::npos);       // not local
+  EXPECT_NE(OptionErrorOf("restarts", {{"local", "restarts"}}).find("local"), std::string::npos);  // meta
   EXPECT_NE(OptionErrorOf("hybrid", {{"global", "no_such_method"}}).find("no_such_method"), std::string::npos);
   EXPECT_NE(OptionErrorOf("hybrid", {{"global_share", "1"}}).find("global_share"), std::string::npos);
 }

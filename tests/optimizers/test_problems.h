@@ -16,7 +16,10 @@ class LeastSquaresTestProblem : public Problem {
  public:
   LeastSquaresTestProblem(std::string name, std::vector<double> lower, std::vector<double> upper,
                           std::vector<double> minimiser, double eps0)
-      : name_(std::move(name)), lower_(std::move(lower)), upper_(std::move(upper)), xstar_(std::move(minimiser)),
+      : name_(std::move(name)),
+        lower_(std::move(lower)),
+        upper_(std::move(upper)),
+        xstar_(std::move(minimiser)),
         eps0_(eps0) {}
 
   int num_parameters() const override { return static_cast<int>(lower_.size()); }

@@ -64,7 +64,8 @@ TEST_F(ExportTest, FilesMatchRunsAndTrace) {
 
   std::map<int, std::vector<std::pair<long, double>>> by_run;
   for (const auto& t : trace.rows)
-    by_run[std::stoi(t[trace.Column("run")])].push_back({std::stol(t[trace.Column("cost")]), std::stod(t[trace.Column("ft")])});
+    by_run[std::stoi(t[trace.Column("run")])].push_back(
+        {std::stol(t[trace.Column("cost")]), std::stod(t[trace.Column("ft")])});
   // Expected runs per (label, case), in run order.
   std::map<std::pair<std::string, std::string>, std::vector<const std::vector<std::string>*>> expected;
   for (const auto& r : runs.rows) expected[{r[runs.Column("label")], r[runs.Column("case")]}].push_back(&r);

@@ -44,8 +44,8 @@ inline std::string CorpusDir() { return std::string(PENDUBENCH_SOURCE_DIR) + "/t
 
 // One malformed input: what to run and what must come back.
 struct CorpusEntry {
-  std::string name;      // test name: the file's stem or the row's label
-  std::string args;      // pendubench arguments, with {src}, {corpus} and {tmp} placeholders
+  std::string name;  // test name: the file's stem or the row's label
+  std::string args;  // pendubench arguments, with {src}, {corpus} and {tmp} placeholders
   int exit_code = 2;
   std::string fragment;  // must appear in the one line on stderr
 };

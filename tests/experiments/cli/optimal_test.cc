@@ -1,9 +1,9 @@
 // `pendubench optimal` as a user meets it: a verified Case A optimum with its files, and bad options
 // turned into one line on stderr with exit code 2 and no output folder.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <array>
@@ -23,8 +23,7 @@ std::string CaseA() { return std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/
 
 TEST(CliOptimal, CaseAEffortIsVerifiedAndWritesItsFiles) {
   const auto dir = std::filesystem::temp_directory_path() / ("pendubench_optimal_" + std::to_string(::getpid()));
-  const CliRun r = Pendubench("optimal " + CaseA() + " --objective effort --tf 1.3749 --json --out " +
-                              dir.string());
+  const CliRun r = Pendubench("optimal " + CaseA() + " --objective effort --tf 1.3749 --json --out " + dir.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_TRUE(j["success"].get<bool>());
@@ -53,12 +52,12 @@ TEST(CliOptimal, BadOptionsExitWithCode2AndWriteNothing) {
     std::string args, says;
   };
   const Bad cases[] = {
-      {"--objective fastest --tf 1", "fastest"},                // not an objective
-      {"--objective effort", "--tf"},                           // effort without a time
-      {"--objective time --tf 1", "--umax"},                    // time without a torque bound
-      {"--objective effort --tf -1", "--tf"},                   // negative time
-      {"--objective effort --tf 1 --knots 1", "--knots"},       // too few intervals
-      {"--objective effort --tf 1 --umax 0", "--umax"},         // zero torque bound
+      {"--objective fastest --tf 1", "fastest"},           // not an objective
+      {"--objective effort", "--tf"},                      // effort without a time
+      {"--objective time --tf 1", "--umax"},               // time without a torque bound
+      {"--objective effort --tf -1", "--tf"},              // negative time
+      {"--objective effort --tf 1 --knots 1", "--knots"},  // too few intervals
+      {"--objective effort --tf 1 --umax 0", "--umax"},    // zero torque bound
       {"--objective effort --tf 1 --start-from /nonexistent/solution.toml", "/nonexistent/solution.toml"},
       {"--objective effort --tf 1 --instance targets#1", "targets#1"},  // a case file is not a suite
   };

@@ -13,7 +13,8 @@ TEST_P(RunRefuses, WithExitCodeAndMessage) { pendubench::testing::ExpectRefused(
 INSTANTIATE_TEST_SUITE_P(Flags, RunRefuses, ::testing::ValuesIn(pendubench::testing::CorpusRows("run")),
                          pendubench::testing::EntryName);
 INSTANTIATE_TEST_SUITE_P(SuiteFiles, RunRefuses,
-                         ::testing::ValuesIn(pendubench::testing::CorpusFiles("suite", "run {file} --quiet --out {tmp}/out")),
+                         ::testing::ValuesIn(pendubench::testing::CorpusFiles("suite",
+                                                                              "run {file} --quiet --out {tmp}/out")),
                          pendubench::testing::EntryName);
 
 }  // namespace

@@ -2,9 +2,9 @@
 // turned into one line on stderr with exit code 2 and no output file: the rows of
 // tests/corpus/cli/simulate.txt and every malformed case and solution file of the corpus.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <array>
@@ -27,7 +27,8 @@ std::string CaseFile(const std::string& name) {
 }
 
 TEST(CliSimulate, JsonReportHasTheDocumentedKeys) {
-  const CliRun r = Pendubench("simulate " + CaseFile("case_a") + " --theta 4.57,3.81,4.65,3.84,0,4.16,2.41,5.71 --json");
+  const CliRun r =
+      Pendubench("simulate " + CaseFile("case_a") + " --theta 4.57,3.81,4.65,3.84,0,4.16,2.41,5.71 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   for (const char* key : {"q1", "q2", "dq1", "dq2", "E", "ft", "tf_s", "peak_torque_nm", "effort", "err_q1", "err_q2"})
@@ -57,8 +58,8 @@ TEST(CliSimulate, ReferenceAndFastAgreeAndTrajectoryIsWritten) {
     last = line;
     ++rows;
   }
-  EXPECT_GT(rows, 150);                  // every 0.01 s over 2 s
-  EXPECT_EQ(last.rfind("2,", 0), 0u);    // ends exactly at the horizon
+  EXPECT_GT(rows, 150);                // every 0.01 s over 2 s
+  EXPECT_EQ(last.rfind("2,", 0), 0u);  // ends exactly at the horizon
   std::filesystem::remove_all(dir);
 }
 
@@ -99,7 +100,7 @@ TEST(CliSimulate, SolveWritesASolutionThatSimulateReplays) {
   EXPECT_TRUE(js["theta"].contains("phi1"));  // fixed parameters are listed too
   EXPECT_LE(js["rollouts"].get<long>(), 800 + 40);
   const CliRun r = Pendubench("simulate " + CaseFile("case_a") + " --reference --json --theta-file " +
-                           (dir / "solution.toml").string());
+                              (dir / "solution.toml").string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_DOUBLE_EQ(nlohmann::json::parse(r.out)["ft"].get<double>(), js["verified"]["ft"].get<double>());
   std::filesystem::remove_all(dir);
@@ -116,12 +117,13 @@ TEST_P(SimulateRefuses, WithExitCodeAndMessage) { pendubench::testing::ExpectRef
 INSTANTIATE_TEST_SUITE_P(Flags, SimulateRefuses, ::testing::ValuesIn(pendubench::testing::CorpusRows("simulate")),
                          pendubench::testing::EntryName);
 INSTANTIATE_TEST_SUITE_P(CaseFiles, SimulateRefuses,
-                         ::testing::ValuesIn(pendubench::testing::CorpusFiles("case", "simulate {file} --out {tmp}/t.csv")),
+                         ::testing::ValuesIn(pendubench::testing::CorpusFiles("case",
+                                                                              "simulate {file} --out {tmp}/t.csv")),
                          pendubench::testing::EntryName);
-INSTANTIATE_TEST_SUITE_P(
-    SolutionFiles, SimulateRefuses,
-    ::testing::ValuesIn(pendubench::testing::CorpusFiles(
-        "solution", "simulate {src}/experiments/cases/case_a.toml --theta-file {file} --out {tmp}/t.csv")),
-    pendubench::testing::EntryName);
+INSTANTIATE_TEST_SUITE_P(SolutionFiles, SimulateRefuses,
+                         ::testing::ValuesIn(pendubench::testing::CorpusFiles(
+                             "solution",
+                             "simulate {src}/experiments/cases/case_a.toml --theta-file {file} --out {tmp}/t.csv")),
+                         pendubench::testing::EntryName);
 
 }  // namespace

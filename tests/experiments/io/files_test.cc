@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/case.h"
 #include "../../core/test_cases.h"
+#include "core/case.h"
 
 namespace pendubench {
 namespace {
@@ -75,7 +75,8 @@ TEST(CheckOutputFile, RefusesWhatWouldBeReplacedWrongly) {
   fs::create_symlink(file, dir.path / "l");
   EXPECT_NO_THROW(CheckOutputFile(file, "--out"));
   EXPECT_NO_THROW(CheckOutputFile((dir.path / "new/deeper/t.csv").string(), "--out"));
-  for (const std::string& bad : {(dir.path / "l").string(), dir.path.string(), std::string("/dev/null"), file + "/t.csv"})
+  for (const std::string& bad :
+       {(dir.path / "l").string(), dir.path.string(), std::string("/dev/null"), file + "/t.csv"})
     EXPECT_THROW(CheckOutputFile(bad, "--out"), std::invalid_argument) << bad;
   EXPECT_THROW(CheckOutputFolder(file, "--out"), std::invalid_argument);
   EXPECT_NO_THROW(CheckOutputFolder((dir.path / "new").string(), "--out"));

@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/case.h"
 #include "../../core/test_cases.h"
+#include "core/case.h"
 
 namespace pendubench {
 namespace {
@@ -35,8 +35,10 @@ TEST(ReadSolutionTheta, RefusesWithTheFileAndTheKey) {
       {"[theta]\n" + full + "psi = 1\n", ": theta.psi: unknown key; allowed: w, A1"},
       {"[theta]\nw = 4.57\n", ": theta.A1: missing; required: a number (a free parameter)"},
       {"[theta]\n" + full + "phi1 = 0.5\n", ": theta: parameter 'phi1' is fixed"},
-      {"[theta]\n" + full.substr(0, full.size() - 9) + "phi4 = \"x\"\n", ": theta.phi4: must be a finite number, got string"},
-      {"[theta]\n" + full.substr(0, full.size() - 9) + "phi4 = nan\n", ": theta.phi4: must be a finite number, got nan"},
+      {"[theta]\n" + full.substr(0, full.size() - 9) + "phi4 = \"x\"\n",
+       ": theta.phi4: must be a finite number, got string"},
+      {"[theta]\n" + full.substr(0, full.size() - 9) + "phi4 = nan\n",
+       ": theta.phi4: must be a finite number, got nan"},
       {"[theta\n", "s.toml:1:"},
   };
   for (const auto& e : cases) {
@@ -66,7 +68,8 @@ TEST(ParseThetaList, NamesTheFlag) {
 
 TEST(CheckThetaInBounds, NamesTheParameterAndItsBounds) {
   const Case c = testing::LoadNamedCase("case_a");
-  EXPECT_NO_THROW(CheckThetaInBounds(std::vector<double>{2, -10, 10, 0, 0, 0, 6.283185307179586, 1}, c.layout, "--theta"));
+  EXPECT_NO_THROW(
+      CheckThetaInBounds(std::vector<double>{2, -10, 10, 0, 0, 0, 6.283185307179586, 1}, c.layout, "--theta"));
   try {
     CheckThetaInBounds(std::vector<double>{4.57, 1, 1, 1, 1, 1, 1, -0.5}, c.layout, "--theta");
     ADD_FAILURE();

@@ -38,9 +38,9 @@ std::string ReadFile(const fs::path& p) {
 
 TEST(SolveCli, JsonHasTheDocumentedKeys) {
   int code = 0;
-  const std::string out = RunCli(std::string("solve ") + PENDUBENCH_SOURCE_DIR +
-                                  "/experiments/cases/case_a.toml --seed 3 --budget 200 --json",
-                              &code);
+  const std::string out = RunCli(
+      std::string("solve ") + PENDUBENCH_SOURCE_DIR + "/experiments/cases/case_a.toml --seed 3 --budget 200 --json",
+      &code);
   ASSERT_EQ(code, 0) << out;
   const nlohmann::json j = nlohmann::json::parse(out);
   for (const char* key : {"status", "theta", "verified", "rollouts", "derivative_rollouts", "wall_s"})
@@ -61,14 +61,14 @@ TEST(PaperJob, TinyRunWritesEveryFile) {
   fs::remove_all(dir);
   int code = 0;
   RunCli(std::string("paper --cases ") + PENDUBENCH_SOURCE_DIR + "/experiments/cases --out " + dir.string() +
-          " --seeds 2 --budget 400 --sweep-seeds 1 --sweep-budget 200 --threads 2 --sample-dt 0.05",
-      &code);
+             " --seeds 2 --budget 400 --sweep-seeds 1 --sweep-budget 200 --threads 2 --sample-dt 0.05",
+         &code);
   ASSERT_EQ(code, 0);
-  for (const char* f : {"README.md", "runs.csv", "summary.csv", "summary.md", "summary.tex", "convergence.csv",
-                        "case_a_printed.csv", "case_a_printed.tex", "case_a_theta.csv", "case_c.csv", "case_c.tex",
-                        "case_c_gain_sweep.csv", "trajectories/case_a_pso.csv", "trajectories/case_a_printed.csv",
-                        "trajectories/case_b_pso.csv", "trajectories/case_c_printed_off.csv",
-                        "trajectories/case_c_printed_on.csv", "trajectories/case_c_pso_on.csv"})
+  for (const char* f :
+       {"README.md", "runs.csv", "summary.csv", "summary.md", "summary.tex", "convergence.csv", "case_a_printed.csv",
+        "case_a_printed.tex", "case_a_theta.csv", "case_c.csv", "case_c.tex", "case_c_gain_sweep.csv",
+        "trajectories/case_a_pso.csv", "trajectories/case_a_printed.csv", "trajectories/case_b_pso.csv",
+        "trajectories/case_c_printed_off.csv", "trajectories/case_c_printed_on.csv", "trajectories/case_c_pso_on.csv"})
     EXPECT_TRUE(fs::exists(dir / f)) << f;
   // 2 seeds x 2 cases + 5 sweep settings x 1 seed, plus the header.
   const std::string runs = ReadFile(dir / "runs.csv");

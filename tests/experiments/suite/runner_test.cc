@@ -51,8 +51,8 @@ std::string WithoutTiming(const fs::path& p, int timing) {
 class TempDir {
  public:
   TempDir() {
-    path_ = fs::temp_directory_path() / ("pendubench_runner_test_" + std::to_string(::getpid()) + "_" +
-                                         std::to_string(counter_++));
+    path_ = fs::temp_directory_path() /
+            ("pendubench_runner_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++));
     fs::remove_all(path_);
     fs::create_directories(path_);
   }
@@ -102,10 +102,12 @@ class SmokeRun : public ::testing::Test {
     const fs::path binary(PENDUBENCH_BINARY);
     const auto stamp = fs::last_write_time(binary).time_since_epoch().count();
     const std::string cases = std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/";
-    const std::string key = std::to_string(HashStrings({Slurp(kSmoke), Slurp(cases + "case_a.toml"), Slurp(cases + "case_b.toml"),
-                                                        std::to_string(fs::file_size(binary)), std::to_string(stamp)}));
+    const std::string key =
+        std::to_string(HashStrings({Slurp(kSmoke), Slurp(cases + "case_a.toml"), Slurp(cases + "case_b.toml"),
+                                    std::to_string(fs::file_size(binary)), std::to_string(stamp)}));
     full_ = binary.parent_path() / "test_cache" / ("smoke_full_" + key);
-    if (fs::exists(full_ / "manifest.json") && Slurp(full_ / "manifest.json").find("\"end_time\": \"") != std::string::npos)
+    if (fs::exists(full_ / "manifest.json") &&
+        Slurp(full_ / "manifest.json").find("\"end_time\": \"") != std::string::npos)
       return;
     dir_ = new TempDir;
     ASSERT_EQ(Cli({"run", kSmoke, "--jobs", "2", "--out", (*dir_ / "full").string()}, *dir_ / "full.log"), 0)
@@ -149,8 +151,10 @@ TEST_F(SmokeRun, OneJobGivesTheSameFilesAsTwo) {
 
 TEST_F(SmokeRun, ShardedThenMergedEqualsUnsharded) {
   TempDir d;
-  ASSERT_EQ(Cli({"run", kSmoke, "--jobs", "2", "--quiet", "--shard", "1/2", "--out", (d / "s1").string()}, d / "l1"), 0);
-  ASSERT_EQ(Cli({"run", kSmoke, "--jobs", "2", "--quiet", "--shard", "2/2", "--out", (d / "s2").string()}, d / "l2"), 0);
+  ASSERT_EQ(Cli({"run", kSmoke, "--jobs", "2", "--quiet", "--shard", "1/2", "--out", (d / "s1").string()}, d / "l1"),
+            0);
+  ASSERT_EQ(Cli({"run", kSmoke, "--jobs", "2", "--quiet", "--shard", "2/2", "--out", (d / "s2").string()}, d / "l2"),
+            0);
   EXPECT_EQ(Lines(d / "s1/runs.csv"), 9);  // header + 8
   ASSERT_EQ(Cli({"merge", (d / "s2").string(), (d / "s1").string(), "--out", (d / "m").string()}, d / "lm"), 0)
       << Slurp(d / "lm");
@@ -297,7 +301,7 @@ TEST_F(SmokeRun, ReportWritesTablesForEveryGroupAndVariant) {
   fs::copy(Full(), d / "r");
   ASSERT_EQ(Cli({"report", (d / "r").string(), "--no-figures"}, d / "log"), 0) << Slurp(d / "log");
   const CsvTable s = ReadCsv((d / "r/summary.csv").string());
-  ASSERT_EQ(s.rows.size(), 4u);  // {paper, targets} x {pso, pso-reflect}
+  ASSERT_EQ(s.rows.size(), 4u);                 // {paper, targets} x {pso, pso-reflect}
   EXPECT_EQ(s.rows[0][s.Column("runs")], "4");  // 2 instances x 2 repetitions
   EXPECT_EQ(s.rows[0][s.Column("instances")], "2");
   const std::string md = Slurp(d / "r/summary.md"), tex = Slurp(d / "r/summary.tex");
@@ -330,7 +334,8 @@ TEST(RunnerCli, BadSuiteExitsTwoAndLeavesExistingRowsAlone) {
   std::ofstream(d / "out/runs.csv") << sentinel;
   std::ofstream(d / "bad.toml") << "name = \"bad\"\nrepetitions = 0\n[budget]\nmax_cost = 10\n";
   EXPECT_EQ(Cli({"run", (d / "bad.toml").string(), "--out", (d / "out").string()}, d / "log"), 2);
-  EXPECT_NE(Slurp(d / "log").find((d / "bad.toml").string() + ": repetitions: "), std::string::npos) << Slurp(d / "log");
+  EXPECT_NE(Slurp(d / "log").find((d / "bad.toml").string() + ": repetitions: "), std::string::npos)
+      << Slurp(d / "log");
   // A good suite into a folder that already has runs.csv, without --resume: refused, untouched.
   EXPECT_EQ(Cli({"run", kSmoke, "--out", (d / "out").string()}, d / "log2"), 2);
   EXPECT_NE(Slurp(d / "log2").find("--resume"), std::string::npos);
@@ -359,7 +364,8 @@ TEST(RunnerCli, ResumeRefusesAChangedSuiteOrCaseFile) {
   EXPECT_EQ(Cli(resume, d / "log3"), 2);
   EXPECT_NE(Slurp(d / "log3").find("a case file of the suite changed"), std::string::npos) << Slurp(d / "log3");
   // A folder written by another build (here: another commit in the manifest) is refused too.
-  std::ofstream(d / "cases/case_b.toml", std::ios::trunc) << Slurp(fs::path(PENDUBENCH_SOURCE_DIR) / "experiments/cases/case_b.toml");
+  std::ofstream(d / "cases/case_b.toml", std::ios::trunc)
+      << Slurp(fs::path(PENDUBENCH_SOURCE_DIR) / "experiments/cases/case_b.toml");
   EXPECT_EQ(Cli(resume, d / "log4"), 0);
   std::string manifest = Slurp(d / "o/manifest.json");
   const size_t at = manifest.find("\"git_commit\": \"", manifest.find("\"build\""));

@@ -25,7 +25,8 @@ std::string SuitePath(const std::string& name) {
 class SuiteFile {
  public:
   explicit SuiteFile(const std::string& body) {
-    dir_ = fs::temp_directory_path() / ("pendubench_suite_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++));
+    dir_ = fs::temp_directory_path() /
+           ("pendubench_suite_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++));
     fs::create_directories(dir_);
     path_ = (dir_ / "suite.toml").string();
     std::ofstream(path_) << body;
@@ -97,8 +98,9 @@ TEST(Suite, RandomTipTargetsAreReachedByTheirAngles) {
 }
 
 TEST(Suite, ModelVariationsStayPositiveDefiniteAndWithinTheRelativeBand) {
-  const SuiteFile f(Header() + "[[generators]]\nkind = \"model_variation\"\nname = \"var\"\nbase = \"case_a\"\n"
-                               "instances = 50\nrelative = 0.5\n[[optimizers]]\nname = \"pso\"\n");
+  const SuiteFile f(Header() +
+                    "[[generators]]\nkind = \"model_variation\"\nname = \"var\"\nbase = \"case_a\"\n"
+                    "instances = 50\nrelative = 0.5\n[[optimizers]]\nname = \"pso\"\n");
   const Suite s = LoadSuite(f.path());
   ASSERT_EQ(s.instances.size(), 51u);
   const ModelParams base = s.instances[0].problem_case.model;
@@ -112,8 +114,9 @@ TEST(Suite, ModelVariationsStayPositiveDefiniteAndWithinTheRelativeBand) {
 }
 
 TEST(Suite, RandomStartsAreAtRestInsideTheRanges) {
-  const SuiteFile f(Header() + "[[generators]]\nkind = \"random_start\"\nname = \"st\"\nbase = \"case_a\"\n"
-                               "instances = 10\nq1 = [0.0, 0.5]\nq2 = [-1.0, -0.5]\n[[optimizers]]\nname = \"pso\"\n");
+  const SuiteFile f(Header() +
+                    "[[generators]]\nkind = \"random_start\"\nname = \"st\"\nbase = \"case_a\"\n"
+                    "instances = 10\nq1 = [0.0, 0.5]\nq2 = [-1.0, -0.5]\n[[optimizers]]\nname = \"pso\"\n");
   const Suite s = LoadSuite(f.path());
   for (size_t k = 1; k < s.instances.size(); ++k) {
     const State<double>& x = s.instances[k].problem_case.start;
@@ -178,16 +181,19 @@ TEST(SuiteErrors, BadValues) {
   const std::string opt = "[[optimizers]]\nname = \"pso\"\n";
   EXPECT_NE(ErrorOf("repetitions = 0\n" + Header() + opt).find(": repetitions: must be an integer in [1, "),
             std::string::npos);
-  EXPECT_NE(ErrorOf("repetitions = 2.5\n" + Header() + opt).find(": repetitions: must be an integer"), std::string::npos);
+  EXPECT_NE(ErrorOf("repetitions = 2.5\n" + Header() + opt).find(": repetitions: must be an integer"),
+            std::string::npos);
   EXPECT_NE(ErrorOf("name = \"t\"\n[budget]\nmax_cost = 0\n" + opt).find("budget.max_cost: give max_cost > 0"),
             std::string::npos);
-  EXPECT_NE(ErrorOf(Header() + opt + "[[optimizers]]\nname = \"pso\"\n").find("optimizers[1].label: \"pso\" appears twice"),
-            std::string::npos);
+  EXPECT_NE(
+      ErrorOf(Header() + opt + "[[optimizers]]\nname = \"pso\"\n").find("optimizers[1].label: \"pso\" appears twice"),
+      std::string::npos);
   EXPECT_NE(ErrorOf(Header() + opt + "[statistics]\ntargets = [1e-3, 1e-2]\n").find("statistics.targets: "),
             std::string::npos);
   EXPECT_NE(ErrorOf(Header() + opt + "[[cases]]\nfile = \"nope.toml\"\n").find("cases[1].file: "), std::string::npos);
-  EXPECT_NE(ErrorOf(Header() + opt + "[[generators]]\nkind = \"random_target\"\nname = \"g\"\nbase = \"case_a\"\n"
-                                     "instances = 2\ntarget = \"tip\"\nradius = [0.5, 2.5]\n")
+  EXPECT_NE(ErrorOf(Header() + opt +
+                    "[[generators]]\nkind = \"random_target\"\nname = \"g\"\nbase = \"case_a\"\n"
+                    "instances = 2\ntarget = \"tip\"\nradius = [0.5, 2.5]\n")
                 .find("generators[0].radius: must lie inside the reachable annulus"),
             std::string::npos);
   EXPECT_NE(ErrorOf(Header() + opt + "[[generators]]\nkind = \"random_walk\"\n").find("generators[0].kind: "),
@@ -195,9 +201,10 @@ TEST(SuiteErrors, BadValues) {
 }
 
 TEST(SuiteErrors, InlineCaseErrorsNameTheSuiteAndKey) {
-  const std::string m = ErrorOf("name = \"t\"\n[budget]\nmax_cost = 10\n[[optimizers]]\nname = \"pso\"\n"
-                                "[[cases]]\ninline = { name = \"x\", model = { a = [1.0, 0.1, 2.0] }, "
-                                "start = { q = [0.0, 0.0], dq = [0.0, 0.0] }, target = { q = [0.5, -1.0] } }\n");
+  const std::string m = ErrorOf(
+      "name = \"t\"\n[budget]\nmax_cost = 10\n[[optimizers]]\nname = \"pso\"\n"
+      "[[cases]]\ninline = { name = \"x\", model = { a = [1.0, 0.1, 2.0] }, "
+      "start = { q = [0.0, 0.0], dq = [0.0, 0.0] }, target = { q = [0.5, -1.0] } }\n");
   EXPECT_NE(m.find("cases[0].inline"), std::string::npos) << m;
 }
 
