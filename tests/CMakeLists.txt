@@ -18,5 +18,9 @@ endforeach()
 # The installed CMake package works for a project outside this one.
 add_test(NAME install.find_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install.find_package PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+# The SLURM path (scripts/slurm/) on a throwaway single-node cluster; exit 77 (skipped, with the reason)
+# where slurm-wlm is missing or its daemons cannot start here.
+add_test(NAME slurm.submit COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/run_test.sh $<TARGET_FILE:pendubench> ${PROJECT_SOURCE_DIR})
+set_tests_properties(slurm.submit PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 # Fuzz targets: replayed over their seed and regression inputs in every build (tests/fuzz/).
 add_subdirectory(fuzz)
