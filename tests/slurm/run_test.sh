@@ -36,6 +36,7 @@ fail() {
 for tool in munged mungekey slurmctld slurmd sbatch scontrol squeue scancel python3; do
   command -v "$tool" >/dev/null || skip "$tool not found (scripts/setup installs slurm-wlm and munge)"
 done
+(($(id -u) == 0)) || skip "needs root: slurmd starts each job as its user"
 [[ -x "$binary" ]] || { echo "FAIL: $binary is not executable" >&2; exit 1; }
 
 # Nothing from a surrounding SLURM job or cluster may leak in.
@@ -60,6 +61,7 @@ cleanup() {
   rm -rf "$tmp"
 }
 trap cleanup EXIT
+trap 'exit 143' TERM INT HUP  # through the EXIT trap: the daemons are stopped in every case
 
 # Two free TCP ports on this machine, for slurmctld and slurmd.
 port_in_use() { ss -Htan 2>/dev/null | awk '{print $4}' | grep -q ":$1\$"; }
