@@ -10,12 +10,12 @@
 set -euo pipefail
 
 out=${1:?usage: merge_report.sbatch OUT_DIR [N]}
-split=${2:-*}
+n=${2:-}
 binary=${PENDUBENCH_BINARY:-build/pendubench}
 shopt -s nullglob
-shards=("$out"/shard-*-of-$split)
+if [[ -n "$n" ]]; then shards=("$out"/shard-*-of-"$n"); else shards=("$out"/shard-*-of-*); fi
 if ((${#shards[@]} == 0)); then
-  echo "merge_report.sbatch: no folders shard-K-of-$split in $out" >&2
+  echo "merge_report.sbatch: no folders shard-K-of-${n:-N} in $out" >&2
   exit 2
 fi
 fresh="$out/merged.new-${SLURM_JOB_ID:-$$}"
