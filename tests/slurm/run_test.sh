@@ -8,9 +8,9 @@
 #     trace.csv all but wall_s), the report exists, the job logs are in OUT/slurm/ and not in the
 #     submit directory, and each task ran with --jobs 1 (the default of one CPU per task);
 #   - a task requeued by hand (scontrol requeue) after its shard was cut short as by a kill resumes
-#     it: keeps the finished run, runs only the missing ones, and the merge is unchanged;
+#     it: keeps the finished run and runs only the missing ones, to the same rows;
 #   - submitting again into the same OUT with --cpus-per-task=2 resumes every shard with --jobs 2 and
-#     nothing to run, and replaces OUT/merged.
+#     nothing to run, and replaces OUT/merged with a merge that still equals the unsharded run.
 # Stops every daemon it started and removes the folder on exit. Exits 77 (ctest: skipped) with a
 # message where SLURM is not installed or the daemons do not come up.
 set -euo pipefail
@@ -184,7 +184,8 @@ done
 echo "ok (${SECONDS} s): $shards shards merged, $total runs equal to the unsharded run, report written, logs in OUT/slurm/"
 
 # 2. Resume: task 2's shard cut short as by a kill -9 in the middle of writing its second row, then
-# the task requeued by hand. It must keep the first run, run the others, and leave the merge unchanged.
+# the task requeued by hand. It must keep the first run and run the others to the same rows (the
+# merge of 3. checks the whole again).
 shard=$out/shard-2-of-$shards
 cp "$shard/runs.csv" "$tmp/shard2-runs.csv"
 shard_total=$(($(wc -l <"$shard/runs.csv") - 1))
@@ -200,16 +201,11 @@ grep -q "resuming $shard" "$log" || fail "the requeued task did not resume: $(he
 grep -q "run: $((shard_total - 1)) runs finished .*, 1 already done, $shard_total in shard 2/$shards" "$log" ||
   fail "the requeued task did not run exactly the $((shard_total - 1)) missing runs: $(grep '^run:' "$log")"
 same_rows "$tmp/shard2-runs.csv" "$shard/runs.csv" || fail "the resumed shard's runs.csv differs from its first run"
-merge2=$(sbatch --parsable --output="$out/slurm/%x-%j.out" --export=ALL,PENDUBENCH_BINARY="$binary" \
-  "$source_dir/scripts/slurm/merge_report.sbatch" "$out" "$shards") || fail "could not queue the merge again"
-wait_completed "${merge2%%;*}"
-same_rows "$tmp/unsharded/runs.csv" "$out/merged/runs.csv" || fail "after the resume the merged runs.csv differs"
-same_rows "$tmp/unsharded/trace.csv" "$out/merged/trace.csv" || fail "after the resume the merged trace.csv differs"
-[[ -s "$out/merged/summary.md" ]] || fail "after the resume the report is missing"
-echo "ok (${SECONDS} s): requeued task 2 resumed its shard ($((shard_total - 1)) of $shard_total runs rerun), merge unchanged"
+echo "ok (${SECONDS} s): requeued task 2 resumed its shard ($((shard_total - 1)) of $shard_total runs rerun), rows unchanged"
 
 # 3. Submitting again into the same OUT, with more CPUs per task: every shard resumes with nothing
-# left to run, each task runs with --jobs C, and the new merge replaces the old one.
+# left to run, each task runs with --jobs C, and the new merge (with the resumed shard 2) replaces
+# the old one and still equals the unsharded run.
 cpus=$(($(nproc) >= 2 ? 2 : 1))
 touch "$out/merged/from-before"
 submitted=$(cd "$tmp/submit" && PENDUBENCH_BINARY=$binary "$source_dir/scripts/slurm/submit" "$suite" "$out" "$shards" \
@@ -225,6 +221,7 @@ for k in $(seq "$shards"); do
 done
 [[ ! -e "$out/merged/from-before" ]] || fail "the second merge did not replace OUT/merged"
 same_rows "$tmp/unsharded/runs.csv" "$out/merged/runs.csv" || fail "after resubmitting the merged runs.csv differs"
+same_rows "$tmp/unsharded/trace.csv" "$out/merged/trace.csv" || fail "after resubmitting the merged trace.csv differs"
 [[ -s "$out/merged/summary.md" ]] || fail "after resubmitting the report is missing"
 [[ -z "$(ls -A "$tmp/submit")" ]] || fail "files left in the submit directory: $(ls -A "$tmp/submit")"
 echo "ok (${SECONDS} s): resubmitted with --cpus-per-task=$cpus: every shard resumed with nothing to run, merge replaced"
