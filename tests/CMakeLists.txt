@@ -22,5 +22,7 @@ set_tests_properties(install.find_package PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE
 # where slurm-wlm is missing or its daemons cannot start here.
 add_test(NAME slurm.submit COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/run_test.sh $<TARGET_FILE:pendubench> ${PROJECT_SOURCE_DIR})
 set_tests_properties(slurm.submit PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+add_test(NAME slurm.submit_arguments
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/submit_args_test.sh $<TARGET_FILE:pendubench> ${PROJECT_SOURCE_DIR})
 # Fuzz targets: replayed over their seed and regression inputs in every build (tests/fuzz/).
 add_subdirectory(fuzz)
