@@ -4,13 +4,15 @@
 # Starts munged, slurmctld and slurmd with a configuration, state, spool, logs and ports of their own
 # in a temporary folder (no systemd; root in a container is enough), submits the smoke suite with
 # scripts/slurm/submit as 4 array tasks, and checks that
-#   - the merged runs.csv equals an unsharded run of the suite (all columns but wall_s and cpu_s;
-#     trace.csv all but wall_s), the report exists, the job logs are in OUT/slurm/ and not in the
-#     submit directory, and each task ran with --jobs 1 (the default of one CPU per task);
+#   - a failed task (its shard folder taken by a file) gets the merge job cancelled, not left pending;
+#   - submitting again finishes: the other shards resume with nothing to run, the merged runs.csv
+#     equals an unsharded run of the suite (all columns but wall_s and cpu_s; trace.csv all but
+#     wall_s), the report exists, the job logs are in OUT/slurm/ and not in the submit directory,
+#     and each task ran with --jobs 1 (the default of one CPU per task);
 #   - a task requeued by hand (scontrol requeue) after its shard was cut short as by a kill resumes
 #     it: keeps the finished run and runs only the missing ones, to the same rows;
-#   - submitting again into the same OUT with --cpus-per-task=2 resumes every shard with --jobs 2 and
-#     nothing to run, and replaces OUT/merged with a merge that still equals the unsharded run.
+#   - submitting again with --cpus-per-task=2 resumes every shard with --jobs 2 and nothing to run,
+#     and replaces OUT/merged with a merge that still equals the unsharded run.
 # Stops every daemon it started and removes the folder on exit. Exits 77 (ctest: skipped) with a
 # message where SLURM is not installed or the daemons do not come up.
 set -euo pipefail
@@ -120,18 +122,32 @@ for i in $(seq 60); do
 done
 echo "(${SECONDS} s) single-node SLURM up (ports $port, $((port + 1))) in $tmp"
 
-# Waits until every job (array tasks included) of the given ids has ended; fails unless all COMPLETED.
-wait_completed() {
+# Waits until every job (array tasks included) of the given ids has ended; prints their states.
+wait_ended() {
   local deadline=$((SECONDS + wait_s)) states
   while :; do
     states=$(for j in "$@"; do scontrol -o show job "$j" 2>/dev/null | grep -o 'JobState=[A-Z_]*'; done | sort -u)
     if [[ -n "$states" ]] && ! grep -qE 'PENDING|RUNNING|CONFIGURING|COMPLETING|REQUEUE|SUSPENDED' <<<"$states"; then
-      [[ "$states" == "JobState=COMPLETED" ]] || fail "jobs $* ended as: $(tr '\n' ' ' <<<"$states")"
+      echo "$states"
       return 0
     fi
     ((SECONDS < deadline)) || fail "jobs $* not done after $wait_s s: $(tr '\n' ' ' <<<"$states")"
     sleep 1
   done
+}
+wait_completed() {
+  local states
+  states=$(wait_ended "$@")
+  [[ "$states" == "JobState=COMPLETED" ]] || fail "jobs $* ended as: $(tr '\n' ' ' <<<"$states")"
+}
+# scripts/slurm/submit SUITE OUT 4 [OPTIONS] from an empty submit directory; sets array and merge.
+submit() {
+  local submitted
+  submitted=$(cd "$tmp/submit" && PENDUBENCH_BINARY=$binary "$source_dir/scripts/slurm/submit" "$suite" "$out" "$shards" "$@") ||
+    fail "submit failed: $submitted"
+  array=$(sed -n 's/^array job \([0-9]*\) .*/\1/p' <<<"$submitted")
+  merge=$(sed -n 's/.*merge and report job \([0-9]*\).*/\1/p' <<<"$submitted")
+  [[ -n "$array" && -n "$merge" ]] || fail "no job ids in the output of submit: $submitted"
 }
 # The two runs.csv (or trace.csv) files agree in every column but the timing ones, row by row in
 # run order (the order the runner sorts into).
@@ -161,15 +177,26 @@ EOF
 "$binary" run "$suite" --jobs 2 --quiet --out "$tmp/unsharded" >/dev/null 2>&1 || fail "the unsharded run failed"
 total=$(($(wc -l <"$tmp/unsharded/runs.csv") - 1))
 ((total >= shards)) || fail "the smoke suite has $total runs, fewer than $shards shards"
+shard2_runs=$(awk -F, -v n="$shards" 'NR > 1 && $1 % n == 1' "$tmp/unsharded/runs.csv" | wc -l)
 
-# 1. The whole path: submit, 4 shards, merge, report.
+# 1. A failed task: shard 2's folder is taken by a file, so task 2 fails; the merge job is then
+# cancelled, not left pending forever.
 out=$tmp/out
-submitted=$(cd "$tmp/submit" && PENDUBENCH_BINARY=$binary "$source_dir/scripts/slurm/submit" "$suite" "$out" "$shards") ||
-  fail "submit failed: $submitted"
-echo "$submitted"
-array=$(sed -n 's/^array job \([0-9]*\) .*/\1/p' <<<"$submitted")
-merge=$(sed -n 's/.*merge and report job \([0-9]*\).*/\1/p' <<<"$submitted")
-[[ -n "$array" && -n "$merge" ]] || fail "no job ids in the output of submit"
+mkdir -p "$out"
+touch "$out/shard-2-of-$shards"
+submit
+states=$(wait_ended "$array" "$merge")
+[[ "$(scontrol -o show job "${array}_2" | grep -o 'JobState=[A-Z]*')" == JobState=FAILED ]] ||
+  fail "task 2 did not fail: $(tr '\n' ' ' <<<"$states")"
+[[ "$(scontrol -o show job "$merge" | grep -o 'JobState=[A-Z]*')" == JobState=CANCELLED ]] ||
+  fail "the merge job was not cancelled after task 2 failed: $(scontrol -o show job "$merge" | grep -o 'JobState=[A-Z]*')"
+[[ ! -e "$out/merged" ]] || fail "a merge ran although task 2 failed"
+rm "$out/shard-2-of-$shards"
+echo "ok (${SECONDS} s): a failed task cancels the merge job"
+
+# 2. Submitting again finishes: shards 1, 3, 4 resume with nothing to run, shard 2 runs, then the
+# merge and the report.
+submit
 wait_completed "$array" "$merge"
 same_rows "$tmp/unsharded/runs.csv" "$out/merged/runs.csv" || fail "merged runs.csv differs from the unsharded one"
 same_rows "$tmp/unsharded/trace.csv" "$out/merged/trace.csv" || fail "merged trace.csv differs from the unsharded one"
@@ -177,15 +204,17 @@ for f in summary.md summary.csv; do [[ -s "$out/merged/$f" ]] || fail "the repor
 for k in $(seq "$shards"); do
   log=$out/slurm/pendubench-${array}_$k.out
   [[ -f "$log" ]] || fail "no log of task $k in $out/slurm/"
-  grep -q "task $k of $shards on .*--jobs 1\$" "$log" || fail "task $k did not run with --jobs 1: $(head -n 1 "$log")"
+  grep -q "task $k of $shards on .*--jobs 1" "$log" || fail "task $k did not run with --jobs 1: $(head -n 1 "$log")"
+  if ((k == 2)); then want="run: $shard2_runs runs finished"; else want="run: 0 runs finished"; fi
+  grep -q "$want" "$log" || fail "task $k: wanted '$want', got: $(grep '^run:' "$log")"
 done
 [[ -f "$out/slurm/pendubench-merge-$merge.out" ]] || fail "no log of the merge job in $out/slurm/"
 [[ -z "$(ls -A "$tmp/submit")" ]] || fail "files left in the submit directory: $(ls -A "$tmp/submit")"
-echo "ok (${SECONDS} s): $shards shards merged, $total runs equal to the unsharded run, report written, logs in OUT/slurm/"
+echo "ok (${SECONDS} s): submitted again, $shards shards merged, $total runs equal to the unsharded run, report written, logs in OUT/slurm/"
 
-# 2. Resume: task 2's shard cut short as by a kill -9 in the middle of writing its second row, then
+# 3. Resume: task 2's shard cut short as by a kill -9 in the middle of writing its second row, then
 # the task requeued by hand. It must keep the first run and run the others to the same rows (the
-# merge of 3. checks the whole again).
+# merge of 4. checks the whole again).
 shard=$out/shard-2-of-$shards
 cp "$shard/runs.csv" "$tmp/shard2-runs.csv"
 shard_total=$(($(wc -l <"$shard/runs.csv") - 1))
@@ -203,16 +232,12 @@ grep -q "run: $((shard_total - 1)) runs finished .*, 1 already done, $shard_tota
 same_rows "$tmp/shard2-runs.csv" "$shard/runs.csv" || fail "the resumed shard's runs.csv differs from its first run"
 echo "ok (${SECONDS} s): requeued task 2 resumed its shard ($((shard_total - 1)) of $shard_total runs rerun), rows unchanged"
 
-# 3. Submitting again into the same OUT, with more CPUs per task: every shard resumes with nothing
+# 4. Submitting again into the same OUT, with more CPUs per task: every shard resumes with nothing
 # left to run, each task runs with --jobs C, and the new merge (with the resumed shard 2) replaces
 # the old one and still equals the unsharded run.
 cpus=$(($(nproc) >= 2 ? 2 : 1))
 touch "$out/merged/from-before"
-submitted=$(cd "$tmp/submit" && PENDUBENCH_BINARY=$binary "$source_dir/scripts/slurm/submit" "$suite" "$out" "$shards" \
-  --cpus-per-task="$cpus") || fail "the second submit failed: $submitted"
-array=$(sed -n 's/^array job \([0-9]*\) .*/\1/p' <<<"$submitted")
-merge=$(sed -n 's/.*merge and report job \([0-9]*\).*/\1/p' <<<"$submitted")
-[[ -n "$array" && -n "$merge" ]] || fail "no job ids in the output of the second submit"
+submit --cpus-per-task="$cpus"
 wait_completed "$array" "$merge"
 for k in $(seq "$shards"); do
   log=$out/slurm/pendubench-${array}_$k.out
