@@ -113,8 +113,9 @@ MinJobAge=600
 NodeName=localhost NodeAddr=127.0.0.1 CPUs=$(nproc) State=UNKNOWN
 PartitionName=test Nodes=localhost Default=YES MaxTime=INFINITE State=UP
 EOF
-slurmctld -i >"$tmp/log/slurmctld.stderr" 2>&1 || skip "slurmctld did not start: $(tail -q -n 3 "$tmp/log/slurmctld.stderr" "$tmp/log/slurmctld.log" 2>/dev/null)"
-slurmd -N localhost >"$tmp/log/slurmd.stderr" 2>&1 || skip "slurmd did not start: $(tail -q -n 3 "$tmp/log/slurmd.stderr" "$tmp/log/slurmd.log" 2>/dev/null)"
+last_lines() { tail -q -n 3 "$tmp/log/$1.stderr" "$tmp/log/$1.log" 2>/dev/null; }
+slurmctld -i >"$tmp/log/slurmctld.stderr" 2>&1 || skip "slurmctld did not start: $(last_lines slurmctld)"
+slurmd -N localhost >"$tmp/log/slurmd.stderr" 2>&1 || skip "slurmd did not start: $(last_lines slurmd)"
 for i in $(seq 60); do
   [[ "$(timeout 5 sinfo -h -n localhost -o %t 2>/dev/null)" == idle ]] && break
   ((i < 60)) || skip "the node did not become idle in 30 s: $(tail -n 3 "$tmp/log/slurmd.log" 2>/dev/null)"
@@ -143,7 +144,8 @@ wait_completed() {
 # scripts/slurm/submit SUITE OUT 4 [OPTIONS] from an empty submit directory; sets array and merge.
 submit() {
   local submitted
-  submitted=$(cd "$tmp/submit" && PENDUBENCH_BINARY=$binary "$source_dir/scripts/slurm/submit" "$suite" "$out" "$shards" "$@") ||
+  submitted=$(cd "$tmp/submit" &&
+    PENDUBENCH_BINARY=$binary "$source_dir/scripts/slurm/submit" "$suite" "$out" "$shards" "$@") ||
     fail "submit failed: $submitted"
   array=$(sed -n 's/^array job \([0-9]*\) .*/\1/p' <<<"$submitted")
   merge=$(sed -n 's/.*merge and report job \([0-9]*\).*/\1/p' <<<"$submitted")
@@ -189,7 +191,7 @@ states=$(wait_ended "$array" "$merge")
 [[ "$(scontrol -o show job "${array}_2" | grep -o 'JobState=[A-Z]*')" == JobState=FAILED ]] ||
   fail "task 2 did not fail: $(tr '\n' ' ' <<<"$states")"
 [[ "$(scontrol -o show job "$merge" | grep -o 'JobState=[A-Z]*')" == JobState=CANCELLED ]] ||
-  fail "the merge job was not cancelled after task 2 failed: $(scontrol -o show job "$merge" | grep -o 'JobState=[A-Z]*')"
+  fail "the merge job was not cancelled after task 2 failed: $(tr '\n' ' ' <<<"$states")"
 [[ ! -e "$out/merged" ]] || fail "a merge ran although task 2 failed"
 rm "$out/shard-2-of-$shards"
 echo "ok (${SECONDS} s): a failed task cancels the merge job"
@@ -210,7 +212,8 @@ for k in $(seq "$shards"); do
 done
 [[ -f "$out/slurm/pendubench-merge-$merge.out" ]] || fail "no log of the merge job in $out/slurm/"
 [[ -z "$(ls -A "$tmp/submit")" ]] || fail "files left in the submit directory: $(ls -A "$tmp/submit")"
-echo "ok (${SECONDS} s): submitted again, $shards shards merged, $total runs equal to the unsharded run, report written, logs in OUT/slurm/"
+echo "ok (${SECONDS} s): submitted again, $shards shards merged, $total runs equal to the unsharded run," \
+  "report written, logs in OUT/slurm/"
 
 # 3. Resume: task 2's shard cut short as by a kill -9 in the middle of writing its second row, then
 # the task requeued by hand. It must keep the first run and run the others to the same rows (the
@@ -230,7 +233,8 @@ grep -q "resuming $shard" "$log" || fail "the requeued task did not resume: $(he
 grep -q "run: $((shard_total - 1)) runs finished .*, 1 already done, $shard_total in shard 2/$shards" "$log" ||
   fail "the requeued task did not run exactly the $((shard_total - 1)) missing runs: $(grep '^run:' "$log")"
 same_rows "$tmp/shard2-runs.csv" "$shard/runs.csv" || fail "the resumed shard's runs.csv differs from its first run"
-echo "ok (${SECONDS} s): requeued task 2 resumed its shard ($((shard_total - 1)) of $shard_total runs rerun), rows unchanged"
+echo "ok (${SECONDS} s): requeued task 2 resumed its shard ($((shard_total - 1)) of $shard_total runs rerun)," \
+  "rows unchanged"
 
 # 4. Submitting again into the same OUT, with more CPUs per task: every shard resumes with nothing
 # left to run, each task runs with --jobs C, and the new merge (with the resumed shard 2) replaces
@@ -241,7 +245,8 @@ submit --cpus-per-task="$cpus"
 wait_completed "$array" "$merge"
 for k in $(seq "$shards"); do
   log=$out/slurm/pendubench-${array}_$k.out
-  grep -q "task $k of $shards on .*--jobs $cpus, resuming" "$log" || fail "task $k: not --jobs $cpus, resuming: $(head -n 1 "$log")"
+  grep -q "task $k of $shards on .*--jobs $cpus, resuming" "$log" ||
+    fail "task $k: not --jobs $cpus, resuming: $(head -n 1 "$log")"
   grep -q "run: 0 runs finished .*already done" "$log" || fail "task $k ran runs again: $(grep '^run:' "$log")"
 done
 [[ ! -e "$out/merged/from-before" ]] || fail "the second merge did not replace OUT/merged"
@@ -249,4 +254,5 @@ same_rows "$tmp/unsharded/runs.csv" "$out/merged/runs.csv" || fail "after resubm
 same_rows "$tmp/unsharded/trace.csv" "$out/merged/trace.csv" || fail "after resubmitting the merged trace.csv differs"
 [[ -s "$out/merged/summary.md" ]] || fail "after resubmitting the report is missing"
 [[ -z "$(ls -A "$tmp/submit")" ]] || fail "files left in the submit directory: $(ls -A "$tmp/submit")"
-echo "ok (${SECONDS} s): resubmitted with --cpus-per-task=$cpus: every shard resumed with nothing to run, merge replaced"
+echo "ok (${SECONDS} s): resubmitted with --cpus-per-task=$cpus: every shard resumed with nothing to run," \
+  "merge replaced"
