@@ -31,6 +31,8 @@ jobs=${SLURM_CPUS_PER_TASK:-1}
 shard_dir="$out/shard-$k-of-$n"
 resume=()
 if [[ -f "$shard_dir/runs.csv" ]]; then resume=(--resume); fi
-echo "run_suite.sbatch: task $k of $n on $(hostname), --jobs $jobs${resume:+, resuming $shard_dir}"
+restarts=${SLURM_RESTART_COUNT:-0}
+echo "run_suite.sbatch: task $k of $n on $(hostname), --jobs $jobs${resume:+, resuming $shard_dir}" \
+  "(attempt $((restarts + 1)))"
 # SIGTERM from scancel, a requeue or a time limit: the runner finishes its running runs and exits 130.
 exec "$binary" run "$suite" --shard "$k/$n" --jobs "$jobs" --out "$shard_dir" "${resume[@]}"

@@ -229,7 +229,8 @@ scontrol -o show job "${array}_2" | grep -q ' Restarts=1 ' || fail "${array}_2 w
 scontrol update JobId="${array}_2" StartTime=now || fail "could not lift the requeue delay of ${array}_2"
 wait_completed "${array}_2"
 log=$out/slurm/pendubench-${array}_2.out
-grep -q "resuming $shard" "$log" || fail "the requeued task did not resume: $(head -n 1 "$log")"
+grep -q "task 2 of $shards on .*--jobs 1 (attempt 1)" "$log" || fail "the first attempt is not in the log of ${array}_2"
+grep -q "resuming $shard (attempt 2)" "$log" || fail "the requeued task did not resume: $(grep '^run_suite' "$log")"
 grep -q "run: $((shard_total - 1)) runs finished .*, 1 already done, $shard_total in shard 2/$shards" "$log" ||
   fail "the requeued task did not run exactly the $((shard_total - 1)) missing runs: $(grep '^run:' "$log")"
 same_rows "$tmp/shard2-runs.csv" "$shard/runs.csv" || fail "the resumed shard's runs.csv differs from its first run"
