@@ -225,10 +225,19 @@ void BM_VerifyCaseA(benchmark::State& state) {
   const SteeringProblem& p = ProblemA();
   TerminalReport rep;
   for (auto _ : state) benchmark::DoNotOptimize(rep = p.Verify(kPaperThetaA));
-  // Verification (rtol 1e-12) against the tighter reference (rtol 1e-13).
+  // Verification (BDF and Adams-Moulton at rtol 1e-12); BDF's terminal state against the tighter
+  // reference (rtol 1e-13).
   state.counters["terminal_err"] = MaxDiff(rep.x, ReferenceTerminal(p, kPaperThetaA));
 }
 BENCHMARK(BM_VerifyCaseA)->Unit(benchmark::kMicrosecond);
+
+// One reference setting only (BDF): BM_VerifyCaseA over this is the cost of the margin's second figure.
+void BM_VerifyCaseABdfOnly(benchmark::State& state) {
+  const SteeringProblem& p = ProblemA();
+  TerminalReport rep;
+  for (auto _ : state) benchmark::DoNotOptimize(rep = p.Verify(kPaperThetaA, p.reference_options()));
+}
+BENCHMARK(BM_VerifyCaseABdfOnly)->Unit(benchmark::kMicrosecond);
 
 // One swarm evaluation of 40 particles through the Objective, on 1 or 2 threads.
 void BM_PsoGenerationCaseA(benchmark::State& state) {

@@ -47,6 +47,10 @@
 //                frees phi1.
 //     bounds     inline table name = [lo, hi]: per-parameter overrides of w/amplitude/phase for
 //                free parameters.
+//     phases     "bounded" (default) | "periodic" (ours): a phase enters u(t) only through sin, so
+//                its box is artificial; each free phase's box [lo, hi] becomes [lo - p, hi + p] with
+//                p = hi - lo, so a global method samples three windows (the same distribution modulo
+//                the period when p = 2 pi) and a local method has a whole window of room on either side.
 //     A free parameter's default starting point is the midpoint of its bounds.
 //   [fitness]
 //     beta1, beta2  >= 0, default 0.001 (eq. 19).
@@ -192,7 +196,7 @@ ControllerLayout ParseController(const TomlView& root, const std::vector<int>& a
   const toml::table empty;
   const auto given = root.OptTable("controller");
   const TomlView c = given ? *given : TomlView(empty, root.Key("controller"), root.source());
-  c.AllowOnly({"harmonics", "w", "amplitude", "phase", "fixed", "bounds"});
+  c.AllowOnly({"harmonics", "w", "amplitude", "phase", "fixed", "bounds", "phases"});
   const int d = static_cast<int>(
       c.OptInteger("harmonics", 1, kMaxHarmonics, "an integer from 1 to " + std::to_string(kMaxHarmonics)).value_or(4));
 
@@ -249,6 +253,15 @@ ControllerLayout ParseController(const TomlView& root, const std::vector<int>& a
       p->upper = b.second;
     }
   }
+  if (c.OptChoice("phases", {"bounded", "periodic"}).value_or("bounded") == "periodic")
+    for (size_t j = 1; j < full.size(); ++j) {
+      const bool is_amplitude = ((j - 1) % (2 * d)) < static_cast<size_t>(d);
+      ParameterSpec& p = full[j];
+      if (is_amplitude || !p.free) continue;
+      const double period = p.upper - p.lower;
+      p.lower -= period;
+      p.upper += period;
+    }
   // A free parameter starts at the middle of its box (as ControllerLayout::Paper does).
   for (auto& p : full)
     if (p.free) p.value = 0.5 * (p.lower + p.upper);

@@ -276,7 +276,13 @@ ReferenceOptions SteeringProblem::reference_options() const {
 }
 
 TerminalReport SteeringProblem::Verify(std::span<const double> theta) const {
-  return Verify(theta, reference_options());
+  TerminalReport rep = Verify(theta, reference_options());
+  if (!rep.ok) return rep;
+  ReferenceOptions check = reference_options();
+  check.method = ReferenceMethod::kAdams;
+  const TerminalReport second = Verify(theta, check);
+  rep.ft_check = second.ok ? second.ft : kFailureFitness;
+  return rep;
 }
 
 TerminalReport SteeringProblem::Verify(std::span<const double> theta, const ReferenceOptions& options) const {

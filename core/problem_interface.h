@@ -3,6 +3,7 @@
 // Rosenbrock) so every optimizer can be checked on them through the same door.
 #pragma once
 
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -21,6 +22,9 @@ struct TerminalReport {
   State<double> x;         // state at tf
   double energy = 0;       // E(tf), J
   double ft = 0;           // eq. 19
+  // ft by the reference's check setting (Adams-Moulton, same tolerances) where Verify has one; NaN
+  // elsewhere (the fast integrator, test problems). Two figures that straddle eps0 make a run marginal.
+  double ft_check = std::numeric_limits<double>::quiet_NaN();
   double err_q1 = 0, err_q2 = 0;  // q(tf) - qd, rad
   double tf_s = 0;
   double peak_torque_nm = 0;  // max |u(t)| over [0, tf)

@@ -281,7 +281,7 @@ ReferenceRun Integrate(Problem& pr, const State<double>& x0, double horizon_s, d
   VectorPtr y(N_VNew_Serial(n, ctx.get()));
   MatrixPtr a(y ? SUNDenseMatrix(n, n, ctx.get()) : nullptr);
   LinearSolverPtr ls(a ? SUNLinSol_Dense(y.get(), a.get(), ctx.get()) : nullptr);
-  CvodePtr mem(ls ? CVodeCreate(CV_BDF, ctx.get()) : nullptr);
+  CvodePtr mem(ls ? CVodeCreate(options.method == ReferenceMethod::kAdams ? CV_ADAMS : CV_BDF, ctx.get()) : nullptr);
   if (!mem) {
     run.message = "SUNDIALS allocation failed";
     return run;
@@ -530,7 +530,7 @@ ChainReferenceRun IntegrateChain(const ChainParams& chain, const JointHarmonics<
   VectorPtr y(N_VNew_Serial(2 * N, ctx.get()));
   MatrixPtr a(y ? SUNDenseMatrix(2 * N, 2 * N, ctx.get()) : nullptr);
   LinearSolverPtr ls(a ? SUNLinSol_Dense(y.get(), a.get(), ctx.get()) : nullptr);
-  CvodePtr mem(ls ? CVodeCreate(CV_BDF, ctx.get()) : nullptr);
+  CvodePtr mem(ls ? CVodeCreate(options.method == ReferenceMethod::kAdams ? CV_ADAMS : CV_BDF, ctx.get()) : nullptr);
   if (!mem) {
     run.message = "SUNDIALS allocation failed";
     return run;

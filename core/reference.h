@@ -14,7 +14,13 @@
 
 namespace pendubench {
 
+// The multistep family of the reference. BDF verifies; Adams-Moulton is the check setting of
+// Problem::Verify: an independent family at the same tolerances, so the two figures' disagreement
+// estimates the reference's own error (a tighter BDF tolerance would share BDF's bias).
+enum class ReferenceMethod { kBdf, kAdams };
+
 struct ReferenceOptions {
+  ReferenceMethod method = ReferenceMethod::kBdf;
   double rtol = 1e-12;       // relative tolerance
   double atol = 1e-14;       // absolute tolerance, every component
   long max_steps = 2000000;  // internal steps over the whole horizon before giving up

@@ -1,5 +1,6 @@
 #include "optimizers/optimizer.h"
 
+#include <cmath>
 #include <cstdio>
 #include <mutex>
 #include <sstream>
@@ -159,7 +160,11 @@ Result CompleteRun(const Objective& objective, const RunContext& run, SearchOutc
   if (!r.theta.empty()) {
     if (run.verify) {
       r.verified = problem.Verify(r.theta);
-      r.success = r.verified.ok && r.verified.ft <= problem.eps0();
+      // Both reference settings must agree; where they straddle eps0 the run is marginal.
+      const bool first = r.verified.ok && r.verified.ft <= problem.eps0();
+      const bool check = std::isnan(r.verified.ft_check) ? first : r.verified.ok && r.verified.ft_check <= problem.eps0();
+      r.success = first && check;
+      r.marginal = first != check;
     } else {
       r.verified = problem.Evaluate(r.theta);
     }

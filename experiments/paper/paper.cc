@@ -196,7 +196,7 @@ double Seconds(std::chrono::steady_clock::time_point since) {
 struct Summary {
   std::string case_name, setting, description;
   long budget = 0;
-  int runs = 0, successes = 0;
+  int runs = 0, successes = 0, marginal = 0;
   Quartiles rollouts, wall, ft, tf, peak;
   const Run* best = nullptr;  // lowest verified ft
 };
@@ -314,7 +314,7 @@ void PaperJob::RunPso() {
 // runs.csv and convergence.csv.
 void PaperJob::WriteRuns() const {
   Table runs_table;
-  runs_table.header = {"case", "setting", "seed", "status", "success", "ft_fast", "ft_cvodes", "err_q1_rad",
+  runs_table.header = {"case", "setting", "seed", "status", "success", "marginal", "ft_fast", "ft_cvodes_bdf", "ft_cvodes_adams", "err_q1_rad",
                        "err_q2_rad", "dq1_rad_s", "dq2_rad_s", "tf_s", "peak_torque_nm", "rollouts", "wall_s",
                        "distance_to_printed"};
   for (const ParameterSpec& p : case_a.layout.parameters()) runs_table.header.push_back(p.name);
@@ -324,7 +324,7 @@ void PaperJob::WriteRuns() const {
     const Result& x = r.result;
     const bool is_a = r.problem == &problem_a;
     std::vector<std::string> row = {r.problem->problem_case().name, r.setting->name, std::to_string(r.seed),
-                                    ToString(x.status), x.success ? "1" : "0", FormatNumber(x.ft), FormatNumber(x.verified.ft),
+                                    ToString(x.status), x.success ? "1" : "0", x.marginal ? "1" : "0", FormatNumber(x.ft), FormatNumber(x.verified.ft), FormatNumber(x.verified.ft_check),
                                     FormatNumber(x.verified.err_q1), FormatNumber(x.verified.err_q2), FormatNumber(x.verified.x.dq1),
                                     FormatNumber(x.verified.x.dq2), FormatNumber(x.verified.tf_s), FormatNumber(x.verified.peak_torque_nm),
                                     std::to_string(x.rollouts), FormatNumber(x.wall_s, NumberStyle::kFixed, 4),
@@ -353,6 +353,7 @@ void PaperJob::Summarise() {
       ++m.runs;
       ft.push_back(r.result.verified.ft);
       if (!m.best || r.result.verified.ft < m.best->result.verified.ft) m.best = &r;
+      m.marginal += r.result.marginal;
       if (!r.result.success) continue;
       ++m.successes;
       rollouts.push_back(r.result.rollouts);
@@ -375,7 +376,7 @@ void PaperJob::Summarise() {
                     "tf s (min/med/max)", "peak torque N m (min/med/max)"};
   for (const Summary& m : summaries)
     summary.rows.push_back({m.case_name, m.description, std::to_string(m.budget),
-                            std::to_string(m.successes) + "/" + std::to_string(m.runs), MedianIqr(m.rollouts, NumberStyle::kFixed, 0),
+                            std::to_string(m.successes) + "/" + std::to_string(m.runs) + (m.marginal ? " (" + std::to_string(m.marginal) + " marginal)" : ""), MedianIqr(m.rollouts, NumberStyle::kFixed, 0),
                             MedianIqr(m.wall, NumberStyle::kFixed, 2), MedianIqr(m.ft), Range(m.tf), Range(m.peak, NumberStyle::kFixed, 2)});
   Write(out / "summary.csv", summary.Csv());
   Write(out / "summary.md", summary.Markdown());
@@ -534,8 +535,9 @@ void PaperJob::WriteReadme() const {
      << "Budgets: " << opt.seeds << " PSO runs (seeds 1.." << opt.seeds << ") per case with the paper's settings, "
      << opt.budget << " rollouts each; settings sweep on Case A: " << opt.sweep_seeds << " seeds x "
      << opt.sweep_budget << " rollouts per setting (3x for the budget row). Success: ft <= eps0 = 1e-10 re-simulated "
-     << "by CVODES (rtol 1e-12); in `runs.csv`, `ft_fast` is by the case's fast scheme (" << printed_fast.integrator
-     << ") and `ft_cvodes` by the reference. Runs in parallel over " << opt.threads
+     << "by CVODES with BDF and again with Adams-Moulton (rtol 1e-12 both); a run whose two figures straddle eps0 is "
+     << "marginal, counted apart. In `runs.csv`, `ft_fast` is by the case's fast scheme (" << printed_fast.integrator
+     << "), `ft_cvodes_bdf` and `ft_cvodes_adams` by the two reference settings. Runs in parallel over " << opt.threads
      << " threads, each run single-threaded and deterministic in its seed. One rollout = one fixed-step "
      << printed_fast.integrator << " simulation over [0, tf] (" << problem_a.steps() << " steps). This job took " << FormatNumber(total_s, NumberStyle::kFixed, 0) << " s.\n\n"
      << "Files: `runs.csv` (one row per run), `summary.{csv,md,tex}`, `convergence.csv` (best ft against "

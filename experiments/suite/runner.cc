@@ -261,7 +261,8 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
     values.insert(values.end(), {std::to_string(r.rollouts), std::to_string(r.derivative_rollouts),
                                  std::to_string(r.cost), have ? FormatNumber(v.peak_torque_nm) : "",
                                  have ? FormatNumber(v.effort) : "", std::to_string(r.backend_code),
-                                 EndedAt(c.layout, r.theta, r.success, IsError(ToString(r.status)))});
+                                 have && !std::isnan(v.ft_check) ? FormatNumber(v.ft_check) : "", r.marginal ? "1" : "0",
+                                 EndedAt(c.layout, r.theta, r.success || r.marginal, IsError(ToString(r.status)))});
     for (const TracePoint& p : objective.trace())
       out.trace_rows += std::to_string(spec.index) + "," + std::to_string(p.rollouts) + "," +
                         std::to_string(p.derivative_rollouts) + "," + std::to_string(p.cost) + "," + FormatNumber(p.ft) +
@@ -269,9 +270,10 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
   } catch (const std::exception& e) {  // the sweep goes on; the row says what happened
     status = "backend_error";
     message = std::string("exception: ") + e.what();
-    values.assign(8 + 1 + 2 * max_harmonics + ChainColumns(suite).size() + 7, "");
+    values.assign(8 + 1 + 2 * max_harmonics + ChainColumns(suite).size() + 9, "");
     values[0] = "0";
-    values.back() = "error";  // ended_at
+    values[values.size() - 2] = "0";  // marginal
+    values.back() = "error";          // ended_at
     out.trace_rows.clear();
   }
   out.error = IsError(status);
@@ -418,7 +420,7 @@ std::vector<std::string> RunsCsvHeader(const Suite& suite) {
   for (int i = 1; i <= d; ++i) h.push_back("phi" + std::to_string(i));
   for (const std::string& c : ChainColumns(suite)) h.push_back(c);
   for (const char* c : {"rollouts", "derivative_rollouts", "cost", "peak_torque_nm", "effort", "backend_code",
-                        "ended_at", "message", "wall_s", "cpu_s"})
+                        "verified_ft_check", "marginal", "ended_at", "message", "wall_s", "cpu_s"})
     h.push_back(c);
   return h;
 }

@@ -14,7 +14,7 @@
 //   label, optimizer the variant's label and the registered optimizer
 //   repetition, seed 0-based repetition; the run's seed
 //   dimension, eps0  free parameters n; the success threshold on the verified ft
-//   status, success  Status name (core statuses, or backend_error for an exception); 1 if verified ft <= eps0
+//   status, success  Status name (core statuses, or backend_error for an exception); 1 if both verified figures <= eps0
 //   ft               best ft by the fast integrator
 //   verified_ft, err_q1, err_q2, dq1, dq2, tf_s   the reference integrator's report of the best point
 //   w, A1..AD, phi1..phiD   the best point's harmonic parameters (fixed ones too); D the largest in the suite
@@ -25,8 +25,10 @@
 //   rollouts, derivative_rollouts, cost   the Objective's counts (cost = rollouts + (n + 1) derivative_rollouts)
 //   peak_torque_nm, effort   max |u| and the integral of u^2 over [0, tf]
 //   backend_code     the library's code
+//   verified_ft_check   ft by the reference's check setting (Adams-Moulton; verified_ft is BDF)
+//   marginal         1 if verified_ft and verified_ft_check straddle eps0 (then success is 0)
 //   ended_at         where an unsuccessful run ended (experiments/analysis/anatomy.h): error,
-//                    low_energy_basin, bound:NAMES or elsewhere; empty for a success
+//                    low_energy_basin, bound:NAMES or elsewhere; empty for a success or a marginal run
 //   message          the stop reason (CSV-quoted)
 //   wall_s, cpu_s    timing (last, so that a comparison can drop them); cpu_s is the worker thread's
 //                    CPU time for the run, verification included

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "core/problem.h"
+
 namespace pendubench {
 namespace {
 
@@ -157,6 +159,28 @@ TEST(Case, ControllerFixedReplacesDefaultAndBoundsOverride) {
   EXPECT_EQ(b.lower[1], -2.0);
   EXPECT_EQ(b.upper[1], 5.0);
   EXPECT_EQ(b.lower[2], -10.0);
+}
+
+TEST(Case, PeriodicPhasesWidenOnlyTheFreePhases) {
+  const Case bounded = FromString(kValid);
+  const Case periodic = FromString(kValid + "[controller]\nphases = \"periodic\"\n");
+  const Bounds a = bounded.layout.bounds(), b = periodic.layout.bounds();
+  ASSERT_EQ(periodic.layout.free_names(), bounded.layout.free_names());  // phi1 stays fixed at 0
+  for (size_t j = 0; j < 5; ++j) {  // w, A1..A4 unchanged
+    EXPECT_EQ(b.lower[j], a.lower[j]);
+    EXPECT_EQ(b.upper[j], a.upper[j]);
+  }
+  for (size_t j = 5; j < 8; ++j) {  // phi2..phi4: one period more on either side
+    EXPECT_DOUBLE_EQ(b.lower[j], -2 * M_PI);
+    EXPECT_DOUBLE_EQ(b.upper[j], 4 * M_PI);
+  }
+  // The fitness is periodic in a phase, so the wider box adds no new controllers.
+  const SteeringProblem p(periodic);
+  std::vector<double> theta = {4.57, 3.81, 4.65, 3.84, 0.5, 4.16, 2.41, 5.71};
+  const double ft = p.Fitness(theta);
+  theta[6] -= 2 * M_PI;
+  EXPECT_NEAR(p.Fitness(theta), ft, 1e-9 * ft);
+  EXPECT_ERROR(kValid + "[controller]\nphases = \"wrapped\"\n", "phases");
 }
 
 TEST(Case, TipTargetResolvesOnBothBranches) {

@@ -369,6 +369,21 @@ TEST(Reference, ClosedLoopWithoutObserverOrDisturbanceIsOpenLoop) {
   EXPECT_EQ(open.max_abs_dq2, closed.max_abs_dq2);
 }
 
+// The check setting of verification: Adams-Moulton is an independent multistep family, so its
+// terminal state agrees with BDF's to the tolerance's order, not bit for bit.
+TEST(Reference, AdamsAndBdfAgreeToTheTolerance) {
+  const PendubotModel m = CaseAModel();
+  ReferenceOptions bdf, adams;
+  adams.method = ReferenceMethod::kAdams;
+  const ReferenceRun a = SimulateReference(m, PaperHarmonics(), State<double>{}, 0, 0, bdf);
+  const ReferenceRun b = SimulateReference(m, PaperHarmonics(), State<double>{}, 0, 0, adams);
+  ASSERT_TRUE(a.ok && b.ok) << a.message << b.message;
+  const double diff = std::max({std::abs(a.at_tf.q1 - b.at_tf.q1), std::abs(a.at_tf.q2 - b.at_tf.q2),
+                                std::abs(a.at_tf.dq1 - b.at_tf.dq1), std::abs(a.at_tf.dq2 - b.at_tf.dq2)});
+  EXPECT_LT(diff, 1e-8);
+  EXPECT_GT(diff, 0.0);  // two methods, not one run twice
+}
+
 // 6. Failures are reported, never thrown or crashed on.
 TEST(Reference, FailuresAreReported) {
   const PendubotModel model = CaseAModel();
@@ -531,6 +546,7 @@ TEST(ChainReference, EnergyWorkMomentumAndPassiveJointsForEveryPattern) {
     if (c.chain->links == 3) CheckChainPhysics<3>(c);
     else CheckChainPhysics<4>(c);
   }
+}
 
 TEST(Reference, AnyTorqueWithBreaksMatchesTheHarmonics) {
   // The same Fourier torque given as a function, with and without restarts inside (0, tf): the

@@ -1,0 +1,68 @@
+// The run contract's verification margin (CompleteRun): a run succeeds only when both reference
+// figures are at or below eps0, and is marginal when they straddle it.
+#include "optimizers/optimizer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "tests/optimizers/test_problems.h"
+
+namespace pendubench {
+namespace {
+
+constexpr double kEps0 = 1e-6;
+
+// |x|^2 on [-1, 1]^2 (a sphere, or with check_factor > 0 one whose verification also reports a check
+// figure check_factor times the exact ft).
+class TwoFigureSphere final : public testing::LeastSquaresTestProblem {
+ public:
+  explicit TwoFigureSphere(double check_factor)
+      : LeastSquaresTestProblem("sphere", {-1, -1}, {1, 1}, {0, 0}, kEps0), check_factor_(check_factor) {}
+  int num_residuals() const override { return 2; }
+  bool Residuals(std::span<const double> x, std::span<double> r) const override {
+    r[0] = x[0], r[1] = x[1];
+    return Finite(x);
+  }
+  TerminalReport Verify(std::span<const double> x) const override {
+    TerminalReport rep = Evaluate(x);
+    if (check_factor_ > 0) rep.ft_check = check_factor_ * rep.ft;
+    return rep;
+  }
+
+ private:
+  void ResidualJacobian(std::span<const double>, std::span<double> j) const override {
+    j[0] = 1, j[1] = 0, j[2] = 0, j[3] = 1;
+  }
+  double check_factor_;
+};
+
+Result CompleteAt(const Problem& p, double ft) {
+  const std::vector<double> x = {std::sqrt(ft), 0};
+  Objective objective(p, Budget{10, 0, 0}, nullptr);
+  objective.Evaluate(x);
+  return CompleteRun(objective, RunContext{}, SearchOutcome(Status::kConverged, "test"));
+}
+
+TEST(CompleteRun, TwoFiguresStraddlingEps0MakeAMarginalRun) {
+  const TwoFigureSphere straddles(1.5), agrees(1.01);
+  const Result marginal = CompleteAt(straddles, 0.8e-6);  // 0.8 and 1.2 eps0
+  EXPECT_FALSE(marginal.success);
+  EXPECT_TRUE(marginal.marginal);
+  EXPECT_NEAR(marginal.verified.ft_check, 1.2e-6, 1e-12);
+  const Result success = CompleteAt(agrees, 0.8e-6);
+  EXPECT_TRUE(success.success);
+  EXPECT_FALSE(success.marginal);
+  const Result failure = CompleteAt(agrees, 2e-6);
+  EXPECT_FALSE(failure.success);
+  EXPECT_FALSE(failure.marginal);
+  // A problem without a check figure (NaN) decides on its one figure.
+  const Result single = CompleteAt(TwoFigureSphere(0), 0.8e-6);
+  EXPECT_TRUE(std::isnan(single.verified.ft_check));
+  EXPECT_TRUE(single.success);
+  EXPECT_FALSE(single.marginal);
+}
+
+}  // namespace
+}  // namespace pendubench
