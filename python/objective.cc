@@ -82,8 +82,8 @@ are serialised, with the GIL released while C++ computes.)")
            }),
            py::arg("problem"), py::arg("max_cost") = 0, py::arg("max_wall_s") = 0.0, py::arg("target_ft") = 0.0,
            py::arg("threads") = 1,
-           "max_cost: rollouts + (n + 1) derivative rollouts, 0 unlimited; target_ft: stop once best ft <= it, "
-           "0 never; threads: for fitness_batch")
+           "max_cost: rollouts + (n + 1) derivative rollouts, 0 unlimited; target_ft: stop once best ft <= it "
+           "and the reference confirms that point, 0 never; threads: for fitness_batch")
       .def_property_readonly(
           "problem", [](ObjectiveHandle& h) { return h.problem; },
           "the problem (None for a suite run's Objective: evaluate through the Objective)")
