@@ -112,5 +112,72 @@ TEST(Objective, SegmentsAreCountedAsOneRolloutPerPeriod) {
   EXPECT_THROW(none.ChainSegments({}, cuts, chained), std::logic_error);
 }
 
+// |x|^2 on [-1, 1]^2 whose reference adds `bias` to ft right of x0 = 0: a fast figure there is
+// rejected, as the fast integrator's is where it is least accurate.
+class BiasedReference final : public testing::LeastSquaresTestProblem {
+ public:
+  explicit BiasedReference(double bias) : LeastSquaresTestProblem("biased", {-1, -1}, {1, 1}, {0, 0}, 1e-6), bias_(bias) {}
+  int num_residuals() const override { return 2; }
+  bool Residuals(std::span<const double> x, std::span<double> r) const override {
+    r[0] = x[0], r[1] = x[1];
+    return Finite(x);
+  }
+  TerminalReport Verify(std::span<const double> x) const override {
+    ++verifications;
+    TerminalReport rep = Evaluate(x);
+    if (x[0] > 0) rep.ft += bias_;
+    return rep;
+  }
+  mutable int verifications = 0;
+
+ private:
+  void ResidualJacobian(std::span<const double>, std::span<double> j) const override {
+    j[0] = 1, j[1] = 0, j[2] = 0, j[3] = 1;
+  }
+  double bias_;
+};
+
+TEST(Objective, TargetStopNeedsTheReferencesConfirmation) {
+  const BiasedReference p(1e-3);
+  Objective obj(p, Budget{0, 0, 1e-6});
+  const std::vector<double> rejected = {1e-4, 0};  // fast 1e-8, reference 1e-3
+  obj.Evaluate(rejected);
+  EXPECT_EQ(p.verifications, 1);
+  EXPECT_FALSE(obj.Stop());
+  EXPECT_EQ(obj.rejected_targets(), 1);
+  ASSERT_NE(obj.checked_report(rejected), nullptr);
+  EXPECT_GT(obj.checked_report(rejected)->ft, 1e-6);
+  obj.Evaluate(std::vector<double>{-5e-5, 0});  // fast 2.5e-9: better, but not a decade below 1e-8
+  EXPECT_EQ(p.verifications, 1);
+  EXPECT_FALSE(obj.Stop());
+  const std::vector<double> accepted = {-5e-6, 0};  // fast 2.5e-11, reference agrees
+  obj.Evaluate(accepted);
+  EXPECT_EQ(p.verifications, 2);
+  EXPECT_TRUE(obj.Stop());
+  EXPECT_EQ(obj.stop_reason(), StopReason::kTargetReached);
+  EXPECT_EQ(obj.rejected_targets(), 1);
+  EXPECT_EQ(obj.checked_report(rejected), nullptr);  // only the last check is kept
+  ASSERT_NE(obj.checked_report(accepted), nullptr);
+  EXPECT_DOUBLE_EQ(obj.checked_report(accepted)->ft, 2.5e-11);
+
+  // Off: the fast figure alone stops the run, without a verification.
+  const BiasedReference q(1e-3);
+  Budget plain{0, 0, 1e-6};
+  plain.confirm_target = false;
+  Objective unchecked(q, plain);
+  unchecked.Evaluate(rejected);
+  EXPECT_TRUE(unchecked.Stop());
+  EXPECT_EQ(q.verifications, 0);
+}
+
+TEST(Objective, TargetChecksAreCappedPerRun) {
+  const BiasedReference p(1.0);  // rejects every point right of 0
+  Objective obj(p, Budget{0, 0, 1e-6});
+  for (double x = 1e-4; x > 1e-30; x *= 0.1) obj.Evaluate(std::vector<double>{x, 0});
+  EXPECT_EQ(p.verifications, Objective::kMaxTargetChecks);
+  EXPECT_EQ(obj.target_checks(), Objective::kMaxTargetChecks);
+  EXPECT_FALSE(obj.Stop());
+}
+
 }  // namespace
 }  // namespace pendubench

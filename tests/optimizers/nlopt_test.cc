@@ -174,10 +174,18 @@ TEST(Nlopt, MapsNloptStopReasons) {
   EXPECT_EQ(converged.status, Status::kConverged) << converged.message;
   EXPECT_EQ(converged.backend_reason, "XTOL_REACHED");
   EXPECT_EQ(converged.backend_code, 4);
-  // A target: NLopt's stopval fires.
+  // A target: the Objective confirms it and the callback force-stops NLopt ...
   const Result target = Solve("nlopt.ln_bobyqa", sphere, Budget{5000, 0, 1e-8});
   EXPECT_EQ(target.status, Status::kTargetReached);
-  EXPECT_EQ(target.backend_reason, "STOPVAL_REACHED");
+  EXPECT_EQ(target.backend_reason, "FORCED_STOP");
+  // ... or, with the plain fast-figure stop, NLopt's stopval fires at the same point.
+  Budget plain{5000, 0, 1e-8};
+  plain.confirm_target = false;
+  const Result stopval = Solve("nlopt.ln_bobyqa", sphere, plain);
+  EXPECT_EQ(stopval.status, Status::kTargetReached);
+  EXPECT_EQ(stopval.backend_reason, "STOPVAL_REACHED");
+  EXPECT_EQ(stopval.theta, target.theta);
+  EXPECT_EQ(stopval.cost, target.cost);
   // The budget as NLopt's maxeval.
   const Result budget = Solve("nlopt.gn_direct_l", sphere, Budget{100, 0, 0});
   EXPECT_EQ(budget.status, Status::kBudgetExhausted);
