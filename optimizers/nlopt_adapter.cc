@@ -275,8 +275,10 @@ void Configure(nlopt::opt& opt, const NloptOptions& o, const LocalChoice* sub, c
   opt.set_xtol_rel(o.xtol_rel);
   opt.set_ftol_rel(o.ftol_rel);
   opt.set_maxeval(maxeval);
-  // stopval is on NLopt's objective, ft only in the box form.
-  if (!equality && objective.budget().target_ft > 0) opt.set_stopval(objective.budget().target_ft);
+  // stopval is on NLopt's objective, ft only in the box form; a confirmed target (the default) is the
+  // Objective's to decide, and the callbacks force-stop NLopt once it has.
+  const Budget& budget = objective.budget();
+  if (!equality && budget.target_ft > 0 && !budget.confirm_target) opt.set_stopval(budget.target_ft);
   if (o.population > 0) opt.set_population(o.population);
   if (o.initial_step > 0) {
     std::vector<double> dx(n);

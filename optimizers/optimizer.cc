@@ -1,5 +1,6 @@
 #include "optimizers/optimizer.h"
 
+#include <cmath>
 #include <cstdio>
 #include <mutex>
 #include <sstream>
@@ -158,8 +159,13 @@ Result CompleteRun(const Objective& objective, const RunContext& run, SearchOutc
   }
   if (!r.theta.empty()) {
     if (run.verify) {
-      r.verified = problem.Verify(r.theta);
-      r.success = r.verified.ok && r.verified.ft <= problem.eps0();
+      const TerminalReport* checked = objective.checked_report(r.theta);
+      r.verified = checked ? *checked : problem.Verify(r.theta);
+      // Both reference settings must agree; where they straddle eps0 the run is marginal.
+      const bool first = r.verified.ok && r.verified.ft <= problem.eps0();
+      const bool check = std::isnan(r.verified.ft_check) ? first : r.verified.ok && r.verified.ft_check <= problem.eps0();
+      r.success = first && check;
+      r.marginal = first != check;
     } else {
       r.verified = problem.Evaluate(r.theta);
     }
