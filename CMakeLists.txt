@@ -52,6 +52,14 @@ else()
   list(FILTER CORE_SOURCES EXCLUDE REGEX ".*/core/batch_avx(2|512)\\.cc$")
 endif()
 add_library(pendubench_core STATIC ${CORE_SOURCES})
+# GCC with the sanitizers at -O1 spends more than 15 minutes on each translation unit that
+# instantiates the 12-stage rollout for Jets or SIMD lanes, and well under one at -O0; those stay
+# instrumented, only unoptimized (tests/CMakeLists.txt does the same for their tests).
+set(PENDUBENCH_SANITIZE_O0_SOURCES core/tangent.cc core/batch.cc core/batch_avx2.cc core/batch_avx512.cc
+                                   core/chain_problem.cc core/collocation.cc)
+if(PENDUBENCH_SANITIZE)
+  set_property(SOURCE ${PENDUBENCH_SANITIZE_O0_SOURCES} APPEND PROPERTY COMPILE_OPTIONS -O0)
+endif()
 if(PENDUBENCH_SIMD_PATHS)
   target_compile_definitions(pendubench_core PRIVATE PENDUBENCH_HAVE_SIMD_PATHS)
 endif()
@@ -113,6 +121,7 @@ if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
 endif()
 find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
 find_package(pybind11 CONFIG QUIET)
-if(Python3_FOUND AND pybind11_FOUND)
+# Not in a sanitized build: the interpreter would need the sanitizer runtime preloaded.
+if(Python3_FOUND AND pybind11_FOUND AND NOT PENDUBENCH_SANITIZE)
   add_subdirectory(python)
 endif()
