@@ -475,15 +475,27 @@ void PaperJob::StudyPrintedSolution() {
       << " s\n";
 }
 
-// Trajectories for Figs. 2 and 3.
+// Trajectories for Figs. 2 and 3, and trajectories/tf.csv: each trajectory file's tf = 2 pi / w
+// (Case C's files too, written by RunCaseC with the same controllers), for the figures to mark.
 void PaperJob::WriteTrajectories() const {
-  auto trajectory = [&](const SteeringProblem& p, std::span<const double> th, const std::string& file) {
+  std::string tf_csv = "file,tf_s\n";
+  auto tf_of = [&](const SteeringProblem& p, std::span<const double> th, const std::string& file) {
     const double tf = 2 * M_PI / p.HarmonicsOf(th).w;
+    tf_csv += file + "," + FormatNumber(tf) + "\n";
+    return tf;
+  };
+  auto trajectory = [&](const SteeringProblem& p, std::span<const double> th, const std::string& file) {
+    const double tf = tf_of(p, th, file);
     Write(out / "trajectories" / file, TrajectoryCsv(p.Trajectory(th, true, tf + 0.5, opt.sample_dt_s), p.model()));
   };
   trajectory(problem_a, best_a->result.theta, "case_a_pso.csv");
   trajectory(problem_a, printed, "case_a_printed.csv");
   trajectory(problem_b, summaries[1].best->result.theta, "case_b_pso.csv");
+  for (const std::string observer : {"off", "on"}) {
+    tf_of(problem_c, PrintedTheta(case_c), "case_c_printed_" + observer + ".csv");
+    tf_of(problem_c, refined_best_a.theta, "case_c_pso_" + observer + ".csv");
+  }
+  Write(out / "trajectories" / "tf.csv", tf_csv);
 }
 
 // Case C: the closed loop with the disturbance observer (eqs. 20-22).

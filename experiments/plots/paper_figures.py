@@ -26,8 +26,25 @@ def save(fig, figs, name):
     plt.close(fig)
 
 
-def steering(traj, title, out, name, extra=None):
-    """Angles, angular velocities and torque over time (Figs. 2 and 3)."""
+def final_times(out):
+    """tf of each trajectory file (trajectories/tf.csv, written by the paper job)."""
+    path = os.path.join(out, "trajectories", "tf.csv")
+    if not os.path.exists(path):
+        return {}
+    with open(path, newline="") as f:
+        return {r["file"]: float(r["tf_s"]) for r in csv.DictReader(f)}
+
+
+def mark_tf(axes, tf):
+    """A dotted vertical line at tf on every axis (the open-loop torque ends there)."""
+    if tf is None:
+        return
+    for a in axes:
+        a.axvline(tf, color="0.3", ls=":", lw=1.0, label=f"tf = {tf:.3f} s" if a is axes[0] else None)
+
+
+def steering(traj, title, out, name, extra=None, tf=None):
+    """Angles, angular velocities and torque over time (Figs. 2 and 3), tf marked."""
     t = read(traj)
     fig, ax = plt.subplots(3, 1, figsize=(6, 7), sharex=True)
     ax[0].plot(t["t_s"], t["q1"], label="q1")
@@ -44,6 +61,7 @@ def steering(traj, title, out, name, extra=None):
         ax[0].plot(e["t_s"], e["q1"], "--", color="C0", alpha=0.6, label="q1 " + extra[1])
         ax[0].plot(e["t_s"], e["q2"], "--", color="C1", alpha=0.6, label="q2 " + extra[1])
         ax[2].plot(e["t_s"], e["tau1_nm"], "--", color="C0", alpha=0.6, label="tau1 " + extra[1])
+    mark_tf(ax, tf)
     for a in ax:
         a.grid(alpha=0.3)
         a.legend(fontsize=8)
@@ -51,11 +69,13 @@ def steering(traj, title, out, name, extra=None):
     save(fig, out, name)
 
 
-def closed_loop(out, figs, observer, name, title):
-    """Case C (Figs. 4 and 5): angles, torque, d1 and d_hat1, printed and PSO controllers."""
-    fig, ax = plt.subplots(3, 2, figsize=(10, 7), sharex=True)
+def closed_loop(out, figs, observer, name, title, tfs):
+    """Case C (Figs. 4 and 5): angles, velocities, torque, and on an axis of their own the disturbance
+    d1 with its estimate d_hat1; printed and PSO controllers side by side, tf marked."""
+    fig, ax = plt.subplots(4, 2, figsize=(10, 9), sharex=True)
     for col, (ctrl, label) in enumerate((("printed", "printed solution (eq. 24)"), ("pso", "PSO solution, LM-refined"))):
-        t = read(os.path.join(out, "trajectories", f"case_c_{ctrl}_{observer}.csv"))
+        file = f"case_c_{ctrl}_{observer}.csv"
+        t = read(os.path.join(out, "trajectories", file))
         ax[0, col].plot(t["t_s"], t["q1"], label="q1")
         ax[0, col].plot(t["t_s"], t["q2"], label="q2")
         ax[0, col].axhline(0.5, color="C0", ls=":", lw=0.8)
@@ -66,11 +86,13 @@ def closed_loop(out, figs, observer, name, title):
         ax[1, col].plot(t["t_s"], t["dq2"], label="dq2")
         ax[1, col].set_ylabel("angular velocity (rad/s)")
         ax[2, col].plot(t["t_s"], t["tau1_nm"], label="tau1")
-        ax[2, col].plot(t["t_s"], t["d1_nm"], label="d1")
-        if observer == "on":
-            ax[2, col].plot(t["t_s"], t["d_hat1_nm"], "--", label="d_hat1")
         ax[2, col].set_ylabel("torque (N m)")
-        ax[2, col].set_xlabel("t (s)")
+        ax[3, col].plot(t["t_s"], t["d1_nm"], color="C3", label="d1")
+        if observer == "on":
+            ax[3, col].plot(t["t_s"], t["d_hat1_nm"], "--", color="C2", label="d_hat1 (observer)")
+        ax[3, col].set_ylabel("disturbance (N m)")
+        ax[3, col].set_xlabel("t (s)")
+        mark_tf(ax[:, col], tfs.get(file))
         for a in ax[:, col]:
             a.grid(alpha=0.3)
             a.legend(fontsize=8)
@@ -121,11 +143,13 @@ def main():
     figs = os.path.join(out, "figures")
     os.makedirs(figs, exist_ok=True)
     tr = os.path.join(out, "trajectories")
+    tfs = final_times(out)
     steering(os.path.join(tr, "case_a_pso.csv"), "Case A (Fig. 2): best PSO solution; dashed: eq. 24", figs,
-             "fig2_case_a", (os.path.join(tr, "case_a_printed.csv"), "eq. 24"))
-    steering(os.path.join(tr, "case_b_pso.csv"), "Case B (Fig. 3): best PSO solution", figs, "fig3_case_b")
-    closed_loop(out, figs, "off", "fig4_case_c_off", "Case C without the observer (Fig. 4)")
-    closed_loop(out, figs, "on", "fig5_case_c_on", "Case C with the observer (Fig. 5)")
+             "fig2_case_a", (os.path.join(tr, "case_a_printed.csv"), "eq. 24"), tfs.get("case_a_pso.csv"))
+    steering(os.path.join(tr, "case_b_pso.csv"), "Case B (Fig. 3): best PSO solution", figs, "fig3_case_b",
+             tf=tfs.get("case_b_pso.csv"))
+    closed_loop(out, figs, "off", "fig4_case_c_off", "Case C without the observer (Fig. 4)", tfs)
+    closed_loop(out, figs, "on", "fig5_case_c_on", "Case C with the observer (Fig. 5)", tfs)
     convergence(out, figs)
     print(f"paper_figures: wrote {figs}")
 
