@@ -14,6 +14,7 @@
 #include "experiments/suite/runner.h"
 #include "experiments/suite/suite.h"
 #include "optimizers/optimizer.h"
+#include "python/arrays.h"
 #include "python/objective_handle.h"
 #include "python/suite_runner.h"
 
@@ -43,18 +44,6 @@ py::object ToPython(const nlohmann::json& j) {
 
 // The terminal report as a dict with the keys of `pendubench simulate --json`.
 py::dict ReportDict(const TerminalReport& r) { return ToPython(ReportJson(r)); }
-
-py::array_t<double> ToArray(std::span<const double> v) {
-  py::array_t<double> a(static_cast<py::ssize_t>(v.size()));
-  std::copy(v.begin(), v.end(), a.mutable_data());
-  return a;
-}
-
-py::array_t<double> Matrix(const std::vector<double>& v, int rows, int cols) {
-  py::array_t<double> a({rows, cols});
-  std::copy(v.begin(), v.end(), a.mutable_data());
-  return a;
-}
 
 void Require(bool ok, const char* what) {
   if (!ok) throw std::runtime_error(std::string(what) + " failed at this theta (non-finite state or input)");

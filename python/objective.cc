@@ -9,22 +9,11 @@
 #include <string>
 #include <vector>
 
+#include "python/arrays.h"
 #include "python/objective_handle.h"
 
 namespace pendubench::python {
 namespace {
-
-py::array_t<double> ToArray(std::span<const double> v) {
-  py::array_t<double> a(static_cast<py::ssize_t>(v.size()));
-  std::copy(v.begin(), v.end(), a.mutable_data());
-  return a;
-}
-
-py::array_t<double> Matrix(const std::vector<double>& v, int rows, int cols) {
-  py::array_t<double> a({rows, cols});
-  std::copy(v.begin(), v.end(), a.mutable_data());
-  return a;
-}
 
 // Refuses an evaluation once the run is over; called with the handle's mutex held.
 void CheckRunning(const Objective& o) {
