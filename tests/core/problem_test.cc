@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/objective.h"
+#include "tests/core/jacobian_check.h"
 #include "tests/core/test_cases.h"
 
 namespace pendubench {
@@ -132,27 +133,9 @@ TEST(SteeringProblem, JetAndDoublePathsGiveIdenticalValues) {
 }
 
 TEST(SteeringProblem, JacobiansMatchCentralDifferences) {
-  for (const char* name : {"case_a", "case_b"}) {
-    const SteeringProblem p(LoadNamedCase(name));
-    const std::vector<double> theta{4.4, 3.5, 4.0, 3.0, 0.4, 4.0, 2.5, 5.5};
-    const int n = p.num_parameters();
-    std::vector<double> r(4), jac(4 * n), c(4), cjac(4 * n);
-    ASSERT_TRUE(p.Jacobian(theta, r, jac));
-    ASSERT_TRUE(p.ConstraintJacobian(theta, c, cjac, nullptr));
-    for (int j = 0; j < n; ++j) {
-      const double h = 1e-6 * std::max(1.0, std::abs(theta[j]));
-      std::vector<double> tp = theta, tm = theta, rp(4), rm(4), cp(4), cm(4);
-      tp[j] += h;
-      tm[j] -= h;
-      ASSERT_TRUE(p.Residuals(tp, rp) && p.Residuals(tm, rm));
-      ASSERT_TRUE(p.Constraints(tp, cp, nullptr) && p.Constraints(tm, cm, nullptr));
-      for (int i = 0; i < 4; ++i) {
-        const double fd = (rp[i] - rm[i]) / (2 * h), fdc = (cp[i] - cm[i]) / (2 * h);
-        EXPECT_NEAR(jac[i * n + j], fd, 1e-6 * std::max(1.0, std::abs(fd))) << name << " r" << i << " d" << j;
-        EXPECT_NEAR(cjac[i * n + j], fdc, 1e-6 * std::max(1.0, std::abs(fdc))) << name << " c" << i << " d" << j;
-      }
-    }
-  }
+  for (const char* name : {"case_a", "case_b"})
+    testing::ExpectJacobiansMatchCentralDifferences(SteeringProblem(LoadNamedCase(name)),
+                                                    {4.4, 3.5, 4.0, 3.0, 0.4, 4.0, 2.5, 5.5}, name);
 }
 
 TEST(SteeringProblem, NonFiniteOrDivergingInputGivesDefinedFailure) {
