@@ -58,6 +58,19 @@ std::string ErrorOf(const std::string& body) {
   return "";
 }
 
+// Every committed suite file (and so every case file it names) loads: a study is never found broken
+// only when it is run.
+TEST(Suite, EveryCommittedSuiteLoads) {
+  int suites = 0;
+  for (const auto& e :
+       std::filesystem::recursive_directory_iterator(std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/suites")) {
+    if (e.path().extension() != ".toml") continue;
+    ++suites;
+    EXPECT_NO_THROW(LoadSuite(e.path().string())) << e.path();
+  }
+  EXPECT_GE(suites, 13);
+}
+
 TEST(Suite, SmokeLoads) {
   const Suite s = LoadSuite(SuitePath("smoke"));
   EXPECT_EQ(s.name, "smoke");
