@@ -31,8 +31,11 @@ read -r w10k2 m10k2 <<<"$(measure bench/suites/scale_10000.toml 2)"
   awk -v a="$w1k1" -v b="$w1k2" 'BEGIN { printf "Suite speedup on 2 jobs: %.2f (parallel efficiency %.2f).\n", a / b, a / b / 2 }'
   awk -v a="$m1k2" -v b="$m10k2" 'BEGIN { printf "Peak RSS, 10000 runs over 1000 runs: %.2f.\n", b / a }'
   echo
+  awk -v a="$m1k2" -v b="$m10k2" 'BEGIN { printf "Within 10%% (the target of issue 11): %s.\n", (b <= 1.1 * a ? "yes" : "no") }'
+  echo
   echo "Per run the runner keeps nothing but its 32-byte entry of the run list: rows go to disk as they"
-  echo "finish and each run's trace is bounded (Objective::kMaxTrace). What grows is the last step, which"
-  echo "reads runs.csv and trace.csv back once to put them in run-list order (experiments/suite/runner.cc)."
+  echo "finish and each run's trace is bounded (Objective::kMaxTrace). The last step puts runs.csv and"
+  echo "trace.csv in run-list order by an external merge sort (experiments/suite/sorted_rows.h): sorted"
+  echo "chunks of 256 KiB of rows, merged from files, so it holds about one chunk whatever the suite's length."
 } > "$out"
 cat "$out"

@@ -23,6 +23,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
 #include "core/format.h"
 #include "core/objective.h"
@@ -30,6 +31,7 @@
 #include "experiments/analysis/anatomy.h"
 #include "experiments/cli/build_info.h"
 #include "experiments/io/files.h"
+#include "experiments/suite/sorted_rows.h"
 #include "optimizers/optimizer.h"
 
 namespace pendubench {
@@ -81,15 +83,6 @@ class AppendFile {
   int fd_ = -1;
 };
 
-int RunIndexOf(const std::string& line) {
-  const size_t comma = line.find(',');
-  try {
-    return std::stoi(line.substr(0, comma));
-  } catch (const std::exception&) {
-    return -1;
-  }
-}
-
 // The complete lines of a CSV file (ending in '\n'); the header first.
 std::vector<std::string> CompleteLines(const std::string& path) {
   const std::string text = ReadFile(path);
@@ -104,13 +97,13 @@ std::vector<std::string> CompleteLines(const std::string& path) {
   return lines;
 }
 
-// Rows sorted by run index, stable (a run's trace rows keep their order).
-std::string SortedFile(const std::string& header, std::vector<std::string> rows) {
-  std::stable_sort(rows.begin(), rows.end(),
-                   [](const std::string& a, const std::string& b) { return RunIndexOf(a) < RunIndexOf(b); });
-  std::string out = header + "\n";
-  for (const auto& r : rows) out += r + "\n";
-  return out;
+// The first complete line of a file (its header), empty if it has none.
+std::string FirstLine(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::string line;
+  if (!std::getline(in, line) || in.eof()) return "";  // no line, or one without its '\n'
+  return line;
 }
 
 std::string OneLine(std::string s) {
@@ -597,28 +590,24 @@ SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options) {
   }
   if (options.resume && have_runs) {
     // Keep the complete rows of this shard's runs, once each; rewrite without a truncated tail.
-    const std::vector<std::string> lines = CompleteLines(runs_path);
-    if (lines.empty() || lines[0] != header)
+    if (FirstLine(runs_path) != header)
       throw std::invalid_argument("--resume: " + runs_path + " has a different header than this suite's");
-    std::vector<std::string> keep;
     const size_t fields = RunsCsvHeader(suite).size();
-    for (size_t i = 1; i < lines.size(); ++i) {
-      const int idx = RunIndexOf(lines[i]);
-      if (idx < 0 || idx >= static_cast<int>(all.size()) || !options.shard.Takes(idx)) continue;
-      const std::vector<std::string> row = SplitCsvLine(lines[i]);
-      if (row.size() != fields || done.count(idx)) continue;
-      if (!have_manifest && !RowMatches(row, suite, all[idx])) continue;
+    WriteSortedRows({runs_path}, header, runs_path, [&](const std::string& line, size_t) {
+      const int idx = RunIndexOf(line);
+      if (idx < 0 || idx >= static_cast<int>(all.size()) || !options.shard.Takes(idx)) return false;
+      const std::vector<std::string> row = SplitCsvLine(line);
+      if (row.size() != fields || done.count(idx)) return false;
+      if (!have_manifest && !RowMatches(row, suite, all[idx])) return false;
       done.insert(idx);
-      keep.push_back(lines[i]);
-    }
-    WriteFileAtomic(runs_path, SortedFile(header, keep));
-    std::vector<std::string> trace_keep;
-    if (fs::exists(trace_path)) {
-      const std::vector<std::string> tl = CompleteLines(trace_path);
-      for (size_t i = 1; i < tl.size(); ++i)
-        if (done.count(RunIndexOf(tl[i])) && SplitCsvLine(tl[i]).size() == 6) trace_keep.push_back(tl[i]);
-    }
-    WriteFileAtomic(trace_path, SortedFile(kTraceCsvHeader, trace_keep));
+      return true;
+    });
+    if (fs::exists(trace_path))
+      WriteSortedRows({trace_path}, kTraceCsvHeader, trace_path, [&](const std::string& line, size_t) {
+        return done.count(RunIndexOf(line)) && SplitCsvLine(line).size() == 6;
+      });
+    else
+      WriteFileAtomic(trace_path, std::string(kTraceCsvHeader) + "\n");
   }
   outcome.already_done = static_cast<int>(done.size());
   // The manifest first: a folder killed at any later moment names its suite, so --resume accepts it.
@@ -670,15 +659,9 @@ SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options) {
   outcome.interrupted = options.stop && options.stop->load() && outcome.finished < pending;
   if (outcome.interrupted) progress.Interrupted();
 
-  // Run-list order, whatever order the workers finished in.
-  {
-    std::vector<std::string> lines = CompleteLines(runs_path);
-    lines.erase(lines.begin());
-    WriteFileAtomic(runs_path, SortedFile(header, lines));
-    std::vector<std::string> tl = CompleteLines(trace_path);
-    tl.erase(tl.begin());
-    WriteFileAtomic(trace_path, SortedFile(kTraceCsvHeader, tl));
-  }
+  // Run-list order, whatever order the workers finished in (an external sort: memory stays flat).
+  WriteSortedRows({runs_path}, header, runs_path);
+  WriteSortedRows({trace_path}, kTraceCsvHeader, trace_path);
   outcome.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   manifest["end_time"] = Now();
   manifest["interrupted"] = outcome.interrupted;
@@ -696,8 +679,8 @@ void MergeRuns(const std::vector<std::string>& dirs, const std::string& out_dir)
     throw std::invalid_argument("merge: " + (out / "runs.csv").string() + " exists; choose an empty --out folder");
   nlohmann::json first;
   std::string header;
-  std::vector<std::string> rows, traces;
-  std::map<int, std::string> seen;
+  std::vector<std::string> runs_files, trace_files;
+  std::map<int, size_t> seen;  // run index -> the folder it came from
   std::vector<std::string> shards;
   long completed = 0;
   for (const std::string& d : dirs) {
@@ -721,24 +704,28 @@ void MergeRuns(const std::vector<std::string>& dirs, const std::string& out_dir)
           std::max(first.value("/runs/suite_total"_json_pointer, 0L), m.value("/runs/suite_total"_json_pointer, 0L));
     }
     shards.push_back(m.value("shard", std::string("?")));
-    std::vector<std::string> lines = CompleteLines((p / "runs.csv").string());
-    if (lines.empty()) throw std::invalid_argument("merge: " + d + "/runs.csv: empty");
-    if (header.empty()) header = lines[0];
-    if (lines[0] != header) throw std::invalid_argument("merge: " + d + "/runs.csv: header differs from " + dirs[0]);
-    for (size_t i = 1; i < lines.size(); ++i) {
-      const int idx = RunIndexOf(lines[i]);
-      if (!seen.emplace(idx, d).second)
-        throw std::invalid_argument("merge: run " + std::to_string(idx) + " appears in both " + seen[idx] + " and " +
-                                    d);
-      rows.push_back(lines[i]);
+    // Checked here, row by row, before anything is written; the rows are sorted below.
+    const std::string runs_file = (p / "runs.csv").string(), trace_file = (p / "trace.csv").string();
+    const std::string first_line = FirstLine(runs_file);
+    if (first_line.empty()) throw std::invalid_argument("merge: " + d + "/runs.csv: empty");
+    if (header.empty()) header = first_line;
+    if (first_line != header) throw std::invalid_argument("merge: " + d + "/runs.csv: header differs from " + dirs[0]);
+    bool first = true;
+    ForEachCompleteLine(runs_file, [&](const std::string& line) {
+      if (std::exchange(first, false)) return;
+      const int idx = RunIndexOf(line);
+      if (const auto [at, fresh] = seen.emplace(idx, runs_files.size()); !fresh)
+        throw std::invalid_argument("merge: run " + std::to_string(idx) + " appears in both " + dirs[at->second] +
+                                    " and " + d);
       ++completed;
-    }
-    std::vector<std::string> tl = CompleteLines((p / "trace.csv").string());
-    for (size_t i = 1; i < tl.size(); ++i) traces.push_back(tl[i]);
+    });
+    if (!fs::exists(trace_file)) throw std::runtime_error("cannot read " + trace_file);
+    runs_files.push_back(runs_file);
+    trace_files.push_back(trace_file);
   }
   fs::create_directories(out);
-  WriteFileAtomic((out / "runs.csv").string(), SortedFile(header, rows));
-  WriteFileAtomic((out / "trace.csv").string(), SortedFile(kTraceCsvHeader, traces));
+  WriteSortedRows(runs_files, header, (out / "runs.csv").string());
+  WriteSortedRows(trace_files, kTraceCsvHeader, (out / "trace.csv").string());
   first["shard"] = "merged";
   first["merged_from"] = dirs;
   first["merged_shards"] = shards;

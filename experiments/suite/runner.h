@@ -4,7 +4,8 @@
 //
 // Reproducible by construction: run i's seed is HashStrings({suite, case, instance, label,
 // repetition}) (FNV-1a 64 + SplitMix64 finaliser), each run is single-threaded, and the files are
-// sorted into run-list order when the sweep ends, so --jobs and --shard change only the timing
+// sorted into run-list order when the sweep ends (an external merge sort, experiments/suite/sorted_rows.h:
+// memory does not grow with the suite), so --jobs and --shard change only the timing
 // columns (wall_s, cpu_s: the last two of runs.csv; wall_s: the last of trace.csv).
 //
 // runs.csv columns (one row per finished run; empty where a value does not exist):
