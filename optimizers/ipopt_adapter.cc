@@ -48,6 +48,7 @@ Ipopt::ApplicationReturnStatus Configure(const Options& options, Ipopt::IpoptApp
   o->SetIntegerValue("print_level", options.print_level);
   o->SetStringValue("hessian_approximation", "limited-memory");
   o->SetIntegerValue("limited_memory_max_history", options.limited_memory_max_history);
+  o->SetStringValue("limited_memory_aug_solver", options.limited_memory_aug_solver);
   o->SetNumericValue("tol", options.tol);
   o->SetNumericValue("constr_viol_tol", options.constr_viol_tol);
   // "Acceptable" must not mean less accurate than asked for.
@@ -404,7 +405,11 @@ const OptionFields<IpoptOptions>& IpoptOptions::Fields() {
         .Add("rank_tol", &IpoptOptions::rank_tol,
              "drop constraints whose gradients depend on others at the start; 0 keeps all")
         .Add("limited_memory_max_history", &IpoptOptions::limited_memory_max_history,
-             "L-BFGS pairs kept for the Hessian approximation");
+             "L-BFGS pairs kept for the Hessian approximation")
+        .Add("limited_memory_aug_solver", &IpoptOptions::limited_memory_aug_solver,
+             "L-BFGS term in the KKT solve: a Sherman-Morrison update (2 x history extra linear solves per "
+             "iterate) or an extended system (one factorisation, no extra solves)",
+             {"sherman-morrison", "extended"});
     return f;
   }();
   return *fields;
@@ -437,7 +442,7 @@ SearchOutcome IpoptShooting::Search(Objective& objective, const RunContext& run)
                                  : options_.objective == "effort"    ? ShootingNlp::Goal::kEffort
                                                                      : ShootingNlp::Goal::kTime;
   const std::lock_guard<std::mutex> lock(IpoptMutex());  // held for the whole solve (MUMPS)
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(options_.print_level > 0);
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = NewIpoptApplication(options_.print_level > 0);
   Ipopt::ApplicationReturnStatus status = Configure(options_, *app);
   if (status != Ipopt::Solve_Succeeded)
     return {Status::kBackendError, "ipopt: initialisation failed", status, IpoptStatusName(status)};
@@ -478,7 +483,11 @@ const OptionFields<IpoptMultipleShootingOptions>& IpoptMultipleShootingOptions::
         .Add("print_level", &O::print_level, "Ipopt console output level, 0-12 (0: silent)")
         .Add("mu_strategy", &O::mu_strategy, "barrier parameter update", {"monotone", "adaptive"})
         .Add("limited_memory_max_history", &O::limited_memory_max_history,
-             "L-BFGS pairs kept for the Hessian approximation");
+             "L-BFGS pairs kept for the Hessian approximation")
+        .Add("limited_memory_aug_solver", &O::limited_memory_aug_solver,
+             "L-BFGS term in the KKT solve: a Sherman-Morrison update (2 x history extra linear solves per "
+             "iterate) or an extended system (one factorisation, no extra solves)",
+             {"sherman-morrison", "extended"});
     return f;
   }();
   return *fields;
@@ -508,7 +517,7 @@ void IpoptMultipleShooting::CheckSetup(const Problem& problem, const Budget&) co
 SearchOutcome IpoptMultipleShooting::Search(Objective& objective, const RunContext& run) const {
   const std::vector<double>& start = *run.start;
   const std::lock_guard<std::mutex> lock(IpoptMutex());  // held for the whole solve (MUMPS)
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(options_.print_level > 0);
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = NewIpoptApplication(options_.print_level > 0);
   Ipopt::ApplicationReturnStatus status = Configure(options_, *app);
   if (status != Ipopt::Solve_Succeeded)
     return {Status::kBackendError, "ipopt: initialisation failed", status, IpoptStatusName(status)};

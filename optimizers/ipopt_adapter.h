@@ -34,6 +34,7 @@ struct IpoptOptions {
   int print_level = 0;                    // Ipopt's console output level (0: silent)
   std::string mu_strategy = "monotone";   // barrier update: monotone (Ipopt's default) or adaptive
   int limited_memory_max_history = 6;     // L-BFGS pairs of the Hessian approximation
+  std::string limited_memory_aug_solver = "extended";  // how the L-BFGS term enters the KKT solve
   double rank_tol = 1e-6;                 // drop constraints dependent at the start (0: keep all);
                                           // never below the problem's structural rank
                                           // (optimizers/constraint_rank.h)
@@ -79,6 +80,7 @@ struct IpoptMultipleShootingOptions {
   int print_level = 0;                   // Ipopt's console output level (0: silent)
   std::string mu_strategy = "monotone";  // barrier update: monotone or adaptive
   int limited_memory_max_history = 6;    // L-BFGS pairs of the Hessian approximation
+  std::string limited_memory_aug_solver = "extended";  // how the L-BFGS term enters the KKT solve
 
   static const OptionFields<IpoptMultipleShootingOptions>& Fields();
   void Validate() const;  // throws OptionError naming the option

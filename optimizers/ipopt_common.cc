@@ -1,10 +1,25 @@
 #include "optimizers/ipopt_common.h"
 
+#include <malloc.h>
+
 namespace pendubench {
 
 std::mutex& IpoptMutex() {
   static std::mutex m;
   return m;
+}
+
+Ipopt::SmartPtr<Ipopt::IpoptApplication> NewIpoptApplication(bool console) {
+  static Ipopt::SmartPtr<Ipopt::IpoptApplication> quiet, loud;  // guarded by IpoptMutex
+  Ipopt::SmartPtr<Ipopt::IpoptApplication>& base = console ? loud : quiet;
+  if (Ipopt::IsNull(base)) {
+    if (Ipopt::IsNull(quiet) && Ipopt::IsNull(loud)) {
+      mallopt(M_TRIM_THRESHOLD, 32 << 20);
+      mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    }
+    base = new Ipopt::IpoptApplication(console);
+  }
+  return base->clone();
 }
 
 const char* IpoptStatusName(Ipopt::ApplicationReturnStatus s) {
