@@ -39,6 +39,7 @@ Objective::Objective(const Problem& problem, Budget budget, ThreadPool* pool)
       budget_(budget),
       pool_(pool),
       derivative_weight_(problem.num_parameters() + 1),
+      stop_ft_(budget.target_ft),
       start_(std::chrono::steady_clock::now()),
       cpu_start_s_(ProcessCpuSeconds()) {
   trace_.reserve(64);
@@ -51,7 +52,7 @@ double Objective::wall_s() const {
 double Objective::cpu_s() const { return ProcessCpuSeconds() - cpu_start_s_; }
 
 StopReason Objective::stop_reason() const {
-  if (budget_.target_ft > 0 && best_ft_ <= budget_.target_ft) return StopReason::kTargetReached;
+  if (target_confirmed_) return StopReason::kTargetReached;
   if (budget_.max_cost > 0 && cost() >= budget_.max_cost) return StopReason::kCostExhausted;
   if (phase_cost_limit_ > 0 && cost() >= phase_cost_limit_) return StopReason::kCostExhausted;
   if (budget_.max_wall_s > 0 && wall_s() >= budget_.max_wall_s) return StopReason::kWallTimeExhausted;
@@ -117,6 +118,31 @@ void Objective::Record(std::span<const double> theta, double ft) {
   best_theta_.assign(theta.begin(), theta.end());
   if (trace_.empty() || (ft < 0.9 * trace_.back().ft && trace_.size() < kMaxTrace - 1))
     trace_.push_back({rollouts_, derivative_rollouts_, cost(), wall_s(), ft});
+  if (budget_.target_ft > 0 && !target_confirmed_ && ft <= stop_ft_) CheckTarget();
+}
+
+// Why: optimizers stop at the first point whose fast ft crosses the target, and where the fast
+// integrator is least accurate (fast, large swings) the reference rejects it; a run that stopped
+// there was lost although more search would have found a point the reference accepts.
+void Objective::CheckTarget() {
+  if (!budget_.confirm_target) {
+    target_confirmed_ = true;
+    return;
+  }
+  if (target_checks_ >= kMaxTargetChecks) return;
+  ++target_checks_;
+  checked_theta_ = best_theta_;
+  checked_report_ = problem_.Verify(best_theta_);
+  const double t = budget_.target_ft;
+  const TerminalReport& v = checked_report_;
+  target_confirmed_ = v.ok && v.ft <= t && !(v.ft_check > t);  // a NaN check figure: none
+  if (!target_confirmed_) stop_ft_ = 0.1 * best_ft_;
+}
+
+const TerminalReport* Objective::checked_report(std::span<const double> theta) const {
+  if (target_checks_ == 0 || !std::equal(theta.begin(), theta.end(), checked_theta_.begin(), checked_theta_.end()))
+    return nullptr;
+  return &checked_report_;
 }
 
 void Objective::CloseTrace() {

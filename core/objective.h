@@ -20,6 +20,11 @@ struct Budget {
   long max_cost = 0;      // rollouts + (n + 1) * derivative rollouts; 0: unlimited
   double max_wall_s = 0;  // 0: unlimited
   double target_ft = 0;   // stop once the best ft (fast integrator) is <= this; 0: never
+  // The target stop needs the reference's word: where the best ft first reaches target_ft the
+  // Objective verifies that point (Problem::Verify, every figure <= target_ft) and stops only if it
+  // holds; otherwise the search goes on and the fast figure must come a decade lower before the next
+  // check (at most kMaxTargetChecks per run). Off: the fast figure alone stops the run.
+  bool confirm_target = true;
 };
 
 enum class StopReason { kNone, kTargetReached, kCostExhausted, kWallTimeExhausted };
@@ -59,7 +64,8 @@ class Objective {
   bool Constraints(std::span<const double> theta, std::span<double> c);
   bool ConstraintJacobian(std::span<const double> theta, std::span<double> c, std::span<double> jacobian);
 
-  // True once the budget is spent or the target reached; optimizers poll this and stop.
+  // True once the budget is spent or the target reached (and confirmed, Budget::confirm_target);
+  // optimizers poll this and stop.
   bool Stop() const { return stop_reason() != StopReason::kNone; }
   StopReason stop_reason() const;
   // Remaining cost (LONG_MAX when unlimited), within the phase limit when one is set.
@@ -109,8 +115,17 @@ class Objective {
   // Appends a final point at the current counts (call once when the run ends).
   void CloseTrace();
 
+  // The target checks made so far (Budget::confirm_target) and how many the reference rejected.
+  static constexpr int kMaxTargetChecks = 8;
+  int target_checks() const { return target_checks_; }
+  int rejected_targets() const { return target_checks_ - (target_confirmed_ ? 1 : 0); }
+  // The reference's report of theta if a target check verified exactly this point, else null: the
+  // run contract reuses it instead of verifying the same point twice.
+  const TerminalReport* checked_report(std::span<const double> theta) const;
+
  private:
   void Record(std::span<const double> theta, double ft);
+  void CheckTarget();
 
   const Problem& problem_;
   Budget budget_;
@@ -121,6 +136,11 @@ class Objective {
   double best_ft_ = Problem::kFailureFitness;
   std::vector<double> best_theta_;
   std::vector<TracePoint> trace_;
+  double stop_ft_;  // the best ft that triggers the next target check
+  bool target_confirmed_ = false;
+  int target_checks_ = 0;
+  std::vector<double> checked_theta_;
+  TerminalReport checked_report_;
   std::chrono::steady_clock::time_point start_;
   double cpu_start_s_;
 };
