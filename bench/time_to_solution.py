@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Summary of bench/time_to_solution.sh: per group and method, successes (verified ft <= eps0),
 median and 90th percentile wall time per run, the same in units of one Case A fitness evaluation
-measured in the same run, and the wall time over the run's own rollout cost times that fitness
-time (issue 11's target: at most 2).
+measured in the same run, and each run's wall time against issue 11's target for it: twice its own
+rollout cost times that fitness time, plus one verification.
 
   time_to_solution.py DIR        (DIR holds bench.json, runs_*.csv and load.txt; writes DIR/summary.md, summary.json)
 """
@@ -41,14 +41,17 @@ def main():
         cpu = np.array([float(r["cpu_s"]) for r in rs])
         cost = np.array([float(r["cost"]) for r in rs])
         over = wall / (cost * fit_wall)
+        target = wall / (2 * cost * fit_wall + ver_wall)
         summary.append({
             "group": group, "method": label, "runs": len(rs),
             "successes": sum(r["success"] == "1" for r in rs),
+            "marginal": sum(r.get("marginal") == "1" for r in rs),
             "errors": sum(r["status"] in ("backend_error", "numerical_failure") for r in rs),
             "wall_ms_median": 1e3 * np.median(wall), "wall_ms_p90": 1e3 * np.percentile(wall, 90),
             "wall_fitness_median": np.median(wall) / fit_wall, "wall_fitness_p90": np.percentile(wall, 90) / fit_wall,
             "cpu_ms_median": 1e3 * np.median(cpu), "cost_median": float(np.median(cost)),
             "wall_over_cost_median": float(np.median(over)),
+            "wall_over_target_median": float(np.median(target)),
         })
     load = (out / "load.txt").read_text().strip()
     result = {"fitness_wall_s": fit_wall, "fitness_cpu_s": fit_cpu, "verify_wall_s": ver_wall, "verify_cpu_s": ver_cpu,
@@ -60,20 +63,23 @@ def main():
         f"Load average: {load}. One Case A fitness evaluation in the same run (`BM_FitnessCaseA`, median of 5): "
         f"{fit_wall * 1e6:.1f} us wall, {fit_cpu * 1e6:.1f} us CPU; one CVODES verification (`BM_VerifyCaseA`): "
         f"{ver_wall * 1e3:.2f} ms wall.", "",
-        "Wall per run is the search's (`wall_s` of runs.csv: from the Objective's creation to the method's end, "
-        "without the verification); CPU per run is the worker thread's, verification included. "
-        "\"in fitness evals\" is wall / fitness wall time; \"wall / (cost x fitness)\" is the median over runs of the "
-        "run's wall over its own rollout cost times the fitness time (issue 11's target: at most 2, the "
-        "verification being allowed on top).", "",
-        "| group | method | success | median wall ms | p90 wall ms | median in fitness evals | p90 in fitness evals "
-        "| median CPU ms | median cost | wall / (cost x fitness) |",
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "Wall per run is `wall_s` of runs.csv: from the Objective's creation to the method's end, which "
+        "includes the reference's check of a point reaching the target (`Budget::confirm_target`) but not a "
+        "final verification of a run that never reached it. CPU per run is the worker thread's, verification "
+        "included. \"in fitness evals\" is wall / fitness wall time. \"wall / (cost x fitness)\" is the median "
+        "over runs of the run's wall over its own rollout cost times the fitness time; \"wall / target\" the "
+        "median of its wall over issue 11's target for it, 2 x cost x fitness + one verification (met at <= 1). "
+        "Success needs both reference figures <= eps0; marginal runs (the two straddle eps0) are counted apart.", "",
+        "| group | method | success | marginal | median wall ms | p90 wall ms | median in fitness evals "
+        "| p90 in fitness evals | median CPU ms | median cost | wall / (cost x fitness) | wall / target |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for s in summary:
         lines.append(
-            f"| {s['group']} | {s['method']} | {s['successes']}/{s['runs']} | {s['wall_ms_median']:.1f} | "
-            f"{s['wall_ms_p90']:.1f} | {s['wall_fitness_median']:.0f} | {s['wall_fitness_p90']:.0f} | "
-            f"{s['cpu_ms_median']:.1f} | {s['cost_median']:.0f} | {s['wall_over_cost_median']:.2f} |")
+            f"| {s['group']} | {s['method']} | {s['successes']}/{s['runs']} | {s['marginal']} | "
+            f"{s['wall_ms_median']:.1f} | {s['wall_ms_p90']:.1f} | {s['wall_fitness_median']:.0f} | "
+            f"{s['wall_fitness_p90']:.0f} | {s['cpu_ms_median']:.1f} | {s['cost_median']:.0f} | "
+            f"{s['wall_over_cost_median']:.2f} | {s['wall_over_target_median']:.2f} |")
     (out / "summary.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

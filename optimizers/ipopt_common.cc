@@ -10,16 +10,12 @@ std::mutex& IpoptMutex() {
 }
 
 Ipopt::SmartPtr<Ipopt::IpoptApplication> NewIpoptApplication(bool console) {
-  static Ipopt::SmartPtr<Ipopt::IpoptApplication> quiet, loud;  // guarded by IpoptMutex
-  Ipopt::SmartPtr<Ipopt::IpoptApplication>& base = console ? loud : quiet;
-  if (Ipopt::IsNull(base)) {
-    if (Ipopt::IsNull(quiet) && Ipopt::IsNull(loud)) {
-      mallopt(M_TRIM_THRESHOLD, 32 << 20);
-      mallopt(M_MMAP_THRESHOLD, 32 << 20);
-    }
-    base = new Ipopt::IpoptApplication(console);
-  }
-  return base->clone();
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mallopt(M_TRIM_THRESHOLD, 32 << 20);
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  });
+  return new Ipopt::IpoptApplication(console);
 }
 
 const char* IpoptStatusName(Ipopt::ApplicationReturnStatus s) {

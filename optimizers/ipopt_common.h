@@ -10,12 +10,10 @@
 namespace pendubench {
 
 std::mutex& IpoptMutex();
-// A fresh application for one solve, to be called with IpoptMutex held. It shares the registered
-// options (Ipopt registers its ~300 options in every new application: about a tenth of a short
-// solve) and the journalist of one per process (console output or none), with its own options list.
-// The first call also keeps glibc from returning freed heap to the kernel below 32 MiB: MUMPS
-// allocates and frees its workspace at every factorisation and solve, and trimming and faulting
-// it back in took about a third of an ipopt.shooting run's CPU time (perf, Case A).
+// A new application for one solve (console output or none). The first call also keeps glibc from
+// returning freed heap to the kernel below 32 MiB: MUMPS allocates and frees its workspace at every
+// factorisation and solve, and trimming the heap and faulting the pages back in took about 30% of
+// an ipopt.shooting run's CPU time (Case A, 20 seeds; results/performance/README.md).
 Ipopt::SmartPtr<Ipopt::IpoptApplication> NewIpoptApplication(bool console);
 const char* IpoptStatusName(Ipopt::ApplicationReturnStatus s);
 
