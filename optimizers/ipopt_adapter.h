@@ -34,12 +34,13 @@ struct IpoptOptions {
   int print_level = 0;                    // Ipopt's console output level (0: silent)
   std::string mu_strategy = "monotone";   // barrier update: monotone (Ipopt's default) or adaptive
   int limited_memory_max_history = 6;     // L-BFGS pairs of the Hessian approximation
-  // How the L-BFGS term enters the KKT solve. "extended" is about 1.5x faster here but solved 61 of
-  // 80 time-to-solution and Case B starts against 66 (results/performance/README.md): not the default.
-  std::string limited_memory_aug_solver = "sherman-morrison";
   double rank_tol = 1e-6;                 // drop constraints dependent at the start (0: keep all);
                                           // never below the problem's structural rank
                                           // (optimizers/constraint_rank.h)
+  // How the L-BFGS term enters the KKT solve. "extended" takes about 1.3x less CPU per unit of cost
+  // here but solved 61 of 80 starts (Cases A and B, the time-to-solution set) against 66
+  // (results/performance/README.md): not the default.
+  std::string limited_memory_aug_solver = "sherman-morrison";
 
   static const OptionFields<IpoptOptions>& Fields();
   void Validate() const;  // throws OptionError naming the option
@@ -84,7 +85,7 @@ struct IpoptMultipleShootingOptions {
   int limited_memory_max_history = 6;    // L-BFGS pairs of the Hessian approximation
   // How the L-BFGS term enters the KKT solve: one factorisation of an extended system instead of a
   // Sherman-Morrison update with 2 x history extra solves, each a MUMPS call with a large fixed cost
-  // (results/performance/ipopt_profile.md); as many successes, about 1.7x less time per run.
+  // (results/performance/ipopt_profile.md); as many successes, about 1.5x less CPU per unit of cost.
   std::string limited_memory_aug_solver = "extended";
 
   static const OptionFields<IpoptMultipleShootingOptions>& Fields();

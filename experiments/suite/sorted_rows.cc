@@ -194,8 +194,9 @@ void WriteSortedRows(const std::vector<std::string>& inputs, const std::string& 
     while (sorted.size() > kMaxFanIn) {  // merge consecutive groups: keeps the order of equal rows
       std::vector<std::string> next;
       for (size_t g = 0; g < sorted.size(); g += kMaxFanIn) {
-        const std::vector<std::string> group(sorted.begin() + static_cast<long>(g),
-                                             sorted.begin() + static_cast<long>(std::min(g + kMaxFanIn, sorted.size())));
+        const std::vector<std::string> group(
+            sorted.begin() + static_cast<long>(g),
+            sorted.begin() + static_cast<long>(std::min(g + kMaxFanIn, sorted.size())));
         const std::string p = chunks.NewPath();
         TempFile merged(p);
         MergeFiles(group, merged.out());
