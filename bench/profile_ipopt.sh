@@ -2,7 +2,7 @@
 # Where the time of ipopt.shooting and ipopt.multiple_shooting goes: one `pendubench solve` of Case A
 # (seed 2, budget 20000) each under callgrind (instructions by shared object, and inclusive counts of
 # the parts named below), and the system calls of the same solve (strace -c). Writes OUT (default
-# results/performance/ipopt_profile.md).   bench/profile_ipopt.sh   (BUILD=build)
+# results/performance/ipopt_profile.md; LABEL names the build in it).   bench/profile_ipopt.sh   (BUILD=build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${BUILD:-build}/pendubench
@@ -17,9 +17,10 @@ for m in ipopt.shooting ipopt.multiple_shooting; do
   strace -f -c -o "$tmp/$m.strace" "$bin" solve experiments/cases/case_a.toml --optimizer "$m" --seed 2 \
     --budget 20000 >/dev/null 2>&1
 done
-/usr/bin/python3 - "$tmp" "$(git rev-parse --short HEAD)" >"$out" <<'PY'
+label=${LABEL:-"$bin, built from commit $(git rev-parse --short HEAD)"}
+/usr/bin/python3 - "$tmp" "$label" >"$out" <<'PY'
 import json, re, sys
-tmp, commit = sys.argv[1], sys.argv[2]
+tmp, label = sys.argv[1], sys.argv[2]
 line_re = re.compile(r"^\s*([\d,]+) \([ \d.]+%\)\s+(.*?)\s+\[(.*)\]\s*$")
 def rows(path):
     for line in open(path):
@@ -32,7 +33,7 @@ def group(obj):
         if key in obj: return name
     return "other"
 print("# Where the wall time of the Ipopt methods goes (one run of bench/profile_ipopt.sh)\n")
-print(f"Commit {commit}. `pendubench solve experiments/cases/case_a.toml --optimizer METHOD --seed 2 --budget 20000` under")
+print(f"{label}. `pendubench solve experiments/cases/case_a.toml --optimizer METHOD --seed 2 --budget 20000` under")
 print("callgrind (user-space instructions of the whole process: start-up, search, verification) and strace -c.\n")
 for m in ("ipopt.shooting", "ipopt.multiple_shooting"):
     r = json.load(open(f"{tmp}/{m}.json"))

@@ -78,7 +78,8 @@ struct Suite {
 };
 
 // The most runs a suite may expand to (instances x optimizers x repetitions), checked at load: the
-// runner keeps one row per run in memory and runs.csv grows by about 300 bytes per run.
+// runner keeps a 32-byte entry of the run list per run in memory and runs.csv grows by about 500
+// bytes per run.
 inline constexpr long long kMaxSuiteRuns = 1000000;
 
 // Reads, hashes and validates a suite file. Throws std::invalid_argument ("FILE: key: ...").
