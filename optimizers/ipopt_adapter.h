@@ -83,10 +83,12 @@ struct IpoptMultipleShootingOptions {
   int print_level = 0;                   // Ipopt's console output level (0: silent)
   std::string mu_strategy = "monotone";  // barrier update: monotone or adaptive
   int limited_memory_max_history = 6;    // L-BFGS pairs of the Hessian approximation
-  // How the L-BFGS term enters the KKT solve: one factorisation of an extended system instead of a
+  // How the L-BFGS term enters the KKT solve: "extended" factorises one extended system instead of a
   // Sherman-Morrison update with 2 x history extra solves, each a MUMPS call with a large fixed cost
-  // (results/performance/ipopt_profile.md); as many successes, about 1.5x less CPU per unit of cost.
-  std::string limited_memory_aug_solver = "extended";
+  // (results/performance/ipopt_profile.md); as many successes (69 of 80 starts either way), about
+  // 1.5x less CPU per unit of cost. The default stays "sherman-morrison", with which the committed
+  // comparisons were made, so that their commands give their rows.
+  std::string limited_memory_aug_solver = "sherman-morrison";
 
   static const OptionFields<IpoptMultipleShootingOptions>& Fields();
   void Validate() const;  // throws OptionError naming the option
