@@ -25,7 +25,9 @@ def cell(r):
     if r is None:
         return "-"
     ert = float(r["ert_cost"])
-    return f"{int(r['successes'])}/{int(r['runs'])} ({ert:.3g})" if ert != float("inf") else f"{int(r['successes'])}/{int(r['runs'])} (-)"
+    text = f"{int(r['successes'])}/{int(r['runs'])} ({ert:.3g})" if ert != float("inf") else f"{int(r['successes'])}/{int(r['runs'])} (-)"
+    marginal = int(r.get("marginal") or 0)
+    return text + (f", {marginal} marginal" if marginal else "")
 
 
 def on_bound_counts(runs_csv, case_file, optimizers):
@@ -49,13 +51,23 @@ def on_bound_counts(runs_csv, case_file, optimizers):
     return counts
 
 
+def same_suite(a, b):
+    """Whether two run folders were made from the same suite file (manifest sha256)."""
+    return json.load(open(a / "manifest.json"))["suite"]["sha256"] == json.load(open(b / "manifest.json"))["suite"]["sha256"]
+
+
 def main(root):
     root = Path(root)
-    # The scipy optimizers (python3 -m pendubench.suite) merged with the C++ runs, when present.
-    merged = root / "cases_scipy"
-    cases, labels = load(merged if (merged / "summary.csv").exists() else root / "cases")
+    cases, labels = load(root / "cases")
     broad, _ = load(root / "all")
     mc = json.load(open(root / "cases" / "manifest.json"))
+    # The scipy optimizers (python3 -m pendubench.suite) as rows of their own: from scipy/ itself, which
+    # `merge` combines with cases/ into cases_scipy/ only when both ran the same suite file.
+    scipy = root / "scipy"
+    if (scipy / "summary.csv").exists():
+        scipy_rows, scipy_labels = load(scipy)
+        cases.update(scipy_rows)
+        labels += scipy_labels
     local = ["ceres.lm", "ceres.dogleg", "nlopt.ld_lbfgs"]
     bound = on_bound_counts(root / "cases" / "runs.csv", Path("experiments/cases/case_a.toml"), local)
     bound_text = ", ".join(f"{bound[o][1]} of {bound[o][0]} for {o}" for o in local)
@@ -64,8 +76,10 @@ def main(root):
         "# Optimizer comparison",
         "",
         "Every registered optimizer with its default options, one budget of 20 000 rollouts per run (a",
-        "Jacobian counts n + 1), success = ft <= 1e-10 re-simulated by CVODES. Local methods start from a",
-        "uniform point of the box drawn from the run's seed. Regenerate with:",
+        "Jacobian counts n + 1), success = ft <= 1e-10 re-simulated by CVODES with BDF and again with",
+        "Adams-Moulton (both figures at or below eps0; a run whose two figures straddle eps0 is marginal,",
+        "counted apart). Local methods start from a uniform point of the box drawn from the run's seed.",
+        "Regenerate with:",
         "",
         "    build/pendubench run experiments/suites/comparison_cases.toml --jobs 2 --out results/comparison/cases",
         "    build/pendubench report results/comparison/cases",
@@ -78,24 +92,23 @@ def main(root):
         "    build/pendubench report results/comparison/cases_scipy",
         "    /usr/bin/python3 experiments/plots/comparison_readme.py results/comparison",
         "",
-        f"`cases/`: {mc['runs']['completed']} runs in {mc['sweep_wall_s']:.0f} s; `all/`: {ma['runs']['completed']} runs "
-        f"in {ma['sweep_wall_s']:.0f} s (2 jobs on the 2-core development machine, git {ma.get('git_commit', '?')[:10]}).",
+        f"`cases/`: {mc['runs']['completed']} runs in {mc['sweep_wall_s']:.0f} s (git {mc.get('git_commit', '?')[:10]}); "
+        f"`all/`: {ma['runs']['completed']} runs in {ma['sweep_wall_s']:.0f} s (git {ma.get('git_commit', '?')[:10]}); "
+        "the 2-core development machine.",
     ]
-    if (root / "scipy" / "manifest.json").exists():
-        ms = json.load(open(root / "scipy" / "manifest.json"))
+    if (scipy / "manifest.json").exists():
+        ms = json.load(open(scipy / "manifest.json"))
         out += [
-            f"`scipy/`: the scipy.optimize adapters (python/pendubench/scipy_optimizers.py) on the same suite file, "
-            f"budget and seed rule: {ms['runs']['completed']} runs in {ms['sweep_wall_s']:.0f} s; `cases_scipy/` merges them "
-            "with `cases/` (the table's Case A and B columns). scipy.shgo is shipped but left out here for its "
-            "cost: one Case A run at this budget took 34 s (14 s CPU), most of it in shgo's own Python.",
+            f"`scipy/`: the scipy.optimize adapters (python/pendubench/scipy_optimizers.py) with the same budget and "
+            f"seed rule: {ms['runs']['completed']} runs in {ms['sweep_wall_s']:.0f} s (git {ms.get('git_commit', '?')[:10]}). "
+            "scipy.shgo is shipped but left out here for its cost: one Case A run at this budget took 34 s "
+            "(14 s CPU), most of it in shgo's own Python.",
         ]
-        mc = json.load(open(root / "cases" / "manifest.json"))
-        mcs = json.load(open(root / "cases_scipy" / "manifest.json"))
-        if mc["suite"]["sha256"] != mcs["suite"]["sha256"]:
+        if not same_suite(root / "cases", scipy):
             out += [
-                "`cases/` was run again after `cases_scipy/` was merged (its suite file gained `portfolio`): the "
-                "table's Case A and B columns are still the merged, earlier run; `cases/summary.md` has the new one, "
-                "portfolio included. `merge` refuses to combine the two until `scipy/` is run on the current file.",
+                "`scipy/` ran an earlier version of the suite file (before `portfolio` joined it), so `merge` "
+                "refuses to combine it with `cases/` and `cases_scipy/` is the earlier merge; the scipy rows below "
+                "come from `scipy/` itself, the other rows from `cases/`.",
             ]
     out += [
         "Each folder has runs.csv, trace.csv, manifest.json, summary.{csv,md,tex} (with Wilson intervals,",
