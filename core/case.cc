@@ -126,6 +126,21 @@ auto Rethrow(const TomlView& t, const std::string& key, F&& f) {
   }
 }
 
+// One link's physical data (the two-link [model.link1] / [model.link2] and each [[model.links]]).
+LinkParams ParseLink(const TomlView& l) {
+  l.AllowOnly({"m", "L", "Lc", "I", "inertia_about"});
+  LinkParams link;
+  link.m = l.Number("m", kPositive);
+  link.l = l.Number("L", kPositive);
+  link.lc = l.Number("Lc", kFinite);
+  link.i = l.Number("I", kNonNegative);
+  const auto about = l.OptChoice("inertia_about", {"com", "joint"});
+  // Required: whether I is about the centre of mass or the joint changes a1 and a2 (Case A).
+  if (!about) l.Fail("inertia_about", "missing; required: \"com\" (I about the centre of mass) or \"joint\"");
+  link.about = *about == "joint" ? InertiaAbout::kJoint : InertiaAbout::kCentreOfMass;
+  return link;
+}
+
 ModelParams ParseModel(const TomlView& root) {
   const TomlView m = root.RequiredTable("model", "either a = [a1, a2, a3], l1, l2 or [model.link1] and [model.link2]");
   m.AllowOnly({"a", "l1", "l2", "link1", "link2", "links", "passive"});
@@ -154,15 +169,7 @@ ModelParams ParseModel(const TomlView& root) {
   const char* names[2] = {"link1", "link2"};
   for (int k = 0; k < 2; ++k) {
     const TomlView l = m.RequiredTable(names[k], "m, L, Lc, I and inertia_about (the physical form needs both links)");
-    l.AllowOnly({"m", "L", "Lc", "I", "inertia_about"});
-    links[k].m = l.Number("m", kPositive);
-    links[k].l = l.Number("L", kPositive);
-    links[k].lc = l.Number("Lc", kFinite);
-    links[k].i = l.Number("I", kNonNegative);
-    const auto about = l.OptChoice("inertia_about", {"com", "joint"});
-    // Required: whether I is about the centre of mass or the joint changes a1 and a2 (Case A).
-    if (!about) l.Fail("inertia_about", "missing; required: \"com\" (I about the centre of mass) or \"joint\"");
-    links[k].about = *about == "joint" ? InertiaAbout::kJoint : InertiaAbout::kCentreOfMass;
+    links[k] = ParseLink(l);
   }
   return Rethrow(m, m.path(), [&] { return FromPhysical(links[0], links[1]); });
 }
@@ -331,14 +338,7 @@ ChainParams ParseChainModel(const TomlView& root) {
   std::vector<LinkParams> links(arr->size());
   for (size_t k = 0; k < arr->size(); ++k) {
     const TomlView l(*arr->get(k)->as_table(), m.Key("links") + "[" + std::to_string(k) + "]", root.source());
-    l.AllowOnly({"m", "L", "Lc", "I", "inertia_about"});
-    links[k].m = l.Number("m", kPositive);
-    links[k].l = l.Number("L", kPositive);
-    links[k].lc = l.Number("Lc", kFinite);
-    links[k].i = l.Number("I", kNonNegative);
-    const auto about = l.OptChoice("inertia_about", {"com", "joint"});
-    if (!about) l.Fail("inertia_about", "missing; required: \"com\" (I about the centre of mass) or \"joint\"");
-    links[k].about = *about == "joint" ? InertiaAbout::kJoint : InertiaAbout::kCentreOfMass;
+    links[k] = ParseLink(l);
   }
   const toml::node* p = m.Get("passive");
   const std::string what = "an array of 1-based joint numbers from 1 to " + std::to_string(links.size()) +

@@ -103,26 +103,17 @@ class ChainSteeringOf final : public ChainSteering {
   template <typename T>
   void ResidualsFromState(const ChainState<T, N>& x, T* r) const {
     using std::sqrt;
-    std::array<T, N> s, c, dphi;
-    ChainModel<N>::AbsoluteSinCos(x.q, &s, &c);
+    std::array<T, N> dphi;
     dphi[0] = x.dq[0];
     for (int k = 1; k < N; ++k) dphi[k] = dphi[k - 1] + x.dq[k];
-    auto m = model_.AbsoluteInertia(s, c);
-    for (int i = 0; i < N; ++i) {  // LDL^T in place (lower triangle)
-      for (int k = 0; k < i; ++k) {
-        T v = m[i][k];
-        for (int l = 0; l < k; ++l) v -= m[i][l] * m[k][l] * m[l][l];
-        m[i][k] = v / m[k][k];
-      }
-      T d = m[i][i];
-      for (int l = 0; l < i; ++l) d -= m[i][l] * m[i][l] * m[l][l];
-      m[i][i] = d;
-    }
+    T l[N][N], d[N], inv_d[N];
+    model_.FactorAbsoluteInertia(ChainModel<N>::PairsOf(x.q), l, d, inv_d);
+    d[0] = T(model_.params().mu[0][0]);
     for (int j = 0; j < N; ++j) r[j] = sqrt_beta_[j] * (x.q[j] - case_.target_q[j]);
     for (int i = 0; i < N; ++i) {
       T v = dphi[i];
-      for (int l = i + 1; l < N; ++l) v += m[l][i] * dphi[l];
-      r[N + i] = sqrt(0.5 * m[i][i]) * v;
+      for (int m = i + 1; m < N; ++m) v += l[m][i] * dphi[m];
+      r[N + i] = sqrt(0.5 * d[i]) * v;
     }
   }
 

@@ -142,6 +142,11 @@ class PendubotModel {
 
 inline constexpr int kMaxLinks = 6;
 
+// The chain's loops over links and pairs run at most kMaxLinks times with bounds known at compile
+// time; unrolled, their small arrays live in registers (GCC at -O2 keeps them as loops in memory,
+// on the rollout's critical path).
+#define PENDUBENCH_UNROLL _Pragma("GCC unroll 8")
+
 // The chain's coefficients and which joints carry no actuator. Built by ChainFromLinks or
 // ChainFromLumped, which validate.
 struct ChainParams {
@@ -176,91 +181,122 @@ class ChainModel {
     for (int i = 0; i < N; ++i)
       for (int k = 0; k < N; ++k) mu_[i][k] = p.mu[i][k];
     for (int j = 0; j < N; ++j) active_[j] = !p.IsPassive(j + 1);
+    inv_mu00_ = 1.0 / mu_[0][0];
   }
   const ChainParams& params() const { return params_; }
   bool active(int j) const { return active_[j]; }  // 0-based
 
-  // Absolute angles' sines and cosines from relative angles, the way the rollout passes them.
+  // cos and sin of phi_i - phi_k = q_{k+1} + ... + q_i for i > k (the lower triangle): the angle
+  // between two links is a sum of relative angles, so the N - 1 sincos of q_2..q_N serve all
+  // N (N - 1) / 2 pairs (no gravity: the chain's orientation as a whole never enters the dynamics).
   template <typename T>
-  static void AbsoluteSinCos(const std::array<T, N>& q, std::array<T, N>* s, std::array<T, N>* c) {
+  struct Pairs {
+    T c[N][N], s[N][N];
+  };
+
+  // From s[j] = sin q_j, c[j] = cos q_j of the relative angles (0-based j = 1..N-1; index 0
+  // unused), by the addition theorem: angle(i, k) = angle(i, k + 1) + q_{k+1}.
+  template <typename T>
+  static Pairs<T> PairsFromRelative(const std::array<T, N>& s, const std::array<T, N>& c) {
+    Pairs<T> p;
+    PENDUBENCH_UNROLL for (int i = 1; i < N; ++i) {
+      p.c[i][i - 1] = c[i];
+      p.s[i][i - 1] = s[i];
+      PENDUBENCH_UNROLL for (int k = i - 2; k >= 0; --k) {
+        p.c[i][k] = p.c[i][k + 1] * c[k + 1] - p.s[i][k + 1] * s[k + 1];
+        p.s[i][k] = p.s[i][k + 1] * c[k + 1] + p.c[i][k + 1] * s[k + 1];
+      }
+    }
+    return p;
+  }
+
+  template <typename T>
+  static Pairs<T> PairsOf(const std::array<T, N>& q) {
     using std::cos;
     using std::sin;
-    T phi = q[0];
-    for (int k = 0; k < N; ++k) {
-      if (k > 0) phi = phi + q[k];
-      (*s)[k] = sin(phi);
-      (*c)[k] = cos(phi);
+    std::array<T, N> s, c;
+    PENDUBENCH_UNROLL for (int k = 1; k < N; ++k) {
+      s[k] = sin(q[k]);
+      c[k] = cos(q[k]);
+    }
+    return PairsFromRelative(s, c);
+  }
+
+  // M_abs = L D L^T with L unit lower triangular (l[i][k], k < i). M_abs's diagonal mu_ii is
+  // constant, so D_0 = mu_00 and its inverse are too: d[0] and inv_d[0] are left unset, and N - 1
+  // divisions remain.
+  template <typename T>
+  void FactorAbsoluteInertia(const Pairs<T>& p, T (&l)[N][N], T (&d)[N], T (&inv_d)[N]) const {
+    T g[N][N];  // g_ik = L_ik D_k = M_ik - sum_{m<k} g_im L_km (k < i)
+    PENDUBENCH_UNROLL for (int i = 1; i < N; ++i) {
+      g[i][0] = mu_[i][0] * p.c[i][0];
+      l[i][0] = g[i][0] * inv_mu00_;
+      PENDUBENCH_UNROLL for (int k = 1; k < i; ++k) {
+        g[i][k] = mu_[i][k] * p.c[i][k];
+        PENDUBENCH_UNROLL for (int m = 0; m < k; ++m) g[i][k] -= g[i][m] * l[k][m];
+        l[i][k] = g[i][k] * inv_d[k];
+      }
+      d[i] = mu_[i][i] - g[i][0] * l[i][0];  // D_i = M_ii - sum_{m<i} g_im L_im
+      PENDUBENCH_UNROLL for (int m = 1; m < i; ++m) d[i] -= g[i][m] * l[i][m];
+      inv_d[i] = 1.0 / d[i];
     }
   }
 
-  // q'' for M(q) q'' + H(q, q') = tau (joint torques, zero at passive joints), given sin and cos of
-  // the absolute angles. Solved in absolute angles by an LDL^T factorisation of M_abs.
+  // q'' for M(q) q'' + H(q, q') = tau (joint torques, zero at passive joints), given the link
+  // pairs' trigonometry. Solved in absolute angles, M_abs phi'' = tau_abs - h, by LDL^T.
   template <typename T>
-  std::array<T, N> AccelerationsSC(const ChainState<T, N>& x, const std::array<T, N>& tau, const std::array<T, N>& s,
-                                   const std::array<T, N>& c) const {
-    std::array<T, N> dphi;
-    dphi[0] = x.dq[0];
-    for (int k = 1; k < N; ++k) dphi[k] = dphi[k - 1] + x.dq[k];
-    T m[N][N];  // M_abs, lower triangle used
-    std::array<T, N> b;
-    for (int i = 0; i < N; ++i) {
-      b[i] = i + 1 < N ? tau[i] - tau[i + 1] : tau[i];
-      m[i][i] = T(mu_[i][i]);
-    }
-    for (int i = 0; i < N; ++i)
-      for (int k = 0; k < i; ++k) {
-        const T cik = c[i] * c[k] + s[i] * s[k];  // cos(phi_i - phi_k)
-        const T sik = s[i] * c[k] - c[i] * s[k];  // sin(phi_i - phi_k)
-        m[i][k] = mu_[i][k] * cik;
-        const T w = mu_[i][k] * sik;
-        b[i] -= w * (dphi[k] * dphi[k]);
-        b[k] += w * (dphi[i] * dphi[i]);
+  std::array<T, N> AccelerationsFromPairs(const ChainState<T, N>& x, const std::array<T, N>& tau,
+                                          const Pairs<T>& p) const {
+    std::array<T, N> dphi2, b;  // phi_k'^2 and the right-hand side tau_abs - h
+    {
+      T dphi = x.dq[0];
+      PENDUBENCH_UNROLL for (int k = 0; k < N; ++k) {
+        if (k > 0) dphi = dphi + x.dq[k];
+        dphi2[k] = dphi * dphi;
+        b[k] = k + 1 < N ? tau[k] - tau[k + 1] : tau[k];
       }
-    // LDL^T in place: m[i][k] (k < i) becomes L_ik, m[i][i] becomes D_i.
-    for (int i = 0; i < N; ++i) {
-      for (int k = 0; k < i; ++k) {
-        T v = m[i][k];
-        for (int l = 0; l < k; ++l) v -= m[i][l] * m[k][l] * m[l][l];
-        m[i][k] = v / m[k][k];
-      }
-      T d = m[i][i];
-      for (int l = 0; l < i; ++l) d -= m[i][l] * m[i][l] * m[l][l];
-      m[i][i] = d;
     }
-    std::array<T, N> y = b;
-    for (int i = 1; i < N; ++i)
-      for (int l = 0; l < i; ++l) y[i] -= m[i][l] * y[l];
-    for (int i = 0; i < N; ++i) y[i] = y[i] / m[i][i];
-    for (int i = N - 2; i >= 0; --i)
-      for (int l = i + 1; l < N; ++l) y[i] -= m[l][i] * y[l];
+    PENDUBENCH_UNROLL for (int i = 1; i < N; ++i)
+      PENDUBENCH_UNROLL for (int k = 0; k < i; ++k) {
+        const T w = mu_[i][k] * p.s[i][k];
+        b[i] -= w * dphi2[k];
+        b[k] += w * dphi2[i];
+      }
+    T l[N][N], d[N], inv_d[N];
+    FactorAbsoluteInertia(p, l, d, inv_d);
+    // L y = b, then D z = y, then L^T phi'' = z (in place); q'' = S^-1 phi''.
+    PENDUBENCH_UNROLL for (int i = 1; i < N; ++i)
+      PENDUBENCH_UNROLL for (int m = 0; m < i; ++m) b[i] -= l[i][m] * b[m];
+    b[0] = b[0] * inv_mu00_;
+    PENDUBENCH_UNROLL for (int i = 1; i < N; ++i) b[i] = b[i] * inv_d[i];
+    PENDUBENCH_UNROLL for (int i = N - 2; i >= 0; --i)
+      PENDUBENCH_UNROLL for (int m = i + 1; m < N; ++m) b[i] -= l[m][i] * b[m];
     std::array<T, N> ddq;
-    ddq[0] = y[0];
-    for (int k = 1; k < N; ++k) ddq[k] = y[k] - y[k - 1];
+    ddq[0] = b[0];
+    PENDUBENCH_UNROLL for (int k = 1; k < N; ++k) ddq[k] = b[k] - b[k - 1];
     return ddq;
   }
 
   template <typename T>
   std::array<T, N> Accelerations(const ChainState<T, N>& x, const std::array<T, N>& tau) const {
-    std::array<T, N> s, c;
-    AbsoluteSinCos(x.q, &s, &c);
-    return AccelerationsSC(x, tau, s, c);
+    return AccelerationsFromPairs(x, tau, PairsOf(x.q));
   }
 
-  // M_abs(phi) (full, symmetric) from the absolute sines and cosines.
+  // M_abs(phi) (full, symmetric): M_abs_ik = mu_ik cos(phi_i - phi_k).
   template <typename T>
-  std::array<std::array<T, N>, N> AbsoluteInertia(const std::array<T, N>& s, const std::array<T, N>& c) const {
+  std::array<std::array<T, N>, N> AbsoluteInertia(const Pairs<T>& p) const {
     std::array<std::array<T, N>, N> m;
-    for (int i = 0; i < N; ++i)
-      for (int k = 0; k < N; ++k) m[i][k] = i == k ? T(mu_[i][i]) : mu_[i][k] * (c[i] * c[k] + s[i] * s[k]);
+    for (int i = 0; i < N; ++i) {
+      m[i][i] = T(mu_[i][i]);
+      for (int k = 0; k < i; ++k) m[i][k] = m[k][i] = mu_[i][k] * p.c[i][k];
+    }
     return m;
   }
 
   // M(q) = S^T M_abs S in relative angles.
   template <typename T>
   std::array<std::array<T, N>, N> Inertia(const std::array<T, N>& q) const {
-    std::array<T, N> s, c;
-    AbsoluteSinCos(q, &s, &c);
-    const auto ma = AbsoluteInertia(s, c);
+    const auto ma = AbsoluteInertia(PairsOf(q));
     std::array<std::array<T, N>, N> m;
     for (int j = 0; j < N; ++j)
       for (int l = 0; l < N; ++l) {
@@ -272,18 +308,19 @@ class ChainModel {
     return m;
   }
 
-  // H(q, q') = S^T h in relative angles: M(q) q'' + H = tau.
+  // H(q, q') = S^T h in relative angles: M(q) q'' + H = tau, h_i = sum_k mu_ik sin(phi_i - phi_k) phi_k'^2.
   template <typename T>
   std::array<T, N> Coriolis(const ChainState<T, N>& x) const {
-    std::array<T, N> s, c, dphi, h;
-    AbsoluteSinCos(x.q, &s, &c);
+    const Pairs<T> p = PairsOf(x.q);
+    std::array<T, N> dphi, h;
     dphi[0] = x.dq[0];
     for (int k = 1; k < N; ++k) dphi[k] = dphi[k - 1] + x.dq[k];
-    for (int i = 0; i < N; ++i) {
-      h[i] = T(0.0);
-      for (int k = 0; k < N; ++k)
-        if (k != i) h[i] += mu_[i][k] * (s[i] * c[k] - c[i] * s[k]) * dphi[k] * dphi[k];
-    }
+    for (int i = 0; i < N; ++i) h[i] = T(0.0);
+    for (int i = 1; i < N; ++i)
+      for (int k = 0; k < i; ++k) {  // sin(phi_k - phi_i) = -sin(phi_i - phi_k)
+        h[i] += mu_[i][k] * p.s[i][k] * dphi[k] * dphi[k];
+        h[k] -= mu_[i][k] * p.s[i][k] * dphi[i] * dphi[i];
+      }
     std::array<T, N> out;
     T acc(0.0);
     for (int j = N - 1; j >= 0; --j) {
@@ -296,11 +333,10 @@ class ChainModel {
   // E = 1/2 q'^T M q' = 1/2 phi'^T M_abs phi' (no potential energy: the chain is horizontal).
   template <typename T>
   T KineticEnergy(const ChainState<T, N>& x) const {
-    std::array<T, N> s, c, dphi;
-    AbsoluteSinCos(x.q, &s, &c);
+    std::array<T, N> dphi;
     dphi[0] = x.dq[0];
     for (int k = 1; k < N; ++k) dphi[k] = dphi[k - 1] + x.dq[k];
-    const auto ma = AbsoluteInertia(s, c);
+    const auto ma = AbsoluteInertia(PairsOf(x.q));
     T e(0.0);
     for (int i = 0; i < N; ++i)
       for (int k = 0; k < N; ++k) e += ma[i][k] * dphi[i] * dphi[k];
@@ -332,6 +368,7 @@ class ChainModel {
  private:
   ChainParams params_;
   double mu_[N][N];
+  double inv_mu00_;
   bool active_[N];
 };
 

@@ -162,20 +162,20 @@ int Rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
   return finite ? 0 : 1;
 }
 
-void ErrorHandler(int error_code, const char* module, const char* function, char* msg, void* user_data) {
-  // Keep CVODES quiet on stderr; the message travels back in ReferenceRun::message instead.
+// eh_data is the run's last_error string.
+void ErrorHandler(int error_code, const char* module, const char* function, char* msg, void* eh_data) {
+  // Keep CVODES quiet on stderr; the message travels back in the run's message instead.
   try {
-    auto* pr = static_cast<Problem*>(user_data);
-    pr->last_error = std::string(function ? function : "") + ": " + (msg ? msg : "");
+    *static_cast<std::string*>(eh_data) = std::string(function ? function : "") + ": " + (msg ? msg : "");
   } catch (...) {
   }
 }
 
-std::string Describe(const char* call, long flag, double t, const Problem& pr) {
+std::string Describe(const char* call, long flag, double t, const std::string& last_error) {
   std::ostringstream os;
   os.precision(17);
   os << "CVODES " << call << " returned " << FlagName(flag) << " at t = " << t << " s";
-  if (!pr.last_error.empty()) os << " (" << pr.last_error << ")";
+  if (!last_error.empty()) os << " (" << last_error << ")";
   return os.str();
 }
 
@@ -209,6 +209,119 @@ std::vector<double> SampleTimes(double tf, double t_end, double sample_dt, const
 }
 
 // Integrates the (4 or 6 dimensional) system over [0, t_end] with breakpoints, filling `run`.
+// The CVODES objects of one reference run, two-link or chain, created and set up in one place:
+// y0.size() states, options.method, rtol and atol, a dense linear solver, rhs with user_data, and
+// CVODES's messages routed to *last_error. On failure mem is null: error says why, or failed_call
+// names the set-up call that returned failed_flag.
+struct Cvodes {
+  ContextPtr ctx;
+  VectorPtr y;
+  MatrixPtr a;
+  LinearSolverPtr ls;
+  CvodePtr mem;
+  std::string error;
+  const char* failed_call = nullptr;
+  int failed_flag = CV_SUCCESS;
+};
+
+Cvodes MakeCvodes(const std::vector<double>& y0, CVRhsFn rhs, void* user_data, std::string* last_error,
+                  const ReferenceOptions& options) {
+  Cvodes c;
+  const auto n = static_cast<sunindextype>(y0.size());
+  SUNContext raw_ctx = nullptr;
+  if (SUNContext_Create(nullptr, &raw_ctx) != 0 || raw_ctx == nullptr) {
+    c.error = "SUNContext_Create failed";
+    return c;
+  }
+  c.ctx.reset(raw_ctx);
+  c.y.reset(N_VNew_Serial(n, c.ctx.get()));
+  c.a.reset(c.y ? SUNDenseMatrix(n, n, c.ctx.get()) : nullptr);
+  c.ls.reset(c.a ? SUNLinSol_Dense(c.y.get(), c.a.get(), c.ctx.get()) : nullptr);
+  c.mem.reset(c.ls ? CVodeCreate(options.method == ReferenceMethod::kAdams ? CV_ADAMS : CV_BDF, c.ctx.get()) : nullptr);
+  if (!c.mem) {
+    c.error = "SUNDIALS allocation failed";
+    return c;
+  }
+  std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(c.y.get()));
+  auto ok = [&](const char* call, int flag) {  // false (and mem released) on the first failure
+    if (flag == CV_SUCCESS) return true;
+    c.failed_call = call;
+    c.failed_flag = flag;
+    c.mem.reset();
+    return false;
+  };
+  void* mem = c.mem.get();
+  if (!ok("CVodeSetErrHandlerFn", CVodeSetErrHandlerFn(mem, ErrorHandler, last_error))) return c;
+  if (!ok("CVodeInit", CVodeInit(mem, rhs, 0.0, c.y.get()))) return c;
+  if (!ok("CVodeSStolerances", CVodeSStolerances(mem, options.rtol, options.atol))) return c;
+  if (!ok("CVodeSetUserData", CVodeSetUserData(mem, user_data))) return c;
+  ok("CVodeSetLinearSolver", CVodeSetLinearSolver(mem, c.ls.get(), c.a.get()));
+  return c;
+}
+
+// Integrates segment by segment up to breaks.back() (re-initialised at every break after the
+// first, where a force may jump), landing exactly on every sample time and every break, and
+// calls record(t) at each sample time (t = 0 included). begin_segment(t_a) runs before each
+// segment. Returns "" or the failure's message.
+template <typename BeginSegment, typename Record>
+std::string March(const Cvodes& c, const std::vector<double>& breaks, const std::vector<double>& times,
+                  const ReferenceOptions& options, std::string* last_error, BeginSegment&& begin_segment,
+                  Record&& record) {
+  void* mem = c.mem.get();
+  N_Vector y = c.y.get();
+  const sunrealtype* yv = N_VGetArrayPointer(y);
+  const sunindextype n = N_VGetLength(y);
+  std::size_t next = 0;
+  if (!times.empty() && times.front() == 0.0) {
+    record(0.0);
+    next = 1;
+  }
+  long steps_before_segment = 0;  // CVodeGetNumSteps restarts from zero at every CVodeReInit
+  double t_a = 0.0;
+  int flag = CV_SUCCESS;
+  for (const double t_b : breaks) {
+    if (t_b <= t_a) continue;
+    if (t_a > 0.0) {
+      flag = CVodeReInit(mem, t_a, y);
+      if (flag != CV_SUCCESS) return Describe("CVodeReInit", flag, t_a, *last_error);
+    }
+    flag = CVodeSetStopTime(mem, t_b);
+    if (flag != CV_SUCCESS) return Describe("CVodeSetStopTime", flag, t_a, *last_error);
+    begin_segment(t_a);
+
+    // Sample times inside (t_a, t_b], then t_b itself to land exactly on the boundary.
+    long segment_steps = 0;
+    sunrealtype tret = t_a;
+    while (true) {
+      // CVODES's limit applies per CVode call; max_steps is a budget for the whole horizon.
+      const long remaining = options.max_steps - steps_before_segment - segment_steps;
+      if (remaining <= 0)
+        return Describe("CVode", CV_TOO_MUCH_WORK, tret, *last_error) + ": max_steps = " +
+               std::to_string(options.max_steps) + " used up";
+      flag = CVodeSetMaxNumSteps(mem, remaining);
+      if (flag != CV_SUCCESS) return Describe("CVodeSetMaxNumSteps", flag, tret, *last_error);
+
+      const bool sample_here = next < times.size() && times[next] <= t_b;
+      const double tout = sample_here ? times[next] : t_b;
+      last_error->clear();
+      flag = CVode(mem, tout, y, &tret, CV_NORMAL);
+      if (flag < 0) return Describe("CVode", flag, tret, *last_error);
+      CVodeGetNumSteps(mem, &segment_steps);
+      if (!std::all_of(yv, yv + n, [](double v) { return std::isfinite(v); }))
+        return Describe("CVode", flag, tret, *last_error) + ": state not finite";
+      if (sample_here) {
+        record(tout);
+        ++next;
+      }
+      if (tout >= t_b) break;
+    }
+    steps_before_segment += segment_steps;
+    t_a = t_b;
+  }
+  if (next != times.size()) return "internal error: not every sample time was reached";
+  return "";
+}
+
 ReferenceRun Integrate(Problem& pr, const State<double>& x0, double horizon_s, double sample_dt,
                        const ReferenceOptions& options) {
   ReferenceRun run;
@@ -270,50 +383,19 @@ ReferenceRun Integrate(Problem& pr, const State<double>& x0, double horizon_s, d
   const std::vector<double> times = SampleTimes(tf, t_end, sample_dt, breaks);
   run.samples.reserve(times.size());
 
-  const int n = pr.size();
-  SUNContext raw_ctx = nullptr;
-  if (SUNContext_Create(nullptr, &raw_ctx) != 0 || raw_ctx == nullptr) {
-    run.message = "SUNContext_Create failed";
-    return run;
-  }
-  ContextPtr ctx(raw_ctx);
-  VectorPtr y(N_VNew_Serial(n, ctx.get()));
-  MatrixPtr a(y ? SUNDenseMatrix(n, n, ctx.get()) : nullptr);
-  LinearSolverPtr ls(a ? SUNLinSol_Dense(y.get(), a.get(), ctx.get()) : nullptr);
-  CvodePtr mem(ls ? CVodeCreate(options.method == ReferenceMethod::kAdams ? CV_ADAMS : CV_BDF, ctx.get()) : nullptr);
-  if (!mem) {
-    run.message = "SUNDIALS allocation failed";
-    return run;
-  }
-
-  sunrealtype* yv = N_VGetArrayPointer(y.get());
-  yv[0] = x0.q1;
-  yv[1] = x0.q2;
-  yv[2] = x0.dq1;
-  yv[3] = x0.dq2;
+  std::vector<double> y0{x0.q1, x0.q2, x0.dq1, x0.dq2};
   if (pr.observer_on()) {
     // z(0) = -p(q'(0)) so that d_hat(0) = 0.
     const ObserverValues o = Observe(pr.observer_gain, x0, 0.0, 0.0);
-    yv[4] = -o.p1;
-    yv[5] = -o.p2;
+    y0.push_back(-o.p1);
+    y0.push_back(-o.p2);
   }
-
-  auto fail = [&](const char* call, long flag, double t) {
-    run.ok = false;
-    run.message = Describe(call, flag, t, pr);
+  const Cvodes cv = MakeCvodes(y0, Rhs, &pr, &pr.last_error, options);
+  if (!cv.mem) {
+    run.message = cv.failed_call ? Describe(cv.failed_call, cv.failed_flag, 0.0, pr.last_error) : cv.error;
     return run;
-  };
-
-  int flag = CVodeSetErrHandlerFn(mem.get(), ErrorHandler, &pr);
-  if (flag != CV_SUCCESS) return fail("CVodeSetErrHandlerFn", flag, 0.0);
-  flag = CVodeInit(mem.get(), Rhs, 0.0, y.get());
-  if (flag != CV_SUCCESS) return fail("CVodeInit", flag, 0.0);
-  flag = CVodeSStolerances(mem.get(), options.rtol, options.atol);
-  if (flag != CV_SUCCESS) return fail("CVodeSStolerances", flag, 0.0);
-  flag = CVodeSetUserData(mem.get(), &pr);
-  if (flag != CV_SUCCESS) return fail("CVodeSetUserData", flag, 0.0);
-  flag = CVodeSetLinearSolver(mem.get(), ls.get(), a.get());
-  if (flag != CV_SUCCESS) return fail("CVodeSetLinearSolver", flag, 0.0);
+  }
+  const sunrealtype* yv = N_VGetArrayPointer(cv.y.get());
 
   // Records the sample at time t from the current solution vector (right-continuous forces).
   auto record = [&](double t) {
@@ -333,65 +415,11 @@ ReferenceRun Integrate(Problem& pr, const State<double>& x0, double horizon_s, d
     run.samples.push_back(s);
   };
 
-  std::size_t next = 0;
-  if (!times.empty() && times.front() == 0.0) {
-    record(0.0);
-    next = 1;
-  }
-  long steps_before_segment = 0;  // CVodeGetNumSteps restarts from zero at every CVodeReInit
-  double t_a = 0.0;
-  for (const double t_b : breaks) {
-    if (t_b <= t_a) continue;
-    if (t_a > 0.0) {
-      flag = CVodeReInit(mem.get(), t_a, y.get());
-      if (flag != CV_SUCCESS) return fail("CVodeReInit", flag, t_a);
-    }
-    flag = CVodeSetStopTime(mem.get(), t_b);
-    if (flag != CV_SUCCESS) return fail("CVodeSetStopTime", flag, t_a);
+  run.message = March(cv, breaks, times, options, &pr.last_error, [&](double t_a) {
     pr.torque_on = t_a < tf;
     pr.segment_start_s = t_a;
-
-    // Sample times inside (t_a, t_b], then t_b itself to land exactly on the boundary.
-    long segment_steps = 0;
-    sunrealtype tret = t_a;
-    while (true) {
-      // CVODES's limit applies per CVode call; max_steps is a budget for the whole horizon.
-      const long remaining = options.max_steps - steps_before_segment - segment_steps;
-      if (remaining <= 0) {
-        fail("CVode", CV_TOO_MUCH_WORK, tret);
-        run.message += ": max_steps = " + std::to_string(options.max_steps) + " used up";
-        return run;
-      }
-      flag = CVodeSetMaxNumSteps(mem.get(), remaining);
-      if (flag != CV_SUCCESS) return fail("CVodeSetMaxNumSteps", flag, tret);
-
-      const bool sample_here = next < times.size() && times[next] <= t_b;
-      const double tout = sample_here ? times[next] : t_b;
-      pr.last_error.clear();
-      flag = CVode(mem.get(), tout, y.get(), &tret, CV_NORMAL);
-      if (flag < 0) return fail("CVode", flag, tret);
-      CVodeGetNumSteps(mem.get(), &segment_steps);
-      const State<double> xs{yv[0], yv[1], yv[2], yv[3]};
-      if (!Finite(xs) || (pr.observer_on() && !(std::isfinite(yv[4]) && std::isfinite(yv[5])))) {
-        fail("CVode", flag, tret);
-        run.message += ": state not finite";
-        return run;
-      }
-      if (sample_here) {
-        record(tout);
-        ++next;
-      }
-      if (tout >= t_b) break;
-    }
-    steps_before_segment += segment_steps;
-    t_a = t_b;
-  }
-
-  if (next != times.size()) {
-    run.message = "internal error: not every sample time was reached";
-    return run;
-  }
-  run.ok = true;
+  }, record);
+  run.ok = run.message.empty();
   return run;
 }
 
@@ -482,12 +510,6 @@ int ChainRhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
   return finite ? 0 : 1;
 }
 
-void ChainErrorHandler(int, const char*, const char* function, char* msg, void* user_data) {
-  try {
-    static_cast<ChainRhsData*>(user_data)->last_error = std::string(function ? function : "") + ": " + (msg ? msg : "");
-  } catch (...) {
-  }
-}
 
 template <int N>
 ChainReferenceRun IntegrateChain(const ChainParams& chain, const JointHarmonics<double>& h, std::span<const double> x0,
@@ -518,37 +540,12 @@ ChainReferenceRun IntegrateChain(const ChainParams& chain, const JointHarmonics<
   const std::vector<double> breaks{tf, t_end};
   const std::vector<double> times = SampleTimes(tf, t_end, sample_dt, breaks);
 
-  SUNContext raw_ctx = nullptr;
-  if (SUNContext_Create(nullptr, &raw_ctx) != 0 || raw_ctx == nullptr) {
-    run.message = "SUNContext_Create failed";
+  const Cvodes cv = MakeCvodes(std::vector<double>(x0.begin(), x0.end()), ChainRhs<N>, &pr, &pr.last_error, options);
+  if (!cv.mem) {
+    run.message = cv.failed_call ? Describe("setup", cv.failed_flag, 0.0, pr.last_error) : cv.error;
     return run;
   }
-  ContextPtr ctx(raw_ctx);
-  VectorPtr y(N_VNew_Serial(2 * N, ctx.get()));
-  MatrixPtr a(y ? SUNDenseMatrix(2 * N, 2 * N, ctx.get()) : nullptr);
-  LinearSolverPtr ls(a ? SUNLinSol_Dense(y.get(), a.get(), ctx.get()) : nullptr);
-  CvodePtr mem(ls ? CVodeCreate(options.method == ReferenceMethod::kAdams ? CV_ADAMS : CV_BDF, ctx.get()) : nullptr);
-  if (!mem) {
-    run.message = "SUNDIALS allocation failed";
-    return run;
-  }
-  sunrealtype* yv = N_VGetArrayPointer(y.get());
-  for (int j = 0; j < 2 * N; ++j) yv[j] = x0[j];
-  auto fail = [&](const char* call, long flag, double t) {
-    std::ostringstream os;
-    os.precision(17);
-    os << "CVODES " << call << " returned " << FlagName(flag) << " at t = " << t << " s";
-    if (!pr.last_error.empty()) os << " (" << pr.last_error << ")";
-    run.ok = false;
-    run.message = os.str();
-    return run;
-  };
-  int flag = CVodeSetErrHandlerFn(mem.get(), ChainErrorHandler, &pr);
-  if (flag == CV_SUCCESS) flag = CVodeInit(mem.get(), ChainRhs<N>, 0.0, y.get());
-  if (flag == CV_SUCCESS) flag = CVodeSStolerances(mem.get(), options.rtol, options.atol);
-  if (flag == CV_SUCCESS) flag = CVodeSetUserData(mem.get(), &pr);
-  if (flag == CV_SUCCESS) flag = CVodeSetLinearSolver(mem.get(), ls.get(), a.get());
-  if (flag != CV_SUCCESS) return fail("setup", flag, 0.0);
+  const sunrealtype* yv = N_VGetArrayPointer(cv.y.get());
 
   auto record = [&](double t) {
     ChainSample s;
@@ -566,47 +563,9 @@ ChainReferenceRun IntegrateChain(const ChainParams& chain, const JointHarmonics<
     if (t == t_end) run.at_end.assign(yv, yv + 2 * N);
     if (sample_dt > 0) run.samples.push_back(std::move(s));
   };
-  size_t next = 0;
-  if (!times.empty() && times.front() == 0.0) {
-    record(0.0);
-    next = 1;
-  }
-  long steps_before = 0;
-  double t_a = 0.0;
-  for (const double t_b : breaks) {
-    if (t_b <= t_a) continue;
-    if (t_a > 0.0 && (flag = CVodeReInit(mem.get(), t_a, y.get())) != CV_SUCCESS) return fail("CVodeReInit", flag, t_a);
-    if ((flag = CVodeSetStopTime(mem.get(), t_b)) != CV_SUCCESS) return fail("CVodeSetStopTime", flag, t_a);
-    pr.torque_on = t_a < tf;
-    long segment_steps = 0;
-    sunrealtype tret = t_a;
-    while (true) {
-      const long remaining = options.max_steps - steps_before - segment_steps;
-      if (remaining <= 0) return fail("CVode", CV_TOO_MUCH_WORK, tret);
-      if ((flag = CVodeSetMaxNumSteps(mem.get(), remaining)) != CV_SUCCESS)
-        return fail("CVodeSetMaxNumSteps", flag, tret);
-      const bool sample_here = next < times.size() && times[next] <= t_b;
-      const double tout = sample_here ? times[next] : t_b;
-      pr.last_error.clear();
-      flag = CVode(mem.get(), tout, y.get(), &tret, CV_NORMAL);
-      if (flag < 0) return fail("CVode", flag, tret);
-      CVodeGetNumSteps(mem.get(), &segment_steps);
-      if (!std::all_of(yv, yv + 2 * N, [](double v) { return std::isfinite(v); })) {
-        fail("CVode", flag, tret);
-        run.message += ": state not finite";
-        return run;
-      }
-      if (sample_here) {
-        record(tout);
-        ++next;
-      }
-      if (tout >= t_b) break;
-    }
-    steps_before += segment_steps;
-    t_a = t_b;
-  }
-  run.ok = next == times.size() && run.at_tf.size() == 2 * N;
-  if (!run.ok) run.message = "internal error: not every sample time was reached";
+  run.message = March(cv, breaks, times, options, &pr.last_error, [&](double t_a) { pr.torque_on = t_a < tf; }, record);
+  run.ok = run.message.empty() && run.at_tf.size() == 2 * N;
+  if (run.message.empty() && !run.ok) run.message = "internal error: not every sample time was reached";
   return run;
 }
 

@@ -18,6 +18,7 @@
 #include <span>
 #include <stdexcept>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -401,13 +402,44 @@ State<T> RolloutRK4(const PendubotModel& model, const TimeGrid& grid, const Harm
 }
 
 // ---- the same explicit Runge-Kutta rollout for an n-link chain (ChainModel<N>) ----
-// One series per active joint (JointHarmonics, all sharing w), the same tabulated torque basis, and
-// sin/cos of the absolute link angles taken at each step's start and carried to the stages by
-// SinCosNear. visit(step, t, x, tau) sees the joint torques at the step's end. Not flattened: five
-// chain sizes times two scalars of a forcibly inlined 12-stage body would dominate the build.
+
+namespace rollout_detail {
+
+// acc = sum_J w_J k_J over the nonzero weights w_J = Weight(J) of one tableau row, J < Count, in
+// order (as RolloutSteps sums); false when the row has none. The zeros are skipped at compile time.
+template <typename Weight, int Count, typename T, int N>
+inline bool CombineStages(const ChainState<T, N>* k, ChainState<T, N>* acc) {
+  bool any = false;
+  [&]<int... J>(std::integer_sequence<int, J...>) {
+    auto add = [&]<int Ji>(std::integral_constant<int, Ji>) {
+      if constexpr (Weight::Of(Ji) != 0.0) {
+        constexpr double w = Weight::Of(Ji);
+        PENDUBENCH_UNROLL for (int m = 0; m < N; ++m) {
+          acc->q[m] = any ? acc->q[m] + w * k[Ji].q[m] : w * k[Ji].q[m];
+          acc->dq[m] = any ? acc->dq[m] + w * k[Ji].dq[m] : w * k[Ji].dq[m];
+        }
+        any = true;
+      }
+    };
+    (add(std::integral_constant<int, J>{}), ...);
+    (void)add;  // stage 0 has no terms
+  }(std::make_integer_sequence<int, Count>{});
+  return any;
+}
+
+template <typename Scheme, int Row>
+struct TableauRow {  // a_Row,J
+  static constexpr double Of(int j) { return Scheme::a[Row][j]; }
+};
+template <typename Scheme>
+struct TableauWeights {  // b_J
+  static constexpr double Of(int j) { return Scheme::b[j]; }
+};
+
+// The body of ChainRolloutSteps below.
 template <typename Scheme, int N, typename T, typename Visit>
-ChainState<T, N> ChainRolloutSteps(const ChainModel<N>& model, const TimeGrid& grid, const JointHarmonics<T>& h,
-                                   const ChainState<T, N>& x0, int step_begin, int step_end, Visit&& visit) {
+ChainState<T, N> ChainRolloutBody(const ChainModel<N>& model, const TimeGrid& grid, const JointHarmonics<T>& h,
+                                  const ChainState<T, N>& x0, int step_begin, int step_end, Visit&& visit) {
   using Nodes = rollout_detail::Nodes<Scheme>;
   using X = ChainState<T, N>;
   constexpr int S = Scheme::kStages;
@@ -440,17 +472,14 @@ ChainState<T, N> ChainRolloutSteps(const ChainModel<N>& model, const TimeGrid& g
     }
     return tau;
   };
-  std::array<double, N> phi0, s0, c0;  // absolute angles at the step's start and their sin, cos
+  std::array<double, N> q0, s0, c0;  // relative angles at the step's start and their sin, cos
   auto f = [&](const X& xs, const std::array<T, N>& tau) {
     std::array<T, N> sn, cs;
-    T phi = xs.q[0];
-    for (int k = 0; k < N; ++k) {
-      if (k > 0) phi = phi + xs.q[k];
-      rollout_detail::SinCosNear(phi, phi0[k], s0[k], c0[k], &sn[k], &cs[k]);
-    }
+    PENDUBENCH_UNROLL for (int k = 1; k < N; ++k)
+      rollout_detail::SinCosNear(xs.q[k], q0[k], s0[k], c0[k], &sn[k], &cs[k]);
     X dx;
     dx.q = xs.dq;
-    dx.dq = model.AccelerationsSC(xs, tau, sn, cs);
+    dx.dq = model.AccelerationsFromPairs(xs, tau, ChainModel<N>::PairsFromRelative(sn, cs));
     return dx;
   };
   const T dt = (2.0 * M_PI / n) / h.joint[0].w;
@@ -459,58 +488,67 @@ ChainState<T, N> ChainRolloutSteps(const ChainModel<N>& model, const TimeGrid& g
   X k[S];
   for (int j = step_begin; j < step_end; ++j) {
     const double* rows = grid.row(j, 0);
-    {
-      double phi = 0;
-      for (int m = 0; m < N; ++m) {
-        phi += rollout_detail::Scalar(x.q[m]);
-        phi0[m] = phi;
-        ::sincos(phi, &s0[m], &c0[m]);
-      }
+    PENDUBENCH_UNROLL for (int m = 1; m < N; ++m) {
+      q0[m] = rollout_detail::Scalar(x.q[m]);
+      ::sincos(q0[m], &s0[m], &c0[m]);
     }
-    // The same arithmetic as RolloutSteps (acc = sum_j a_ij k_j, then x + dt acc), in plain loops:
-    // the tableau's zeros are skipped at run time, which costs little against the n-link dynamics.
-    for (int si = 0; si < S; ++si) {
-      X acc;
-      bool any = false;
-      for (int ji = 0; ji < si; ++ji) {
-        const double aij = Scheme::a[si][ji];
-        if (aij == 0.0) continue;
-        for (int m = 0; m < N; ++m) {
-          acc.q[m] = any ? acc.q[m] + aij * k[ji].q[m] : aij * k[ji].q[m];
-          acc.dq[m] = any ? acc.dq[m] + aij * k[ji].dq[m] : aij * k[ji].dq[m];
+    [&]<int... I>(std::integer_sequence<int, I...>) {
+      auto stage = [&]<int Si>(std::integral_constant<int, Si>) {
+        X acc;
+        const auto tau = torque(rows + Nodes::Of(Si) * stride);
+        if (rollout_detail::CombineStages<rollout_detail::TableauRow<Scheme, Si>, Si>(k, &acc)) {
+          X xs;
+          PENDUBENCH_UNROLL for (int m = 0; m < N; ++m) {
+            xs.q[m] = x.q[m] + dt * acc.q[m];
+            xs.dq[m] = x.dq[m] + dt * acc.dq[m];
+          }
+          k[Si] = f(xs, tau);
+        } else {
+          k[Si] = f(x, tau);
         }
-        any = true;
-      }
-      const double* row = rows + Nodes::Of(si) * stride;
-      if (any) {
-        X xs;
-        for (int m = 0; m < N; ++m) {
-          xs.q[m] = x.q[m] + dt * acc.q[m];
-          xs.dq[m] = x.dq[m] + dt * acc.dq[m];
-        }
-        k[si] = f(xs, torque(row));
-      } else {
-        k[si] = f(x, torque(row));
-      }
-    }
+      };
+      (stage(std::integral_constant<int, I>{}), ...);
+    }(std::make_integer_sequence<int, S>{});
     X acc;
-    bool any = false;
-    for (int si = 0; si < S; ++si) {
-      const double bi = Scheme::b[si];
-      if (bi == 0.0) continue;
-      for (int m = 0; m < N; ++m) {
-        acc.q[m] = any ? acc.q[m] + bi * k[si].q[m] : bi * k[si].q[m];
-        acc.dq[m] = any ? acc.dq[m] + bi * k[si].dq[m] : bi * k[si].dq[m];
-      }
-      any = true;
-    }
-    for (int m = 0; m < N; ++m) {
+    rollout_detail::CombineStages<rollout_detail::TableauWeights<Scheme>, S>(k, &acc);
+    PENDUBENCH_UNROLL for (int m = 0; m < N; ++m) {
       x.q[m] += dt * acc.q[m];
       x.dq[m] += dt * acc.dq[m];
     }
     visit(j + 1, dt * double(j + 1), x, torque(grid.row(j + 1, 0)));
   }
   return x;
+}
+
+// The stages, the dynamics and SinCosNear inlined into one loop: for three links about 1.3x faster
+// than a call per stage.
+template <typename Scheme, int N, typename Visit>
+PENDUBENCH_FLATTEN ChainState<double, N> ChainRolloutFlat(const ChainModel<N>& model, const TimeGrid& grid,
+                                                          const JointHarmonics<double>& h,
+                                                          const ChainState<double, N>& x0, int step_begin,
+                                                          int step_end, Visit&& visit) {
+  return ChainRolloutBody<Scheme>(model, grid, h, x0, step_begin, step_end, std::forward<Visit>(visit));
+}
+
+}  // namespace rollout_detail
+
+// The same explicit Runge-Kutta rollout as RolloutSteps for an n-link chain, the same arithmetic
+// (stages unrolled at compile time, the tableau's zeros skipped). One series per active joint
+// (JointHarmonics, all sharing w) over the same tabulated torque basis; the sin/cos of the relative
+// angles q_2..q_N (all the dynamics need, ChainModel::Pairs) taken at each step's start and carried
+// to the stages by SinCosNear: for N = 2 that is RolloutSteps' one sincos of q2. visit(step, t, x,
+// tau) sees the joint torques at the step's end. Flattened for double only: for Jets the forcibly
+// inlined body of five chain sizes would dominate the build, and a Jet stage is slow enough that
+// its calls do not matter.
+template <typename Scheme, int N, typename T, typename Visit>
+ChainState<T, N> ChainRolloutSteps(const ChainModel<N>& model, const TimeGrid& grid, const JointHarmonics<T>& h,
+                                   const ChainState<T, N>& x0, int step_begin, int step_end, Visit&& visit) {
+  if constexpr (std::is_same_v<T, double>)
+    return rollout_detail::ChainRolloutFlat<Scheme>(model, grid, h, x0, step_begin, step_end,
+                                                    std::forward<Visit>(visit));
+  else
+    return rollout_detail::ChainRolloutBody<Scheme>(model, grid, h, x0, step_begin, step_end,
+                                                    std::forward<Visit>(visit));
 }
 
 }  // namespace pendubench

@@ -1,35 +1,66 @@
 #!/usr/bin/env python3
-"""Writes results/nlink/README.md from the n-link suite's summary.csv and manifest.json: which
-optimizers solve the three-link arm with its middle joint passive and at what cost, and how success
-falls with the number of links and with the passive pattern.
+"""Writes results/nlink/README.md from the n-link suite's runs.csv, summary.csv and manifest.json:
+which optimizers solve the three-link arm with its middle joint passive (the paper's open problem)
+and at what cost, and how success falls with the number of links and with the passive pattern.
 Usage: /usr/bin/python3 experiments/plots/nlink_readme.py results/nlink"""
 import csv
 import json
+import math
 import sys
 from pathlib import Path
 
-PATTERNS = [  # (group, label for the tables)
-    ("three_link_passive_last", "3 links, joint 3 passive"),
-    ("three_link_passive_middle", "3 links, joint 2 passive"),
-    ("three_link_passive_first", "3 links, joint 1 passive"),
-    ("four_link_passive_third", "4 links, joint 3 passive"),
+PATTERNS = [  # (group, links, label for the tables)
+    ("three_link_passive_last", 3, "3 links, joint 3 passive"),
+    ("three_link_passive_middle", 3, "3 links, joint 2 passive"),
+    ("three_link_passive_first", 3, "3 links, joint 1 passive"),
+    ("four_link_passive_third", 4, "4 links, joint 3 passive"),
 ]
+OPEN_PROBLEM = "three_link_passive_middle"
+
+
+def fmt(x):
+    return "-" if x is None or not math.isfinite(x) else f"{x:.3g}"
+
+
+def median(xs):
+    xs = sorted(xs)
+    if not xs:
+        return None
+    m = len(xs) // 2
+    return xs[m] if len(xs) % 2 else 0.5 * (xs[m - 1] + xs[m])
+
+
+def load(folder):
+    for name in ("runs.csv", "summary.csv", "manifest.json"):
+        if not (folder / name).is_file():
+            sys.exit(f"nlink_readme.py: {folder / name} is missing; run the suite and the report first")
+    runs = list(csv.DictReader(open(folder / "runs.csv")))
+    summary = list(csv.DictReader(open(folder / "summary.csv")))
+    manifest = json.load(open(folder / "manifest.json"))
+    for need, rows, cols in (("runs.csv", runs, ("group", "case", "label", "success", "status", "cost", "wall_s")),
+                             ("summary.csv", summary, ("group", "label", "runs", "successes", "ert_cost"))):
+        missing = [c for c in cols if rows and c not in rows[0]]
+        if missing:
+            sys.exit(f"nlink_readme.py: {folder / need} lacks the column(s) {', '.join(missing)}")
+    return runs, summary, manifest
 
 
 def main(folder):
     folder = Path(folder)
-    rows = list(csv.DictReader(open(folder / "summary.csv")))
-    manifest = json.load(open(folder / "manifest.json"))
-    by = {(r["group"], r["label"]): r for r in rows}
-    labels = list(dict.fromkeys(r["label"] for r in rows))
-    suite = manifest.get("suite", {})
-    budget = suite.get("budget", {}).get("max_cost", "?") if isinstance(suite, dict) else "?"
+    runs, summary, manifest = load(folder)
+    by = {(r["group"], r["label"]): r for r in summary}
+    labels = list(dict.fromkeys(r["label"] for r in summary))
+    budget = manifest.get("budget", {}).get("max_cost", "?")
+    done = manifest.get("runs", {}).get("completed", len(runs))
+    wall_s = manifest.get("sweep_wall_s")
+    jobs = manifest.get("jobs", "?")
+    commit = str(manifest.get("git_commit", "?"))[:10]
 
-    def cell(r):
-        if r is None:
-            return "-"
-        s, n, ert = int(r["successes"]), int(r["runs"]), float(r["ert_cost"])
-        return f"{s}/{n} ({ert:.3g})" if ert != float("inf") else f"{s}/{n} (-)"
+    def ok(r):
+        return r["success"] == "1"
+
+    def marginal(r):
+        return r["status"] == "marginal" or r.get("marginal", "0") == "1"
 
     out = ["# n-link chains: which optimizers steer a planar arm with any passive joint", ""]
     out += [
@@ -37,43 +68,71 @@ def main(folder):
         "gravity) with one passive joint: three links with the passive joint last, in the middle (the",
         "paper's open problem) and first, and four links with joint 3 passive; per pattern the listed",
         "case and 1 seeded random target (experiments/suites/nlink.toml). A modest budget of",
-        f"{budget} rollouts per run (a Jacobian counts n + 1) and 1 repetition (a first look, not yet",
-        "statistics); success = ft <= 1e-10",
-        "re-simulated by CVODES. Regenerate with:",
+        f"{budget} rollouts per run (a Jacobian counts n + 1) and 1 repetition: a first look, not yet",
+        "statistics (one run per optimizer and instance; a success rate here is 0 or 1 per instance).",
+        "Success = ft <= eps0 = 1e-10 re-simulated by CVODES (BDF and Adams-Moulton both; a run where",
+        "they straddle eps0 is marginal, not a success). Generated from runs.csv, summary.csv and",
+        "manifest.json by experiments/plots/nlink_readme.py; regenerate with:",
         "",
-        "    build/pendubench run experiments/suites/nlink.toml --jobs 2 --out results/nlink",
+        "    nice build/pendubench run experiments/suites/nlink.toml --jobs 1 --out results/nlink",
         "    build/pendubench report results/nlink",
         "    /usr/bin/python3 experiments/plots/nlink_readme.py results/nlink",
         "",
-        f"{manifest.get('completed_runs', manifest.get('total_runs', '?'))} runs; git {str(manifest.get('git', '?'))[:10]}.",
+        f"{done} runs, {jobs} job(s), sweep wall time {fmt(wall_s)} s; git {commit}.",
         "",
     ]
-    middle = [(l, by.get(("three_link_passive_middle", l))) for l in labels]
-    solved = [(l, r) for l, r in middle if r is not None and int(r["successes"]) > 0]
-    out += ["## The passive-middle arm", ""]
-    if solved:
-        solved.sort(key=lambda lr: float(lr[1]["ert_cost"]))
-        out += ["Optimizers with at least one verified success (ERT: all runs' cost over the successes):", "",
-                "| optimizer | successes / runs | ERT (rollout cost) |", "|---|---|---|"]
-        out += [f"| {l} | {r['successes']}/{r['runs']} | {float(r['ert_cost']):.3g} |" for l, r in solved]
-    else:
-        out += ["No optimizer reached eps0 on the passive-middle arm at this budget."]
-    out += ["", "## Success by pattern", "",
-            "Successes / runs over all optimizers, and the optimizers with any success:", "",
-            "| pattern | successes / runs | optimizers with a success |", "|---|---|---|"]
-    for g, name in PATTERNS:
-        rs = [by[(g, l)] for l in labels if (g, l) in by]
-        s = sum(int(r["successes"]) for r in rs)
-        n = sum(int(r["runs"]) for r in rs)
-        winners = sum(1 for r in rs if int(r["successes"]) > 0)
-        out.append(f"| {name} | {s}/{n} | {winners} of {len(rs)} |")
-    out += ["", "## Every optimizer", "", "Successes / runs (ERT in rollout cost; - when none):", "",
-            "| optimizer | " + " | ".join(n for _, n in PATTERNS) + " |", "|---|" + "---|" * len(PATTERNS)]
+
+    # The open problem: every instance of the passive-middle group, run by run.
+    out += ["## The passive-middle arm (the open problem)", ""]
+    middle = [r for r in runs if r["group"] == OPEN_PROBLEM]
+    for case in dict.fromkeys(r["case"] for r in middle):
+        rs = [r for r in middle if r["case"] == case]
+        wins = sorted((r for r in rs if ok(r)), key=lambda r: float(r["cost"]))
+        out += [f"Instance `{case}`: {len(wins)} of {len(rs)} runs (one per optimizer) reach a verified ft <= eps0"
+                + (f", {sum(map(marginal, rs))} marginal." if any(map(marginal, rs)) else "."), ""]
+        if wins:
+            out += ["| optimizer | rollout cost | wall s | verified ft |", "|---|---|---|---|"]
+            out += [f"| {r['label']} | {int(float(r['cost']))} | {fmt(float(r['wall_s']))} | "
+                    f"{fmt(float(r['verified_ft'])) if r.get('verified_ft') else '-'} |" for r in wins]
+            out.append("")
+
+    # Success by pattern and by n, over all optimizers.
+    out += ["## Success by pattern and by number of links", "",
+            "Successes / runs over all optimizers and instances, the optimizers with any success, and",
+            "the median rollout cost of the successful runs:", "",
+            "| pattern | successes / runs | marginal | optimizers with a success | median cost of a success |",
+            "|---|---|---|---|---|"]
+    for g, _, name in PATTERNS:
+        rs = [r for r in runs if r["group"] == g]
+        wins = [r for r in rs if ok(r)]
+        winners = len({r["label"] for r in wins})
+        out.append(f"| {name} | {len(wins)}/{len(rs)} | {sum(map(marginal, rs))} | {winners} of "
+                   f"{len({r['label'] for r in rs})} | {fmt(median([float(r['cost']) for r in wins]))} |")
+    out.append("")
+    for n in sorted({n for _, n, _ in PATTERNS}):
+        rs = [r for r in runs if any(r["group"] == g for g, k, _ in PATTERNS if k == n)]
+        out.append(f"- {n} links: {sum(map(ok, rs))}/{len(rs)} runs succeed.")
+    out.append("")
+
+    # Every optimizer, from summary.csv.
+    def cell(r):
+        if r is None:
+            return "-"
+        s, n, ert = int(r["successes"]), int(r["runs"]), float(r["ert_cost"])
+        return f"{s}/{n} ({fmt(ert)})"
+
+    out += ["## Every optimizer", "",
+            "Successes / runs per pattern (summary.csv; in brackets the ERT, all runs' cost over the",
+            "successes, in rollouts; - when none):", "",
+            "| optimizer | " + " | ".join(n for _, _, n in PATTERNS) + " |", "|---|" + "---|" * len(PATTERNS)]
     for l in labels:
-        out.append(f"| {l} | " + " | ".join(cell(by.get((g, l))) for g, _ in PATTERNS) + " |")
-    out += ["", "Full tables: summary.csv, summary.md, summary.tex; figures in figures/.", ""]
+        out.append(f"| {l} | " + " | ".join(cell(by.get((g, l))) for g, _, _ in PATTERNS) + " |")
+    out += ["", "Full tables: summary.csv, summary.md, summary.tex; figures in figures/; the verified",
+            "solutions of the listed cases in solutions/ (the commands are in the case files' notes).", ""]
     (folder / "README.md").write_text("\n".join(out))
 
 
 if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
     main(sys.argv[1])
