@@ -45,6 +45,26 @@ def load(folder):
     return runs, summary, manifest
 
 
+def fitness_timings(folder):
+    """The two- and three-link fitness CPU times of fitness_benchmark.json (medians), if present."""
+    path = folder / "fitness_benchmark.json"
+    if not path.is_file():
+        return []
+    rows = {b["name"]: b for b in json.load(open(path))["benchmarks"] if b.get("aggregate_name") == "median"}
+    two, three = rows.get("BM_FitnessCaseA_median"), rows.get("BM_FitnessThreeLink_median")
+    if not two or not three:
+        sys.exit(f"nlink_readme.py: {path} lacks the medians of BM_FitnessCaseA and BM_FitnessThreeLink")
+    us = {"ns": 1e-3, "us": 1.0, "ms": 1e3}
+    t2, t3 = (b["cpu_time"] * us[b["time_unit"]] for b in (two, three))
+    return ["", "## Cost of one fitness evaluation", "",
+            f"One three-link fitness (passive middle, 16 parameters, DOP853 at 80 steps) takes {t3:.1f} us CPU,",
+            f"{t3 / t2:.2f}x one two-link Case A fitness ({t2:.1f} us); medians of 5 repetitions in one run of",
+            "",
+            "    build/bench/bench_case_a --benchmark_filter='BM_Fitness(CaseA|ThreeLink)$' \\",
+            "        --benchmark_repetitions=5 --benchmark_out=results/nlink/fitness_benchmark.json",
+            ""]
+
+
 def main(folder):
     folder = Path(folder)
     runs, summary, manifest = load(folder)
@@ -78,9 +98,17 @@ def main(folder):
         "    build/pendubench report results/nlink",
         "    /usr/bin/python3 experiments/plots/nlink_readme.py results/nlink",
         "",
+        "(the fitness timings at the end come from bench/bench_case_a, command there).",
+        "",
         f"{done} runs, {jobs} job(s), sweep wall time {fmt(wall_s)} s; git {commit}.",
         "",
     ]
+
+    wins = [r for r in runs if ok(r)]
+    solved = [name for g, _, name in PATTERNS if any(r["group"] == g for r in wins)]
+    out += [f"In short: {len(wins)} of {len(runs)} runs reach a verified ft <= eps0 at this budget"
+            + (f", on {'; '.join(solved)}" if solved else "")
+            + f"; by {', '.join(sorted({r['label'] for r in wins})) or 'no optimizer'}.", ""]
 
     # The open problem: every instance of the passive-middle group, run by run.
     out += ["## The passive-middle arm (the open problem)", ""]
@@ -127,6 +155,7 @@ def main(folder):
             "| optimizer | " + " | ".join(n for _, _, n in PATTERNS) + " |", "|---|" + "---|" * len(PATTERNS)]
     for l in labels:
         out.append(f"| {l} | " + " | ".join(cell(by.get((g, l))) for g, _, _ in PATTERNS) + " |")
+    out += fitness_timings(folder)
     out += ["", "Full tables: summary.csv, summary.md, summary.tex; figures in figures/; the verified",
             "solutions of the listed cases in solutions/ (the commands are in the case files' notes).", ""]
     (folder / "README.md").write_text("\n".join(out))
