@@ -1,10 +1,21 @@
 #include "optimizers/ipopt_common.h"
 
+#include <malloc.h>
+
 namespace pendubench {
 
 std::mutex& IpoptMutex() {
   static std::mutex m;
   return m;
+}
+
+Ipopt::SmartPtr<Ipopt::IpoptApplication> NewIpoptApplication(bool console) {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mallopt(M_TRIM_THRESHOLD, 32 << 20);
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  });
+  return new Ipopt::IpoptApplication(console);
 }
 
 const char* IpoptStatusName(Ipopt::ApplicationReturnStatus s) {

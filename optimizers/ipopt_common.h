@@ -10,6 +10,11 @@
 namespace pendubench {
 
 std::mutex& IpoptMutex();
+// A new application for one solve (console output or none). The first call also keeps glibc from
+// returning freed heap to the kernel below 32 MiB: MUMPS allocates and frees its workspace at every
+// factorisation and solve, and trimming the heap and faulting the pages back in took about 30% of
+// an ipopt.shooting run's CPU time (Case A, 20 seeds; results/performance/README.md).
+Ipopt::SmartPtr<Ipopt::IpoptApplication> NewIpoptApplication(bool console);
 const char* IpoptStatusName(Ipopt::ApplicationReturnStatus s);
 
 }  // namespace pendubench
