@@ -9,7 +9,8 @@ with a 95% percentile bootstrap interval (runs resampled with replacement within
 label) cell of both folders, `--draws` times, seeded). The interval is of tau between two
 independently resampled rankings, so even the base against itself gives an interval below 1: that
 row ("base, resampled") is the noise floor, and a change matters where its interval lies below it. Writes OUT/ranking_NAME.csv and OUT/tau.csv,
-and prints the Markdown tables for OUT/README.md.
+and prints the Markdown tables for OUT/README.md; OUT/successes_NAME.csv has each variant's successes per
+case group beside the base's.
 
 Usage: python3 experiments/plots/sensitivity.py BASE OUT NAME=FOLDER [NAME=FOLDER ...] [--draws 1000]
 """
@@ -110,6 +111,13 @@ def main(argv):
             for k, l in enumerate(rank, 1):
                 base_k = base_rank.index(l) + 1 if l in base_rank else ""
                 w.writerow([k, l, s[l][0], runs[l], repr(s[l][1]) if s[l][1] != math.inf else "inf", base_k])
+        # Per case group: what the change did to each variant's successes.
+        with open(f"{out}/successes_{name}.csv", "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["label", "group", "base_successes", "successes", "runs"])
+            for (g, l), v in var.items():
+                base_runs = base.get((g, l), [])
+                w.writerow([l, g, sum(ok for ok, _ in base_runs) if base_runs else "", sum(ok for ok, _ in v), len(v)])
         t = tau(base, var)
         lo, hi = interval(name, base, var)
         rows.append((name, folder, t, lo, hi, rank[:5]))
