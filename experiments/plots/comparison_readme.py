@@ -60,13 +60,20 @@ def main(root):
     root = Path(root)
     cases, labels = load(root / "cases")
     broad, _ = load(root / "all")
+    # all/ predates portfolio; results/portfolio/targets ran it on the same 200 runs (suite name,
+    # generator, seeds and instances of comparison.toml), so its row fills that cell.
+    portfolio_targets = root.parent / "portfolio" / "targets"
+    if ("targets", "portfolio") not in broad and (portfolio_targets / "summary.csv").exists():
+        broad.update({k: v for k, v in load(portfolio_targets)[0].items() if k == ("targets", "portfolio")})
     mc = json.load(open(root / "cases" / "manifest.json"))
     # The scipy optimizers (python3 -m pendubench.suite) as rows of their own: from scipy/ itself, which
     # `merge` combines with cases/ into cases_scipy/ only when both ran the same suite file.
+    # The scipy optimizers' rows: from the merged report (which summarises scipy/'s runs unchanged).
     scipy = root / "scipy"
-    if (scipy / "summary.csv").exists():
-        scipy_rows, scipy_labels = load(scipy)
-        cases.update(scipy_rows)
+    if (root / "cases_scipy" / "summary.csv").exists():
+        merged_rows, merged_labels = load(root / "cases_scipy")
+        scipy_labels = [l for l in merged_labels if l.startswith("scipy.")]
+        cases.update({k: v for k, v in merged_rows.items() if k[1] in scipy_labels})
         labels += scipy_labels
     local = ["ceres.lm", "ceres.dogleg", "nlopt.ld_lbfgs"]
     bound = on_bound_counts(root / "cases" / "runs.csv", Path("experiments/cases/case_a.toml"), local)
@@ -108,14 +115,15 @@ def main(root):
             out += [
                 "`scipy/` ran an earlier version of the suite file (before `portfolio` joined it), so `merge` "
                 "refuses to combine it with `cases/` and `cases_scipy/` is the earlier merge; the scipy rows below "
-                "come from `scipy/` itself, the other rows from `cases/`.",
+                "come from that merge (the scipy runs unchanged), the other rows from `cases/`.",
             ]
     out += [
         "Each folder has runs.csv, trace.csv, manifest.json, summary.{csv,md,tex} (with Wilson intervals,",
         "bootstrap intervals of ERT, quartiles of ft, tf and peak torque, rank-sum tests with Holm",
         "correction), ECDF and profile CSVs, and figures/.",
         "",
-        "Successes / runs and ERT in rollout cost to eps0 (COCO: all runs' cost over the successes; - when none):",
+        "Successes / runs and ERT in rollout cost to eps0 (COCO: all runs' cost over the successes; - when none;",
+        "portfolio's random-target cell from results/portfolio/targets, the same 200 runs):",
         "",
         "| optimizer | Case A, 20 seeds | Case B, 20 seeds | 20 random tip targets x 10 seeds |",
         "|---|---|---|---|",
