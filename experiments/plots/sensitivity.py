@@ -10,7 +10,8 @@ label) cell of both folders, `--draws` times, seeded). The interval is of tau be
 independently resampled rankings, so even the base against itself gives an interval below 1: that
 row ("base, resampled") is the noise floor, and a change matters where its interval lies below it. Writes OUT/ranking_NAME.csv and OUT/tau.csv,
 and prints the Markdown tables for OUT/README.md; OUT/successes_NAME.csv has each variant's successes per
-case group beside the base's.
+case group beside the base's; OUT/bound_endings.csv where the failed runs of ceres.lm, ceres.dogleg and
+nlopt.ld_lbfgs ended.
 
 Usage: python3 experiments/plots/sensitivity.py BASE OUT NAME=FOLDER [NAME=FOLDER ...] [--draws 1000]
 """
@@ -28,6 +29,25 @@ def load(folder):
         for r in csv.DictReader(f):
             cells.setdefault((r["group"], r["label"]), []).append((r["success"] == "1", float(r["cost"] or 0)))
     return cells
+
+
+# The local least-squares methods whose failed runs the comparison's README describes by where they ended.
+BOUND_METHODS = ("ceres.lm", "ceres.dogleg", "nlopt.ld_lbfgs")
+
+
+def bound_endings(folder):
+    """(failed runs of BOUND_METHODS, those with a phase on its bound, those with an amplitude on its
+    bound), from runs.csv's ended_at (bound:NAME+NAME...)."""
+    failed = phase = amplitude = 0
+    with open(f"{folder}/runs.csv", newline="") as f:
+        for r in csv.DictReader(f):
+            if r["label"] not in BOUND_METHODS or r["success"] == "1":
+                continue
+            failed += 1
+            names = r["ended_at"][len("bound:"):].split("+") if r["ended_at"].startswith("bound:") else []
+            phase += any(n.startswith("phi") for n in names)
+            amplitude += any(n.startswith("A") for n in names)
+    return failed, phase, amplitude
 
 
 def scores(cells):
@@ -121,6 +141,13 @@ def main(argv):
         t = tau(base, var)
         lo, hi = interval(name, base, var)
         rows.append((name, folder, t, lo, hi, rank[:5]))
+    with open(f"{out}/bound_endings.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["change", "folder", "failed_runs", "phase_on_bound", "amplitude_on_bound"])
+        w.writerow(["base", base_dir, *bound_endings(base_dir)])
+        for spec in argv[2:]:
+            name, folder = spec.split("=", 1)
+            w.writerow([name, folder, *bound_endings(folder)])
     with open(f"{out}/tau.csv", "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["change", "folder", "kendall_tau_b", "lo95", "hi95", "draws"])
