@@ -256,21 +256,19 @@ class ChainModel {
         b[k] = k + 1 < N ? tau[k] - tau[k + 1] : tau[k];
       }
     }
-    PENDUBENCH_UNROLL for (int i = 1; i < N; ++i)
-      PENDUBENCH_UNROLL for (int k = 0; k < i; ++k) {
-        const T w = mu_[i][k] * p.s[i][k];
-        b[i] -= w * dphi2[k];
-        b[k] += w * dphi2[i];
-      }
+    PENDUBENCH_UNROLL for (int i = 1; i < N; ++i) PENDUBENCH_UNROLL for (int k = 0; k < i; ++k) {
+      const T w = mu_[i][k] * p.s[i][k];
+      b[i] -= w * dphi2[k];
+      b[k] += w * dphi2[i];
+    }
     T l[N][N], d[N], inv_d[N];
     FactorAbsoluteInertia(p, l, d, inv_d);
     // L y = b, then D z = y, then L^T phi'' = z (in place); q'' = S^-1 phi''.
-    PENDUBENCH_UNROLL for (int i = 1; i < N; ++i)
-      PENDUBENCH_UNROLL for (int m = 0; m < i; ++m) b[i] -= l[i][m] * b[m];
+    PENDUBENCH_UNROLL for (int i = 1; i < N; ++i) PENDUBENCH_UNROLL for (int m = 0; m < i; ++m) b[i] -= l[i][m] * b[m];
     b[0] = b[0] * inv_mu00_;
     PENDUBENCH_UNROLL for (int i = 1; i < N; ++i) b[i] = b[i] * inv_d[i];
-    PENDUBENCH_UNROLL for (int i = N - 2; i >= 0; --i)
-      PENDUBENCH_UNROLL for (int m = i + 1; m < N; ++m) b[i] -= l[m][i] * b[m];
+    PENDUBENCH_UNROLL for (int i = N - 2; i >= 0; --i) PENDUBENCH_UNROLL for (int m = i + 1; m < N; ++m) b[i] -=
+        l[m][i] * b[m];
     std::array<T, N> ddq;
     ddq[0] = b[0];
     PENDUBENCH_UNROLL for (int k = 1; k < N; ++k) ddq[k] = b[k] - b[k - 1];

@@ -296,8 +296,8 @@ std::string March(const Cvodes& c, const std::vector<double>& breaks, const std:
       // CVODES's limit applies per CVode call; max_steps is a budget for the whole horizon.
       const long remaining = options.max_steps - steps_before_segment - segment_steps;
       if (remaining <= 0)
-        return Describe("CVode", CV_TOO_MUCH_WORK, tret, *last_error) + ": max_steps = " +
-               std::to_string(options.max_steps) + " used up";
+        return Describe("CVode", CV_TOO_MUCH_WORK, tret, *last_error) +
+               ": max_steps = " + std::to_string(options.max_steps) + " used up";
       flag = CVodeSetMaxNumSteps(mem, remaining);
       if (flag != CV_SUCCESS) return Describe("CVodeSetMaxNumSteps", flag, tret, *last_error);
 
@@ -415,10 +415,13 @@ ReferenceRun Integrate(Problem& pr, const State<double>& x0, double horizon_s, d
     run.samples.push_back(s);
   };
 
-  run.message = March(cv, breaks, times, options, &pr.last_error, [&](double t_a) {
-    pr.torque_on = t_a < tf;
-    pr.segment_start_s = t_a;
-  }, record);
+  run.message = March(
+      cv, breaks, times, options, &pr.last_error,
+      [&](double t_a) {
+        pr.torque_on = t_a < tf;
+        pr.segment_start_s = t_a;
+      },
+      record);
   run.ok = run.message.empty();
   return run;
 }
@@ -510,7 +513,6 @@ int ChainRhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
   return finite ? 0 : 1;
 }
 
-
 template <int N>
 ChainReferenceRun IntegrateChain(const ChainParams& chain, const JointHarmonics<double>& h, std::span<const double> x0,
                                  double horizon_s, double sample_dt, const ReferenceOptions& options) {
@@ -563,7 +565,8 @@ ChainReferenceRun IntegrateChain(const ChainParams& chain, const JointHarmonics<
     if (t == t_end) run.at_end.assign(yv, yv + 2 * N);
     if (sample_dt > 0) run.samples.push_back(std::move(s));
   };
-  run.message = March(cv, breaks, times, options, &pr.last_error, [&](double t_a) { pr.torque_on = t_a < tf; }, record);
+  run.message = March(
+      cv, breaks, times, options, &pr.last_error, [&](double t_a) { pr.torque_on = t_a < tf; }, record);
   run.ok = run.message.empty() && run.at_tf.size() == 2 * N;
   if (run.message.empty() && !run.ok) run.message = "internal error: not every sample time was reached";
   return run;

@@ -423,7 +423,8 @@ inline bool CombineStages(const ChainState<T, N>* k, ChainState<T, N>* acc) {
     };
     (add(std::integral_constant<int, J>{}), ...);
     (void)add;  // stage 0 has no terms
-  }(std::make_integer_sequence<int, Count>{});
+  }
+  (std::make_integer_sequence<int, Count>{});
   return any;
 }
 
@@ -476,7 +477,7 @@ ChainState<T, N> ChainRolloutBody(const ChainModel<N>& model, const TimeGrid& gr
   auto f = [&](const X& xs, const std::array<T, N>& tau) {
     std::array<T, N> sn, cs;
     PENDUBENCH_UNROLL for (int k = 1; k < N; ++k)
-      rollout_detail::SinCosNear(xs.q[k], q0[k], s0[k], c0[k], &sn[k], &cs[k]);
+        rollout_detail::SinCosNear(xs.q[k], q0[k], s0[k], c0[k], &sn[k], &cs[k]);
     X dx;
     dx.q = xs.dq;
     dx.dq = model.AccelerationsFromPairs(xs, tau, ChainModel<N>::PairsFromRelative(sn, cs));
@@ -508,7 +509,8 @@ ChainState<T, N> ChainRolloutBody(const ChainModel<N>& model, const TimeGrid& gr
         }
       };
       (stage(std::integral_constant<int, I>{}), ...);
-    }(std::make_integer_sequence<int, S>{});
+    }
+    (std::make_integer_sequence<int, S>{});
     X acc;
     rollout_detail::CombineStages<rollout_detail::TableauWeights<Scheme>, S>(k, &acc);
     PENDUBENCH_UNROLL for (int m = 0; m < N; ++m) {
@@ -525,8 +527,8 @@ ChainState<T, N> ChainRolloutBody(const ChainModel<N>& model, const TimeGrid& gr
 template <typename Scheme, int N, typename Visit>
 PENDUBENCH_FLATTEN ChainState<double, N> ChainRolloutFlat(const ChainModel<N>& model, const TimeGrid& grid,
                                                           const JointHarmonics<double>& h,
-                                                          const ChainState<double, N>& x0, int step_begin,
-                                                          int step_end, Visit&& visit) {
+                                                          const ChainState<double, N>& x0, int step_begin, int step_end,
+                                                          Visit&& visit) {
   return ChainRolloutBody<Scheme>(model, grid, h, x0, step_begin, step_end, std::forward<Visit>(visit));
 }
 

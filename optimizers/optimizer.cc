@@ -163,7 +163,8 @@ Result CompleteRun(const Objective& objective, const RunContext& run, SearchOutc
       r.verified = checked ? *checked : problem.Verify(r.theta);
       // Both reference settings must agree; where they straddle eps0 the run is marginal.
       const bool first = r.verified.ok && r.verified.ft <= problem.eps0();
-      const bool check = std::isnan(r.verified.ft_check) ? first : r.verified.ok && r.verified.ft_check <= problem.eps0();
+      const bool check =
+          std::isnan(r.verified.ft_check) ? first : r.verified.ok && r.verified.ft_check <= problem.eps0();
       r.success = first && check;
       r.marginal = first != check;
     } else {

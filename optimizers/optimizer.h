@@ -61,9 +61,9 @@ struct Result {
   std::string message;                   // human-readable stop reason
   std::vector<double> theta;             // best point found (free parameters); empty if none
   double ft = Problem::kFailureFitness;  // best ft by the fast integrator
-  TerminalReport verified;         // the reference integrator's report of theta
-  bool success = false;            // verified.ok and both reference figures (ft, ft_check) <= eps0
-  bool marginal = false;           // the two reference figures straddle eps0: neither success nor failure
+  TerminalReport verified;               // the reference integrator's report of theta
+  bool success = false;                  // verified.ok and both reference figures (ft, ft_check) <= eps0
+  bool marginal = false;                 // the two reference figures straddle eps0: neither success nor failure
   long rollouts = 0, derivative_rollouts = 0, cost = 0;
   double wall_s = 0, cpu_s = 0;
   int backend_code = 0;        // the library's own return code, where it has one

@@ -261,11 +261,12 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
       }
       values.push_back(cell);
     }
-    values.insert(values.end(),
-                  {std::to_string(r.rollouts), std::to_string(r.derivative_rollouts), std::to_string(r.cost),
-                   have ? FormatNumber(v.peak_torque_nm) : "", have ? FormatNumber(v.effort) : "",
-                   std::to_string(r.backend_code), have && !std::isnan(v.ft_check) ? FormatNumber(v.ft_check) : "",
-                   r.marginal ? "1" : "0", EndedAt(c.layout, r.theta, r.success || r.marginal, IsError(ToString(r.status)))});
+    values.insert(
+        values.end(),
+        {std::to_string(r.rollouts), std::to_string(r.derivative_rollouts), std::to_string(r.cost),
+         have ? FormatNumber(v.peak_torque_nm) : "", have ? FormatNumber(v.effort) : "", std::to_string(r.backend_code),
+         have && !std::isnan(v.ft_check) ? FormatNumber(v.ft_check) : "", r.marginal ? "1" : "0",
+         EndedAt(c.layout, r.theta, r.success || r.marginal, IsError(ToString(r.status)))});
     // Outside the run's cost and time: whether the fast figure the optimizer saw can be trusted there.
     if (have) fast_error = FormatNumber(problem.FastError(r.theta));
     for (const TracePoint& p : objective.trace())

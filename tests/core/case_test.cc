@@ -167,7 +167,7 @@ TEST(Case, PeriodicPhasesWidenOnlyTheFreePhases) {
   const Case periodic = FromString(kValid + "[controller]\nphases = \"periodic\"\n");
   const Bounds a = bounded.layout.bounds(), b = periodic.layout.bounds();
   ASSERT_EQ(periodic.layout.free_names(), bounded.layout.free_names());  // phi1 stays fixed at 0
-  for (size_t j = 0; j < 5; ++j) {  // w, A1..A4 unchanged
+  for (size_t j = 0; j < 5; ++j) {                                       // w, A1..A4 unchanged
     EXPECT_EQ(b.lower[j], a.lower[j]);
     EXPECT_EQ(b.upper[j], a.upper[j]);
   }

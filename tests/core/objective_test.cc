@@ -116,7 +116,8 @@ TEST(Objective, SegmentsAreCountedAsOneRolloutPerPeriod) {
 // rejected, as the fast integrator's is where it is least accurate.
 class BiasedReference final : public testing::LeastSquaresTestProblem {
  public:
-  explicit BiasedReference(double bias) : LeastSquaresTestProblem("biased", {-1, -1}, {1, 1}, {0, 0}, 1e-6), bias_(bias) {}
+  explicit BiasedReference(double bias)
+      : LeastSquaresTestProblem("biased", {-1, -1}, {1, 1}, {0, 0}, 1e-6), bias_(bias) {}
   int num_residuals() const override { return 2; }
   bool Residuals(std::span<const double> x, std::span<double> r) const override {
     r[0] = x[0], r[1] = x[1];

@@ -62,9 +62,9 @@ TEST(ChainRollout, TwoLinksReproduceThePendubotAtEveryStep) {
       const long double b1 = torque[k] + a3 * s2 * (2.0L * x.dq1 * x.dq2 + (long double)x.dq2 * x.dq2);
       const long double b2 = -a3 * s2 * x.dq1 * x.dq1, det = m11 * m22 - m12 * m12;
       const double exact[2] = {double((m22 * b1 - m12 * b2) / det), double((m11 * b2 - m12 * b1) / det)};
-      const auto ddq = chain.AccelerationsFromPairs(ChainState<double, 2>{{x.q1, x.q2}, {x.dq1, x.dq2}},
-                                                    {torque[k], 0.0},
-                                                    ChainModel<2>::PairsFromRelative<double>({0.0, s2}, {1.0, c2}));
+      const auto ddq =
+          chain.AccelerationsFromPairs(ChainState<double, 2>{{x.q1, x.q2}, {x.dq1, x.dq2}}, {torque[k], 0.0},
+                                       ChainModel<2>::PairsFromRelative<double>({0.0, s2}, {1.0, c2}));
       worst_acc = std::max({worst_acc, diff(exact[0], ddq[0]), diff(exact[1], ddq[1])});
     }
     EXPECT_LE(worst_acc, 1e-15) << name;
