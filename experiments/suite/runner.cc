@@ -276,10 +276,17 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
   } catch (const std::exception& e) {  // the sweep goes on; the row says what happened
     status = "backend_error";
     message = std::string("exception: ") + e.what();
-    values.assign(8 + 1 + 2 * max_harmonics + ChainColumns(suite).size() + 9, "");
-    values[0] = "0";
-    values[values.size() - 2] = "0";  // marginal
-    values.back() = "error";          // ended_at
+    // The cells from success to ended_at, sized and named by the header: after the leading fields
+    // and status; message, fast_error, wall_s and cpu_s follow.
+    const std::vector<std::string> header = RunsCsvHeader(suite);
+    const size_t first = f.size() + 1;
+    values.assign(header.size() - first - 4, "");
+    auto cell = [&](const char* name) -> std::string& {
+      return values[static_cast<size_t>(std::find(header.begin(), header.end(), name) - header.begin()) - first];
+    };
+    cell("success") = "0";
+    cell("marginal") = "0";
+    cell("ended_at") = "error";
     out.trace_rows.clear();
   }
   out.error = IsError(status);
