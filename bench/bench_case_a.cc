@@ -312,6 +312,28 @@ void BM_FitnessBatchCaseA(benchmark::State& state) {
 }
 BENCHMARK(BM_FitnessBatchCaseA)->Args({0, 40})->Args({1, 40})->Args({2, 40})->Args({2, 8});
 
+// The same for the three-link chain (joint 2 passive), against BM_FitnessThreeLink.
+void BM_FitnessBatchThreeLink(benchmark::State& state) {
+  const SteeringProblem& p = ProblemThreeLink();
+  SimdPath path;
+  if (!SelectPath(state, static_cast<int>(state.range(0)), &path)) return;
+  const auto swarm = Swarm(p, static_cast<int>(state.range(1)), 2019);
+  std::vector<double> ft(swarm.size());
+  const long before = g_allocs.load();
+  for (auto _ : state) {
+    p.FitnessBatch(swarm, ft, path);
+    benchmark::ClobberMemory();
+  }
+  SetAllocs(state, before);
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(swarm.size()));
+  double worst_rel = 0;
+  for (size_t i = 0; i < swarm.size(); ++i)
+    worst_rel = std::max(worst_rel, std::abs(ft[i] - p.Fitness(swarm[i])) / std::abs(p.Fitness(swarm[i])));
+  state.counters["max_rel_diff_vs_scalar"] = worst_rel;
+  state.counters["lanes"] = SimdLanes(path);
+}
+BENCHMARK(BM_FitnessBatchThreeLink)->Args({0, 40})->Args({1, 40})->Args({2, 40});
+
 // The Pendubot without its batch capability: Objective::EvaluateBatch then evaluates point by
 // point, as before the SIMD path existed (the baseline of BM_PsoGenerationBatchCaseA).
 class ScalarOnly final : public Problem {

@@ -11,6 +11,15 @@ void TerminalStatesAvx2(const PendubotModel& model, const TimeGrid& grid, std::s
                         const State<double>& x0, std::span<State<double>> out);
 void TerminalStatesAvx512(const PendubotModel& model, const TimeGrid& grid, std::span<const Harmonics<double>> h,
                           const State<double>& x0, std::span<State<double>> out);
+// Defined in core/batch_chain_avx2.cc and core/batch_chain_avx512.cc, for N = 2..kMaxLinks.
+template <int N>
+void ChainTerminalStatesAvx2(const ChainModel<N>& model, const TimeGrid& grid,
+                             std::span<const JointHarmonics<double>> h, const ChainState<double, N>& x0,
+                             std::span<ChainState<double, N>> out);
+template <int N>
+void ChainTerminalStatesAvx512(const ChainModel<N>& model, const TimeGrid& grid,
+                               std::span<const JointHarmonics<double>> h, const ChainState<double, N>& x0,
+                               std::span<ChainState<double, N>> out);
 
 const char* ToString(SimdPath path) {
   switch (path) {
@@ -58,17 +67,24 @@ int SimdLanes(SimdPath path) {
   return 1;
 }
 
+namespace {
+
+void CheckBatch(const char* who, SimdPath path, const TimeGrid& grid, size_t points, size_t outs) {
+  if (outs != points) throw std::invalid_argument(std::string(who) + ": out and h differ in size");
+  if (std::string_view(grid.scheme()) != DefaultScheme::kName)
+    throw std::invalid_argument(std::string(who) + ": the grid was built for another scheme");
+  if (!SimdPathSupported(path))
+    throw std::invalid_argument(std::string(who) + ": this CPU or build cannot run the " + ToString(path) + " path");
+}
+
+}  // namespace
+
 void BatchTerminalStates(SimdPath path, const PendubotModel& model, const TimeGrid& grid,
                          std::span<const Harmonics<double>> h, const State<double>& x0, std::span<State<double>> out) {
-  if (out.size() != h.size()) throw std::invalid_argument("BatchTerminalStates: out and h differ in size");
-  if (std::string_view(grid.scheme()) != DefaultScheme::kName)
-    throw std::invalid_argument("BatchTerminalStates: the grid was built for another scheme");
+  CheckBatch("BatchTerminalStates", path, grid, h.size(), out.size());
   for (const Harmonics<double>& p : h)
     if (p.d != grid.harmonics())
       throw std::invalid_argument("BatchTerminalStates: harmonic count differs from the grid's");
-  if (!SimdPathSupported(path))
-    throw std::invalid_argument(std::string("BatchTerminalStates: this CPU or build cannot run the ") + ToString(path) +
-                                " path");
   switch (path) {
     case SimdPath::kScalar:
       for (size_t i = 0; i < h.size(); ++i) out[i] = Rollout<DefaultScheme>(model, grid, h[i], x0);
@@ -85,5 +101,40 @@ void BatchTerminalStates(SimdPath path, const PendubotModel& model, const TimeGr
       return;
   }
 }
+
+template <int N>
+void BatchChainTerminalStates(SimdPath path, const ChainModel<N>& model, const TimeGrid& grid,
+                              std::span<const JointHarmonics<double>> h, const ChainState<double, N>& x0,
+                              std::span<ChainState<double, N>> out) {
+  CheckBatch("BatchChainTerminalStates", path, grid, h.size(), out.size());
+  if (path == SimdPath::kScalar)
+    throw std::invalid_argument("BatchChainTerminalStates: the scalar path is the chain's Fitness point by point");
+  for (const JointHarmonics<double>& p : h) {
+    if (p.joints < 1 || p.joints != h[0].joints)
+      throw std::invalid_argument("BatchChainTerminalStates: the points differ in their number of series");
+    for (int s = 0; s < p.joints; ++s)
+      if (p.joint[s].d != grid.harmonics())
+        throw std::invalid_argument("BatchChainTerminalStates: harmonic count differs from the grid's");
+  }
+#if defined(PENDUBENCH_HAVE_SIMD_PATHS)
+  if (path == SimdPath::kAvx2) ChainTerminalStatesAvx2<N>(model, grid, h, x0, out);
+  if (path == SimdPath::kAvx512) ChainTerminalStatesAvx512<N>(model, grid, h, x0, out);
+#else
+  (void)model;
+  (void)x0;
+#endif
+}
+
+#define PENDUBENCH_BATCH_CHAIN(N)                                                                                  \
+  template void BatchChainTerminalStates<N>(SimdPath, const ChainModel<N>&, const TimeGrid&,                       \
+                                            std::span<const JointHarmonics<double>>, const ChainState<double, N>&, \
+                                            std::span<ChainState<double, N>>);
+PENDUBENCH_BATCH_CHAIN(2)
+PENDUBENCH_BATCH_CHAIN(3)
+PENDUBENCH_BATCH_CHAIN(4)
+PENDUBENCH_BATCH_CHAIN(5)
+PENDUBENCH_BATCH_CHAIN(6)
+#undef PENDUBENCH_BATCH_CHAIN
+static_assert(kMaxLinks == 6, "instantiate BatchChainTerminalStates for every chain size");
 
 }  // namespace pendubench

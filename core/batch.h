@@ -1,4 +1,4 @@
-// SIMD-batched two-link rollouts: one point per lane, the lane width chosen at run time from what
+// SIMD-batched two-link and n-link rollouts: one point per lane, the lane width chosen at run time from what
 // the CPU offers (AVX-512: 8 doubles, AVX2: 4), the build itself portable. Each lane's terminal state
 // equals the scalar Rollout<DefaultScheme>'s (see core/batch_lanes.h for why), so results do not
 // depend on the path, the batch width or how points are grouped.
@@ -27,5 +27,15 @@ int SimdLanes(SimdPath path);
 // mismatch, another grid, or a path this CPU cannot run.
 void BatchTerminalStates(SimdPath path, const PendubotModel& model, const TimeGrid& grid,
                          std::span<const Harmonics<double>> h, const State<double>& x0, std::span<State<double>> out);
+
+// The same for an n-link chain (N = 2..kMaxLinks): x(tf) of each h[i] from x0 by
+// ChainRolloutSteps<DefaultScheme> over all of grid's steps, each lane equal to the scalar rollout.
+// SIMD paths only: the scalar path is the chain's own Fitness point by point (core/chain_problem.cc
+// holds that instantiation). Throws std::invalid_argument on a size mismatch, kScalar, or a path
+// this CPU cannot run.
+template <int N>
+void BatchChainTerminalStates(SimdPath path, const ChainModel<N>& model, const TimeGrid& grid,
+                              std::span<const JointHarmonics<double>> h, const ChainState<double, N>& x0,
+                              std::span<ChainState<double, N>> out);
 
 }  // namespace pendubench

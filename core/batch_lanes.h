@@ -1,6 +1,7 @@
-// The two-link rollout over a SIMD batch of points, one point per lane of xsimd::batch<double, Arch>.
-// Included only by the per-ISA files (core/batch_avx2.cc, core/batch_avx512.cc), each compiled with
-// its own -m flags; everything else reaches it through core/batch.h.
+// The two-link and the n-link rollouts over a SIMD batch of points, one point per lane of
+// xsimd::batch<double, Arch>. Included only by the per-ISA files (core/batch_avx2.cc,
+// core/batch_avx512.cc, core/batch_chain_avx2.cc, core/batch_chain_avx512.cc), each compiled with its
+// own -m flags; everything else reaches it through core/batch.h.
 //
 // Every lane does the scalar rollout's arithmetic in the scalar's order: +, -, *, / per lane are the
 // same IEEE operations, the files are compiled with -ffp-contract=off (no fused multiply-adds the
@@ -10,6 +11,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <span>
@@ -35,8 +37,8 @@ struct ScalarTraits<xsimd::batch<double, Arch>> {
     *c = B::load_aligned(cv);
   }
   static void SinCosPrimal(const B& x, B* s, B* c) { SinCos(x, s, c); }
-  // rollout_detail::SinCosNear lane by lane: the Taylor form where |q - q0| <= 1/8, sincos elsewhere
-  // (taken only when some lane needs it, and chosen per lane).
+  // rollout_detail::SinCosNear lane by lane: the Taylor form where |q - q0| <= 1/8, libm's sincos
+  // in the lanes farther off (only in those: violent points of a swarm leave the Taylor range often).
   static void SinCosNear(const B& q, const B& q0, const B& s0, const B& c0, B* s, B* c) {
     const B d = q - q0;
     const auto near = xsimd::abs(d) <= B(0.125);  // false for NaN, as in the scalar test
@@ -46,17 +48,49 @@ struct ScalarTraits<xsimd::batch<double, Arch>> {
     *s = s0 + (s0 * cm1 + c0 * sd);
     *c = c0 + (c0 * cm1 - s0 * sd);
     if (xsimd::all(near)) return;
-    B sf, cf;
-    SinCos(q, &sf, &cf);
-    *s = xsimd::select(near, *s, sf);
-    *c = xsimd::select(near, *c, cf);
+    alignas(64) bool nv[kLanes];
+    alignas(64) double qv[kLanes], sv[kLanes], cv[kLanes];
+    near.store_aligned(nv);
+    q.store_aligned(qv);
+    s->store_aligned(sv);
+    c->store_aligned(cv);
+    for (std::size_t l = 0; l < kLanes; ++l)
+      if (!nv[l]) ::sincos(qv[l], &sv[l], &cv[l]);
+    *s = B::load_aligned(sv);
+    *c = B::load_aligned(cv);
   }
 };
 
 }  // namespace rollout_detail
 
-// x(tf) of each h[i] from x0 by Rollout<DefaultScheme>, kLanes points at a time; a short last batch
-// is padded with copies of its last point. All h share d (one controller layout).
+// The series of points pick(0), ..., pick(count - 1), one per lane; a short batch is padded with
+// copies of its last point. All share d (one controller layout).
+template <class B, class Pick>
+Harmonics<B> GatherHarmonics(std::size_t count, Pick pick) {
+  Harmonics<B> hb;
+  hb.d = pick(0).d;
+  alignas(64) double lane[B::size];
+  auto gather = [&](auto member) {
+    for (std::size_t l = 0; l < B::size; ++l) lane[l] = member(pick(std::min(l, count - 1)));
+    return B::load_aligned(lane);
+  };
+  hb.w = gather([](const Harmonics<double>& p) { return p.w; });
+  for (int i = 0; i < hb.d; ++i) {
+    hb.a[i] = gather([i](const Harmonics<double>& p) { return p.a[i]; });
+    hb.phi[i] = gather([i](const Harmonics<double>& p) { return p.phi[i]; });
+  }
+  return hb;
+}
+
+// The lanes of x as doubles.
+template <class B>
+std::array<double, B::size> Lanes(const B& x) {
+  alignas(64) std::array<double, B::size> v;
+  x.store_aligned(v.data());
+  return v;
+}
+
+// x(tf) of each h[i] from x0 by Rollout<DefaultScheme>, kLanes points at a time.
 template <class Arch>
 void TerminalStatesLanes(const PendubotModel& model, const TimeGrid& grid, std::span<const Harmonics<double>> h,
                          const State<double>& x0, std::span<State<double>> out) {
@@ -64,25 +98,43 @@ void TerminalStatesLanes(const PendubotModel& model, const TimeGrid& grid, std::
   constexpr std::size_t L = B::size;
   for (std::size_t first = 0; first < h.size(); first += L) {
     const std::size_t count = std::min(L, h.size() - first);
-    Harmonics<B> hb;
-    hb.d = h[first].d;
-    alignas(64) double lane[L];
-    auto gather = [&](auto member) {
-      for (std::size_t l = 0; l < L; ++l) lane[l] = member(h[first + std::min(l, count - 1)]);
-      return B::load_aligned(lane);
-    };
-    hb.w = gather([](const Harmonics<double>& p) { return p.w; });
-    for (int i = 0; i < hb.d; ++i) {
-      hb.a[i] = gather([i](const Harmonics<double>& p) { return p.a[i]; });
-      hb.phi[i] = gather([i](const Harmonics<double>& p) { return p.phi[i]; });
-    }
+    const Harmonics<B> hb =
+        GatherHarmonics<B>(count, [&](std::size_t l) -> const Harmonics<double>& { return h[first + l]; });
     const State<B> x = Rollout<DefaultScheme>(model, grid, hb, x0);
-    alignas(64) double q1[L], q2[L], dq1[L], dq2[L];
-    x.q1.store_aligned(q1);
-    x.q2.store_aligned(q2);
-    x.dq1.store_aligned(dq1);
-    x.dq2.store_aligned(dq2);
+    const auto q1 = Lanes(x.q1), q2 = Lanes(x.q2), dq1 = Lanes(x.dq1), dq2 = Lanes(x.dq2);
     for (std::size_t l = 0; l < count; ++l) out[first + l] = {q1[l], q2[l], dq1[l], dq2[l]};
+  }
+}
+
+// The same for an n-link chain: x(tf) of each h[i] from x0 by the chain rollout (ChainRolloutSteps,
+// all steps), kLanes points at a time; all h share the layout.
+template <class Arch, int N>
+void ChainTerminalStatesLanes(const ChainModel<N>& model, const TimeGrid& grid,
+                              std::span<const JointHarmonics<double>> h, const ChainState<double, N>& x0,
+                              std::span<ChainState<double, N>> out) {
+  using B = xsimd::batch<double, Arch>;
+  constexpr std::size_t L = B::size;
+  ChainState<B, N> xb0;
+  for (int j = 0; j < N; ++j) {
+    xb0.q[j] = B(x0.q[j]);
+    xb0.dq[j] = B(x0.dq[j]);
+  }
+  for (std::size_t first = 0; first < h.size(); first += L) {
+    const std::size_t count = std::min(L, h.size() - first);
+    JointHarmonics<B> hb;
+    hb.joints = h[first].joints;
+    for (int s = 0; s < hb.joints; ++s)
+      hb.joint[s] =
+          GatherHarmonics<B>(count, [&](std::size_t l) -> const Harmonics<double>& { return h[first + l].joint[s]; });
+    const ChainState<B, N> x = rollout_detail::ChainRolloutFlat<DefaultScheme>(
+        model, grid, hb, xb0, 0, grid.steps(), [](int, const auto&, const auto&, const auto&) {});
+    for (int j = 0; j < N; ++j) {
+      const auto q = Lanes(x.q[j]), dq = Lanes(x.dq[j]);
+      for (std::size_t l = 0; l < count; ++l) {
+        out[first + l].q[j] = q[l];
+        out[first + l].dq[j] = dq[l];
+      }
+    }
   }
 }
 

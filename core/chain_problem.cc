@@ -99,6 +99,39 @@ class ChainSteeringOf final : public ChainSteering {
     return TerminalState(theta, &x) ? FitnessOf(x) : Problem::kFailureFitness;
   }
 
+  void FitnessBatch(std::span<const std::vector<double>> thetas, std::span<double> ft, SimdPath path) const override {
+    if (ft.size() != thetas.size()) throw std::invalid_argument("FitnessBatch: one ft per point");
+    if (path == SimdPath::kScalar) {
+      for (size_t i = 0; i < thetas.size(); ++i) ft[i] = Fitness(thetas[i]);
+      return;
+    }
+    // Chunks on the stack keep the call allocation-free; a point that fails CheckTheta rides in its
+    // lane as a harmless zero-torque series and gets kFailureFitness, as Fitness gives it.
+    constexpr size_t kChunk = 16;
+    JointHarmonics<double> h[kChunk];
+    X x[kChunk];
+    bool valid[kChunk];
+    for (size_t first = 0; first < thetas.size(); first += kChunk) {
+      const size_t count = std::min(kChunk, thetas.size() - first);
+      for (size_t i = 0; i < count; ++i) {
+        valid[i] = CheckTheta(thetas[first + i]);
+        if (valid[i]) {
+          h[i] = case_.layout.ExpandJoints(thetas[first + i].data());
+        } else {
+          h[i] = JointHarmonics<double>{};
+          h[i].joints = case_.layout.num_series();
+          for (int s = 0; s < h[i].joints; ++s) {
+            h[i].joint[s].d = grid_.harmonics();
+            h[i].joint[s].w = 1.0;
+          }
+        }
+      }
+      BatchChainTerminalStates<N>(path, model_, grid_, std::span(h, count), start_, std::span(x, count));
+      for (size_t i = 0; i < count; ++i)
+        ft[first + i] = valid[i] && Finite(x[i]) ? FitnessOf(x[i]) : Problem::kFailureFitness;
+    }
+  }
+
   // r = (sqrt(beta_j) (q_j - q_jd), sqrt(D_i / 2) (L^T phi')_i) with M_abs = L D L^T: |r|^2 = ft.
   template <typename T>
   void ResidualsFromState(const ChainState<T, N>& x, T* r) const {

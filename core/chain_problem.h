@@ -15,6 +15,7 @@
 #include <span>
 #include <vector>
 
+#include "core/batch.h"
 #include "core/case.h"
 #include "core/problem_interface.h"
 #include "core/reference.h"
@@ -33,6 +34,9 @@ class ChainSteering : public ShootingSegments {
   virtual std::vector<int> independent_constraints() const = 0;
 
   virtual double Fitness(std::span<const double> theta) const = 0;
+  // ft of each point, SIMD lanes at a time on path (kScalar: Fitness point by point); each equal to
+  // Fitness to the bit.
+  virtual void FitnessBatch(std::span<const std::vector<double>> thetas, std::span<double> ft, SimdPath path) const = 0;
   virtual bool Residuals(std::span<const double> theta, std::span<double> r) const = 0;
   virtual bool Jacobian(std::span<const double> theta, std::span<double> r, std::span<double> jacobian) const = 0;
   virtual bool Constraints(std::span<const double> theta, std::span<double> c, double* fitness) const = 0;

@@ -96,7 +96,7 @@ double SteeringProblem::FitnessFromState(const State<double>& x) const {
   return std::isfinite(ft) ? std::min(ft, kFailureFitness) : kFailureFitness;
 }
 
-int SteeringProblem::batch_lanes() const { return chain_ ? 1 : SimdLanes(BestSimdPath()); }
+int SteeringProblem::batch_lanes() const { return SimdLanes(BestSimdPath()); }
 
 void SteeringProblem::FitnessBatch(std::span<const std::vector<double>> thetas, std::span<double> ft) const {
   FitnessBatch(thetas, ft, BestSimdPath());
@@ -104,7 +104,8 @@ void SteeringProblem::FitnessBatch(std::span<const std::vector<double>> thetas, 
 
 void SteeringProblem::FitnessBatch(std::span<const std::vector<double>> thetas, std::span<double> ft,
                                    SimdPath path) const {
-  if (chain_ || thetas.size() != ft.size()) return Problem::FitnessBatch(thetas, ft);
+  if (thetas.size() != ft.size()) return Problem::FitnessBatch(thetas, ft);
+  if (chain_) return chain_->FitnessBatch(thetas, ft, path);
   // Chunks on the stack keep the call allocation-free; a point that fails CheckTheta rides in its
   // lane as a harmless zero-torque series and gets kFailureFitness.
   constexpr size_t kChunk = 32;

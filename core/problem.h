@@ -67,7 +67,7 @@ class SteeringProblem final : public Problem, private ShootingSegments {
   // eq. 19: E(tf) + beta1 (q1(tf) - q1d)^2 + beta2 (q2(tf) - q2d)^2. kFailureFitness on failure.
   double Fitness(std::span<const double> theta) const override;
   // The same fitness for many points, SIMD lanes at a time (core/batch.h, the widest path this CPU
-  // runs); each ft[i] equals Fitness(thetas[i]). A chain evaluates point by point.
+  // runs), for the two-link model and for a chain; each ft[i] equals Fitness(thetas[i]).
   int batch_lanes() const override;
   void FitnessBatch(std::span<const std::vector<double>> thetas, std::span<double> ft) const override;
   // The same on a chosen path (tests and benchmarks compare them); throws std::invalid_argument on a

@@ -442,6 +442,8 @@ template <typename Scheme, int N, typename T, typename Visit>
 ChainState<T, N> ChainRolloutBody(const ChainModel<N>& model, const TimeGrid& grid, const JointHarmonics<T>& h,
                                   const ChainState<T, N>& x0, int step_begin, int step_end, Visit&& visit) {
   using Nodes = rollout_detail::Nodes<Scheme>;
+  using Traits = rollout_detail::ScalarTraits<T>;
+  using P = typename Traits::Primal;
   using X = ChainState<T, N>;
   constexpr int S = Scheme::kStages;
   const int d = grid.harmonics(), n = grid.steps(), joints = h.joints;
@@ -460,7 +462,7 @@ ChainState<T, N> ChainRolloutBody(const ChainModel<N>& model, const TimeGrid& gr
   for (int m = 0; m < joints; ++m)
     for (int i = 0; i < d; ++i) {
       T si, ci;
-      rollout_detail::SinCos(h.joint[m].phi[i], &si, &ci);
+      Traits::SinCos(h.joint[m].phi[i], &si, &ci);
       sc[m][i] = h.joint[m].a[i] * ci;
       cc[m][i] = h.joint[m].a[i] * si;
     }
@@ -473,11 +475,10 @@ ChainState<T, N> ChainRolloutBody(const ChainModel<N>& model, const TimeGrid& gr
     }
     return tau;
   };
-  std::array<double, N> q0, s0, c0;  // relative angles at the step's start and their sin, cos
+  std::array<P, N> q0, s0, c0;  // relative angles at the step's start and their sin, cos
   auto f = [&](const X& xs, const std::array<T, N>& tau) {
     std::array<T, N> sn, cs;
-    PENDUBENCH_UNROLL for (int k = 1; k < N; ++k)
-        rollout_detail::SinCosNear(xs.q[k], q0[k], s0[k], c0[k], &sn[k], &cs[k]);
+    PENDUBENCH_UNROLL for (int k = 1; k < N; ++k) Traits::SinCosNear(xs.q[k], q0[k], s0[k], c0[k], &sn[k], &cs[k]);
     X dx;
     dx.q = xs.dq;
     dx.dq = model.AccelerationsFromPairs(xs, tau, ChainModel<N>::PairsFromRelative(sn, cs));
@@ -490,8 +491,8 @@ ChainState<T, N> ChainRolloutBody(const ChainModel<N>& model, const TimeGrid& gr
   for (int j = step_begin; j < step_end; ++j) {
     const double* rows = grid.row(j, 0);
     PENDUBENCH_UNROLL for (int m = 1; m < N; ++m) {
-      q0[m] = rollout_detail::Scalar(x.q[m]);
-      ::sincos(q0[m], &s0[m], &c0[m]);
+      q0[m] = Traits::Value(x.q[m]);
+      Traits::SinCosPrimal(q0[m], &s0[m], &c0[m]);
     }
     [&]<int... I>(std::integer_sequence<int, I...>) {
       auto stage = [&]<int Si>(std::integral_constant<int, Si>) {
@@ -523,12 +524,11 @@ ChainState<T, N> ChainRolloutBody(const ChainModel<N>& model, const TimeGrid& gr
 }
 
 // The stages, the dynamics and SinCosNear inlined into one loop: for three links about 1.3x faster
-// than a call per stage.
-template <typename Scheme, int N, typename Visit>
-PENDUBENCH_FLATTEN ChainState<double, N> ChainRolloutFlat(const ChainModel<N>& model, const TimeGrid& grid,
-                                                          const JointHarmonics<double>& h,
-                                                          const ChainState<double, N>& x0, int step_begin, int step_end,
-                                                          Visit&& visit) {
+// than a call per stage (for double; the SIMD lanes of core/batch_lanes.h use it too).
+template <typename Scheme, int N, typename T, typename Visit>
+PENDUBENCH_FLATTEN ChainState<T, N> ChainRolloutFlat(const ChainModel<N>& model, const TimeGrid& grid,
+                                                     const JointHarmonics<T>& h, const ChainState<T, N>& x0,
+                                                     int step_begin, int step_end, Visit&& visit) {
   return ChainRolloutBody<Scheme>(model, grid, h, x0, step_begin, step_end, std::forward<Visit>(visit));
 }
 

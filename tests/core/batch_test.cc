@@ -3,7 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <sstream>
+#include <string>
 #include <vector>
+
+#include "core/case.h"
+#include "core/chain_problem.h"
 
 #include "core/objective.h"
 #include "core/parallel.h"
@@ -132,6 +137,141 @@ TEST(BatchTest, EvaluateBatchIndependentOfThreadsAndWidth) {
   EXPECT_EQ(a.best_theta(), b.best_theta());
   EXPECT_EQ(a.best_theta(), c.best_theta());
   EXPECT_EQ(a.trace().size(), c.trace().size());
+}
+
+// ---- n-link chains ----
+
+// A rest-to-rest chain of `links` uniform rods with the given 1-based passive joints (the pattern of
+// experiments/cases/four_link_passive_third.toml), for the sizes no committed case has.
+Case UniformChain(int links, const std::vector<int>& passive) {
+  std::ostringstream s;
+  s << "name = \"chain" << links << "\"\n[model]\npassive = [";
+  for (size_t i = 0; i < passive.size(); ++i) s << (i ? ", " : "") << passive[i];
+  s << "]\n";
+  for (int k = 0; k < links; ++k)
+    s << "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.5\nI = 0.3333333333333333\ninertia_about = \"joint\"\n";
+  s << "[start]\nq = [";
+  for (int k = 0; k < links; ++k) s << (k ? ", " : "") << 0.0;
+  s << "]\n[target]\nq = [";
+  for (int k = 0; k < links; ++k) s << (k ? ", " : "") << (k % 2 ? -0.5 : 0.5);
+  s << "]\n[controller]\nharmonics = 3\nw = [2.0, 10.0]\namplitude = [-10.0, 10.0]\nphase = [0.0, 6.283185307179586]\n"
+       "[fitness]\nbeta = 0.001\neps0 = 1e-10\n";
+  return ParseCase(toml::parse(s.str()), "chain" + std::to_string(links) + ".toml");
+}
+
+std::vector<Case> ChainCases() {
+  std::vector<Case> cases;
+  for (const char* name :
+       {"three_link_passive_last", "three_link_passive_middle", "three_link_passive_first", "four_link_passive_third"})
+    cases.push_back(testing::LoadNamedCase(name));
+  cases.push_back(UniformChain(5, {2, 5}));
+  cases.push_back(UniformChain(6, {1, 4}));
+  return cases;
+}
+
+// Every lane of a chain batch equals the chain's scalar rollout in every state, to 1e-12 relative
+// and in fact to the bit, for every size with a committed case and for 5 and 6 links, including a
+// padded last batch, points outside the box (w = 2 x its upper bound, amplitudes 3 x theirs) and
+// points that fail (a NaN, w <= 0, a divergent rollout): FitnessBatch equals Fitness point by point
+// on every path.
+TEST_P(BatchPathTest, ChainLanesMatchScalarRollout) {
+  if (!SimdPathSupported(GetParam())) GTEST_SKIP() << ToString(GetParam()) << " not supported here";
+  for (const Case& c : ChainCases()) {
+    SCOPED_TRACE(c.name);
+    const SteeringProblem p(c);
+    ASSERT_NE(p.chain(), nullptr);
+    const int links = p.links();
+    std::vector<std::vector<double>> thetas;
+    for (int i = 0; i < 21; ++i) thetas.push_back(DrawUniformStart(2000 + i, p.bounds()));
+    for (double& v : thetas[5]) v *= 3.0;
+    thetas[6][0] = 20.0;
+    thetas[9][2] = NAN;
+    thetas[11][0] = -1.0;
+    std::vector<double> ft(thetas.size());
+    p.FitnessBatch(thetas, ft, GetParam());
+    std::vector<double> x(2 * links), y;
+    int bitwise = 0, compared = 0;
+    for (size_t i = 0; i < thetas.size(); ++i) {
+      EXPECT_EQ(ft[i], p.Fitness(thetas[i])) << "point " << i;
+      if (i == 9 || i == 11) {
+        EXPECT_EQ(ft[i], Problem::kFailureFitness);
+        continue;
+      }
+      // The terminal state itself, through a batch of one point (lanes do not see their neighbours).
+      if (!p.chain()->Terminal(thetas[i], x)) {  // the fast integrator diverged (a violent point)
+        EXPECT_EQ(ft[i], Problem::kFailureFitness);
+        continue;
+      }
+      const JointHarmonics<double> h = c.layout.ExpandJoints(thetas[i].data());
+      y.assign(2 * links, 0.0);
+      if (GetParam() != SimdPath::kScalar) {
+        const auto lane = [&]<int N>(std::integral_constant<int, N>) {
+          ChainState<double, N> x0, out;
+          for (int j = 0; j < N; ++j) {
+            x0.q[j] = c.start_q[j];
+            x0.dq[j] = c.start_dq[j];
+          }
+          BatchChainTerminalStates<N>(GetParam(), ChainModel<N>(*c.chain),
+                                      TimeGrid(DefaultScheme{}, p.steps(), c.layout.harmonics()), std::span(&h, 1), x0,
+                                      std::span(&out, 1));
+          for (int j = 0; j < N; ++j) {
+            y[j] = out.q[j];
+            y[N + j] = out.dq[j];
+          }
+        };
+        switch (links) {
+          case 3: lane(std::integral_constant<int, 3>{}); break;
+          case 4: lane(std::integral_constant<int, 4>{}); break;
+          case 5: lane(std::integral_constant<int, 5>{}); break;
+          case 6: lane(std::integral_constant<int, 6>{}); break;
+          default: FAIL() << links << " links";
+        }
+        bool close = true, same = true;
+        for (int k = 0; k < 2 * links; ++k) {
+          close = close && Close(y[k], x[k]);
+          same = same && y[k] == x[k];
+        }
+        EXPECT_TRUE(close) << "point " << i;
+        bitwise += same;
+        ++compared;
+      }
+    }
+    EXPECT_EQ(bitwise, compared);
+    if (GetParam() != SimdPath::kScalar) {
+      EXPECT_GE(compared, 15);  // most of the 21 points are compared
+    }
+  }
+}
+
+TEST(BatchTest, ChainBatchRejectsTheScalarPathAndMismatches) {
+  const Case c = testing::LoadNamedCase("three_link_passive_middle");
+  const ChainModel<3> model(*c.chain);
+  const TimeGrid grid(DefaultScheme{}, 80, c.layout.harmonics());
+  std::vector<JointHarmonics<double>> h(2,
+                                        c.layout.ExpandJoints(DrawUniformStart(1, SteeringProblem(c).bounds()).data()));
+  std::vector<ChainState<double, 3>> out(2);
+  EXPECT_THROW(BatchChainTerminalStates<3>(SimdPath::kScalar, model, grid, h, {}, out), std::invalid_argument);
+  const SimdPath best = BestSimdPath();
+  if (best == SimdPath::kScalar) return;
+  out.resize(1);
+  EXPECT_THROW(BatchChainTerminalStates<3>(best, model, grid, h, {}, out), std::invalid_argument);
+  out.resize(2);
+  const TimeGrid other(DefaultScheme{}, 80, c.layout.harmonics() + 1);
+  EXPECT_THROW(BatchChainTerminalStates<3>(best, model, other, h, {}, out), std::invalid_argument);
+}
+
+// Objective::EvaluateBatch over a chain: the same numbers and counts as point by point.
+TEST(BatchTest, ChainEvaluateBatchEqualsEvaluate) {
+  const SteeringProblem p(testing::LoadNamedCase("four_link_passive_third"));
+  std::vector<std::vector<double>> thetas;
+  for (int i = 0; i < 19; ++i) thetas.push_back(DrawUniformStart(3000 + i, p.bounds()));
+  std::vector<double> batched(thetas.size());
+  Objective a(p, {}), b(p, {});
+  a.EvaluateBatch(thetas, batched);
+  for (size_t i = 0; i < thetas.size(); ++i) EXPECT_EQ(batched[i], b.Evaluate(thetas[i]));
+  EXPECT_EQ(a.rollouts(), b.rollouts());
+  EXPECT_EQ(a.best_theta(), b.best_theta());
+  EXPECT_GE(p.batch_lanes(), 1);
 }
 
 }  // namespace

@@ -1,0 +1,25 @@
+// The avx2 lanes of core/batch.h for n-link chains; compiled with the avx2 flags (CMakeLists.txt). Apart
+// from core/batch_avx2.cc so that the two compile in parallel.
+#include "core/batch_lanes.h"
+
+namespace pendubench {
+
+template <int N>
+void ChainTerminalStatesAvx2(const ChainModel<N>& model, const TimeGrid& grid,
+                             std::span<const JointHarmonics<double>> h, const ChainState<double, N>& x0,
+                             std::span<ChainState<double, N>> out) {
+  ChainTerminalStatesLanes<xsimd::fma3<xsimd::avx2>, N>(model, grid, h, x0, out);
+}
+
+template void ChainTerminalStatesAvx2<2>(const ChainModel<2>&, const TimeGrid&, std::span<const JointHarmonics<double>>,
+                                         const ChainState<double, 2>&, std::span<ChainState<double, 2>>);
+template void ChainTerminalStatesAvx2<3>(const ChainModel<3>&, const TimeGrid&, std::span<const JointHarmonics<double>>,
+                                         const ChainState<double, 3>&, std::span<ChainState<double, 3>>);
+template void ChainTerminalStatesAvx2<4>(const ChainModel<4>&, const TimeGrid&, std::span<const JointHarmonics<double>>,
+                                         const ChainState<double, 4>&, std::span<ChainState<double, 4>>);
+template void ChainTerminalStatesAvx2<5>(const ChainModel<5>&, const TimeGrid&, std::span<const JointHarmonics<double>>,
+                                         const ChainState<double, 5>&, std::span<ChainState<double, 5>>);
+template void ChainTerminalStatesAvx2<6>(const ChainModel<6>&, const TimeGrid&, std::span<const JointHarmonics<double>>,
+                                         const ChainState<double, 6>&, std::span<ChainState<double, 6>>);
+
+}  // namespace pendubench
