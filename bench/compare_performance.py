@@ -65,6 +65,17 @@ def main():
                 "points": int(m.group(2)), "lanes": r["lanes"], "cpu_us_per_point": per_point,
                 "ratio_to_scalar_fitness": per_point / fit["cpu_us"],
                 "max_rel_diff_vs_scalar": r["max_rel_diff_vs_scalar"], "terminal_err_median": r["terminal_err"]}
+    # The same for the three-link chain (joint 2 passive), against its scalar fitness.
+    res["chain_batch"] = {}
+    fit3 = b.get("BM_FitnessThreeLink")
+    for name, r in b.items():
+        m = re.match(r"BM_FitnessBatchThreeLink/(\d)/(\d+)$", name)
+        if m and fit3 and "items_per_second" in r:
+            per_point = 1e6 / r["items_per_second"]
+            res["chain_batch"][f"{r.get('label', m.group(1))}/{m.group(2)}"] = {
+                "points": int(m.group(2)), "lanes": r["lanes"], "cpu_us_per_point": per_point,
+                "scalar_fitness_cpu_us": fit3["cpu_us"], "ratio_to_scalar_fitness": per_point / fit3["cpu_us"],
+                "max_rel_diff_vs_scalar": r["max_rel_diff_vs_scalar"]}
     psob1 = b.get("BM_PsoGenerationBatchCaseA/1/real_time")
     if psob1:
         res["pso_generation"]["batch_threads1_cpu_us"] = psob1["cpu_us"]
@@ -125,6 +136,15 @@ def main():
                      f"{v['ratio_to_scalar_fitness']:.3f} (1/{1 / v['ratio_to_scalar_fitness']:.2f}) | "
                      f"{v['max_rel_diff_vs_scalar']:.1e} | {v['terminal_err_median']:.1e} | "
                      f"{v['ratio_fastest_scipy_over_batch']:.0f} |")
+        if res["chain_batch"]:
+            L.append("\nThree-link chain, joint 2 passive (`BM_FitnessBatchThreeLink` against `BM_FitnessThreeLink`, "
+                     f"{next(iter(res['chain_batch'].values()))['scalar_fitness_cpu_us']:.2f} us):\n")
+            L.append("| path | lanes | points | us per point | / scalar fitness | max_rel_diff_vs_scalar |")
+            L.append("|---|---:|---:|---:|---:|---:|")
+            for key, v in res["chain_batch"].items():
+                L.append(f"| {key.split('/')[0]} | {v['lanes']:.0f} | {v['points']} | {v['cpu_us_per_point']:.2f} | "
+                         f"{v['ratio_to_scalar_fitness']:.3f} (1/{1 / v['ratio_to_scalar_fitness']:.2f}) | "
+                         f"{v['max_rel_diff_vs_scalar']:.1e} |")
         pg = res["pso_generation"]
         if "batch_speedup_threads1_cpu" in pg:
             L.append(f"\nPSO generation, 40 particles, 1 thread, point by point / batched ({pg['batch_path']}): "

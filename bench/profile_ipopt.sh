@@ -9,13 +9,16 @@ bin=${BUILD:-build}/pendubench
 out=${OUT:-results/performance/ipopt_profile.md}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-for m in ipopt.shooting ipopt.multiple_shooting; do
-  valgrind --tool=callgrind --callgrind-out-file="$tmp/$m.cg" "$bin" solve experiments/cases/case_a.toml \
-    --optimizer "$m" --seed 2 --budget 20000 --json >"$tmp/$m.json" 2>/dev/null
+# label, method and its options: the defaults, and multiple shooting with the L-BFGS term in one
+# extended factorisation (limited_memory_aug_solver = extended, not the default).
+for entry in "ipopt.shooting ipopt.shooting" "ipopt.multiple_shooting ipopt.multiple_shooting" \
+  "ipopt.multiple_shooting.extended ipopt.multiple_shooting --set limited_memory_aug_solver=extended"; do
+  read -r m method opts <<<"$entry"
+  args=(solve experiments/cases/case_a.toml --optimizer "$method" $opts --seed 2 --budget 20000)
+  valgrind --tool=callgrind --callgrind-out-file="$tmp/$m.cg" "$bin" "${args[@]}" --json >"$tmp/$m.json" 2>/dev/null
   callgrind_annotate --inclusive=no --threshold=100 "$tmp/$m.cg" >"$tmp/$m.self" 2>/dev/null
   callgrind_annotate --inclusive=yes --threshold=100 "$tmp/$m.cg" >"$tmp/$m.incl" 2>/dev/null
-  strace -f -c -o "$tmp/$m.strace" "$bin" solve experiments/cases/case_a.toml --optimizer "$m" --seed 2 \
-    --budget 20000 >/dev/null 2>&1
+  strace -f -c -o "$tmp/$m.strace" "$bin" "${args[@]}" >/dev/null 2>&1
 done
 label=${LABEL:-"$bin, built from commit $(git rev-parse --short HEAD)"}
 /usr/bin/python3 - "$tmp" "$label" >"$out" <<'PY'
@@ -34,8 +37,11 @@ def group(obj):
     return "other"
 print("# Where the wall time of the Ipopt methods goes (one run of bench/profile_ipopt.sh)\n")
 print(f"{label}. `pendubench solve experiments/cases/case_a.toml --optimizer METHOD --seed 2 --budget 20000` under")
+print("(`.extended`: `--optimizer ipopt.multiple_shooting --set limited_memory_aug_solver=extended`)")
 print("callgrind (user-space instructions of the whole process: start-up, search, verification) and strace -c.\n")
-for m in ("ipopt.shooting", "ipopt.multiple_shooting"):
+import os
+for m in ("ipopt.shooting", "ipopt.multiple_shooting", "ipopt.multiple_shooting.extended"):
+    if not os.path.exists(f"{tmp}/{m}.json"): continue  # a build without the option (LABEL's older builds)
     r = json.load(open(f"{tmp}/{m}.json"))
     total = sum(c for c, _, _ in rows(f"{tmp}/{m}.self"))
     by = {}
