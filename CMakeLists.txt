@@ -24,6 +24,16 @@ if(PENDUBENCH_SANITIZE)
   add_link_options(-fsanitize=${PENDUBENCH_SANITIZE})
 endif()
 option(PENDUBENCH_FUZZ "Build the libFuzzer targets of tests/fuzz/ (clang only; tests/fuzz/run)" OFF)
+# Unity builds of the libraries and tests whose files share heavy headers (Ceres, Eigen, CLI11,
+# nlohmann-json, toml++, GoogleTest): their files are compiled 8 to a translation unit, which halves
+# their share of a clean build. core/ stays file by file (its few heavy files instantiate the rollout
+# and gain nothing from sharing). OFF compiles every file on its own (quicker edit-compile cycles).
+option(PENDUBENCH_UNITY "Unity-build optimizers/, experiments/, tests and the Python module" ON)
+function(pendubench_unity target)
+  if(PENDUBENCH_UNITY)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+  endif()
+endfunction()
 if(PENDUBENCH_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
@@ -75,6 +85,7 @@ target_link_libraries(pendubench_core
 # optimizers/: the interface, the registry and one file per backend.
 file(GLOB OPTIMIZER_SOURCES CONFIGURE_DEPENDS optimizers/*.cc)
 add_library(pendubench_optimizers STATIC ${OPTIMIZER_SOURCES})
+pendubench_unity(pendubench_optimizers)
 target_link_libraries(pendubench_optimizers
   PUBLIC pendubench_core
   PRIVATE Pagmo::pagmo pendubench::nlopt pendubench::ipopt pendubench_warnings)
@@ -84,6 +95,7 @@ target_link_libraries(pendubench_optimizers
 file(GLOB EXPERIMENT_SOURCES CONFIGURE_DEPENDS experiments/*/*.cc)
 list(FILTER EXPERIMENT_SOURCES EXCLUDE REGEX ".*/cli/main\\.cc$")
 add_library(pendubench_experiments STATIC ${EXPERIMENT_SOURCES})
+pendubench_unity(pendubench_experiments)
 target_link_libraries(pendubench_experiments
   PUBLIC pendubench_optimizers nlohmann_json::nlohmann_json pendubench::cli11
   PRIVATE pendubench_warnings)

@@ -6,6 +6,7 @@
 # position-independent for that (top-level CMakeLists.txt): one compile of every source, not two.
 set(PENDUBENCH_PYTHON_DIR ${CMAKE_BINARY_DIR}/python/pendubench)
 pybind11_add_module(_pendubench MODULE module.cc objective.cc suite_runner.cc)
+pendubench_unity(_pendubench)
 target_link_libraries(_pendubench PRIVATE pendubench_experiments pendubench_warnings)
 set_target_properties(_pendubench PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PENDUBENCH_PYTHON_DIR})
 

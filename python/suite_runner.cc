@@ -113,7 +113,7 @@ bool ValidLabel(const std::string& s) {
 
 std::atomic<bool> g_stop{false};
 
-extern "C" void OnSignal(int) {
+extern "C" void OnSuiteSignal(int) {
   g_stop.store(true);
   std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C kills at once; --resume picks up the rest
   std::signal(SIGTERM, SIG_DFL);
@@ -152,8 +152,8 @@ py::dict RunSuite(const std::string& suite_path, const std::vector<Variant>& var
   o.command_line = command_line;
 
   g_stop.store(false);
-  const auto old_int = std::signal(SIGINT, OnSignal);
-  const auto old_term = std::signal(SIGTERM, OnSignal);
+  const auto old_int = std::signal(SIGINT, OnSuiteSignal);
+  const auto old_term = std::signal(SIGTERM, OnSuiteSignal);
   SweepOutcome r;
   try {
     py::gil_scoped_release release;

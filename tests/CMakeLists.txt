@@ -12,6 +12,7 @@ foreach(area core optimizers experiments)
   file(GLOB_RECURSE TEST_SOURCES CONFIGURE_DEPENDS ${area}/*_test.cc)
   if(TEST_SOURCES)
     add_executable(${area}_tests ${TEST_SOURCES})
+    pendubench_unity(${area}_tests)
     target_link_libraries(${area}_tests PRIVATE pendubench_experiments GTest::gtest_main pendubench_warnings)
     target_compile_definitions(${area}_tests PRIVATE
       PENDUBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}" PENDUBENCH_BINARY="$<TARGET_FILE:pendubench>")

@@ -14,7 +14,7 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 
-extern "C" void OnSignal(int) {
+extern "C" void OnRunSignal(int) {
   g_stop.store(true);
   // A second Ctrl-C kills at once (finished rows are on disk; --resume picks up the rest).
   std::signal(SIGINT, SIG_DFL);
@@ -51,8 +51,8 @@ void AddRunCommands(CLI::App& app) {
     o.command_line = "pendubench run " + a->suite + " --jobs " + std::to_string(o.jobs) + " --shard " + a->shard +
                      " --out " + o.out_dir + (a->resume ? " --resume" : "");
     g_stop.store(false);
-    std::signal(SIGINT, OnSignal);
-    std::signal(SIGTERM, OnSignal);
+    std::signal(SIGINT, OnRunSignal);
+    std::signal(SIGTERM, OnRunSignal);
     const SweepOutcome r = RunSweep(suite, o);
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);

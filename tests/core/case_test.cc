@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "core/problem.h"
+#include "tests/temp_dir.h"
 
 namespace pendubench {
 namespace {
@@ -298,22 +299,7 @@ TEST(CaseErrors, Disturbance) {
                "disturbance.terms[0].value: unknown key");
 }
 
-class TempDir {
- public:
-  TempDir() {
-    path_ = std::filesystem::temp_directory_path() / ("pendubench_case_test_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() { std::filesystem::remove_all(path_); }
-  std::string Write(const std::string& name, const std::string& text) const {
-    const auto file = path_ / name;
-    std::ofstream(file) << text;
-    return file.string();
-  }
-
- private:
-  std::filesystem::path path_;
-};
+using testing::TempDir;
 
 TEST(CaseErrors, SyntaxErrorNamesFileAndLine) {
   TempDir dir;
@@ -347,13 +333,13 @@ std::string Links(int n, const std::string& passive) {
     t += "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.5\nI = 0.3333333333333333\ninertia_about = \"joint\"\n";
   return t;
 }
-std::string Angles(int n, const char* table) {
+std::string AngleTable(int n, const char* table) {
   std::string t = std::string("[") + table + "]\nq = [";
   for (int k = 0; k < n; ++k) t += std::string(k ? ", " : "") + "0.1";
   return t + "]\n";
 }
 std::string ChainCase(int n, const std::string& passive) {
-  return kName + Links(n, passive) + Angles(n, "start") + Angles(n, "target");
+  return kName + Links(n, passive) + AngleTable(n, "start") + AngleTable(n, "target");
 }
 
 TEST(CaseFiles, ChainCases) {
@@ -425,13 +411,13 @@ TEST(CaseErrors, ChainModels) {
   EXPECT_ERROR(kName +
                    "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.5\nI = 0.3\ninertia_about = \"joint\"\n"
                    "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.0\nI = 0.0\ninertia_about = \"com\"\n" +
-                   Angles(2, "start") + Angles(2, "target"),
+                   AngleTable(2, "start") + AngleTable(2, "target"),
                "model.passive: missing");
   EXPECT_ERROR(
       kName +
           "[model]\npassive = [1]\n[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.5\nI = 0.3\ninertia_about = \"joint\"\n"
           "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.0\nI = 0.0\ninertia_about = \"com\"\n" +
-          Angles(2, "start") + Angles(2, "target"),
+          AngleTable(2, "start") + AngleTable(2, "target"),
       "not positive definite");
   EXPECT_ERROR(
       kName +
@@ -445,9 +431,9 @@ TEST(CaseErrors, ChainModels) {
   EXPECT_ERROR(kValid + "[model.x]\n", "unknown key");
   EXPECT_ERROR(kName + "[model]\na = [1.333, 0.333, 0.5]\nl1 = 1.0\nl2 = 1.0\npassive = [2]\n" + kStart + kTarget,
                "model.passive: only allowed with [[model.links]]");
-  EXPECT_ERROR(kName + Links(3, "[2]") + Angles(2, "start") + Angles(3, "target"),
+  EXPECT_ERROR(kName + Links(3, "[2]") + AngleTable(2, "start") + AngleTable(3, "target"),
                "start.q: must be an array of 3 numbers");
-  EXPECT_ERROR(kName + Links(3, "[2]") + Angles(3, "start") + "[target]\ntip = [1.0, 1.0]\nelbow = \"up\"\n",
+  EXPECT_ERROR(kName + Links(3, "[2]") + AngleTable(3, "start") + "[target]\ntip = [1.0, 1.0]\nelbow = \"up\"\n",
                "target.tip: a tip target is available for the two-link model only");
   EXPECT_ERROR(ChainCase(3, "[2]") + "[fitness]\nbeta1 = 0.1\n", "fitness.beta1: not allowed with [[model.links]]");
   EXPECT_ERROR(ChainCase(3, "[2]") + "[fitness]\nbeta = [1, 2]\n", "fitness.beta: must be an array of 3 numbers");

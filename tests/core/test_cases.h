@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/case.h"
+#include "core/problem.h"
 
 namespace pendubench::testing {
 
@@ -13,6 +14,12 @@ inline std::string CasePath(const std::string& name) {
 }
 
 inline Case LoadNamedCase(const std::string& name) { return LoadCase(CasePath(name)); }
+
+// Case A's problem, built once per test binary (never destroyed: tests on other threads may hold it).
+inline const SteeringProblem& CaseAProblem() {
+  static const SteeringProblem* problem = new SteeringProblem(LoadNamedCase("case_a"));
+  return *problem;
+}
 
 // Eq. 24 as the free parameters of the paper's layout (w, A1..A4, phi2..phi4).
 inline std::vector<double> PaperThetaCaseA() { return {4.57, 3.81, 4.65, 3.84, 0.0, 4.16, 2.41, 5.71}; }

@@ -136,11 +136,6 @@ void ExpectRefusesGenericProblem(const std::string& name, const Problem& problem
   EXPECT_EQ(objective.cost(), 0);
 }
 
-const SteeringProblem& CaseAProblem() {
-  static const SteeringProblem* problem = new SteeringProblem(testing::LoadNamedCase("case_a"));
-  return *problem;
-}
-
 // (1) inside the bounds, (2) at most one batch past the budget, (4) a status and a message. The
 // budget is no multiple of any population size, and no target is set: the budget must stop it.
 TEST_P(Conformance, StaysInBoundsAndBudgetAndSetsStatus) {
@@ -150,8 +145,8 @@ TEST_P(Conformance, StaysInBoundsAndBudgetAndSetsStatus) {
     ExpectRefusesGenericProblem(GetParam(), rosenbrock);
     Budget budget;
     budget.max_cost = 1037;
-    const Outcome run = Solve(GetParam(), CaseAProblem(), budget, 11);
-    const Bounds box = CaseAProblem().bounds();
+    const Outcome run = Solve(GetParam(), testing::CaseAProblem(), budget, 11);
+    const Bounds box = testing::CaseAProblem().bounds();
     ASSERT_EQ(run.result.theta.size(), box.lower.size());
     for (size_t j = 0; j < box.lower.size(); ++j) {
       EXPECT_GE(run.result.theta[j], box.lower[j]) << j;
@@ -211,7 +206,7 @@ TEST_P(Conformance, FollowsTheStartRule) {
   const std::unique_ptr<Optimizer> optimizer = MakeOptimizer(GetParam(), SettingsFor(GetParam()).options);
   EXPECT_EQ(FindOptimizer(GetParam()).local, optimizer->takes_start());
   const Rosenbrock rosenbrock;
-  const Problem& problem = SettingsFor(GetParam()).steering_only ? static_cast<const Problem&>(CaseAProblem())
+  const Problem& problem = SettingsFor(GetParam()).steering_only ? static_cast<const Problem&>(testing::CaseAProblem())
                                                                  : static_cast<const Problem&>(rosenbrock);
   const Bounds box = problem.bounds();
   std::vector<double> outside = box.lower;
@@ -235,7 +230,7 @@ TEST_P(Conformance, FollowsTheStartRule) {
 // (3) same seed, same Result, bit for bit, serial and on two threads.
 TEST_P(Conformance, SameSeedGivesBitIdenticalResult) {
   const ShiftedSphere sphere(4, 0);  // eps0 0: a target that never stops the run early
-  const Problem& problem = SettingsFor(GetParam()).steering_only ? static_cast<const Problem&>(CaseAProblem())
+  const Problem& problem = SettingsFor(GetParam()).steering_only ? static_cast<const Problem&>(testing::CaseAProblem())
                                                                  : static_cast<const Problem&>(sphere);
   Budget budget;
   budget.max_cost = 1500;

@@ -134,16 +134,11 @@ TEST(Ipopt, ConcurrentSolvesAreSerialisedAndAgree) {
 
 // ---- Multiple shooting ("ipopt.multiple_shooting") and the segment rollouts it is built on ----
 
-const SteeringProblem& CaseA() {
-  static const SteeringProblem problem(testing::LoadNamedCase("case_a"));
-  return problem;
-}
-
-std::vector<double> Midpoint() { return CaseA().layout().midpoint(); }
+std::vector<double> Midpoint() { return testing::CaseAProblem().layout().midpoint(); }
 
 Result SolveCaseAMultipleShooting(const OptionMap& options, std::optional<std::vector<double>> start,
                                   long budget = 20000) {
-  const SteeringProblem& problem = CaseA();
+  const SteeringProblem& problem = testing::CaseAProblem();
   RunContext run;
   run.start = std::move(start);
   Objective objective(problem, Budget{budget, 0, problem.eps0()});

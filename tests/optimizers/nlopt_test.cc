@@ -25,8 +25,8 @@ std::vector<std::string> NloptNames() {
   return names;
 }
 
-Result Solve(const std::string& name, const Problem& p, Budget budget, uint64_t seed = 7, OptionMap options = {},
-             std::optional<std::vector<double>> start = std::nullopt) {
+Result SolveNlopt(const std::string& name, const Problem& p, Budget budget, uint64_t seed = 7, OptionMap options = {},
+                  std::optional<std::vector<double>> start = std::nullopt) {
   Objective objective(p, budget);
   RunContext run;
   run.seed = seed;
@@ -90,8 +90,8 @@ TEST(Nlopt, SolvesShiftedSphereInsideBoundsDeterministically) {
   const testing::RecordingProblem spy(sphere);
   const long budget = 30000;
   for (const std::string& name : NloptNames()) {
-    const Result a = Solve(name, spy, Budget{budget, 0, sphere.eps0()});
-    const Result b = Solve(name, spy, Budget{budget, 0, sphere.eps0()});
+    const Result a = SolveNlopt(name, spy, Budget{budget, 0, sphere.eps0()});
+    const Result b = SolveNlopt(name, spy, Budget{budget, 0, sphere.eps0()});
     EXPECT_EQ(a.theta, b.theta) << name;
     EXPECT_EQ(a.cost, b.cost) << name;
     EXPECT_LE(a.cost, budget + MakeOptimizer(name, {})->MaxBatchCost(4)) << name;
@@ -114,7 +114,7 @@ TEST(Nlopt, KeepsTheBudgetToOneBatch) {
   const testing::Rosenbrock rosenbrock;
   for (const std::string& name : NloptNames()) {
     const long budget = 37;
-    const Result r = Solve(name, rosenbrock, Budget{budget, 0, 0});
+    const Result r = SolveNlopt(name, rosenbrock, Budget{budget, 0, 0});
     EXPECT_GE(r.cost, 1) << name;
     EXPECT_LE(r.cost, budget + MakeOptimizer(name, {})->MaxBatchCost(2)) << name;
     EXPECT_TRUE(r.status == Status::kBudgetExhausted || r.status == Status::kConverged || r.status == Status::kStalled)
@@ -128,7 +128,7 @@ TEST(Nlopt, KeepsTheBudgetToOneBatch) {
 TEST(Nlopt, NanProblemGivesNumericalFailureNotACrash) {
   const testing::NanProblem nan;
   for (const std::string& name : NloptNames()) {
-    const Result r = Solve(name, nan, Budget{300, 0, nan.eps0()});
+    const Result r = SolveNlopt(name, nan, Budget{300, 0, nan.eps0()});
     EXPECT_EQ(r.status, Status::kNumericalFailure) << name << ": " << r.message;
     EXPECT_FALSE(r.success) << name;
     EXPECT_LE(r.cost, 300 + 4) << name;
@@ -142,7 +142,7 @@ TEST(Nlopt, ReachesEps0OnCaseAFromThePrintedSolution) {
   for (const std::string name :
        {"nlopt.ld_slsqp", "nlopt.ld_mma", "nlopt.ld_lbfgs", "nlopt.ld_slsqp.eq", "nlopt.auglag.eq", "nlopt.ln_bobyqa",
         "nlopt.ln_sbplx", "nlopt.ln_neldermead", "nlopt.ln_cobyla.eq"}) {
-    const Result r = Solve(name, problem, Budget{20000, 0, problem.eps0()}, 1, {}, testing::PaperThetaCaseA());
+    const Result r = SolveNlopt(name, problem, Budget{20000, 0, problem.eps0()}, 1, {}, testing::PaperThetaCaseA());
     EXPECT_TRUE(r.success) << name << ": " << r.BriefReport();
     EXPECT_EQ(r.status, Status::kTargetReached) << name;
     EXPECT_LE(r.verified.ft, 1e-10) << name;
@@ -154,15 +154,16 @@ TEST(Nlopt, ReachesEps0OnCaseAFromThePrintedSolution) {
 TEST(Nlopt, SlsqpDropsTheDependentTerminalCondition) {
   const SteeringProblem problem(testing::LoadNamedCase("case_a"));
   const Budget budget{2000, 0, problem.eps0()};
-  const Result dropped = Solve("nlopt.ld_slsqp.eq", problem, budget, 1, {}, testing::PaperThetaCaseA());
+  const Result dropped = SolveNlopt("nlopt.ld_slsqp.eq", problem, budget, 1, {}, testing::PaperThetaCaseA());
   EXPECT_NE(dropped.message.find("dependent constraints dropped: 3"), std::string::npos) << dropped.message;
   EXPECT_TRUE(dropped.success) << dropped.BriefReport();
-  const Result all = Solve("nlopt.ld_slsqp.eq", problem, budget, 1, {{"rank_tol", "0"}}, testing::PaperThetaCaseA());
+  const Result all =
+      SolveNlopt("nlopt.ld_slsqp.eq", problem, budget, 1, {{"rank_tol", "0"}}, testing::PaperThetaCaseA());
   EXPECT_FALSE(all.success) << all.BriefReport();
   EXPECT_GT(all.verified.ft, 1e-6);
   // Independent constraints (x = x* on the sphere) are all kept.
   const testing::ShiftedSphere sphere(4);
-  const Result kept = Solve("nlopt.ld_slsqp.eq", sphere, Budget{2000, 0, sphere.eps0()});
+  const Result kept = SolveNlopt("nlopt.ld_slsqp.eq", sphere, Budget{2000, 0, sphere.eps0()});
   EXPECT_EQ(kept.message.find("dropped"), std::string::npos) << kept.message;
   EXPECT_TRUE(kept.success);
 }
@@ -170,33 +171,33 @@ TEST(Nlopt, SlsqpDropsTheDependentTerminalCondition) {
 TEST(Nlopt, MapsNloptStopReasons) {
   const testing::ShiftedSphere sphere(4);
   // No target: BOBYQA's step test ends the run.
-  const Result converged = Solve("nlopt.ln_bobyqa", sphere, Budget{5000, 0, 0});
+  const Result converged = SolveNlopt("nlopt.ln_bobyqa", sphere, Budget{5000, 0, 0});
   EXPECT_EQ(converged.status, Status::kConverged) << converged.message;
   EXPECT_EQ(converged.backend_reason, "XTOL_REACHED");
   EXPECT_EQ(converged.backend_code, 4);
   // A target: the Objective confirms it and the callback force-stops NLopt ...
-  const Result target = Solve("nlopt.ln_bobyqa", sphere, Budget{5000, 0, 1e-8});
+  const Result target = SolveNlopt("nlopt.ln_bobyqa", sphere, Budget{5000, 0, 1e-8});
   EXPECT_EQ(target.status, Status::kTargetReached);
   EXPECT_EQ(target.backend_reason, "FORCED_STOP");
   // ... or, with the plain fast-figure stop, NLopt's stopval fires at the same point.
   Budget plain{5000, 0, 1e-8};
   plain.confirm_target = false;
-  const Result stopval = Solve("nlopt.ln_bobyqa", sphere, plain);
+  const Result stopval = SolveNlopt("nlopt.ln_bobyqa", sphere, plain);
   EXPECT_EQ(stopval.status, Status::kTargetReached);
   EXPECT_EQ(stopval.backend_reason, "STOPVAL_REACHED");
   EXPECT_EQ(stopval.theta, target.theta);
   EXPECT_EQ(stopval.cost, target.cost);
   // The budget as NLopt's maxeval.
-  const Result budget = Solve("nlopt.gn_direct_l", sphere, Budget{100, 0, 0});
+  const Result budget = SolveNlopt("nlopt.gn_direct_l", sphere, Budget{100, 0, 0});
   EXPECT_EQ(budget.status, Status::kBudgetExhausted);
   EXPECT_EQ(budget.backend_reason, "MAXEVAL_REACHED");
   EXPECT_EQ(budget.cost, 100);
   // The budget reached before maxeval (SLSQP's gradient calls cost n + 1): force_stop from the callback.
-  const Result forced = Solve("nlopt.ld_slsqp", testing::Rosenbrock(), Budget{37, 0, 0});
+  const Result forced = SolveNlopt("nlopt.ld_slsqp", testing::Rosenbrock(), Budget{37, 0, 0});
   EXPECT_EQ(forced.status, Status::kBudgetExhausted);
   EXPECT_EQ(forced.backend_reason, "FORCED_STOP");
   // ... and inside AUGLAG's subsolver, whatever NLopt returns after it.
-  const Result sub = Solve("nlopt.auglag.eq", testing::Rosenbrock(), Budget{20, 0, 0});
+  const Result sub = SolveNlopt("nlopt.auglag.eq", testing::Rosenbrock(), Budget{20, 0, 0});
   EXPECT_EQ(sub.status, Status::kBudgetExhausted) << sub.message;
 }
 
@@ -227,7 +228,7 @@ TEST(Nlopt, RefusesABadStartOrPopulationBeforeEvaluating) {
 TEST(Nlopt, MlslWithAGradientSubsolverSolvesTheSphere) {
   const testing::ShiftedSphere sphere(4);
   const Result r =
-      Solve("nlopt.g_mlsl_lds", sphere, Budget{5000, 0, sphere.eps0()}, 1, {{"local_algorithm", "ld_lbfgs"}});
+      SolveNlopt("nlopt.g_mlsl_lds", sphere, Budget{5000, 0, sphere.eps0()}, 1, {{"local_algorithm", "ld_lbfgs"}});
   EXPECT_TRUE(r.success) << r.BriefReport();
   EXPECT_GT(r.derivative_rollouts, 0);
 }
@@ -241,14 +242,15 @@ TEST(Nlopt, StochasticSolvesAreDeterministicAcrossThreads) {
   const std::vector<uint64_t> seeds{1, 2, 3, 4};
   std::vector<std::vector<double>> alone;
   for (const std::string& name : names)
-    for (uint64_t seed : seeds) alone.push_back(Solve(name, sphere, budget, seed).theta);
+    for (uint64_t seed : seeds) alone.push_back(SolveNlopt(name, sphere, budget, seed).theta);
   EXPECT_NE(alone[0], alone[1]);  // the seed matters
   std::atomic<int> mismatches{0};
   auto worker = [&](int offset) {
     for (int repeat = 0; repeat < 3; ++repeat)
       for (size_t k = 0; k < alone.size(); ++k) {
         const size_t i = (k + offset) % alone.size();
-        if (Solve(names[i / seeds.size()], sphere, budget, seeds[i % seeds.size()]).theta != alone[i]) ++mismatches;
+        if (SolveNlopt(names[i / seeds.size()], sphere, budget, seeds[i % seeds.size()]).theta != alone[i])
+          ++mismatches;
       }
   };
   std::thread t1(worker, 0), t2(worker, 5);

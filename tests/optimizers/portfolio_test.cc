@@ -14,19 +14,14 @@
 namespace pendubench {
 namespace {
 
-const SteeringProblem& CaseA() {
-  static const SteeringProblem problem(testing::LoadNamedCase("case_a"));
-  return problem;
-}
-
 TEST(Portfolio, StartsFillTheBoxAndKeepAmplitudesAwayFromZero) {
   const Portfolio portfolio{PortfolioOptions{}};
-  const Bounds box = CaseA().bounds();
-  const std::vector<std::string> names = CaseA().parameter_names();
+  const Bounds box = testing::CaseAProblem().bounds();
+  const std::vector<std::string> names = testing::CaseAProblem().parameter_names();
   std::set<std::vector<double>> seen;
   int low_w = 0, high_w = 0;
   for (long k = 0; k < 64; ++k) {
-    const std::vector<double> x = portfolio.Start(CaseA(), 7, k);
+    const std::vector<double> x = portfolio.Start(testing::CaseAProblem(), 7, k);
     ASSERT_EQ(x.size(), box.lower.size());
     for (size_t j = 0; j < x.size(); ++j) {
       EXPECT_GE(x[j], box.lower[j]) << names[j];
@@ -41,26 +36,27 @@ TEST(Portfolio, StartsFillTheBoxAndKeepAmplitudesAwayFromZero) {
   EXPECT_EQ(seen.size(), 64u);
   EXPECT_GE(low_w, 24);  // a Halton sequence halves the w range evenly (32 each)
   EXPECT_GE(high_w, 24);
-  EXPECT_NE(portfolio.Start(CaseA(), 7, 0), portfolio.Start(CaseA(), 8, 0));  // the seed rotates it
+  EXPECT_NE(portfolio.Start(testing::CaseAProblem(), 7, 0),
+            portfolio.Start(testing::CaseAProblem(), 8, 0));  // the seed rotates it
 }
 
 // From a start in the low-energy basin (w on its lower bound, amplitudes near zero), where a local
 // least-squares method on the fitness stops at a point that is not a solution (ceres.lm: verified ft
 // about 3e-4), the portfolio's constrained solves leave it and reach eps0.
 TEST(Portfolio, LeavesTheLowEnergyBasinOnCaseA) {
-  const Bounds box = CaseA().bounds();
+  const Bounds box = testing::CaseAProblem().bounds();
   std::vector<double> basin = box.lower;
   for (size_t j = 1; j <= 4; ++j) basin[j] = 0.01 * j;
   for (size_t j = 5; j < basin.size(); ++j) basin[j] = 1.0;
   RunContext run;
   run.start = basin;
   {
-    Objective alone(CaseA(), Budget{3000, 0, CaseA().eps0()});
+    Objective alone(testing::CaseAProblem(), Budget{3000, 0, testing::CaseAProblem().eps0()});
     const Result r = MakeOptimizer("ceres.lm", {})->Run(alone, run);
     ASSERT_FALSE(r.success) << "the basin start is not a basin for this method: " << r.BriefReport();
     EXPECT_EQ(r.status, Status::kLocalMinimum) << r.message;
   }
-  Objective objective(CaseA(), Budget{8000, 0, CaseA().eps0()});
+  Objective objective(testing::CaseAProblem(), Budget{8000, 0, testing::CaseAProblem().eps0()});
   const Result r = MakeOptimizer("portfolio", {})->Run(objective, run);
   EXPECT_TRUE(r.success) << r.BriefReport();
   EXPECT_EQ(r.status, Status::kTargetReached) << r.message;
@@ -69,7 +65,7 @@ TEST(Portfolio, LeavesTheLowEnergyBasinOnCaseA) {
 
 TEST(Portfolio, SameSeedSameRunOnOneAndTwoThreads) {
   auto solve = [](ThreadPool* pool) {
-    Objective objective(CaseA(), Budget{4000, 0, CaseA().eps0()}, pool);
+    Objective objective(testing::CaseAProblem(), Budget{4000, 0, testing::CaseAProblem().eps0()}, pool);
     RunContext run;
     run.seed = 11;
     return MakeOptimizer("portfolio", {})->Run(objective, run);
@@ -88,7 +84,7 @@ TEST(Portfolio, RefusesBadOptions) {
   EXPECT_THROW(MakeOptimizer("portfolio", {{"methods", "portfolio"}}), OptionError);  // a meta
   EXPECT_THROW(MakeOptimizer("portfolio", {{"amplitude_floor", "1"}}), OptionError);
   EXPECT_THROW(MakeOptimizer("portfolio", {{"attempt_cost", "0"}}), OptionError);
-  Objective unbounded(CaseA(), Budget{0, 0, CaseA().eps0()});
+  Objective unbounded(testing::CaseAProblem(), Budget{0, 0, testing::CaseAProblem().eps0()});
   EXPECT_THROW(MakeOptimizer("portfolio", {})->Run(unbounded, RunContext{}), OptionError);
 }
 

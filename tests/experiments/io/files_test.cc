@@ -8,21 +8,14 @@
 
 #include "../../core/test_cases.h"
 #include "core/case.h"
+#include "tests/temp_dir.h"
 
 namespace pendubench {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct TempDir {
-  fs::path path = fs::temp_directory_path() / ("pendubench_files_" + std::to_string(::getpid()));
-  TempDir() { fs::create_directories(path); }
-  ~TempDir() { fs::remove_all(path); }
-  std::string Write(const std::string& name, const std::string& text) const {
-    std::ofstream(path / name) << text;
-    return (path / name).string();
-  }
-};
+using testing::TempDir;
 
 TEST(SolutionToml, IsValidTomlThatReadsBackToTheSameTheta) {
   const Case c = testing::LoadNamedCase("case_a");
@@ -48,11 +41,11 @@ TEST(SolutionToml, IsValidTomlThatReadsBackToTheSameTheta) {
 TEST(WriteFileAtomic, ReplacesOnlyRegularFilesAndLeavesNoTemporary) {
   const TempDir dir;
   const std::string target = dir.Write("target", "keep\n");
-  fs::create_symlink(target, dir.path / "link");
-  fs::create_directories(dir.path / "sub");
-  EXPECT_THROW(WriteFileAtomic((dir.path / "link").string(), "x"), std::runtime_error);
-  EXPECT_THROW(WriteFileAtomic((dir.path / "sub").string(), "x"), std::runtime_error);
-  EXPECT_TRUE(fs::is_symlink(dir.path / "link"));
+  fs::create_symlink(target, dir.path() / "link");
+  fs::create_directories(dir.path() / "sub");
+  EXPECT_THROW(WriteFileAtomic((dir.path() / "link").string(), "x"), std::runtime_error);
+  EXPECT_THROW(WriteFileAtomic((dir.path() / "sub").string(), "x"), std::runtime_error);
+  EXPECT_TRUE(fs::is_symlink(dir.path() / "link"));
   std::ifstream in(target);
   std::string line;
   std::getline(in, line);
@@ -62,7 +55,7 @@ TEST(WriteFileAtomic, ReplacesOnlyRegularFilesAndLeavesNoTemporary) {
   std::getline(again, line);
   EXPECT_EQ(line, "new");
   int entries = 0;  // target, link, sub: no temporary file left
-  for (const auto& e : fs::directory_iterator(dir.path)) {
+  for (const auto& e : fs::directory_iterator(dir.path())) {
     EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
     ++entries;
   }
@@ -72,14 +65,14 @@ TEST(WriteFileAtomic, ReplacesOnlyRegularFilesAndLeavesNoTemporary) {
 TEST(CheckOutputFile, RefusesWhatWouldBeReplacedWrongly) {
   const TempDir dir;
   const std::string file = dir.Write("f", "x");
-  fs::create_symlink(file, dir.path / "l");
+  fs::create_symlink(file, dir.path() / "l");
   EXPECT_NO_THROW(CheckOutputFile(file, "--out"));
-  EXPECT_NO_THROW(CheckOutputFile((dir.path / "new/deeper/t.csv").string(), "--out"));
+  EXPECT_NO_THROW(CheckOutputFile((dir.path() / "new/deeper/t.csv").string(), "--out"));
   for (const std::string& bad :
-       {(dir.path / "l").string(), dir.path.string(), std::string("/dev/null"), file + "/t.csv"})
+       {(dir.path() / "l").string(), dir.path().string(), std::string("/dev/null"), file + "/t.csv"})
     EXPECT_THROW(CheckOutputFile(bad, "--out"), std::invalid_argument) << bad;
   EXPECT_THROW(CheckOutputFolder(file, "--out"), std::invalid_argument);
-  EXPECT_NO_THROW(CheckOutputFolder((dir.path / "new").string(), "--out"));
+  EXPECT_NO_THROW(CheckOutputFolder((dir.path() / "new").string(), "--out"));
 }
 
 }  // namespace

@@ -8,21 +8,14 @@
 
 #include "../../core/test_cases.h"
 #include "core/case.h"
+#include "tests/temp_dir.h"
 
 namespace pendubench {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct TempDir {
-  fs::path path = fs::temp_directory_path() / ("pendubench_theta_" + std::to_string(::getpid()));
-  TempDir() { fs::create_directories(path); }
-  ~TempDir() { fs::remove_all(path); }
-  std::string Write(const std::string& name, const std::string& text) const {
-    std::ofstream(path / name) << text;
-    return (path / name).string();
-  }
-};
+using testing::TempDir;
 
 TEST(ReadSolutionTheta, RefusesWithTheFileAndTheKey) {
   const Case c = testing::LoadNamedCase("case_a");

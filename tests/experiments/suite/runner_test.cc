@@ -20,6 +20,7 @@
 #include "experiments/analysis/report.h"
 #include "experiments/suite/suite.h"
 #include "optimizers/optimizer.h"
+#include "tests/temp_dir.h"
 
 extern char** environ;
 
@@ -48,21 +49,7 @@ std::string WithoutTiming(const fs::path& p, int timing) {
   return out;
 }
 
-class TempDir {
- public:
-  TempDir() {
-    path_ = fs::temp_directory_path() /
-            ("pendubench_runner_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter_++));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() { fs::remove_all(path_); }
-  fs::path operator/(const std::string& s) const { return path_ / s; }
-
- private:
-  static inline int counter_ = 0;
-  fs::path path_;
-};
+using testing::TempDir;
 
 pid_t Spawn(const std::vector<std::string>& args, const fs::path& log) {
   std::vector<std::string> all = {PENDUBENCH_BINARY};
