@@ -257,6 +257,10 @@ ControllerLayout ParseController(const TomlView& root, const std::vector<int>& a
     ParameterSpec* phi1 = find(names[1 + d]);  // the first active joint's first phase
     phi1->free = false;
     phi1->value = 0.0;
+    if (!(phi1->lower <= 0.0 && 0.0 <= phi1->upper))
+      c.Fail("phase", "must contain 0, the default fixed " + phi1->name + " = 0 (the paper's), got [" +
+                          FormatNumber(phi1->lower) + ", " + FormatNumber(phi1->upper) +
+                          "]; or give controller.fixed explicitly");
   }
   if (const auto bounds = c.OptTable("bounds")) {
     for (const auto& [k, v] : bounds->raw()) {
