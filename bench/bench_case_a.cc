@@ -283,12 +283,13 @@ bool SelectPath(benchmark::State& state, int arg, SimdPath* path) {
   return false;
 }
 
-// The fitness of a 40-point swarm through SteeringProblem::FitnessBatch on one path, one thread.
-// Per-point cost is 1 / items_per_second, to set against BM_FitnessCaseA.
-void BM_FitnessBatchCaseA(benchmark::State& state) {
-  const SteeringProblem& p = ProblemA();
+// The fitness of a swarm (range(1) points) through SteeringProblem::FitnessBatch on path range(0),
+// one thread. Per-point cost is 1 / items_per_second, to set against the scalar fitness benchmark.
+// Accuracy: each lane against the scalar fitness (the same numbers). The swarm's points, for more
+// counters.
+std::vector<std::vector<double>> FitnessBatch(benchmark::State& state, const SteeringProblem& p) {
   SimdPath path;
-  if (!SelectPath(state, static_cast<int>(state.range(0)), &path)) return;
+  if (!SelectPath(state, static_cast<int>(state.range(0)), &path)) return {};
   const auto swarm = Swarm(p, static_cast<int>(state.range(1)), 2019);
   std::vector<double> ft(swarm.size());
   const long before = g_allocs.load();
@@ -298,40 +299,28 @@ void BM_FitnessBatchCaseA(benchmark::State& state) {
   }
   SetAllocs(state, before);
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(swarm.size()));
-  // Accuracy: each lane against the scalar fitness (the same numbers), and the swarm's median error
-  // against the tight reference.
   double worst_rel = 0;
   for (size_t i = 0; i < swarm.size(); ++i)
     worst_rel = std::max(worst_rel, std::abs(ft[i] - p.Fitness(swarm[i])) / std::abs(p.Fitness(swarm[i])));
   state.counters["max_rel_diff_vs_scalar"] = worst_rel;
+  state.counters["lanes"] = SimdLanes(path);
+  return swarm;
+}
+
+// Case A, against BM_FitnessCaseA; also the swarm's median error against the tight reference.
+void BM_FitnessBatchCaseA(benchmark::State& state) {
+  const SteeringProblem& p = ProblemA();
+  const auto swarm = FitnessBatch(state, p);
+  if (swarm.empty()) return;
   std::vector<double> errs;
   for (const auto& x : swarm) errs.push_back(FastError(p, x));
   std::sort(errs.begin(), errs.end());
   state.counters["terminal_err"] = errs[errs.size() / 2];
-  state.counters["lanes"] = SimdLanes(path);
 }
 BENCHMARK(BM_FitnessBatchCaseA)->Args({0, 40})->Args({1, 40})->Args({2, 40})->Args({2, 8});
 
-// The same for the three-link chain (joint 2 passive), against BM_FitnessThreeLink.
-void BM_FitnessBatchThreeLink(benchmark::State& state) {
-  const SteeringProblem& p = ProblemThreeLink();
-  SimdPath path;
-  if (!SelectPath(state, static_cast<int>(state.range(0)), &path)) return;
-  const auto swarm = Swarm(p, static_cast<int>(state.range(1)), 2019);
-  std::vector<double> ft(swarm.size());
-  const long before = g_allocs.load();
-  for (auto _ : state) {
-    p.FitnessBatch(swarm, ft, path);
-    benchmark::ClobberMemory();
-  }
-  SetAllocs(state, before);
-  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(swarm.size()));
-  double worst_rel = 0;
-  for (size_t i = 0; i < swarm.size(); ++i)
-    worst_rel = std::max(worst_rel, std::abs(ft[i] - p.Fitness(swarm[i])) / std::abs(p.Fitness(swarm[i])));
-  state.counters["max_rel_diff_vs_scalar"] = worst_rel;
-  state.counters["lanes"] = SimdLanes(path);
-}
+// The three-link chain (joint 2 passive), against BM_FitnessThreeLink.
+void BM_FitnessBatchThreeLink(benchmark::State& state) { FitnessBatch(state, ProblemThreeLink()); }
 BENCHMARK(BM_FitnessBatchThreeLink)->Args({0, 40})->Args({1, 40})->Args({2, 40});
 
 // The Pendubot without its batch capability: Objective::EvaluateBatch then evaluates point by
