@@ -56,14 +56,26 @@ def same_suite(a, b):
     return json.load(open(a / "manifest.json"))["suite"]["sha256"] == json.load(open(b / "manifest.json"))["suite"]["sha256"]
 
 
+def sweep(manifest):
+    """How many runs a folder holds, and how long its (last) invocation took."""
+    runs = manifest["runs"]
+    text = f"{runs['completed']} runs"
+    if runs.get("this_invocation", runs["completed"]) != runs["completed"]:
+        text += f" (resumed: the last invocation ran {runs['this_invocation']} of them in {manifest['sweep_wall_s']:.0f} s)"
+    else:
+        text += f" in {manifest['sweep_wall_s']:.0f} s"
+    return text + f" (git {manifest.get('git_commit', '?')[:10]})"
+
+
 def main(root):
     root = Path(root)
     cases, labels = load(root / "cases")
     broad, _ = load(root / "all")
-    # all/ predates portfolio; results/portfolio/targets ran it on the same 200 runs (suite name,
-    # generator, seeds and instances of comparison.toml), so its row fills that cell.
+    # An all/ made before portfolio joined comparison.toml lacks its row; results/portfolio/targets ran
+    # it on the same 200 runs (suite name, generator, seeds and instances), so its row fills that cell.
     portfolio_targets = root.parent / "portfolio" / "targets"
-    if ("targets", "portfolio") not in broad and (portfolio_targets / "summary.csv").exists():
+    filled = ("targets", "portfolio") not in broad and (portfolio_targets / "summary.csv").exists()
+    if filled:
         broad.update({k: v for k, v in load(portfolio_targets)[0].items() if k == ("targets", "portfolio")})
     mc = json.load(open(root / "cases" / "manifest.json"))
     # The scipy optimizers (python3 -m pendubench.suite) as rows of their own: from scipy/ itself, which
@@ -99,9 +111,7 @@ def main(root):
         "    build/pendubench report results/comparison/cases_scipy",
         "    /usr/bin/python3 experiments/plots/comparison_readme.py results/comparison",
         "",
-        f"`cases/`: {mc['runs']['completed']} runs in {mc['sweep_wall_s']:.0f} s (git {mc.get('git_commit', '?')[:10]}); "
-        f"`all/`: {ma['runs']['completed']} runs in {ma['sweep_wall_s']:.0f} s (git {ma.get('git_commit', '?')[:10]}); "
-        "the 2-core development machine.",
+        f"`cases/`: {sweep(mc)}; `all/`: {sweep(ma)}; the 2-core development machine.",
     ]
     if (scipy / "manifest.json").exists():
         ms = json.load(open(scipy / "manifest.json"))
@@ -122,8 +132,8 @@ def main(root):
         "bootstrap intervals of ERT, quartiles of ft, tf and peak torque, rank-sum tests with Holm",
         "correction), ECDF and profile CSVs, and figures/.",
         "",
-        "Successes / runs and ERT in rollout cost to eps0 (COCO: all runs' cost over the successes; - when none;",
-        "portfolio's random-target cell from results/portfolio/targets, the same 200 runs):",
+        "Successes / runs and ERT in rollout cost to eps0 (COCO: all runs' cost over the successes; - when none"
+        + ("; portfolio's random-target cell from results/portfolio/targets, the same 200 runs):" if filled else "):"),
         "",
         "| optimizer | Case A, 20 seeds | Case B, 20 seeds | 20 random tip targets x 10 seeds |",
         "|---|---|---|---|",
@@ -138,12 +148,16 @@ def main(root):
         "",
         "- `portfolio` (short constrained local solves from seeded space-filling starts, optimizers/portfolio.h)",
         "  solves every run here and ranks first under every change tried (periodic phases, w down to 1 rad/s,",
-        "  beta = 1, a 5 000-rollout budget, where it solves 35 of 40).",
+        "  beta = 1, eps0 1e-8 and 1e-12, a 5 000-rollout budget, where it solves 35 of 40, and 80 000).",
         "- Among single methods the equality-constrained shooting formulations and the exact-gradient local",
         "  methods are the most reliable at this budget: Ipopt on the terminal constraints (single and multiple",
         "  shooting), NLopt's SLSQP and AUGLAG on the same constraints, and L-BFGS / SLSQP on the least-squares",
-        "  fitness. As a group this holds under every change; their order does not (multiple shooting is second",
-        "  here and eighth with w bounds [1, 10]).",
+        "  fitness. As a group this holds under every change of the model's assumptions, but only at this",
+        "  budget and below: with 80 000 rollouts a run, MLSL-LDS (a multistart global method) solves 40 of",
+        "  40 and ranks second, and derivative-free and population methods gain most (the ranking's Kendall",
+        "  tau against this one falls to 0.60 [0.53, 0.66], the only change outside the noise floor). Their",
+        "  order does not hold either (multiple shooting is second here, eighth with w bounds [1, 10], fifth",
+        "  at 80 000).",
         "- The paper's PSO rarely reaches 1e-10 within 20 000 rollouts (results/paper: 2/30 on Case A at",
         "  80 000); it gets close (median ft ~1e-7) but refines slowly. The hybrid (PSO, then Ceres LM) keeps",
         "  the global search and fixes part of the refinement.",
