@@ -54,7 +54,8 @@ class OptionFields {
         for (const Field& g : fields_) known += (known.empty() ? "" : ", ") + g.name;
         throw OptionError(who + ": unknown option '" + key + "'; allowed: " + (known.empty() ? "(none)" : known));
       }
-      std::visit([&](auto m) { Parse(who, *f, text, &(o->*m)); }, f->member);
+      const std::string& value = text;  // clang 14 cannot capture a structured binding in a lambda
+      std::visit([&](auto m) { Parse(who, *f, value, &(o->*m)); }, f->member);
     }
   }
 
