@@ -22,6 +22,15 @@ SimdPath BestSimdPath();
 // Points per batch: 1, 4 or 8.
 int SimdLanes(SimdPath path);
 
+// The series a point that fails its problem's CheckTheta rides in a lane with: `harmonics` zero
+// amplitudes at w = 1, so the lane computes something harmless while its neighbours count.
+inline Harmonics<double> IdleSeries(int harmonics) {
+  Harmonics<double> h{};
+  h.d = harmonics;
+  h.w = 1.0;
+  return h;
+}
+
 // x(tf) of each h[i] from x0 by Rollout<DefaultScheme> on grid (built for DefaultScheme), out.size()
 // == h.size(), all h with grid.harmonics() harmonics. Throws std::invalid_argument on a size
 // mismatch, another grid, or a path this CPU cannot run.

@@ -120,10 +120,7 @@ class ChainSteeringOf final : public ChainSteering {
         } else {
           h[i] = JointHarmonics<double>{};
           h[i].joints = case_.layout.num_series();
-          for (int s = 0; s < h[i].joints; ++s) {
-            h[i].joint[s].d = grid_.harmonics();
-            h[i].joint[s].w = 1.0;
-          }
+          for (int s = 0; s < h[i].joints; ++s) h[i].joint[s] = IdleSeries(grid_.harmonics());
         }
       }
       BatchChainTerminalStates<N>(path, model_, grid_, std::span(h, count), start_, std::span(x, count));

@@ -116,13 +116,7 @@ void SteeringProblem::FitnessBatch(std::span<const std::vector<double>> thetas, 
     const size_t count = std::min(kChunk, thetas.size() - first);
     for (size_t i = 0; i < count; ++i) {
       valid[i] = CheckTheta(thetas[first + i]);
-      if (valid[i]) {
-        h[i] = layout().Expand(thetas[first + i].data());
-      } else {
-        h[i] = Harmonics<double>{};
-        h[i].d = grid_.harmonics();
-        h[i].w = 1.0;
-      }
+      h[i] = valid[i] ? layout().Expand(thetas[first + i].data()) : IdleSeries(grid_.harmonics());
     }
     BatchTerminalStates(path, *model_, grid_, std::span(h, count), case_.start, std::span(x, count));
     for (size_t i = 0; i < count; ++i) ft[first + i] = valid[i] ? FitnessFromState(x[i]) : kFailureFitness;
