@@ -54,20 +54,19 @@ file(GLOB CORE_SOURCES CONFIGURE_DEPENDS core/*.cc)
 # core/batch_*.cc: the SIMD lanes, each file with its own ISA flags; core/batch.cc picks one at run
 # time, so the rest of the build stays portable.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set_source_files_properties(core/batch_avx2.cc core/batch_chain_avx2.cc PROPERTIES
+  set_source_files_properties(core/batch_avx2.cc PROPERTIES
     COMPILE_OPTIONS "-mavx2;-mfma;-ffp-contract=off")
-  set_source_files_properties(core/batch_avx512.cc core/batch_chain_avx512.cc PROPERTIES
+  set_source_files_properties(core/batch_avx512.cc PROPERTIES
     COMPILE_OPTIONS "-mavx512f;-mfma;-ffp-contract=off")
   set(PENDUBENCH_SIMD_PATHS ON)
 else()
-  list(FILTER CORE_SOURCES EXCLUDE REGEX ".*/core/batch_(chain_)?avx(2|512)\\.cc$")
+  list(FILTER CORE_SOURCES EXCLUDE REGEX ".*/core/batch_avx(2|512)\\.cc$")
 endif()
 add_library(pendubench_core STATIC ${CORE_SOURCES})
 # GCC with the sanitizers at -O1 spends more than 15 minutes on each translation unit that
 # instantiates the 12-stage rollout for Jets or SIMD lanes, and well under one at -O0; those stay
 # instrumented, only unoptimized (tests/CMakeLists.txt does the same for their tests).
-set(PENDUBENCH_SANITIZE_O0_SOURCES core/tangent.cc core/batch.cc core/batch_avx2.cc core/batch_avx512.cc
-                                   core/batch_chain_avx2.cc core/batch_chain_avx512.cc core/chain_problem.cc
+set(PENDUBENCH_SANITIZE_O0_SOURCES core/batch.cc core/batch_avx2.cc core/batch_avx512.cc core/chain_problem.cc
                                    core/collocation.cc)
 if(PENDUBENCH_SANITIZE)
   set_property(SOURCE ${PENDUBENCH_SANITIZE_O0_SOURCES} APPEND PROPERTY COMPILE_OPTIONS -O0)

@@ -490,8 +490,8 @@ void BM_FitnessVsSteps(benchmark::State& state) {
   const Case& c = p.problem_case();
   auto fitness = [&] {
     const State<double> x = Rollout<Scheme>(p.model(), grid, h, c.start);
-    const double e1 = x.q1 - c.target.q1, e2 = x.q2 - c.target.q2;
-    return p.model().KineticEnergy(x) + c.beta1 * e1 * e1 + c.beta2 * e2 * e2;
+    const double e1 = x.q1 - c.target_q[0], e2 = x.q2 - c.target_q[1];
+    return p.model().KineticEnergy(x) + c.beta[0] * e1 * e1 + c.beta[1] * e2 * e2;
   };
   for (auto _ : state) {
     benchmark::DoNotOptimize(h);  // the whole struct ("+m"): the register form corrupts a double here

@@ -6,20 +6,14 @@
 
 namespace pendubench {
 
-// Defined in core/batch_avx2.cc and core/batch_avx512.cc (compiled with their own -m flags).
-void TerminalStatesAvx2(const PendubotModel& model, const TimeGrid& grid, std::span<const Harmonics<double>> h,
-                        const State<double>& x0, std::span<State<double>> out);
-void TerminalStatesAvx512(const PendubotModel& model, const TimeGrid& grid, std::span<const Harmonics<double>> h,
-                          const State<double>& x0, std::span<State<double>> out);
-// Defined in core/batch_chain_avx2.cc and core/batch_chain_avx512.cc, for N = 2..kMaxLinks.
+// Defined in core/batch_avx2.cc and core/batch_avx512.cc (compiled with their own -m flags), for
+// N = 2..kMaxLinks.
 template <int N>
-void ChainTerminalStatesAvx2(const ChainModel<N>& model, const TimeGrid& grid,
-                             std::span<const JointHarmonics<double>> h, const ChainState<double, N>& x0,
-                             std::span<ChainState<double, N>> out);
+void TerminalStatesAvx2(const ChainModel<N>& model, const TimeGrid& grid, std::span<const JointHarmonics<double>> h,
+                        const ChainState<double, N>& x0, std::span<ChainState<double, N>> out);
 template <int N>
-void ChainTerminalStatesAvx512(const ChainModel<N>& model, const TimeGrid& grid,
-                               std::span<const JointHarmonics<double>> h, const ChainState<double, N>& x0,
-                               std::span<ChainState<double, N>> out);
+void TerminalStatesAvx512(const ChainModel<N>& model, const TimeGrid& grid, std::span<const JointHarmonics<double>> h,
+                          const ChainState<double, N>& x0, std::span<ChainState<double, N>> out);
 
 const char* ToString(SimdPath path) {
   switch (path) {
@@ -79,46 +73,23 @@ void CheckBatch(const char* who, SimdPath path, const TimeGrid& grid, size_t poi
 
 }  // namespace
 
-void BatchTerminalStates(SimdPath path, const PendubotModel& model, const TimeGrid& grid,
-                         std::span<const Harmonics<double>> h, const State<double>& x0, std::span<State<double>> out) {
-  CheckBatch("BatchTerminalStates", path, grid, h.size(), out.size());
-  for (const Harmonics<double>& p : h)
-    if (p.d != grid.harmonics())
-      throw std::invalid_argument("BatchTerminalStates: harmonic count differs from the grid's");
-  switch (path) {
-    case SimdPath::kScalar:
-      for (size_t i = 0; i < h.size(); ++i) out[i] = Rollout<DefaultScheme>(model, grid, h[i], x0);
-      return;
-    case SimdPath::kAvx2:
-#if defined(PENDUBENCH_HAVE_SIMD_PATHS)
-      TerminalStatesAvx2(model, grid, h, x0, out);
-#endif
-      return;
-    case SimdPath::kAvx512:
-#if defined(PENDUBENCH_HAVE_SIMD_PATHS)
-      TerminalStatesAvx512(model, grid, h, x0, out);
-#endif
-      return;
-  }
-}
-
 template <int N>
-void BatchChainTerminalStates(SimdPath path, const ChainModel<N>& model, const TimeGrid& grid,
+void BatchTerminalStates(SimdPath path, const ChainModel<N>& model, const TimeGrid& grid,
                               std::span<const JointHarmonics<double>> h, const ChainState<double, N>& x0,
                               std::span<ChainState<double, N>> out) {
-  CheckBatch("BatchChainTerminalStates", path, grid, h.size(), out.size());
+  CheckBatch("BatchTerminalStates", path, grid, h.size(), out.size());
   if (path == SimdPath::kScalar)
-    throw std::invalid_argument("BatchChainTerminalStates: the scalar path is the chain's Fitness point by point");
+    throw std::invalid_argument("BatchTerminalStates: the scalar path is the problem's Fitness point by point");
   for (const JointHarmonics<double>& p : h) {
     if (p.joints < 1 || p.joints != h[0].joints)
-      throw std::invalid_argument("BatchChainTerminalStates: the points differ in their number of series");
+      throw std::invalid_argument("BatchTerminalStates: the points differ in their number of series");
     for (int s = 0; s < p.joints; ++s)
       if (p.joint[s].d != grid.harmonics())
-        throw std::invalid_argument("BatchChainTerminalStates: harmonic count differs from the grid's");
+        throw std::invalid_argument("BatchTerminalStates: harmonic count differs from the grid's");
   }
 #if defined(PENDUBENCH_HAVE_SIMD_PATHS)
-  if (path == SimdPath::kAvx2) ChainTerminalStatesAvx2<N>(model, grid, h, x0, out);
-  if (path == SimdPath::kAvx512) ChainTerminalStatesAvx512<N>(model, grid, h, x0, out);
+  if (path == SimdPath::kAvx2) TerminalStatesAvx2<N>(model, grid, h, x0, out);
+  if (path == SimdPath::kAvx512) TerminalStatesAvx512<N>(model, grid, h, x0, out);
 #else
   (void)model;
   (void)x0;
@@ -126,7 +97,7 @@ void BatchChainTerminalStates(SimdPath path, const ChainModel<N>& model, const T
 }
 
 #define PENDUBENCH_BATCH_CHAIN(N)                                                                                  \
-  template void BatchChainTerminalStates<N>(SimdPath, const ChainModel<N>&, const TimeGrid&,                       \
+  template void BatchTerminalStates<N>(SimdPath, const ChainModel<N>&, const TimeGrid&,                       \
                                             std::span<const JointHarmonics<double>>, const ChainState<double, N>&, \
                                             std::span<ChainState<double, N>>);
 PENDUBENCH_BATCH_CHAIN(2)
@@ -135,6 +106,6 @@ PENDUBENCH_BATCH_CHAIN(4)
 PENDUBENCH_BATCH_CHAIN(5)
 PENDUBENCH_BATCH_CHAIN(6)
 #undef PENDUBENCH_BATCH_CHAIN
-static_assert(kMaxLinks == 6, "instantiate BatchChainTerminalStates for every chain size");
+static_assert(kMaxLinks == 6, "instantiate BatchTerminalStates for every chain size");
 
 }  // namespace pendubench

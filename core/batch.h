@@ -1,6 +1,6 @@
-// SIMD-batched two-link and n-link rollouts: one point per lane, the lane width chosen at run time from what
+// SIMD-batched rollouts of every chain size: one point per lane, the lane width chosen at run time from what
 // the CPU offers (AVX-512: 8 doubles, AVX2: 4), the build itself portable. Each lane's terminal state
-// equals the scalar Rollout<DefaultScheme>'s (see core/batch_lanes.h for why), so results do not
+// equals the scalar ChainRolloutSteps<DefaultScheme>'s (see core/batch_lanes.h for why), so results do not
 // depend on the path, the batch width or how points are grouped.
 #pragma once
 
@@ -31,20 +31,13 @@ inline Harmonics<double> IdleSeries(int harmonics) {
   return h;
 }
 
-// x(tf) of each h[i] from x0 by Rollout<DefaultScheme> on grid (built for DefaultScheme), out.size()
-// == h.size(), all h with grid.harmonics() harmonics. Throws std::invalid_argument on a size
-// mismatch, another grid, or a path this CPU cannot run.
-void BatchTerminalStates(SimdPath path, const PendubotModel& model, const TimeGrid& grid,
-                         std::span<const Harmonics<double>> h, const State<double>& x0, std::span<State<double>> out);
-
-// The same for an n-link chain (N = 2..kMaxLinks): x(tf) of each h[i] from x0 by
-// ChainRolloutSteps<DefaultScheme> over all of grid's steps, each lane equal to the scalar rollout.
-// SIMD paths only: the scalar path is the chain's own Fitness point by point (core/chain_problem.cc
-// holds that instantiation). Throws std::invalid_argument on a size mismatch, kScalar, or a path
-// this CPU cannot run.
+// x(tf) of each h[i] from x0 by ChainRolloutSteps<DefaultScheme> over all of grid's steps (N =
+// 2..kMaxLinks; the Pendubot is N = 2), each lane equal to the scalar rollout. SIMD paths only: the
+// scalar path is the problem's own Fitness point by point (core/chain_problem.cc). Throws
+// std::invalid_argument on a size mismatch, kScalar, or a path this CPU cannot run.
 template <int N>
-void BatchChainTerminalStates(SimdPath path, const ChainModel<N>& model, const TimeGrid& grid,
-                              std::span<const JointHarmonics<double>> h, const ChainState<double, N>& x0,
-                              std::span<ChainState<double, N>> out);
+void BatchTerminalStates(SimdPath path, const ChainModel<N>& model, const TimeGrid& grid,
+                         std::span<const JointHarmonics<double>> h, const ChainState<double, N>& x0,
+                         std::span<ChainState<double, N>> out);
 
 }  // namespace pendubench

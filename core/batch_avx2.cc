@@ -1,11 +1,25 @@
-// The avx2 lanes of core/batch.h; this file alone is compiled with the avx2 flags (CMakeLists.txt).
+// The avx2 lanes of core/batch.h (every chain size); this file alone is compiled with the avx2 flags
+// (CMakeLists.txt).
 #include "core/batch_lanes.h"
 
 namespace pendubench {
 
-void TerminalStatesAvx2(const PendubotModel& model, const TimeGrid& grid, std::span<const Harmonics<double>> h,
-                        const State<double>& x0, std::span<State<double>> out) {
-  TerminalStatesLanes<xsimd::fma3<xsimd::avx2>>(model, grid, h, x0, out);
+template <int N>
+void TerminalStatesAvx2(const ChainModel<N>& model, const TimeGrid& grid,
+                             std::span<const JointHarmonics<double>> h, const ChainState<double, N>& x0,
+                             std::span<ChainState<double, N>> out) {
+  TerminalStatesLanes<xsimd::fma3<xsimd::avx2>, N>(model, grid, h, x0, out);
 }
+
+template void TerminalStatesAvx2<2>(const ChainModel<2>&, const TimeGrid&, std::span<const JointHarmonics<double>>,
+                                         const ChainState<double, 2>&, std::span<ChainState<double, 2>>);
+template void TerminalStatesAvx2<3>(const ChainModel<3>&, const TimeGrid&, std::span<const JointHarmonics<double>>,
+                                         const ChainState<double, 3>&, std::span<ChainState<double, 3>>);
+template void TerminalStatesAvx2<4>(const ChainModel<4>&, const TimeGrid&, std::span<const JointHarmonics<double>>,
+                                         const ChainState<double, 4>&, std::span<ChainState<double, 4>>);
+template void TerminalStatesAvx2<5>(const ChainModel<5>&, const TimeGrid&, std::span<const JointHarmonics<double>>,
+                                         const ChainState<double, 5>&, std::span<ChainState<double, 5>>);
+template void TerminalStatesAvx2<6>(const ChainModel<6>&, const TimeGrid&, std::span<const JointHarmonics<double>>,
+                                         const ChainState<double, 6>&, std::span<ChainState<double, 6>>);
 
 }  // namespace pendubench

@@ -1,7 +1,6 @@
-// The two-link and the n-link rollouts over a SIMD batch of points, one point per lane of
-// xsimd::batch<double, Arch>. Included only by the per-ISA files (core/batch_avx2.cc,
-// core/batch_avx512.cc, core/batch_chain_avx2.cc, core/batch_chain_avx512.cc), each compiled with its
-// own -m flags; everything else reaches it through core/batch.h.
+// The chain rollout over a SIMD batch of points, one point per lane of xsimd::batch<double, Arch>.
+// Included only by the per-ISA files (core/batch_avx2.cc, core/batch_avx512.cc), each compiled with
+// its own -m flags; everything else reaches it through core/batch.h.
 //
 // Every lane does the scalar rollout's arithmetic in the scalar's order: +, -, *, / per lane are the
 // same IEEE operations, the files are compiled with -ffp-contract=off (no fused multiply-adds the
@@ -90,26 +89,10 @@ std::array<double, B::size> Lanes(const B& x) {
   return v;
 }
 
-// x(tf) of each h[i] from x0 by Rollout<DefaultScheme>, kLanes points at a time.
-template <class Arch>
-void TerminalStatesLanes(const PendubotModel& model, const TimeGrid& grid, std::span<const Harmonics<double>> h,
-                         const State<double>& x0, std::span<State<double>> out) {
-  using B = xsimd::batch<double, Arch>;
-  constexpr std::size_t L = B::size;
-  for (std::size_t first = 0; first < h.size(); first += L) {
-    const std::size_t count = std::min(L, h.size() - first);
-    const Harmonics<B> hb =
-        GatherHarmonics<B>(count, [&](std::size_t l) -> const Harmonics<double>& { return h[first + l]; });
-    const State<B> x = Rollout<DefaultScheme>(model, grid, hb, x0);
-    const auto q1 = Lanes(x.q1), q2 = Lanes(x.q2), dq1 = Lanes(x.dq1), dq2 = Lanes(x.dq2);
-    for (std::size_t l = 0; l < count; ++l) out[first + l] = {q1[l], q2[l], dq1[l], dq2[l]};
-  }
-}
-
-// The same for an n-link chain: x(tf) of each h[i] from x0 by the chain rollout (ChainRolloutSteps,
-// all steps), kLanes points at a time; all h share the layout.
+// x(tf) of each h[i] from x0 by the chain rollout (ChainRolloutSteps, all steps), kLanes points at a
+// time; all h share the layout.
 template <class Arch, int N>
-void ChainTerminalStatesLanes(const ChainModel<N>& model, const TimeGrid& grid,
+void TerminalStatesLanes(const ChainModel<N>& model, const TimeGrid& grid,
                               std::span<const JointHarmonics<double>> h, const ChainState<double, N>& x0,
                               std::span<ChainState<double, N>> out) {
   using B = xsimd::batch<double, Arch>;

@@ -24,17 +24,17 @@
 //   or
 //     [[model.links]]  an n-link chain, n = 2..6, one table per link (base first) with m, L, Lc, I,
 //                      inertia_about as above; with
-//     passive    array of 1-based joint numbers (>= 1 passive, >= 1 active). Then start.q, start.dq
-//                and target.q take n angles, fitness.beta (one number or n) replaces beta1/beta2,
-//                the controller has one series per active joint (names Aj_i, phij_i when there are
-//                several; the first active joint's first phase fixed at 0 by default), and
-//                disturbance, observer and target.tip are refused. Two links with passive = [2]
-//                load as the two-link model.
+//     passive    array of 1-based joint numbers (>= 1 passive, >= 1 active).
+//   Every form loads into one representation, a chain (Case::model): the two-link forms are n = 2
+//   with joint 2 passive. With n links start.q, start.dq and target.q take n angles, and the
+//   controller has one series per active joint (names Aj_i, phij_i when there are several; the
+//   first active joint's first phase fixed at 0 by default). disturbance and observer are for the
+//   paper's arm only (two links, joint 2 passive); target.tip for two links only.
 //   [start]      required.
-//     q          [q1, q2] rad, required.
-//     dq         [dq1, dq2] rad/s, default [0, 0].
+//     q          [q1..qn] rad, required.
+//     dq         [dq1..dqn] rad/s, default zeros.
 //   [target]     required. Exactly one of
-//     q          [q1d, q2d] rad, or
+//     q          [q1d..qnd] rad, or (two links)
 //     tip        [x, y] m, with
 //     elbow      "up" (the branch with q2 >= 0) | "down" (q2 <= 0); required with `tip`.
 //   [controller] default: the paper's layout with our bounds (ControllerLayout::Paper(4)).
@@ -54,7 +54,8 @@
 //                the period when p = 2 pi) and a local method has a whole window of room on either side.
 //     A free parameter's default starting point is the midpoint of its bounds.
 //   [fitness]
-//     beta1, beta2  >= 0, default 0.001 (eq. 19).
+//     beta       >= 0, one number for every joint or n numbers, default 0.001 each (eq. 19); for
+//                two links also as beta1, beta2 (not with beta).
 //     eps0       > 0, default 1e-10.
 //   [integrator]
 //     steps      integer in [0, 100000], fixed steps of the fast 8th-order scheme over [0, tf]; 0 or
@@ -172,35 +173,6 @@ ModelParams ParseModel(const TomlView& root) {
     links[k] = ParseLink(l);
   }
   return Rethrow(m, m.path(), [&] { return FromPhysical(links[0], links[1]); });
-}
-
-State<double> ParseStart(const TomlView& root) {
-  const TomlView s = root.RequiredTable("start", "q = [q1, q2] (rad) and optionally dq = [dq1, dq2] (rad/s)");
-  s.AllowOnly({"q", "dq"});
-  const auto q = s.Numbers("q", 2, "[q1, q2] in rad");
-  const auto dq = s.OptNumbers("dq", 2, "[dq1, dq2] in rad/s").value_or(std::vector<double>{0.0, 0.0});
-  return {q[0], q[1], dq[0], dq[1]};
-}
-
-Angles ParseTarget(const TomlView& root, const ModelParams& model) {
-  const TomlView t = root.RequiredTable("target", "either q = [q1d, q2d] or tip = [x, y] with elbow");
-  t.AllowOnly({"q", "tip", "elbow"});
-  const bool by_angles = t.Has("q"), by_tip = t.Has("tip");
-  if (by_angles == by_tip)
-    t.FailAt(t.path(), std::string("give either q = [q1d, q2d] (rad) or tip = [x, y] (m) with elbow; found ") +
-                           (by_angles ? "both" : "neither"));
-  if (by_angles) {
-    if (t.Has("elbow")) t.Fail("elbow", "only allowed with tip; q gives the angles directly");
-    const auto q = t.Numbers("q", 2, "[q1d, q2d] in rad");
-    return {q[0], q[1]};
-  }
-  const auto xy = t.Numbers("tip", 2, "[x, y] in m");
-  const auto elbow = t.OptChoice("elbow", {"up", "down"});
-  if (!elbow) t.Fail("elbow", "missing; required with tip: \"up\" (q2 >= 0) or \"down\" (q2 <= 0)");
-  const auto branches = Rethrow(t, t.Key("tip"), [&] {
-    return PendubotModel(model).InverseKinematics({xy[0], xy[1]});
-  });
-  return branches[*elbow == "up" ? 0 : 1];
 }
 
 ControllerLayout ParseController(const TomlView& root, const std::vector<int>& active = {1}) {
@@ -363,30 +335,58 @@ ChainParams ParseChainModel(const TomlView& root) {
   return Rethrow(m, "model", [&] { return ChainFromLinks(links, passive); });
 }
 
-// start.q, start.dq and target.q with one angle per joint.
-void ParseChainStartTarget(const TomlView& root, Case* c) {
-  const size_t n = c->chain->links;
-  const std::string q_shape = "[q1..q" + std::to_string(n) + "] in rad (one per joint)";
-  const TomlView s = root.RequiredTable("start", "q = " + q_shape + " and optionally dq");
+// start.q, start.dq and target.q with one angle per joint; for two links the target may be a tip
+// position instead (inverse kinematics, one elbow branch). Sets c->start_q, start_dq, target_q.
+void ParseStartTarget(const TomlView& root, Case* c) {
+  const size_t n = c->model.links;
+  const std::string q_shape = n == 2 ? "[q1, q2] in rad" : "[q1..q" + std::to_string(n) + "] in rad (one per joint)";
+  const std::string dq_shape = n == 2 ? "[dq1, dq2] in rad/s" : "[dq1..dq" + std::to_string(n) + "] in rad/s";
+  const TomlView s = root.RequiredTable("start", "q = " + q_shape + " and optionally dq = " + dq_shape);
   s.AllowOnly({"q", "dq"});
   c->start_q = s.Numbers("q", n, q_shape);
-  c->start_dq =
-      s.OptNumbers("dq", n, "[dq1..dq" + std::to_string(n) + "] in rad/s").value_or(std::vector<double>(n, 0.0));
-  const TomlView t = root.RequiredTable("target", "q = " + q_shape);
+  c->start_dq = s.OptNumbers("dq", n, dq_shape).value_or(std::vector<double>(n, 0.0));
+
+  const std::string qd_shape = n == 2 ? "[q1d, q2d] in rad" : q_shape;
+  const TomlView t = root.RequiredTable(
+      "target", n == 2 ? "either q = [q1d, q2d] or tip = [x, y] with elbow" : "q = " + qd_shape);
   t.AllowOnly({"q", "tip", "elbow"});
-  for (const char* k : {"tip", "elbow"})
-    if (t.Has(k)) t.Fail(k, "a tip target is available for the two-link model only; give q = " + q_shape);
-  c->target_q = t.Numbers("q", n, q_shape);
+  if (n != 2) {
+    // n - 2 angles would be free: a tip position does not determine the arm.
+    for (const char* k : {"tip", "elbow"})
+      if (t.Has(k))
+        t.Fail(k, "a tip target determines the angles of two links only (" + std::to_string(n) +
+                      " links leave " + std::to_string(n - 2) + " free); give q = " + qd_shape);
+  }
+  const bool by_angles = t.Has("q"), by_tip = t.Has("tip");
+  if (by_angles == by_tip)
+    t.FailAt(t.path(), std::string("give either q = [q1d, q2d] (rad) or tip = [x, y] (m) with elbow; found ") +
+                           (by_angles ? "both" : "neither"));
+  if (by_angles) {
+    if (t.Has("elbow")) t.Fail("elbow", "only allowed with tip; q gives the angles directly");
+    c->target_q = t.Numbers("q", n, qd_shape);
+    return;
+  }
+  const auto xy = t.Numbers("tip", 2, "[x, y] in m");
+  const auto elbow = t.OptChoice("elbow", {"up", "down"});
+  if (!elbow) t.Fail("elbow", "missing; required with tip: \"up\" (q2 >= 0) or \"down\" (q2 <= 0)");
+  const auto branches = Rethrow(t, t.Key("tip"), [&] { return TwoLinkInverseKinematics(c->model, {xy[0], xy[1]}); });
+  const Angles& q = branches[*elbow == "up" ? 0 : 1];
+  c->target_q = {q.q1, q.q2};
 }
 
-// beta per joint: `beta` (one number for every joint, or n numbers); beta1, beta2 belong to two links.
-std::vector<double> ParseChainBeta(const TomlView& root, size_t n) {
+// eq. 19's weights, one per joint: fitness.beta (one number for every joint, or n numbers), or for
+// two links beta1 and beta2; default 1e-3 each.
+std::vector<double> ParseBeta(const TomlView& root, size_t n) {
   std::vector<double> beta(n, 1e-3);
   const auto f = root.OptTable("fitness");
   if (!f) return beta;
-  for (const char* k : {"beta1", "beta2"})
-    if (f->Has(k))
-      f->Fail(k, "not allowed with [[model.links]]; give beta = [b1..b" + std::to_string(n) + "] or one number");
+  f->AllowOnly({"beta", "beta1", "beta2", "eps0"});
+  const bool pair = f->Has("beta1") || f->Has("beta2");
+  if (pair && n != 2)
+    f->Fail(f->Has("beta1") ? "beta1" : "beta2",
+            "belongs to two links; give beta = [b1..b" + std::to_string(n) + "] or one number");
+  if (pair && f->Has("beta")) f->Fail("beta", "give either beta or beta1 and beta2, not both");
+  if (pair) return {f->Number("beta1", kNonNegative, beta[0]), f->Number("beta2", kNonNegative, beta[1])};
   const toml::node* b = f->Get("beta");
   if (!b) return beta;
   if (b->is_array())
@@ -423,44 +423,17 @@ Case ParseCase(const toml::table& table, const std::string& source, const std::s
   }
 
   const auto model_table = root.OptTable("model");
-  if (model_table && model_table->Has("links")) {
-    c.chain = ParseChainModel(root);
-    ParseChainStartTarget(root, &c);
-    c.layout = ParseController(root, c.chain->active());
-    c.beta = ParseChainBeta(root, c.chain->links);
-    if (const auto f = root.OptTable("fitness")) {
-      f->AllowOnly({"beta", "eps0"});
-      c.eps0 = f->Number("eps0", kPositive, c.eps0);
-    }
+  c.model = model_table && model_table->Has("links") ? ParseChainModel(root) : ChainFromLumped(ParseModel(root));
+  ParseStartTarget(root, &c);
+  c.layout = ParseController(root, c.model.active());
+  c.beta = ParseBeta(root, c.model.links);
+  if (const auto f = root.OptTable("fitness")) c.eps0 = f->Number("eps0", kPositive, c.eps0);
+  if (!c.model.IsPaperArm())
     for (const char* k : {"disturbance", "observer"})
-      if (root.Has(k)) root.Fail(k, "available for the two-link model only, not with [[model.links]]");
-    if (c.chain->links == 2 && c.chain->passive == std::vector<int>{2}) {
-      // The paper's Pendubot: the two-link fields, so it runs on the two-link code.
-      const ChainParams& p = *c.chain;
-      c.model = {p.mu[0][0], p.mu[1][1], p.mu[0][1], p.length_m[0], p.length_m[1]};
-      Rethrow(root, "model", [&] { ValidateModel(c.model); });
-      c.start = {c.start_q[0], c.start_q[1], c.start_dq[0], c.start_dq[1]};
-      c.target = {c.target_q[0], c.target_q[1]};
-      c.beta1 = c.beta[0];
-      c.beta2 = c.beta[1];
-      c.chain.reset();
-      c.start_q.clear();
-      c.start_dq.clear();
-      c.target_q.clear();
-      c.beta.clear();
-    }
-  } else {
-    c.model = ParseModel(root);
-    c.start = ParseStart(root);
-    c.target = ParseTarget(root, c.model);
-    c.layout = ParseController(root);
-    if (const auto f = root.OptTable("fitness")) {
-      f->AllowOnly({"beta1", "beta2", "eps0"});
-      c.beta1 = f->Number("beta1", kNonNegative, c.beta1);
-      c.beta2 = f->Number("beta2", kNonNegative, c.beta2);
-      c.eps0 = f->Number("eps0", kPositive, c.eps0);
-    }
-  }
+      if (root.Has(k))
+        root.Fail(k, "defined for the paper's arm only (two links, joint 2 passive: the observer of eqs. 20-22 "
+                     "estimates the joint-1 disturbance from its dynamics); this model has " +
+                         std::to_string(c.model.links) + " links");
   if (const auto t = root.OptTable("integrator")) {
     t->AllowOnly({"steps", "rtol", "atol"});
     c.integrator.steps = static_cast<int>(

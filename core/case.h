@@ -61,25 +61,24 @@ struct Case {
   std::string source;              // file it came from ("<inline>" for suite-generated cases)
   std::vector<std::string> notes;  // assumptions, each labelled as ours or the paper's
 
-  ModelParams model;
-  State<double> start;  // (q1, q2, q1', q2') at t = 0
-  Angles target;        // qd; a tip target is resolved to angles at load time
+  // The arm: a planar chain of n = 2..kMaxLinks links and its passive joints. The paper's Pendubot
+  // is n = 2 with joint 2 passive, its lumped (a1, a2, a3) the chain's mu (ChainFromLumped); every
+  // form of [model] loads into this one representation.
+  ChainParams model;
+  std::vector<double> start_q, start_dq;  // q(0), q'(0): n each, rad and rad/s
+  std::vector<double> target_q;           // qd, n angles; a tip target is resolved to angles at load time
+  int links() const { return model.links; }
 
   ControllerLayout layout = ControllerLayout::Paper(4);
-  double beta1 = 1e-3, beta2 = 1e-3;  // eq. 19
+  std::vector<double> beta;  // eq. 19's weights, one per joint (beta1, beta2 for two links)
   double eps0 = 1e-10;                // stop and success threshold on ft
   IntegratorSettings integrator;
 
-  Disturbance disturbance;  // Case C
+  // Case C: the joint-1 disturbance and the observer of eqs. 20-22, both defined for the paper's arm
+  // (two links, joint 2 passive); a case with another model that gives them is refused at load.
+  Disturbance disturbance;
   ObserverSettings observer;
   double horizon_s = 0;  // simulated horizon for closed-loop reports; 0: tf only
-
-  // An n-link chain ([[model.links]] with model.passive): set unless the model is the paper's
-  // two-link Pendubot (joint 2 passive), which keeps the fields above. When set, `model`, `start`,
-  // `target` and beta1, beta2 are unused, and these hold one entry per joint.
-  std::optional<ChainParams> chain;
-  std::vector<double> start_q, start_dq, target_q, beta;
-  int links() const { return chain ? chain->links : 2; }
 
   std::optional<std::vector<double>> paper_solution;  // full (w, A1..AD, phi1..phiD), as printed
   std::optional<double> paper_tf_s;                   // the paper's stated control time

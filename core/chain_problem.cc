@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -15,6 +16,7 @@ namespace {
 // The one Jet width of the chain's derivatives: more directions are taken in passes (forward mode
 // is exact per direction). One width keeps the five chain sizes' share of the build small.
 constexpr int kChainJetWidth = 8;
+constexpr int kTwoLinkSegmentJetWidth = 12;
 
 struct NoVisit {
   template <typename T, typename X, typename Tau>
@@ -30,9 +32,12 @@ class ChainSteeringOf final : public ChainSteering {
   using X = ChainState<double, N>;
 
   explicit ChainSteeringOf(const Case& c)
-      : case_(c), model_(*c.chain), grid_(DefaultScheme{}, c.integrator.resolved_steps(), c.layout.harmonics()) {
-    if (case_.layout.num_series() != static_cast<int>(case_.chain->active().size()) ||
-        case_.layout.active_joints() != case_.chain->active())
+      : case_(c),
+        model_(c.model),
+        grid_(DefaultScheme{}, c.integrator.resolved_steps(), c.layout.harmonics()),
+        fine_grid_(DefaultScheme{}, 2 * c.integrator.resolved_steps(), c.layout.harmonics()) {
+    if (case_.layout.num_series() != static_cast<int>(case_.model.active().size()) ||
+        case_.layout.active_joints() != case_.model.active())
       throw std::invalid_argument("chain: the controller needs one series per active joint");
     if (case_.start_q.size() != N || case_.start_dq.size() != N || case_.target_q.size() != N || case_.beta.size() != N)
       throw std::invalid_argument("chain: start, target and beta need one entry per joint");
@@ -123,28 +128,17 @@ class ChainSteeringOf final : public ChainSteering {
           for (int s = 0; s < h[i].joints; ++s) h[i].joint[s] = IdleSeries(grid_.harmonics());
         }
       }
-      BatchChainTerminalStates<N>(path, model_, grid_, std::span(h, count), start_, std::span(x, count));
+      BatchTerminalStates<N>(path, model_, grid_, std::span(h, count), start_, std::span(x, count));
       for (size_t i = 0; i < count; ++i)
         ft[first + i] = valid[i] && Finite(x[i]) ? FitnessOf(x[i]) : Problem::kFailureFitness;
     }
   }
 
-  // r = (sqrt(beta_j) (q_j - q_jd), sqrt(D_i / 2) (L^T phi')_i) with M_abs = L D L^T: |r|^2 = ft.
+  // r = (sqrt(beta_j) (q_j - q_jd), E's roots (ChainModel::EnergyRoots)): |r|^2 = ft.
   template <typename T>
   void ResidualsFromState(const ChainState<T, N>& x, T* r) const {
-    using std::sqrt;
-    std::array<T, N> dphi;
-    dphi[0] = x.dq[0];
-    for (int k = 1; k < N; ++k) dphi[k] = dphi[k - 1] + x.dq[k];
-    T l[N][N], d[N], inv_d[N];
-    model_.FactorAbsoluteInertia(ChainModel<N>::PairsOf(x.q), l, d, inv_d);
-    d[0] = T(model_.params().mu[0][0]);
     for (int j = 0; j < N; ++j) r[j] = sqrt_beta_[j] * (x.q[j] - case_.target_q[j]);
-    for (int i = 0; i < N; ++i) {
-      T v = dphi[i];
-      for (int m = i + 1; m < N; ++m) v += l[m][i] * dphi[m];
-      r[N + i] = sqrt(0.5 * d[i]) * v;
-    }
+    model_.EnergyRoots(x, r + N);
   }
 
   bool Residuals(std::span<const double> theta, std::span<double> r) const override {
@@ -159,15 +153,15 @@ class ChainSteeringOf final : public ChainSteering {
   }
 
   // The state after steps [step_begin, step_end) from x0 and its derivatives, 2N x dirs row-major,
-  // dirs = n (theta) or n + 2N (theta, then the start's q and q'), in passes of kChainJetWidth
-  // directions.
-  bool Tangent(std::span<const double> theta, const X& x0, bool with_start, int step_begin, int step_end, X* x,
-               std::span<double> dx) const {
-    using J = ceres::Jet<double, kChainJetWidth>;
+  // dirs = n (theta) or n + 2N (theta, then the start's q and q'), in passes of W directions.
+  template <int W>
+  bool TangentPasses(std::span<const double> theta, const X& x0, bool with_start, int step_begin, int step_end, X* x,
+                     std::span<double> dx) const {
+    using J = ceres::Jet<double, W>;
     const int n = static_cast<int>(theta.size()), dirs = n + (with_start ? 2 * N : 0);
     J th[kMaxChainParameters];
-    for (int first = 0; first < dirs; first += kChainJetWidth) {
-      const int count = std::min(kChainJetWidth, dirs - first);
+    for (int first = 0; first < dirs; first += W) {
+      const int count = std::min(W, dirs - first);
       auto seeded = [&](double value, int direction) {
         return direction >= first && direction < first + count ? J(value, direction - first) : J(value);
       };
@@ -190,6 +184,17 @@ class ChainSteeringOf final : public ChainSteering {
       }
     }
     return true;
+  }
+  // Forward mode is exact per direction, so the passes join without approximation and the width
+  // changes only the time: kChainJetWidth in general; for two links the wider pass that takes the
+  // paper layout's multiple-shooting segment (7 + 4 directions) at once.
+  bool Tangent(std::span<const double> theta, const X& x0, bool with_start, int step_begin, int step_end, X* x,
+               std::span<double> dx) const {
+    const int dirs = static_cast<int>(theta.size()) + (with_start ? 2 * N : 0);
+    if constexpr (N == 2)
+      if (dirs > kChainJetWidth && dirs <= kTwoLinkSegmentJetWidth)
+        return TangentPasses<kTwoLinkSegmentJetWidth>(theta, x0, with_start, step_begin, step_end, x, dx);
+    return TangentPasses<kChainJetWidth>(theta, x0, with_start, step_begin, step_end, x, dx);
   }
   bool Tangent(std::span<const double> theta, X* x, std::span<double> dx) const {
     return Tangent(theta, start_, false, 0, grid_.steps(), x, dx);
@@ -305,6 +310,17 @@ class ChainSteeringOf final : public ChainSteering {
     return ok;
   }
 
+  double FastError(std::span<const double> theta) const override {
+    X coarse;
+    if (!TerminalState(theta, &coarse)) return std::numeric_limits<double>::infinity();
+    const X fine = ChainRolloutSteps<DefaultScheme>(model_, fine_grid_, case_.layout.ExpandJoints(theta.data()), start_,
+                                                    0, fine_grid_.steps(), NoVisit{});
+    if (!Finite(fine)) return std::numeric_limits<double>::infinity();
+    double e = 0;
+    for (int j = 0; j < N; ++j) e = std::max({e, std::abs(coarse.q[j] - fine.q[j]), std::abs(coarse.dq[j] - fine.dq[j])});
+    return e;
+  }
+
   TerminalReport ReportFrom(const X& x, std::span<const double> theta, const char* integrator) const {
     TerminalReport rep;
     rep.integrator = integrator;
@@ -327,10 +343,6 @@ class ChainSteeringOf final : public ChainSteering {
     rep.dq.assign(x.dq.begin(), x.dq.end());
     rep.err_q.resize(N);
     for (int j = 0; j < N; ++j) rep.err_q[j] = x.q[j] - case_.target_q[j];
-    // The two-link fields carry joints 1 and 2.
-    rep.x = {x.q[0], x.q[1], x.dq[0], x.dq[1]};
-    rep.err_q1 = rep.err_q[0];
-    rep.err_q2 = rep.err_q[1];
     rep.energy = model_.KineticEnergy(x);
     rep.ft = rep.energy;
     for (int j = 0; j < N; ++j) rep.ft += case_.beta[j] * rep.err_q[j] * rep.err_q[j];
@@ -361,7 +373,7 @@ class ChainSteeringOf final : public ChainSteering {
     if (!CheckTheta(theta)) return BadTheta("cvodes");
     const std::vector<double> x0 = Flat(start_);
     const ChainReferenceRun run =
-        SimulateChainReference(*case_.chain, case_.layout.ExpandJoints(theta.data()), x0, 0.0, 0.0, options);
+        SimulateChainReference(case_.model, case_.layout.ExpandJoints(theta.data()), x0, 0.0, 0.0, options);
     X x;
     for (int j = 0; j < N; ++j) {
       x.q[j] = run.ok ? run.at_tf[j] : std::nan("");
@@ -393,18 +405,24 @@ class ChainSteeringOf final : public ChainSteering {
   double KineticEnergy(std::span<const double> x) const override { return model_.KineticEnergy(Unflat(x)); }
   double AngularMomentum(std::span<const double> x) const override { return model_.AngularMomentum(Unflat(x)); }
 
-  std::vector<ChainSample> Trajectory(std::span<const double> theta, bool reference, double horizon_s, double sample_dt,
-                                      const ReferenceOptions& options) const override {
+  std::vector<Sample> Trajectory(std::span<const double> theta, bool reference, double horizon_s, double sample_dt,
+                                 const ReferenceOptions& options) const override {
     if (!CheckTheta(theta)) throw std::invalid_argument("theta has the wrong size, a non-finite entry, or w <= 0");
     const JointHarmonics<double> h = case_.layout.ExpandJoints(theta.data());
     if (reference) {
-      ChainReferenceRun run = SimulateChainReference(*case_.chain, h, Flat(start_), horizon_s, sample_dt, options);
+      ChainReferenceRun run = SimulateChainReference(case_.model, h, Flat(start_), horizon_s, sample_dt, options);
       if (!run.ok) throw std::runtime_error("reference integration failed: " + run.message);
       return std::move(run.samples);
     }
-    std::vector<ChainSample> out;
+    std::vector<Sample> out;
+    out.reserve(grid_.steps() + 1);
     auto push = [&](double t, const X& x, const std::array<double, N>& tau) {
-      out.push_back({t, {x.q.begin(), x.q.end()}, {x.dq.begin(), x.dq.end()}, {tau.begin(), tau.end()}});
+      Sample s;
+      s.t = t;
+      s.q.assign(x.q.begin(), x.q.end());
+      s.dq.assign(x.dq.begin(), x.dq.end());
+      s.tau.assign(tau.begin(), tau.end());
+      out.push_back(std::move(s));
     };
     std::array<double, N> tau0{};
     for (int s = 0, j = 0; j < N; ++j)
@@ -420,6 +438,7 @@ class ChainSteeringOf final : public ChainSteering {
   Case case_;
   ChainModel<N> model_;
   TimeGrid grid_;
+  TimeGrid fine_grid_;  // twice the steps, for FastError
   X start_;
   double sqrt_beta_[N];
 };
@@ -427,8 +446,7 @@ class ChainSteeringOf final : public ChainSteering {
 }  // namespace
 
 std::unique_ptr<const ChainSteering> MakeChainSteering(const Case& c) {
-  if (!c.chain) throw std::invalid_argument("MakeChainSteering: the case has no chain model");
-  switch (c.chain->links) {
+  switch (c.model.links) {
     case 2: return std::make_unique<ChainSteeringOf<2>>(c);
     case 3: return std::make_unique<ChainSteeringOf<3>>(c);
     case 4: return std::make_unique<ChainSteeringOf<4>>(c);

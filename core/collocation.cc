@@ -356,19 +356,19 @@ double HermiteSimpson::PeakTorque(const double* z) const {
 }
 
 HermiteSimpson PendubotTranscription(const Case& c, CollocationSpec spec) {
-  spec.start = {c.start.q1, c.start.q2, c.start.dq1, c.start.dq2};
-  spec.target = {c.target.q1, c.target.q2, 0.0, 0.0};  // rest at qd (eq. 8)
-  return HermiteSimpson(PendubotDynamics(PendubotModel(c.model)), std::move(spec));
+  spec.start = {c.start_q[0], c.start_q[1], c.start_dq[0], c.start_dq[1]};
+  spec.target = {c.target_q[0], c.target_q[1], 0.0, 0.0};  // rest at qd (eq. 8)
+  return HermiteSimpson(PendubotDynamics(PendubotModel(LumpedFromChain(c.model))), std::move(spec));
 }
 
 std::vector<double> StraightLineGuess(const Case& c, const HermiteSimpson& t, double tf_s) {
-  const PendubotModel model(c.model);
-  const double d1 = c.target.q1 - c.start.q1, d2 = c.target.q2 - c.start.q2;
+  const PendubotModel model(LumpedFromChain(c.model));
+  const double d1 = c.target_q[0] - c.start_q[0], d2 = c.target_q[1] - c.start_q[1];
   // s = 3 tau^2 - 2 tau^3 starts and ends at rest; the start's own velocity is left to the solver.
   auto path = [&](double time, double* q, double* dq, double* ddq) {
     const double tau = time / tf_s;
     const double s = tau * tau * (3 - 2 * tau), ds = 6 * tau * (1 - tau) / tf_s, dds = (6 - 12 * tau) / (tf_s * tf_s);
-    q[0] = c.start.q1 + d1 * s, q[1] = c.start.q2 + d2 * s;
+    q[0] = c.start_q[0] + d1 * s, q[1] = c.start_q[1] + d2 * s;
     dq[0] = d1 * ds, dq[1] = d2 * ds;
     ddq[0] = d1 * dds, ddq[1] = d2 * dds;
   };
@@ -388,10 +388,10 @@ std::vector<double> StraightLineGuess(const Case& c, const HermiteSimpson& t, do
 }
 
 std::vector<double> FourierGuess(const Case& c, const HermiteSimpson& t, const Harmonics<double>& h, double tf_s) {
-  const PendubotModel model(c.model);
+  const PendubotModel model(LumpedFromChain(c.model));
   const double own_tf = 2 * M_PI / h.w;
   const double dt = own_tf / (2 * t.intervals());  // knots and midpoints
-  const ReferenceRun run = SimulateReference(model, h, c.start, 0.0, dt, ReferenceOptions{});
+  const ReferenceRun run = SimulateReference(model, h, {c.start_q[0], c.start_q[1], c.start_dq[0], c.start_dq[1]}, 0.0, dt, ReferenceOptions{});
   if (!run.ok) throw std::runtime_error("Fourier guess: the reference run failed: " + run.message);
   // No gravity: q(t) = q_F(sigma t) solves eq. 1 under sigma^2 u_F(sigma t), so the stretched
   // Fourier trajectory is an exact solution for the new tf too.
@@ -399,8 +399,8 @@ std::vector<double> FourierGuess(const Case& c, const HermiteSimpson& t, const H
   auto state = [&](double time, double* x) {  // the nearest sample (the grids coincide up to rounding)
     const double own = time * stretch;
     size_t j = std::min(run.samples.size() - 1, static_cast<size_t>(std::llround(own / dt)));
-    const State<double>& s = run.samples[j].x;
-    x[0] = s.q1, x[1] = s.q2, x[2] = s.dq1 * stretch, x[3] = s.dq2 * stretch;
+    const Sample& s = run.samples[j];
+    x[0] = s.q[0], x[1] = s.q[1], x[2] = s.dq[0] * stretch, x[3] = s.dq[1] * stretch;
   };
   auto torque = [&](double time) {
     const double own = std::min(time * stretch, std::nextafter(own_tf, 0.0));
@@ -411,11 +411,11 @@ std::vector<double> FourierGuess(const Case& c, const HermiteSimpson& t, const H
 
 CollocationCheck VerifyCollocation(const Case& c, const HermiteSimpson& t, const std::vector<double>& z,
                                    double sample_dt, const ReferenceOptions& options) {
-  const PendubotModel model(c.model);
+  const PendubotModel model(LumpedFromChain(c.model));
   const double tf_s = t.tf(z.data());
   const std::function<double(double)> torque = [&](double time) { return t.Torque(z.data(), time); };
   const std::vector<double> knots = t.KnotTimes(z.data());
-  const ReferenceRun run = SimulateReferenceTorque(model, torque, tf_s, knots, c.start, 0.0, sample_dt, options);
+  const ReferenceRun run = SimulateReferenceTorque(model, torque, tf_s, knots, {c.start_q[0], c.start_q[1], c.start_dq[0], c.start_dq[1]}, 0.0, sample_dt, options);
   CollocationCheck check;
   TerminalReport& r = check.report;
   r.integrator = "cvodes";
@@ -426,11 +426,12 @@ CollocationCheck VerifyCollocation(const Case& c, const HermiteSimpson& t, const
     r.ft = Problem::kFailureFitness;
     return check;
   }
-  r.x = run.at_tf;
-  r.energy = model.KineticEnergy(r.x);
-  r.err_q1 = r.x.q1 - c.target.q1;
-  r.err_q2 = r.x.q2 - c.target.q2;
-  r.ft = r.energy + c.beta1 * r.err_q1 * r.err_q1 + c.beta2 * r.err_q2 * r.err_q2;  // eq. 19
+  const State<double>& x = run.at_tf;
+  r.q = {x.q1, x.q2};
+  r.dq = {x.dq1, x.dq2};
+  r.err_q = {x.q1 - c.target_q[0], x.q2 - c.target_q[1]};
+  r.energy = model.KineticEnergy(x);
+  r.ft = r.energy + c.beta[0] * r.err_q[0] * r.err_q[0] + c.beta[1] * r.err_q[1] * r.err_q[1];  // eq. 19
   // The interpolant's own effort (exact) and peak (on a fine grid: a quadratic can bulge between
   // its nodes).
   r.effort = t.Effort(z.data());

@@ -173,4 +173,15 @@ ChainParams ChainFromLumped(const ModelParams& m) {
   return p;
 }
 
+ModelParams LumpedFromChain(const ChainParams& p) {
+  if (p.links != 2)
+    throw std::invalid_argument("LumpedFromChain: the lumped (a1, a2, a3) form is for two links, got " +
+                                std::to_string(p.links));
+  return {p.mu[0][0], p.mu[1][1], p.mu[1][0], p.length_m[0], p.length_m[1]};
+}
+
+std::array<Angles, 2> TwoLinkInverseKinematics(const ChainParams& p, Tip tip) {
+  return PendubotModel(LumpedFromChain(p)).InverseKinematics(tip);
+}
+
 }  // namespace pendubench

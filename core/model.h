@@ -46,6 +46,54 @@ struct Angles {
   double q1 = 0, q2 = 0;
 };
 
+// The two-link closed forms of eqs. 1-5, shared by PendubotModel and the chain at n = 2
+// (ChainModel<2>), so both give the same bits. a = (a1, a2, a3); c2, s2 = cos q2, sin q2.
+namespace two_link {
+
+// q'' for M(q2) q'' + H(q, q') = tau by the 2x2 inverse. tau1 or tau2 null: that joint is passive
+// (no torque term at all, not 0 - H).
+template <typename T>
+std::array<T, 2> Accelerations(double a1, double a2, double a3, const T& dq1, const T& dq2, const T& c2, const T& s2,
+                               const T* tau1, const T* tau2) {
+  const T m11 = a1 + a2 + 2.0 * a3 * c2;
+  const T m12 = a2 + a3 * c2;
+  const double m22 = a2;
+  const T h1 = -a3 * s2 * (2.0 * dq1 * dq2 + dq2 * dq2);
+  const T h2 = a3 * s2 * dq1 * dq1;
+  const T b1 = tau1 ? *tau1 - h1 : -h1;
+  const T b2 = tau2 ? *tau2 - h2 : -h2;
+  const T inv_det = 1.0 / (m11 * m22 - m12 * m12);
+  return {(m22 * b1 - m12 * b2) * inv_det, (m11 * b2 - m12 * b1) * inv_det};
+}
+
+// E = 1/2 q'^T M q' (eq. 5).
+template <typename T>
+T KineticEnergy(double a1, double a2, double a3, const T& dq1, const T& dq2, const T& c2) {
+  const T m11 = a1 + a2 + 2.0 * a3 * c2, m12 = a2 + a3 * c2, m22 = T(a2);
+  return 0.5 * (m11 * dq1 * dq1 + 2.0 * m12 * dq1 * dq2 + m22 * dq2 * dq2);
+}
+
+// L = M11 q1' + M12 q2', the momentum conjugate to q1.
+template <typename T>
+T AngularMomentum(double a1, double a2, double a3, const T& dq1, const T& dq2, const T& c2) {
+  return (a1 + a2 + 2.0 * a3 * c2) * dq1 + (a2 + a3 * c2) * dq2;
+}
+
+// E = r1^2 + r2^2 with M = R R^T (Cholesky, R lower triangular), r = R^T q' / sqrt 2.
+template <typename T>
+void EnergyRoots(double a1, double a2, double a3, const T& dq1, const T& dq2, const T& c2, T* r) {
+  using std::sqrt;
+  const T m11 = a1 + a2 + 2.0 * a3 * c2;
+  const T m12 = a2 + a3 * c2;
+  const T l11 = sqrt(m11);
+  const T l21 = m12 / l11;
+  const T l22 = sqrt(a2 - l21 * l21);
+  r[0] = (l11 * dq1 + l21 * dq2) * M_SQRT1_2;
+  r[1] = (l22 * dq2) * M_SQRT1_2;
+}
+
+}  // namespace two_link
+
 // The joint-space model. Immutable after construction; every method is const and thread-safe.
 class PendubotModel {
  public:
@@ -64,19 +112,8 @@ class PendubotModel {
   // The same with cos q2 and sin q2 given (the rollout computes them once per stage).
   template <typename T>
   State<T> DerivativeSC(const State<T>& x, const T& tau1, const T& c2, const T& s2) const {
-    const T m11 = p_.a1 + p_.a2 + 2.0 * p_.a3 * c2;
-    const T m12 = p_.a2 + p_.a3 * c2;
-    const double m22 = p_.a2;
-    const T h1 = -p_.a3 * s2 * (2.0 * x.dq1 * x.dq2 + x.dq2 * x.dq2);
-    const T h2 = p_.a3 * s2 * x.dq1 * x.dq1;
-    const T b1 = tau1 - h1, b2 = -h2;
-    const T inv_det = 1.0 / (m11 * m22 - m12 * m12);
-    State<T> d;
-    d.q1 = x.dq1;
-    d.q2 = x.dq2;
-    d.dq1 = (m22 * b1 - m12 * b2) * inv_det;
-    d.dq2 = (m11 * b2 - m12 * b1) * inv_det;
-    return d;
+    const auto ddq = two_link::Accelerations(p_.a1, p_.a2, p_.a3, x.dq1, x.dq2, c2, s2, &tau1, static_cast<const T*>(nullptr));
+    return {x.dq1, x.dq2, ddq[0], ddq[1]};
   }
 
   // M(q) as (M11, M12, M22).
@@ -98,15 +135,15 @@ class PendubotModel {
   // E = 1/2 q'^T M q' (eq. 5; the arm is horizontal, so there is no potential energy).
   template <typename T>
   T KineticEnergy(const State<T>& x) const {
-    const auto m = Inertia(x.q2);
-    return 0.5 * (m[0] * x.dq1 * x.dq1 + 2.0 * m[1] * x.dq1 * x.dq2 + m[2] * x.dq2 * x.dq2);
+    using std::cos;
+    return two_link::KineticEnergy(p_.a1, p_.a2, p_.a3, x.dq1, x.dq2, T(cos(x.q2)));
   }
 
   // L = M11 q1' + M12 q2', the momentum conjugate to q1; dL/dt = tau1 + d1 (eq. 11).
   template <typename T>
   T AngularMomentum(const State<T>& x) const {
-    const auto m = Inertia(x.q2);
-    return m[0] * x.dq1 + m[1] * x.dq2;
+    using std::cos;
+    return two_link::AngularMomentum(p_.a1, p_.a2, p_.a3, x.dq1, x.dq2, T(cos(x.q2)));
   }
 
   // Left-hand side of the passive-joint constraint (eq. 7): M12 q1'' + M22 q2'' + H2, zero on any
@@ -156,6 +193,8 @@ struct ChainParams {
   std::vector<int> passive;                                   // 1-based joint numbers, ascending
   bool IsPassive(int joint) const;                            // 1-based
   std::vector<int> active() const;                            // 1-based, ascending
+  // The paper's arm: two links, joint 2 passive (what the disturbance observer of eqs. 20-22 is for).
+  bool IsPaperArm() const { return links == 2 && passive == std::vector<int>{2}; }
 };
 
 // From physical link data, base first. Throws std::invalid_argument naming the field
@@ -166,6 +205,11 @@ struct ChainParams {
 ChainParams ChainFromLinks(const std::vector<LinkParams>& links, std::vector<int> passive);
 // The paper's lumped two-link model (validated by ValidateModel), joint 2 passive.
 ChainParams ChainFromLumped(const ModelParams& p);
+// The inverse for two links: (a1, a2, a3) = (mu_11, mu_22, mu_21) and the lengths. Throws
+// std::invalid_argument unless p has two links.
+ModelParams LumpedFromChain(const ChainParams& p);
+// Both elbow branches of a two-link chain reaching `tip` (PendubotModel::InverseKinematics).
+std::array<Angles, 2> TwoLinkInverseKinematics(const ChainParams& p, Tip tip);
 
 template <typename T, int N>
 struct ChainState {
@@ -247,6 +291,17 @@ class ChainModel {
   template <typename T>
   std::array<T, N> AccelerationsFromPairs(const ChainState<T, N>& x, const std::array<T, N>& tau,
                                           const Pairs<T>& p) const {
+    if constexpr (N == 2)
+      return TwoLinkAccelerations(x, tau, p.c[1][0], p.s[1][0]);
+    else
+      return AccelerationsByFactorisation(x, tau, p);
+  }
+
+  // The general solve, for every N (the rollout takes it for N > 2; tests compare it with the
+  // closed form at N = 2).
+  template <typename T>
+  std::array<T, N> AccelerationsByFactorisation(const ChainState<T, N>& x, const std::array<T, N>& tau,
+                                                const Pairs<T>& p) const {
     std::array<T, N> dphi2, b;  // phi_k'^2 and the right-hand side tau_abs - h
     {
       T dphi = x.dq[0];
@@ -273,6 +328,39 @@ class ChainModel {
     ddq[0] = b[0];
     PENDUBENCH_UNROLL for (int k = 1; k < N; ++k) ddq[k] = b[k] - b[k - 1];
     return ddq;
+  }
+
+  // n = 2: the paper's closed forms (two_link::, with a1 = mu_11, a2 = mu_22, a3 = mu_21 1-based)
+  // instead of the factorisation: the Pendubot gives the same bits as through PendubotModel.
+  template <typename T>
+  std::array<T, 2> TwoLinkAccelerations(const ChainState<T, 2>& x, const std::array<T, 2>& tau, const T& c2,
+                                        const T& s2) const {
+    return two_link::Accelerations(mu_[0][0], mu_[1][1], mu_[1][0], x.dq[0], x.dq[1], c2, s2,
+                                   active_[0] ? &tau[0] : nullptr, active_[1] ? &tau[1] : nullptr);
+  }
+
+  // E as a sum of squares, E = sum_i r_i^2 (N entries): the least-squares form of the fitness. n = 2:
+  // two_link::EnergyRoots (Cholesky of the relative-angle inertia); otherwise M_abs = L D L^T and
+  // r_i = sqrt(D_i / 2) (L^T phi')_i.
+  template <typename T>
+  void EnergyRoots(const ChainState<T, N>& x, T* r) const {
+    using std::cos;
+    using std::sqrt;
+    if constexpr (N == 2) {
+      two_link::EnergyRoots(mu_[0][0], mu_[1][1], mu_[1][0], x.dq[0], x.dq[1], T(cos(x.q[1])), r);
+    } else {
+      std::array<T, N> dphi;
+      dphi[0] = x.dq[0];
+      for (int k = 1; k < N; ++k) dphi[k] = dphi[k - 1] + x.dq[k];
+      T l[N][N], d[N], inv_d[N];
+      FactorAbsoluteInertia(PairsOf(x.q), l, d, inv_d);
+      d[0] = T(mu_[0][0]);
+      for (int i = 0; i < N; ++i) {
+        T v = dphi[i];
+        for (int m = i + 1; m < N; ++m) v += l[m][i] * dphi[m];
+        r[i] = sqrt(0.5 * d[i]) * v;
+      }
+    }
   }
 
   template <typename T>
@@ -331,6 +419,8 @@ class ChainModel {
   // E = 1/2 q'^T M q' = 1/2 phi'^T M_abs phi' (no potential energy: the chain is horizontal).
   template <typename T>
   T KineticEnergy(const ChainState<T, N>& x) const {
+    using std::cos;
+    if constexpr (N == 2) return two_link::KineticEnergy(mu_[0][0], mu_[1][1], mu_[1][0], x.dq[0], x.dq[1], T(cos(x.q[1])));
     std::array<T, N> dphi;
     dphi[0] = x.dq[0];
     for (int k = 1; k < N; ++k) dphi[k] = dphi[k - 1] + x.dq[k];
@@ -345,6 +435,9 @@ class ChainModel {
   // dL/dt = tau_1 (eq. 11 generalised); L is conserved when joint 1 is passive.
   template <typename T>
   T AngularMomentum(const ChainState<T, N>& x) const {
+    using std::cos;
+    if constexpr (N == 2)
+      return two_link::AngularMomentum(mu_[0][0], mu_[1][1], mu_[1][0], x.dq[0], x.dq[1], T(cos(x.q[1])));
     const auto m = Inertia(x.q);
     T l(0.0);
     for (int k = 0; k < N; ++k) l += m[0][k] * x.dq[k];

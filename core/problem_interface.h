@@ -13,26 +13,24 @@
 
 namespace pendubench {
 
-// The terminal report of one point: the paper's goal (eq. 8) and fitness (eq. 19). Problems
-// without a Pendubot behind them fill ft, ok and message only.
+// The terminal report of one point: the paper's goal (eq. 8) and fitness (eq. 19), per joint.
+// Problems without an arm behind them fill ft, ok and message only.
 struct TerminalReport {
   bool ok = false;
   std::string message;     // failure reason; empty when ok
   std::string integrator;  // the fast scheme ("dop853", "rk4"), "cvodes", or the test problem's name
-  State<double> x;         // state at tf
-  double energy = 0;       // E(tf), J
-  double ft = 0;           // eq. 19
+  // Per joint (n entries for an n-link arm, 2 for the Pendubot; empty for test problems): q(tf),
+  // q'(tf), q(tf) - qd, rad and rad/s.
+  std::vector<double> q, dq, err_q;
+  double energy = 0;  // E(tf), J
+  double ft = 0;      // eq. 19
   // ft by the reference's check setting (Adams-Moulton, same tolerances) where Verify has one; NaN
   // elsewhere (the fast integrator, test problems). Two figures that straddle eps0 make a run marginal.
   double ft_check = std::numeric_limits<double>::quiet_NaN();
-  double err_q1 = 0, err_q2 = 0;  // q(tf) - qd, rad
   double tf_s = 0;
-  double peak_torque_nm = 0;  // max |u(t)| over [0, tf)
+  double peak_torque_nm = 0;  // max |u(t)| over [0, tf), the largest over the active joints
   double effort = 0;          // integral of u^2 over [0, tf], N^2 m^2 s (summed over active joints)
-  // Per joint (n entries for an n-link chain, 2 for the Pendubot; empty for test problems):
-  // q(tf), q'(tf), q(tf) - qd. x, err_q1 and err_q2 above carry joints 1 and 2.
-  std::vector<double> q, dq, err_q;
-  // Largest angle error and speed at tf: the paper asks for 1e-4 rad and 1e-5 rad/s.
+  // Largest angle error and speed at tf over the joints: the paper asks for 1e-4 rad and 1e-5 rad/s.
   double max_angle_error() const;
   double max_speed() const;
 };

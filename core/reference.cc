@@ -399,20 +399,22 @@ ReferenceRun Integrate(Problem& pr, const State<double>& x0, double horizon_s, d
 
   // Records the sample at time t from the current solution vector (right-continuous forces).
   auto record = [&](double t) {
-    Sample s;
-    s.t = t;
-    s.x = State<double>{yv[0], yv[1], yv[2], yv[3]};
+    const State<double> x{yv[0], yv[1], yv[2], yv[3]};
     const double z1 = pr.observer_on() ? yv[4] : 0.0;
     const double z2 = pr.observer_on() ? yv[5] : 0.0;
-    const Forces f = EvalForces(pr, t, s.x, z1, z2, t < tf, t);  // right-continuous at jumps
-    s.tau1 = f.tau1;
+    const Forces f = EvalForces(pr, t, x, z1, z2, t < tf, t);  // right-continuous at jumps
+    Sample s;
+    s.t = t;
+    s.q = {x.q1, x.q2};
+    s.dq = {x.dq1, x.dq2};
+    s.tau = {f.tau1, 0.0};
     s.d1 = f.d1;
     s.d_hat1 = pr.observer_on() ? f.obs.d_hat1 : 0.0;
     s.d_hat2 = pr.observer_on() ? f.obs.d_hat2 : 0.0;
-    run.max_abs_dq2 = std::max(run.max_abs_dq2, std::abs(s.x.dq2));
-    if (t == tf) run.at_tf = s.x;
-    if (t == t_end) run.at_end = s.x;
-    run.samples.push_back(s);
+    run.max_abs_dq2 = std::max(run.max_abs_dq2, std::abs(x.dq2));
+    if (t == tf) run.at_tf = x;
+    if (t == t_end) run.at_end = x;
+    run.samples.push_back(std::move(s));
   };
 
   run.message = March(
@@ -550,7 +552,7 @@ ChainReferenceRun IntegrateChain(const ChainParams& chain, const JointHarmonics<
   const sunrealtype* yv = N_VGetArrayPointer(cv.y.get());
 
   auto record = [&](double t) {
-    ChainSample s;
+    Sample s;
     s.t = t;
     ChainState<double, N> x;
     for (int j = 0; j < N; ++j) {

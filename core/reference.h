@@ -26,15 +26,15 @@ struct ReferenceOptions {
   long max_steps = 2000000;  // internal steps over the whole horizon before giving up
 };
 
-// One sampled point of a simulated trajectory. At a jump (tf, a step's start) the recorded tau1 and
-// d1 are the values from the jump on (right-continuous, like FourierTorque).
+// One sampled point of a simulated trajectory, per joint. At a jump (tf, a step's start) the
+// recorded torques and d1 are the values from the jump on (right-continuous, like FourierTorque).
 struct Sample {
   double t = 0;
-  State<double> x;
-  double tau1 = 0;    // torque applied at joint 1 by the controller (open loop: u(t); with the
-                      // observer: u(t) - d_hat1)
-  double d1 = 0;      // the true disturbance
-  double d_hat1 = 0;  // observer estimates (0 when the observer is off)
+  std::vector<double> q, dq;  // per joint, rad and rad/s
+  std::vector<double> tau;    // torque applied at each joint by the controller, N m (zero at passive
+                              // joints; with the observer, joint 1 gets u(t) - d_hat1)
+  double d1 = 0;              // the true joint-1 disturbance (closed loop; 0 otherwise)
+  double d_hat1 = 0;          // observer estimates (0 when the observer is off)
   double d_hat2 = 0;
 };
 
@@ -76,17 +76,11 @@ double ObserverGainByRule(const PendubotModel& model, const Harmonics<double>& h
 
 // ---- n-link chains (ChainModel), open loop ----
 
-struct ChainSample {
-  double t = 0;
-  std::vector<double> q, dq;  // per joint, rad and rad/s
-  std::vector<double> tau;    // joint torques (zero at passive joints), N m
-};
-
 struct ChainReferenceRun {
   bool ok = false;
   std::string message;
   std::vector<double> at_tf, at_end;  // (q_1..q_n, q_1'..q_n')
-  std::vector<ChainSample> samples;   // every sample_dt from 0, plus tf and the end (when sample_dt > 0)
+  std::vector<Sample> samples;   // every sample_dt from 0, plus tf and the end (when sample_dt > 0)
 };
 
 // The chain from x0 = (q, q') under one series per active joint (zero from tf on) over

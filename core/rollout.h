@@ -1,6 +1,7 @@
 // The fast fixed-step integrators: explicit Runge-Kutta schemes over exactly one period [0, tf],
 // tf = 2 pi / w, templated on the scalar so the same code gives values (double) and derivatives
-// (ceres::Jet). One templated rollout, Rollout<Scheme>, serves every scheme; a scheme is only its
+// (ceres::Jet) and SIMD lanes. One templated rollout, ChainRolloutSteps<Scheme>, serves every scheme
+// and every chain size (the Pendubot is N = 2); a scheme is only its
 // Butcher tableau (nodes c, matrix a, weights b), so the loops over stages unroll at compile time
 // and zero tableau entries cost nothing.
 //
@@ -9,8 +10,8 @@
 // sin(i 2 pi (j + c) / N) and cos(...) once per (scheme, N, D); a rollout then needs no
 // trigonometry for the torque at all:
 //   u = sum_i A_i sin(i phase + phi_i) = sum_i (A_i cos phi_i) S_i + (A_i sin phi_i) C_i.
-// w enters only through the step length h = tf / N. The only trigonometry left is one sincos of
-// q2 per stage, which the dynamics need.
+// w enters only through the step length h = tf / N. The only trigonometry left is one sincos per
+// relative angle q_2..q_n per step, carried to the stages by SinCosNear (for the Pendubot: one of q2).
 #pragma once
 
 #include <array>
@@ -263,150 +264,13 @@ class TimeGrid {
   std::vector<double> table_;
 };
 
-// Integrates the undisturbed model under the open-loop torque of eq. 17 over the grid steps
-// [step_begin, step_end) of one period, from x0 at t = step_begin tf / N, and returns the state at
-// t = step_end tf / N. The start state is T-valued, so a Jet rollout can carry derivatives with
-// respect to it (multiple shooting: segment start states are variables). visit(step, t, x, u) is
-// called after every step with the torque at the step's end (pass a no-op lambda on the hot path;
-// it inlines away). grid must be built for Scheme, grid.harmonics() must equal h.d and
-// 0 <= step_begin <= step_end <= grid.steps(); throws std::invalid_argument otherwise. No heap
-// allocation.
-template <typename Scheme, typename T, typename Visit>
-PENDUBENCH_FLATTEN State<T> RolloutSteps(const PendubotModel& model, const TimeGrid& grid, const Harmonics<T>& h,
-                                         const State<T>& x0, int step_begin, int step_end, Visit&& visit) {
-  using std::cos;
-  using std::sin;
-  using Nodes = rollout_detail::Nodes<Scheme>;
-  using Traits = rollout_detail::ScalarTraits<T>;
-  using P = typename Traits::Primal;
-  constexpr int S = Scheme::kStages;
-  if (std::string_view(grid.scheme()) != Scheme::kName || grid.harmonics() != h.d)
-    throw std::invalid_argument("Rollout: the time grid was built for another scheme or harmonic count");
-  const int d = h.d, n = grid.steps();
-  if (step_begin < 0 || step_begin > step_end || step_end > n)
-    throw std::invalid_argument("RolloutSteps: the step range must satisfy 0 <= begin <= end <= steps");
-  T s[kMaxHarmonics], c[kMaxHarmonics];  // u = sum_i s_i sin(i th) + c_i cos(i th)
-  for (int i = 0; i < d; ++i) {
-    T si, ci;
-    Traits::SinCos(h.phi[i], &si, &ci);
-    s[i] = h.a[i] * ci;
-    c[i] = h.a[i] * si;
-  }
-  // Inlined by force: GCC would otherwise call these at every stage (12 call sites per step).
-  auto torque = [&](const double* r) PENDUBENCH_ALWAYS_INLINE {
-    T u = s[0] * r[0] + c[0] * r[d];
-    for (int i = 1; i < d; ++i) u += s[i] * r[i] + c[i] * r[d + i];
-    return u;
-  };
-  // sin q2 and cos q2 at the step's start; every stage's are taken from them (SinCosNear).
-  P q0(0.0), s0(0.0), c0(1.0);
-  auto f = [&](const State<T>& xs, const T& u) PENDUBENCH_ALWAYS_INLINE {
-    T s2, c2;
-    Traits::SinCosNear(xs.q2, q0, s0, c0, &s2, &c2);
-    return model.DerivativeSC(xs, u, c2, s2);
-  };
-  // dt = tf / N; each tableau entry is scaled by it once per rollout, not per step.
-  const T dt = (2.0 * M_PI / n) / h.w;
-  State<T> x = x0;
-  State<T> k[S];
-  for (int j = step_begin; j < step_end; ++j) {
-    const double* rows = grid.row(j, 0);
-    const size_t stride = 2 * static_cast<size_t>(d);
-    q0 = Traits::Value(x.q2);
-    Traits::SinCosPrimal(q0, &s0, &c0);
-    [&]<size_t... I>(std::index_sequence<I...>) {
-      auto stage = [&]<size_t Si>(std::integral_constant<size_t, Si>) {
-        State<T> acc{};
-        bool any = false;
-        [&]<size_t... J>(std::index_sequence<J...>) {
-          auto add = [&]<size_t Ji>(std::integral_constant<size_t, Ji>) {
-            if constexpr (Scheme::a[Si][Ji] != 0.0) {
-              constexpr double aij = Scheme::a[Si][Ji];
-              if (!any) {
-                acc = {aij * k[Ji].q1, aij * k[Ji].q2, aij * k[Ji].dq1, aij * k[Ji].dq2};
-                any = true;
-              } else {
-                acc.q1 += aij * k[Ji].q1;
-                acc.q2 += aij * k[Ji].q2;
-                acc.dq1 += aij * k[Ji].dq1;
-                acc.dq2 += aij * k[Ji].dq2;
-              }
-            }
-          };
-          (add(std::integral_constant<size_t, J>{}), ...);
-          (void)add;  // stage 0 has no terms
-        }
-        (std::make_index_sequence<Si>{});
-        constexpr int node = Nodes::Of(Si);
-        const T u = torque(rows + node * stride);
-        if (any) {
-          const State<T> xs{x.q1 + dt * acc.q1, x.q2 + dt * acc.q2, x.dq1 + dt * acc.dq1, x.dq2 + dt * acc.dq2};
-          k[Si] = f(xs, u);
-        } else {
-          k[Si] = f(x, u);
-        }
-      };
-      (stage(std::integral_constant<size_t, I>{}), ...);
-      State<T> acc{};
-      bool any = false;
-      auto add = [&]<size_t Si>(std::integral_constant<size_t, Si>) {
-        if constexpr (Scheme::b[Si] != 0.0) {
-          constexpr double bi = Scheme::b[Si];
-          if (!any) {
-            acc = {bi * k[Si].q1, bi * k[Si].q2, bi * k[Si].dq1, bi * k[Si].dq2};
-            any = true;
-          } else {
-            acc.q1 += bi * k[Si].q1;
-            acc.q2 += bi * k[Si].q2;
-            acc.dq1 += bi * k[Si].dq1;
-            acc.dq2 += bi * k[Si].dq2;
-          }
-        }
-      };
-      (add(std::integral_constant<size_t, I>{}), ...);
-      x.q1 += dt * acc.q1;
-      x.q2 += dt * acc.q2;
-      x.dq1 += dt * acc.dq1;
-      x.dq2 += dt * acc.dq2;
-    }
-    (std::make_index_sequence<S>{});
-    visit(j + 1, dt * double(j + 1), x, torque(grid.row(j + 1, 0)));
-  }
-  return x;
-}
+// ---- the explicit Runge-Kutta rollout of a chain (ChainModel<N>; the Pendubot is N = 2) ----
 
-// The whole period [0, tf] (grid.steps() steps) from a double start state: RolloutSteps over
-// [0, N), the same arithmetic step for step.
-template <typename Scheme, typename T, typename Visit>
-PENDUBENCH_FLATTEN State<T> Rollout(const PendubotModel& model, const TimeGrid& grid, const Harmonics<T>& h,
-                                    const State<double>& x0, Visit&& visit) {
-  const State<T> start{T(x0.q1), T(x0.q2), T(x0.dq1), T(x0.dq2)};
-  return RolloutSteps<Scheme>(model, grid, h, start, 0, grid.steps(), std::forward<Visit>(visit));
-}
-
-template <typename Scheme, typename T>
-State<T> Rollout(const PendubotModel& model, const TimeGrid& grid, const Harmonics<T>& h, const State<double>& x0) {
-  return Rollout<Scheme>(model, grid, h, x0, [](int, const T&, const State<T>&, const T&) {});
-}
-
-// Classical RK4 over a grid built by TimeGrid(steps, harmonics).
-template <typename T, typename Visit>
-State<T> RolloutRK4(const PendubotModel& model, const TimeGrid& grid, const Harmonics<T>& h, const State<double>& x0,
-                    Visit&& visit) {
-  return Rollout<Rk4Scheme>(model, grid, h, x0, std::forward<Visit>(visit));
-}
-
-template <typename T>
-State<T> RolloutRK4(const PendubotModel& model, const TimeGrid& grid, const Harmonics<T>& h, const State<double>& x0) {
-  return Rollout<Rk4Scheme>(model, grid, h, x0);
-}
-
-// ---- the same explicit Runge-Kutta rollout for an n-link chain (ChainModel<N>) ----
 
 namespace rollout_detail {
 
 // acc = sum_J w_J k_J over the nonzero weights w_J = Weight(J) of one tableau row, J < Count, in
-// order (as RolloutSteps sums); false when the row has none. The zeros are skipped at compile time.
+// order; false when the row has none. The zeros are skipped at compile time.
 template <typename Weight, int Count, typename T, int N>
 inline bool CombineStages(const ChainState<T, N>* k, ChainState<T, N>* acc) {
   bool any = false;
@@ -450,7 +314,7 @@ ChainState<T, N> ChainRolloutBody(const ChainModel<N>& model, const TimeGrid& gr
   if (std::string_view(grid.scheme()) != Scheme::kName || joints < 1 || h.joint[0].d != d)
     throw std::invalid_argument("Rollout: the time grid was built for another scheme or harmonic count");
   if (step_begin < 0 || step_begin > step_end || step_end > n)
-    throw std::invalid_argument("RolloutSteps: the step range must satisfy 0 <= begin <= end <= steps");
+    throw std::invalid_argument("ChainRolloutSteps: the step range must satisfy 0 <= begin <= end <= steps");
   int joint_of[kMaxActiveJoints];  // 0-based joint index of each series
   {
     int s = 0;
@@ -534,14 +398,18 @@ PENDUBENCH_FLATTEN ChainState<T, N> ChainRolloutFlat(const ChainModel<N>& model,
 
 }  // namespace rollout_detail
 
-// The same explicit Runge-Kutta rollout as RolloutSteps for an n-link chain, the same arithmetic
-// (stages unrolled at compile time, the tableau's zeros skipped). One series per active joint
-// (JointHarmonics, all sharing w) over the same tabulated torque basis; the sin/cos of the relative
-// angles q_2..q_N (all the dynamics need, ChainModel::Pairs) taken at each step's start and carried
-// to the stages by SinCosNear: for N = 2 that is RolloutSteps' one sincos of q2. visit(step, t, x,
-// tau) sees the joint torques at the step's end. Flattened for double only: for Jets the forcibly
-// inlined body of five chain sizes would dominate the build, and a Jet stage is slow enough that
-// its calls do not matter.
+// Integrates the chain under the open-loop torque of eq. 17 (one series per active joint, all
+// sharing w, JointHarmonics) over the grid steps [step_begin, step_end) of one period, from x0 at
+// t = step_begin tf / N, and returns the state at t = step_end tf / N: the stages unrolled at
+// compile time, the tableau's zeros skipped, the torque from the tabulated basis. The start state
+// is T-valued, so a Jet rollout can carry derivatives with respect to it (multiple shooting). The
+// sin/cos of the relative angles q_2..q_N (all the dynamics need, ChainModel::Pairs) are taken at
+// each step's start and carried to the stages by SinCosNear. visit(step, t, x, tau) is called after
+// every step with the joint torques at the step's end (a no-op lambda inlines away). grid must be
+// built for Scheme with h's harmonic count and 0 <= step_begin <= step_end <= grid.steps(); throws
+// std::invalid_argument otherwise. No heap allocation. Flattened for double only: for Jets the
+// forcibly inlined body of five chain sizes would dominate the build, and a Jet stage is slow
+// enough that its calls do not matter.
 template <typename Scheme, int N, typename T, typename Visit>
 ChainState<T, N> ChainRolloutSteps(const ChainModel<N>& model, const TimeGrid& grid, const JointHarmonics<T>& h,
                                    const ChainState<T, N>& x0, int step_begin, int step_end, Visit&& visit) {

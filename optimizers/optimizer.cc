@@ -185,6 +185,11 @@ Result CompleteRun(const Objective& objective, const RunContext& run, SearchOutc
   return r;
 }
 
+namespace {
+// Joint j's entry of a per-joint report vector; NaN for a report without joints (a test problem).
+double At(const std::vector<double>& v, size_t j) { return j < v.size() ? v[j] : std::nan(""); }
+}  // namespace
+
 std::string Result::BriefReport() const {
   char buf[512];
   std::snprintf(buf, sizeof buf,
@@ -192,7 +197,7 @@ std::string Result::BriefReport() const {
                 "%.2e rad/s\ntf %.4f s  peak torque %.3f N m\nrollouts %ld  derivative rollouts %ld  cost %ld  "
                 "wall %.3f s",
                 ToString(status), message.c_str(), verified.ft, verified.integrator.c_str(), success ? "yes" : "no",
-                verified.err_q1, verified.err_q2, verified.x.dq1, verified.x.dq2, verified.tf_s,
+                At(verified.err_q, 0), At(verified.err_q, 1), At(verified.dq, 0), At(verified.dq, 1), verified.tf_s,
                 verified.peak_torque_nm, rollouts, derivative_rollouts, cost, wall_s);
   return buf;
 }

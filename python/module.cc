@@ -68,12 +68,15 @@ void BindCase(py::module_& m) {
       .def_readonly("source", &Case::source)
       .def_readonly("notes", &Case::notes)
       .def_readonly("eps0", &Case::eps0)
-      .def_readonly("beta1", &Case::beta1)
-      .def_readonly("beta2", &Case::beta2)
-      .def_property_readonly("a", [](const Case& c) { return py::make_tuple(c.model.a1, c.model.a2, c.model.a3); })
+      .def_property_readonly("links", &Case::links, "n, the number of links (2 for the Pendubot)")
       .def_property_readonly(
-          "start", [](const Case& c) { return py::make_tuple(c.start.q1, c.start.q2, c.start.dq1, c.start.dq2); })
-      .def_property_readonly("target", [](const Case& c) { return py::make_tuple(c.target.q1, c.target.q2); })
+          "passive", [](const Case& c) { return c.model.passive; }, "the passive joints, 1-based")
+      .def_readonly("beta", &Case::beta, "eq. 19's weights, one per joint")
+      .def_property_readonly(
+          "start", [](const Case& c) { return py::make_tuple(ToArray(c.start_q), ToArray(c.start_dq)); },
+          "(q(0), q'(0)), one entry per joint each")
+      .def_property_readonly(
+          "target", [](const Case& c) { return ToArray(c.target_q); }, "qd, one angle per joint")
       .def_property_readonly(
           "names", [](const Case& c) { return c.layout.free_names(); }, "the free parameters, theta's order")
       .def_property_readonly(
@@ -115,11 +118,16 @@ void BindProblem(py::module_& m) {
             const double* x = thetas.data();
             {
               py::gil_scoped_release release;
-              for (py::ssize_t i = 0; i < k; ++i) ft[i] = p.Fitness({x + i * n, static_cast<size_t>(n)});
+              // Problem::FitnessBatch: SIMD lanes at a time where the problem batches (SteeringProblem).
+              std::vector<std::vector<double>> points(k);
+              for (py::ssize_t i = 0; i < k; ++i) points[i].assign(x + i * n, x + (i + 1) * n);
+              p.FitnessBatch(points, std::span<double>(ft, static_cast<size_t>(k)));
             }
             return out;
           },
-          py::arg("thetas"), "ft of each row of a (k, n) array, on the calling thread with the GIL released")
+          py::arg("thetas"),
+          "ft of each row of a (k, n) array by the problem's batch (SIMD lanes for a SteeringProblem, each equal "
+          "to fitness), on the calling thread with the GIL released")
       .def(
           "residual",
           [](const Problem& p, const Vector& theta) {

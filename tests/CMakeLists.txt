@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 if(PENDUBENCH_SANITIZE)  # see PENDUBENCH_SANITIZE_O0_SOURCES in the top-level CMakeLists.txt
-  set_property(SOURCE core/batch_test.cc core/tangent_test.cc core/chain_problem_test.cc core/collocation_test.cc
+  set_property(SOURCE core/batch_test.cc core/chain_problem_test.cc core/collocation_test.cc
                APPEND PROPERTY COMPILE_OPTIONS -O0)
 endif()
 

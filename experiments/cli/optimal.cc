@@ -94,7 +94,7 @@ void AddOptimalCommand(CLI::App& app) {
   cmd->add_flag("--ipopt-output", args->print, "show Ipopt's iteration log");
   cmd->callback([args] {
     const Case c = LoadOptimalCase(args->case_file, args->instance);
-    if (c.chain)
+    if (!c.model.IsPaperArm())
       throw std::invalid_argument(c.source +
                                   ": model: optimal transcribes the two-link Pendubot only; this case is an " +
                                   std::to_string(c.links()) + "-link chain");
@@ -179,7 +179,7 @@ void AddOptimalCommand(CLI::App& app) {
       namespace fs = std::filesystem;
       const fs::path dir(args->out);
       WriteFileAtomic((dir / "controls.csv").string(), ControlsCsv(transcription, sol.z));
-      WriteFileAtomic((dir / "trajectory.csv").string(), TrajectoryCsv(check.samples, PendubotModel(c.model)));
+      WriteFileAtomic((dir / "trajectory.csv").string(), TrajectoryCsv(check.samples, SteeringProblem(c)));
       WriteFileAtomic((dir / "report.json").string(), j.dump(2) + "\n");
     }
     if (args->json) {
@@ -194,8 +194,8 @@ void AddOptimalCommand(CLI::App& app) {
               << j["effort"].get<double>() << ", peak |u| " << j["peak_torque_nm"].get<double>() << " N m)\n"
               << "  mesh 2N    " << mesh.objective << " (" << mesh.status << "), relative difference " << difference
               << (mesh_agrees ? " (agrees)" : " (does NOT agree to 1%)") << "\n"
-              << "  verified   ft " << check.report.ft << " by CVODES (errors " << check.report.err_q1 << ", "
-              << check.report.err_q2 << " rad; dq " << check.report.x.dq1 << ", " << check.report.x.dq2
+              << "  verified   ft " << check.report.ft << " by CVODES (largest angle error "
+              << check.report.max_angle_error() << " rad, speed " << check.report.max_speed()
               << " rad/s): " << (success ? "success" : "NOT a success") << " at eps0 " << c.eps0 << "\n";
     if (!check.report.ok) std::cout << "  reference  " << check.report.message << "\n";
   });

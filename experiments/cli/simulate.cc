@@ -58,7 +58,7 @@ void AddSimulateCommand(CLI::App& app) {
     // A horizon past tf needs the reference integrator: the fast one covers exactly [0, tf].
     const bool reference = args->reference || args->horizon_s > 0;
     if (reference && !args->out.empty()) {
-      const double tf_s = 2 * M_PI / c.layout.Expand(theta.data()).w;
+      const double tf_s = 2 * M_PI / c.layout.ExpandJoints(theta.data()).joint[0].w;
       const double samples = std::max(args->horizon_s, tf_s) / args->sample_dt;
       if (samples > kMaxSamples)
         throw std::invalid_argument(
@@ -67,19 +67,14 @@ void AddSimulateCommand(CLI::App& app) {
             std::to_string(static_cast<long long>(kMaxSamples)) + " (a larger --sample-dt or a shorter --horizon)");
     }
     TerminalReport report = reference ? problem.Verify(theta) : problem.Evaluate(theta);
-    // The fast figure comes with its check against twice the steps (two-link models); the reference
-    // needs none.
-    const bool checked = !reference && !problem.chain();
+    // The fast figure comes with its check against twice the steps; the reference needs none.
+    const bool checked = !reference;
     const double fast_error = checked ? problem.FastError(theta) : 0.0;
     const bool trusted = fast_error <= SteeringProblem::kFastErrorTolerance;
     if (!args->out.empty())
       WriteFileAtomic(
           args->out,
-          problem.chain()
-              ? ChainTrajectoryCsv(problem.chain()->Trajectory(theta, reference, args->horizon_s, args->sample_dt,
-                                                               problem.reference_options()),
-                                   *problem.chain())
-              : TrajectoryCsv(problem.Trajectory(theta, reference, args->horizon_s, args->sample_dt), problem.model()));
+          TrajectoryCsv(problem.Trajectory(theta, reference, args->horizon_s, args->sample_dt), problem));
     if (args->json) {
       nlohmann::json j = ReportJson(report);
       j["case"] = c.name;

@@ -98,11 +98,7 @@ void AddSolveCommand(CLI::App& app) {
                       SolutionToml(c, args->optimizer, args->seed, result.theta, result.verified));
       WriteFileAtomic((dir / "report.json").string(), ResultJson(result, c.layout).dump(2) + "\n");
       WriteFileAtomic((dir / "trajectory.csv").string(),
-                      problem.chain()
-                          ? ChainTrajectoryCsv(problem.chain()->Trajectory(result.theta, true, 0.0, 0.005,
-                                                                           problem.reference_options()),
-                                               *problem.chain())
-                          : TrajectoryCsv(problem.Trajectory(result.theta, true, 0.0, 0.005), problem.model()));
+                      TrajectoryCsv(problem.Trajectory(result.theta, true, 0.0, 0.005), problem));
     }
     if (args->json) {
       std::cout << ResultJson(result, c.layout).dump() << "\n";

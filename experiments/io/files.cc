@@ -18,77 +18,51 @@ nlohmann::json ReportJson(const TerminalReport& r) {
   nlohmann::json j;
   j["ok"] = r.ok;
   j["integrator"] = r.integrator;
-  j["q1"] = r.x.q1;
-  j["q2"] = r.x.q2;
-  j["dq1"] = r.x.dq1;
-  j["dq2"] = r.x.dq2;
+  for (size_t k = 0; k < r.q.size(); ++k) j["q" + std::to_string(k + 1)] = r.q[k];
+  for (size_t k = 0; k < r.dq.size(); ++k) j["dq" + std::to_string(k + 1)] = r.dq[k];
   j["E"] = r.energy;
   j["ft"] = r.ft;
-  j["err_q1"] = r.err_q1;
-  j["err_q2"] = r.err_q2;
+  for (size_t k = 0; k < r.err_q.size(); ++k) j["err_q" + std::to_string(k + 1)] = r.err_q[k];
   j["tf_s"] = r.tf_s;
   j["peak_torque_nm"] = r.peak_torque_nm;
   j["effort"] = r.effort;
-  // Joints 3..n of a chain (joints 1 and 2 are the keys above).
-  for (size_t k = 2; k < r.q.size(); ++k) {
-    const std::string n = std::to_string(k + 1);
-    j["q" + n] = r.q[k];
-    j["dq" + n] = r.dq[k];
-    j["err_q" + n] = r.err_q[k];
-  }
   if (!r.message.empty()) j["message"] = r.message;
   return j;
 }
 
 std::string ReportText(const TerminalReport& r, const Case& c) {
-  if (c.chain) {  // one column per joint
-    std::ostringstream s;
-    char buf[64];
-    auto row = [&](const char* label, const std::vector<double>& v, const char* fmt, const char* unit) {
-      s << label;
-      for (double x : v) {
-        std::snprintf(buf, sizeof buf, fmt, x);
-        s << ' ' << buf;
-      }
-      s << unit << "\n";
-    };
-    s << "case        " << c.name << " (" << c.source << ")\n";
-    s << "integrator  " << r.integrator << (r.ok ? "" : "  FAILED: ") << r.message << "\n";
-    s << "links       " << c.chain->links << ", passive joints";
-    for (int j : c.chain->passive) s << ' ' << j;
-    s << "\n";
-    row("q(tf)      ", r.q, "%+.10f", " rad");
-    row("target     ", c.target_q, "%+.6f", " rad");
-    row("q'(tf)     ", r.dq, "%+.3e", " rad/s");
-    row("errors     ", r.err_q, "%+.3e", " rad");
-    std::snprintf(buf, sizeof buf, "%.3e", r.energy);
-    s << "E(tf)       " << buf << " J\n";
-    std::snprintf(buf, sizeof buf, "%.3e   (eps0 %.0e: %s)", r.ft, c.eps0, r.ok && r.ft <= c.eps0 ? "met" : "not met");
-    s << "ft          " << buf << "\n";
-    std::snprintf(buf, sizeof buf, "%.6f", r.tf_s);
-    s << "tf          " << buf << " s\n";
-    std::snprintf(buf, sizeof buf, "%.4f", r.peak_torque_nm);
-    s << "peak |u|    " << buf << " N m (largest over the active joints)\n";
-    std::snprintf(buf, sizeof buf, "%.4f", r.effort);
-    s << "int u^2 dt  " << buf << " N^2 m^2 s (summed over the active joints)\n";
-    return s.str();
-  }
-  char buf[1024];
-  std::snprintf(buf, sizeof buf,
-                "case        %s (%s)\n"
-                "integrator  %s%s%s\n"
-                "q(tf)       %+.10f %+.10f rad   (target %+.6f %+.6f)\n"
-                "q'(tf)      %+.3e %+.3e rad/s\n"
-                "errors      %+.3e %+.3e rad\n"
-                "E(tf)       %.3e J\n"
-                "ft          %.3e   (eps0 %.0e: %s)\n"
-                "tf          %.6f s\n"
-                "peak |u|    %.4f N m\n"
-                "int u^2 dt  %.4f N^2 m^2 s\n",
-                c.name.c_str(), c.source.c_str(), r.integrator.c_str(), r.ok ? "" : "  FAILED: ", r.message.c_str(),
-                r.x.q1, r.x.q2, c.target.q1, c.target.q2, r.x.dq1, r.x.dq2, r.err_q1, r.err_q2, r.energy, r.ft, c.eps0,
-                r.ok && r.ft <= c.eps0 ? "met" : "not met", r.tf_s, r.peak_torque_nm, r.effort);
-  return buf;
+  std::ostringstream s;
+  char buf[96];
+  auto row = [&](const char* label, const std::vector<double>& v, const char* fmt, const char* unit) {
+    s << label;
+    for (double x : v) {
+      std::snprintf(buf, sizeof buf, fmt, x);
+      s << ' ' << buf;
+    }
+    s << unit << "\n";
+  };
+  s << "case        " << c.name << " (" << c.source << ")\n";
+  s << "integrator  " << r.integrator << (r.ok ? "" : "  FAILED: ") << r.message << "\n";
+  s << "links       " << c.links() << ", passive joints";
+  for (int j : c.model.passive) s << ' ' << j;
+  s << "\n";
+  row("q(tf)      ", r.q, "%+.10f", " rad");
+  row("target     ", c.target_q, "%+.6f", " rad");
+  row("q'(tf)     ", r.dq, "%+.3e", " rad/s");
+  row("errors     ", r.err_q, "%+.3e", " rad");
+  std::snprintf(buf, sizeof buf, "%.3e", r.energy);
+  s << "E(tf)       " << buf << " J\n";
+  std::snprintf(buf, sizeof buf, "%.3e   (eps0 %.0e: %s)", r.ft, c.eps0, r.ok && r.ft <= c.eps0 ? "met" : "not met");
+  s << "ft          " << buf << "\n";
+  std::snprintf(buf, sizeof buf, "%.6f", r.tf_s);
+  s << "tf          " << buf << " s\n";
+  std::snprintf(buf, sizeof buf, "%.4f", r.peak_torque_nm);
+  s << "peak |u|    " << buf << " N m" << (c.model.active().size() > 1 ? " (largest over the active joints)" : "")
+    << "\n";
+  std::snprintf(buf, sizeof buf, "%.4f", r.effort);
+  s << "int u^2 dt  " << buf << " N^2 m^2 s" << (c.model.active().size() > 1 ? " (summed over the active joints)" : "")
+    << "\n";
+  return s.str();
 }
 
 namespace {
@@ -173,35 +147,30 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
   }
 }
 
-std::string TrajectoryCsv(const std::vector<Sample>& samples, const PendubotModel& model) {
+std::string TrajectoryCsv(const std::vector<Sample>& samples, const SteeringProblem& problem) {
+  const Case& c = problem.problem_case();
+  const int n = c.links();
+  const std::vector<int> active = c.model.active();
+  // The disturbance and the observer are defined for the paper's arm: their columns only there.
+  const bool disturbance = c.model.IsPaperArm();
   std::ostringstream s;
-  s << "t_s,q1,q2,dq1,dq2,tau1_nm,d1_nm,d_hat1_nm,d_hat2_nm,energy_j,momentum\n";
-  for (const Sample& p : samples) {
-    s << FormatNumber(p.t) << ',' << FormatNumber(p.x.q1) << ',' << FormatNumber(p.x.q2) << ',' << FormatNumber(p.x.dq1)
-      << ',' << FormatNumber(p.x.dq2) << ',' << FormatNumber(p.tau1) << ',' << FormatNumber(p.d1) << ','
-      << FormatNumber(p.d_hat1) << ',' << FormatNumber(p.d_hat2) << ',' << FormatNumber(model.KineticEnergy(p.x)) << ','
-      << FormatNumber(model.AngularMomentum(p.x)) << '\n';
-  }
-  return s.str();
-}
-
-std::string ChainTrajectoryCsv(const std::vector<ChainSample>& samples, const ChainSteering& chain) {
-  std::ostringstream s;
-  const int n = chain.links();
   s << "t_s";
   for (const char* prefix : {"q", "dq"})
     for (int j = 1; j <= n; ++j) s << ',' << prefix << j;
-  for (int j = 1; j <= n; ++j) s << ",tau" << j << "_nm";
+  for (int j : active) s << ",tau" << j << "_nm";
+  if (disturbance) s << ",d1_nm,d_hat1_nm,d_hat2_nm";
   s << ",energy_j,momentum\n";
   std::vector<double> x(2 * n);
-  for (const ChainSample& p : samples) {
+  for (const Sample& p : samples) {
     s << FormatNumber(p.t);
     for (int j = 0; j < n; ++j) s << ',' << FormatNumber(p.q[j]);
     for (int j = 0; j < n; ++j) s << ',' << FormatNumber(p.dq[j]);
-    for (int j = 0; j < n; ++j) s << ',' << FormatNumber(p.tau[j]);
+    for (int j : active) s << ',' << FormatNumber(p.tau[j - 1]);
+    if (disturbance)
+      s << ',' << FormatNumber(p.d1) << ',' << FormatNumber(p.d_hat1) << ',' << FormatNumber(p.d_hat2);
     std::copy(p.q.begin(), p.q.end(), x.begin());
     std::copy(p.dq.begin(), p.dq.end(), x.begin() + n);
-    s << ',' << FormatNumber(chain.KineticEnergy(x)) << ',' << FormatNumber(chain.AngularMomentum(x)) << '\n';
+    s << ',' << FormatNumber(problem.KineticEnergy(x)) << ',' << FormatNumber(problem.AngularMomentum(x)) << '\n';
   }
   return s.str();
 }
@@ -219,13 +188,9 @@ std::string SolutionToml(const Case& c, const std::string& optimizer, uint64_t s
   toml::table report{{"integrator", verified.integrator},
                      {"ft", verified.ft},
                      {"tf_s", verified.tf_s},
-                     {"err_q1", verified.err_q1},
-                     {"err_q2", verified.err_q2},
-                     {"dq1", verified.x.dq1},
-                     {"dq2", verified.x.dq2},
                      {"peak_torque_nm", verified.peak_torque_nm},
                      {"effort", verified.effort}};
-  for (size_t k = 2; k < verified.err_q.size(); ++k) {  // joints 3..n of a chain
+  for (size_t k = 0; k < verified.err_q.size() && k < verified.dq.size(); ++k) {
     report.insert("err_q" + std::to_string(k + 1), verified.err_q[k]);
     report.insert("dq" + std::to_string(k + 1), verified.dq[k]);
   }

@@ -14,7 +14,7 @@
 
 namespace pendubench {
 
-// Keys: q1, q2, dq1, dq2, E, ft, err_q1, err_q2, tf_s, peak_torque_nm, effort, integrator, ok.
+// Keys: q1..qn, dq1..dqn, E, ft, err_q1..err_qn, tf_s, peak_torque_nm, effort, integrator, ok.
 nlohmann::json ReportJson(const TerminalReport& report);
 // Human-readable multi-line terminal report.
 std::string ReportText(const TerminalReport& report, const Case& c);
@@ -31,10 +31,10 @@ void CheckOutputFile(const std::string& path, const std::string& flag);
 // The same for an output folder: it exists as a folder (a symlink to one is fine) or can be created.
 void CheckOutputFolder(const std::string& path, const std::string& flag);
 
-// Columns: t_s, q1, q2, dq1, dq2, tau1_nm, d1_nm, d_hat1_nm, d_hat2_nm, energy_j, momentum.
-std::string TrajectoryCsv(const std::vector<Sample>& samples, const PendubotModel& model);
-// The same for an n-link chain: t_s, q1..qn, dq1..dqn, tau1_nm..taun_nm, energy_j, momentum.
-std::string ChainTrajectoryCsv(const std::vector<ChainSample>& samples, const ChainSteering& chain);
+// Columns: t_s, q1..qn, dq1..dqn, tauj_nm for each active joint j, for the paper's arm (two links,
+// joint 2 passive) d1_nm, d_hat1_nm, d_hat2_nm (the disturbance and the observer's estimates), then
+// energy_j and momentum (about joint 1). For the Pendubot: t_s, q1, q2, dq1, dq2, tau1_nm, d1_nm, ...
+std::string TrajectoryCsv(const std::vector<Sample>& samples, const SteeringProblem& problem);
 
 // A solution file (TOML, written by toml++): the case, how it was found, every harmonic parameter
 // by name (fixed ones too, also listed in `fixed`) and the verified report.

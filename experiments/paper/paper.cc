@@ -166,12 +166,18 @@ Result Refine(const SteeringProblem& problem, const std::vector<double>& start) 
 }
 
 // The largest |q - qd| over the samples from tf on.
-double MaxAngleErrorAfter(const ReferenceRun& run, double tf_s, Angles target) {
+double MaxAngleErrorAfter(const ReferenceRun& run, double tf_s, const std::vector<double>& target) {
   double e = 0;
   for (const Sample& s : run.samples)
-    if (s.t >= tf_s - 1e-12) e = std::max({e, std::abs(s.x.q1 - target.q1), std::abs(s.x.q2 - target.q2)});
+    if (s.t >= tf_s - 1e-12)
+      for (size_t j = 0; j < target.size(); ++j) e = std::max(e, std::abs(s.q[j] - target[j]));
   return e;
 }
+
+// The closed loop of eqs. 20-22 is the paper's two-link arm (the case loader refuses a disturbance
+// or an observer elsewhere): its lumped model and start state.
+PendubotModel PaperArm(const Case& c) { return PendubotModel(LumpedFromChain(c.model)); }
+State<double> StartState(const Case& c) { return {c.start_q[0], c.start_q[1], c.start_dq[0], c.start_dq[1]}; }
 
 std::vector<double> PrintedTheta(const Case& c) {
   if (!c.paper_solution) throw std::invalid_argument(c.source + ": paper.solution: needed for the paper job");
@@ -333,10 +339,10 @@ void PaperJob::WriteRuns() const {
                                     FormatNumber(x.ft),
                                     FormatNumber(x.verified.ft),
                                     FormatNumber(x.verified.ft_check),
-                                    FormatNumber(x.verified.err_q1),
-                                    FormatNumber(x.verified.err_q2),
-                                    FormatNumber(x.verified.x.dq1),
-                                    FormatNumber(x.verified.x.dq2),
+                                    FormatNumber(x.verified.err_q[0]),
+                                    FormatNumber(x.verified.err_q[1]),
+                                    FormatNumber(x.verified.dq[0]),
+                                    FormatNumber(x.verified.dq[1]),
                                     FormatNumber(x.verified.tf_s),
                                     FormatNumber(x.verified.peak_torque_nm),
                                     std::to_string(x.rollouts),
@@ -433,8 +439,8 @@ void PaperJob::StudyPrintedSolution() {
                           "distance to printed", "rollout cost"};
   auto report_row = [&](const std::string& name, const TerminalReport& t, double distance, std::string cost) {
     printed_table.rows.push_back(
-        {name, t.integrator, FormatNumber(t.x.q1, NumberStyle::kFixed, 6), FormatNumber(t.x.q2, NumberStyle::kFixed, 6),
-         FormatNumber(t.x.dq1, NumberStyle::kScientific, 2), FormatNumber(t.x.dq2, NumberStyle::kScientific, 2),
+        {name, t.integrator, FormatNumber(t.q[0], NumberStyle::kFixed, 6), FormatNumber(t.q[1], NumberStyle::kFixed, 6),
+         FormatNumber(t.dq[0], NumberStyle::kScientific, 2), FormatNumber(t.dq[1], NumberStyle::kScientific, 2),
          FormatNumber(t.energy, NumberStyle::kScientific, 2), FormatNumber(t.ft, NumberStyle::kScientific, 2),
          FormatNumber(t.tf_s, NumberStyle::kFixed, 4), FormatNumber(t.peak_torque_nm, NumberStyle::kFixed, 3),
          FormatNumber(distance, NumberStyle::kGeneral, 3), std::move(cost)});
@@ -481,13 +487,13 @@ void PaperJob::StudyPrintedSolution() {
 void PaperJob::WriteTrajectories() const {
   std::string tf_csv = "file,tf_s\n";
   auto tf_of = [&](const SteeringProblem& p, std::span<const double> th, const std::string& file) {
-    const double tf = 2 * M_PI / p.HarmonicsOf(th).w;
+    const double tf = 2 * M_PI / p.layout().ExpandJoints(th.data()).joint[0].w;
     tf_csv += file + "," + FormatNumber(tf) + "\n";
     return tf;
   };
   auto trajectory = [&](const SteeringProblem& p, std::span<const double> th, const std::string& file) {
     const double tf = tf_of(p, th, file);
-    Write(out / "trajectories" / file, TrajectoryCsv(p.Trajectory(th, true, tf + 0.5, opt.sample_dt_s), p.model()));
+    Write(out / "trajectories" / file, TrajectoryCsv(p.Trajectory(th, true, tf + 0.5, opt.sample_dt_s), p));
   };
   trajectory(problem_a, best_a->result.theta, "case_a_pso.csv");
   trajectory(problem_a, printed, "case_a_printed.csv");
@@ -512,21 +518,23 @@ void PaperJob::RunCaseC() {
                     "gain from",          "q1(horizon) rad",    "q2(horizon) rad",
                     "dq1(horizon) rad/s", "dq2(horizon) rad/s", "max angle error after tf rad"};
   c_sweep.header = {"controller", "gain c", "max angle error after tf rad", "angle error at horizon rad"};
+  const PendubotModel arm = PaperArm(case_c);
+  const State<double> start = StartState(case_c);
   for (const Controller& k : controllers) {
     const Harmonics<double> h = case_c.layout.Expand(k.theta.data());
     const double tf = 2 * M_PI / h.w;
-    const double rule = ObserverGainByRule(problem_c.model(), h, case_c.start, horizon, case_c.observer.margin, ref);
+    const double rule = ObserverGainByRule(arm, h, start, horizon, case_c.observer.margin, ref);
     const double used = case_c.observer.gain.value_or(rule);
     const std::string from =
         case_c.observer.gain
             ? "case file observer.gain"
             : "rule c = " + FormatNumber(case_c.observer.margin, NumberStyle::kGeneral, 6) + " a3 max abs(q2')";
     const ReferenceRun nominal =
-        SimulateClosedLoop(problem_c.model(), h, case_c.start, Disturbance{}, 0.0, horizon, opt.sample_dt_s, ref);
+        SimulateClosedLoop(arm, h, start, Disturbance{}, 0.0, horizon, opt.sample_dt_s, ref);
     const ReferenceRun off =
-        SimulateClosedLoop(problem_c.model(), h, case_c.start, case_c.disturbance, 0.0, horizon, opt.sample_dt_s, ref);
+        SimulateClosedLoop(arm, h, start, case_c.disturbance, 0.0, horizon, opt.sample_dt_s, ref);
     const ReferenceRun on =
-        SimulateClosedLoop(problem_c.model(), h, case_c.start, case_c.disturbance, used, horizon, opt.sample_dt_s, ref);
+        SimulateClosedLoop(arm, h, start, case_c.disturbance, used, horizon, opt.sample_dt_s, ref);
     for (const ReferenceRun* r : {&nominal, &off, &on})
       if (!r->ok) throw std::runtime_error("paper: case C closed loop failed: " + r->message);
     auto row = [&](const std::string& observer, const ReferenceRun& r, const std::string& gain, const std::string& f) {
@@ -534,27 +542,27 @@ void PaperJob::RunCaseC() {
                               FormatNumber(r.at_end.q2, NumberStyle::kFixed, 4),
                               FormatNumber(r.at_end.dq1, NumberStyle::kGeneral, 3),
                               FormatNumber(r.at_end.dq2, NumberStyle::kGeneral, 3),
-                              FormatNumber(MaxAngleErrorAfter(r, tf, case_c.target), NumberStyle::kFixed, 4)});
+                              FormatNumber(MaxAngleErrorAfter(r, tf, case_c.target_q), NumberStyle::kFixed, 4)});
     };
     row("no disturbance, off", nominal, "-", "-");
     row("off", off, "-", "-");
     row("on", on, FormatNumber(used, NumberStyle::kGeneral, 3), from);
-    c_head.push_back({rule, used, MaxAngleErrorAfter(nominal, tf, case_c.target),
-                      MaxAngleErrorAfter(off, tf, case_c.target), MaxAngleErrorAfter(on, tf, case_c.target), from});
-    Write(out / "trajectories" / ("case_c_" + k.file + "_off.csv"), TrajectoryCsv(off.samples, problem_c.model()));
-    Write(out / "trajectories" / ("case_c_" + k.file + "_on.csv"), TrajectoryCsv(on.samples, problem_c.model()));
+    c_head.push_back({rule, used, MaxAngleErrorAfter(nominal, tf, case_c.target_q),
+                      MaxAngleErrorAfter(off, tf, case_c.target_q), MaxAngleErrorAfter(on, tf, case_c.target_q), from});
+    Write(out / "trajectories" / ("case_c_" + k.file + "_off.csv"), TrajectoryCsv(off.samples, problem_c));
+    Write(out / "trajectories" / ("case_c_" + k.file + "_on.csv"), TrajectoryCsv(on.samples, problem_c));
     std::vector<double> gains = {rule};
     gains.insert(gains.end(), gain_sweep.begin(), gain_sweep.end());
     for (double c : gains) {
       const ReferenceRun r =
-          SimulateClosedLoop(problem_c.model(), h, case_c.start, case_c.disturbance, c, horizon, opt.sample_dt_s, ref);
+          SimulateClosedLoop(arm, h, start, case_c.disturbance, c, horizon, opt.sample_dt_s, ref);
       if (!r.ok)
         throw std::runtime_error("paper: case C gain sweep failed at c = " + FormatNumber(c, NumberStyle::kGeneral, 3) +
                                  ": " + r.message);
       const double end_err =
-          std::max(std::abs(r.at_end.q1 - case_c.target.q1), std::abs(r.at_end.q2 - case_c.target.q2));
+          std::max(std::abs(r.at_end.q1 - case_c.target_q[0]), std::abs(r.at_end.q2 - case_c.target_q[1]));
       c_sweep.rows.push_back({k.name, FormatNumber(c, NumberStyle::kGeneral, 3) + (c == rule ? " (rule)" : ""),
-                              FormatNumber(MaxAngleErrorAfter(r, tf, case_c.target), NumberStyle::kFixed, 4),
+                              FormatNumber(MaxAngleErrorAfter(r, tf, case_c.target_q), NumberStyle::kFixed, 4),
                               FormatNumber(end_err, NumberStyle::kFixed, 4)});
     }
   }
@@ -597,8 +605,8 @@ void PaperJob::WriteReadme() const {
      << "; best run " << FormatNumber(best_a->result.verified.tf_s, NumberStyle::kFixed, 4) << " s |\n"
      << "| printed solution (eq. 24) | meets the target | CVODES: ft "
      << FormatNumber(printed_cv.ft, NumberStyle::kScientific, 2) << ", errors "
-     << FormatNumber(printed_cv.err_q1, NumberStyle::kFixed, 4) << ", "
-     << FormatNumber(printed_cv.err_q2, NumberStyle::kFixed, 4) << " rad (" << printed_fast.integrator << ": ft "
+     << FormatNumber(printed_cv.err_q[0], NumberStyle::kFixed, 4) << ", "
+     << FormatNumber(printed_cv.err_q[1], NumberStyle::kFixed, 4) << " rad (" << printed_fast.integrator << ": ft "
      << FormatNumber(printed_fast.ft, NumberStyle::kScientific, 2) << "): rounded to two decimals, it misses eps0 |\n"
      << "| PSO success at eps0 | not reported | " << summaries[0].successes << "/" << summaries[0].runs
      << " runs within " << opt.budget << " rollouts; verified ft median [quartiles] " << MedianIqr(summaries[0].ft)

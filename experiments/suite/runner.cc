@@ -232,13 +232,16 @@ RunRows ExecuteRun(const Suite& suite, const RunSpec& spec, int max_harmonics) {
     out.success = r.success;
     const bool have = !r.theta.empty();
     const TerminalReport& v = r.verified;
+    auto joint = [&](const std::vector<double>& per_joint, size_t j) {
+      return have && j < per_joint.size() ? FormatNumber(per_joint[j]) : std::string();
+    };
     values = {r.success ? "1" : "0",
               have ? FormatNumber(r.ft) : "",
               have ? FormatNumber(v.ft) : "",
-              have ? FormatNumber(v.err_q1) : "",
-              have ? FormatNumber(v.err_q2) : "",
-              have ? FormatNumber(v.x.dq1) : "",
-              have ? FormatNumber(v.x.dq2) : "",
+              joint(v.err_q, 0),
+              joint(v.err_q, 1),
+              joint(v.dq, 0),
+              joint(v.dq, 1),
               have ? FormatNumber(v.tf_s) : ""};
     const std::vector<double> full = have ? c.layout.FullValues(r.theta) : std::vector<double>();
     const int d = c.layout.harmonics();

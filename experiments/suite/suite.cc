@@ -85,39 +85,33 @@ std::vector<SuiteInstance> Generate(const TomlView& g, const std::vector<SuiteIn
   const std::string group = g.OptString("group").value_or(name);
   std::mt19937_64 rng(HashStrings({"generator", name, std::to_string(seed)}));
   const double pi = M_PI;
-  std::optional<PendubotModel> model;  // the two-link model (tip targets); none for a chain
-  if (!base.chain) model.emplace(base.model);
+  const int links = base.links();
+  // q1's range for joint 1 and q2's for joints 2..n.
+  auto draw_angles = [&](const Range& q1, const Range& q2, std::vector<double>* q) {
+    for (size_t j = 0; j < q->size(); ++j) (*q)[j] = Draw(rng, j == 0 ? q1 : q2);
+  };
 
   std::vector<SuiteInstance> out;
-  if (base.chain) {
-    // An n-link chain: random target angles only, q1's range for joint 1 and q2's for joints 2..n.
-    if (kind != "random_target" || Choice(g, "target", {"angles", "tip"}, "angles") != "angles")
-      g.Fail("kind",
-             "an n-link base (\"" + *base_name + "\") takes kind = \"random_target\" with target = \"angles\" only");
-    for (const char* k : {"radius", "direction", "elbow"})
-      if (g.Has(k)) g.Fail(k, "only allowed with target = \"tip\" on a two-link base");
-    const auto q1 = OptRange(g, "q1").value_or(Range{-pi, pi});
-    const auto q2 = OptRange(g, "q2").value_or(Range{-pi, pi});
-    for (int k = 1; k <= n; ++k) {
-      Case c = base;
-      for (size_t j = 0; j < c.target_q.size(); ++j) c.target_q[j] = Draw(rng, j == 0 ? q1 : q2);
-      out.push_back({group, name, k, std::move(c)});
-    }
-  } else if (kind == "random_target") {
+  if (kind == "random_target") {
     const std::string target = Choice(g, "target", {"angles", "tip"}, "angles");
     if (target == "angles") {
       for (const char* k : {"radius", "direction", "elbow"})
         if (g.Has(k)) g.Fail(k, "only allowed with target = \"tip\"");
     } else {
+      if (links != 2)
+        g.Fail("target", "\"tip\" needs a two-link base (a tip position leaves " + std::to_string(links - 2) +
+                             " of \"" + *base_name + "\"'s " + std::to_string(links) +
+                             " angles free); allowed here: \"angles\"");
       for (const char* k : {"q1", "q2"})
         if (g.Has(k)) g.Fail(k, "only allowed with target = \"angles\" (or kind = \"random_start\")");
     }
     const auto q1 = OptRange(g, "q1").value_or(Range{-pi, pi});
     const auto q2 = OptRange(g, "q2").value_or(Range{-pi, pi});
-    const double l1 = base.model.l1, l2 = base.model.l2;
+    const double l1 = base.model.length_m[0], l2 = base.model.length_m[1];
     const double r_min = std::abs(l1 - l2), r_max = l1 + l2;
-    const auto radius =
-        OptRange(g, "radius").value_or(Range{r_min + 0.05 * (r_max - r_min), r_max - 0.05 * (r_max - r_min)});
+    const auto radius = target == "tip" ? OptRange(g, "radius").value_or(
+                                              Range{r_min + 0.05 * (r_max - r_min), r_max - 0.05 * (r_max - r_min)})
+                                        : Range{r_min, r_max};
     if (radius.first < r_min || radius.second > r_max)
       g.Fail("radius", "must lie inside the reachable annulus [" + FormatNumber(r_min) + ", " + FormatNumber(r_max) +
                            "] m of the base model");
@@ -126,14 +120,13 @@ std::vector<SuiteInstance> Generate(const TomlView& g, const std::vector<SuiteIn
     for (int k = 1; k <= n; ++k) {
       Case c = base;
       if (target == "angles") {
-        c.target.q1 = Draw(rng, q1);
-        c.target.q2 = Draw(rng, q2);
+        draw_angles(q1, q2, &c.target_q);
       } else {
         const double r = Draw(rng, radius), a = Draw(rng, direction);
         const double u = Uniform01(rng());
-        const auto branches = model->InverseKinematics(Tip{r * std::sin(a), r * std::cos(a)});
+        const auto branches = TwoLinkInverseKinematics(base.model, Tip{r * std::sin(a), r * std::cos(a)});
         const int b = elbow == "positive" ? 0 : elbow == "negative" ? 1 : (u < 0.5 ? 0 : 1);
-        c.target = branches[b];
+        c.target_q = {branches[b].q1, branches[b].q2};
       }
       out.push_back({group, name, k, std::move(c)});
     }
@@ -142,22 +135,33 @@ std::vector<SuiteInstance> Generate(const TomlView& g, const std::vector<SuiteIn
     const auto q2 = OptRange(g, "q2").value_or(Range{-pi, pi});
     for (int k = 1; k <= n; ++k) {
       Case c = base;
-      c.start = State<double>{Draw(rng, q1), Draw(rng, q2), 0.0, 0.0};
+      draw_angles(q1, q2, &c.start_q);
+      c.start_dq.assign(c.start_dq.size(), 0.0);
       out.push_back({group, name, k, std::move(c)});
     }
   } else {
+    // The lumped coefficients (a1, a2, a3) = (mu_11, mu_22, mu_21) of a two-link arm; a longer chain's
+    // coefficients come from its links' data, which a relative variation of mu would not respect.
+    if (links != 2)
+      g.Fail("kind", "\"model_variation\" varies the lumped (a1, a2, a3) of a two-link base; \"" + *base_name +
+                         "\" has " + std::to_string(links) + " links (allowed: random_target, random_start)");
     const double rel =
         g.OptNumber("relative", {"a number in (0, 1)", [](double v) { return v > 0 && v < 1; }}).value_or(0.1);
+    const ModelParams a = LumpedFromChain(base.model);
     for (int k = 1; k <= n; ++k) {
       Case c = base;
       bool ok = false;
+      ModelParams v = a;
       for (int attempt = 0; attempt < 1000 && !ok; ++attempt) {
-        c.model.a1 = base.model.a1 * (1 + rel * (2 * Uniform01(rng()) - 1));
-        c.model.a2 = base.model.a2 * (1 + rel * (2 * Uniform01(rng()) - 1));
-        c.model.a3 = base.model.a3 * (1 + rel * (2 * Uniform01(rng()) - 1));
-        ok = c.model.a2 > 0 && c.model.a1 * c.model.a2 > c.model.a3 * c.model.a3;
+        v.a1 = a.a1 * (1 + rel * (2 * Uniform01(rng()) - 1));
+        v.a2 = a.a2 * (1 + rel * (2 * Uniform01(rng()) - 1));
+        v.a3 = a.a3 * (1 + rel * (2 * Uniform01(rng()) - 1));
+        ok = v.a2 > 0 && v.a1 * v.a2 > v.a3 * v.a3;
       }
       if (!ok) g.Fail("relative", "no variation with a1 a2 > a3^2 found in 1000 draws; use a smaller value");
+      c.model.mu[0][0] = v.a1;
+      c.model.mu[1][1] = v.a2;
+      c.model.mu[0][1] = c.model.mu[1][0] = v.a3;
       out.push_back({group, name, k, std::move(c)});
     }
   }

@@ -3,10 +3,11 @@ nullable integers (empty in a row whose run raised before counting), success as 
 parsed exactly (the files hold round-trip decimal text).
 
 The columns are those of experiments/suite/runner.h (runs.csv, trace.csv) and of the report's
-summary.csv (experiments/analysis/report.cc)."""
-from pathlib import Path
+summary.csv (experiments/analysis/report.cc).
 
-import pandas as pd
+pandas is imported when a loader is called, not with the package: `import pendubench` needs numpy
+alone."""
+from pathlib import Path
 
 _RUN_INTS = {"run": "int64", "instance": "int64", "repetition": "int64", "seed": "uint64",
              "dimension": "int64", "rollouts": "Int64", "derivative_rollouts": "Int64",
@@ -16,6 +17,15 @@ _TRACE = {"run": "int64", "rollouts": "int64", "derivative_rollouts": "int64", "
           "ft": "float64", "wall_s": "float64"}
 _SUMMARY_TEXT = ["group", "label", "optimizer", "ended_bound_most"]
 _SUMMARY_INTS = {"instances": "int64", "runs": "int64", "successes": "int64", "errors": "int64"}
+
+
+def _pandas():
+    try:
+        import pandas
+    except ImportError as e:
+        raise ImportError("pendubench's run-folder loaders (load_runs, load_trace, load_summary) need pandas; "
+                          "install it (Debian: apt-get install python3-pandas)") from e
+    return pandas
 
 
 def _csv(folder, name):
@@ -28,6 +38,7 @@ def _csv(folder, name):
 
 def load_runs(folder):
     """runs.csv of a run folder: one row per run."""
+    pd = _pandas()
     path = _csv(folder, "runs.csv")
     header = pd.read_csv(path, nrows=0).columns
     dtype = {c: t for c, t in _RUN_INTS.items() if c in header}
@@ -44,11 +55,13 @@ def load_runs(folder):
 
 def load_trace(folder):
     """trace.csv of a run folder: the anytime trace, several rows per run."""
+    pd = _pandas()
     return pd.read_csv(_csv(folder, "trace.csv"), dtype=_TRACE, float_precision="round_trip")
 
 
 def load_summary(folder):
     """summary.csv written by `pendubench report`: one row per (group, label)."""
+    pd = _pandas()
     path = _csv(folder, "summary.csv")
     header = pd.read_csv(path, nrows=0).columns
     dtype = {c: "string" for c in _SUMMARY_TEXT}

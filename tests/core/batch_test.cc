@@ -21,95 +21,33 @@ namespace {
 
 const SimdPath kPaths[] = {SimdPath::kScalar, SimdPath::kAvx2, SimdPath::kAvx512};
 
-// Uniform points of Case A's box: harmonics and the scalar terminal state of each.
-struct Points {
-  std::vector<std::vector<double>> thetas;
-  std::vector<Harmonics<double>> h;
-  std::vector<State<double>> scalar;
-};
-
-Points CaseAPoints(const SteeringProblem& p, int count) {
-  Points pts;
-  for (int i = 0; i < count; ++i) {
-    pts.thetas.push_back(DrawUniformStart(1000 + i, p.bounds()));
-    pts.h.push_back(p.HarmonicsOf(pts.thetas.back()));
-    pts.scalar.push_back(Rollout<DefaultScheme>(p.model(), TimeGrid(DefaultScheme{}, p.steps(), pts.h.back().d),
-                                                pts.h.back(), p.problem_case().start));
-  }
-  return pts;
-}
-
-bool Close(double a, double b) { return std::abs(a - b) <= 1e-12 * std::abs(b); }
-
 class BatchPathTest : public ::testing::TestWithParam<SimdPath> {};
-
-// Each lane's terminal state agrees with the scalar rollout to 1e-12 relative in every component,
-// for a count that is not a multiple of the lane width (the padded last batch).
-TEST_P(BatchPathTest, EveryLaneMatchesScalarRollout) {
-  if (!SimdPathSupported(GetParam())) GTEST_SKIP() << ToString(GetParam()) << " not supported here";
-  const SteeringProblem p(testing::LoadNamedCase("case_a"));
-  const Points pts = CaseAPoints(p, 61);
-  const TimeGrid grid(DefaultScheme{}, p.steps(), pts.h[0].d);
-  std::vector<State<double>> out(pts.h.size());
-  BatchTerminalStates(GetParam(), p.model(), grid, pts.h, p.problem_case().start, out);
-  int bitwise = 0;
-  for (size_t i = 0; i < out.size(); ++i) {
-    const State<double>& a = out[i];
-    const State<double>& b = pts.scalar[i];
-    EXPECT_TRUE(Close(a.q1, b.q1) && Close(a.q2, b.q2) && Close(a.dq1, b.dq1) && Close(a.dq2, b.dq2))
-        << "point " << i << ": q1 " << a.q1 << " vs " << b.q1 << ", q2 " << a.q2 << " vs " << b.q2 << ", dq1 " << a.dq1
-        << " vs " << b.dq1 << ", dq2 " << a.dq2 << " vs " << b.dq2;
-    bitwise += a.q1 == b.q1 && a.q2 == b.q2 && a.dq1 == b.dq1 && a.dq2 == b.dq2;
-  }
-  // The lanes do the scalar's operations in its order (core/batch_lanes.h), so they agree exactly.
-  EXPECT_EQ(bitwise, static_cast<int>(out.size()));
-}
-
-// A lane's result does not depend on its neighbours: the same point alone and inside a batch.
-TEST_P(BatchPathTest, LaneIndependentOfNeighbours) {
-  if (!SimdPathSupported(GetParam())) GTEST_SKIP() << ToString(GetParam()) << " not supported here";
-  const SteeringProblem p(testing::LoadNamedCase("case_a"));
-  const Points pts = CaseAPoints(p, 9);
-  const TimeGrid grid(DefaultScheme{}, p.steps(), pts.h[0].d);
-  std::vector<State<double>> all(pts.h.size());
-  BatchTerminalStates(GetParam(), p.model(), grid, pts.h, p.problem_case().start, all);
-  for (size_t i = 0; i < pts.h.size(); ++i) {
-    State<double> one;
-    BatchTerminalStates(GetParam(), p.model(), grid, std::span(&pts.h[i], 1), p.problem_case().start,
-                        std::span(&one, 1));
-    EXPECT_EQ(one.q1, all[i].q1);
-    EXPECT_EQ(one.dq2, all[i].dq2);
-  }
-}
 
 INSTANTIATE_TEST_SUITE_P(Paths, BatchPathTest, ::testing::ValuesIn(kPaths),
                          [](const auto& info) { return std::string(ToString(info.param)); });
 
-TEST(BatchTest, RejectsMismatchedSizesAndGrids) {
-  const SteeringProblem p(testing::LoadNamedCase("case_a"));
-  const Points pts = CaseAPoints(p, 2);
-  std::vector<State<double>> out(1);
-  const TimeGrid grid(DefaultScheme{}, p.steps(), pts.h[0].d);
-  EXPECT_THROW(BatchTerminalStates(SimdPath::kScalar, p.model(), grid, pts.h, {}, out), std::invalid_argument);
-  const TimeGrid rk4(p.steps(), pts.h[0].d);
-  out.resize(2);
-  EXPECT_THROW(BatchTerminalStates(SimdPath::kScalar, p.model(), rk4, pts.h, {}, out), std::invalid_argument);
+bool Close(double a, double b) { return std::abs(a - b) <= 1e-12 * std::abs(b); }
+
+// Uniform points of a problem's box.
+std::vector<std::vector<double>> UniformPoints(const SteeringProblem& p, int count, uint64_t first_seed) {
+  std::vector<std::vector<double>> thetas;
+  for (int i = 0; i < count; ++i) thetas.push_back(DrawUniformStart(first_seed + i, p.bounds()));
+  return thetas;
 }
 
 // SteeringProblem::FitnessBatch equals Fitness point by point, failures included (a non-finite
 // parameter and w <= 0 outside the box).
 TEST(BatchTest, ProblemFitnessBatchEqualsFitness) {
   const SteeringProblem p(testing::LoadNamedCase("case_a"));
-  Points pts = CaseAPoints(p, 19);
-  pts.thetas[3][1] = NAN;
-  pts.thetas[7][0] = -1.0;
-  pts.thetas.push_back(testing::PaperThetaCaseA());
+  std::vector<std::vector<double>> thetas = UniformPoints(p, 61, 1000);
+  thetas[3][1] = NAN;
+  thetas[7][0] = -1.0;
+  thetas.push_back(testing::PaperThetaCaseA());
   for (SimdPath path : kPaths) {
     if (!SimdPathSupported(path)) continue;
-    std::vector<double> ft(pts.thetas.size());
-    p.FitnessBatch(pts.thetas, ft, path);
-    for (size_t i = 0; i < ft.size(); ++i)
-      EXPECT_EQ(ft[i], p.Fitness(pts.thetas[i])) << ToString(path) << " point " << i;
+    std::vector<double> ft(thetas.size());
+    p.FitnessBatch(thetas, ft, path);
+    for (size_t i = 0; i < ft.size(); ++i) EXPECT_EQ(ft[i], p.Fitness(thetas[i])) << ToString(path) << " point " << i;
     EXPECT_EQ(ft[3], Problem::kFailureFitness);
     EXPECT_EQ(ft[7], Problem::kFailureFitness);
     EXPECT_LT(ft.back(), 1e-2);  // the paper's printed solution lands near the target
@@ -120,7 +58,9 @@ TEST(BatchTest, ProblemFitnessBatchEqualsFitness) {
 // point through Evaluate.
 TEST(BatchTest, EvaluateBatchIndependentOfThreadsAndWidth) {
   const SteeringProblem p(testing::LoadNamedCase("case_a"));
-  const Points pts = CaseAPoints(p, 43);
+  struct {
+    std::vector<std::vector<double>> thetas;
+  } pts{UniformPoints(p, 43, 1000)};
   std::vector<double> serial(pts.thetas.size()), pooled(pts.thetas.size());
   Objective a(p, {});
   a.EvaluateBatch(pts.thetas, serial);
@@ -161,16 +101,16 @@ Case UniformChain(int links, const std::vector<int>& passive) {
 
 std::vector<Case> ChainCases() {
   std::vector<Case> cases;
-  for (const char* name :
-       {"three_link_passive_last", "three_link_passive_middle", "three_link_passive_first", "four_link_passive_third"})
+  for (const char* name : {"case_a", "case_b", "three_link_passive_last", "three_link_passive_middle",
+                           "three_link_passive_first", "four_link_passive_third"})
     cases.push_back(testing::LoadNamedCase(name));
   cases.push_back(UniformChain(5, {2, 5}));
   cases.push_back(UniformChain(6, {1, 4}));
   return cases;
 }
 
-// Every lane of a chain batch equals the chain's scalar rollout in every state, to 1e-12 relative
-// and in fact to the bit, for every size with a committed case and for 5 and 6 links, including a
+// Every lane of a batch equals the scalar rollout in every state, to 1e-12 relative and in fact to
+// the bit, for every committed case (the paper's two links and the chains) and for 5 and 6 links, including a
 // padded last batch, points outside the box (w = 2 x its upper bound, amplitudes 3 x theirs) and
 // points that fail (a NaN, w <= 0, a divergent rollout): FitnessBatch equals Fitness point by point
 // on every path.
@@ -179,7 +119,6 @@ TEST_P(BatchPathTest, ChainLanesMatchScalarRollout) {
   for (const Case& c : ChainCases()) {
     SCOPED_TRACE(c.name);
     const SteeringProblem p(c);
-    ASSERT_NE(p.chain(), nullptr);
     const int links = p.links();
     std::vector<std::vector<double>> thetas;
     for (int i = 0; i < 21; ++i) thetas.push_back(DrawUniformStart(2000 + i, p.bounds()));
@@ -198,7 +137,7 @@ TEST_P(BatchPathTest, ChainLanesMatchScalarRollout) {
         continue;
       }
       // The terminal state itself, through a batch of one point (lanes do not see their neighbours).
-      if (!p.chain()->Terminal(thetas[i], x)) {  // the fast integrator diverged (a violent point)
+      if (!p.Terminal(thetas[i], x)) {  // the fast integrator diverged (a violent point)
         EXPECT_EQ(ft[i], Problem::kFailureFitness);
         continue;
       }
@@ -211,7 +150,7 @@ TEST_P(BatchPathTest, ChainLanesMatchScalarRollout) {
             x0.q[j] = c.start_q[j];
             x0.dq[j] = c.start_dq[j];
           }
-          BatchChainTerminalStates<N>(GetParam(), ChainModel<N>(*c.chain),
+          BatchTerminalStates<N>(GetParam(), ChainModel<N>(c.model),
                                       TimeGrid(DefaultScheme{}, p.steps(), c.layout.harmonics()), std::span(&h, 1), x0,
                                       std::span(&out, 1));
           for (int j = 0; j < N; ++j) {
@@ -220,6 +159,7 @@ TEST_P(BatchPathTest, ChainLanesMatchScalarRollout) {
           }
         };
         switch (links) {
+          case 2: lane(std::integral_constant<int, 2>{}); break;
           case 3: lane(std::integral_constant<int, 3>{}); break;
           case 4: lane(std::integral_constant<int, 4>{}); break;
           case 5: lane(std::integral_constant<int, 5>{}); break;
@@ -243,21 +183,21 @@ TEST_P(BatchPathTest, ChainLanesMatchScalarRollout) {
   }
 }
 
-TEST(BatchTest, ChainBatchRejectsTheScalarPathAndMismatches) {
+TEST(BatchTest, BatchRejectsTheScalarPathAndMismatches) {
   const Case c = testing::LoadNamedCase("three_link_passive_middle");
-  const ChainModel<3> model(*c.chain);
+  const ChainModel<3> model(c.model);
   const TimeGrid grid(DefaultScheme{}, 80, c.layout.harmonics());
   std::vector<JointHarmonics<double>> h(2,
                                         c.layout.ExpandJoints(DrawUniformStart(1, SteeringProblem(c).bounds()).data()));
   std::vector<ChainState<double, 3>> out(2);
-  EXPECT_THROW(BatchChainTerminalStates<3>(SimdPath::kScalar, model, grid, h, {}, out), std::invalid_argument);
+  EXPECT_THROW(BatchTerminalStates<3>(SimdPath::kScalar, model, grid, h, {}, out), std::invalid_argument);
   const SimdPath best = BestSimdPath();
   if (best == SimdPath::kScalar) return;
   out.resize(1);
-  EXPECT_THROW(BatchChainTerminalStates<3>(best, model, grid, h, {}, out), std::invalid_argument);
+  EXPECT_THROW(BatchTerminalStates<3>(best, model, grid, h, {}, out), std::invalid_argument);
   out.resize(2);
   const TimeGrid other(DefaultScheme{}, 80, c.layout.harmonics() + 1);
-  EXPECT_THROW(BatchChainTerminalStates<3>(best, model, other, h, {}, out), std::invalid_argument);
+  EXPECT_THROW(BatchTerminalStates<3>(best, model, other, h, {}, out), std::invalid_argument);
 }
 
 // Objective::EvaluateBatch over a chain: the same numbers and counts as point by point.

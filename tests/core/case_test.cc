@@ -48,15 +48,15 @@ TEST(CaseFiles, CaseA) {
   const Case c = LoadCase(kCases + "case_a.toml");
   EXPECT_EQ(c.name, "case_a");
   EXPECT_EQ(c.source, kCases + "case_a.toml");
-  EXPECT_NEAR(c.model.a1, 1.333, 1e-12);
-  EXPECT_NEAR(c.model.a2, 0.333, 1e-12);
-  EXPECT_NEAR(c.model.a3, 0.5, 1e-12);
-  EXPECT_DOUBLE_EQ(c.model.l1, 1.0);
-  EXPECT_DOUBLE_EQ(c.model.l2, 1.0);
-  EXPECT_EQ(c.start.q1, 0.0);
-  EXPECT_EQ(c.start.dq2, 0.0);
-  EXPECT_EQ(c.target.q1, 0.5);
-  EXPECT_EQ(c.target.q2, -1.0);
+  EXPECT_NEAR(LumpedFromChain(c.model).a1, 1.333, 1e-12);
+  EXPECT_NEAR(LumpedFromChain(c.model).a2, 0.333, 1e-12);
+  EXPECT_NEAR(LumpedFromChain(c.model).a3, 0.5, 1e-12);
+  EXPECT_DOUBLE_EQ(LumpedFromChain(c.model).l1, 1.0);
+  EXPECT_DOUBLE_EQ(LumpedFromChain(c.model).l2, 1.0);
+  EXPECT_EQ(c.start_q[0], 0.0);
+  EXPECT_EQ(c.start_dq[1], 0.0);
+  EXPECT_EQ(c.target_q[0], 0.5);
+  EXPECT_EQ(c.target_q[1], -1.0);
   EXPECT_EQ(c.layout.harmonics(), 4);
   EXPECT_EQ(c.layout.num_free(), 8);
   EXPECT_EQ(c.layout.free_names(), (std::vector<std::string>{"w", "A1", "A2", "A3", "A4", "phi2", "phi3", "phi4"}));
@@ -65,8 +65,8 @@ TEST(CaseFiles, CaseA) {
   EXPECT_EQ(b.upper[0], 10.0);
   EXPECT_EQ(b.lower[1], -10.0);
   EXPECT_NEAR(b.upper[7], 2 * M_PI, 1e-15);
-  EXPECT_EQ(c.beta1, 1e-3);
-  EXPECT_EQ(c.beta2, 1e-3);
+  EXPECT_EQ(c.beta[0], 1e-3);
+  EXPECT_EQ(c.beta[1], 1e-3);
   EXPECT_EQ(c.eps0, 1e-10);
   ASSERT_TRUE(c.paper_solution.has_value());
   EXPECT_EQ(*c.paper_solution, (std::vector<double>{4.57, 3.81, 4.65, 3.84, 0, 0, 4.16, 2.41, 5.71}));
@@ -81,15 +81,15 @@ TEST(CaseFiles, CaseA) {
 TEST(CaseFiles, CaseB) {
   const Case c = LoadCase(kCases + "case_b.toml");
   EXPECT_EQ(c.name, "case_b");
-  EXPECT_EQ(c.model.a1, 0.447);
-  EXPECT_EQ(c.model.a2, 0.420);
-  EXPECT_EQ(c.model.a3, 0.195);
-  EXPECT_EQ(c.model.l1, 1.0);
-  EXPECT_EQ(c.start.q1, 1.291);
-  EXPECT_EQ(c.start.q2, 1.588);
-  EXPECT_EQ(c.start.dq1, 0.0);
-  EXPECT_EQ(c.target.q1, 0.0);
-  EXPECT_EQ(c.target.q2, 0.0);
+  EXPECT_EQ(LumpedFromChain(c.model).a1, 0.447);
+  EXPECT_EQ(LumpedFromChain(c.model).a2, 0.420);
+  EXPECT_EQ(LumpedFromChain(c.model).a3, 0.195);
+  EXPECT_EQ(LumpedFromChain(c.model).l1, 1.0);
+  EXPECT_EQ(c.start_q[0], 1.291);
+  EXPECT_EQ(c.start_q[1], 1.588);
+  EXPECT_EQ(c.start_dq[0], 0.0);
+  EXPECT_EQ(c.target_q[0], 0.0);
+  EXPECT_EQ(c.target_q[1], 0.0);
   EXPECT_EQ(c.layout.num_free(), 8);
   EXPECT_FALSE(c.paper_solution.has_value());
 }
@@ -98,11 +98,11 @@ TEST(CaseFiles, CaseC) {
   const Case a = LoadCase(kCases + "case_a.toml");
   const Case c = LoadCase(kCases + "case_c.toml");
   EXPECT_EQ(c.name, "case_c");
-  EXPECT_EQ(c.model.a1, a.model.a1);
-  EXPECT_EQ(c.model.a2, a.model.a2);
-  EXPECT_EQ(c.model.a3, a.model.a3);
-  EXPECT_EQ(c.target.q1, a.target.q1);
-  EXPECT_EQ(c.target.q2, a.target.q2);
+  EXPECT_EQ(LumpedFromChain(c.model).a1, LumpedFromChain(a.model).a1);
+  EXPECT_EQ(LumpedFromChain(c.model).a2, LumpedFromChain(a.model).a2);
+  EXPECT_EQ(LumpedFromChain(c.model).a3, LumpedFromChain(a.model).a3);
+  EXPECT_EQ(c.target_q[0], a.target_q[0]);
+  EXPECT_EQ(c.target_q[1], a.target_q[1]);
   EXPECT_EQ(c.layout.free_names(), a.layout.free_names());
   EXPECT_EQ(c.paper_solution, a.paper_solution);
   EXPECT_EQ(c.horizon_s, 3.0);
@@ -115,12 +115,12 @@ TEST(CaseFiles, CaseC) {
 TEST(Case, DefaultsWhenOptionalTablesAreAbsent) {
   const Case c = FromString(kValid);
   EXPECT_EQ(c.title, "");
-  EXPECT_EQ(c.start.dq1, 0.0);
+  EXPECT_EQ(c.start_dq[0], 0.0);
   EXPECT_EQ(c.layout.free_names(), ControllerLayout::Paper(4).free_names());
   EXPECT_EQ(c.layout.bounds().lower, ControllerLayout::Paper(4).bounds().lower);
   EXPECT_EQ(c.layout.bounds().upper, ControllerLayout::Paper(4).bounds().upper);
   EXPECT_EQ(c.layout.midpoint(), ControllerLayout::Paper(4).midpoint());
-  EXPECT_EQ(c.beta1, 1e-3);
+  EXPECT_EQ(c.beta[0], 1e-3);
   EXPECT_EQ(c.eps0, 1e-10);
   EXPECT_EQ(c.integrator.resolved_steps(), IntegratorSettings::kDefaultSteps);
   EXPECT_EQ(c.integrator.rtol, 1e-12);
@@ -132,10 +132,10 @@ TEST(Case, DefaultsWhenOptionalTablesAreAbsent) {
 TEST(Case, IntegersAcceptedForNumbers) {
   const Case c = FromString(kName + "[model]\na = [4, 1, 1]\nl1 = 1\nl2 = 2\n" + kStart + "[target]\nq = [1, 0]\n" +
                             "[fitness]\nbeta1 = 0\nbeta2 = 1\n");
-  EXPECT_EQ(c.model.a1, 4.0);
-  EXPECT_EQ(c.model.l2, 2.0);
-  EXPECT_EQ(c.target.q1, 1.0);
-  EXPECT_EQ(c.beta1, 0.0);
+  EXPECT_EQ(LumpedFromChain(c.model).a1, 4.0);
+  EXPECT_EQ(LumpedFromChain(c.model).l2, 2.0);
+  EXPECT_EQ(c.target_q[0], 1.0);
+  EXPECT_EQ(c.beta[0], 0.0);
 }
 
 TEST(Case, PhysicalModelCentreOfMass) {
@@ -143,9 +143,9 @@ TEST(Case, PhysicalModelCentreOfMass) {
                             "[model.link1]\nm = 1\nL = 1\nLc = 0.5\nI = 0.333\ninertia_about = \"com\"\n"
                             "[model.link2]\nm = 1\nL = 1\nLc = 0.5\nI = 0.333\ninertia_about = \"com\"\n" +
                             kStart + kTarget);
-  EXPECT_NEAR(c.model.a1, 1.583, 1e-12);
-  EXPECT_NEAR(c.model.a2, 0.583, 1e-12);
-  EXPECT_NEAR(c.model.a3, 0.5, 1e-12);
+  EXPECT_NEAR(LumpedFromChain(c.model).a1, 1.583, 1e-12);
+  EXPECT_NEAR(LumpedFromChain(c.model).a2, 0.583, 1e-12);
+  EXPECT_NEAR(LumpedFromChain(c.model).a3, 0.5, 1e-12);
 }
 
 TEST(Case, ControllerFixedReplacesDefaultAndBoundsOverride) {
@@ -189,13 +189,13 @@ TEST(Case, TipTargetResolvesOnBothBranches) {
   const std::string model = "[model]\na = [1.333, 0.333, 0.5]\nl1 = 1.0\nl2 = 0.8\n";
   for (const char* elbow : {"up", "down"}) {
     const Case c = FromString(kName + model + kStart + "[target]\ntip = [0.9, 1.1]\nelbow = \"" + elbow + "\"\n");
-    const Tip tip = PendubotModel(c.model).ForwardKinematics(c.target.q1, c.target.q2);
+    const Tip tip = PendubotModel(LumpedFromChain(c.model)).ForwardKinematics(c.target_q[0], c.target_q[1]);
     EXPECT_NEAR(tip.x, 0.9, 1e-12) << elbow;
     EXPECT_NEAR(tip.y, 1.1, 1e-12) << elbow;
     if (std::string(elbow) == "up") {
-      EXPECT_GT(c.target.q2, 0.0);
+      EXPECT_GT(c.target_q[1], 0.0);
     } else {
-      EXPECT_LT(c.target.q2, 0.0);
+      EXPECT_LT(c.target_q[1], 0.0);
     }
   }
 }
@@ -213,7 +213,7 @@ TEST(Case, DisturbanceTerms) {
 
 TEST(CaseErrors, UnknownKeys) {
   EXPECT_ERROR("colour = 1\n" + kValid, "t.toml: colour: unknown key; allowed: name, title");
-  EXPECT_ERROR(kValid + "[fitness]\nbeta3 = 1\n", "t.toml: fitness.beta3: unknown key; allowed: beta1, beta2, eps0");
+  EXPECT_ERROR(kValid + "[fitness]\nbeta3 = 1\n", "t.toml: fitness.beta3: unknown key; allowed: beta, beta1, beta2, eps0");
   EXPECT_ERROR(kName + "[model.link1]\nm = 1\nL = 1\nLc = 0.5\nI = 0.3\ninertia_about = \"com\"\nmass = 2\n",
                "model.link1.mass: unknown key");
   EXPECT_ERROR(kValid + "[disturbance]\nterms = [{ kind = \"constant\", value = 1, omega = 2 }]\n",
@@ -354,22 +354,22 @@ TEST(CaseFiles, ChainCases) {
         Expect{"three_link_passive_first", 3, {1}, 16}, Expect{"four_link_passive_third", 4, {3}, 24}}) {
     SCOPED_TRACE(e.name);
     const Case c = LoadCase(kCases + e.name + ".toml");
-    ASSERT_TRUE(c.chain);
+    ASSERT_EQ(c.links(), e.links);
     EXPECT_EQ(c.links(), e.links);
-    EXPECT_EQ(c.chain->passive, e.passive);
+    EXPECT_EQ(c.model.passive, e.passive);
     EXPECT_EQ(c.start_q.size(), size_t(e.links));
     EXPECT_EQ(c.start_dq, std::vector<double>(e.links, 0.0));
     EXPECT_EQ(c.target_q.size(), size_t(e.links));
     EXPECT_EQ(c.beta, std::vector<double>(e.links, 1e-3));
     EXPECT_EQ(c.layout.num_free(), e.free);
-    EXPECT_EQ(c.layout.active_joints(), c.chain->active());
+    EXPECT_EQ(c.layout.active_joints(), c.model.active());
     // The first active joint's first phase is fixed at 0, as the paper fixes phi1.
     const auto& first_phase = c.layout.parameters()[1 + c.layout.harmonics()];
     EXPECT_FALSE(first_phase.free);
     EXPECT_EQ(first_phase.value, 0.0);
     // Uniform rods about the joint: mu_kk = 1/3 + (n - k - 1), mu_ik = 0.5 + (n - k - 1) for i < k.
-    for (int k = 0; k < e.links; ++k) EXPECT_NEAR(c.chain->mu[k][k], 1.0 / 3 + (e.links - k - 1), 1e-15);
-    EXPECT_NEAR(c.chain->mu[0][e.links - 1], 0.5, 1e-15);
+    for (int k = 0; k < e.links; ++k) EXPECT_NEAR(c.model.mu[k][k], 1.0 / 3 + (e.links - k - 1), 1e-15);
+    EXPECT_NEAR(c.model.mu[0][e.links - 1], 0.5, 1e-15);
   }
 }
 
@@ -386,17 +386,17 @@ TEST(Case, ChainNamesParametersPerJointAndTakesBetaPerJoint) {
   EXPECT_EQ(FromString(ChainCase(3, "[1]")).layout.active_joints(), (std::vector<int>{2, 3}));
 }
 
-// Two links as [[model.links]] with joint 2 passive are the paper's model, on the two-link code.
+// Two links as [[model.links]] with joint 2 passive are the paper's model: the same chain as its lumped form.
 TEST(Case, TwoChainLinksWithJointTwoPassiveAreThePendubot) {
   const Case c = FromString(kName + Links(2, "[2]") + "[start]\nq = [0.0, 0.0]\n[target]\nq = [0.5, -1.0]\n");
-  EXPECT_FALSE(c.chain);
-  EXPECT_NEAR(c.model.a1, 1.0 / 3 + 1, 1e-15);
-  EXPECT_NEAR(c.model.a2, 1.0 / 3, 1e-15);
-  EXPECT_NEAR(c.model.a3, 0.5, 1e-15);
-  EXPECT_EQ(c.target.q2, -1.0);
+  EXPECT_TRUE(c.model.IsPaperArm());
+  EXPECT_NEAR(LumpedFromChain(c.model).a1, 1.0 / 3 + 1, 1e-15);
+  EXPECT_NEAR(LumpedFromChain(c.model).a2, 1.0 / 3, 1e-15);
+  EXPECT_NEAR(LumpedFromChain(c.model).a3, 0.5, 1e-15);
+  EXPECT_EQ(c.target_q[1], -1.0);
   EXPECT_EQ(c.layout.free_names().size(), 8u);
-  // Joint 1 passive instead: a chain.
-  EXPECT_TRUE(FromString(ChainCase(2, "[1]")).chain);
+  // Joint 1 passive instead: another two-link arm, not the paper's.
+  EXPECT_FALSE(FromString(ChainCase(2, "[1]")).model.IsPaperArm());
 }
 
 TEST(CaseErrors, ChainModels) {
@@ -434,12 +434,12 @@ TEST(CaseErrors, ChainModels) {
   EXPECT_ERROR(kName + Links(3, "[2]") + AngleTable(2, "start") + AngleTable(3, "target"),
                "start.q: must be an array of 3 numbers");
   EXPECT_ERROR(kName + Links(3, "[2]") + AngleTable(3, "start") + "[target]\ntip = [1.0, 1.0]\nelbow = \"up\"\n",
-               "target.tip: a tip target is available for the two-link model only");
-  EXPECT_ERROR(ChainCase(3, "[2]") + "[fitness]\nbeta1 = 0.1\n", "fitness.beta1: not allowed with [[model.links]]");
+               "target.tip: a tip target determines the angles of two links only (3 links leave 1 free)");
+  EXPECT_ERROR(ChainCase(3, "[2]") + "[fitness]\nbeta1 = 0.1\n", "fitness.beta1: belongs to two links");
   EXPECT_ERROR(ChainCase(3, "[2]") + "[fitness]\nbeta = [1, 2]\n", "fitness.beta: must be an array of 3 numbers");
   EXPECT_ERROR(ChainCase(3, "[2]") + "[controller]\nfixed = { A2_1 = 0 }\n",
                "controller.fixed.A2_1: no such parameter; allowed: w, A1_1..A1_4, phi1_1..phi1_4, A3_1..A3_4");
-  EXPECT_ERROR(ChainCase(3, "[2]") + "[observer]\ngain = 3\n", "observer: available for the two-link model only");
+  EXPECT_ERROR(ChainCase(3, "[2]") + "[observer]\ngain = 3\n", "observer: defined for the paper's arm only (two links, joint 2 passive");
 }
 
 }  // namespace

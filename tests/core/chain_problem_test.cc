@@ -7,12 +7,18 @@
 #include <vector>
 
 #include "core/problem.h"
+#include "tests/core/jacobian_check.h"
 #include "tests/core/test_cases.h"
 
 namespace pendubench {
 namespace {
 
-const char* const kChainCases[] = {"three_link_passive_last", "three_link_passive_middle", "three_link_passive_first",
+// Every committed arm: the paper's two links and the chains, through the same problem.
+const char* const kChainCases[] = {"case_a",
+                                   "case_b",
+                                   "three_link_passive_last",
+                                   "three_link_passive_middle",
+                                   "three_link_passive_first",
                                    "four_link_passive_third"};
 
 std::vector<double> SomeTheta(const SteeringProblem& p) {
@@ -26,7 +32,6 @@ TEST(ChainProblem, ResidualsJacobiansAndReportsForEveryPattern) {
   for (const char* name : kChainCases) {
     SCOPED_TRACE(name);
     const SteeringProblem p(testing::LoadNamedCase(name));
-    ASSERT_NE(p.chain(), nullptr);
     const int links = p.links(), m = 2 * links, n = p.num_parameters();
     EXPECT_EQ(p.num_residuals(), m);
     EXPECT_EQ(p.num_constraints(), m);
@@ -74,12 +79,6 @@ TEST(ChainProblem, ResidualsJacobiansAndReportsForEveryPattern) {
       EXPECT_NEAR(ref.err_q[j], ref.q[j] - p.problem_case().target_q[j], 1e-15);
     }
     EXPECT_NEAR(fast.ft, ft, 1e-15 * ft);
-    EXPECT_EQ(ref.x.q1, ref.q[0]);
-    EXPECT_EQ(ref.err_q2, ref.err_q[1]);
-    // Two-link-only entry points refuse.
-    State<double> x;
-    EXPECT_THROW(p.Terminal(theta, &x), std::logic_error);
-    EXPECT_THROW(p.model(), std::logic_error);
   }
 }
 
@@ -90,7 +89,7 @@ TEST(ChainProblem, TerminalEqualitiesHaveOneDependentRow) {
   for (const char* name : kChainCases) {
     SCOPED_TRACE(name);
     const SteeringProblem p(testing::LoadNamedCase(name));
-    const ChainSteering& chain = *p.chain();
+    const SteeringProblem& chain = p;
     const int links = p.links(), m = 2 * links, n = p.num_parameters();
     const std::vector<double> theta = SomeTheta(p);
     std::vector<double> c(m), cjac(m * n), x(m);
@@ -129,41 +128,47 @@ TEST(ChainProblem, TerminalEqualitiesHaveOneDependentRow) {
 // Multiple shooting: segments chained over [0, steps) reproduce the single-shooting terminal state,
 // and the segment Jacobian d end / d(theta, start) matches central differences.
 TEST(ChainProblem, SegmentsChainToTheTerminalStateAndHaveTheirJacobian) {
-  const SteeringProblem p(testing::LoadNamedCase("three_link_passive_middle"));
-  const ShootingSegments& seg = *p.segments();
-  const std::vector<double> theta = SomeTheta(p);
-  const int m = seg.state_size(), n = p.num_parameters(), w = n + m;
-  std::vector<double> x = seg.initial_state(), end(m), terminal(m);
-  const int cuts[] = {0, 13, 40, 41, 80};
-  for (int k = 0; k + 1 < 5; ++k) {
-    ASSERT_TRUE(seg.Segment(theta, x, cuts[k], cuts[k + 1], end, {}));
-    x = end;
-  }
-  ASSERT_TRUE(p.chain()->Terminal(theta, terminal));
-  for (int i = 0; i < m; ++i) EXPECT_NEAR(x[i], terminal[i], 1e-13) << i;
-  const std::vector<double> start{0.1, -0.2, 0.3, 0.5, -0.4, 0.2};
-  std::vector<double> jac(m * w), value_end(m);
-  ASSERT_TRUE(seg.Segment(theta, start, 20, 45, end, jac));
-  ASSERT_TRUE(seg.Segment(theta, start, 20, 45, value_end, {}));
-  for (int i = 0; i < m; ++i) EXPECT_NEAR(end[i], value_end[i], 1e-13);  // Jet arithmetic rounds differently
-  for (int j = 0; j < w; ++j) {
-    std::vector<double> tp = theta, tm = theta, sp = start, sm = start, ep(m), em(m);
-    const double h = 1e-6;
-    if (j < n) {
-      tp[j] += h;
-      tm[j] -= h;
-    } else {
-      sp[j - n] += h;
-      sm[j - n] -= h;
+  for (const char* name : kChainCases) {
+    SCOPED_TRACE(name);
+    const SteeringProblem p(testing::LoadNamedCase(name));
+    const ShootingSegments& seg = *p.segments();
+    const std::vector<double> theta = SomeTheta(p);
+    const int m = seg.state_size(), n = p.num_parameters(), w = n + m, steps = p.steps();
+    ASSERT_EQ(m, p.state_size());
+    std::vector<double> x = seg.initial_state(), end(m), terminal(m);
+    const int cuts[] = {0, steps / 6, steps / 2, steps / 2 + 1, steps};
+    for (int k = 0; k + 1 < 5; ++k) {
+      ASSERT_TRUE(seg.Segment(theta, x, cuts[k], cuts[k + 1], end, {}));
+      x = end;
     }
-    ASSERT_TRUE(seg.Segment(tp, sp, 20, 45, ep, {}) && seg.Segment(tm, sm, 20, 45, em, {}));
-    for (int i = 0; i < m; ++i) {
-      const double fd = (ep[i] - em[i]) / (2 * h);
-      EXPECT_NEAR(jac[i * w + j], fd, 1e-6 * std::max(1.0, std::abs(fd))) << "row " << i << " column " << j;
+    ASSERT_TRUE(p.Terminal(theta, terminal));
+    for (int i = 0; i < m; ++i) EXPECT_NEAR(x[i], terminal[i], 1e-13) << i;
+    std::vector<double> start(m);
+    for (int i = 0; i < m; ++i) start[i] = 0.1 * (i + 1) * (i % 2 ? -1 : 1);
+    std::vector<double> jac(m * w), value_end(m);
+    const int b = steps / 4, e = (9 * steps) / 16;
+    ASSERT_TRUE(seg.Segment(theta, start, b, e, end, jac));
+    ASSERT_TRUE(seg.Segment(theta, start, b, e, value_end, {}));
+    for (int i = 0; i < m; ++i) EXPECT_NEAR(end[i], value_end[i], 1e-13);  // Jet arithmetic rounds differently
+    for (int j = 0; j < w; ++j) {
+      std::vector<double> tp = theta, tm = theta, sp = start, sm = start, ep(m), em(m);
+      const double h = 1e-6;
+      if (j < n) {
+        tp[j] += h;
+        tm[j] -= h;
+      } else {
+        sp[j - n] += h;
+        sm[j - n] -= h;
+      }
+      ASSERT_TRUE(seg.Segment(tp, sp, b, e, ep, {}) && seg.Segment(tm, sm, b, e, em, {}));
+      for (int i = 0; i < m; ++i) {
+        const double fd = (ep[i] - em[i]) / (2 * h);
+        EXPECT_NEAR(jac[i * w + j], fd, 1e-6 * std::max(1.0, std::abs(fd))) << "row " << i << " column " << j;
+      }
     }
+    EXPECT_THROW(seg.Segment(theta, start, 5, 4, end, {}), std::invalid_argument);
+    EXPECT_THROW(seg.Segment(theta, std::vector<double>(m + 1), 0, 1, end, {}), std::invalid_argument);
   }
-  EXPECT_THROW(seg.Segment(theta, start, 5, 4, end, {}), std::invalid_argument);
-  EXPECT_THROW(seg.Segment(theta, std::vector<double>(4), 0, 1, end, {}), std::invalid_argument);
 }
 
 TEST(ChainProblem, BadThetaGivesDefinedFailure) {
@@ -181,6 +186,59 @@ TEST(ChainProblem, BadThetaGivesDefinedFailure) {
   EXPECT_FALSE(p.Evaluate(theta).ok);
   theta.pop_back();
   EXPECT_EQ(p.Fitness(theta), Problem::kFailureFitness);
+}
+
+
+// The tangent's passes: Case A with D harmonics (phi1 fixed: 2 D free parameters) takes its segment
+// Jacobian in one narrow pass (D = 2: 4 + 4 directions), one wide pass (D = 4: 8 + 4) and several
+// passes (D = 16: 32 + 4); each against central differences of the segment's values.
+SteeringProblem CaseAWithHarmonics(int d) {
+  Case c = testing::LoadNamedCase("case_a");
+  c.layout = ControllerLayout::Paper(d, 2.0, 10.0, 2.0);
+  return SteeringProblem(c);
+}
+
+std::vector<double> HarmonicTheta(const SteeringProblem& p) {
+  std::vector<double> theta(p.num_parameters());
+  theta[0] = 4.5;
+  for (size_t j = 1; j < theta.size(); ++j) theta[j] = 0.9 * std::sin(1.7 * j) + (j > theta.size() / 2 ? 3.0 : 0.0);
+  return theta;
+}
+
+TEST(ChainProblem, SegmentJacobianMatchesCentralDifferencesForEveryPassLayout) {
+  for (int d : {2, 4, 16}) {
+    const SteeringProblem p = CaseAWithHarmonics(d);
+    const ShootingSegments& seg = *p.segments();
+    const std::vector<double> theta = HarmonicTheta(p);
+    const int n = p.num_parameters(), w = n + 4, b = 10, e = 50;
+    const std::vector<double> start{0.3, -0.2, 0.5, -0.4};
+    std::vector<double> jac(4 * w), end(4), value_end(4);
+    ASSERT_TRUE(seg.Segment(theta, start, b, e, end, jac)) << d;
+    ASSERT_TRUE(seg.Segment(theta, start, b, e, value_end, {}));
+    EXPECT_EQ(end, value_end);  // a Jet's value part is the double arithmetic
+    for (int j = 0; j < w; ++j) {
+      std::vector<double> tp = theta, tm = theta, sp = start, sm = start, ep(4), em(4);
+      const double h = 1e-6;
+      if (j < n) {
+        tp[j] += h;
+        tm[j] -= h;
+      } else {
+        sp[j - n] += h;
+        sm[j - n] -= h;
+      }
+      ASSERT_TRUE(seg.Segment(tp, sp, b, e, ep, {}) && seg.Segment(tm, sm, b, e, em, {}));
+      for (int i = 0; i < 4; ++i) {
+        const double fd = (ep[i] - em[i]) / (2 * h);
+        EXPECT_NEAR(jac[i * w + j], fd, 1e-6 * std::max(1.0, std::abs(fd))) << "D " << d << " row " << i << " column " << j;
+      }
+    }
+  }
+}
+
+// The full-period Jacobians with many directions: D = 16 has 32 free parameters (four passes).
+TEST(ChainProblem, ManyParameterJacobiansMatchCentralDifferences) {
+  const SteeringProblem p = CaseAWithHarmonics(16);
+  testing::ExpectJacobiansMatchCentralDifferences(p, HarmonicTheta(p), "D 16");
 }
 
 }  // namespace

@@ -38,7 +38,9 @@ std::vector<Entry> Entries() {
   return {steering("case_a"),
           steering("case_b"),
           steering("case_c"),
+          steering("three_link_passive_last"),
           steering("three_link_passive_middle"),
+          steering("three_link_passive_first"),
           steering("four_link_passive_third"),
           {"sphere4", [] { return std::make_unique<testing::ShiftedSphere>(4); }},
           {"rosenbrock", [] { return std::make_unique<testing::Rosenbrock>(); }}};

@@ -19,9 +19,10 @@ Case WithSteps(Case c, int steps) {
   return c;
 }
 
-double MaxStateDiff(const State<double>& a, const State<double>& b) {
-  return std::max({std::abs(a.q1 - b.q1), std::abs(a.q2 - b.q2), std::abs(a.dq1 - b.dq1), std::abs(a.dq2 - b.dq2)});
-}
+using testing::MaxDiff;
+using testing::StateOf;
+using testing::TerminalOf;
+using testing::TwoLinkRollout;
 
 TEST(SteeringProblem, PrintedCaseASolutionLandsNearTargetOnlyWithJointInertia) {
   const SteeringProblem joint(LoadNamedCase("case_a"));
@@ -31,7 +32,7 @@ TEST(SteeringProblem, PrintedCaseASolutionLandsNearTargetOnlyWithJointInertia) {
   EXPECT_NEAR(r.tf_s, 2 * M_PI / 4.57, 1e-12);
 
   Case com = LoadNamedCase("case_a");
-  com.model = {1.583, 0.583, 0.5, 1.0, 1.0};
+  com.model = ChainFromLumped({1.583, 0.583, 0.5, 1.0, 1.0});
   const TerminalReport m = SteeringProblem(com).Verify(PaperThetaCaseA());
   ASSERT_TRUE(m.ok) << m.message;
   EXPECT_GT(m.max_angle_error(), 0.1);
@@ -39,24 +40,19 @@ TEST(SteeringProblem, PrintedCaseASolutionLandsNearTargetOnlyWithJointInertia) {
 
 TEST(SteeringProblem, DefaultStepsMeetReferenceTo1e8OnCaseA) {
   const SteeringProblem p(LoadNamedCase("case_a"));
-  State<double> fast;
-  ASSERT_TRUE(p.Terminal(PaperThetaCaseA(), &fast));
+  const std::vector<double> fast = TerminalOf(p, PaperThetaCaseA());
   const TerminalReport ref = p.Verify(PaperThetaCaseA());
   ASSERT_TRUE(ref.ok);
-  EXPECT_LE(MaxStateDiff(fast, ref.x), 1e-8);
+  EXPECT_LE(MaxDiff(fast, StateOf(ref)), 1e-8);
 }
 
 TEST(SteeringProblem, Rk4ConvergesAtFourthOrder) {
   const Case c = LoadNamedCase("case_a");
   const SteeringProblem p(c);
   const TerminalReport ref = p.Verify(PaperThetaCaseA());
-  const Harmonics<double> h = p.HarmonicsOf(PaperThetaCaseA());
   double err[3];
   const int steps[3] = {50, 100, 200};
-  for (int k = 0; k < 3; ++k) {
-    const State<double> x = RolloutRK4(p.model(), TimeGrid(steps[k], h.d), h, c.start);
-    err[k] = MaxStateDiff(x, ref.x);
-  }
+  for (int k = 0; k < 3; ++k) err[k] = MaxDiff(TwoLinkRollout<Rk4Scheme>(c, steps[k], PaperThetaCaseA()), StateOf(ref));
   for (int k = 0; k < 2; ++k) {
     const double order = std::log2(err[k] / err[k + 1]);
     EXPECT_GT(order, 3.6) << "steps " << steps[k];
@@ -67,31 +63,32 @@ TEST(SteeringProblem, Rk4ConvergesAtFourthOrder) {
 // RK6 (kept for the work-precision study) by self-convergence.
 TEST(SteeringProblem, Rk6ConvergesAtSixthOrder) {
   const Case c = LoadNamedCase("case_a");
-  const SteeringProblem p(c);
-  const Harmonics<double> h = p.HarmonicsOf(PaperThetaCaseA());
-  State<double> x[3];
+  std::vector<double> x[3];
   const int steps[3] = {60, 120, 240};
-  for (int k = 0; k < 3; ++k) x[k] = Rollout<Rk6Scheme>(p.model(), TimeGrid(Rk6Scheme{}, steps[k], h.d), h, c.start);
-  const double order = std::log2(MaxStateDiff(x[0], x[1]) / MaxStateDiff(x[1], x[2]));
+  for (int k = 0; k < 3; ++k) x[k] = TwoLinkRollout<Rk6Scheme>(c, steps[k], PaperThetaCaseA());
+  const double order = std::log2(MaxDiff(x[0], x[1]) / MaxDiff(x[1], x[2]));
   EXPECT_GT(order, 5.5);
   EXPECT_LT(order, 6.7);
 }
 
 // A grid built for another scheme is refused, not silently misread.
 TEST(SteeringProblem, RolloutRejectsAGridOfAnotherScheme) {
-  const SteeringProblem p(LoadNamedCase("case_a"));
-  const Harmonics<double> h = p.HarmonicsOf(PaperThetaCaseA());
-  const TimeGrid rk4(50, h.d);
-  EXPECT_THROW(Rollout<Dop853Scheme>(p.model(), rk4, h, p.problem_case().start), std::invalid_argument);
+  const Case c = LoadNamedCase("case_a");
+  const std::vector<double> theta = PaperThetaCaseA();
+  const TimeGrid rk4(50, c.layout.harmonics());
+  EXPECT_THROW(ChainRolloutSteps<Dop853Scheme>(ChainModel<2>(c.model), rk4, c.layout.ExpandJoints(theta.data()),
+                                               testing::StartState<2>(c), 0, 50,
+                                               [](int, double, const auto&, const auto&) {}),
+               std::invalid_argument);
 }
 
 // The default scheme by self-convergence (its error at 80 steps is below the reference's own).
 TEST(SteeringProblem, DefaultSchemeConvergesAtEighthOrder) {
   const Case c = LoadNamedCase("case_a");
-  State<double> x[3];
+  std::vector<double> x[3];
   const int steps[3] = {40, 80, 160};
-  for (int k = 0; k < 3; ++k) ASSERT_TRUE(SteeringProblem(WithSteps(c, steps[k])).Terminal(PaperThetaCaseA(), &x[k]));
-  const double order = std::log2(MaxStateDiff(x[0], x[1]) / MaxStateDiff(x[1], x[2]));
+  for (int k = 0; k < 3; ++k) x[k] = TerminalOf(SteeringProblem(WithSteps(c, steps[k])), PaperThetaCaseA());
+  const double order = std::log2(MaxDiff(x[0], x[1]) / MaxDiff(x[1], x[2]));
   EXPECT_GT(order, 7.5);
   EXPECT_LT(order, 9.5);
 }
@@ -100,11 +97,10 @@ TEST(SteeringProblem, DefaultSchemeConvergesAtEighthOrder) {
 TEST(SteeringProblem, DefaultStepsMeetReferenceTo1e8OnCaseB) {
   const SteeringProblem p(LoadNamedCase("case_b"));
   const std::vector<double> theta{4.4, 3.5, 4.0, 3.0, 0.4, 4.0, 2.5, 5.5};
-  State<double> fast;
-  ASSERT_TRUE(p.Terminal(theta, &fast));
+  const std::vector<double> fast = TerminalOf(p, theta);
   const TerminalReport ref = p.Verify(theta);
   ASSERT_TRUE(ref.ok);
-  EXPECT_LE(MaxStateDiff(fast, ref.x), 1e-8);
+  EXPECT_LE(MaxDiff(fast, StateOf(ref)), 1e-8);
 }
 
 TEST(SteeringProblem, ResidualSquaredNormIsTheFitness) {
@@ -162,21 +158,39 @@ TEST(SteeringProblem, NonFiniteOrDivergingInputGivesDefinedFailure) {
 // (20.418, 0.118) by the reference).
 TEST(SteeringProblem, FastErrorFlagsWhereTheFastIntegratorIsWrong) {
   const SteeringProblem p(LoadNamedCase("case_a"));
-  State<double> fast;
   const std::vector<double> printed = PaperThetaCaseA();
-  ASSERT_TRUE(p.Terminal(printed, &fast));
   const double e_printed = p.FastError(printed);
   EXPECT_LT(e_printed, 1e-9);
-  EXPECT_LT(MaxStateDiff(fast, p.Verify(printed).x), 1e-8);  // and the fast figure is right there
+  EXPECT_LT(MaxDiff(TerminalOf(p, printed), StateOf(p.Verify(printed))), 1e-8);  // the fast figure is right there
   const std::vector<double> corner = {2, 10, 10, 10, 10, 2 * M_PI, 2 * M_PI, 2 * M_PI};
-  ASSERT_TRUE(p.Terminal(corner, &fast));
   const double e_corner = p.FastError(corner);
   EXPECT_GT(e_corner, SteeringProblem::kFastErrorTolerance);
-  EXPECT_GT(MaxStateDiff(fast, p.Verify(corner).x), 0.1);  // it is wrong there
+  EXPECT_GT(MaxDiff(TerminalOf(p, corner), StateOf(p.Verify(corner))), 0.1);  // it is wrong there
   // More steps make the corner trustworthy: the check follows the error, not the point.
   const SteeringProblem fine(WithSteps(LoadNamedCase("case_a"), 2000));
   EXPECT_LT(fine.FastError(corner), SteeringProblem::kFastErrorTolerance);
   EXPECT_EQ(p.FastError(std::vector<double>{std::nan(""), 1, 1, 1, 1, 1, 1, 1}), INFINITY);
+}
+
+// The same check on every chain: at an interior point the fast state agrees with CVODES and the
+// check says so; at the box corner (w lowest, every amplitude and phase highest: the longest,
+// strongest motion) it is far off, and the check says so too (infinite where the rollout diverges).
+TEST(SteeringProblem, FastErrorFlagsWhereTheFastIntegratorIsWrongOnEveryChain) {
+  for (const char* name :
+       {"three_link_passive_last", "three_link_passive_middle", "three_link_passive_first", "four_link_passive_third"}) {
+    const SteeringProblem p(LoadNamedCase(name));
+    const Bounds b = p.bounds();
+    std::vector<double> interior(b.lower.size()), corner(b.upper);
+    corner[0] = b.lower[0];
+    for (size_t j = 0; j < interior.size(); ++j)
+      interior[j] = b.lower[j] + (b.upper[j] - b.lower[j]) * (0.5 + 0.15 * std::sin(1.7 * double(j)));
+    EXPECT_LT(p.FastError(interior), 1e-9) << name;
+    EXPECT_LT(MaxDiff(TerminalOf(p, interior), StateOf(p.Verify(interior))), 1e-8) << name;
+    const double e_corner = p.FastError(corner);
+    EXPECT_GT(e_corner, SteeringProblem::kFastErrorTolerance) << name;
+    const TerminalReport ref = p.Verify(corner);
+    if (std::isfinite(e_corner) && ref.ok) EXPECT_GT(MaxDiff(TerminalOf(p, corner), StateOf(ref)), 0.1) << name;
+  }
 }
 
 }  // namespace

@@ -17,6 +17,10 @@
 namespace pendubench {
 namespace {
 
+// A two-link sample's state as the closed-form model takes it.
+State<double> X(const Sample& s) { return {s.q[0], s.q[1], s.dq[0], s.dq[1]}; }
+
+
 // Case A: uniform rods with I about the joint, a = (1.333, 0.333, 0.5) (see PAPER-NOTES.md).
 PendubotModel CaseAModel() {
   ModelParams p;
@@ -71,9 +75,9 @@ void ExpectOrderedSamples(const ReferenceRun& run, double tf, double t_end) {
   }
   const auto at_tf = std::find_if(run.samples.begin(), run.samples.end(), [&](const Sample& s) { return s.t == tf; });
   ASSERT_NE(at_tf, run.samples.end());
-  EXPECT_EQ(at_tf->x.q1, run.at_tf.q1);
-  EXPECT_EQ(at_tf->x.dq2, run.at_tf.dq2);
-  EXPECT_EQ(run.samples.back().x.q2, run.at_end.q2);
+  EXPECT_EQ(at_tf->q[0], run.at_tf.q1);
+  EXPECT_EQ(at_tf->dq[1], run.at_tf.dq2);
+  EXPECT_EQ(run.samples.back().q[1], run.at_end.q2);
 }
 
 // 1. No torque: E (eq. 5) and L (eq. 11) are first integrals of the free arm. BDF's global error
@@ -95,11 +99,11 @@ Drift FreeMotionDrift(const ReferenceOptions& options) {
   Drift drift;
   double q2_lo = x0.q2, q2_hi = x0.q2;
   for (const Sample& s : run.samples) {
-    EXPECT_EQ(s.tau1, 0.0);
-    drift.energy = std::max(drift.energy, std::abs(model.KineticEnergy(s.x) - e0) / e0);
-    drift.momentum = std::max(drift.momentum, std::abs(model.AngularMomentum(s.x) - l0) / std::abs(l0));
-    q2_lo = std::min(q2_lo, s.x.q2);
-    q2_hi = std::max(q2_hi, s.x.q2);
+    EXPECT_EQ(s.tau[0], 0.0);
+    drift.energy = std::max(drift.energy, std::abs(model.KineticEnergy(X(s)) - e0) / e0);
+    drift.momentum = std::max(drift.momentum, std::abs(model.AngularMomentum(X(s)) - l0) / std::abs(l0));
+    q2_lo = std::min(q2_lo, s.q[1]);
+    q2_hi = std::max(q2_hi, s.q[1]);
   }
   // The elbow really swings, so the check is not satisfied by a trivial motion.
   EXPECT_GT(q2_hi - q2_lo, 0.5);
@@ -143,11 +147,11 @@ TEST(Reference, SamplesLandOnTheGridAndOnTfOnce) {
     const Sample& s = f.run.samples[k];
     ASSERT_NEAR(s.t, double(k) * f.dt, 1e-12);
     // The recorded torque is u(t) of eq. 9, zero exactly at tf; no observer, no disturbance.
-    ASSERT_EQ(s.tau1, FourierTorque(f.h, s.t));
+    ASSERT_EQ(s.tau[0], FourierTorque(f.h, s.t));
     ASSERT_EQ(s.d1, 0.0);
     ASSERT_EQ(s.d_hat1, 0.0);
   }
-  EXPECT_EQ(f.run.samples.back().tau1, 0.0);
+  EXPECT_EQ(f.run.samples.back().tau[0], 0.0);
   EXPECT_EQ(f.run.at_end.q1, f.run.at_tf.q1);
 }
 
@@ -156,13 +160,13 @@ TEST(Reference, WorkEqualsEnergyChange) {
   const FineRun& f = Fine();
   ASSERT_TRUE(f.run.ok) << f.run.message;
   std::vector<double> power;
-  for (const Sample& s : f.run.samples) power.push_back(HarmonicSum(f.h, s.t) * s.x.dq1);
+  for (const Sample& s : f.run.samples) power.push_back(HarmonicSum(f.h, s.t) * s.dq[0]);
   const std::vector<double> work = CumulativeSimpson(power, f.dt);
   ASSERT_EQ(work.size(), std::size_t(FineRun::kIntervals / 2 + 1));
   double peak_work_j = 0, max_err_j = 0;
   for (std::size_t j = 0; j < work.size(); ++j) {
     peak_work_j = std::max(peak_work_j, std::abs(work[j]));
-    max_err_j = std::max(max_err_j, std::abs(work[j] - f.model.KineticEnergy(f.run.samples[2 * j].x)));
+    max_err_j = std::max(max_err_j, std::abs(work[j] - f.model.KineticEnergy(X(f.run.samples[2 * j]))));
   }
   ASSERT_GT(peak_work_j, 1.0);
   EXPECT_LT(max_err_j, 1e-9 * peak_work_j);
@@ -179,7 +183,7 @@ TEST(Reference, TorqueImpulseEqualsMomentumChange) {
   double peak = 0, max_err = 0;
   for (std::size_t j = 0; j < impulse.size(); ++j) {
     peak = std::max(peak, std::abs(impulse[j]));
-    max_err = std::max(max_err, std::abs(impulse[j] - f.model.AngularMomentum(f.run.samples[2 * j].x)));
+    max_err = std::max(max_err, std::abs(impulse[j] - f.model.AngularMomentum(X(f.run.samples[2 * j]))));
   }
   ASSERT_GT(peak, 0.5);
   EXPECT_LT(max_err, 1e-9 * peak);
@@ -196,16 +200,16 @@ TEST(Reference, TrajectorySatisfiesPassiveJointConstraint) {
   const auto& s = f.run.samples;
   double max_model = 0, max_fd_passive = 0, max_fd_active = 0, peak_tau = 0;
   for (std::size_t k = 0; k < s.size(); ++k) {
-    const State<double> dx = f.model.Derivative(s[k].x, s[k].tau1);
-    max_model = std::max(max_model, std::abs(f.model.PassiveJointResidual(s[k].x, dx.dq1, dx.dq2)));
+    const State<double> dx = f.model.Derivative(X(s[k]), s[k].tau[0]);
+    max_model = std::max(max_model, std::abs(f.model.PassiveJointResidual(X(s[k]), dx.dq1, dx.dq2)));
     if (k == 0 || k + 1 >= s.size()) continue;  // the torque jumps at tf, the last sample
-    const double ddq1 = (s[k + 1].x.dq1 - s[k - 1].x.dq1) / (2.0 * f.dt);
-    const double ddq2 = (s[k + 1].x.dq2 - s[k - 1].x.dq2) / (2.0 * f.dt);
-    max_fd_passive = std::max(max_fd_passive, std::abs(f.model.PassiveJointResidual(s[k].x, ddq1, ddq2)));
-    const auto m = f.model.Inertia(s[k].x.q2);
-    const auto hc = f.model.Coriolis(s[k].x);
-    max_fd_active = std::max(max_fd_active, std::abs(m[0] * ddq1 + m[1] * ddq2 + hc[0] - s[k].tau1));
-    peak_tau = std::max(peak_tau, std::abs(s[k].tau1));
+    const double ddq1 = (s[k + 1].dq[0] - s[k - 1].dq[0]) / (2.0 * f.dt);
+    const double ddq2 = (s[k + 1].dq[1] - s[k - 1].dq[1]) / (2.0 * f.dt);
+    max_fd_passive = std::max(max_fd_passive, std::abs(f.model.PassiveJointResidual(X(s[k]), ddq1, ddq2)));
+    const auto m = f.model.Inertia(s[k].q[1]);
+    const auto hc = f.model.Coriolis(X(s[k]));
+    max_fd_active = std::max(max_fd_active, std::abs(m[0] * ddq1 + m[1] * ddq2 + hc[0] - s[k].tau[0]));
+    peak_tau = std::max(peak_tau, std::abs(s[k].tau[0]));
   }
   EXPECT_LT(max_model, 1e-12);
   EXPECT_LT(max_fd_passive, 1e-5);
@@ -235,7 +239,7 @@ Disturbance CaseC() {
 
 // d/dt d_hat = G (d - d_hat), G = c [[1, 0], [1, 1]] M^-1: the observer's error dynamics.
 std::array<double, 2> ObserverRate(const PendubotModel& model, double c, const Sample& s) {
-  const auto m = model.Inertia(s.x.q2);
+  const auto m = model.Inertia(s.q[1]);
   const double e1 = s.d1 - s.d_hat1, e2 = -s.d_hat2;
   const double inv_det = 1.0 / (m[0] * m[2] - m[1] * m[1]);
   const double s1 = (m[2] * e1 - m[1] * e2) * inv_det, s2 = (m[0] * e2 - m[1] * e1) * inv_det;
@@ -289,7 +293,7 @@ TEST(Reference, ObserverConvergesToConstantDisturbance) {
   EXPECT_LT(std::abs(run.samples.back().d_hat1 - 0.2), 1e-10);
   EXPECT_LT(std::abs(run.samples.back().d_hat2), 1e-10);
   // With the estimate converged, the controller cancels d1: tau1 = u - d_hat1, u = 0 after tf.
-  EXPECT_NEAR(run.samples.back().tau1, -0.2, 1e-10);
+  EXPECT_NEAR(run.samples.back().tau[0], -0.2, 1e-10);
 }
 
 // The same with the paper's gain rule: c = 2 a3 max|q2'| over the nominal run. The rule's gain is
@@ -435,7 +439,7 @@ std::vector<double> ChainTheta(const Case& c) {
 template <int N>
 void CheckChainPhysics(const Case& c) {
   SCOPED_TRACE(c.name);
-  const ChainModel<N> model(*c.chain);
+  const ChainModel<N> model(c.model);
   auto state = [](const std::vector<double>& q, const std::vector<double>& dq) {
     ChainState<double, N> x;
     for (int j = 0; j < N; ++j) {
@@ -457,12 +461,12 @@ void CheckChainPhysics(const Case& c) {
       x0[j] = 0.4 * j - 0.3;
       x0[N + j] = 1.0 - 0.6 * j;
     }
-    const ChainReferenceRun run = SimulateChainReference(*c.chain, zero, x0, 10.0, 0.01, tight);
+    const ChainReferenceRun run = SimulateChainReference(c.model, zero, x0, 10.0, 0.01, tight);
     ASSERT_TRUE(run.ok) << run.message;
     const auto s0 = run.samples.front();
     const double e0 = model.KineticEnergy(state(s0.q, s0.dq)), l0 = model.AngularMomentum(state(s0.q, s0.dq));
     double de = 0, dl = 0;
-    for (const ChainSample& s : run.samples) {
+    for (const Sample& s : run.samples) {
       de = std::max(de, std::abs(model.KineticEnergy(state(s.q, s.dq)) - e0));
       dl = std::max(dl, std::abs(model.AngularMomentum(state(s.q, s.dq)) - l0));
     }
@@ -479,11 +483,11 @@ void CheckChainPhysics(const Case& c) {
   const double dt = tf / kIntervals;
   std::vector<double> x0(c.start_q);
   x0.insert(x0.end(), c.start_dq.begin(), c.start_dq.end());
-  const ChainReferenceRun run = SimulateChainReference(*c.chain, h, x0, 0.0, dt, ReferenceOptions{});
+  const ChainReferenceRun run = SimulateChainReference(c.model, h, x0, 0.0, dt, ReferenceOptions{});
   ASSERT_TRUE(run.ok) << run.message;
   ASSERT_EQ(run.samples.size(), size_t(kIntervals + 1));
   std::vector<double> power, tau1;
-  for (const ChainSample& s : run.samples) {
+  for (const Sample& s : run.samples) {
     double p = 0;
     for (int j = 0; j < N; ++j) {
       if (!model.active(j)) {
@@ -542,8 +546,8 @@ void CheckChainPhysics(const Case& c) {
 TEST(ChainReference, EnergyWorkMomentumAndPassiveJointsForEveryPattern) {
   for (const char* name : kChainCases) {
     const Case c = LoadCase(std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/" + name + ".toml");
-    ASSERT_TRUE(c.chain);
-    if (c.chain->links == 3)
+    ASSERT_GE(c.links(), 2);
+    if (c.model.links == 3)
       CheckChainPhysics<3>(c);
     else
       CheckChainPhysics<4>(c);
@@ -566,7 +570,7 @@ TEST(Reference, AnyTorqueWithBreaksMatchesTheHarmonics) {
     EXPECT_NEAR(b.at_tf.dq2, a.at_tf.dq2, 1e-8);
     EXPECT_NEAR(b.at_end.q2, a.at_end.q2, 1e-8);
     ASSERT_EQ(a.samples.size(), b.samples.size());
-    EXPECT_EQ(b.samples.back().tau1, 0.0);  // past tf
+    EXPECT_EQ(b.samples.back().tau[0], 0.0);  // past tf
   }
   EXPECT_FALSE(SimulateReferenceTorque(model, u, -1.0, {}, kRest, 0.0, 0.0, ReferenceOptions{}).ok);
 }

@@ -1,11 +1,15 @@
 // Shared helpers for the tests: the committed case files and the paper's printed solution.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "core/case.h"
 #include "core/problem.h"
+#include "core/rollout.h"
 
 namespace pendubench::testing {
 
@@ -19,6 +23,55 @@ inline Case LoadNamedCase(const std::string& name) { return LoadCase(CasePath(na
 inline const SteeringProblem& CaseAProblem() {
   static const SteeringProblem* problem = new SteeringProblem(LoadNamedCase("case_a"));
   return *problem;
+}
+
+// x = (q_1..q_n, q_1'..q_n') of a report.
+inline std::vector<double> StateOf(const TerminalReport& r) {
+  std::vector<double> x(r.q);
+  x.insert(x.end(), r.dq.begin(), r.dq.end());
+  return x;
+}
+
+// x(tf) by the problem's fast integrator; NaN entries where it fails.
+inline std::vector<double> TerminalOf(const SteeringProblem& p, std::span<const double> theta) {
+  std::vector<double> x(p.state_size());
+  if (!p.Terminal(theta, x)) std::fill(x.begin(), x.end(), std::nan(""));
+  return x;
+}
+
+// The largest componentwise difference (infinity for sizes that differ).
+inline double MaxDiff(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size()) return INFINITY;
+  double m = 0;
+  for (size_t i = 0; i < a.size(); ++i) m = std::max(m, std::abs(a[i] - b[i]));
+  return m;
+}
+
+// The case's start state for a chain of N links.
+template <int N>
+ChainState<double, N> StartState(const Case& c) {
+  ChainState<double, N> x;
+  for (int j = 0; j < N; ++j) {
+    x.q[j] = c.start_q[j];
+    x.dq[j] = c.start_dq[j];
+  }
+  return x;
+}
+
+template <int N>
+std::vector<double> Flat(const ChainState<double, N>& x) {
+  std::vector<double> v(x.q.begin(), x.q.end());
+  v.insert(v.end(), x.dq.begin(), x.dq.end());
+  return v;
+}
+
+// x(tf) of a two-link case by Scheme at `steps` steps (its own grid), theta in the case's layout.
+template <typename Scheme>
+std::vector<double> TwoLinkRollout(const Case& c, int steps, std::span<const double> theta) {
+  const ChainModel<2> model(c.model);
+  const TimeGrid grid(Scheme{}, steps, c.layout.harmonics());
+  return Flat<2>(ChainRolloutSteps<Scheme>(model, grid, c.layout.ExpandJoints(theta.data()), StartState<2>(c), 0,
+                                           steps, [](int, double, const auto&, const auto&) {}));
 }
 
 // Eq. 24 as the free parameters of the paper's layout (w, A1..A4, phi2..phi4).

@@ -100,14 +100,14 @@ TEST(Suite, RandomTipTargetsAreReachedByTheirAngles) {
   const Suite again = LoadSuite(SuitePath("smoke"));
   for (int k = 2; k < 4; ++k) {
     const Case& c = s.instances[k].problem_case;
-    EXPECT_EQ(c.target.q1, again.instances[k].problem_case.target.q1);  // seeded
-    const Tip tip = PendubotModel(c.model).ForwardKinematics(c.target.q1, c.target.q2);
+    EXPECT_EQ(c.target_q[0], again.instances[k].problem_case.target_q[0]);  // seeded
+    const Tip tip = PendubotModel(LumpedFromChain(c.model)).ForwardKinematics(c.target_q[0], c.target_q[1]);
     const double r = std::hypot(tip.x, tip.y);
     EXPECT_GT(r, 0.05);
     EXPECT_LT(r, 2.0);
-    EXPECT_EQ(c.start.dq1, 0.0);  // from rest
+    EXPECT_EQ(c.start_dq[0], 0.0);  // from rest
   }
-  EXPECT_NE(s.instances[2].problem_case.target.q1, s.instances[3].problem_case.target.q1);
+  EXPECT_NE(s.instances[2].problem_case.target_q[0], s.instances[3].problem_case.target_q[0]);
 }
 
 TEST(Suite, ModelVariationsStayPositiveDefiniteAndWithinTheRelativeBand) {
@@ -122,7 +122,7 @@ TEST(Suite, ModelVariationsStayPositiveDefiniteAndWithinTheRelativeBand) {
     EXPECT_GT(m.a1 * m.a2, m.a3 * m.a3);
     EXPECT_LE(std::abs(m.a1 / base.a1 - 1), 0.5);
     EXPECT_LE(std::abs(m.a3 / base.a3 - 1), 0.5);
-    EXPECT_EQ(s.instances[k].problem_case.target.q1, 0.5);
+    EXPECT_EQ(s.instances[k].problem_case.target_q[0], 0.5);
   }
 }
 
