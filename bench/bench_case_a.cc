@@ -66,9 +66,23 @@ Case NamedCase(const std::string& name) {
   return LoadCase(std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/" + name + ".toml");
 }
 
-double MaxDiff(const State<double>& a, const State<double>& b) {
-  return std::max({std::abs(a.q1 - b.q1), std::abs(a.q2 - b.q2), std::abs(a.dq1 - b.dq1), std::abs(a.dq2 - b.dq2)});
+using X2 = ChainState<double, 2>;
+
+std::vector<double> Flat(const X2& x) { return {x.q[0], x.q[1], x.dq[0], x.dq[1]}; }
+
+double MaxDiff(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size()) return INFINITY;
+  double m = 0;
+  for (size_t i = 0; i < a.size(); ++i) m = std::max(m, std::abs(a[i] - b[i]));
+  return m;
 }
+
+X2 StartOf(const Case& c) { return {{c.start_q[0], c.start_q[1]}, {c.start_dq[0], c.start_dq[1]}}; }
+
+struct NoVisit {
+  template <typename... A>
+  void operator()(const A&...) const {}
+};
 
 // The tight reference: CVODES one decade tighter than verification.
 ReferenceOptions TightReference() {
@@ -78,13 +92,18 @@ ReferenceOptions TightReference() {
   return o;
 }
 
-State<double> ReferenceTerminal(const SteeringProblem& p, std::span<const double> theta) {
-  return SimulateReference(p.model(), p.HarmonicsOf(theta), p.problem_case().start, 0, 0, TightReference()).at_tf;
+// x(tf) = (q, q') by the tight reference, every joint.
+std::vector<double> ReferenceTerminal(const SteeringProblem& p, std::span<const double> theta) {
+  const TerminalReport r = p.Verify(theta, TightReference());
+  std::vector<double> x(r.q);
+  x.insert(x.end(), r.dq.begin(), r.dq.end());
+  return x;
 }
 
+// The fast integrator's terminal error against the tight reference, over every joint's angle and rate.
 double FastError(const SteeringProblem& p, std::span<const double> theta) {
-  State<double> x;
-  if (!p.Terminal(theta, &x)) return INFINITY;
+  std::vector<double> x(p.state_size());
+  if (!p.Terminal(theta, x)) return INFINITY;
   return MaxDiff(x, ReferenceTerminal(p, theta));
 }
 
@@ -153,13 +172,14 @@ BENCHMARK(BM_JacobianCaseA);
 void BM_SegmentJacobianCaseA(benchmark::State& state) {
   const SteeringProblem& p = ProblemA();
   std::vector<double> theta = kPaperThetaA;
-  const State<double> start{0.1, -0.2, 0.5, -0.3};
-  State<double> end;
+  const std::vector<double> start{0.1, -0.2, 0.5, -0.3};
+  std::vector<double> end(4);
   std::vector<double> jac(4 * (theta.size() + 4));
+  const ShootingSegments& segments = *p.segments();
   const long before = g_allocs.load();
   for (auto _ : state) {
     benchmark::DoNotOptimize(theta.data());
-    benchmark::DoNotOptimize(p.SegmentJacobian(theta, start, 30, 40, &end, jac));
+    benchmark::DoNotOptimize(segments.Segment(theta, start, 30, 40, end, jac));
     benchmark::ClobberMemory();
   }
   SetAllocs(state, before);
@@ -181,18 +201,6 @@ std::vector<double> ThreeLinkTheta() {
   return theta;
 }
 
-// Terminal error against CVODES at rtol 1e-13, over every joint's angle and rate.
-double ThreeLinkError(const std::vector<double>& theta) {
-  const SteeringProblem& p = ProblemThreeLink();
-  std::vector<double> x(2 * p.links());
-  if (!p.chain()->Terminal(theta, x)) return INFINITY;
-  const TerminalReport ref = p.chain()->Verify(theta, TightReference());
-  double e = 0;
-  for (int j = 0; j < p.links(); ++j)
-    e = std::max({e, std::abs(x[j] - ref.q[j]), std::abs(x[p.links() + j] - ref.dq[j])});
-  return e;
-}
-
 void BM_FitnessThreeLink(benchmark::State& state) {
   const SteeringProblem& p = ProblemThreeLink();
   std::vector<double> theta = ThreeLinkTheta();
@@ -202,7 +210,7 @@ void BM_FitnessThreeLink(benchmark::State& state) {
     benchmark::DoNotOptimize(p.Fitness(theta));
   }
   SetAllocs(state, before);
-  state.counters["terminal_err"] = ThreeLinkError(theta);
+  state.counters["terminal_err"] = FastError(ProblemThreeLink(), theta);
   state.counters["parameters"] = p.num_parameters();
 }
 BENCHMARK(BM_FitnessThreeLink);
@@ -228,7 +236,9 @@ void BM_VerifyCaseA(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(rep = p.Verify(kPaperThetaA));
   // Verification (BDF and Adams-Moulton at rtol 1e-12); BDF's terminal state against the tighter
   // reference (rtol 1e-13).
-  state.counters["terminal_err"] = MaxDiff(rep.x, ReferenceTerminal(p, kPaperThetaA));
+  std::vector<double> x(rep.q);
+  x.insert(x.end(), rep.dq.begin(), rep.dq.end());
+  state.counters["terminal_err"] = MaxDiff(x, ReferenceTerminal(p, kPaperThetaA));
 }
 BENCHMARK(BM_VerifyCaseA)->Unit(benchmark::kMicrosecond);
 
@@ -486,20 +496,21 @@ void BM_FitnessVsSteps(benchmark::State& state) {
   const SteeringProblem& p = ProblemA();
   const int n = static_cast<int>(state.range(0));
   const TimeGrid grid(Scheme{}, n, 4);
-  Harmonics<double> h = p.HarmonicsOf(kPaperThetaA);
   const Case& c = p.problem_case();
+  const ChainModel<2> model(c.model);
+  JointHarmonics<double> h = c.layout.ExpandJoints(kPaperThetaA.data());
+  const X2 x0 = StartOf(c);
   auto fitness = [&] {
-    const State<double> x = Rollout<Scheme>(p.model(), grid, h, c.start);
-    const double e1 = x.q1 - c.target_q[0], e2 = x.q2 - c.target_q[1];
-    return p.model().KineticEnergy(x) + c.beta[0] * e1 * e1 + c.beta[1] * e2 * e2;
+    const X2 x = ChainRolloutSteps<Scheme>(model, grid, h, x0, 0, n, NoVisit{});
+    const double e1 = x.q[0] - c.target_q[0], e2 = x.q[1] - c.target_q[1];
+    return model.KineticEnergy(x) + c.beta[0] * e1 * e1 + c.beta[1] * e2 * e2;
   };
   for (auto _ : state) {
     benchmark::DoNotOptimize(h);  // the whole struct ("+m"): the register form corrupts a double here
     benchmark::DoNotOptimize(fitness());
   }
-  const State<double> x = Rollout<Scheme>(p.model(), grid, h, c.start);
-  const State<double> ref = ReferenceTerminal(p, kPaperThetaA);
-  state.counters["terminal_err"] = MaxDiff(x, ref);
+  const X2 x = ChainRolloutSteps<Scheme>(model, grid, h, x0, 0, n, NoVisit{});
+  state.counters["terminal_err"] = MaxDiff(Flat(x), ReferenceTerminal(p, kPaperThetaA));
   state.counters["steps"] = n;
   state.counters["stages"] = n * Scheme::kStages;
 }
@@ -518,13 +529,14 @@ BENCHMARK_TEMPLATE(BM_FitnessVsSteps, Dop853Scheme)
 // Accuracy across the box: fitness over 60 uniform points of the bounds (a mixed, realistic
 // workload), with the median, 90th percentile and worst terminal error over those points.
 // range(0): 0 = Case A, 1 = Case B; range(1): steps.
-const std::vector<std::pair<Harmonics<double>, State<double>>>& BoxPoints(int which) {
-  static std::vector<std::pair<Harmonics<double>, State<double>>> cache[2];
+const std::vector<std::pair<JointHarmonics<double>, std::vector<double>>>& BoxPoints(int which) {
+  static std::vector<std::pair<JointHarmonics<double>, std::vector<double>>> cache[2];
   auto& pts = cache[which];
   if (pts.empty()) {
     static const SteeringProblem b(NamedCase("case_b"));
     const SteeringProblem& p = which == 0 ? ProblemA() : b;
-    for (const auto& theta : Swarm(p, 60, 11)) pts.emplace_back(p.HarmonicsOf(theta), ReferenceTerminal(p, theta));
+    for (const auto& theta : Swarm(p, 60, 11))
+      pts.emplace_back(p.layout().ExpandJoints(theta.data()), ReferenceTerminal(p, theta));
   }
   return pts;
 }
@@ -536,11 +548,15 @@ void BM_BoxAccuracy(benchmark::State& state) {
   const SteeringProblem& p = which == 0 ? ProblemA() : b;
   const auto& pts = BoxPoints(which);
   const TimeGrid grid(Scheme{}, n, 4);
-  const State<double> x0 = p.problem_case().start;
+  const ChainModel<2> model(p.problem_case().model);
+  const X2 x0 = StartOf(p.problem_case());
+  auto rollout = [&](const JointHarmonics<double>& h) {
+    return ChainRolloutSteps<Scheme>(model, grid, h, x0, 0, n, NoVisit{});
+  };
   for (auto _ : state)
-    for (const auto& pt : pts) benchmark::DoNotOptimize(Rollout<Scheme>(p.model(), grid, pt.first, x0).q1);
+    for (const auto& pt : pts) benchmark::DoNotOptimize(rollout(pt.first).q[0]);
   std::vector<double> errs;
-  for (const auto& pt : pts) errs.push_back(MaxDiff(Rollout<Scheme>(p.model(), grid, pt.first, x0), pt.second));
+  for (const auto& pt : pts) errs.push_back(MaxDiff(Flat(rollout(pt.first)), pt.second));
   std::sort(errs.begin(), errs.end());
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(pts.size()));
   state.counters["terminal_err"] = errs[errs.size() / 2];
@@ -562,14 +578,15 @@ BENCHMARK_TEMPLATE(BM_BoxAccuracy, Dop853Scheme)
 // arm coasts, so E must stay constant; energy_drift = |E(end) - E(tf)|.
 void BM_ReferenceVsHorizon(benchmark::State& state) {
   const SteeringProblem& p = ProblemA();
+  const Case& c = p.problem_case();
   const double horizon_s = static_cast<double>(state.range(0));
-  const Harmonics<double> h = p.HarmonicsOf(kPaperThetaA);
-  ReferenceRun run;
+  const JointHarmonics<double> h = c.layout.ExpandJoints(kPaperThetaA.data());
+  const std::vector<double> x0 = Flat(StartOf(c));
+  ChainReferenceRun run;
   for (auto _ : state)
-    benchmark::DoNotOptimize(
-        run = SimulateReference(p.model(), h, p.problem_case().start, horizon_s, 0.0, p.reference_options()));
+    benchmark::DoNotOptimize(run = SimulateChainReference(c.model, h, x0, horizon_s, 0.0, p.reference_options()));
   state.counters["terminal_err"] = MaxDiff(run.at_tf, ReferenceTerminal(p, kPaperThetaA));
-  state.counters["energy_drift"] = std::abs(p.model().KineticEnergy(run.at_end) - p.model().KineticEnergy(run.at_tf));
+  state.counters["energy_drift"] = std::abs(p.KineticEnergy(run.at_end) - p.KineticEnergy(run.at_tf));
   state.counters["horizon_s"] = horizon_s;
 }
 BENCHMARK(BM_ReferenceVsHorizon)->Arg(2)->Arg(5)->Arg(10)->Arg(20)->Arg(50)->Unit(benchmark::kMicrosecond);

@@ -18,10 +18,17 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   try {
     const pendubench::Case c = pendubench::ParseCase(table, "fuzz.toml");
-    // What the loader promises downstream code.
-    const pendubench::ModelParams& m = c.model;
-    // Two-link models: M positive definite (a chain's links are checked by ChainFromLinks).
-    if ((!c.chain && !(m.a2 > 0 && m.a1 * m.a2 > m.a3 * m.a3)) || !(c.eps0 > 0) || c.layout.num_free() < 1 ||
+    // What the loader promises downstream code: one entry per joint everywhere, M positive
+    // definite for two links in closed form (a longer chain's links are checked by ChainFromLinks).
+    const size_t n = static_cast<size_t>(c.links());
+    if (n < 2 || n > static_cast<size_t>(pendubench::kMaxLinks) || c.start_q.size() != n || c.start_dq.size() != n ||
+        c.target_q.size() != n || c.beta.size() != n)
+      std::abort();
+    if (n == 2) {
+      const pendubench::ModelParams m = pendubench::LumpedFromChain(c.model);
+      if (!(m.a2 > 0 && m.a1 * m.a2 > m.a3 * m.a3)) std::abort();
+    }
+    if (!(c.eps0 > 0) || c.layout.num_free() < 1 ||
         c.integrator.resolved_steps() > pendubench::IntegratorSettings::kMaxSteps)
       std::abort();
     for (const pendubench::ParameterSpec& p : c.layout.parameters())

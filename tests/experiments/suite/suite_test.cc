@@ -116,9 +116,9 @@ TEST(Suite, ModelVariationsStayPositiveDefiniteAndWithinTheRelativeBand) {
                     "instances = 50\nrelative = 0.5\n[[optimizers]]\nname = \"pso\"\n");
   const Suite s = LoadSuite(f.path());
   ASSERT_EQ(s.instances.size(), 51u);
-  const ModelParams base = s.instances[0].problem_case.model;
+  const ModelParams base = LumpedFromChain(s.instances[0].problem_case.model);
   for (size_t k = 1; k < s.instances.size(); ++k) {
-    const ModelParams& m = s.instances[k].problem_case.model;
+    const ModelParams m = LumpedFromChain(s.instances[k].problem_case.model);
     EXPECT_GT(m.a1 * m.a2, m.a3 * m.a3);
     EXPECT_LE(std::abs(m.a1 / base.a1 - 1), 0.5);
     EXPECT_LE(std::abs(m.a3 / base.a3 - 1), 0.5);
@@ -132,12 +132,12 @@ TEST(Suite, RandomStartsAreAtRestInsideTheRanges) {
                     "instances = 10\nq1 = [0.0, 0.5]\nq2 = [-1.0, -0.5]\n[[optimizers]]\nname = \"pso\"\n");
   const Suite s = LoadSuite(f.path());
   for (size_t k = 1; k < s.instances.size(); ++k) {
-    const State<double>& x = s.instances[k].problem_case.start;
-    EXPECT_GE(x.q1, 0.0);
-    EXPECT_LE(x.q1, 0.5);
-    EXPECT_GE(x.q2, -1.0);
-    EXPECT_LE(x.q2, -0.5);
-    EXPECT_EQ(x.dq2, 0.0);
+    const Case& c = s.instances[k].problem_case;
+    EXPECT_GE(c.start_q[0], 0.0);
+    EXPECT_LE(c.start_q[0], 0.5);
+    EXPECT_GE(c.start_q[1], -1.0);
+    EXPECT_LE(c.start_q[1], -0.5);
+    EXPECT_EQ(c.start_dq, std::vector<double>(2, 0.0));
   }
 }
 
