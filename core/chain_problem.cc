@@ -23,8 +23,10 @@ struct NoVisit {
   void operator()(int, const T&, const X&, const Tau&) const {}
 };
 
-// Stack room for the largest layout: w and one series of kMaxHarmonics per active joint.
-constexpr int kMaxChainParameters = 1 + 2 * kMaxHarmonics * kMaxActiveJoints;
+// Stack room for the largest layout of N links: w and one series of kMaxHarmonics per active joint
+// (at most N - 1 of them).
+template <int N>
+constexpr int kMaxChainParameters = 1 + 2 * kMaxHarmonics * (N - 1 < kMaxActiveJoints ? N - 1 : kMaxActiveJoints);
 
 template <int N>
 class ChainSteeringOf final : public ChainSteering {
@@ -159,7 +161,7 @@ class ChainSteeringOf final : public ChainSteering {
                      std::span<double> dx) const {
     using J = ceres::Jet<double, W>;
     const int n = static_cast<int>(theta.size()), dirs = n + (with_start ? 2 * N : 0);
-    J th[kMaxChainParameters];
+    J th[kMaxChainParameters<N>];
     for (int first = 0; first < dirs; first += W) {
       const int count = std::min(W, dirs - first);
       auto seeded = [&](double value, int direction) {
@@ -245,7 +247,7 @@ class ChainSteeringOf final : public ChainSteering {
     if (r.size() != 2 * N || jacobian.size() != 2 * N * n)
       throw std::invalid_argument("Jacobian: r must have 2 n entries and the Jacobian 2 n x parameters");
     X x;
-    double dx[2 * N * kMaxChainParameters];
+    double dx[2 * N * kMaxChainParameters<N>];
     bool ok = CheckTheta(theta) && Tangent(theta, &x, std::span<double>(dx, 2 * N * n));
     if (ok) {
       // r = g(x): dr/dtheta = dg/dx dx/dtheta, dg/dx by a Jet over the 2N state entries.

@@ -50,18 +50,16 @@ struct Angles {
 // (ChainModel<2>), so both give the same bits. a = (a1, a2, a3); c2, s2 = cos q2, sin q2.
 namespace two_link {
 
-// q'' for M(q2) q'' + H(q, q') = tau by the 2x2 inverse. tau1 or tau2 null: that joint is passive
-// (no torque term at all, not 0 - H).
+// q'' for M(q2) q'' + H(q, q') = (tau1, tau2) by the 2x2 inverse; a passive joint's torque is 0.
 template <typename T>
 std::array<T, 2> Accelerations(double a1, double a2, double a3, const T& dq1, const T& dq2, const T& c2, const T& s2,
-                               const T* tau1, const T* tau2) {
+                               const T& tau1, const T& tau2) {
   const T m11 = a1 + a2 + 2.0 * a3 * c2;
   const T m12 = a2 + a3 * c2;
   const double m22 = a2;
   const T h1 = -a3 * s2 * (2.0 * dq1 * dq2 + dq2 * dq2);
   const T h2 = a3 * s2 * dq1 * dq1;
-  const T b1 = tau1 ? *tau1 - h1 : -h1;
-  const T b2 = tau2 ? *tau2 - h2 : -h2;
+  const T b1 = tau1 - h1, b2 = tau2 - h2;
   const T inv_det = 1.0 / (m11 * m22 - m12 * m12);
   return {(m22 * b1 - m12 * b2) * inv_det, (m11 * b2 - m12 * b1) * inv_det};
 }
@@ -112,7 +110,7 @@ class PendubotModel {
   // The same with cos q2 and sin q2 given (the rollout computes them once per stage).
   template <typename T>
   State<T> DerivativeSC(const State<T>& x, const T& tau1, const T& c2, const T& s2) const {
-    const auto ddq = two_link::Accelerations(p_.a1, p_.a2, p_.a3, x.dq1, x.dq2, c2, s2, &tau1, static_cast<const T*>(nullptr));
+    const auto ddq = two_link::Accelerations(p_.a1, p_.a2, p_.a3, x.dq1, x.dq2, c2, s2, tau1, T(0.0));
     return {x.dq1, x.dq2, ddq[0], ddq[1]};
   }
 
@@ -335,8 +333,7 @@ class ChainModel {
   template <typename T>
   std::array<T, 2> TwoLinkAccelerations(const ChainState<T, 2>& x, const std::array<T, 2>& tau, const T& c2,
                                         const T& s2) const {
-    return two_link::Accelerations(mu_[0][0], mu_[1][1], mu_[1][0], x.dq[0], x.dq[1], c2, s2,
-                                   active_[0] ? &tau[0] : nullptr, active_[1] ? &tau[1] : nullptr);
+    return two_link::Accelerations(mu_[0][0], mu_[1][1], mu_[1][0], x.dq[0], x.dq[1], c2, s2, tau[0], tau[1]);
   }
 
   // E as a sum of squares, E = sum_i r_i^2 (N entries): the least-squares form of the fitness. n = 2:

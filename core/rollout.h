@@ -315,14 +315,17 @@ ChainState<T, N> ChainRolloutBody(const ChainModel<N>& model, const TimeGrid& gr
     throw std::invalid_argument("Rollout: the time grid was built for another scheme or harmonic count");
   if (step_begin < 0 || step_begin > step_end || step_end > n)
     throw std::invalid_argument("ChainRolloutSteps: the step range must satisfy 0 <= begin <= end <= steps");
-  int joint_of[kMaxActiveJoints];  // 0-based joint index of each series
+  int series_of[N];  // each joint's series, -1 at a passive joint
   {
     int s = 0;
-    for (int j = 0; j < N; ++j)
-      if (model.active(j) && s < kMaxActiveJoints) joint_of[s++] = j;
+    for (int j = 0; j < N; ++j) series_of[j] = model.active(j) && s < kMaxActiveJoints ? s++ : -1;
     if (s != joints) throw std::invalid_argument("Rollout: one series per active joint is required");
   }
-  T sc[kMaxActiveJoints][kMaxHarmonics], cc[kMaxActiveJoints][kMaxHarmonics];
+  // At most N - 1 joints are active (one is passive): sized by N, so a Jet rollout zeroes no more
+  // series than the chain can have.
+  constexpr int kSeries = N - 1 < kMaxActiveJoints ? N - 1 : kMaxActiveJoints;
+  if (joints > kSeries) throw std::invalid_argument("Rollout: more series than the chain has active joints");
+  T sc[kSeries][kMaxHarmonics], cc[kSeries][kMaxHarmonics];
   for (int m = 0; m < joints; ++m)
     for (int i = 0; i < d; ++i) {
       T si, ci;
@@ -330,23 +333,32 @@ ChainState<T, N> ChainRolloutBody(const ChainModel<N>& model, const TimeGrid& gr
       sc[m][i] = h.joint[m].a[i] * ci;
       cc[m][i] = h.joint[m].a[i] * si;
     }
+  // Joint by joint (unrolled: each tau[j] stays in a register), zero at a passive joint.
   auto torque = [&](const double* r) {
-    std::array<T, N> tau{};
-    for (int m = 0; m < joints; ++m) {
+    std::array<T, N> tau;
+    PENDUBENCH_UNROLL for (int j = 0; j < N; ++j) {
+      const int m = series_of[j];
+      if (m < 0) {
+        tau[j] = T(0.0);
+        continue;
+      }
       T u = sc[m][0] * r[0] + cc[m][0] * r[d];
       for (int i = 1; i < d; ++i) u += sc[m][i] * r[i] + cc[m][i] * r[d + i];
-      tau[joint_of[m]] = u;
+      tau[j] = u;
     }
     return tau;
   };
   std::array<P, N> q0, s0, c0;  // relative angles at the step's start and their sin, cos
   auto f = [&](const X& xs, const std::array<T, N>& tau) {
-    std::array<T, N> sn, cs;
-    PENDUBENCH_UNROLL for (int k = 1; k < N; ++k) Traits::SinCosNear(xs.q[k], q0[k], s0[k], c0[k], &sn[k], &cs[k]);
-    X dx;
-    dx.q = xs.dq;
-    dx.dq = model.AccelerationsFromPairs(xs, tau, ChainModel<N>::PairsFromRelative(sn, cs));
-    return dx;
+    if constexpr (N == 2) {  // the closed form takes q2's sin and cos directly (no Pairs to build)
+      T s2, c2;
+      Traits::SinCosNear(xs.q[1], q0[1], s0[1], c0[1], &s2, &c2);
+      return X{xs.dq, model.TwoLinkAccelerations(xs, tau, c2, s2)};
+    } else {
+      std::array<T, N> sn, cs;
+      PENDUBENCH_UNROLL for (int k = 1; k < N; ++k) Traits::SinCosNear(xs.q[k], q0[k], s0[k], c0[k], &sn[k], &cs[k]);
+      return X{xs.dq, model.AccelerationsFromPairs(xs, tau, ChainModel<N>::PairsFromRelative(sn, cs))};
+    }
   };
   const T dt = (2.0 * M_PI / n) / h.joint[0].w;
   const size_t stride = 2 * static_cast<size_t>(d);
@@ -407,13 +419,14 @@ PENDUBENCH_FLATTEN ChainState<T, N> ChainRolloutFlat(const ChainModel<N>& model,
 // each step's start and carried to the stages by SinCosNear. visit(step, t, x, tau) is called after
 // every step with the joint torques at the step's end (a no-op lambda inlines away). grid must be
 // built for Scheme with h's harmonic count and 0 <= step_begin <= step_end <= grid.steps(); throws
-// std::invalid_argument otherwise. No heap allocation. Flattened for double only: for Jets the
-// forcibly inlined body of five chain sizes would dominate the build, and a Jet stage is slow
-// enough that its calls do not matter.
+// std::invalid_argument otherwise. No heap allocation.
 template <typename Scheme, int N, typename T, typename Visit>
 ChainState<T, N> ChainRolloutSteps(const ChainModel<N>& model, const TimeGrid& grid, const JointHarmonics<T>& h,
                                    const ChainState<T, N>& x0, int step_begin, int step_end, Visit&& visit) {
-  if constexpr (std::is_same_v<T, double>)
+  // Flattened for double, and for the Jets of two links (the Pendubot's Jacobians and segments,
+  // 1.8x faster flattened); a longer chain's Jet stages are slow enough that their calls do not
+  // matter, and flattening all five sizes would dominate the build.
+  if constexpr (std::is_same_v<T, double> || N == 2)
     return rollout_detail::ChainRolloutFlat<Scheme>(model, grid, h, x0, step_begin, step_end,
                                                     std::forward<Visit>(visit));
   else
