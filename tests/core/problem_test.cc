@@ -189,7 +189,9 @@ TEST(SteeringProblem, FastErrorFlagsWhereTheFastIntegratorIsWrongOnEveryChain) {
     const double e_corner = p.FastError(corner);
     EXPECT_GT(e_corner, SteeringProblem::kFastErrorTolerance) << name;
     const TerminalReport ref = p.Verify(corner);
-    if (std::isfinite(e_corner) && ref.ok) EXPECT_GT(MaxDiff(TerminalOf(p, corner), StateOf(ref)), 0.1) << name;
+    if (std::isfinite(e_corner) && ref.ok) {
+      EXPECT_GT(MaxDiff(TerminalOf(p, corner), StateOf(ref)), 0.1) << name;
+    }
   }
 }
 
