@@ -214,12 +214,53 @@ void BindProblem(py::module_& m) {
           py::arg("theta"), "the terminal report by the CVODES reference, as a dict (decides success)");
 
   py::class_<SteeringProblem, Problem>(m, "SteeringProblem",
-                                       "The Pendubot steering problem of a case (core/problem.h).")
+                                       "The steering problem of a case, any arm (core/problem.h).")
       .def(py::init<Case>(), py::arg("case"))
       .def(py::init([](const std::string& path) { return SteeringProblem(LoadCase(path)); }), py::arg("path"))
       .def_property_readonly("case", &SteeringProblem::problem_case, py::return_value_policy::reference_internal)
       .def_property_readonly("names", [](const SteeringProblem& p) { return p.layout().free_names(); })
       .def_property_readonly("steps", &SteeringProblem::steps)
+      .def_property_readonly("links", &SteeringProblem::links, "n, the arm's links")
+      .def(
+          "fast_error",
+          [](const SteeringProblem& p, const Vector& theta) {
+            const auto t = ThetaSpan(theta, p.num_parameters());
+            py::gil_scoped_release release;
+            return p.FastError(t);
+          },
+          py::arg("theta"),
+          "the fast integrator's terminal state against twice its steps, every joint (rad, rad/s); above 1e-6 "
+          "the fast figure is not trusted; inf on failure")
+      .def(
+          "trajectory",
+          [](const SteeringProblem& p, const Vector& theta, bool reference, double horizon_s, double sample_dt) {
+            const auto t = ThetaSpan(theta, p.num_parameters());
+            std::vector<Sample> samples;
+            {
+              py::gil_scoped_release release;
+              samples = p.Trajectory(t, reference, horizon_s, sample_dt);
+            }
+            const py::ssize_t k = static_cast<py::ssize_t>(samples.size()), n = p.links();
+            py::array_t<double> time(k), q({k, n}), dq({k, n}), tau({k, n});
+            auto tq = q.mutable_unchecked<2>(), tdq = dq.mutable_unchecked<2>(), ttau = tau.mutable_unchecked<2>();
+            for (py::ssize_t i = 0; i < k; ++i) {
+              time.mutable_data()[i] = samples[i].t;
+              for (py::ssize_t j = 0; j < n; ++j) {
+                tq(i, j) = samples[i].q[j];
+                tdq(i, j) = samples[i].dq[j];
+                ttau(i, j) = samples[i].tau[j];
+              }
+            }
+            py::dict out;
+            out["t"] = time;
+            out["q"] = q;
+            out["dq"] = dq;
+            out["tau"] = tau;
+            return out;
+          },
+          py::arg("theta"), py::arg("reference") = false, py::arg("horizon") = 0.0, py::arg("sample_dt") = 0.005,
+          "the open-loop trajectory as a dict of arrays t (k), q, dq, tau (k x n): by the fast integrator at every "
+          "step over [0, tf], or by CVODES every sample_dt over [0, max(horizon, tf)]")
       .def(
           "full_values",
           [](const SteeringProblem& p, const Vector& theta) {

@@ -88,3 +88,56 @@ def test_bad_input_is_refused_with_a_clear_message(problem_a, tmp_path):
         pendubench.load_case(str(bad))
     with pytest.raises(pendubench.CaseError, match="nowhere.toml"):
         pendubench.load_case(str(tmp_path / "nowhere.toml"))
+
+
+def test_batch_equals_single_on_a_chain_with_failures():
+    chain = pendubench.SteeringProblem(
+        pendubench.load_case(str(CASE_A.parent / "three_link_passive_middle.toml")))
+    rng = np.random.default_rng(5)
+    lower, upper = chain.bounds
+    x = lower + rng.random((45, chain.dimension)) * (upper - lower)  # not a multiple of any lane width
+    x[4, 2] = np.nan
+    x[9, 0] = -1.0  # w <= 0
+    ft = chain.fitness_batch(x)
+    np.testing.assert_array_equal(ft, [chain.fitness(row) for row in x])
+    assert ft[4] == ft[9] == 1e30
+
+
+def test_case_speaks_per_joint(case_a):
+    chain = pendubench.load_case(str(CASE_A.parent / "three_link_passive_middle.toml"))
+    assert (case_a.links, case_a.passive) == (2, [2])
+    assert (chain.links, chain.passive) == (3, [2])
+    q0, dq0 = chain.start
+    assert q0.shape == dq0.shape == chain.target.shape == (3,)
+    assert len(chain.beta) == 3
+
+
+def test_import_needs_numpy_alone(tmp_path):
+    """With pandas unimportable the package still imports and computes; a loader says what it needs."""
+    script = ("import sys\nsys.modules['pandas'] = None\nimport pendubench\n"
+              f"p = pendubench.SteeringProblem(pendubench.load_case({str(CASE_A)!r}))\n"
+              "assert p.fitness(p.case.paper_theta) > 0\n"
+              "try:\n    pendubench.load_runs('.')\nexcept ImportError as e:\n    print(e)\n")
+    import subprocess
+    import sys
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
+    assert "need pandas" in out.stdout
+
+
+def test_fast_error_and_trajectory_on_every_arm(problem_a, case_a):
+    assert problem_a.fast_error(case_a.paper_theta) < 1e-9
+    chain = pendubench.SteeringProblem(str(CASE_A.parent / "four_link_passive_third.toml"))
+    lower, upper = chain.bounds
+    theta = lower + 0.37 * (upper - lower)
+    assert chain.fast_error(theta) < 1e-6
+    corner = upper.copy()
+    corner[0] = lower[0]
+    assert not chain.fast_error(corner) <= 1e-6  # the box corner: not trusted (or inf)
+    fast = chain.trajectory(theta)
+    assert fast["q"].shape == (chain.steps + 1, 4) and fast["tau"].shape == fast["q"].shape
+    np.testing.assert_array_equal(fast["tau"][:, 2], 0.0)  # joint 3 is passive
+    x_tf = np.concatenate([fast["q"][-1], fast["dq"][-1]])
+    report = chain.evaluate(theta)
+    np.testing.assert_array_equal(x_tf, [report[f"q{j}"] for j in range(1, 5)] + [report[f"dq{j}"] for j in range(1, 5)])
+    ref = chain.trajectory(theta, reference=True, sample_dt=0.01)
+    assert ref["t"][0] == 0.0 and np.all(np.diff(ref["t"]) > 0)
