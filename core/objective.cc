@@ -135,7 +135,7 @@ void Objective::CheckTarget() {
   checked_report_ = problem_.Verify(best_theta_);
   const double t = budget_.target_ft;
   const TerminalReport& v = checked_report_;
-  target_confirmed_ = v.ok && v.ft <= t && !(v.ft_check > t);  // a NaN check figure: none
+  target_confirmed_ = Judge(v, t) == Verdict::kSuccess;
   if (!target_confirmed_) stop_ft_ = 0.1 * best_ft_;
 }
 

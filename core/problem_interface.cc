@@ -1,8 +1,31 @@
 #include "core/problem_interface.h"
 
+#include <cmath>
+
 #include <stdexcept>
 
 namespace pendubench {
+
+Verdict Judge(double ft, double ft_check, double threshold) {
+  const bool first = ft <= threshold;
+  const bool check = std::isnan(ft_check) ? first : ft_check <= threshold;
+  if (first && check) return Verdict::kSuccess;
+  return first != check ? Verdict::kMarginal : Verdict::kFailure;
+}
+
+Verdict Judge(const TerminalReport& report, double threshold) {
+  if (!report.ok) return Verdict::kFailure;
+  return Judge(report.ft, report.ft_check, threshold);
+}
+
+const char* ToString(Verdict v) {
+  switch (v) {
+    case Verdict::kSuccess: return "success";
+    case Verdict::kMarginal: return "marginal";
+    case Verdict::kFailure: return "failure";
+  }
+  return "?";
+}
 
 std::vector<std::string> Problem::parameter_names() const {
   std::vector<std::string> names;

@@ -35,6 +35,17 @@ struct TerminalReport {
   double max_speed() const;
 };
 
+// The one success rule, for every judge (the run contract, the Objective's confirmed target stop,
+// reports, simulate, optimal): a report meets a threshold when it is ok and its ft is at or below
+// it, and so is its check figure where it has one (ft_check not NaN). The two figures straddling
+// the threshold make it marginal: counted apart, never a success.
+enum class Verdict { kSuccess, kMarginal, kFailure };
+Verdict Judge(const TerminalReport& report, double threshold);
+// The same from the two figures alone (a run record's verified_ft and verified_ft_check; NaN
+// check: none).
+Verdict Judge(double ft, double ft_check, double threshold);
+const char* ToString(Verdict v);  // "success", "marginal", "failure"
+
 // A capability: multiple shooting. The problem's state (state_size numbers) integrated by the fast
 // integrator over a range of its steps; chaining the ranges [0, steps) from initial_state() gives
 // the single-shooting terminal state. Optimizers reach it only through Objective::Segments.

@@ -1,5 +1,6 @@
 #include "optimizers/optimizer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <mutex>
@@ -126,6 +127,19 @@ Result Optimizer::Run(Objective& objective, const RunContext& run) const {
   return CompleteRun(objective, context, std::move(outcome));
 }
 
+bool ProjectOntoBox(const Bounds& box, std::vector<double>* theta) {
+  bool moved = false;
+  for (size_t j = 0; j < theta->size() && j < box.lower.size(); ++j) {
+    double& v = (*theta)[j];
+    const double clamped = std::min(std::max(v, box.lower[j]), box.upper[j]);
+    if (clamped != v && !std::isnan(v)) {
+      v = clamped;
+      moved = true;
+    }
+  }
+  return moved;
+}
+
 Result CompleteRun(const Objective& objective, const RunContext& run, SearchOutcome outcome) {
   Result r;
   r.status = outcome.status;
@@ -158,15 +172,21 @@ Result CompleteRun(const Objective& objective, const RunContext& run, SearchOutc
     r.ft = objective.best_ft();
   }
   if (!r.theta.empty()) {
+    // A reported point lies inside the box: a backend that stepped outside by rounding (a phase one
+    // ulp above 2 pi) has its point projected onto the box, and the fast ft re-taken there, before
+    // anything is verified or reported. Like the verification, that evaluation belongs to the run
+    // contract's report, not to the search's cost.
+    if (ProjectOntoBox(problem.bounds(), &r.theta)) {
+      r.ft = problem.Fitness(r.theta);
+      if (r.status == Status::kTargetReached && !(r.ft <= objective.budget().target_ft)) r.status = outcome.status;
+    }
     if (run.verify) {
       const TerminalReport* checked = objective.checked_report(r.theta);
       r.verified = checked ? *checked : problem.Verify(r.theta);
       // Both reference settings must agree; where they straddle eps0 the run is marginal.
-      const bool first = r.verified.ok && r.verified.ft <= problem.eps0();
-      const bool check =
-          std::isnan(r.verified.ft_check) ? first : r.verified.ok && r.verified.ft_check <= problem.eps0();
-      r.success = first && check;
-      r.marginal = first != check;
+      const Verdict verdict = Judge(r.verified, problem.eps0());
+      r.success = verdict == Verdict::kSuccess;
+      r.marginal = verdict == Verdict::kMarginal;
     } else {
       r.verified = problem.Evaluate(r.theta);
     }

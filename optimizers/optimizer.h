@@ -145,4 +145,8 @@ std::unique_ptr<Optimizer> MakeOptimizer(std::string_view name, const OptionMap&
 // code that runs a search outside the registry (the Python module).
 Result CompleteRun(const Objective& objective, const RunContext& run, SearchOutcome outcome);
 
+// Clamps each entry of theta into [lower, upper] (NaN entries are left as they are); true if any
+// moved. CompleteRun applies it to the reported point, so no reported theta lies outside the box.
+bool ProjectOntoBox(const Bounds& box, std::vector<double>* theta);
+
 }  // namespace pendubench

@@ -273,7 +273,7 @@ double FirstHit(const std::vector<std::pair<double, double>>& trace, double targ
 
 // A run's verified success at another target: both reference figures at or below it.
 bool SucceedsAt(const RunRecord& r, double target) {
-  return r.verified_ft <= target && (std::isnan(r.verified_ft_check) || r.verified_ft_check <= target);
+  return Judge(r.verified_ft, r.verified_ft_check, target) == Verdict::kSuccess;
 }
 
 // summary.csv and the per-cell numbers the tables reuse.

@@ -150,7 +150,7 @@ void AddOptimalCommand(CLI::App& app) {
     const double difference = std::abs(mesh.objective - sol.objective) / std::max(std::abs(sol.objective), 1e-300);
     const bool feasible_only = spec.objective == CollocationObjective::kFeasible;
     const bool mesh_agrees = sol.converged && mesh.converged && (feasible_only || difference <= kMeshTolerance);
-    const bool success = sol.converged && check.report.ok && check.report.ft <= c.eps0;
+    const bool success = sol.converged && Judge(check.report, c.eps0) == Verdict::kSuccess;
 
     nlohmann::json j;
     j["case"] = c.name;

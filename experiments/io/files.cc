@@ -22,6 +22,7 @@ nlohmann::json ReportJson(const TerminalReport& r) {
   for (size_t k = 0; k < r.dq.size(); ++k) j["dq" + std::to_string(k + 1)] = r.dq[k];
   j["E"] = r.energy;
   j["ft"] = r.ft;
+  if (!std::isnan(r.ft_check)) j["ft_check"] = r.ft_check;  // the reference's check setting, where it has one
   for (size_t k = 0; k < r.err_q.size(); ++k) j["err_q" + std::to_string(k + 1)] = r.err_q[k];
   j["tf_s"] = r.tf_s;
   j["peak_torque_nm"] = r.peak_torque_nm;
@@ -52,8 +53,14 @@ std::string ReportText(const TerminalReport& r, const Case& c) {
   row("errors     ", r.err_q, "%+.3e", " rad");
   std::snprintf(buf, sizeof buf, "%.3e", r.energy);
   s << "E(tf)       " << buf << " J\n";
-  std::snprintf(buf, sizeof buf, "%.3e   (eps0 %.0e: %s)", r.ft, c.eps0, r.ok && r.ft <= c.eps0 ? "met" : "not met");
+  std::snprintf(buf, sizeof buf, "%.3e   (eps0 %.0e: %s)", r.ft, c.eps0,
+                Judge(r, c.eps0) == Verdict::kSuccess ? "met" : "not met");
   s << "ft          " << buf << "\n";
+  if (!std::isnan(r.ft_check)) {
+    std::snprintf(buf, sizeof buf, "%.3e   (Adams-Moulton at the same tolerances: %s)", r.ft_check,
+                  ToString(Judge(r, c.eps0)));
+    s << "ft check    " << buf << "\n";
+  }
   std::snprintf(buf, sizeof buf, "%.6f", r.tf_s);
   s << "tf          " << buf << " s\n";
   std::snprintf(buf, sizeof buf, "%.4f", r.peak_torque_nm);

@@ -197,3 +197,34 @@ TEST(SteeringProblem, FastErrorFlagsWhereTheFastIntegratorIsWrongOnEveryChain) {
 
 }  // namespace
 }  // namespace pendubench
+
+namespace pendubench {
+namespace {
+
+// The one success rule: both figures at or below the threshold; straddling it is marginal; a
+// failed report or a NaN first figure is a failure; a NaN check figure means there is none.
+TEST(Verdict, BothFiguresDecideAndStraddlingIsMarginal) {
+  EXPECT_EQ(Judge(0.5e-10, 0.9e-10, 1e-10), Verdict::kSuccess);
+  EXPECT_EQ(Judge(1e-10, 1e-10, 1e-10), Verdict::kSuccess);  // at the threshold counts
+  EXPECT_EQ(Judge(0.5e-10, 2e-10, 1e-10), Verdict::kMarginal);
+  EXPECT_EQ(Judge(2e-10, 0.5e-10, 1e-10), Verdict::kMarginal);
+  EXPECT_EQ(Judge(2e-10, 3e-10, 1e-10), Verdict::kFailure);
+  EXPECT_EQ(Judge(0.5e-10, std::nan(""), 1e-10), Verdict::kSuccess);
+  EXPECT_EQ(Judge(std::nan(""), std::nan(""), 1e-10), Verdict::kFailure);
+  TerminalReport r;
+  r.ft = 1e-12;
+  r.ft_check = 1e-12;
+  EXPECT_EQ(Judge(r, 1e-10), Verdict::kFailure);  // not ok
+  r.ok = true;
+  EXPECT_EQ(Judge(r, 1e-10), Verdict::kSuccess);
+  EXPECT_STREQ(ToString(Judge(r, 1e-13)), "failure");
+  // The verified report of a solution carries both figures.
+  const SteeringProblem p(LoadNamedCase("case_a"));
+  const TerminalReport v = p.Verify(PaperThetaCaseA());
+  EXPECT_FALSE(std::isnan(v.ft_check));
+  EXPECT_EQ(Judge(v, 1e-10), Verdict::kFailure);  // the printed solution misses eps0
+  EXPECT_EQ(Judge(v, 1e-3), Verdict::kSuccess);
+}
+
+}  // namespace
+}  // namespace pendubench

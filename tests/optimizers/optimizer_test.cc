@@ -64,5 +64,32 @@ TEST(CompleteRun, TwoFiguresStraddlingEps0MakeAMarginalRun) {
   EXPECT_FALSE(single.marginal);
 }
 
+// A backend whose best point lies one ulp outside the box (the phase 6.283185307179587 over an upper
+// bound of 6.283185307179586 seen in committed rows): the reported point is projected onto the box
+// and verified there, its ft re-taken at the projected point.
+TEST(CompleteRun, AReportedPointOutsideTheBoxIsProjectedOntoIt) {
+  const TwoFigureSphere p(1.01);
+  Objective objective(p, Budget{10, 0, 0}, nullptr);
+  const std::vector<double> outside = {std::nextafter(1.0, 2.0), -0.5};
+  objective.Evaluate(outside);
+  const Result r = CompleteRun(objective, RunContext{}, SearchOutcome(Status::kConverged, "test"));
+  ASSERT_EQ(r.theta.size(), 2u);
+  EXPECT_EQ(r.theta[0], 1.0);
+  EXPECT_EQ(r.theta[1], -0.5);
+  EXPECT_EQ(r.ft, p.Fitness(r.theta));
+  EXPECT_EQ(r.verified.ft, p.Verify(r.theta).ft);
+  EXPECT_EQ(r.rollouts, 1);  // the projection's evaluation is the report's, not the search's
+  // A reported point (SearchOutcome::reported_theta) is projected too; one inside is left alone.
+  SearchOutcome reported(Status::kConverged, "test");
+  reported.reported_theta = std::vector<double>{-0.25, std::nextafter(-1.0, -2.0)};
+  reported.reported_ft = 0;
+  const Result s = CompleteRun(objective, RunContext{}, reported);
+  EXPECT_EQ(s.theta, (std::vector<double>{-0.25, -1.0}));
+  EXPECT_EQ(s.ft, p.Fitness(s.theta));
+  std::vector<double> inside = {0.5, -0.5};
+  EXPECT_FALSE(ProjectOntoBox(p.bounds(), &inside));
+  EXPECT_EQ(inside, (std::vector<double>{0.5, -0.5}));
+}
+
 }  // namespace
 }  // namespace pendubench
