@@ -13,5 +13,6 @@ void AddRunCommands(CLI::App& app);        // run.cc: run, report, merge
 void AddPaperCommand(CLI::App& app);       // paper.cc
 void AddOptimalCommand(CLI::App& app);     // optimal.cc
 void AddExportCommand(CLI::App& app);      // export.cc
+void AddInstancesCommand(CLI::App& app);   // instances.cc
 
 }  // namespace pendubench

@@ -12,7 +12,7 @@
 #include "core/format.h"
 #include "experiments/cli/commands.h"
 #include "experiments/io/files.h"
-#include "experiments/suite/suite.h"
+#include "experiments/suite/instances.h"
 #include "optimizers/collocation_ipopt.h"
 
 namespace pendubench {
@@ -21,22 +21,6 @@ namespace {
 constexpr double kMeshTolerance = 0.01;  // N and 2N optima must agree to 1%
 constexpr double kDefaultTimeGuessS = 2.0;
 constexpr int kCoarseIntervals = 25;  // the straight-line guess is first solved on this mesh
-
-Case LoadOptimalCase(const std::string& file, const std::string& instance) {
-  if (instance.empty()) return LoadCase(file);
-  Suite suite;
-  try {
-    suite = LoadSuite(file);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument("--instance " + instance + " needs a suite file: " + e.what());
-  }
-  std::string names;
-  for (const SuiteInstance& i : suite.instances) {
-    if (i.problem_case.name == instance) return i.problem_case;
-    names += (names.empty() ? "" : ", ") + i.problem_case.name;
-  }
-  throw std::invalid_argument(file + ": --instance '" + instance + "': no such instance; the suite has " + names);
-}
 
 // The 2N problem's guess: the N solution's own interpolants on the finer grid.
 std::vector<double> Refine(const HermiteSimpson& coarse, const std::vector<double>& z, const HermiteSimpson& fine) {
@@ -93,7 +77,7 @@ void AddOptimalCommand(CLI::App& app) {
       ->check(CLI::IsMember({"auto", "staged", "differenced", "limited-memory"}));
   cmd->add_flag("--ipopt-output", args->print, "show Ipopt's iteration log");
   cmd->callback([args] {
-    const Case c = LoadOptimalCase(args->case_file, args->instance);
+    const Case c = LoadCaseOrInstance(args->case_file, args->instance);
     if (!c.model.IsPaperArm())
       throw std::invalid_argument(c.source +
                                   ": model: optimal transcribes the two-link Pendubot only; this case is an " +

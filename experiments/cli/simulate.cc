@@ -7,6 +7,7 @@
 #include "experiments/cli/checks.h"
 #include "experiments/cli/commands.h"
 #include "experiments/io/files.h"
+#include "experiments/suite/instances.h"
 
 namespace pendubench {
 namespace {
@@ -20,13 +21,14 @@ constexpr double kMaxSamples = 1e6;
 
 void AddSimulateCommand(CLI::App& app) {
   struct Args {
-    std::string case_file, theta, theta_file, out;
+    std::string case_file, instance, theta, theta_file, out;
     bool reference = false, json = false;
     double horizon_s = 0, sample_dt = 0.01;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("simulate", "replay one controller on a case and print the terminal report");
-  cmd->add_option("case", args->case_file, "case file (TOML)")->required();
+  cmd->add_option("case", args->case_file, "case file (TOML), or a suite file with --instance")->required();
+  cmd->add_option("--instance", args->instance, "the instance of a suite file to use as the case (e.g. targets#3)");
   auto* theta = cmd->add_option("--theta", args->theta, "free parameters in the layout's order, comma-separated");
   auto* file = cmd->add_option("--theta-file", args->theta_file, "a solution file written by `solve`");
   theta->excludes(file);
@@ -42,7 +44,7 @@ void AddSimulateCommand(CLI::App& app) {
   cmd->add_option("--out", args->out, "write the trajectory to this CSV file");
   cmd->callback([args] {
     if (!args->out.empty()) CheckOutputFile(args->out, "--out");
-    const Case c = LoadCase(args->case_file);
+    const Case c = LoadCaseOrInstance(args->case_file, args->instance);
     const SteeringProblem problem(c);
     std::vector<double> theta;
     if (!args->theta.empty()) {
@@ -72,9 +74,8 @@ void AddSimulateCommand(CLI::App& app) {
     const double fast_error = checked ? problem.FastError(theta) : 0.0;
     const bool trusted = fast_error <= SteeringProblem::kFastErrorTolerance;
     if (!args->out.empty())
-      WriteFileAtomic(
-          args->out,
-          TrajectoryCsv(problem.Trajectory(theta, reference, args->horizon_s, args->sample_dt), problem));
+      WriteFileAtomic(args->out,
+                      TrajectoryCsv(problem.Trajectory(theta, reference, args->horizon_s, args->sample_dt), problem));
     if (args->json) {
       nlohmann::json j = ReportJson(report);
       j["case"] = c.name;

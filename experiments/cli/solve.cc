@@ -9,6 +9,7 @@
 #include "experiments/cli/checks.h"
 #include "experiments/cli/commands.h"
 #include "experiments/io/files.h"
+#include "experiments/suite/instances.h"
 #include "optimizers/optimizer.h"
 
 namespace pendubench {
@@ -28,7 +29,7 @@ OptionMap ParseSets(const std::vector<std::string>& sets) {
 
 void AddSolveCommand(CLI::App& app) {
   struct Args {
-    std::string case_file, optimizer = "pso", out, start;
+    std::string case_file, instance, optimizer = "pso", out, start;
     std::vector<std::string> sets;
     uint64_t seed = 1;
     long budget = 200000;
@@ -38,7 +39,8 @@ void AddSolveCommand(CLI::App& app) {
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("solve", "run one optimizer on a case and verify its best point");
-  cmd->add_option("case", args->case_file, "case file (TOML)")->required();
+  cmd->add_option("case", args->case_file, "case file (TOML), or a suite file with --instance")->required();
+  cmd->add_option("--instance", args->instance, "the instance of a suite file to use as the case (e.g. targets#3)");
   cmd->add_option("--optimizer", args->optimizer, "registered optimizer (see `pendubench optimizers`)");
   cmd->add_option("--set", args->sets, "optimizer option key=value (repeatable)");
   cmd->add_option(
@@ -68,7 +70,7 @@ void AddSolveCommand(CLI::App& app) {
       for (const char* name : {"solution.toml", "report.json", "trajectory.csv"})
         CheckOutputFile((fs::path(args->out) / name).string(), "--out");
     }
-    const Case c = LoadCase(args->case_file);
+    const Case c = LoadCaseOrInstance(args->case_file, args->instance);
     const SteeringProblem problem(c);
     const std::unique_ptr<Optimizer> optimizer = MakeOptimizer(args->optimizer, ParseSets(args->sets));
     if (args->budget == 0 && args->wall_s == 0)

@@ -15,6 +15,9 @@
 #include <string>
 
 #include "cli_run.h"
+#include "core/format.h"
+#include "experiments/suite/instances.h"
+#include "experiments/suite/suite.h"
 
 namespace {
 
@@ -103,6 +106,47 @@ TEST(CliSimulate, SolveWritesASolutionThatSimulateReplays) {
                               (dir / "solution.toml").string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_DOUBLE_EQ(nlohmann::json::parse(r.out)["ft"].get<double>(), js["verified"]["ft"].get<double>());
+  std::filesystem::remove_all(dir);
+}
+
+// A generated instance run by name is the same problem as its case written out: case_a with the
+// instance's target in round-trip digits.
+TEST(CliSimulate, ASuiteInstanceGivesTheReportOfItsCase) {
+  const std::string suite_file = std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/suites/comparison.toml";
+  pendubench::Suite suite;
+  try {
+    suite = pendubench::LoadSuite(suite_file);
+  } catch (const std::invalid_argument& e) {
+    if (std::string(e.what()).find("unknown optimizer") == std::string::npos) throw;
+    GTEST_SKIP() << e.what();  // a build without one of the comparison's backends
+  }
+  const pendubench::Case& c = pendubench::FindInstance(suite, "targets#3").problem_case;
+  std::ifstream in(CaseFile("case_a"));
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  const std::string target = "[target]\nq = [0.5, -1.0]";
+  ASSERT_NE(text.find(target), std::string::npos);
+  text.replace(text.find(target), target.size(),
+               "[target]\nq = [" + pendubench::FormatNumber(c.target_q[0]) + ", " +
+                   pendubench::FormatNumber(c.target_q[1]) + "]");
+  const auto dir = std::filesystem::temp_directory_path() / ("pendubench_instance_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "targets3.toml") << text;
+  for (const std::string mode : {" --json", " --json --reference", ""}) {
+    const CliRun by_name = Pendubench("simulate " + suite_file + " --instance targets#3" + mode);
+    const CliRun by_file = Pendubench("simulate " + (dir / "targets3.toml").string() + mode);
+    ASSERT_EQ(by_name.exit_code, 0) << by_name.err;
+    ASSERT_EQ(by_file.exit_code, 0) << by_file.err;
+    if (mode.empty()) {  // the text names the case: only its first line differs
+      EXPECT_EQ(by_name.out.substr(by_name.out.find('\n')), by_file.out.substr(by_file.out.find('\n')));
+      EXPECT_NE(by_name.out.find("targets#3"), std::string::npos) << by_name.out;
+      continue;
+    }
+    auto a = nlohmann::json::parse(by_name.out), b = nlohmann::json::parse(by_file.out);
+    EXPECT_EQ(a["case"], "targets#3");
+    a.erase("case");
+    b.erase("case");
+    EXPECT_EQ(a, b) << mode;
+  }
   std::filesystem::remove_all(dir);
 }
 
