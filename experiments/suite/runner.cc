@@ -31,6 +31,7 @@
 #include "experiments/analysis/anatomy.h"
 #include "experiments/cli/build_info.h"
 #include "experiments/io/files.h"
+#include "experiments/suite/instances.h"
 #include "experiments/suite/sorted_rows.h"
 #include "optimizers/optimizer.h"
 
@@ -316,6 +317,22 @@ nlohmann::json VariantsJson(const Suite& suite) {
   return variants;
 }
 
+// How the instances a manifest records differ from the suite's ("" when their names and hashes
+// agree), for a message.
+std::string InstancesDiffer(const nlohmann::json& recorded, const Suite& suite) {
+  if (!recorded.is_array() || recorded.size() != suite.instances.size())
+    return "records " + std::to_string(recorded.is_array() ? recorded.size() : 0) + " instances, the suite now has " +
+           std::to_string(suite.instances.size());
+  for (size_t i = 0; i < suite.instances.size(); ++i) {
+    const Case& c = suite.instances[i].problem_case;
+    if (!recorded[i].is_object() || recorded[i].value("name", std::string()) != c.name ||
+        recorded[i].value("sha256", std::string()) != ResolvedSha256(c))
+      return "records instance " + std::to_string(i + 1) + " (" + c.name +
+             ") with other resolved start, target or model than the suite now gives it";
+  }
+  return "";
+}
+
 // What built this binary; --resume compares it with the manifest's.
 nlohmann::json BuildJson() {
   const BuildInfo& b = GetBuildInfo();
@@ -347,6 +364,7 @@ nlohmann::json Manifest(const Suite& suite, const RunnerOptions& o, const std::s
   m["bootstrap"] = suite.bootstrap;
   m["repetitions"] = suite.repetitions;
   m["instances"] = suite.instances.size();
+  m["resolved_instances"] = InstancesJson(suite);  // every instance's start, target and model, hashed
   m["variants"] = VariantsJson(suite);
   if (!o.labels.empty()) m["labels"] = o.labels;
   m["runs"] = {{"suite_total", total_runs}};
@@ -590,6 +608,14 @@ SweepOutcome RunSweep(const Suite& suite, const RunnerOptions& options) {
       throw std::invalid_argument("--resume: " + manifest_path +
                                   " lists other optimizer variants than this run; "
                                   "run it into a new --out folder");
+    // A manifest from before resolved_instances was recorded has no such key: the suite, case file
+    // and build checks pin its instances.
+    if (m.contains("resolved_instances")) {
+      const std::string differ = InstancesDiffer(m["resolved_instances"], suite);
+      if (!differ.empty())
+        throw std::invalid_argument("--resume: " + manifest_path + " " + differ +
+                                    " (see its resolved_instances); run the suite into a new --out folder");
+    }
     if (m.value("build", nlohmann::json()) != BuildJson())
       throw std::invalid_argument("--resume: " + manifest_path + " was written by another build (git " +
                                   m.value("/build/git_commit"_json_pointer, std::string("?")) +
@@ -709,6 +735,10 @@ void MergeRuns(const std::vector<std::string>& dirs, const std::string& out_dir)
       first = m;
     } else if (hash != first.value("/suite/sha256"_json_pointer, std::string())) {
       throw std::invalid_argument("merge: " + d + " ran a different suite file (SHA-256 " + hash + ") than " + dirs[0]);
+    } else if (m.contains("resolved_instances") && first.contains("resolved_instances") &&
+               m["resolved_instances"] != first["resolved_instances"]) {
+      throw std::invalid_argument("merge: " + d + " resolved the suite's instances to other numbers than " + dirs[0] +
+                                  " (see their manifests' resolved_instances)");
     } else {  // another folder of the same suite file may have run added variants (the Python runner's)
       for (const auto& v : m.value("variants", nlohmann::json::array()))
         if (std::find(first["variants"].begin(), first["variants"].end(), v) == first["variants"].end())

@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "experiments/analysis/report.h"
+#include "experiments/suite/instances.h"
 #include "experiments/suite/suite.h"
 #include "optimizers/optimizer.h"
 #include "tests/temp_dir.h"
@@ -130,6 +131,29 @@ TEST_F(SmokeRun, EveryRunHasOneCompleteRowInRunOrder) {
   EXPECT_NE(manifest.find("\"compiler\""), std::string::npos);
 }
 
+TEST_F(SmokeRun, ManifestRecordsEveryInstanceResolved) {
+  const nlohmann::json m = nlohmann::json::parse(Slurp(Full() / "manifest.json"));
+  const Suite suite = LoadSuite(kSmoke);
+  EXPECT_EQ(m["instances"], suite.instances.size());  // the count, as before
+  const nlohmann::json& list = m["resolved_instances"];
+  ASSERT_EQ(list.size(), suite.instances.size());
+  for (size_t i = 0; i < list.size(); ++i) {
+    const Case& c = suite.instances[i].problem_case;
+    EXPECT_EQ(list[i]["name"], c.name);
+    EXPECT_EQ(list[i]["group"], suite.instances[i].group);
+    EXPECT_EQ(list[i]["links"], c.links());
+    EXPECT_EQ(list[i]["passive"].get<std::vector<int>>(), c.model.passive);
+    EXPECT_EQ(list[i]["start_q"].get<std::vector<double>>(), c.start_q);
+    EXPECT_EQ(list[i]["start_dq"].get<std::vector<double>>(), c.start_dq);
+    EXPECT_EQ(list[i]["target_q"].get<std::vector<double>>(), c.target_q);
+    for (int r = 0; r < c.links(); ++r)
+      for (int k = 0; k < c.links(); ++k) EXPECT_EQ(list[i]["mu"][r][k].get<double>(), c.model.mu[r][k]);
+    EXPECT_EQ(list[i]["length_m"][1].get<double>(), c.model.length_m[1]);
+    EXPECT_EQ(list[i]["sha256"], ResolvedSha256(c));
+  }
+  EXPECT_EQ(list[3]["name"], "targets#2");
+}
+
 TEST_F(SmokeRun, OneJobGivesTheSameFilesAsTwo) {
   TempDir d;
   ASSERT_EQ(Cli({"run", kSmoke, "--jobs", "1", "--quiet", "--out", (d / "one").string()}, d / "log"), 0);
@@ -146,9 +170,20 @@ TEST_F(SmokeRun, ShardedThenMergedEqualsUnsharded) {
   ASSERT_EQ(Cli({"merge", (d / "s2").string(), (d / "s1").string(), "--out", (d / "m").string()}, d / "lm"), 0)
       << Slurp(d / "lm");
   ExpectSameAsFull(d / "m");
+  const auto resolved = [](const fs::path& dir) {
+    return nlohmann::json::parse(Slurp(dir / "manifest.json"))["resolved_instances"];
+  };
+  EXPECT_EQ(resolved(d / "m"), resolved(Full()));
   // Merging a shard twice is refused.
   EXPECT_EQ(Cli({"merge", (d / "s1").string(), (d / "s1").string(), "--out", (d / "m2").string()}, d / "lm2"), 2);
   EXPECT_NE(Slurp(d / "lm2").find("appears in both"), std::string::npos);
+  // So is merging folders whose manifests resolved the instances differently.
+  nlohmann::json m = nlohmann::json::parse(Slurp(d / "s2/manifest.json"));
+  m["resolved_instances"][0]["target_q"][0] = 0.25;
+  std::ofstream(d / "s2/manifest.json", std::ios::trunc) << m.dump(2);
+  EXPECT_EQ(Cli({"merge", (d / "s1").string(), (d / "s2").string(), "--out", (d / "m3").string()}, d / "lm3"), 2);
+  EXPECT_NE(Slurp(d / "lm3").find("resolved the suite's instances to other numbers"), std::string::npos)
+      << Slurp(d / "lm3");
 }
 
 TEST_F(SmokeRun, ResumeAfterATruncatedRowAndLostRows) {
@@ -361,6 +396,35 @@ TEST(RunnerCli, ResumeRefusesAChangedSuiteOrCaseFile) {
   std::ofstream(d / "o/manifest.json", std::ios::trunc) << manifest;
   EXPECT_EQ(Cli(resume, d / "log5"), 2);
   EXPECT_NE(Slurp(d / "log5").find("was written by another build"), std::string::npos) << Slurp(d / "log5");
+}
+
+TEST(RunnerCli, ResumeAcceptsAManifestWithoutResolvedInstancesAndRefusesChangedOnes) {
+  TempDir d;
+  std::string small = Slurp(kSmoke);
+  small.replace(small.find("repetitions = 2"), 15, "repetitions = 1");
+  small.replace(small.find("instances = 2"), 13, "instances = 1");
+  for (const char* c : {"case_a", "case_b"})
+    small.replace(small.find(std::string("../cases/") + c), 9,
+                  std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/");
+  const fs::path suite = d / "smoke.toml", manifest = d / "o/manifest.json";
+  std::ofstream(suite) << small;
+  const std::vector<std::string> resume = {"run", suite.string(), "--quiet", "--resume", "--out", (d / "o").string()};
+  ASSERT_EQ(Cli({"run", suite.string(), "--quiet", "--out", (d / "o").string()}, d / "log"), 0) << Slurp(d / "log");
+  // A manifest written before resolved_instances was recorded: accepted, and rewritten with it.
+  nlohmann::json m = nlohmann::json::parse(Slurp(manifest));
+  ASSERT_EQ(m["resolved_instances"].size(), 3u);
+  m.erase("resolved_instances");
+  std::ofstream(manifest, std::ios::trunc) << m.dump(2);
+  EXPECT_EQ(Cli(resume, d / "log1"), 0) << Slurp(d / "log1");
+  m = nlohmann::json::parse(Slurp(manifest));
+  ASSERT_EQ(m["resolved_instances"].size(), 3u);
+  // A recorded instance that the suite now resolves otherwise: refused, naming it.
+  m["resolved_instances"][2]["sha256"] = std::string(64, '0');
+  std::ofstream(manifest, std::ios::trunc) << m.dump(2);
+  EXPECT_EQ(Cli(resume, d / "log2"), 2);
+  EXPECT_NE(Slurp(d / "log2").find("records instance 3 (targets#1) with other resolved start, target or model"),
+            std::string::npos)
+      << Slurp(d / "log2");
 }
 
 // Test optimizers: one that throws, one that records how many of it run at once.
