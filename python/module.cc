@@ -11,6 +11,7 @@
 #include "core/case.h"
 #include "core/problem.h"
 #include "experiments/io/files.h"
+#include "experiments/suite/instances.h"
 #include "experiments/suite/runner.h"
 #include "experiments/suite/suite.h"
 #include "optimizers/optimizer.h"
@@ -321,7 +322,11 @@ void BindSuite(py::module_& m) {
       .def_readonly("group", &SuiteInstance::group)
       .def_readonly("family", &SuiteInstance::family)
       .def_readonly("instance", &SuiteInstance::instance)
-      .def_readonly("case", &SuiteInstance::problem_case);
+      .def_readonly("case", &SuiteInstance::problem_case)
+      .def_property_readonly("name", [](const SuiteInstance& i) { return i.problem_case.name; })
+      .def_property_readonly(
+          "resolved", [](const SuiteInstance& i) { return ToPython(InstanceJson(i)); },
+          "The instance resolved as manifest.json and `pendubench instances --json` record it (a dict).");
   py::class_<OptimizerVariant>(m, "OptimizerVariant")
       .def_readonly("label", &OptimizerVariant::label)
       .def_readonly("optimizer", &OptimizerVariant::optimizer);
@@ -335,6 +340,9 @@ void BindSuite(py::module_& m) {
       .def_readonly("max_cost", &Suite::max_cost)
       .def_readonly("max_wall_s", &Suite::max_wall_s);
   m.def("load_suite", &LoadSuite, py::arg("path"));
+  m.def("load_instance", &LoadCaseOrInstance, py::arg("suite_path"), py::arg("name"),
+        "The Case of one instance of a suite file (e.g. 'targets#3'), as `simulate SUITE --instance NAME` "
+        "runs it; an empty name loads suite_path as a case file.");
   m.def(
       "draw_uniform_start", [](uint64_t seed, const Problem& p) { return ToArray(DrawUniformStart(seed, p.bounds())); },
       py::arg("seed"), py::arg("problem"),

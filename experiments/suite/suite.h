@@ -24,6 +24,8 @@
 //       random_start:    q1 = [lo, hi], q2 = [lo, hi] rad, at rest; target: the base's
 //       model_variation: relative = 0.1: each of a1, a2, a3 times 1 + relative (2u - 1), redrawn
 //                        until a1 a2 > a3^2
+//                                  `pendubench instances SUITE` lists the instances resolved, and
+//                                  `simulate SUITE --instance NAME#K` (solve, optimal) runs one
 //   [[optimizers]]                 label (unique id), name (a registered optimizer), options = { ... }
 //                                  (checked by the optimizer's factory and, for every case, by its
 //                                  set-up check); start = "random" (optional, the only value: a method

@@ -151,3 +151,17 @@ def test_bad_input_exits_2(tmp_path, optimizer, message):
     assert p.returncode == 2, p.stderr
     assert message in p.stderr
     assert not (tmp_path / "out").exists()  # refused before any work
+
+
+def test_a_suite_instance_is_reachable_by_name():
+    suite = pendubench.load_suite(str(SMOKE))
+    inst = [i for i in suite.instances if i.name == "targets#2"][0]
+    case = pendubench.load_instance(str(SMOKE), "targets#2")
+    assert case.name == "targets#2"
+    assert list(case.target) == list(inst.case.target)
+    resolved = inst.resolved
+    assert resolved["name"] == "targets#2" and resolved["group"] == "targets"
+    assert resolved["target_q"] == list(inst.case.target)
+    assert len(resolved["sha256"]) == 64
+    with pytest.raises(ValueError, match="no such instance; the suite has case_a, case_b, targets#1..#2"):
+        pendubench.load_instance(str(SMOKE), "targets#9")
