@@ -1,6 +1,7 @@
 #include "core/collocation.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -22,8 +23,8 @@ std::string Text(double v) {
 struct PendubotRhs {
   PendubotModel model;
   template <typename T>
-  void operator()(const T* x, const T& u, T* dx) const {
-    const State<T> s = model.Derivative(State<T>{x[0], x[1], x[2], x[3]}, u);
+  void operator()(const T* x, const T* u, T* dx) const {
+    const State<T> s = model.Derivative(State<T>{x[0], x[1], x[2], x[3]}, u[0]);
     dx[0] = s.q1;
     dx[1] = s.q2;
     dx[2] = s.dq1;
@@ -31,9 +32,61 @@ struct PendubotRhs {
   }
 };
 
+// The chain's right-hand side for any scalar: u[a] is the torque of the a-th active joint.
+template <int N>
+struct ChainRhs {
+  ChainModel<N> model;
+  int controls = 0;
+  std::array<int, N> active{};  // 0-based joint of each control
+  template <typename T>
+  void operator()(const T* x, const T* u, T* dx) const {
+    ChainState<T, N> s;
+    for (int j = 0; j < N; ++j) {
+      s.q[j] = x[j];
+      s.dq[j] = x[N + j];
+    }
+    std::array<T, N> tau;
+    tau.fill(T(0.0));
+    for (int a = 0; a < controls; ++a) tau[active[a]] = u[a];
+    const std::array<T, N> ddq = model.Accelerations(s, tau);
+    for (int j = 0; j < N; ++j) {
+      dx[j] = x[N + j];
+      dx[N + j] = ddq[j];
+    }
+  }
+};
+
+// Calls f(std::integral_constant<int, n>) for the chain's n: the one place that turns the run-time
+// link count into ChainModel's template argument.
+template <class F>
+decltype(auto) WithLinks(const ChainParams& chain, F&& f) {
+  switch (chain.links) {
+    case 2: return f(std::integral_constant<int, 2>{});
+    case 3: return f(std::integral_constant<int, 3>{});
+    case 4: return f(std::integral_constant<int, 4>{});
+    case 5: return f(std::integral_constant<int, 5>{});
+    case 6: return f(std::integral_constant<int, 6>{});
+  }
+  static_assert(kMaxLinks == 6, "extend WithLinks");
+  throw std::invalid_argument("collocation: chain: links must be in 2.." + std::to_string(kMaxLinks) + ", got " +
+                              std::to_string(chain.links));
+}
+
 }  // namespace
 
-Dynamics PendubotDynamics(const PendubotModel& model) { return MakeDynamics(4, PendubotRhs{model}); }
+Dynamics PendubotDynamics(const PendubotModel& model) { return MakeDynamics(4, 1, PendubotRhs{model}); }
+
+Dynamics ChainDynamics(const ChainParams& chain) {
+  return WithLinks(chain, [&](auto links) {
+    constexpr int N = decltype(links)::value;
+    ChainRhs<N> rhs{ChainModel<N>(chain)};
+    for (int joint : chain.active()) rhs.active[rhs.controls++] = joint - 1;
+    if (rhs.controls < 1 || rhs.controls > kMaxCollocationControls)
+      throw std::invalid_argument("collocation: chain: needs 1.." + std::to_string(kMaxCollocationControls) +
+                                  " active joints, got " + std::to_string(rhs.controls));
+    return MakeDynamics(2 * N, rhs.controls, rhs);
+  });
+}
 
 const char* ToString(CollocationObjective o) {
   switch (o) {
@@ -50,12 +103,14 @@ CollocationObjective CollocationObjectiveFromString(std::string_view s) {
   throw std::invalid_argument("objective: '" + std::string(s) + "' is not one of effort, time, feasible");
 }
 
-void CollocationSpec::Validate(int states) const {
+void CollocationSpec::Validate(int states, int controls) const {
   auto fail = [](const std::string& field, const std::string& what) {
     throw std::invalid_argument("collocation: " + field + ": " + what);
   };
   if (states < 1 || states > kMaxCollocationStates)
     fail("states", "must be in 1.." + std::to_string(kMaxCollocationStates) + ", got " + std::to_string(states));
+  if (controls < 1 || controls > kMaxCollocationControls)
+    fail("controls", "must be in 1.." + std::to_string(kMaxCollocationControls) + ", got " + std::to_string(controls));
   if (intervals < 2 || intervals > 100000) fail("intervals", "must be in 2..100000, got " + std::to_string(intervals));
   if (!(std::isfinite(tf_s) && tf_s > 0)) fail("tf_s", "must be a finite time > 0 s, got " + Text(tf_s));
   if (objective == CollocationObjective::kTime) {
@@ -72,8 +127,8 @@ void CollocationSpec::Validate(int states) const {
 }
 
 HermiteSimpson::HermiteSimpson(Dynamics dynamics, CollocationSpec spec)
-    : dyn_(std::move(dynamics)), spec_(std::move(spec)), n_(dyn_.states) {
-  spec_.Validate(n_);
+    : dyn_(std::move(dynamics)), spec_(std::move(spec)), n_(dyn_.states), m_(dyn_.controls) {
+  spec_.Validate(n_, m_);
   if (!dyn_.f || !dyn_.f_jet) throw std::invalid_argument("collocation: dynamics: both functions are needed");
 }
 
@@ -82,14 +137,15 @@ void HermiteSimpson::VariableBounds(double* lower, double* upper) const {
   std::fill(lower, lower + nv, -kNoBound);
   std::fill(upper, upper + nv, kNoBound);
   const double umax = std::isfinite(spec_.umax_nm) ? spec_.umax_nm : kNoBound;
-  for (int k = 0; k <= big_n; ++k) {
-    lower[torque_index(k)] = -umax;
-    upper[torque_index(k)] = umax;
-    if (k < big_n) {
-      lower[midpoint_torque_index(k)] = -umax;
-      upper[midpoint_torque_index(k)] = umax;
+  for (int k = 0; k <= big_n; ++k)
+    for (int j = 0; j < m_; ++j) {
+      lower[torque_index(k, j)] = -umax;
+      upper[torque_index(k, j)] = umax;
+      if (k < big_n) {
+        lower[midpoint_torque_index(k, j)] = -umax;
+        upper[midpoint_torque_index(k, j)] = umax;
+      }
     }
-  }
   for (int i = 0; i < n_; ++i) {
     lower[state_index(0) + i] = upper[state_index(0) + i] = spec_.start[i];
     lower[state_index(big_n) + i] = upper[state_index(big_n) + i] = spec_.target[i];
@@ -102,14 +158,15 @@ void HermiteSimpson::VariableBounds(double* lower, double* upper) const {
 
 // The integral of the square of the quadratic through (u0, uc, u1) over an interval of length h:
 // h/15 (2 u0^2 + 8 uc^2 + 2 u1^2 + 2 u0 uc + 2 uc u1 - u0 u1) (the Gram matrix of the Lagrange
-// basis at 0, 1/2, 1).
+// basis at 0, 1/2, 1), summed over the controls.
 double HermiteSimpson::Effort(const double* z) const {
   const double h = tf(z) / spec_.intervals;
   double sum = 0;
-  for (int k = 0; k < spec_.intervals; ++k) {
-    const double u0 = z[torque_index(k)], uc = z[midpoint_torque_index(k)], u1 = z[torque_index(k + 1)];
-    sum += 2 * u0 * u0 + 8 * uc * uc + 2 * u1 * u1 + 2 * u0 * uc + 2 * uc * u1 - u0 * u1;
-  }
+  for (int k = 0; k < spec_.intervals; ++k)
+    for (int j = 0; j < m_; ++j) {
+      const double u0 = z[torque_index(k, j)], uc = z[midpoint_torque_index(k, j)], u1 = z[torque_index(k + 1, j)];
+      sum += 2 * u0 * u0 + 8 * uc * uc + 2 * u1 * u1 + 2 * u0 * uc + 2 * uc * u1 - u0 * u1;
+    }
   return h / 15.0 * sum;
 }
 
@@ -130,19 +187,20 @@ void HermiteSimpson::ObjectiveGradient(const double* z, double* grad) const {
     return;
   }
   const double s = tf(z) / spec_.intervals / 15.0;
-  for (int k = 0; k < spec_.intervals; ++k) {
-    const double u0 = z[torque_index(k)], uc = z[midpoint_torque_index(k)], u1 = z[torque_index(k + 1)];
-    grad[torque_index(k)] += s * (4 * u0 + 2 * uc - u1);
-    grad[midpoint_torque_index(k)] += s * (16 * uc + 2 * u0 + 2 * u1);
-    grad[torque_index(k + 1)] += s * (4 * u1 + 2 * uc - u0);
-  }
+  for (int k = 0; k < spec_.intervals; ++k)
+    for (int j = 0; j < m_; ++j) {
+      const double u0 = z[torque_index(k, j)], uc = z[midpoint_torque_index(k, j)], u1 = z[torque_index(k + 1, j)];
+      grad[torque_index(k, j)] += s * (4 * u0 + 2 * uc - u1);
+      grad[midpoint_torque_index(k, j)] += s * (16 * uc + 2 * u0 + 2 * u1);
+      grad[torque_index(k + 1, j)] += s * (4 * u1 + 2 * uc - u0);
+    }
 }
 
 template <typename T>
-void HermiteSimpson::IntervalDefect(const T* xk, const T* xk1, const T& uk, const T& uc, const T& uk1, const T& h,
+void HermiteSimpson::IntervalDefect(const T* xk, const T* xk1, const T* uk, const T* uc, const T* uk1, const T& h,
                                     T* d) const {
   T fk[kMaxCollocationStates], fk1[kMaxCollocationStates], xc[kMaxCollocationStates], fc[kMaxCollocationStates];
-  auto rhs = [this](const T* x, const T& u, T* dx) {
+  auto rhs = [this](const T* x, const T* u, T* dx) {
     if constexpr (std::is_same_v<T, double>)
       dyn_.f(x, u, dx);
     else
@@ -159,8 +217,8 @@ bool HermiteSimpson::Defects(const double* z, double* c) const {
   const double h = tf(z) / spec_.intervals;
   bool finite = true;
   for (int k = 0; k < spec_.intervals; ++k) {
-    IntervalDefect<double>(z + state_index(k), z + state_index(k + 1), z[torque_index(k)], z[midpoint_torque_index(k)],
-                           z[torque_index(k + 1)], h, c + n_ * k);
+    IntervalDefect<double>(z + state_index(k), z + state_index(k + 1), z + torque_index(k),
+                           z + midpoint_torque_index(k), z + torque_index(k + 1), h, c + n_ * k);
     for (int i = 0; i < n_; ++i) finite = finite && std::isfinite(c[n_ * k + i]);
   }
   return finite;
@@ -168,15 +226,15 @@ bool HermiteSimpson::Defects(const double* z, double* c) const {
 
 // Each interval's n rows are dense over its local variables, in the order x_k, x_{k+1}, u_k,
 // u_{k+1/2}, u_{k+1}, tf (the Jet's components).
-int HermiteSimpson::local_variables() const { return 2 * n_ + 3 + (free_tf() ? 1 : 0); }
+int HermiteSimpson::local_variables() const { return 2 * n_ + 3 * m_ + (free_tf() ? 1 : 0); }
 
 void HermiteSimpson::LocalVariables(const double* z, int k, double* w, int* global) const {
   int j = 0;
   for (int i = 0; i < n_; ++i) global[j++] = state_index(k) + i;
   for (int i = 0; i < n_; ++i) global[j++] = state_index(k + 1) + i;
-  global[j++] = torque_index(k);
-  global[j++] = midpoint_torque_index(k);
-  global[j++] = torque_index(k + 1);
+  for (int i = 0; i < m_; ++i) global[j++] = torque_index(k, i);
+  for (int i = 0; i < m_; ++i) global[j++] = midpoint_torque_index(k, i);
+  for (int i = 0; i < m_; ++i) global[j++] = torque_index(k + 1, i);
   if (free_tf()) global[j++] = tf_index();
   if (w != nullptr)
     for (int i = 0; i < j; ++i) w[i] = z[global[i]];
@@ -188,10 +246,12 @@ void HermiteSimpson::LocalJetDefects(const double* w, IntervalJet* d) const {
     xk[i] = IntervalJet(w[i], i);
     xk1[i] = IntervalJet(w[n_ + i], n_ + i);
   }
-  const IntervalJet uk(w[2 * n_], 2 * n_), uc(w[2 * n_ + 1], 2 * n_ + 1), uk1(w[2 * n_ + 2], 2 * n_ + 2);
-  const IntervalJet h = free_tf() ? IntervalJet(w[2 * n_ + 3], 2 * n_ + 3) / double(spec_.intervals)
+  IntervalJet u[3 * kMaxCollocationControls];  // u_k, u_{k+1/2}, u_{k+1}
+  for (int i = 0; i < 3 * m_; ++i) u[i] = IntervalJet(w[2 * n_ + i], 2 * n_ + i);
+  const int tf_local = 2 * n_ + 3 * m_;
+  const IntervalJet h = free_tf() ? IntervalJet(w[tf_local], tf_local) / double(spec_.intervals)
                                   : IntervalJet(spec_.tf_s / spec_.intervals);
-  IntervalDefect<IntervalJet>(xk, xk1, uk, uc, uk1, h, d);
+  IntervalDefect<IntervalJet>(xk, xk1, u, u + m_, u + 2 * m_, h, d);
 }
 
 int HermiteSimpson::jacobian_nonzeros() const { return spec_.intervals * n_ * local_variables(); }
@@ -285,16 +345,15 @@ bool HermiteSimpson::LagrangianHessian(const double* z, double objective_factor,
       gradient(lambda, gm);
       for (int i = 0; i < m; ++i) hess[i][j] = (gp[i] - gm[i]) / (2 * step);
     }
-    // The effort's quadratic form h/15 (2 u0^2 + 8 uc^2 + 2 u1^2 + 2 u0 uc + 2 uc u1 - u0 u1).
-    const int u0 = 2 * n_, uc = 2 * n_ + 1, u1 = 2 * n_ + 2;
+    // The effort's quadratic form h/15 (2 u0^2 + 8 uc^2 + 2 u1^2 + 2 u0 uc + 2 uc u1 - u0 u1), per
+    // control j on its local positions u0 = 2n + j, uc = 2n + m + j, u1 = 2n + 2m + j.
     const double q[3][3] = {{4, 2, -1}, {2, 16, 2}, {-1, 2, 4}};
-    const int u[3] = {u0, uc, u1};
     for (int a = 0; a < m; ++a)
       for (int b = 0; b <= a; ++b) {
         double v = 0.5 * (hess[a][b] + hess[b][a]);
-        for (int p = 0; p < 3; ++p)
-          for (int r = 0; r < 3; ++r)
-            if (u[p] == a && u[r] == b) v += effort_scale * q[p][r];
+        const int ra = a - 2 * n_, rb = b - 2 * n_;  // offsets into the controls' block
+        if (effort_scale != 0.0 && ra >= 0 && rb >= 0 && ra < 3 * m_ && rb < 3 * m_ && ra % m_ == rb % m_)
+          v += effort_scale * q[ra / m_][rb / m_];
         values[e++] = v;
         finite = finite && std::isfinite(v);
       }
@@ -302,13 +361,13 @@ bool HermiteSimpson::LagrangianHessian(const double* z, double objective_factor,
   return finite;
 }
 
-double HermiteSimpson::Torque(const double* z, double t) const {
+double HermiteSimpson::Torque(const double* z, double t, int j) const {
   const double t_end = tf(z);
   if (!(t >= 0.0 && t < t_end)) return 0.0;
   const double h = t_end / spec_.intervals;
   const int k = std::min(static_cast<int>(t / h), spec_.intervals - 1);
   const double s = t / h - k;  // in [0, 1]
-  const double u0 = z[torque_index(k)], uc = z[midpoint_torque_index(k)], u1 = z[torque_index(k + 1)];
+  const double u0 = z[torque_index(k, j)], uc = z[midpoint_torque_index(k, j)], u1 = z[torque_index(k + 1, j)];
   return u0 * (2 * s - 1) * (s - 1) + uc * 4 * s * (1 - s) + u1 * s * (2 * s - 1);
 }
 
@@ -320,24 +379,32 @@ void HermiteSimpson::StateAt(const double* z, double t, double* x) const {
   const double* xk = z + state_index(k);
   const double* xk1 = z + state_index(k + 1);
   double fk[kMaxCollocationStates], fk1[kMaxCollocationStates];
-  dyn_.f(xk, z[torque_index(k)], fk);
-  dyn_.f(xk1, z[torque_index(k + 1)], fk1);
+  dyn_.f(xk, z + torque_index(k), fk);
+  dyn_.f(xk1, z + torque_index(k + 1), fk1);
   const double h00 = (1 + 2 * s) * (1 - s) * (1 - s), h10 = s * (1 - s) * (1 - s);
   const double h01 = s * s * (3 - 2 * s), h11 = s * s * (s - 1);
   for (int i = 0; i < n_; ++i) x[i] = h00 * xk[i] + h10 * h * fk[i] + h01 * xk1[i] + h11 * h * fk1[i];
 }
 
 std::vector<double> HermiteSimpson::Pack(const std::function<void(double, double*)>& state,
-                                         const std::function<double(double)>& torque, double tf_s) const {
+                                         const std::function<void(double, double*)>& controls, double tf_s) const {
   std::vector<double> z(num_variables(), 0.0);
   const double h = tf_s / spec_.intervals;
   for (int k = 0; k <= spec_.intervals; ++k) {
     state(k * h, z.data() + state_index(k));
-    z[torque_index(k)] = torque(k * h);
-    if (k < spec_.intervals) z[midpoint_torque_index(k)] = torque((k + 0.5) * h);
+    controls(k * h, z.data() + torque_index(k));
+    if (k < spec_.intervals) controls((k + 0.5) * h, z.data() + midpoint_torque_index(k));
   }
   if (free_tf()) z[tf_index()] = tf_s;
   return z;
+}
+
+std::vector<double> HermiteSimpson::Pack(const std::function<void(double, double*)>& state,
+                                         const std::function<double(double)>& torque, double tf_s) const {
+  if (m_ != 1)
+    throw std::invalid_argument("collocation: Pack with one torque function needs one control, the dynamics have " +
+                                std::to_string(m_));
+  return Pack(state, std::function<void(double, double*)>([&](double t, double* u) { u[0] = torque(t); }), tf_s);
 }
 
 std::vector<double> HermiteSimpson::KnotTimes(const double* z) const {
@@ -348,94 +415,160 @@ std::vector<double> HermiteSimpson::KnotTimes(const double* z) const {
 
 double HermiteSimpson::PeakTorque(const double* z) const {
   double peak = 0;
-  for (int k = 0; k <= spec_.intervals; ++k) {
-    peak = std::max(peak, std::abs(z[torque_index(k)]));
-    if (k < spec_.intervals) peak = std::max(peak, std::abs(z[midpoint_torque_index(k)]));
-  }
+  for (int k = 0; k <= spec_.intervals; ++k)
+    for (int j = 0; j < m_; ++j) {
+      peak = std::max(peak, std::abs(z[torque_index(k, j)]));
+      if (k < spec_.intervals) peak = std::max(peak, std::abs(z[midpoint_torque_index(k, j)]));
+    }
   return peak;
 }
 
-HermiteSimpson PendubotTranscription(const Case& c, CollocationSpec spec) {
-  spec.start = {c.start.q1, c.start.q2, c.start.dq1, c.start.dq2};
-  spec.target = {c.target.q1, c.target.q2, 0.0, 0.0};  // rest at qd (eq. 8)
-  return HermiteSimpson(PendubotDynamics(PendubotModel(c.model)), std::move(spec));
+HermiteSimpson ChainTranscription(const ChainParams& chain, CollocationSpec spec) {
+  return HermiteSimpson(ChainDynamics(chain), std::move(spec));
 }
 
-std::vector<double> StraightLineGuess(const Case& c, const HermiteSimpson& t, double tf_s) {
-  const PendubotModel model(c.model);
-  const double d1 = c.target.q1 - c.start.q1, d2 = c.target.q2 - c.start.q2;
-  // s = 3 tau^2 - 2 tau^3 starts and ends at rest; the start's own velocity is left to the solver.
-  auto path = [&](double time, double* q, double* dq, double* ddq) {
-    const double tau = time / tf_s;
-    const double s = tau * tau * (3 - 2 * tau), ds = 6 * tau * (1 - tau) / tf_s, dds = (6 - 12 * tau) / (tf_s * tf_s);
-    q[0] = c.start.q1 + d1 * s, q[1] = c.start.q2 + d2 * s;
-    dq[0] = d1 * ds, dq[1] = d2 * ds;
-    ddq[0] = d1 * dds, ddq[1] = d2 * dds;
-  };
-  auto state = [&](double time, double* x) {
-    double q[2], dq[2], ddq[2];
-    path(time, q, dq, ddq);
-    x[0] = q[0], x[1] = q[1], x[2] = dq[0], x[3] = dq[1];
-  };
-  auto torque = [&](double time) {  // joint 1 of eq. 1: M11 q1'' + M12 q2'' + H1
-    double q[2], dq[2], ddq[2];
-    path(time, q, dq, ddq);
-    const State<double> x{q[0], q[1], dq[0], dq[1]};
-    const auto m = model.Inertia(x.q2);
-    return m[0] * ddq[0] + m[1] * ddq[1] + model.Coriolis(x)[0];
-  };
-  return t.Pack(state, torque, tf_s);
+std::vector<double> ChainStraightLineGuess(const ChainParams& chain, const HermiteSimpson& t, double tf_s) {
+  return WithLinks(chain, [&](auto links) {
+    constexpr int N = decltype(links)::value;
+    const ChainModel<N> model(chain);
+    const std::vector<int> active = chain.active();
+    const std::vector<double>& start = t.spec().start;
+    const std::vector<double>& target = t.spec().target;
+    // s = 3 tau^2 - 2 tau^3 starts and ends at rest; the start's own velocity is left to the solver.
+    auto path = [&](double time, ChainState<double, N>* x, std::array<double, N>* ddq) {
+      const double tau = time / tf_s;
+      const double s = tau * tau * (3 - 2 * tau), ds = 6 * tau * (1 - tau) / tf_s, dds = (6 - 12 * tau) / (tf_s * tf_s);
+      for (int j = 0; j < N; ++j) {
+        const double d = target[j] - start[j];
+        x->q[j] = start[j] + d * s;
+        x->dq[j] = d * ds;
+        (*ddq)[j] = d * dds;
+      }
+    };
+    auto state = [&](double time, double* out) {
+      ChainState<double, N> x;
+      std::array<double, N> ddq;
+      path(time, &x, &ddq);
+      for (int j = 0; j < N; ++j) out[j] = x.q[j], out[N + j] = x.dq[j];
+    };
+    auto controls = [&](double time, double* u) {  // the active rows of M(q) q'' + H(q, q')
+      ChainState<double, N> x;
+      std::array<double, N> ddq;
+      path(time, &x, &ddq);
+      const auto m = model.Inertia(x.q);
+      const auto h = model.Coriolis(x);
+      for (size_t a = 0; a < active.size(); ++a) {
+        const int j = active[a] - 1;
+        u[a] = h[j];
+        for (int l = 0; l < N; ++l) u[a] += m[j][l] * ddq[l];
+      }
+    };
+    return t.Pack(state, controls, tf_s);
+  });
 }
 
-std::vector<double> FourierGuess(const Case& c, const HermiteSimpson& t, const Harmonics<double>& h, double tf_s) {
-  const PendubotModel model(c.model);
-  const double own_tf = 2 * M_PI / h.w;
+std::vector<double> ChainFourierGuess(const ChainParams& chain, const HermiteSimpson& t,
+                                      const JointHarmonics<double>& h, double tf_s) {
+  const int n = chain.links;
+  if (h.joints != t.controls() || h.joints < 1)
+    throw std::invalid_argument("Fourier guess: " + std::to_string(h.joints) + " series for " +
+                                std::to_string(t.controls()) + " controls");
+  const double own_tf = 2 * M_PI / h.joint[0].w;
   const double dt = own_tf / (2 * t.intervals());  // knots and midpoints
-  const ReferenceRun run = SimulateReference(model, h, c.start, 0.0, dt, ReferenceOptions{});
+  const ChainReferenceRun run = SimulateChainReference(chain, h, t.spec().start, 0.0, dt, ReferenceOptions{});
   if (!run.ok) throw std::runtime_error("Fourier guess: the reference run failed: " + run.message);
-  // No gravity: q(t) = q_F(sigma t) solves eq. 1 under sigma^2 u_F(sigma t), so the stretched
-  // Fourier trajectory is an exact solution for the new tf too.
+  // No gravity: q(t) = q_F(sigma t) solves M q'' + H = tau under sigma^2 tau_F(sigma t), so the
+  // stretched Fourier trajectory is an exact solution for the new tf too.
   const double stretch = own_tf / tf_s;
   auto state = [&](double time, double* x) {  // the nearest sample (the grids coincide up to rounding)
     const double own = time * stretch;
-    size_t j = std::min(run.samples.size() - 1, static_cast<size_t>(std::llround(own / dt)));
-    const State<double>& s = run.samples[j].x;
-    x[0] = s.q1, x[1] = s.q2, x[2] = s.dq1 * stretch, x[3] = s.dq2 * stretch;
+    const size_t j = std::min(run.samples.size() - 1, static_cast<size_t>(std::llround(own / dt)));
+    const ChainSample& s = run.samples[j];
+    for (int i = 0; i < n; ++i) x[i] = s.q[i], x[n + i] = s.dq[i] * stretch;
   };
-  auto torque = [&](double time) {
+  auto controls = [&](double time, double* u) {
     const double own = std::min(time * stretch, std::nextafter(own_tf, 0.0));
-    return FourierTorque(h, own) * stretch * stretch;
+    for (int a = 0; a < h.joints; ++a) u[a] = FourierTorque(h.joint[a], own) * stretch * stretch;
   };
-  return t.Pack(state, torque, tf_s);
+  return t.Pack(state, controls, tf_s);
 }
 
-CollocationCheck VerifyCollocation(const Case& c, const HermiteSimpson& t, const std::vector<double>& z,
-                                   double sample_dt, const ReferenceOptions& options) {
-  const PendubotModel model(c.model);
-  const double tf_s = t.tf(z.data());
-  const std::function<double(double)> torque = [&](double time) { return t.Torque(z.data(), time); };
-  const std::vector<double> knots = t.KnotTimes(z.data());
-  const ReferenceRun run = SimulateReferenceTorque(model, torque, tf_s, knots, c.start, 0.0, sample_dt, options);
-  CollocationCheck check;
-  TerminalReport& r = check.report;
+std::vector<double> JointTorques(const ChainParams& chain, const HermiteSimpson& t, const double* z, double time) {
+  std::vector<double> tau(chain.links, 0.0);
+  const std::vector<int> active = chain.active();
+  for (size_t a = 0; a < active.size(); ++a) tau[active[a] - 1] = t.Torque(z, time, static_cast<int>(a));
+  return tau;
+}
+
+namespace {
+
+// One reference run's terminal report (eq. 19 generalised), the effort and peak left to the caller.
+TerminalReport ChainReport(const ChainParams& chain, const HermiteSimpson& t, const ChainReferenceRun& run,
+                           std::span<const double> beta, double tf_s) {
+  const int n = chain.links;
+  TerminalReport r;
   r.integrator = "cvodes";
   r.tf_s = tf_s;
   r.ok = run.ok;
   r.message = run.message;
   if (!run.ok) {
     r.ft = Problem::kFailureFitness;
-    return check;
+    return r;
   }
-  r.x = run.at_tf;
-  r.energy = model.KineticEnergy(r.x);
-  r.err_q1 = r.x.q1 - c.target.q1;
-  r.err_q2 = r.x.q2 - c.target.q2;
-  r.ft = r.energy + c.beta1 * r.err_q1 * r.err_q1 + c.beta2 * r.err_q2 * r.err_q2;  // eq. 19
+  r.q.assign(run.at_tf.begin(), run.at_tf.begin() + n);
+  r.dq.assign(run.at_tf.begin() + n, run.at_tf.end());
+  r.err_q.resize(n);
+  for (int j = 0; j < n; ++j) r.err_q[j] = r.q[j] - t.spec().target[j];
+  r.x = {r.q[0], r.q[1], r.dq[0], r.dq[1]};  // the two-link fields carry joints 1 and 2
+  r.err_q1 = r.err_q[0];
+  r.err_q2 = r.err_q[1];
+  r.energy = WithLinks(chain, [&](auto links) {
+    constexpr int N = decltype(links)::value;
+    ChainState<double, N> x;
+    for (int j = 0; j < N; ++j) x.q[j] = r.q[j], x.dq[j] = r.dq[j];
+    return ChainModel<N>(chain).KineticEnergy(x);
+  });
+  r.ft = r.energy;
+  for (int j = 0; j < n; ++j) r.ft += beta[j] * r.err_q[j] * r.err_q[j];
+  if (!std::isfinite(r.ft)) {
+    r.ok = false;
+    r.message = "non-finite terminal state";
+    r.ft = Problem::kFailureFitness;
+  }
+  return r;
+}
+
+}  // namespace
+
+CollocationCheck VerifyChainCollocation(const ChainParams& chain, const HermiteSimpson& t, const std::vector<double>& z,
+                                        std::span<const double> beta, double sample_dt,
+                                        const ReferenceOptions& options) {
+  if (t.states() != 2 * chain.links || static_cast<int>(chain.active().size()) != t.controls())
+    throw std::invalid_argument("collocation check: the transcription is not this chain's");
+  if (static_cast<int>(beta.size()) != chain.links)
+    throw std::invalid_argument("collocation check: beta needs one entry per joint");
+  const double tf_s = t.tf(z.data());
+  std::vector<std::function<double(double)>> torques;
+  for (int a = 0; a < t.controls(); ++a) torques.push_back([&, a](double time) { return t.Torque(z.data(), time, a); });
+  const std::vector<double> knots = t.KnotTimes(z.data());
+  const std::vector<double>& x0 = t.spec().start;
+  const ChainReferenceRun run = SimulateChainReferenceTorque(chain, torques, tf_s, knots, x0, 0.0, sample_dt, options);
+  CollocationCheck check;
+  check.report = ChainReport(chain, t, run, beta, tf_s);
+  TerminalReport& r = check.report;
+  // The check setting of SteeringProblem::Verify: Adams-Moulton at the same tolerances.
+  ReferenceOptions adams = options;
+  adams.method = ReferenceMethod::kAdams;
+  const ChainReferenceRun second = SimulateChainReferenceTorque(chain, torques, tf_s, knots, x0, 0.0, 0.0, adams);
+  r.ft_check = ChainReport(chain, t, second, beta, tf_s).ft;
+  if (!r.ok) return check;
   // The interpolant's own effort (exact) and peak (on a fine grid: a quadratic can bulge between
   // its nodes).
   r.effort = t.Effort(z.data());
   const int fine = 16 * t.intervals();
-  for (int j = 0; j < fine; ++j) r.peak_torque_nm = std::max(r.peak_torque_nm, std::abs(torque(tf_s * j / fine)));
+  for (int k = 0; k < fine; ++k)
+    for (int a = 0; a < t.controls(); ++a)
+      r.peak_torque_nm = std::max(r.peak_torque_nm, std::abs(torques[a](tf_s * k / fine)));
   check.samples = run.samples;
   return check;
 }

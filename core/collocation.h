@@ -1,52 +1,65 @@
 // Direct collocation of the free-control rest-to-rest problem: the torque is any function of time
 // (within |u| <= umax), not a Fourier series. Hermite-Simpson in its compressed form (as in Drake's
-// DirectCollocation and PSOPT): states and torque at the N + 1 knots, the torque also at the N
-// interval midpoints, one defect per state component and interval. The optimum is a lower bound for every Fourier
-// solution of the same case.
+// DirectCollocation and PSOPT): states and controls at the N + 1 knots, the controls also at the N
+// interval midpoints, one defect per state component and interval. The optimum is a lower bound for
+// every Fourier solution of the same case.
 //
 // Solver independent: it states the NLP (variables, bounds, objective, defects and their sparse
-// Jacobian by forward-mode ceres::Jet); optimizers/collocation_ipopt.h solves it with Ipopt.
+// Jacobian by forward-mode ceres::Jet); optimizers/collocation_ipopt.h solves it with Ipopt. The chain
+// functions below take explicit inputs (the chain, start and target states), not a Case.
 #pragma once
 
 #include <ceres/jet.h>
 
 #include <functional>
 #include <limits>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include "core/case.h"
+#include "core/fourier.h"
 #include "core/model.h"
 #include "core/problem_interface.h"
 #include "core/reference.h"
 
 namespace pendubench {
 
-inline constexpr int kMaxCollocationStates = 4;
+// An n-link chain has 2n states and one control per active joint (at least one joint is passive).
+inline constexpr int kMaxCollocationStates = 2 * kMaxLinks;
+inline constexpr int kMaxCollocationControls = kMaxLinks - 1;
 // One interval's defects depend on x_k, x_{k+1}, u_k, u_{k+1/2}, u_{k+1} and tf.
-inline constexpr int kIntervalVariables = 2 * kMaxCollocationStates + 4;
+inline constexpr int kIntervalVariables = 2 * kMaxCollocationStates + 3 * kMaxCollocationControls + 1;
 using IntervalJet = ceres::Jet<double, kIntervalVariables>;
 
-// x' = f(x, u) with one scalar torque u, for double and for IntervalJet.
+// x' = f(x, u) with `controls` inputs u, for double and for IntervalJet.
 struct Dynamics {
   int states = 0;
-  std::function<void(const double* x, double u, double* dx)> f;
-  std::function<void(const IntervalJet* x, const IntervalJet& u, IntervalJet* dx)> f_jet;
+  int controls = 1;
+  std::function<void(const double* x, const double* u, double* dx)> f;
+  std::function<void(const IntervalJet* x, const IntervalJet* u, IntervalJet* dx)> f_jet;
 };
 
-// From a functor with `template <class T> void operator()(const T* x, const T& u, T* dx) const`.
+// From a functor with `template <class T> void operator()(const T* x, const T* u, T* dx) const`.
 template <class F>
-Dynamics MakeDynamics(int states, F f) {
+Dynamics MakeDynamics(int states, int controls, F f) {
   Dynamics d;
   d.states = states;
-  d.f = [f](const double* x, double u, double* dx) { f(x, u, dx); };
-  d.f_jet = [f](const IntervalJet* x, const IntervalJet& u, IntervalJet* dx) { f(x, u, dx); };
+  d.controls = controls;
+  d.f = [f](const double* x, const double* u, double* dx) { f(x, u, dx); };
+  d.f_jet = [f](const IntervalJet* x, const IntervalJet* u, IntervalJet* dx) { f(x, u, dx); };
   return d;
 }
 
-// The Pendubot of eqs. 1-4 with x = (q1, q2, q1', q2') and tau1 = u.
+// The Pendubot of eqs. 1-4 with x = (q1, q2, q1', q2') and tau1 = u, in the closed form of
+// PendubotModel (ChainDynamics(ChainFromLumped(p)) is the same system by the chain's algebra).
 Dynamics PendubotDynamics(const PendubotModel& model);
+
+// A chain with x = (q_1..q_n, q_1'..q_n') and u = the torques of the active joints in ascending
+// order (ChainParams::active()); the passive joints' torques are zero by construction.
+// ChainModel<n>::Accelerations, the n chosen here once. Throws std::invalid_argument unless
+// 2 <= n <= kMaxLinks.
+Dynamics ChainDynamics(const ChainParams& chain);
 
 enum class CollocationObjective {
   kEffort,    // minimise the integral of u^2 over [0, tf], tf fixed
@@ -63,39 +76,42 @@ struct CollocationSpec {
   double tf_s = 0;         // the fixed final time (effort, feasible); the initial guess (time)
   double tf_min_s = 0.05;  // time: bounds of the free tf
   double tf_max_s = 20.0;
-  double umax_nm = std::numeric_limits<double>::infinity();  // |u| <= umax at knots and midpoints
+  double umax_nm = std::numeric_limits<double>::infinity();  // |u_j| <= umax at knots and midpoints, every j
   std::vector<double> start, target;                         // full states at t = 0 and t = tf (bounds of x_0 and x_N)
 
   // Throws std::invalid_argument naming the field and what is allowed.
-  void Validate(int states) const;
+  void Validate(int states, int controls = 1) const;
 };
 
 // Variables z: for each knot k = 0..N the block (x_k, u_k), followed for k < N by the midpoint
-// torque u_{k+1/2}; then tf when it is free. Constraints: the defects of intervals 0..N-1, n each.
+// controls u_{k+1/2}; then tf when it is free. Constraints: the defects of intervals 0..N-1, n each.
+// With one control the layout is (x_k, u_k, u_{k+1/2}) per knot.
 class HermiteSimpson {
  public:
   HermiteSimpson(Dynamics dynamics, CollocationSpec spec);  // validates
 
   const CollocationSpec& spec() const { return spec_; }
   int states() const { return n_; }
+  int controls() const { return m_; }
   int intervals() const { return spec_.intervals; }
   bool free_tf() const { return spec_.objective == CollocationObjective::kTime; }
-  int num_variables() const { return (n_ + 2) * spec_.intervals + n_ + 1 + (free_tf() ? 1 : 0); }
+  int num_variables() const { return (n_ + 2 * m_) * spec_.intervals + n_ + m_ + (free_tf() ? 1 : 0); }
   int num_constraints() const { return n_ * spec_.intervals; }
 
-  int state_index(int k) const { return k * (n_ + 2); }
-  int torque_index(int k) const { return k * (n_ + 2) + n_; }
-  int midpoint_torque_index(int k) const { return k * (n_ + 2) + n_ + 1; }
+  int state_index(int k) const { return k * (n_ + 2 * m_); }
+  // Control j (0-based, j < controls()) at knot k and at the midpoint of interval k.
+  int torque_index(int k, int j = 0) const { return k * (n_ + 2 * m_) + n_ + j; }
+  int midpoint_torque_index(int k, int j = 0) const { return k * (n_ + 2 * m_) + n_ + m_ + j; }
   int tf_index() const { return free_tf() ? num_variables() - 1 : -1; }
   double tf(const double* z) const { return free_tf() ? z[tf_index()] : spec_.tf_s; }
 
-  // Start and target states fixed; |u| <= umax; tf within its bounds; everything else free
+  // Start and target states fixed; |u_j| <= umax; tf within its bounds; everything else free
   // (+-1e20, Ipopt's "no bound").
   void VariableBounds(double* lower, double* upper) const;
 
-  // The integral of u^2 over [0, tf] of the interpolated torque, exact.
+  // The integral of sum_j u_j^2 over [0, tf] of the interpolated controls, exact.
   double Effort(const double* z) const;
-  // effort: the exact integral of the interpolated torque's square; time: tf; feasible: 0.
+  // effort: the exact integral of the interpolated controls' squares; time: tf; feasible: 0.
   double Objective(const double* z) const;
   void ObjectiveGradient(const double* z, double* grad) const;
 
@@ -114,19 +130,22 @@ class HermiteSimpson {
   void HessianStructure(int* rows, int* cols) const;
   bool LagrangianHessian(const double* z, double objective_factor, const double* multipliers, double* values) const;
 
-  // The torque a solution defines: on each interval the quadratic through u_k, u_{k+1/2}, u_{k+1};
-  // zero outside [0, tf) (eq. 9).
-  double Torque(const double* z, double t) const;
+  // Control j of a solution: on each interval the quadratic through u_k, u_{k+1/2}, u_{k+1}; zero
+  // outside [0, tf) (eq. 9).
+  double Torque(const double* z, double t, int j = 0) const;
   // The state between knots: the cubic Hermite interpolant of x_k, x_{k+1}, f_k, f_{k+1} (the
   // scheme's own; it passes through x_c at the midpoint).
   void StateAt(const double* z, double t, double* x) const;
-  // z from a state trajectory and a torque sampled at the knots and midpoints over [0, tf_s]
-  // (tf_s also fills the free tf).
+  // z from a state trajectory and controls sampled at the knots and midpoints over [0, tf_s]
+  // (tf_s also fills the free tf). `controls` fills controls() values at time t.
+  std::vector<double> Pack(const std::function<void(double t, double* x)>& state,
+                           const std::function<void(double t, double* u)>& controls, double tf_s) const;
+  // The same for one control; throws std::invalid_argument when controls() != 1.
   std::vector<double> Pack(const std::function<void(double t, double* x)>& state,
                            const std::function<double(double t)>& torque, double tf_s) const;
   // The knot times t_k, k = 0..N.
   std::vector<double> KnotTimes(const double* z) const;
-  double PeakTorque(const double* z) const;  // max |u| at knots and midpoints
+  double PeakTorque(const double* z) const;  // max |u_j| over every control at knots and midpoints
 
   // A literal name of the interpolation, for reports and file headers.
   static constexpr const char* kInterpolation = "hermite_simpson_quadratic";
@@ -138,32 +157,45 @@ class HermiteSimpson {
   void LocalVariables(const double* z, int k, double* w, int* global) const;
   void LocalJetDefects(const double* w, IntervalJet* d) const;
   template <typename T>
-  void IntervalDefect(const T* xk, const T* xk1, const T& uk, const T& uc, const T& uk1, const T& h, T* d) const;
+  void IntervalDefect(const T* xk, const T* xk1, const T* uk, const T* uc, const T* uk1, const T& h, T* d) const;
 
   Dynamics dyn_;
   CollocationSpec spec_;
-  int n_;
+  int n_, m_;
 };
 
-// The Pendubot's rest-to-rest problem of a case, transcribed: start and target from the case
-// (target at rest). Throws std::invalid_argument on a bad spec.
-HermiteSimpson PendubotTranscription(const Case& c, CollocationSpec spec);
+// ---- the rest-to-rest problem of an n-link chain (the Pendubot: ChainFromLumped, n = 2) ----
+
+// The chain's transcription; spec.start and spec.target hold 2n numbers each (q then q'; a
+// rest-to-rest target has q' = 0). Throws std::invalid_argument on a bad spec.
+HermiteSimpson ChainTranscription(const ChainParams& chain, CollocationSpec spec);
 
 // The straight-line guess: q from start to target along a smoothstep in time, q' its derivative,
-// u by the inverse dynamics of joint 1 (the passive joint's equation is left to the solver).
-std::vector<double> StraightLineGuess(const Case& c, const HermiteSimpson& t, double tf_s);
-// A guess from a Fourier torque (e.g. a `solve` output): its CVODES trajectory and its torque,
-// stretched in time from its own period onto tf_s. Throws std::runtime_error if CVODES fails.
-std::vector<double> FourierGuess(const Case& c, const HermiteSimpson& t, const Harmonics<double>& h, double tf_s);
+// the active joints' torques by the inverse dynamics M(q) q'' + H (the passive joints' equations
+// are left to the solver).
+std::vector<double> ChainStraightLineGuess(const ChainParams& chain, const HermiteSimpson& t, double tf_s);
+// A guess from a Fourier torque per active joint (e.g. a `solve` output): its CVODES trajectory
+// from spec.start and its torques, stretched in time from its own period onto tf_s. Throws
+// std::runtime_error if CVODES fails.
+std::vector<double> ChainFourierGuess(const ChainParams& chain, const HermiteSimpson& t,
+                                      const JointHarmonics<double>& h, double tf_s);
 
-// The torque of a solution re-simulated by the CVODES reference, restarted at every knot (the
-// interpolant's derivative jumps there): the terminal report of eq. 19 at tf (ft, errors, peak
-// |u| and effort over the sampled interpolant) and the trajectory every sample_dt.
+// A solution's joint torques at time t: the interpolated controls at the active joints, exactly
+// zero at the passive ones (n entries).
+std::vector<double> JointTorques(const ChainParams& chain, const HermiteSimpson& t, const double* z, double time);
+
+// The controls of a solution re-simulated by the CVODES chain reference from spec.start, restarted
+// at every knot (the interpolant's derivative jumps there): the terminal report of eq. 19
+// generalised (ft = E + sum_j beta_j (q_j - q_jd)^2, q_jd = spec.target's angles) by `options`
+// in ft, the same with the Adams check setting in ft_check (as SteeringProblem::Verify), the
+// interpolant's exact effort and its peak |u| on a fine grid, and the first run's trajectory
+// every sample_dt.
 struct CollocationCheck {
   TerminalReport report;
-  std::vector<Sample> samples;
+  std::vector<ChainSample> samples;
 };
-CollocationCheck VerifyCollocation(const Case& c, const HermiteSimpson& t, const std::vector<double>& z,
-                                   double sample_dt, const ReferenceOptions& options);
+CollocationCheck VerifyChainCollocation(const ChainParams& chain, const HermiteSimpson& t, const std::vector<double>& z,
+                                        std::span<const double> beta, double sample_dt,
+                                        const ReferenceOptions& options);
 
 }  // namespace pendubench

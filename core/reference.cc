@@ -591,4 +591,148 @@ ChainReferenceRun SimulateChainReference(const ChainParams& chain, const JointHa
   }
 }
 
+namespace {
+
+// The chain's right-hand side under torque functions, for one n chosen once per run.
+struct ChainTorqueRhsData {
+  const void* model = nullptr;  // ChainModel<N>
+  std::span<const std::function<double(double)>> torques;
+  int active[kMaxLinks] = {};  // 0-based joint of each torque
+  bool torque_on = true;
+  std::string last_error;
+};
+
+template <int N>
+std::array<double, N> ChainFunctionTorques(const ChainTorqueRhsData& pr, double t, bool on) {
+  std::array<double, N> tau{};
+  if (!on) return tau;
+  for (size_t s = 0; s < pr.torques.size(); ++s) tau[pr.active[s]] = pr.torques[s](t);
+  return tau;
+}
+
+template <int N>
+int ChainTorqueRhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
+  const ChainTorqueRhsData& pr = *static_cast<const ChainTorqueRhsData*>(user_data);
+  const auto& model = *static_cast<const ChainModel<N>*>(pr.model);
+  const sunrealtype* yv = N_VGetArrayPointer(y);
+  sunrealtype* dv = N_VGetArrayPointer(ydot);
+  ChainState<double, N> x;
+  for (int j = 0; j < N; ++j) {
+    x.q[j] = yv[j];
+    x.dq[j] = yv[N + j];
+  }
+  const auto ddq = model.Accelerations(x, ChainFunctionTorques<N>(pr, t, pr.torque_on));
+  bool finite = true;
+  for (int j = 0; j < N; ++j) {
+    dv[j] = x.dq[j];
+    dv[N + j] = ddq[j];
+    finite = finite && std::isfinite(ddq[j]);
+  }
+  return finite ? 0 : 1;
+}
+
+template <int N>
+ChainReferenceRun IntegrateChainTorque(const ChainParams& chain, std::span<const std::function<double(double)>> torques,
+                                       double tf_s, const std::vector<double>& torque_breaks,
+                                       std::span<const double> x0, double horizon_s, double sample_dt,
+                                       const ReferenceOptions& options) {
+  ChainReferenceRun run;
+  const ChainModel<N> model(chain);
+  ChainTorqueRhsData pr;
+  pr.model = &model;
+  pr.torques = torques;
+  const std::vector<int> active = chain.active();
+  if (torques.size() != active.size()) {
+    run.message = "invalid torques: " + std::to_string(torques.size()) + " functions for " +
+                  std::to_string(active.size()) + " active joints";
+    return run;
+  }
+  for (size_t s = 0; s < active.size(); ++s) {
+    if (!torques[s]) {
+      run.message = "invalid torques: an empty function";
+      return run;
+    }
+    pr.active[s] = active[s] - 1;
+  }
+  if (!(std::isfinite(tf_s) && tf_s > 0)) {
+    run.message = "invalid torque: tf must be finite and positive";
+    return run;
+  }
+  if (x0.size() != 2 * N || !std::all_of(x0.begin(), x0.end(), [](double v) { return std::isfinite(v); })) {
+    run.message = "invalid initial state: wrong size or not finite";
+    return run;
+  }
+  if (!std::isfinite(horizon_s) || !std::isfinite(sample_dt)) {
+    run.message = "invalid horizon or sample_dt: not finite";
+    return run;
+  }
+  if (!(options.rtol > 0 && options.atol >= 0 && options.max_steps > 0)) {
+    run.message = "invalid reference options: need rtol > 0, atol >= 0, max_steps > 0";
+    return run;
+  }
+  const double tf = tf_s, t_end = std::max(horizon_s, tf);
+  if (sample_dt > 0 && t_end / sample_dt > kMaxSamples) {
+    run.message = "sample_dt too small: more than 5e7 samples";
+    return run;
+  }
+  // tf, the end, then the torque's breaks strictly inside (0, tf), merged within kSameTimeS (tf
+  // and the end win).
+  std::vector<double> breaks{tf, t_end};
+  for (double b : torque_breaks)
+    if (b > kSameTimeS && b < tf - kSameTimeS) breaks.push_back(b);
+  std::vector<double> merged;
+  for (double b : breaks)
+    if (std::none_of(merged.begin(), merged.end(), [&](double m) { return std::abs(m - b) <= kSameTimeS; }))
+      merged.push_back(b);
+  breaks = std::move(merged);
+  std::sort(breaks.begin(), breaks.end());
+  const std::vector<double> times = SampleTimes(tf, t_end, sample_dt, breaks);
+
+  const Cvodes cv =
+      MakeCvodes(std::vector<double>(x0.begin(), x0.end()), ChainTorqueRhs<N>, &pr, &pr.last_error, options);
+  if (!cv.mem) {
+    run.message = cv.failed_call ? Describe(cv.failed_call, cv.failed_flag, 0.0, pr.last_error) : cv.error;
+    return run;
+  }
+  const sunrealtype* yv = N_VGetArrayPointer(cv.y.get());
+
+  auto record = [&](double t) {
+    if (t == tf) run.at_tf.assign(yv, yv + 2 * N);
+    if (t == t_end) run.at_end.assign(yv, yv + 2 * N);
+    if (!(sample_dt > 0)) return;
+    ChainSample s;
+    s.t = t;
+    s.q.assign(yv, yv + N);
+    s.dq.assign(yv + N, yv + 2 * N);
+    const auto tau = ChainFunctionTorques<N>(pr, t, t < tf);  // right-continuous at tf
+    s.tau.assign(tau.begin(), tau.end());
+    run.samples.push_back(std::move(s));
+  };
+  run.message = March(
+      cv, breaks, times, options, &pr.last_error, [&](double t_a) { pr.torque_on = t_a < tf; }, record);
+  run.ok = run.message.empty() && run.at_tf.size() == 2 * N;
+  if (run.message.empty() && !run.ok) run.message = "internal error: not every sample time was reached";
+  return run;
+}
+
+}  // namespace
+
+ChainReferenceRun SimulateChainReferenceTorque(const ChainParams& chain,
+                                               std::span<const std::function<double(double)>> torques, double tf_s,
+                                               const std::vector<double>& breaks, std::span<const double> x0,
+                                               double horizon_s, double sample_dt, const ReferenceOptions& options) {
+  switch (chain.links) {
+    case 2: return IntegrateChainTorque<2>(chain, torques, tf_s, breaks, x0, horizon_s, sample_dt, options);
+    case 3: return IntegrateChainTorque<3>(chain, torques, tf_s, breaks, x0, horizon_s, sample_dt, options);
+    case 4: return IntegrateChainTorque<4>(chain, torques, tf_s, breaks, x0, horizon_s, sample_dt, options);
+    case 5: return IntegrateChainTorque<5>(chain, torques, tf_s, breaks, x0, horizon_s, sample_dt, options);
+    case 6: return IntegrateChainTorque<6>(chain, torques, tf_s, breaks, x0, horizon_s, sample_dt, options);
+    default: {
+      ChainReferenceRun run;
+      run.message = "chain must have 2 to " + std::to_string(kMaxLinks) + " links";
+      return run;
+    }
+  }
+}
+
 }  // namespace pendubench

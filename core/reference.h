@@ -95,4 +95,14 @@ ChainReferenceRun SimulateChainReference(const ChainParams& chain, const JointHa
                                          std::span<const double> x0, double horizon_s, double sample_dt,
                                          const ReferenceOptions& options);
 
+// The chain from x0 under any torque per active joint on [0, tf_s) (torques[s] drives the s-th
+// active joint of chain.active(); zero at passive joints and from tf_s on), over
+// [0, max(horizon_s, tf_s)]: a collocation solution's interpolants. `breaks` are times in
+// (0, tf_s) where a torque or a derivative of it jumps (the interpolant's knots): CVODES stops and
+// restarts there, as at tf. No disturbance, no observer.
+ChainReferenceRun SimulateChainReferenceTorque(const ChainParams& chain,
+                                               std::span<const std::function<double(double)>> torques, double tf_s,
+                                               const std::vector<double>& breaks, std::span<const double> x0,
+                                               double horizon_s, double sample_dt, const ReferenceOptions& options);
+
 }  // namespace pendubench

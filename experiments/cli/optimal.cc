@@ -1,6 +1,7 @@
 // `pendubench optimal`: the free-control optimum of a case by Hermite-Simpson collocation on Ipopt
 // (core/collocation.h), solved at N and, as a mesh check, at 2N intervals, and verified by
-// re-simulating the interpolated torque with the CVODES reference.
+// re-simulating the interpolated torques with the CVODES reference (BDF and the Adams check). The
+// two-link Pendubot and the n-link chains go through the same chain transcription.
 #include <filesystem>
 #include <iostream>
 #include <limits>
@@ -8,6 +9,7 @@
 #include <optional>
 #include <sstream>
 
+#include "core/chain_problem.h"
 #include "core/collocation.h"
 #include "core/format.h"
 #include "experiments/cli/commands.h"
@@ -38,25 +40,75 @@ Case LoadOptimalCase(const std::string& file, const std::string& instance) {
   throw std::invalid_argument(file + ": --instance '" + instance + "': no such instance; the suite has " + names);
 }
 
-// The 2N problem's guess: the N solution's own interpolants on the finer grid.
-std::vector<double> Refine(const HermiteSimpson& coarse, const std::vector<double>& z, const HermiteSimpson& fine) {
-  return fine.Pack(
-      [&](double t, double* x) { coarse.StateAt(z.data(), t, x); },
-      [&](double t) { return coarse.Torque(z.data(), std::min(t, std::nextafter(coarse.tf(z.data()), 0.0))); },
-      coarse.tf(z.data()));
+// What the collocation functions take from a case: the chain (the Pendubot as ChainFromLumped),
+// start and target states (q then q', the target at rest) and beta per joint. The one place that
+// reads the Case's two representations.
+struct CollocationInputs {
+  ChainParams chain;
+  std::vector<double> start, target, beta;
+};
+
+CollocationInputs InputsOf(const Case& c) {
+  CollocationInputs in;
+  if (c.chain) {
+    in.chain = *c.chain;
+    in.start = c.start_q;
+    in.start.insert(in.start.end(), c.start_dq.begin(), c.start_dq.end());
+    in.target = c.target_q;
+    in.target.resize(2 * c.target_q.size(), 0.0);
+    in.beta = c.beta;
+  } else {
+    in.chain = ChainFromLumped(c.model);
+    in.start = {c.start.q1, c.start.q2, c.start.dq1, c.start.dq2};
+    in.target = {c.target.q1, c.target.q2, 0.0, 0.0};  // rest at qd (eq. 8)
+    in.beta = {c.beta1, c.beta2};
+  }
+  return in;
 }
 
-std::string ControlsCsv(const HermiteSimpson& t, const std::vector<double>& z) {
+// The 2N problem's guess: the N solution's own interpolants on the finer grid.
+std::vector<double> Refine(const HermiteSimpson& coarse, const std::vector<double>& z, const HermiteSimpson& fine) {
+  const double end = std::nextafter(coarse.tf(z.data()), 0.0);
+  return fine.Pack([&](double t, double* x) { coarse.StateAt(z.data(), t, x); },
+                   std::function<void(double, double*)>([&](double t, double* u) {
+                     for (int j = 0; j < coarse.controls(); ++j) u[j] = coarse.Torque(z.data(), std::min(t, end), j);
+                   }),
+                   coarse.tf(z.data()));
+}
+
+// One column per control: u_nm for the Pendubot (as before chains), tauJ_nm for a chain's active joint J.
+std::string ControlsCsv(const HermiteSimpson& t, const std::vector<double>& z, const std::vector<std::string>& names) {
   std::ostringstream s;
   s << "# interpolation: " << HermiteSimpson::kInterpolation
     << " (on each interval the quadratic through u at its knots and midpoint; zero from tf on)\n";
-  s << "t_s,u_nm,node\n";
+  s << "t_s";
+  for (const std::string& name : names) s << "," << name;
+  s << ",node\n";
   const double h = t.tf(z.data()) / t.intervals();
   for (int k = 0; k <= t.intervals(); ++k) {
-    s << FormatNumber(k * h) << "," << FormatNumber(z[t.torque_index(k)]) << ",knot\n";
-    if (k < t.intervals())
-      s << FormatNumber((k + 0.5) * h) << "," << FormatNumber(z[t.midpoint_torque_index(k)]) << ",midpoint\n";
+    s << FormatNumber(k * h);
+    for (int j = 0; j < t.controls(); ++j) s << "," << FormatNumber(z[t.torque_index(k, j)]);
+    s << ",knot\n";
+    if (k < t.intervals()) {
+      s << FormatNumber((k + 0.5) * h);
+      for (int j = 0; j < t.controls(); ++j) s << "," << FormatNumber(z[t.midpoint_torque_index(k, j)]);
+      s << ",midpoint\n";
+    }
   }
+  return s.str();
+}
+
+// The two-link trajectory file keeps its columns (tau1 at joint 1, no disturbance or observer).
+std::vector<Sample> PendubotSamples(const std::vector<ChainSample>& chain) {
+  std::vector<Sample> out;
+  out.reserve(chain.size());
+  for (const ChainSample& p : chain) out.push_back({p.t, {p.q[0], p.q[1], p.dq[0], p.dq[1]}, p.tau[0], 0, 0, 0});
+  return out;
+}
+
+std::string Joined(const std::vector<double>& v) {
+  std::ostringstream s;
+  for (size_t i = 0; i < v.size(); ++i) s << (i ? ", " : "") << v[i];
   return s.str();
 }
 
@@ -94,12 +146,10 @@ void AddOptimalCommand(CLI::App& app) {
   cmd->add_flag("--ipopt-output", args->print, "show Ipopt's iteration log");
   cmd->callback([args] {
     const Case c = LoadOptimalCase(args->case_file, args->instance);
-    if (c.chain)
-      throw std::invalid_argument(c.source +
-                                  ": model: optimal transcribes the two-link Pendubot only; this case is an " +
-                                  std::to_string(c.links()) + "-link chain");
-    std::optional<Harmonics<double>> fourier;
-    if (!args->start_from.empty()) fourier = c.layout.Expand(ReadSolutionTheta(args->start_from, c.layout).data());
+    const CollocationInputs in = InputsOf(c);
+    std::optional<JointHarmonics<double>> fourier;
+    if (!args->start_from.empty())
+      fourier = c.layout.ExpandJoints(ReadSolutionTheta(args->start_from, c.layout).data());
 
     CollocationSpec spec;
     spec.intervals = args->intervals;
@@ -108,7 +158,7 @@ void AddOptimalCommand(CLI::App& app) {
     if (args->tf_s > 0) {
       spec.tf_s = args->tf_s;
     } else if (fourier) {
-      spec.tf_s = 2 * M_PI / fourier->w;  // the warm start's own period
+      spec.tf_s = 2 * M_PI / fourier->joint[0].w;  // the warm start's own period
     } else if (spec.objective == CollocationObjective::kTime) {
       spec.tf_s = kDefaultTimeGuessS;
     } else {
@@ -118,10 +168,12 @@ void AddOptimalCommand(CLI::App& app) {
     if (spec.objective == CollocationObjective::kTime && !(args->umax_nm > 0))
       throw std::invalid_argument("optimal: --objective time needs --umax (the minimum time is zero without a bound)");
     if (spec.objective == CollocationObjective::kTime) spec.tf_max_s = std::max(spec.tf_max_s, 4 * spec.tf_s);
-    const HermiteSimpson transcription = PendubotTranscription(c, spec);
+    spec.start = in.start;
+    spec.target = in.target;
+    const HermiteSimpson transcription = ChainTranscription(in.chain, spec);
     CollocationSpec fine_spec = spec;
     fine_spec.intervals = 2 * spec.intervals;
-    const HermiteSimpson fine = PendubotTranscription(c, fine_spec);
+    const HermiteSimpson fine = ChainTranscription(in.chain, fine_spec);
 
     // Newton steps from a feasible Fourier trajectory stay near it; L-BFGS from there can climb to a
     // worse local optimum. From the straight line Newton can land on a spurious high-effort one.
@@ -131,29 +183,42 @@ void AddOptimalCommand(CLI::App& app) {
     solver.hessian = args->hessian != "auto" ? args->hessian : fourier ? "differenced" : "staged";
     std::vector<double> guess;
     if (fourier) {
-      guess = FourierGuess(c, transcription, *fourier, spec.tf_s);
+      guess = ChainFourierGuess(in.chain, transcription, *fourier, spec.tf_s);
     } else if (spec.intervals > kCoarseIntervals) {
       // From the straight line, L-BFGS needs hundreds of iterations at fine meshes: solve a coarse
       // mesh first and start from its interpolants.
       CollocationSpec coarse_spec = spec;
       coarse_spec.intervals = kCoarseIntervals;
-      const HermiteSimpson coarse = PendubotTranscription(c, coarse_spec);
-      const CollocationSolution first = SolveCollocation(coarse, StraightLineGuess(c, coarse, spec.tf_s), solver);
+      const HermiteSimpson coarse = ChainTranscription(in.chain, coarse_spec);
+      const CollocationSolution first =
+          SolveCollocation(coarse, ChainStraightLineGuess(in.chain, coarse, spec.tf_s), solver);
       guess = Refine(coarse, first.z, transcription);
     } else {
-      guess = StraightLineGuess(c, transcription, spec.tf_s);
+      guess = ChainStraightLineGuess(in.chain, transcription, spec.tf_s);
     }
     const CollocationSolution sol = SolveCollocation(transcription, guess, solver);
     const CollocationSolution mesh = SolveCollocation(fine, Refine(transcription, sol.z, fine), near);
-    const CollocationCheck check = VerifyCollocation(c, transcription, sol.z, 0.005, ReferenceOptions{});
+    const CollocationCheck check =
+        VerifyChainCollocation(in.chain, transcription, sol.z, in.beta, 0.005, ReferenceOptions{});
 
     const double difference = std::abs(mesh.objective - sol.objective) / std::max(std::abs(sol.objective), 1e-300);
     const bool feasible_only = spec.objective == CollocationObjective::kFeasible;
     const bool mesh_agrees = sol.converged && mesh.converged && (feasible_only || difference <= kMeshTolerance);
-    const bool success = sol.converged && check.report.ok && check.report.ft <= c.eps0;
+    // The verdict rule of Optimizer::Run: both reference figures (BDF and the Adams check) at most
+    // eps0; where they straddle eps0 the result is marginal, not a success.
+    const TerminalReport& v = check.report;
+    const bool bdf_ok = v.ok && v.ft <= c.eps0;
+    const bool adams_ok = v.ok && v.ft_check <= c.eps0;
+    const bool success = sol.converged && bdf_ok && adams_ok;
+    const bool marginal = sol.converged && bdf_ok != adams_ok;
+    std::vector<std::string> control_names;
+    for (int joint : in.chain.active())
+      control_names.push_back(c.chain ? "tau" + std::to_string(joint) + "_nm" : std::string("u_nm"));
 
     nlohmann::json j;
     j["case"] = c.name;
+    j["links"] = in.chain.links;
+    j["active_joints"] = in.chain.active();
     j["objective"] = args->objective;
     j["intervals"] = spec.intervals;
     j["interpolation"] = HermiteSimpson::kInterpolation;
@@ -172,14 +237,19 @@ void AddOptimalCommand(CLI::App& app) {
                  {"tf_s", fine.tf(mesh.z.data())},    {"status", mesh.status},
                  {"relative_difference", difference}, {"agrees", mesh_agrees}};
     j["verified"] = ReportJson(check.report);
+    j["verified"]["ft_check"] = check.report.ft_check;
+    j["verified"]["check_method"] = "adams";
     j["eps0"] = c.eps0;
     j["success"] = success;
+    j["marginal"] = marginal;
 
     if (!args->out.empty()) {
       namespace fs = std::filesystem;
       const fs::path dir(args->out);
-      WriteFileAtomic((dir / "controls.csv").string(), ControlsCsv(transcription, sol.z));
-      WriteFileAtomic((dir / "trajectory.csv").string(), TrajectoryCsv(check.samples, PendubotModel(c.model)));
+      WriteFileAtomic((dir / "controls.csv").string(), ControlsCsv(transcription, sol.z, control_names));
+      WriteFileAtomic((dir / "trajectory.csv").string(),
+                      c.chain ? ChainTrajectoryCsv(check.samples, *MakeChainSteering(c))
+                              : TrajectoryCsv(PendubotSamples(check.samples), PendubotModel(c.model)));
       WriteFileAtomic((dir / "report.json").string(), j.dump(2) + "\n");
     }
     if (args->json) {
@@ -194,9 +264,12 @@ void AddOptimalCommand(CLI::App& app) {
               << j["effort"].get<double>() << ", peak |u| " << j["peak_torque_nm"].get<double>() << " N m)\n"
               << "  mesh 2N    " << mesh.objective << " (" << mesh.status << "), relative difference " << difference
               << (mesh_agrees ? " (agrees)" : " (does NOT agree to 1%)") << "\n"
-              << "  verified   ft " << check.report.ft << " by CVODES (errors " << check.report.err_q1 << ", "
-              << check.report.err_q2 << " rad; dq " << check.report.x.dq1 << ", " << check.report.x.dq2
-              << " rad/s): " << (success ? "success" : "NOT a success") << " at eps0 " << c.eps0 << "\n";
+              << "  verified   ft " << v.ft << " by CVODES BDF, " << v.ft_check << " by Adams (errors "
+              << Joined(v.err_q) << " rad; dq " << Joined(v.dq) << " rad/s): "
+              << (success    ? "success"
+                  : marginal ? "marginal (the figures straddle eps0)"
+                             : "NOT a success")
+              << " at eps0 " << c.eps0 << "\n";
     if (!check.report.ok) std::cout << "  reference  " << check.report.message << "\n";
   });
 }

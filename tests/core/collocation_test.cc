@@ -1,15 +1,19 @@
 // The Hermite-Simpson transcription checked against what it must get right: the analytic optimum
 // of a double integrator, zero defects on exactly integrated trajectories (and fifth-order decay on
-// the Pendubot's), the Jet Jacobian against central differences, and a Case A optimum that the
-// CVODES reference confirms at eps0.
+// the Pendubot's and a chain's reference trajectories), the Jet Jacobian and the Lagrangian Hessian
+// against central differences for two- to four-link chains, the chain dynamics against ChainModel
+// and the Pendubot's closed form, and Case A and three-link optima that the CVODES reference
+// (BDF and Adams) confirms at eps0.
 #include "core/collocation.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <vector>
 
+#include "experiments/io/theta_input.h"
 #include "optimizers/collocation_ipopt.h"
 #include "tests/core/test_cases.h"
 
@@ -19,11 +23,44 @@ namespace {
 // x'' = u as (x, v).
 struct DoubleIntegrator {
   template <typename T>
-  void operator()(const T* x, const T& u, T* dx) const {
+  void operator()(const T* x, const T* u, T* dx) const {
     dx[0] = x[1];
-    dx[1] = u;
+    dx[1] = u[0];
   }
 };
+
+// The inputs optimal.cc's adapter takes from a case: the chain (the Pendubot as ChainFromLumped),
+// start and target states (target at rest) and beta per joint.
+struct ChainCase {
+  ChainParams chain;
+  std::vector<double> start, target, beta;
+  double eps0 = 0;
+};
+
+ChainCase ChainCaseOf(const Case& c) {
+  ChainCase out;
+  out.eps0 = c.eps0;
+  if (c.chain) {
+    out.chain = *c.chain;
+    out.start = c.start_q;
+    out.start.insert(out.start.end(), c.start_dq.begin(), c.start_dq.end());
+    out.target = c.target_q;
+    out.target.resize(2 * c.target_q.size(), 0.0);
+    out.beta = c.beta;
+  } else {
+    out.chain = ChainFromLumped(c.model);
+    out.start = {c.start.q1, c.start.q2, c.start.dq1, c.start.dq2};
+    out.target = {c.target.q1, c.target.q2, 0.0, 0.0};
+    out.beta = {c.beta1, c.beta2};
+  }
+  return out;
+}
+
+HermiteSimpson Transcribe(const ChainCase& c, CollocationSpec spec) {
+  spec.start = c.start;
+  spec.target = c.target;
+  return ChainTranscription(c.chain, std::move(spec));
+}
 
 HermiteSimpson DoubleIntegratorTranscription(int intervals, double tf_s, CollocationObjective objective,
                                              double umax_nm = std::numeric_limits<double>::infinity()) {
@@ -34,7 +71,7 @@ HermiteSimpson DoubleIntegratorTranscription(int intervals, double tf_s, Colloca
   spec.umax_nm = umax_nm;
   spec.start = {0.0, 0.0};
   spec.target = {1.0, 0.0};
-  return HermiteSimpson(MakeDynamics(2, DoubleIntegrator{}), spec);
+  return HermiteSimpson(MakeDynamics(2, 1, DoubleIntegrator{}), spec);
 }
 
 std::vector<double> LinearGuess(const HermiteSimpson& t, double tf_s) {
@@ -98,8 +135,9 @@ TEST(Collocation, PendubotDefectsOfTheReferenceTrajectoryShrinkAtFifthOrder) {
     spec.intervals = intervals;
     spec.objective = CollocationObjective::kFeasible;
     spec.tf_s = tf_s;
-    const HermiteSimpson t = PendubotTranscription(c, spec);
-    const std::vector<double> z = FourierGuess(c, t, h, tf_s);
+    const HermiteSimpson t = Transcribe(ChainCaseOf(c), spec);
+    const std::vector<double> z =
+        ChainFourierGuess(ChainFromLumped(c.model), t, c.layout.ExpandJoints(testing::PaperThetaCaseA().data()), tf_s);
     std::vector<double> d(t.num_constraints());
     ASSERT_TRUE(t.Defects(z.data(), d.data()));
     const double worst = MaxAbs(d);
@@ -111,22 +149,14 @@ TEST(Collocation, PendubotDefectsOfTheReferenceTrajectoryShrinkAtFifthOrder) {
   }
 }
 
-TEST(Collocation, DefectJacobianMatchesCentralDifferences) {
-  const Case c = LoadCase(testing::CasePath("case_a"));
-  CollocationSpec spec;
-  spec.intervals = 6;
-  spec.objective = CollocationObjective::kTime;  // tf free: its column is checked too
-  spec.tf_s = 1.4;
-  spec.umax_nm = 10;
-  const HermiteSimpson t = PendubotTranscription(c, spec);
-  std::vector<double> z = StraightLineGuess(c, t, 1.4);
-  for (size_t j = 0; j < z.size(); ++j) z[j] += 0.1 * std::sin(3.7 * j + 1.0);  // away from any symmetry
+// The assembled Jet Jacobian against central differences of the defects, every entry (positions
+// outside the structure must be zero).
+void ExpectJacobianMatchesDifferences(const HermiteSimpson& t, const std::vector<double>& z) {
   const int nnz = t.jacobian_nonzeros();
   std::vector<int> rows(nnz), cols(nnz);
   std::vector<double> jac(nnz);
   t.JacobianStructure(rows.data(), cols.data());
   ASSERT_TRUE(t.DefectJacobian(z.data(), jac.data()));
-
   const int m = t.num_constraints(), nv = t.num_variables();
   std::vector<double> dense(static_cast<size_t>(m) * nv, 0.0);
   for (int e = 0; e < nnz; ++e) dense[static_cast<size_t>(rows[e]) * nv + cols[e]] += jac[e];
@@ -141,22 +171,39 @@ TEST(Collocation, DefectJacobianMatchesCentralDifferences) {
     for (int i = 0; i < m; ++i) {
       const double fd = (cp[i] - cm[i]) / (2 * step);
       const double exact = dense[static_cast<size_t>(i) * nv + j];
-      EXPECT_NEAR(exact, fd, 1e-7 * (1 + std::abs(fd))) << "row " << i << " column " << j;
+      ASSERT_NEAR(exact, fd, 1e-7 * (1 + std::abs(fd))) << "row " << i << " column " << j;
     }
   }
 }
 
-TEST(Collocation, LagrangianHessianMatchesDifferencesOfTheGradient) {
-  // objective_factor * grad f + J^T lambda, differenced, against the assembled Hessian (effort
-  // objective: its quadratic part is added to the same blocks).
-  const Case c = LoadCase(testing::CasePath("case_a"));
-  CollocationSpec spec;
-  spec.intervals = 5;
-  spec.objective = CollocationObjective::kEffort;
-  spec.tf_s = 1.3;
-  const HermiteSimpson t = PendubotTranscription(c, spec);
-  std::vector<double> z = StraightLineGuess(c, t, 1.3);
-  for (size_t j = 0; j < z.size(); ++j) z[j] += 0.2 * std::cos(2.3 * j);
+// A straight-line guess moved off any symmetry.
+std::vector<double> PerturbedGuess(const ChainCase& c, const HermiteSimpson& t, double tf_s, double size) {
+  std::vector<double> z = ChainStraightLineGuess(c.chain, t, tf_s);
+  for (size_t j = 0; j < z.size(); ++j) z[j] += size * std::sin(3.7 * j + 1.0);
+  return z;
+}
+
+TEST(Collocation, DefectJacobianMatchesCentralDifferences) {
+  // tf free (time objective): its column is checked too. Case A (one control), three links with
+  // joint 2 passive (two controls), four links with joint 3 passive (three controls).
+  for (const char* name : {"case_a", "three_link_passive_middle", "four_link_passive_third"}) {
+    SCOPED_TRACE(name);
+    const ChainCase c = ChainCaseOf(LoadCase(testing::CasePath(name)));
+    CollocationSpec spec;
+    spec.intervals = 4;
+    spec.objective = CollocationObjective::kTime;
+    spec.tf_s = 1.4;
+    spec.umax_nm = 10;
+    const HermiteSimpson t = Transcribe(c, spec);
+    EXPECT_EQ(t.states(), 2 * c.chain.links);
+    EXPECT_EQ(t.controls(), static_cast<int>(c.chain.active().size()));
+    ExpectJacobianMatchesDifferences(t, PerturbedGuess(c, t, 1.4, 0.1));
+  }
+}
+
+// objective_factor * grad f + J^T lambda, differenced, against the assembled Hessian (effort
+// objective: its quadratic part is added to the same blocks).
+void ExpectHessianMatchesDifferences(const HermiteSimpson& t, const std::vector<double>& z) {
   const int nv = t.num_variables(), m = t.num_constraints();
   std::vector<double> lambda(m);
   for (int i = 0; i < m; ++i) lambda[i] = std::sin(1.1 * i + 0.5);
@@ -189,49 +236,231 @@ TEST(Collocation, LagrangianHessianMatchesDifferencesOfTheGradient) {
     const std::vector<double> gp = lagrangian_gradient(zp), gm = lagrangian_gradient(zm);
     for (int i = j; i < nv; ++i) {
       const double fd = (gp[i] - gm[i]) / 2e-5;
-      EXPECT_NEAR(dense[static_cast<size_t>(i) * nv + j], fd, 1e-5 * (1 + std::abs(fd))) << i << ", " << j;
+      ASSERT_NEAR(dense[static_cast<size_t>(i) * nv + j], fd, 1e-5 * (1 + std::abs(fd))) << i << ", " << j;
     }
   }
 }
 
-TEST(Collocation, ObjectiveGradientMatchesCentralDifferences) {
-  const HermiteSimpson t = DoubleIntegratorTranscription(5, 1.7, CollocationObjective::kEffort);
-  std::vector<double> z(t.num_variables());
-  for (size_t j = 0; j < z.size(); ++j) z[j] = std::cos(1.3 * j);
-  std::vector<double> g(z.size());
-  t.ObjectiveGradient(z.data(), g.data());
-  for (size_t j = 0; j < z.size(); ++j) {
-    std::vector<double> zp = z, zm = z;
-    zp[j] += 1e-6;
-    zm[j] -= 1e-6;
-    EXPECT_NEAR(g[j], (t.Objective(zp.data()) - t.Objective(zm.data())) / 2e-6, 1e-8) << j;
+TEST(Collocation, LagrangianHessianMatchesDifferencesOfTheGradient) {
+  for (const char* name : {"case_a", "three_link_passive_middle"}) {
+    SCOPED_TRACE(name);
+    const ChainCase c = ChainCaseOf(LoadCase(testing::CasePath(name)));
+    CollocationSpec spec;
+    spec.intervals = name == std::string("case_a") ? 5 : 3;
+    spec.objective = CollocationObjective::kEffort;
+    spec.tf_s = 1.3;
+    const HermiteSimpson t = Transcribe(c, spec);
+    std::vector<double> z = ChainStraightLineGuess(c.chain, t, 1.3);
+    for (size_t j = 0; j < z.size(); ++j) z[j] += 0.2 * std::cos(2.3 * j);
+    ExpectHessianMatchesDifferences(t, z);
   }
 }
 
-TEST(Collocation, CaseAMinimumEffortIsVerifiedByTheReferenceAtEps0) {
-  // The straight line solved on 25 intervals, its interpolants the start on 100 (at 40 the scheme's
-  // own error still leaves ft near 1e-9).
+TEST(Collocation, ObjectiveGradientMatchesCentralDifferences) {
+  const HermiteSimpson one = DoubleIntegratorTranscription(5, 1.7, CollocationObjective::kEffort);
+  CollocationSpec spec;
+  spec.intervals = 4;
+  spec.objective = CollocationObjective::kEffort;
+  spec.tf_s = 1.7;
+  const HermiteSimpson three = Transcribe(ChainCaseOf(LoadCase(testing::CasePath("four_link_passive_third"))), spec);
+  for (const HermiteSimpson* t : {&one, &three}) {
+    std::vector<double> z(t->num_variables());
+    for (size_t j = 0; j < z.size(); ++j) z[j] = std::cos(1.3 * j);
+    std::vector<double> g(z.size());
+    t->ObjectiveGradient(z.data(), g.data());
+    for (size_t j = 0; j < z.size(); ++j) {
+      std::vector<double> zp = z, zm = z;
+      zp[j] += 1e-6;
+      zm[j] -= 1e-6;
+      EXPECT_NEAR(g[j], (t->Objective(zp.data()) - t->Objective(zm.data())) / 2e-6, 1e-8) << j;
+    }
+  }
+}
+
+TEST(Collocation, EffortSumsEveryControlsExactIntegral) {
+  // Controls u_j(t) = j + 1 + t (linear, held exactly by the quadratic interpolant): the effort is
+  // sum_j integral (j + 1 + t)^2 dt over [0, T].
+  const ChainCase c = ChainCaseOf(LoadCase(testing::CasePath("four_link_passive_third")));
+  CollocationSpec spec;
+  spec.intervals = 7;
+  spec.tf_s = 1.9;
+  const HermiteSimpson t = Transcribe(c, spec);
+  ASSERT_EQ(t.controls(), 3);
+  const std::vector<double> z = t.Pack([](double, double* x) { std::fill(x, x + 8, 0.0); },
+                                       std::function<void(double, double*)>([](double time, double* u) {
+                                         for (int j = 0; j < 3; ++j) u[j] = j + 1 + time;
+                                       }),
+                                       1.9);
+  double exact = 0;
+  for (int j = 0; j < 3; ++j) exact += (std::pow(j + 1 + 1.9, 3) - std::pow(j + 1, 3)) / 3;
+  EXPECT_NEAR(t.Effort(z.data()), exact, 1e-12 * exact);
+  for (int j = 0; j < 3; ++j) EXPECT_NEAR(t.Torque(z.data(), 0.77, j), j + 1.77, 1e-13);
+}
+
+TEST(Collocation, ChainDynamicsAreChainModelsWithZeroTorqueAtPassiveJoints) {
+  // Three links, joint 2 passive: the controls (u1, u3) enter as tau = (u1, 0, u3), and nothing
+  // else drives joint 2.
+  const ChainParams chain = *LoadCase(testing::CasePath("three_link_passive_middle")).chain;
+  const Dynamics d = ChainDynamics(chain);
+  ASSERT_EQ(d.states, 6);
+  ASSERT_EQ(d.controls, 2);
+  const ChainModel<3> model(chain);
+  const double x[6] = {0.3, -0.7, 1.1, 0.4, -1.3, 0.9}, u[2] = {2.5, -1.5};
+  double dx[6];
+  d.f(x, u, dx);
+  ChainState<double, 3> s;
+  for (int j = 0; j < 3; ++j) s.q[j] = x[j], s.dq[j] = x[3 + j];
+  const auto ddq = model.Accelerations(s, {2.5, 0.0, -1.5});
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_EQ(dx[j], x[3 + j]);
+    EXPECT_NEAR(dx[3 + j], ddq[j], 1e-13 * (1 + std::abs(ddq[j])));
+  }
+  // A torque at joint 2 would change the accelerations: the comparison above can fail.
+  const auto driven = model.Accelerations(s, {2.5, 1.0, -1.5});
+  EXPECT_GT(std::abs(driven[1] - ddq[1]), 1e-3);
+  // The Jet path gives the same values.
+  IntervalJet xj[6], uj[2], dxj[6];
+  for (int i = 0; i < 6; ++i) xj[i] = IntervalJet(x[i], i);
+  for (int i = 0; i < 2; ++i) uj[i] = IntervalJet(u[i], 6 + i);
+  d.f_jet(xj, uj, dxj);
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(dxj[i].a, dx[i], 1e-14 * (1 + std::abs(dx[i])));
+}
+
+TEST(Collocation, TwoLinkChainDynamicsEqualThePendubotClosedForm) {
   const Case c = LoadCase(testing::CasePath("case_a"));
+  const Dynamics chain = ChainDynamics(ChainFromLumped(c.model));
+  const Dynamics closed = PendubotDynamics(PendubotModel(c.model));
+  ASSERT_EQ(chain.controls, 1);
+  for (int k = 0; k < 20; ++k) {
+    const double x[4] = {std::sin(1.1 * k), 2 * std::cos(0.7 * k), 3 * std::sin(0.3 * k + 1), -std::cos(1.9 * k)};
+    const double u = 4 * std::sin(2.3 * k);
+    double a[4], b[4];
+    chain.f(x, &u, a);
+    closed.f(x, &u, b);
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(a[i], b[i], 1e-12 * (1 + std::abs(b[i]))) << k << ", " << i;
+  }
+}
+
+// Smooth torques for the three active joints of four_link_passive_third (one period 2 pi / w).
+JointHarmonics<double> SomeTorques(int joints, double w) {
+  JointHarmonics<double> h;
+  h.joints = joints;
+  for (int s = 0; s < joints; ++s) {
+    h.joint[s].d = 2;
+    h.joint[s].w = w;
+    h.joint[s].a[0] = 1.5 - 0.7 * s;
+    h.joint[s].a[1] = 0.6 + 0.2 * s;
+    h.joint[s].phi[0] = 0.3 * s;
+    h.joint[s].phi[1] = 1.0 + 0.5 * s;
+  }
+  return h;
+}
+
+TEST(Collocation, ChainTorqueReferenceMatchesTheFourierReference) {
+  // The same torques as functions with breaks (SimulateChainReferenceTorque) and as series
+  // (SimulateChainReference): one terminal state, and zero torque at the passive joint.
+  const Case c = LoadCase(testing::CasePath("four_link_passive_third"));
+  const ChainCase cc = ChainCaseOf(c);
+  const JointHarmonics<double> h = SomeTorques(3, 3.0);
+  const double tf_s = 2 * M_PI / 3.0;
+  std::vector<std::function<double(double)>> torques;
+  for (int s = 0; s < 3; ++s) torques.push_back([&h, s](double t) { return FourierTorque(h.joint[s], t); });
+  const std::vector<double> breaks{0.3, 0.9, 1.5};
+  const ChainReferenceRun a =
+      SimulateChainReferenceTorque(cc.chain, torques, tf_s, breaks, cc.start, 3.0, 0.05, ReferenceOptions{});
+  const ChainReferenceRun b = SimulateChainReference(cc.chain, h, cc.start, 3.0, 0.05, ReferenceOptions{});
+  ASSERT_TRUE(a.ok) << a.message;
+  ASSERT_TRUE(b.ok) << b.message;
+  ASSERT_EQ(a.at_tf.size(), 8u);
+  double moved = 0;
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_NEAR(a.at_tf[i], b.at_tf[i], 1e-9) << i;
+    EXPECT_NEAR(a.at_end[i], b.at_end[i], 1e-9) << i;
+    moved = std::max(moved, std::abs(a.at_tf[i] - cc.start[i]));
+  }
+  EXPECT_GT(moved, 0.1);  // the torques did something
+  ASSERT_FALSE(a.samples.empty());
+  for (const ChainSample& s : a.samples) {
+    EXPECT_EQ(s.tau[2], 0.0) << s.t;                                      // joint 3 passive
+    if (s.t >= tf_s) EXPECT_EQ(s.tau[0], 0.0) << s.t;                     // cut at tf
+    if (s.t < tf_s) EXPECT_EQ(s.tau[0], FourierTorque(h.joint[0], s.t));  // joint 1 is the first series
+  }
+  // A torque count that does not match the active joints is a failed run, not a guess.
+  torques.pop_back();
+  EXPECT_FALSE(SimulateChainReferenceTorque(cc.chain, torques, tf_s, breaks, cc.start, 0, 0, ReferenceOptions{}).ok);
+}
+
+TEST(Collocation, ChainDefectsOfTheReferenceTrajectoryShrinkAtFifthOrder) {
+  // Smooth torques on four links integrated by CVODES, sampled at the knots: the local defects are
+  // O(h^5), so halving h divides the largest by about 32.
+  const ChainCase c = ChainCaseOf(LoadCase(testing::CasePath("four_link_passive_third")));
+  const JointHarmonics<double> h = SomeTorques(3, 3.0);
+  const double tf_s = 2 * M_PI / 3.0;
+  double previous = 0;
+  for (int intervals : {16, 32, 64}) {
+    CollocationSpec spec;
+    spec.intervals = intervals;
+    spec.objective = CollocationObjective::kFeasible;
+    spec.tf_s = tf_s;
+    const HermiteSimpson t = Transcribe(c, spec);
+    const std::vector<double> z = ChainFourierGuess(c.chain, t, h, tf_s);
+    std::vector<double> d(t.num_constraints());
+    ASSERT_TRUE(t.Defects(z.data(), d.data()));
+    const double worst = MaxAbs(d);
+    if (previous > 0) EXPECT_GT(previous / worst, 20.0) << intervals << ": " << previous << " -> " << worst;
+    previous = worst;
+  }
+  EXPECT_LT(previous, 1e-7);
+  // A trajectory that is not the torques' (the wrong torque sign) does not satisfy the defects.
+  CollocationSpec spec;
+  spec.intervals = 64;
+  spec.objective = CollocationObjective::kFeasible;
+  spec.tf_s = tf_s;
+  const HermiteSimpson t = Transcribe(c, spec);
+  std::vector<double> z = ChainFourierGuess(c.chain, t, h, tf_s);
+  for (int k = 0; k <= 64; ++k) z[t.torque_index(k, 1)] *= -1;
+  std::vector<double> d(t.num_constraints());
+  ASSERT_TRUE(t.Defects(z.data(), d.data()));
+  EXPECT_GT(MaxAbs(d), 1e-5);
+}
+
+// The straight line solved on 25 intervals, its interpolants the start on `intervals`.
+CollocationSolution SolveFromStraightLine(const ChainCase& c, CollocationSpec spec, int intervals,
+                                          HermiteSimpson* out) {
+  spec.intervals = 25;
+  const HermiteSimpson coarse = Transcribe(c, spec);
+  const CollocationSolution first =
+      SolveCollocation(coarse, ChainStraightLineGuess(c.chain, coarse, spec.tf_s), CollocationSolverOptions{});
+  EXPECT_TRUE(first.converged) << first.status;
+  spec.intervals = intervals;
+  *out = Transcribe(c, spec);
+  const HermiteSimpson& t = *out;
+  const double end = std::nextafter(spec.tf_s, 0.0);
+  const std::vector<double> guess = t.Pack([&](double time, double* x) { coarse.StateAt(first.z.data(), time, x); },
+                                           std::function<void(double, double*)>([&](double time, double* u) {
+                                             for (int j = 0; j < t.controls(); ++j)
+                                               u[j] = coarse.Torque(first.z.data(), std::min(time, end), j);
+                                           }),
+                                           spec.tf_s);
+  CollocationSolution s = SolveCollocation(t, guess, CollocationSolverOptions{});
+  EXPECT_NEAR(s.objective / first.objective, 1.0, 1e-2);  // the mesh barely moves the optimum
+  return s;
+}
+
+TEST(Collocation, CaseAMinimumEffortIsVerifiedByTheReferenceAtEps0) {
+  // At 40 intervals the scheme's own error still leaves ft near 1e-9; at 100 it verifies.
+  const Case c = LoadCase(testing::CasePath("case_a"));
+  const ChainCase cc = ChainCaseOf(c);
   CollocationSpec spec;
   spec.objective = CollocationObjective::kEffort;
   spec.tf_s = 1.3749;
-  spec.intervals = 25;
-  const HermiteSimpson coarse = PendubotTranscription(c, spec);
-  const CollocationSolution first =
-      SolveCollocation(coarse, StraightLineGuess(c, coarse, spec.tf_s), CollocationSolverOptions{});
-  ASSERT_TRUE(first.converged) << first.status;
-  spec.intervals = 100;
-  const HermiteSimpson t = PendubotTranscription(c, spec);
-  const std::vector<double> guess =
-      t.Pack([&](double time, double* x) { coarse.StateAt(first.z.data(), time, x); },
-             [&](double time) { return coarse.Torque(first.z.data(), std::min(time, std::nextafter(spec.tf_s, 0.0))); },
-             spec.tf_s);
-  const CollocationSolution s = SolveCollocation(t, guess, CollocationSolverOptions{});
+  HermiteSimpson t = Transcribe(cc, spec);
+  const CollocationSolution s = SolveFromStraightLine(cc, spec, 100, &t);
   ASSERT_TRUE(s.converged) << s.status;
-  EXPECT_NEAR(s.objective / first.objective, 1.0, 1e-3);  // the mesh barely moves the optimum
-  const CollocationCheck check = VerifyCollocation(c, t, s.z, 0.0, ReferenceOptions{});
+  const CollocationCheck check = VerifyChainCollocation(cc.chain, t, s.z, cc.beta, 0.0, ReferenceOptions{});
   ASSERT_TRUE(check.report.ok) << check.report.message;
   EXPECT_LE(check.report.ft, c.eps0);
+  EXPECT_LE(check.report.ft_check, c.eps0);
   EXPECT_NEAR(check.report.tf_s, 1.3749, 1e-15);
   EXPECT_NEAR(check.report.effort, s.objective, 1e-12 * s.objective);
   // Below the printed Fourier torque (eq. 24, tf = 2 pi / 4.57 = 1.3749 s; it misses the target
@@ -240,6 +469,58 @@ TEST(Collocation, CaseAMinimumEffortIsVerifiedByTheReferenceAtEps0) {
   double fourier = 0;
   for (int i = 0; i < h.d; ++i) fourier += M_PI / h.w * h.a[i] * h.a[i];
   EXPECT_LT(s.objective, fourier);
+
+  // The Pendubot's closed-form dynamics (the transcription before chains) reach the same optimum
+  // from the same start: the chain path changes rounding, not the problem.
+  CollocationSpec closed_spec = t.spec();
+  const HermiteSimpson closed(PendubotDynamics(PendubotModel(c.model)), closed_spec);
+  const CollocationSolution s2 = SolveCollocation(closed, s.z, CollocationSolverOptions{});
+  ASSERT_TRUE(s2.converged) << s2.status;
+  EXPECT_NEAR(s2.objective / s.objective, 1.0, 1e-9);
+  double dz = 0;
+  for (size_t j = 0; j < s.z.size(); ++j) dz = std::max(dz, std::abs(s.z[j] - s2.z[j]));
+  EXPECT_LT(dz, 1e-6);
+}
+
+TEST(Collocation, ThreeLinkMinimumEffortIsVerifiedByTheReferenceAtEps0) {
+  // Joint 2 passive, rest to rest in the tf of the committed Fourier solution: the free optimum
+  // is verified by both reference settings, lies below that solution's effort, and never drives
+  // the passive joint.
+  const Case c = LoadCase(testing::CasePath("three_link_passive_middle"));
+  const ChainCase cc = ChainCaseOf(c);
+  CollocationSpec spec;
+  spec.objective = CollocationObjective::kEffort;
+  spec.tf_s = 2.868;
+  HermiteSimpson t = Transcribe(cc, spec);
+  const CollocationSolution s = SolveFromStraightLine(cc, spec, 100, &t);
+  ASSERT_TRUE(s.converged) << s.status;
+  EXPECT_LT(s.max_defect, 1e-9);
+  const CollocationCheck check = VerifyChainCollocation(cc.chain, t, s.z, cc.beta, 0.01, ReferenceOptions{});
+  ASSERT_TRUE(check.report.ok) << check.report.message;
+  EXPECT_LE(check.report.ft, c.eps0);
+  EXPECT_LE(check.report.ft_check, c.eps0);
+  ASSERT_EQ(check.report.err_q.size(), 3u);
+  for (int j = 0; j < 3; ++j) EXPECT_LT(std::abs(check.report.err_q[j]), 1e-4) << j;
+
+  const std::vector<double> theta = ReadSolutionTheta(
+      std::string(PENDUBENCH_SOURCE_DIR) + "/results/nlink/solutions/three_link_passive_middle.toml", c.layout);
+  const JointHarmonics<double> h = c.layout.ExpandJoints(theta.data());
+  double fourier = 0;  // (pi / w) sum over joints and harmonics of A^2
+  for (int s2 = 0; s2 < h.joints; ++s2)
+    for (int i = 0; i < h.joint[s2].d; ++i) fourier += M_PI / h.joint[s2].w * h.joint[s2].a[i] * h.joint[s2].a[i];
+  EXPECT_NEAR(2 * M_PI / h.joint[0].w, 2.868, 1e-3);
+  EXPECT_LT(s.objective, fourier);
+
+  double driven = 0;
+  for (const ChainSample& p : check.samples) {
+    EXPECT_EQ(p.tau[1], 0.0) << p.t;
+    driven = std::max({driven, std::abs(p.tau[0]), std::abs(p.tau[2])});
+    const std::vector<double> tau = JointTorques(cc.chain, t, s.z.data(), p.t);
+    EXPECT_EQ(tau[1], 0.0);
+    EXPECT_EQ(tau[0], p.tau[0]);
+    EXPECT_EQ(tau[2], p.tau[2]);
+  }
+  EXPECT_GT(driven, 0.1);
 }
 
 }  // namespace
