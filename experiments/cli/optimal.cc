@@ -2,6 +2,7 @@
 // (core/collocation.h), solved at N and, as a mesh check, at 2N intervals, and verified by
 // re-simulating the interpolated torques with the CVODES reference (BDF and the Adams check). The
 // two-link Pendubot and the n-link chains go through the same chain transcription.
+#include <chrono>
 #include <filesystem>
 #include <iostream>
 #include <limits>
@@ -118,7 +119,7 @@ void AddOptimalCommand(CLI::App& app) {
   struct Args {
     std::string case_file, objective, start_from, instance, out, hessian = "auto";
     double tf_s = 0, umax_nm = 0;
-    int intervals = 100;
+    int intervals = 100, max_intervals = 800;
     bool json = false, print = false;
   };
   auto args = std::make_shared<Args>();
@@ -134,6 +135,10 @@ void AddOptimalCommand(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--knots", args->intervals, "collocation intervals N (N + 1 knots); the mesh check uses 2N")
       ->check(CLI::Range(2, 5000));
+  cmd->add_option("--max-knots", args->max_intervals,
+                  "mesh refinement: while the CVODES check of the N solution misses eps0, solve at 2N (warm "
+                  "started) and check that, up to this many intervals (--max-knots N: no refinement)")
+      ->check(CLI::Range(2, 5000));
   cmd->add_option("--start-from", args->start_from,
                   "warm start from a Fourier solution file written by `solve` (default: a straight line)");
   cmd->add_option("--instance", args->instance, "the instance of a suite file to use as the case (e.g. targets#3)");
@@ -145,6 +150,7 @@ void AddOptimalCommand(CLI::App& app) {
       ->check(CLI::IsMember({"auto", "staged", "differenced", "limited-memory"}));
   cmd->add_flag("--ipopt-output", args->print, "show Ipopt's iteration log");
   cmd->callback([args] {
+    const auto started = std::chrono::steady_clock::now();
     const Case c = LoadOptimalCase(args->case_file, args->instance);
     const CollocationInputs in = InputsOf(c);
     std::optional<JointHarmonics<double>> fourier;
@@ -170,10 +176,7 @@ void AddOptimalCommand(CLI::App& app) {
     if (spec.objective == CollocationObjective::kTime) spec.tf_max_s = std::max(spec.tf_max_s, 4 * spec.tf_s);
     spec.start = in.start;
     spec.target = in.target;
-    const HermiteSimpson transcription = ChainTranscription(in.chain, spec);
-    CollocationSpec fine_spec = spec;
-    fine_spec.intervals = 2 * spec.intervals;
-    const HermiteSimpson fine = ChainTranscription(in.chain, fine_spec);
+    HermiteSimpson transcription = ChainTranscription(in.chain, spec);
 
     // Newton steps from a feasible Fourier trajectory stay near it; L-BFGS from there can climb to a
     // worse local optimum. From the straight line Newton can land on a spurious high-effort one.
@@ -196,21 +199,41 @@ void AddOptimalCommand(CLI::App& app) {
     } else {
       guess = ChainStraightLineGuess(in.chain, transcription, spec.tf_s);
     }
-    const CollocationSolution sol = SolveCollocation(transcription, guess, solver);
-    const CollocationSolution mesh = SolveCollocation(fine, Refine(transcription, sol.z, fine), near);
-    const CollocationCheck check =
-        VerifyChainCollocation(in.chain, transcription, sol.z, in.beta, 0.005, ReferenceOptions{});
-
+    CollocationSolution sol = SolveCollocation(transcription, guess, solver);
+    std::string hessian_used = solver.hessian;
+    // The verdict rule of Optimizer::Run: both reference figures (BDF and the Adams check) at most
+    // eps0; where they straddle eps0 the result is marginal, not a success.
+    auto verdict = [&](const CollocationSolution& s, const TerminalReport& v, bool* marginal) {
+      const bool bdf_ok = v.ok && v.ft <= c.eps0;
+      const bool adams_ok = v.ok && v.ft_check <= c.eps0;
+      *marginal = s.converged && bdf_ok != adams_ok;
+      return s.converged && bdf_ok && adams_ok;
+    };
+    // Mesh refinement: the 2N solve is the mesh check of the N solution; when the N solution's
+    // torques miss eps0 in the CVODES check (the scheme's O(h^4) error, not the optimiser), the 2N
+    // solution is checked in its place, up to --max-knots intervals.
+    std::vector<int> tried;
+    HermiteSimpson fine = transcription;
+    CollocationSolution mesh;
+    CollocationCheck check;
+    bool success = false, marginal = false;
+    while (true) {
+      CollocationSpec fine_spec = transcription.spec();
+      fine_spec.intervals = 2 * transcription.intervals();
+      fine = ChainTranscription(in.chain, fine_spec);
+      mesh = SolveCollocation(fine, Refine(transcription, sol.z, fine), near);
+      check = VerifyChainCollocation(in.chain, transcription, sol.z, in.beta, 0.005, ReferenceOptions{});
+      success = verdict(sol, check.report, &marginal);
+      tried.push_back(transcription.intervals());
+      if (success || !mesh.converged || fine.intervals() > args->max_intervals) break;
+      transcription = fine;
+      sol = mesh;
+      hessian_used = near.hessian;
+    }
+    const TerminalReport& v = check.report;
     const double difference = std::abs(mesh.objective - sol.objective) / std::max(std::abs(sol.objective), 1e-300);
     const bool feasible_only = spec.objective == CollocationObjective::kFeasible;
     const bool mesh_agrees = sol.converged && mesh.converged && (feasible_only || difference <= kMeshTolerance);
-    // The verdict rule of Optimizer::Run: both reference figures (BDF and the Adams check) at most
-    // eps0; where they straddle eps0 the result is marginal, not a success.
-    const TerminalReport& v = check.report;
-    const bool bdf_ok = v.ok && v.ft <= c.eps0;
-    const bool adams_ok = v.ok && v.ft_check <= c.eps0;
-    const bool success = sol.converged && bdf_ok && adams_ok;
-    const bool marginal = sol.converged && bdf_ok != adams_ok;
     std::vector<std::string> control_names;
     for (int joint : in.chain.active())
       control_names.push_back(c.chain ? "tau" + std::to_string(joint) + "_nm" : std::string("u_nm"));
@@ -220,7 +243,8 @@ void AddOptimalCommand(CLI::App& app) {
     j["links"] = in.chain.links;
     j["active_joints"] = in.chain.active();
     j["objective"] = args->objective;
-    j["intervals"] = spec.intervals;
+    j["intervals"] = transcription.intervals();
+    j["intervals_tried"] = tried;
     j["interpolation"] = HermiteSimpson::kInterpolation;
     j["tf_s"] = transcription.tf(sol.z.data());
     j["umax_nm"] = std::isfinite(spec.umax_nm) ? nlohmann::json(spec.umax_nm) : nlohmann::json(nullptr);
@@ -231,17 +255,17 @@ void AddOptimalCommand(CLI::App& app) {
     j["objective_value"] = sol.objective;
     j["effort"] = transcription.Effort(sol.z.data());
     j["peak_torque_nm"] = transcription.PeakTorque(sol.z.data());
-    j["ipopt"] = {{"status", sol.status},         {"hessian", solver.hessian},    {"converged", sol.converged},
+    j["ipopt"] = {{"status", sol.status},         {"hessian", hessian_used},      {"converged", sol.converged},
                   {"iterations", sol.iterations}, {"max_defect", sol.max_defect}, {"wall_s", sol.wall_s}};
-    j["mesh"] = {{"intervals", fine_spec.intervals},  {"objective_value", mesh.objective},
-                 {"tf_s", fine.tf(mesh.z.data())},    {"status", mesh.status},
-                 {"relative_difference", difference}, {"agrees", mesh_agrees}};
+    j["mesh"] = {{"intervals", fine.intervals()}, {"objective_value", mesh.objective}, {"tf_s", fine.tf(mesh.z.data())},
+                 {"status", mesh.status},         {"relative_difference", difference}, {"agrees", mesh_agrees}};
     j["verified"] = ReportJson(check.report);
     j["verified"]["ft_check"] = check.report.ft_check;
     j["verified"]["check_method"] = "adams";
     j["eps0"] = c.eps0;
     j["success"] = success;
     j["marginal"] = marginal;
+    j["wall_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
     if (!args->out.empty()) {
       namespace fs = std::filesystem;
@@ -256,8 +280,11 @@ void AddOptimalCommand(CLI::App& app) {
       std::cout << j.dump() << "\n";
       return;
     }
-    std::cout << "optimal " << args->objective << " on " << c.name << ", " << spec.intervals
-              << " Hermite-Simpson intervals, guess " << j["guess"].get<std::string>() << "\n"
+    std::string refined;
+    for (size_t i = 0; i + 1 < tried.size(); ++i)
+      refined += (i ? ", " : " (refined from ") + std::to_string(tried[i]) + (i + 2 == tried.size() ? ")" : "");
+    std::cout << "optimal " << args->objective << " on " << c.name << ", " << transcription.intervals()
+              << " Hermite-Simpson intervals" << refined << ", guess " << j["guess"].get<std::string>() << "\n"
               << "  ipopt      " << sol.status << ", " << sol.iterations << " iterations, max defect " << sol.max_defect
               << ", " << sol.wall_s << " s\n"
               << "  optimum    " << sol.objective << " (tf " << j["tf_s"].get<double>() << " s, effort "
@@ -271,6 +298,7 @@ void AddOptimalCommand(CLI::App& app) {
                              : "NOT a success")
               << " at eps0 " << c.eps0 << "\n";
     if (!check.report.ok) std::cout << "  reference  " << check.report.message << "\n";
+    std::cout << "  wall       " << j["wall_s"].get<double>() << " s (every solve, mesh check and CVODES run)\n";
   });
 }
 

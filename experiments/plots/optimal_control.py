@@ -64,6 +64,9 @@ def select(runs_csv, per_instance, groups, max_instances=None):
 
 
 def run(binary, args):
+    # The study fixes its meshes: no refinement past --knots (the committed tables are at N and 2N).
+    if "--knots" in args and "--max-knots" not in args:
+        args = [*args, "--max-knots", args[args.index("--knots") + 1]]
     p = subprocess.run([binary, "optimal", *args, "--json"], capture_output=True, text=True)
     if p.returncode != 0:
         raise RuntimeError(f"pendubench optimal {' '.join(args)}: exit {p.returncode}: {p.stderr.strip()}")
