@@ -129,7 +129,10 @@ void CollocationSpec::Validate(int states, int controls) const {
 HermiteSimpson::HermiteSimpson(Dynamics dynamics, CollocationSpec spec)
     : dyn_(std::move(dynamics)), spec_(std::move(spec)), n_(dyn_.states), m_(dyn_.controls) {
   spec_.Validate(n_, m_);
-  if (!dyn_.f || !dyn_.f_jet) throw std::invalid_argument("collocation: dynamics: both functions are needed");
+  if (!dyn_.f || !dyn_.f_jet || !dyn_.f_jet_narrow || !dyn_.f_jet_medium)
+    throw std::invalid_argument("collocation: dynamics: the double and every Jet function are needed");
+  const int m = local_variables();
+  jet_width_ = m <= kNarrowJet ? kNarrowJet : m <= kMediumJet ? kMediumJet : kIntervalVariables;
 }
 
 void HermiteSimpson::VariableBounds(double* lower, double* upper) const {
@@ -203,6 +206,10 @@ void HermiteSimpson::IntervalDefect(const T* xk, const T* xk1, const T* uk, cons
   auto rhs = [this](const T* x, const T* u, T* dx) {
     if constexpr (std::is_same_v<T, double>)
       dyn_.f(x, u, dx);
+    else if constexpr (std::is_same_v<T, ceres::Jet<double, kNarrowJet>>)
+      dyn_.f_jet_narrow(x, u, dx);
+    else if constexpr (std::is_same_v<T, ceres::Jet<double, kMediumJet>>)
+      dyn_.f_jet_medium(x, u, dx);
     else
       dyn_.f_jet(x, u, dx);
   };
@@ -240,18 +247,19 @@ void HermiteSimpson::LocalVariables(const double* z, int k, double* w, int* glob
     for (int i = 0; i < j; ++i) w[i] = z[global[i]];
 }
 
-void HermiteSimpson::LocalJetDefects(const double* w, IntervalJet* d) const {
-  IntervalJet xk[kMaxCollocationStates], xk1[kMaxCollocationStates];
+template <int W>
+void HermiteSimpson::LocalJetDefects(const double* w, ceres::Jet<double, W>* d) const {
+  using J = ceres::Jet<double, W>;
+  J xk[kMaxCollocationStates], xk1[kMaxCollocationStates];
   for (int i = 0; i < n_; ++i) {
-    xk[i] = IntervalJet(w[i], i);
-    xk1[i] = IntervalJet(w[n_ + i], n_ + i);
+    xk[i] = J(w[i], i);
+    xk1[i] = J(w[n_ + i], n_ + i);
   }
-  IntervalJet u[3 * kMaxCollocationControls];  // u_k, u_{k+1/2}, u_{k+1}
-  for (int i = 0; i < 3 * m_; ++i) u[i] = IntervalJet(w[2 * n_ + i], 2 * n_ + i);
+  J u[3 * kMaxCollocationControls];  // u_k, u_{k+1/2}, u_{k+1}
+  for (int i = 0; i < 3 * m_; ++i) u[i] = J(w[2 * n_ + i], 2 * n_ + i);
   const int tf_local = 2 * n_ + 3 * m_;
-  const IntervalJet h = free_tf() ? IntervalJet(w[tf_local], tf_local) / double(spec_.intervals)
-                                  : IntervalJet(spec_.tf_s / spec_.intervals);
-  IntervalDefect<IntervalJet>(xk, xk1, u, u + m_, u + 2 * m_, h, d);
+  const J h = free_tf() ? J(w[tf_local], tf_local) / double(spec_.intervals) : J(spec_.tf_s / spec_.intervals);
+  IntervalDefect<J>(xk, xk1, u, u + m_, u + 2 * m_, h, d);
 }
 
 int HermiteSimpson::jacobian_nonzeros() const { return spec_.intervals * n_ * local_variables(); }
@@ -271,10 +279,19 @@ void HermiteSimpson::JacobianStructure(int* rows, int* cols) const {
 }
 
 bool HermiteSimpson::DefectJacobian(const double* z, double* values) const {
+  switch (jet_width_) {
+    case kNarrowJet: return DefectJacobianWith<kNarrowJet>(z, values);
+    case kMediumJet: return DefectJacobianWith<kMediumJet>(z, values);
+    default: return DefectJacobianWith<kIntervalVariables>(z, values);
+  }
+}
+
+template <int W>
+bool HermiteSimpson::DefectJacobianWith(const double* z, double* values) const {
   const int m = local_variables();
   double w[kIntervalVariables];
   int global[kIntervalVariables];
-  IntervalJet d[kMaxCollocationStates];
+  ceres::Jet<double, W> d[kMaxCollocationStates];
   int e = 0;
   bool finite = true;
   for (int k = 0; k < spec_.intervals; ++k) {
@@ -313,11 +330,21 @@ void HermiteSimpson::HessianStructure(int* rows, int* cols) const {
 
 bool HermiteSimpson::LagrangianHessian(const double* z, double objective_factor, const double* multipliers,
                                        double* values) const {
+  switch (jet_width_) {
+    case kNarrowJet: return LagrangianHessianWith<kNarrowJet>(z, objective_factor, multipliers, values);
+    case kMediumJet: return LagrangianHessianWith<kMediumJet>(z, objective_factor, multipliers, values);
+    default: return LagrangianHessianWith<kIntervalVariables>(z, objective_factor, multipliers, values);
+  }
+}
+
+template <int W>
+bool HermiteSimpson::LagrangianHessianWith(const double* z, double objective_factor, const double* multipliers,
+                                           double* values) const {
   const int m = local_variables();
   double w[kIntervalVariables], wp[kIntervalVariables];
   int global[kIntervalVariables];
   double hess[kIntervalVariables][kIntervalVariables];
-  IntervalJet d[kMaxCollocationStates];
+  ceres::Jet<double, W> d[kMaxCollocationStates];
   // The gradient of lambda . d over the local variables, exact by Jets, at wp.
   auto gradient = [&](const double* lambda, double* g) {
     LocalJetDefects(wp, d);

@@ -31,13 +31,22 @@ inline constexpr int kMaxCollocationControls = kMaxLinks - 1;
 // One interval's defects depend on x_k, x_{k+1}, u_k, u_{k+1/2}, u_{k+1} and tf.
 inline constexpr int kIntervalVariables = 2 * kMaxCollocationStates + 3 * kMaxCollocationControls + 1;
 using IntervalJet = ceres::Jet<double, kIntervalVariables>;
+// Jet arithmetic costs its width: intervals are evaluated with the narrowest of these that holds
+// their local variables (12: the Pendubot with tf free; 24: three links, or four with two
+// controls; kIntervalVariables: every chain).
+inline constexpr int kNarrowJet = 12, kMediumJet = 24;
+template <int W>
+using JetRhs =
+    std::function<void(const ceres::Jet<double, W>* x, const ceres::Jet<double, W>* u, ceres::Jet<double, W>* dx)>;
 
-// x' = f(x, u) with `controls` inputs u, for double and for IntervalJet.
+// x' = f(x, u) with `controls` inputs u, for double and for the three Jet widths.
 struct Dynamics {
   int states = 0;
   int controls = 1;
   std::function<void(const double* x, const double* u, double* dx)> f;
-  std::function<void(const IntervalJet* x, const IntervalJet* u, IntervalJet* dx)> f_jet;
+  JetRhs<kIntervalVariables> f_jet;
+  JetRhs<kNarrowJet> f_jet_narrow;
+  JetRhs<kMediumJet> f_jet_medium;
 };
 
 // From a functor with `template <class T> void operator()(const T* x, const T* u, T* dx) const`.
@@ -48,6 +57,10 @@ Dynamics MakeDynamics(int states, int controls, F f) {
   d.controls = controls;
   d.f = [f](const double* x, const double* u, double* dx) { f(x, u, dx); };
   d.f_jet = [f](const IntervalJet* x, const IntervalJet* u, IntervalJet* dx) { f(x, u, dx); };
+  using Narrow = ceres::Jet<double, kNarrowJet>;
+  using Medium = ceres::Jet<double, kMediumJet>;
+  d.f_jet_narrow = [f](const Narrow* x, const Narrow* u, Narrow* dx) { f(x, u, dx); };
+  d.f_jet_medium = [f](const Medium* x, const Medium* u, Medium* dx) { f(x, u, dx); };
   return d;
 }
 
@@ -155,13 +168,19 @@ class HermiteSimpson {
   // (when not null) and their indices in z.
   int local_variables() const;
   void LocalVariables(const double* z, int k, double* w, int* global) const;
-  void LocalJetDefects(const double* w, IntervalJet* d) const;
+  template <int W>
+  void LocalJetDefects(const double* w, ceres::Jet<double, W>* d) const;
+  template <int W>
+  bool DefectJacobianWith(const double* z, double* values) const;
+  template <int W>
+  bool LagrangianHessianWith(const double* z, double objective_factor, const double* multipliers, double* values) const;
   template <typename T>
   void IntervalDefect(const T* xk, const T* xk1, const T* uk, const T* uc, const T* uk1, const T& h, T* d) const;
 
   Dynamics dyn_;
   CollocationSpec spec_;
   int n_, m_;
+  int jet_width_;  // kNarrowJet, kMediumJet or kIntervalVariables
 };
 
 // ---- the rest-to-rest problem of an n-link chain (the Pendubot: ChainFromLumped, n = 2) ----
