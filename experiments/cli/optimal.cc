@@ -119,7 +119,7 @@ void AddOptimalCommand(CLI::App& app) {
   struct Args {
     std::string case_file, objective, start_from, instance, out, hessian = "auto";
     double tf_s = 0, umax_nm = 0;
-    int intervals = 100, max_intervals = 800;
+    int intervals = 100, max_intervals = 1600;
     bool json = false, print = false;
   };
   auto args = std::make_shared<Args>();
@@ -137,7 +137,7 @@ void AddOptimalCommand(CLI::App& app) {
       ->check(CLI::Range(2, 5000));
   cmd->add_option("--max-knots", args->max_intervals,
                   "mesh refinement: while the CVODES check of the N solution misses eps0, solve at 2N (warm "
-                  "started) and check that, up to this many intervals (--max-knots N: no refinement)")
+                  "started) and check that, up to this many intervals (default 1600; --max-knots N: no refinement)")
       ->check(CLI::Range(2, 5000));
   cmd->add_option("--start-from", args->start_from,
                   "warm start from a Fourier solution file written by `solve` (default: a straight line)");
