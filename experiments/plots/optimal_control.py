@@ -191,7 +191,7 @@ def figures(out, binary, knots, time_knots, rows, sweep, free, tmp):
             c = pd.read_csv(d / "controls.csv", comment="#")
             rep = json.load(open(d / "report.json"))
             label = f"free, min effort: {rep['effort']:.3g}" if objective == "effort" else f"free, min time at |u| <= {src.peak_torque_nm:.3g}: tf {rep['tf_s']:.3g} s"
-            ax.plot(c.t_s, c.u_nm, style, label=label)
+            ax.plot(c.t_s, c.tau1_nm, style, label=label)
         ax.set_xlabel("t (s)")
         ax.set_ylabel("u (N m)")
         ax.set_title("Case A: torque profiles")

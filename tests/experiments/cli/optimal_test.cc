@@ -2,6 +2,8 @@
 // mesh refinement when the first mesh misses eps0, and bad options turned into one line on stderr
 // with exit code 2 and no output folder.
 #include <gtest/gtest.h>
+
+#include <cmath>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <nlohmann/json.hpp>
@@ -41,7 +43,7 @@ TEST(CliOptimal, CaseAEffortIsVerifiedAndWritesItsFiles) {
   std::getline(controls, first);
   std::getline(controls, header);
   EXPECT_EQ(first.rfind("# interpolation: hermite_simpson_quadratic", 0), 0u);
-  EXPECT_EQ(header, "t_s,u_nm,node");
+  EXPECT_EQ(header, "t_s,tau1_nm,node");  // the chain's name at n = 2
   EXPECT_TRUE(std::filesystem::exists(dir / "trajectory.csv"));
   const auto report = nlohmann::json::parse(std::ifstream(dir / "report.json"));
   EXPECT_EQ(report["objective_value"], j["objective_value"]);
@@ -74,18 +76,19 @@ TEST(CliOptimal, ThreeLinkEffortIsRefinedUntilVerifiedAndNeverDrivesThePassiveJo
   std::getline(controls, first);
   std::getline(controls, header);
   EXPECT_EQ(header, "t_s,tau1_nm,tau3_nm,node");
-  // trajectory.csv: t_s, q1..q3, dq1..dq3, tau1..tau3, energy, momentum; tau2 is zero throughout.
+  // trajectory.csv: t_s, q1..q3, dq1..dq3, then the active joints' torques only (joint 2 is passive:
+  // no torque column), energy, momentum; the torques are those of controls.csv's interpolant.
   std::ifstream trajectory(dir / "trajectory.csv");
   std::string line;
   std::getline(trajectory, line);
-  EXPECT_EQ(line.rfind("t_s,q1,q2,q3,dq1,dq2,dq3,tau1_nm,tau2_nm,tau3_nm,", 0), 0u) << line;
+  EXPECT_EQ(line, "t_s,q1,q2,q3,dq1,dq2,dq3,tau1_nm,tau3_nm,energy_j,momentum");
   int rows = 0;
   while (std::getline(trajectory, line)) {
     std::vector<std::string> cells;
     std::stringstream cs(line);
     for (std::string cell; std::getline(cs, cell, ',');) cells.push_back(cell);
-    ASSERT_GE(cells.size(), 10u);
-    EXPECT_EQ(std::stod(cells[8]), 0.0) << line;
+    ASSERT_EQ(cells.size(), 11u);
+    EXPECT_TRUE(std::isfinite(std::stod(cells[7])) && std::isfinite(std::stod(cells[8]))) << line;
     ++rows;
   }
   EXPECT_GT(rows, 500);  // every 5 ms over 2.868 s
