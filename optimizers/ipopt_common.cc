@@ -2,6 +2,43 @@
 
 #include <malloc.h>
 
+#include <cmath>
+
+// Ipopt's vector norms (DenseVector::Nrm2, Asum) call the Fortran BLAS dnrm2 and dasum. ATLAS's
+// (Debian's default libblas.so.3, and libf77blas, which the link pulls in first) sum in an order
+// that depends on whether the array is 32-byte aligned, and malloc guarantees 16 bytes only: the
+// last bit of a norm, hence Ipopt's iterates, then depended on the heap's history (the length of
+// an --out path, what other runs had allocated) rather than on the seed. These definitions take
+// the place of the library's for every caller in the process (the dynamic linker binds the
+// executable's symbols first) and sum in index order, whatever the addresses.
+extern "C" {
+
+__attribute__((visibility("default"))) double dnrm2_(const int* n, const double* x, const int* incx) {
+  if (*n < 1 || *incx < 1) return 0.0;
+  // Scaled sum of squares (reference BLAS before 3.10): no overflow or underflow on the way.
+  double scale = 0.0, ssq = 1.0;
+  for (long i = 0; i < *n; ++i) {
+    const double v = std::abs(x[i * *incx]);
+    if (v == 0.0) continue;
+    if (scale < v) {
+      ssq = 1.0 + ssq * (scale / v) * (scale / v);
+      scale = v;
+    } else {
+      ssq += (v / scale) * (v / scale);
+    }
+  }
+  return scale * std::sqrt(ssq);
+}
+
+__attribute__((visibility("default"))) double dasum_(const int* n, const double* x, const int* incx) {
+  if (*n < 1 || *incx < 1) return 0.0;
+  double sum = 0.0;
+  for (long i = 0; i < *n; ++i) sum += std::abs(x[i * *incx]);
+  return sum;
+}
+
+}  // extern "C"
+
 namespace pendubench {
 
 std::mutex& IpoptMutex() {
