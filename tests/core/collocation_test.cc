@@ -375,8 +375,12 @@ TEST(Collocation, ChainTorqueReferenceMatchesTheFourierReference) {
   ASSERT_FALSE(a.samples.empty());
   for (const Sample& s : a.samples) {
     EXPECT_EQ(s.tau[2], 0.0) << s.t;                                      // joint 3 passive
-    if (s.t >= tf_s) EXPECT_EQ(s.tau[0], 0.0) << s.t;                     // cut at tf
-    if (s.t < tf_s) EXPECT_EQ(s.tau[0], FourierTorque(h.joint[0], s.t));  // joint 1 is the first series
+    if (s.t >= tf_s) {
+      EXPECT_EQ(s.tau[0], 0.0) << s.t;                     // cut at tf
+    }
+    if (s.t < tf_s) {
+      EXPECT_EQ(s.tau[0], FourierTorque(h.joint[0], s.t));  // joint 1 is the first series
+    }
   }
   // A torque count that does not match the active joints is a failed run, not a guess.
   torques.pop_back();
@@ -401,7 +405,9 @@ TEST(Collocation, ChainDefectsOfTheReferenceTrajectoryShrinkAtFifthOrder) {
     std::vector<double> d(t.num_constraints());
     ASSERT_TRUE(t.Defects(z.data(), d.data()));
     const double worst = MaxAbs(d);
-    if (previous > 0) EXPECT_GT(previous / worst, 20.0) << intervals << ": " << previous << " -> " << worst;
+    if (previous > 0) {
+      EXPECT_GT(previous / worst, 20.0) << intervals << ": " << previous << " -> " << worst;
+    }
     previous = worst;
   }
   EXPECT_LT(previous, 1e-5);
