@@ -476,125 +476,6 @@ double ObserverGainByRule(const PendubotModel& model, const Harmonics<double>& h
 
 namespace {
 
-// The chain's right-hand side for one n, chosen once per run.
-struct ChainRhsData {
-  const void* model = nullptr;  // ChainModel<N>
-  const JointHarmonics<double>* h = nullptr;
-  bool torque_on = true;
-  std::string last_error;
-};
-
-template <int N>
-std::array<double, N> ChainTorques(const ChainModel<N>& model, const JointHarmonics<double>& h, double t, bool on) {
-  std::array<double, N> tau{};
-  if (!on) return tau;
-  int s = 0;
-  for (int j = 0; j < N; ++j)
-    if (model.active(j)) tau[j] = HarmonicSum(h.joint[s++], t);
-  return tau;
-}
-
-template <int N>
-int ChainRhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
-  const ChainRhsData& pr = *static_cast<const ChainRhsData*>(user_data);
-  const auto& model = *static_cast<const ChainModel<N>*>(pr.model);
-  const sunrealtype* yv = N_VGetArrayPointer(y);
-  sunrealtype* dv = N_VGetArrayPointer(ydot);
-  ChainState<double, N> x;
-  for (int j = 0; j < N; ++j) {
-    x.q[j] = yv[j];
-    x.dq[j] = yv[N + j];
-  }
-  const auto ddq = model.Accelerations(x, ChainTorques(model, *pr.h, t, pr.torque_on));
-  bool finite = true;
-  for (int j = 0; j < N; ++j) {
-    dv[j] = x.dq[j];
-    dv[N + j] = ddq[j];
-    finite = finite && std::isfinite(ddq[j]);
-  }
-  return finite ? 0 : 1;
-}
-
-template <int N>
-ChainReferenceRun IntegrateChain(const ChainParams& chain, const JointHarmonics<double>& h, std::span<const double> x0,
-                                 double horizon_s, double sample_dt, const ReferenceOptions& options) {
-  ChainReferenceRun run;
-  const ChainModel<N> model(chain);
-  ChainRhsData pr;
-  pr.model = &model;
-  pr.h = &h;
-  const double w = h.joints > 0 ? h.joint[0].w : 0.0;
-  if (!(std::isfinite(w) && w > 0)) {
-    run.message = "invalid harmonics: w must be finite and positive";
-    return run;
-  }
-  if (x0.size() != 2 * N || !std::all_of(x0.begin(), x0.end(), [](double v) { return std::isfinite(v); })) {
-    run.message = "invalid initial state: wrong size or not finite";
-    return run;
-  }
-  if (!std::isfinite(horizon_s) || !std::isfinite(sample_dt)) {
-    run.message = "invalid horizon or sample_dt: not finite";
-    return run;
-  }
-  const double tf = 2.0 * M_PI / w, t_end = std::max(horizon_s, tf);
-  if (sample_dt > 0 && t_end / sample_dt > kMaxSamples) {
-    run.message = "sample_dt too small: more than 5e7 samples";
-    return run;
-  }
-  const std::vector<double> breaks{tf, t_end};
-  const std::vector<double> times = SampleTimes(tf, t_end, sample_dt, breaks);
-
-  const Cvodes cv = MakeCvodes(std::vector<double>(x0.begin(), x0.end()), ChainRhs<N>, &pr, &pr.last_error, options);
-  if (!cv.mem) {
-    run.message = cv.failed_call ? Describe("setup", cv.failed_flag, 0.0, pr.last_error) : cv.error;
-    return run;
-  }
-  const sunrealtype* yv = N_VGetArrayPointer(cv.y.get());
-
-  auto record = [&](double t) {
-    Sample s;
-    s.t = t;
-    ChainState<double, N> x;
-    for (int j = 0; j < N; ++j) {
-      x.q[j] = yv[j];
-      x.dq[j] = yv[N + j];
-    }
-    s.q.assign(x.q.begin(), x.q.end());
-    s.dq.assign(x.dq.begin(), x.dq.end());
-    const auto tau = ChainTorques(model, h, t, t < tf);
-    s.tau.assign(tau.begin(), tau.end());
-    if (t == tf) run.at_tf.assign(yv, yv + 2 * N);
-    if (t == t_end) run.at_end.assign(yv, yv + 2 * N);
-    if (sample_dt > 0) run.samples.push_back(std::move(s));
-  };
-  run.message = March(
-      cv, breaks, times, options, &pr.last_error, [&](double t_a) { pr.torque_on = t_a < tf; }, record);
-  run.ok = run.message.empty() && run.at_tf.size() == 2 * N;
-  if (run.message.empty() && !run.ok) run.message = "internal error: not every sample time was reached";
-  return run;
-}
-
-}  // namespace
-
-ChainReferenceRun SimulateChainReference(const ChainParams& chain, const JointHarmonics<double>& h,
-                                         std::span<const double> x0, double horizon_s, double sample_dt,
-                                         const ReferenceOptions& options) {
-  switch (chain.links) {
-    case 2: return IntegrateChain<2>(chain, h, x0, horizon_s, sample_dt, options);
-    case 3: return IntegrateChain<3>(chain, h, x0, horizon_s, sample_dt, options);
-    case 4: return IntegrateChain<4>(chain, h, x0, horizon_s, sample_dt, options);
-    case 5: return IntegrateChain<5>(chain, h, x0, horizon_s, sample_dt, options);
-    case 6: return IntegrateChain<6>(chain, h, x0, horizon_s, sample_dt, options);
-    default: {
-      ChainReferenceRun run;
-      run.message = "chain must have 2 to " + std::to_string(kMaxLinks) + " links";
-      return run;
-    }
-  }
-}
-
-namespace {
-
 // The chain's right-hand side under torque functions, for one n chosen once per run.
 struct ChainTorqueRhsData {
   const void* model = nullptr;  // ChainModel<N>
@@ -735,6 +616,22 @@ ChainReferenceRun SimulateChainReferenceTorque(const ChainParams& chain,
       return run;
     }
   }
+}
+
+// The Fourier series are torque functions like any other: one HarmonicSum per active joint, cut at
+// tf = 2 pi / w (the torque-function integrator's own cut), no breaks inside.
+ChainReferenceRun SimulateChainReference(const ChainParams& chain, const JointHarmonics<double>& h,
+                                         std::span<const double> x0, double horizon_s, double sample_dt,
+                                         const ReferenceOptions& options) {
+  const double w = h.joints > 0 ? h.joint[0].w : 0.0;
+  if (!(std::isfinite(w) && w > 0)) {
+    ChainReferenceRun run;
+    run.message = "invalid harmonics: w must be finite and positive";
+    return run;
+  }
+  std::vector<std::function<double(double)>> torques;
+  for (int s = 0; s < h.joints; ++s) torques.push_back([&h, s](double t) { return HarmonicSum(h.joint[s], t); });
+  return SimulateChainReferenceTorque(chain, torques, 2.0 * M_PI / w, {}, x0, horizon_s, sample_dt, options);
 }
 
 }  // namespace pendubench
