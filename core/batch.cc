@@ -75,8 +75,8 @@ void CheckBatch(const char* who, SimdPath path, const TimeGrid& grid, size_t poi
 
 template <int N>
 void BatchTerminalStates(SimdPath path, const ChainModel<N>& model, const TimeGrid& grid,
-                              std::span<const JointHarmonics<double>> h, const ChainState<double, N>& x0,
-                              std::span<ChainState<double, N>> out) {
+                         std::span<const JointHarmonics<double>> h, const ChainState<double, N>& x0,
+                         std::span<ChainState<double, N>> out) {
   CheckBatch("BatchTerminalStates", path, grid, h.size(), out.size());
   if (path == SimdPath::kScalar)
     throw std::invalid_argument("BatchTerminalStates: the scalar path is the problem's Fitness point by point");
@@ -96,10 +96,10 @@ void BatchTerminalStates(SimdPath path, const ChainModel<N>& model, const TimeGr
 #endif
 }
 
-#define PENDUBENCH_BATCH_CHAIN(N)                                                                                  \
+#define PENDUBENCH_BATCH_CHAIN(N)                                                                             \
   template void BatchTerminalStates<N>(SimdPath, const ChainModel<N>&, const TimeGrid&,                       \
-                                            std::span<const JointHarmonics<double>>, const ChainState<double, N>&, \
-                                            std::span<ChainState<double, N>>);
+                                       std::span<const JointHarmonics<double>>, const ChainState<double, N>&, \
+                                       std::span<ChainState<double, N>>);
 PENDUBENCH_BATCH_CHAIN(2)
 PENDUBENCH_BATCH_CHAIN(3)
 PENDUBENCH_BATCH_CHAIN(4)

@@ -5,21 +5,20 @@
 namespace pendubench {
 
 template <int N>
-void TerminalStatesAvx2(const ChainModel<N>& model, const TimeGrid& grid,
-                             std::span<const JointHarmonics<double>> h, const ChainState<double, N>& x0,
-                             std::span<ChainState<double, N>> out) {
+void TerminalStatesAvx2(const ChainModel<N>& model, const TimeGrid& grid, std::span<const JointHarmonics<double>> h,
+                        const ChainState<double, N>& x0, std::span<ChainState<double, N>> out) {
   TerminalStatesLanes<xsimd::fma3<xsimd::avx2>, N>(model, grid, h, x0, out);
 }
 
 template void TerminalStatesAvx2<2>(const ChainModel<2>&, const TimeGrid&, std::span<const JointHarmonics<double>>,
-                                         const ChainState<double, 2>&, std::span<ChainState<double, 2>>);
+                                    const ChainState<double, 2>&, std::span<ChainState<double, 2>>);
 template void TerminalStatesAvx2<3>(const ChainModel<3>&, const TimeGrid&, std::span<const JointHarmonics<double>>,
-                                         const ChainState<double, 3>&, std::span<ChainState<double, 3>>);
+                                    const ChainState<double, 3>&, std::span<ChainState<double, 3>>);
 template void TerminalStatesAvx2<4>(const ChainModel<4>&, const TimeGrid&, std::span<const JointHarmonics<double>>,
-                                         const ChainState<double, 4>&, std::span<ChainState<double, 4>>);
+                                    const ChainState<double, 4>&, std::span<ChainState<double, 4>>);
 template void TerminalStatesAvx2<5>(const ChainModel<5>&, const TimeGrid&, std::span<const JointHarmonics<double>>,
-                                         const ChainState<double, 5>&, std::span<ChainState<double, 5>>);
+                                    const ChainState<double, 5>&, std::span<ChainState<double, 5>>);
 template void TerminalStatesAvx2<6>(const ChainModel<6>&, const TimeGrid&, std::span<const JointHarmonics<double>>,
-                                         const ChainState<double, 6>&, std::span<ChainState<double, 6>>);
+                                    const ChainState<double, 6>&, std::span<ChainState<double, 6>>);
 
 }  // namespace pendubench

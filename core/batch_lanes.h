@@ -92,9 +92,8 @@ std::array<double, B::size> Lanes(const B& x) {
 // x(tf) of each h[i] from x0 by the chain rollout (ChainRolloutSteps, all steps), kLanes points at a
 // time; all h share the layout.
 template <class Arch, int N>
-void TerminalStatesLanes(const ChainModel<N>& model, const TimeGrid& grid,
-                              std::span<const JointHarmonics<double>> h, const ChainState<double, N>& x0,
-                              std::span<ChainState<double, N>> out) {
+void TerminalStatesLanes(const ChainModel<N>& model, const TimeGrid& grid, std::span<const JointHarmonics<double>> h,
+                         const ChainState<double, N>& x0, std::span<ChainState<double, N>> out) {
   using B = xsimd::batch<double, Arch>;
   constexpr std::size_t L = B::size;
   ChainState<B, N> xb0;

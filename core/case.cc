@@ -347,15 +347,15 @@ void ParseStartTarget(const TomlView& root, Case* c) {
   c->start_dq = s.OptNumbers("dq", n, dq_shape).value_or(std::vector<double>(n, 0.0));
 
   const std::string qd_shape = n == 2 ? "[q1d, q2d] in rad" : q_shape;
-  const TomlView t = root.RequiredTable(
-      "target", n == 2 ? "either q = [q1d, q2d] or tip = [x, y] with elbow" : "q = " + qd_shape);
+  const TomlView t =
+      root.RequiredTable("target", n == 2 ? "either q = [q1d, q2d] or tip = [x, y] with elbow" : "q = " + qd_shape);
   t.AllowOnly({"q", "tip", "elbow"});
   if (n != 2) {
     // n - 2 angles would be free: a tip position does not determine the arm.
     for (const char* k : {"tip", "elbow"})
       if (t.Has(k))
-        t.Fail(k, "a tip target determines the angles of two links only (" + std::to_string(n) +
-                      " links leave " + std::to_string(n - 2) + " free); give q = " + qd_shape);
+        t.Fail(k, "a tip target determines the angles of two links only (" + std::to_string(n) + " links leave " +
+                      std::to_string(n - 2) + " free); give q = " + qd_shape);
   }
   const bool by_angles = t.Has("q"), by_tip = t.Has("tip");
   if (by_angles == by_tip)
@@ -431,9 +431,10 @@ Case ParseCase(const toml::table& table, const std::string& source, const std::s
   if (!c.model.IsPaperArm())
     for (const char* k : {"disturbance", "observer"})
       if (root.Has(k))
-        root.Fail(k, "defined for the paper's arm only (two links, joint 2 passive: the observer of eqs. 20-22 "
-                     "estimates the joint-1 disturbance from its dynamics); this model has " +
-                         std::to_string(c.model.links) + " links");
+        root.Fail(k,
+                  "defined for the paper's arm only (two links, joint 2 passive: the observer of eqs. 20-22 "
+                  "estimates the joint-1 disturbance from its dynamics); this model has " +
+                      std::to_string(c.model.links) + " links");
   if (const auto t = root.OptTable("integrator")) {
     t->AllowOnly({"steps", "rtol", "atol"});
     c.integrator.steps = static_cast<int>(

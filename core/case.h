@@ -71,7 +71,7 @@ struct Case {
 
   ControllerLayout layout = ControllerLayout::Paper(4);
   std::vector<double> beta;  // eq. 19's weights, one per joint (beta1, beta2 for two links)
-  double eps0 = 1e-10;                // stop and success threshold on ft
+  double eps0 = 1e-10;       // stop and success threshold on ft
   IntegratorSettings integrator;
 
   // Case C: the joint-1 disturbance and the observer of eqs. 20-22, both defined for the paper's arm

@@ -26,7 +26,7 @@ struct NoVisit {
 // Stack room for the largest layout of N links: w and one series of kMaxHarmonics per active joint
 // (at most N - 1 of them).
 template <int N>
-constexpr int kMaxChainParameters = 1 + 2 * kMaxHarmonics * (N - 1 < kMaxActiveJoints ? N - 1 : kMaxActiveJoints);
+constexpr int kMaxChainParameters = 1 + 2 * kMaxHarmonics*(N - 1 < kMaxActiveJoints ? N - 1 : kMaxActiveJoints);
 
 template <int N>
 class ChainSteeringOf final : public ChainSteering {
@@ -319,7 +319,8 @@ class ChainSteeringOf final : public ChainSteering {
                                                     0, fine_grid_.steps(), NoVisit{});
     if (!Finite(fine)) return std::numeric_limits<double>::infinity();
     double e = 0;
-    for (int j = 0; j < N; ++j) e = std::max({e, std::abs(coarse.q[j] - fine.q[j]), std::abs(coarse.dq[j] - fine.dq[j])});
+    for (int j = 0; j < N; ++j)
+      e = std::max({e, std::abs(coarse.q[j] - fine.q[j]), std::abs(coarse.dq[j] - fine.dq[j])});
     return e;
   }
 

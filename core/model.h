@@ -417,7 +417,8 @@ class ChainModel {
   template <typename T>
   T KineticEnergy(const ChainState<T, N>& x) const {
     using std::cos;
-    if constexpr (N == 2) return two_link::KineticEnergy(mu_[0][0], mu_[1][1], mu_[1][0], x.dq[0], x.dq[1], T(cos(x.q[1])));
+    if constexpr (N == 2)
+      return two_link::KineticEnergy(mu_[0][0], mu_[1][1], mu_[1][0], x.dq[0], x.dq[1], T(cos(x.q[1])));
     std::array<T, N> dphi;
     dphi[0] = x.dq[0];
     for (int k = 1; k < N; ++k) dphi[k] = dphi[k - 1] + x.dq[k];

@@ -80,7 +80,7 @@ struct ChainReferenceRun {
   bool ok = false;
   std::string message;
   std::vector<double> at_tf, at_end;  // (q_1..q_n, q_1'..q_n')
-  std::vector<Sample> samples;   // every sample_dt from 0, plus tf and the end (when sample_dt > 0)
+  std::vector<Sample> samples;        // every sample_dt from 0, plus tf and the end (when sample_dt > 0)
 };
 
 // The chain from x0 = (q, q') under one series per active joint (zero from tf on) over

@@ -266,7 +266,6 @@ class TimeGrid {
 
 // ---- the explicit Runge-Kutta rollout of a chain (ChainModel<N>; the Pendubot is N = 2) ----
 
-
 namespace rollout_detail {
 
 // acc = sum_J w_J k_J over the nonzero weights w_J = Weight(J) of one tableau row, J < Count, in

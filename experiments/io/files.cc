@@ -173,8 +173,7 @@ std::string TrajectoryCsv(const std::vector<Sample>& samples, const SteeringProb
     for (int j = 0; j < n; ++j) s << ',' << FormatNumber(p.q[j]);
     for (int j = 0; j < n; ++j) s << ',' << FormatNumber(p.dq[j]);
     for (int j : active) s << ',' << FormatNumber(p.tau[j - 1]);
-    if (disturbance)
-      s << ',' << FormatNumber(p.d1) << ',' << FormatNumber(p.d_hat1) << ',' << FormatNumber(p.d_hat2);
+    if (disturbance) s << ',' << FormatNumber(p.d1) << ',' << FormatNumber(p.d_hat1) << ',' << FormatNumber(p.d_hat2);
     std::copy(p.q.begin(), p.q.end(), x.begin());
     std::copy(p.dq.begin(), p.dq.end(), x.begin() + n);
     s << ',' << FormatNumber(problem.KineticEnergy(x)) << ',' << FormatNumber(problem.AngularMomentum(x)) << '\n';

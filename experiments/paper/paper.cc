@@ -529,12 +529,9 @@ void PaperJob::RunCaseC() {
         case_c.observer.gain
             ? "case file observer.gain"
             : "rule c = " + FormatNumber(case_c.observer.margin, NumberStyle::kGeneral, 6) + " a3 max abs(q2')";
-    const ReferenceRun nominal =
-        SimulateClosedLoop(arm, h, start, Disturbance{}, 0.0, horizon, opt.sample_dt_s, ref);
-    const ReferenceRun off =
-        SimulateClosedLoop(arm, h, start, case_c.disturbance, 0.0, horizon, opt.sample_dt_s, ref);
-    const ReferenceRun on =
-        SimulateClosedLoop(arm, h, start, case_c.disturbance, used, horizon, opt.sample_dt_s, ref);
+    const ReferenceRun nominal = SimulateClosedLoop(arm, h, start, Disturbance{}, 0.0, horizon, opt.sample_dt_s, ref);
+    const ReferenceRun off = SimulateClosedLoop(arm, h, start, case_c.disturbance, 0.0, horizon, opt.sample_dt_s, ref);
+    const ReferenceRun on = SimulateClosedLoop(arm, h, start, case_c.disturbance, used, horizon, opt.sample_dt_s, ref);
     for (const ReferenceRun* r : {&nominal, &off, &on})
       if (!r->ok) throw std::runtime_error("paper: case C closed loop failed: " + r->message);
     auto row = [&](const std::string& observer, const ReferenceRun& r, const std::string& gain, const std::string& f) {
@@ -554,8 +551,7 @@ void PaperJob::RunCaseC() {
     std::vector<double> gains = {rule};
     gains.insert(gains.end(), gain_sweep.begin(), gain_sweep.end());
     for (double c : gains) {
-      const ReferenceRun r =
-          SimulateClosedLoop(arm, h, start, case_c.disturbance, c, horizon, opt.sample_dt_s, ref);
+      const ReferenceRun r = SimulateClosedLoop(arm, h, start, case_c.disturbance, c, horizon, opt.sample_dt_s, ref);
       if (!r.ok)
         throw std::runtime_error("paper: case C gain sweep failed at c = " + FormatNumber(c, NumberStyle::kGeneral, 3) +
                                  ": " + r.message);

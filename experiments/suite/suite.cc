@@ -109,9 +109,10 @@ std::vector<SuiteInstance> Generate(const TomlView& g, const std::vector<SuiteIn
     const auto q2 = OptRange(g, "q2").value_or(Range{-pi, pi});
     const double l1 = base.model.length_m[0], l2 = base.model.length_m[1];
     const double r_min = std::abs(l1 - l2), r_max = l1 + l2;
-    const auto radius = target == "tip" ? OptRange(g, "radius").value_or(
-                                              Range{r_min + 0.05 * (r_max - r_min), r_max - 0.05 * (r_max - r_min)})
-                                        : Range{r_min, r_max};
+    const auto radius =
+        target == "tip"
+            ? OptRange(g, "radius").value_or(Range{r_min + 0.05 * (r_max - r_min), r_max - 0.05 * (r_max - r_min)})
+            : Range{r_min, r_max};
     if (radius.first < r_min || radius.second > r_max)
       g.Fail("radius", "must lie inside the reachable annulus [" + FormatNumber(r_min) + ", " + FormatNumber(r_max) +
                            "] m of the base model");

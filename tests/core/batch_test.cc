@@ -151,8 +151,8 @@ TEST_P(BatchPathTest, ChainLanesMatchScalarRollout) {
             x0.dq[j] = c.start_dq[j];
           }
           BatchTerminalStates<N>(GetParam(), ChainModel<N>(c.model),
-                                      TimeGrid(DefaultScheme{}, p.steps(), c.layout.harmonics()), std::span(&h, 1), x0,
-                                      std::span(&out, 1));
+                                 TimeGrid(DefaultScheme{}, p.steps(), c.layout.harmonics()), std::span(&h, 1), x0,
+                                 std::span(&out, 1));
           for (int j = 0; j < N; ++j) {
             y[j] = out.q[j];
             y[N + j] = out.dq[j];

@@ -213,7 +213,8 @@ TEST(Case, DisturbanceTerms) {
 
 TEST(CaseErrors, UnknownKeys) {
   EXPECT_ERROR("colour = 1\n" + kValid, "t.toml: colour: unknown key; allowed: name, title");
-  EXPECT_ERROR(kValid + "[fitness]\nbeta3 = 1\n", "t.toml: fitness.beta3: unknown key; allowed: beta, beta1, beta2, eps0");
+  EXPECT_ERROR(kValid + "[fitness]\nbeta3 = 1\n",
+               "t.toml: fitness.beta3: unknown key; allowed: beta, beta1, beta2, eps0");
   EXPECT_ERROR(kName + "[model.link1]\nm = 1\nL = 1\nLc = 0.5\nI = 0.3\ninertia_about = \"com\"\nmass = 2\n",
                "model.link1.mass: unknown key");
   EXPECT_ERROR(kValid + "[disturbance]\nterms = [{ kind = \"constant\", value = 1, omega = 2 }]\n",
@@ -439,7 +440,8 @@ TEST(CaseErrors, ChainModels) {
   EXPECT_ERROR(ChainCase(3, "[2]") + "[fitness]\nbeta = [1, 2]\n", "fitness.beta: must be an array of 3 numbers");
   EXPECT_ERROR(ChainCase(3, "[2]") + "[controller]\nfixed = { A2_1 = 0 }\n",
                "controller.fixed.A2_1: no such parameter; allowed: w, A1_1..A1_4, phi1_1..phi1_4, A3_1..A3_4");
-  EXPECT_ERROR(ChainCase(3, "[2]") + "[observer]\ngain = 3\n", "observer: defined for the paper's arm only (two links, joint 2 passive");
+  EXPECT_ERROR(ChainCase(3, "[2]") + "[observer]\ngain = 3\n",
+               "observer: defined for the paper's arm only (two links, joint 2 passive");
 }
 
 }  // namespace

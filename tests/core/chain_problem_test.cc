@@ -188,7 +188,6 @@ TEST(ChainProblem, BadThetaGivesDefinedFailure) {
   EXPECT_EQ(p.Fitness(theta), Problem::kFailureFitness);
 }
 
-
 // The tangent's passes: Case A with D harmonics (phi1 fixed: 2 D free parameters) takes its segment
 // Jacobian in one narrow pass (D = 2: 4 + 4 directions), one wide pass (D = 4: 8 + 4) and several
 // passes (D = 16: 32 + 4); each against central differences of the segment's values.
@@ -229,7 +228,8 @@ TEST(ChainProblem, SegmentJacobianMatchesCentralDifferencesForEveryPassLayout) {
       ASSERT_TRUE(seg.Segment(tp, sp, b, e, ep, {}) && seg.Segment(tm, sm, b, e, em, {}));
       for (int i = 0; i < 4; ++i) {
         const double fd = (ep[i] - em[i]) / (2 * h);
-        EXPECT_NEAR(jac[i * w + j], fd, 1e-6 * std::max(1.0, std::abs(fd))) << "D " << d << " row " << i << " column " << j;
+        EXPECT_NEAR(jac[i * w + j], fd, 1e-6 * std::max(1.0, std::abs(fd)))
+            << "D " << d << " row " << i << " column " << j;
       }
     }
   }

@@ -255,7 +255,8 @@ TEST(Collocation, ObjectiveGradientMatchesCentralDifferences) {
   spec.intervals = 4;
   spec.objective = CollocationObjective::kEffort;
   spec.tf_s = 1.7;
-  const HermiteSimpson three = Transcribe(CollocationCaseOf(LoadCase(testing::CasePath("four_link_passive_third"))), spec);
+  const HermiteSimpson three =
+      Transcribe(CollocationCaseOf(LoadCase(testing::CasePath("four_link_passive_third"))), spec);
   for (const HermiteSimpson* t : {&one, &three}) {
     std::vector<double> z(t->num_variables());
     for (size_t j = 0; j < z.size(); ++j) z[j] = std::cos(1.3 * j);
@@ -374,9 +375,9 @@ TEST(Collocation, ChainTorqueReferenceMatchesTheFourierReference) {
   EXPECT_GT(moved, 0.1);  // the torques did something
   ASSERT_FALSE(a.samples.empty());
   for (const Sample& s : a.samples) {
-    EXPECT_EQ(s.tau[2], 0.0) << s.t;                                      // joint 3 passive
+    EXPECT_EQ(s.tau[2], 0.0) << s.t;  // joint 3 passive
     if (s.t >= tf_s) {
-      EXPECT_EQ(s.tau[0], 0.0) << s.t;                     // cut at tf
+      EXPECT_EQ(s.tau[0], 0.0) << s.t;  // cut at tf
     }
     if (s.t < tf_s) {
       EXPECT_EQ(s.tau[0], FourierTorque(h.joint[0], s.t));  // joint 1 is the first series
@@ -426,8 +427,8 @@ TEST(Collocation, ChainDefectsOfTheReferenceTrajectoryShrinkAtFifthOrder) {
 
 // The straight line solved on 25 intervals (its objective into *coarse_objective), its
 // interpolants the start on `intervals`.
-CollocationSolution SolveFromStraightLine(const CollocationCase& c, CollocationSpec spec, int intervals, HermiteSimpson* out,
-                                          double* coarse_objective) {
+CollocationSolution SolveFromStraightLine(const CollocationCase& c, CollocationSpec spec, int intervals,
+                                          HermiteSimpson* out, double* coarse_objective) {
   spec.intervals = 25;
   const HermiteSimpson coarse = Transcribe(c, spec);
   const CollocationSolution first =

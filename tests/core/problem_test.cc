@@ -76,10 +76,10 @@ TEST(SteeringProblem, RolloutRejectsAGridOfAnotherScheme) {
   const Case c = LoadNamedCase("case_a");
   const std::vector<double> theta = PaperThetaCaseA();
   const TimeGrid rk4(50, c.layout.harmonics());
-  EXPECT_THROW(ChainRolloutSteps<Dop853Scheme>(ChainModel<2>(c.model), rk4, c.layout.ExpandJoints(theta.data()),
-                                               testing::StartState<2>(c), 0, 50,
-                                               [](int, double, const auto&, const auto&) {}),
-               std::invalid_argument);
+  EXPECT_THROW(
+      ChainRolloutSteps<Dop853Scheme>(ChainModel<2>(c.model), rk4, c.layout.ExpandJoints(theta.data()),
+                                      testing::StartState<2>(c), 0, 50, [](int, double, const auto&, const auto&) {}),
+      std::invalid_argument);
 }
 
 // The default scheme by self-convergence (its error at 80 steps is below the reference's own).
@@ -176,8 +176,8 @@ TEST(SteeringProblem, FastErrorFlagsWhereTheFastIntegratorIsWrong) {
 // check says so; at the box corner (w lowest, every amplitude and phase highest: the longest,
 // strongest motion) it is far off, and the check says so too (infinite where the rollout diverges).
 TEST(SteeringProblem, FastErrorFlagsWhereTheFastIntegratorIsWrongOnEveryChain) {
-  for (const char* name :
-       {"three_link_passive_last", "three_link_passive_middle", "three_link_passive_first", "four_link_passive_third"}) {
+  for (const char* name : {"three_link_passive_last", "three_link_passive_middle", "three_link_passive_first",
+                           "four_link_passive_third"}) {
     const SteeringProblem p(LoadNamedCase(name));
     const Bounds b = p.bounds();
     std::vector<double> interior(b.lower.size()), corner(b.upper);

@@ -20,7 +20,6 @@ namespace {
 // A two-link sample's state as the closed-form model takes it.
 State<double> X(const Sample& s) { return {s.q[0], s.q[1], s.dq[0], s.dq[1]}; }
 
-
 // Case A: uniform rods with I about the joint, a = (1.333, 0.333, 0.5) (see PAPER-NOTES.md).
 PendubotModel CaseAModel() {
   ModelParams p;

@@ -70,8 +70,8 @@ template <typename Scheme>
 std::vector<double> TwoLinkRollout(const Case& c, int steps, std::span<const double> theta) {
   const ChainModel<2> model(c.model);
   const TimeGrid grid(Scheme{}, steps, c.layout.harmonics());
-  return Flat<2>(ChainRolloutSteps<Scheme>(model, grid, c.layout.ExpandJoints(theta.data()), StartState<2>(c), 0,
-                                           steps, [](int, double, const auto&, const auto&) {}));
+  return Flat<2>(ChainRolloutSteps<Scheme>(model, grid, c.layout.ExpandJoints(theta.data()), StartState<2>(c), 0, steps,
+                                           [](int, double, const auto&, const auto&) {}));
 }
 
 // Eq. 24 as the free parameters of the paper's layout (w, A1..A4, phi2..phi4).

@@ -3,9 +3,9 @@
 // with exit code 2 and no output folder.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
