@@ -422,8 +422,8 @@ PENDUBENCH_FLATTEN ChainState<T, N> ChainRolloutFlat(const ChainModel<N>& model,
 template <typename Scheme, int N, typename T, typename Visit>
 ChainState<T, N> ChainRolloutSteps(const ChainModel<N>& model, const TimeGrid& grid, const JointHarmonics<T>& h,
                                    const ChainState<T, N>& x0, int step_begin, int step_end, Visit&& visit) {
-  // Flattened for double, and for the Jets of two links (the Pendubot's Jacobians and segments,
-  // 1.8x faster flattened); a longer chain's Jet stages are slow enough that their calls do not
+  // Flattened for double, and for the Jets of two links (the Pendubot's Jacobians and segments, the
+  // hot derivative path of the gradient methods); a longer chain's Jet stages are slow enough that their calls do not
   // matter, and flattening all five sizes would dominate the build.
   if constexpr (std::is_same_v<T, double> || N == 2)
     return rollout_detail::ChainRolloutFlat<Scheme>(model, grid, h, x0, step_begin, step_end,

@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "core/problem.h"
@@ -127,6 +128,30 @@ TEST(ChainProblem, TerminalEqualitiesHaveOneDependentRow) {
 
 // Multiple shooting: segments chained over [0, steps) reproduce the single-shooting terminal state,
 // and the segment Jacobian d end / d(theta, start) matches central differences.
+// d end / d(theta, start) of the segment [b, e) from start, row-major state x (parameters + state),
+// against central differences of the segment's values (step 1e-6, tolerance 1e-6 relative).
+void ExpectSegmentJacobianMatchesDifferences(const ShootingSegments& seg, const std::vector<double>& theta,
+                                             const std::vector<double>& start, int b, int e,
+                                             const std::vector<double>& jac, const std::string& label) {
+  const int n = static_cast<int>(theta.size()), m = seg.state_size(), w = n + m;
+  for (int j = 0; j < w; ++j) {
+    std::vector<double> tp = theta, tm = theta, sp = start, sm = start, ep(m), em(m);
+    const double h = 1e-6;
+    if (j < n) {
+      tp[j] += h;
+      tm[j] -= h;
+    } else {
+      sp[j - n] += h;
+      sm[j - n] -= h;
+    }
+    ASSERT_TRUE(seg.Segment(tp, sp, b, e, ep, {}) && seg.Segment(tm, sm, b, e, em, {})) << label;
+    for (int i = 0; i < m; ++i) {
+      const double fd = (ep[i] - em[i]) / (2 * h);
+      EXPECT_NEAR(jac[i * w + j], fd, 1e-6 * std::max(1.0, std::abs(fd))) << label << " row " << i << " column " << j;
+    }
+  }
+}
+
 TEST(ChainProblem, SegmentsChainToTheTerminalStateAndHaveTheirJacobian) {
   for (const char* name : kChainCases) {
     SCOPED_TRACE(name);
@@ -150,22 +175,7 @@ TEST(ChainProblem, SegmentsChainToTheTerminalStateAndHaveTheirJacobian) {
     ASSERT_TRUE(seg.Segment(theta, start, b, e, end, jac));
     ASSERT_TRUE(seg.Segment(theta, start, b, e, value_end, {}));
     for (int i = 0; i < m; ++i) EXPECT_NEAR(end[i], value_end[i], 1e-13);  // Jet arithmetic rounds differently
-    for (int j = 0; j < w; ++j) {
-      std::vector<double> tp = theta, tm = theta, sp = start, sm = start, ep(m), em(m);
-      const double h = 1e-6;
-      if (j < n) {
-        tp[j] += h;
-        tm[j] -= h;
-      } else {
-        sp[j - n] += h;
-        sm[j - n] -= h;
-      }
-      ASSERT_TRUE(seg.Segment(tp, sp, b, e, ep, {}) && seg.Segment(tm, sm, b, e, em, {}));
-      for (int i = 0; i < m; ++i) {
-        const double fd = (ep[i] - em[i]) / (2 * h);
-        EXPECT_NEAR(jac[i * w + j], fd, 1e-6 * std::max(1.0, std::abs(fd))) << "row " << i << " column " << j;
-      }
-    }
+    ExpectSegmentJacobianMatchesDifferences(seg, theta, start, b, e, jac, name);
     EXPECT_THROW(seg.Segment(theta, start, 5, 4, end, {}), std::invalid_argument);
     EXPECT_THROW(seg.Segment(theta, std::vector<double>(m + 1), 0, 1, end, {}), std::invalid_argument);
   }
@@ -215,23 +225,7 @@ TEST(ChainProblem, SegmentJacobianMatchesCentralDifferencesForEveryPassLayout) {
     ASSERT_TRUE(seg.Segment(theta, start, b, e, end, jac)) << d;
     ASSERT_TRUE(seg.Segment(theta, start, b, e, value_end, {}));
     EXPECT_EQ(end, value_end);  // a Jet's value part is the double arithmetic
-    for (int j = 0; j < w; ++j) {
-      std::vector<double> tp = theta, tm = theta, sp = start, sm = start, ep(4), em(4);
-      const double h = 1e-6;
-      if (j < n) {
-        tp[j] += h;
-        tm[j] -= h;
-      } else {
-        sp[j - n] += h;
-        sm[j - n] -= h;
-      }
-      ASSERT_TRUE(seg.Segment(tp, sp, b, e, ep, {}) && seg.Segment(tm, sm, b, e, em, {}));
-      for (int i = 0; i < 4; ++i) {
-        const double fd = (ep[i] - em[i]) / (2 * h);
-        EXPECT_NEAR(jac[i * w + j], fd, 1e-6 * std::max(1.0, std::abs(fd)))
-            << "D " << d << " row " << i << " column " << j;
-      }
-    }
+    ExpectSegmentJacobianMatchesDifferences(seg, theta, start, b, e, jac, "D " + std::to_string(d));
   }
 }
 
