@@ -404,6 +404,9 @@ void RegisterNlopt() {
     info.uses_gradient = IsGradient(spec.algorithm) || (spec.default_local[0] == 'l' && spec.default_local[1] == 'd');
     info.uses_constraints = spec.form == NloptForm::kEquality;
     info.local = spec.local;
+    // DIRECT-L divides the box deterministically; MLSL-LDS draws its starts from NLopt's Sobol
+    // sequence and runs a deterministic local subsolver from each. Neither reads nlopt_srand.
+    info.seed_independent = spec.algorithm == nlopt::GN_DIRECT_L || spec.algorithm == nlopt::G_MLSL_LDS;
     info.options = fields->Describe(defaults);
     RegisterOptimizer(info, [spec, fields, defaults](const OptionMap& values) {
       NloptOptions o = defaults;

@@ -113,6 +113,10 @@ struct OptimizerInfo {
   bool uses_constraints = false;
   bool local = false;        // takes a start (RunContext::start, else the seeded uniform point)
   bool serial_only = false;  // never two runs at once in one process (Ipopt's MUMPS is not thread-safe)
+  // No seed enters the search (a deterministic division of the box, a low-discrepancy sequence):
+  // every run of an instance is the same run, so a suite runs it once per instance and summaries
+  // count that one run, never its copies. The conformance suite checks the flag both ways.
+  bool seed_independent = false;
   std::vector<OptionDoc> options;
 };
 

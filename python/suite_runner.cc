@@ -23,7 +23,8 @@ namespace {
 // (the Objective releases it while C++ computes) and may return None or a dict with status (a
 // Status name), message, backend_code and backend_reason. pendubench.RunStopped ends the run as
 // the Objective says (budget or target); any other exception is a backend_error run. A function
-// with a true attribute `takes_start` is a local method: the run contract gives it context.start.
+// with a true attribute `takes_start` is a local method: the run contract gives it context.start;
+// one with a true `seed_independent` ignores context.seed, so a suite runs it once per instance.
 class PythonOptimizer final : public Optimizer {
  public:
   PythonOptimizer(std::string module, std::string function, bool takes_start)
@@ -69,8 +70,12 @@ class PythonOptimizer final : public Optimizer {
 };
 
 // "MODULE:FUNCTION", importable now: bad input is refused before any run.
-// Returns (module, function, takes_start).
-std::tuple<std::string, std::string, bool> CheckTarget(const std::string& label, const std::string& target) {
+struct PythonTarget {
+  std::string module, function;
+  bool takes_start = false, seed_independent = false;  // the function's attributes of those names
+};
+
+PythonTarget CheckTarget(const std::string& label, const std::string& target) {
   const size_t colon = target.find(':');
   if (colon == std::string::npos || colon == 0 || colon + 1 == target.size() ||
       target.find(':', colon + 1) != std::string::npos)
@@ -79,29 +84,30 @@ std::tuple<std::string, std::string, bool> CheckTarget(const std::string& label,
   try {
     py::object fn = py::module_::import(module.c_str()).attr(function.c_str());
     if (!PyCallable_Check(fn.ptr())) throw std::invalid_argument("not callable");
-    return {module, function, py::bool_(py::getattr(fn, "takes_start", py::bool_(false))).cast<bool>()};
+    auto flag = [&](const char* name) { return py::bool_(py::getattr(fn, name, py::bool_(false))).cast<bool>(); };
+    return {module, function, flag("takes_start"), flag("seed_independent")};
   } catch (const std::exception& e) {
     throw std::invalid_argument("--optimizer " + label + "=" + target + ": cannot use " + target + " (" + e.what() +
                                 ")");
   }
 }
 
-void RegisterOnce(const std::string& name, const std::string& module, const std::string& function, bool takes_start) {
+void RegisterOnce(const std::string& name, const PythonTarget& target) {
   static std::mutex mu;
   static std::set<std::string> done;
   std::lock_guard<std::mutex> lock(mu);
   if (!done.insert(name).second) return;
   OptimizerInfo info;
   info.name = name;
-  info.description = "the Python function " + module + ":" + function;
+  info.description = "the Python function " + target.module + ":" + target.function;
   info.family = "python";
   info.needs_bounds = false;
-  info.local = takes_start;
-  RegisterOptimizer(std::move(info),
-                    [module, function, takes_start](const OptionMap& options) -> std::unique_ptr<Optimizer> {
-                      if (!options.empty()) throw OptionError("python optimizers take no suite options");
-                      return std::make_unique<PythonOptimizer>(module, function, takes_start);
-                    });
+  info.local = target.takes_start;
+  info.seed_independent = target.seed_independent;
+  RegisterOptimizer(std::move(info), [target](const OptionMap& options) -> std::unique_ptr<Optimizer> {
+    if (!options.empty()) throw OptionError("python optimizers take no suite options");
+    return std::make_unique<PythonOptimizer>(target.module, target.function, target.takes_start);
+  });
 }
 
 bool ValidLabel(const std::string& s) {
@@ -133,12 +139,13 @@ py::dict RunSuite(const std::string& suite_path, const std::vector<Variant>& var
     for (const OptimizerVariant& v : suite.variants)
       if (v.label == label)
         throw std::invalid_argument("--optimizer " + label + ": the label is taken in " + suite_path);
-    const auto [module, function, takes_start] = CheckTarget(label, target);
+    const PythonTarget checked = CheckTarget(label, target);
     const std::string name = "python:" + target;
-    RegisterOnce(name, module, function, takes_start);
+    RegisterOnce(name, checked);
     OptimizerVariant v;
     v.label = label;
     v.optimizer = name;
+    v.seed_independent = checked.seed_independent;
     suite.variants.push_back(std::move(v));
     o.labels.push_back(label);
   }

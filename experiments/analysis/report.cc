@@ -72,7 +72,11 @@ std::string EndingKind(const std::string& ended_at) { return ended_at.rfind("bou
 struct Cell {  // one (group, variant)
   std::string group, label, optimizer;
   std::vector<const RunRecord*> runs;
+  bool seed_independent = false;  // the manifest says so: one run per instance, no repetitions
 };
+
+// The mark of a seed-independent variant in the tables, and what it means.
+constexpr const char* kOneRunMark = " (1 run per instance)";
 
 std::string FindScript(const ReportOptions& o) {
   if (!o.script.empty()) return o.script;
@@ -247,6 +251,9 @@ void ReportJob::ReadRunFiles() {
 
 void ReportJob::ArrangeCells() {
   std::map<std::string, std::string> optimizer_of;
+  std::set<std::string> seed_independent;
+  for (const auto& v : manifest.value("variants", nlohmann::json::array()))
+    if (v.is_object() && v.value("seed_independent", false)) seed_independent.insert(v.value("label", std::string()));
   for (const RunRecord& r : runs) {
     if (std::find(groups.begin(), groups.end(), r.group) == groups.end()) groups.push_back(r.group);
     if (std::find(labels.begin(), labels.end(), r.label) == labels.end()) labels.push_back(r.label);
@@ -254,7 +261,7 @@ void ReportJob::ArrangeCells() {
   }
   for (const auto& g : groups)
     for (const auto& l : labels) {
-      Cell c{g, l, optimizer_of[l], {}};
+      Cell c{g, l, optimizer_of[l], {}, seed_independent.count(l) > 0};
       for (const RunRecord& r : runs)
         if (r.group == g && r.label == l) c.runs.push_back(&r);
       if (!c.runs.empty()) cells.push_back(c);
@@ -286,7 +293,7 @@ void ReportJob::WriteSummaryCsv() {
          "success_verified_ft_q3,successes_near_eps0";
   for (const OtherTarget& t : kOtherTargets) csv << ",successes_" << t.name << ",ert_cost_" << t.name;
   for (const char* e : kEndings) csv << ",ended_" << e;
-  csv << ",ended_bound_most,fast_untrusted\n";
+  csv << ",ended_bound_most,fast_untrusted,seed_independent\n";
   for (const Cell& c : cells) {
     Stats s;
     std::vector<double> cost, wall, ft, tf, peak, success_ft;
@@ -353,7 +360,7 @@ void ReportJob::WriteSummaryCsv() {
         << q(s.peak) << ',' << s.marginal << ',' << s.failures << ',' << q(s.success_ft) << ',' << s.near_eps0;
     for (int k = 0; k < 2; ++k) csv << ',' << s.other_successes[k] << ',' << CsvNumber(s.other_ert_cost[k]);
     for (const char* e : kEndings) csv << ',' << (s.endings.count(e) ? s.endings.at(e) : 0);
-    csv << ',' << CsvField(s.top_bound) << ',' << s.fast_untrusted << '\n';
+    csv << ',' << CsvField(s.top_bound) << ',' << s.fast_untrusted << ',' << (c.seed_independent ? 1 : 0) << '\n';
   }
   Write("summary.csv", csv.str());
 }
@@ -506,7 +513,9 @@ void ReportJob::WriteTables() {
      << draws
      << " draws). Success intervals: 95% Wilson. At 100 eps0 and eps0/100 a success is a verified ft "
         "at or below that target, and it costs up to its first trace point there. tf and peak torque: medians "
-        "over successes.\n\n";
+        "over successes. A variant marked \"1 run per instance\" reads no seed (OptimizerInfo::seed_independent): "
+        "the suite ran it once per instance, since its repetitions would be copies of one run, so its runs count "
+        "instances and its intervals rest on those alone.\n\n";
   tex << "% pendubench report of suite " << LatexEscape(suite_name) << " (SHA-256 " << hash
       << "); needs \\usepackage{booktabs}\n";
   for (const std::string& g : groups) {
@@ -557,12 +566,13 @@ void ReportJob::WriteTables() {
               << Shown(s.success_ft.q3, NumberStyle::kGeneral, 3) << "] | " << s.near_eps0 << " | " << s.failures
               << " | " << ended("error") << " | " << ended("low_energy_basin") << " | " << bound << " | "
               << ended("elsewhere") << " |\n";
-      md << "| " << c.label << " | " << c.optimizer << " | " << s.n << " | " << s.instances << " | " << succ << " | "
+      const std::string shown_label = c.label + (c.seed_independent ? kOneRunMark : "");
+      md << "| " << shown_label << " | " << c.optimizer << " | " << s.n << " | " << s.instances << " | " << succ << " | "
          << s.marginal << " | " << ert << " | " << ert_s << " | " << other(0) << " | " << other(1) << " | "
          << Shown(s.ft.median, NumberStyle::kGeneral, 3) << " [" << Shown(s.ft.q1, NumberStyle::kGeneral, 3) << ", "
          << Shown(s.ft.q3, NumberStyle::kGeneral, 3) << "] | " << Shown(s.tf.median, NumberStyle::kFixed, 4) << " | "
          << Shown(s.peak.median, NumberStyle::kFixed, 3) << " |\n";
-      tex << LatexEscape(c.label) << " & " << LatexEscape(c.optimizer) << " & " << s.n << " & " << s.instances << " & "
+      tex << LatexEscape(shown_label) << " & " << LatexEscape(c.optimizer) << " & " << s.n << " & " << s.instances << " & "
           << LatexEscape(succ) << " & " << s.marginal << " & " << LatexEscape(ert) << " & "
           << LatexEscape(Shown(s.ft.median, NumberStyle::kGeneral, 3)) << " & "
           << Shown(s.tf.median, NumberStyle::kFixed, 4) << " \\\\\n";

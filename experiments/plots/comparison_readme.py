@@ -138,8 +138,12 @@ def main(root):
         "| optimizer | Case A, 20 seeds | Case B, 20 seeds | 20 random tip targets x 10 seeds |",
         "|---|---|---|---|",
     ]
+    def shown(label):  # a seed-independent method ran once per instance (summary.csv says so)
+        row = cases.get(("case_a", label)) or broad.get(("targets", label)) or {}
+        return label + (" (1 run per instance)" if row.get("seed_independent") == "1" else "")
+
     for label in labels:
-        out.append(f"| {label} | {cell(cases.get(('case_a', label)))} | {cell(cases.get(('case_b', label)))} | "
+        out.append(f"| {shown(label)} | {cell(cases.get(('case_a', label)))} | {cell(cases.get(('case_b', label)))} | "
                    f"{cell(broad.get(('targets', label)))} |")
     out += [
         "",
@@ -168,7 +172,9 @@ def main(root):
         f"  bounds: {bound_text}). The phase bounds [0, 2 pi] are ours and artificial for a",
         "  periodic parameter: with `controller.phases = \"periodic\"` the successes over all methods rise",
         "  from 344 to 383 and the failed least-squares runs stop on the amplitude bound instead.",
-        "- DIRECT-L and MLSL-LDS are deterministic (no seed enters them): their repetitions are identical.",
+        "- DIRECT-L, MLSL-LDS and scipy's DIRECT read no seed (`seed_independent` in the registry, checked both",
+        "  ways by the conformance suites): every repetition would be a copy of one run, so each ran once per",
+        "  instance and its cells count instances (1 run on Case A, 1 on Case B, 20 on the random targets).",
         "- Errors: nlopt.auglag.eq sometimes ends in NLopt's generic failure; those runs are rows with status",
         "  backend_error, not crashes.",
         "",

@@ -3,8 +3,9 @@
 
 Reads runs.csv of the base folder (results/comparison/cases) and of each variant folder (one suite of
 experiments/suites/sensitivity/ run into results/sensitivity/NAME), ranks the optimizer variants in
-each by successes (pooled over the groups, more is better), then ERT in rollout cost (all runs' cost
-over the successes, less is better), and compares each ranking with the base one by Kendall's tau-b,
+each by success rate (successes over runs, pooled over the groups, higher is better: a
+seed-independent method runs once per instance, so counts would not compare), then ERT in rollout
+cost (all runs' cost over the successes, less is better), and compares each ranking with the base one by Kendall's tau-b,
 with a 95% percentile bootstrap interval (runs resampled with replacement within every (group,
 label) cell of both folders, `--draws` times, seeded). The interval is of tau between two
 independently resampled rankings, so even the base against itself gives an interval below 1: that
@@ -51,16 +52,16 @@ def bound_endings(folder):
 
 
 def scores(cells):
-    """label -> (successes, ERT), pooled over groups."""
+    """label -> (success rate, ERT, successes), pooled over groups."""
     out = OrderedDict()
     for (_, label), runs in cells.items():
-        s, c = out.get(label, (0, 0.0))
-        out[label] = (s + sum(ok for ok, _ in runs), c + sum(cost for _, cost in runs))
-    return OrderedDict((l, (s, c / s if s else math.inf)) for l, (s, c) in out.items())
+        s, c, n = out.get(label, (0, 0.0, 0))
+        out[label] = (s + sum(ok for ok, _ in runs), c + sum(cost for _, cost in runs), n + len(runs))
+    return OrderedDict((l, (s / n, c / s if s else math.inf, s)) for l, (s, c, n) in out.items())
 
 
 def ranking(score):
-    """Labels best first: more successes, then lower ERT, then the label (a fixed tie order)."""
+    """Labels best first: higher success rate, then lower ERT, then the label (a fixed tie order)."""
     return sorted(score, key=lambda l: (-score[l][0], score[l][1], l))
 
 
@@ -130,7 +131,7 @@ def main(argv):
             runs = {l: sum(len(v) for (g, lab), v in var.items() if lab == l) for l in s}
             for k, l in enumerate(rank, 1):
                 base_k = base_rank.index(l) + 1 if l in base_rank else ""
-                w.writerow([k, l, s[l][0], runs[l], repr(s[l][1]) if s[l][1] != math.inf else "inf", base_k])
+                w.writerow([k, l, s[l][2], runs[l], repr(s[l][1]) if s[l][1] != math.inf else "inf", base_k])
         # Per case group: what the change did to each variant's successes.
         with open(f"{out}/successes_{name}.csv", "w", newline="") as f:
             w = csv.writer(f)

@@ -313,7 +313,11 @@ int MaxHarmonics(const Suite& suite) {
 nlohmann::json VariantsJson(const Suite& suite) {
   nlohmann::json variants = nlohmann::json::array();
   for (const OptimizerVariant& v : suite.variants)
-    variants.push_back({{"label", v.label}, {"optimizer", v.optimizer}, {"options", v.options}});
+    variants.push_back({{"label", v.label},
+                        {"optimizer", v.optimizer},
+                        {"options", v.options},
+                        {"seed_independent", v.seed_independent},
+                        {"repetitions", v.seed_independent ? 1 : suite.repetitions}});
   return variants;
 }
 
@@ -464,7 +468,7 @@ std::vector<RunSpec> MakeRunList(const Suite& suite) {
   for (auto [first, last] : {std::pair<size_t, size_t>{0, file_variants}, {file_variants, suite.variants.size()}})
     for (size_t i = 0; i < suite.instances.size(); ++i)
       for (size_t v = first; v < last; ++v)
-        for (int r = 0; r < suite.repetitions; ++r) {
+        for (int r = 0; r < (suite.variants[v].seed_independent ? 1 : suite.repetitions); ++r) {
           RunSpec s;
           s.index = static_cast<int>(runs.size());
           s.instance = static_cast<int>(i);

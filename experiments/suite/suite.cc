@@ -326,6 +326,7 @@ Suite LoadSuite(const std::string& path) {
     }
     try {
       v.serial_only = FindOptimizer(v.optimizer).serial_only;
+      v.seed_independent = FindOptimizer(v.optimizer).seed_independent;
     } catch (const OptionError& e) {
       o.Fail("name", e.what());
     }

@@ -5,7 +5,8 @@
 // Schema (experiments/suites/smoke.toml is a small example):
 //   name = "smoke"                 required id (letters, digits, '_', '-', '.'); enters every run's seed
 //   description = "..."            optional, one line for reports
-//   repetitions = 3                runs per (instance, variant), >= 1
+//   repetitions = 3                runs per (instance, variant), >= 1; a seed-independent method
+//                                  (OptimizerInfo::seed_independent) runs once per instance
 //   threads = 2                    default for `run --jobs`, >= 1
 //   output = "results/smoke"       default for `run --out`, relative to the working directory
 //   eps0 = 1e-10                   optional: overrides every case's success threshold
@@ -57,6 +58,7 @@ struct OptimizerVariant {
   std::string optimizer;  // registered name
   OptionMap options;
   bool serial_only = false;  // from the registry: at most one such run at a time per process
+  bool seed_independent = false;  // from the registry: one run per instance whatever `repetitions` says
 };
 
 struct Suite {

@@ -16,7 +16,8 @@ _RUN_TEXT = ["suite", "group", "case", "label", "optimizer", "status", "ended_at
 _TRACE = {"run": "int64", "rollouts": "int64", "derivative_rollouts": "int64", "cost": "int64",
           "ft": "float64", "wall_s": "float64"}
 _SUMMARY_TEXT = ["group", "label", "optimizer", "ended_bound_most"]
-_SUMMARY_INTS = {"instances": "int64", "runs": "int64", "successes": "int64", "errors": "int64"}
+_SUMMARY_INTS = {"instances": "int64", "runs": "int64", "successes": "int64", "errors": "int64",
+                 "seed_independent": "int64"}
 
 
 def _pandas():
@@ -65,7 +66,10 @@ def load_summary(folder):
     path = _csv(folder, "summary.csv")
     header = pd.read_csv(path, nrows=0).columns
     dtype = {c: "string" for c in _SUMMARY_TEXT}
-    dtype.update(_SUMMARY_INTS)
+    dtype.update({c: t for c, t in _SUMMARY_INTS.items() if c in header})
     dtype.update({c: "float64" for c in header if c not in dtype})
-    return pd.read_csv(path, dtype=dtype, keep_default_na=False, na_values={c: [""] for c in header},
-                       float_precision="round_trip")
+    summary = pd.read_csv(path, dtype=dtype, keep_default_na=False, na_values={c: [""] for c in header},
+                          float_precision="round_trip")
+    if "seed_independent" in summary:  # 1: the variant reads no seed and ran once per instance
+        summary["seed_independent"] = summary["seed_independent"].astype("int64").astype(bool)
+    return summary

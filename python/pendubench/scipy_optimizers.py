@@ -6,7 +6,9 @@ governs: scipy's own iteration limits are set out of reach and the Objective rai
 pendubench.RunStopped once the budget is spent or the target (eps0) reached, which ends the run.
 Local methods (takes_start = True) start from context.start: the run's seeded uniform point of the
 box in a suite, as the C++ local methods do, or the midpoint when run by hand without one. Seeded
-methods draw from numpy's Generator seeded with the run's seed; DIRECT and SHGO are deterministic.
+methods draw from numpy's Generator seeded with the run's seed. DIRECT and SHGO read no seed
+(seed_independent = True): a suite runs them once per instance, since their repetitions would be
+copies of one run.
 
     differential_evolution  DE/rand/1/bin, population 15 n, batched through fitness_batch, no polish
     dual_annealing          generalised simulated annealing with its L-BFGS-B local search
@@ -197,3 +199,5 @@ ADAPTERS = {
 }
 for _local in (least_squares, slsqp, trust_constr):
     _local.takes_start = True
+for _fixed in (direct, shgo):
+    _fixed.seed_independent = True

@@ -247,8 +247,20 @@ TEST_P(Conformance, SameSeedGivesBitIdenticalResult) {
     EXPECT_EQ(r->cost, a.cost);
     EXPECT_EQ(r->message, a.message);
   }
-  // A different seed is a different run (for methods that draw at all; a deterministic local
-  // method may legitimately repeat itself, so this is not asserted).
+}
+
+// (3b) a different seed is a different run, exactly for the methods the registry does not mark
+// seed_independent (a suite runs those once per instance: their repetitions would be copies).
+// Case A for every method, so a local method's seeded starts lead to different places.
+TEST_P(Conformance, SeedChangesTheRunUnlessDeclaredSeedIndependent) {
+  Budget budget;
+  budget.max_cost = 600;
+  const Result a = Solve(GetParam(), testing::CaseAProblem(), budget, 5).result;
+  const Result b = Solve(GetParam(), testing::CaseAProblem(), budget, 6).result;
+  const bool same = a.theta == b.theta && a.cost == b.cost && a.ft == b.ft;
+  EXPECT_EQ(same, FindOptimizer(GetParam()).seed_independent)
+      << GetParam() << (same ? ": seeds 5 and 6 gave the same run but the registry does not say seed_independent"
+                             : ": the registry says seed_independent but seeds 5 and 6 differ");
 }
 
 // (5) failing everywhere: a status, no exception, no success.

@@ -27,6 +27,19 @@ def test_each_adapter_respects_the_budget(problem_a, label):
     assert result.verified["integrator"] == "cvodes"
 
 
+@pytest.mark.parametrize("label", sorted(scipy_optimizers.ADAPTERS))
+def test_seed_independence_is_declared(problem_a, label):
+    """Two seeds give the same run exactly when the adapter says it reads no seed; a local method
+    gets each seed's uniform start, as in a suite."""
+    function = scipy_optimizers.ADAPTERS[label]
+    results = []
+    for seed in (4, 5):
+        start = pendubench.draw_uniform_start(seed, problem_a) if getattr(function, "takes_start", False) else None
+        results.append(run(problem_a, function, budget=300, start=start, seed=seed)[0])
+    same = (np.array_equal(results[0].theta, results[1].theta) and results[0].cost == results[1].cost)
+    assert same == getattr(function, "seed_independent", False), (label, results[0].message, results[1].message)
+
+
 def test_seeded_methods_are_deterministic(problem_a):
     for function in (scipy_optimizers.differential_evolution, scipy_optimizers.dual_annealing):
         a, _ = run(problem_a, function, budget=300, seed=4)

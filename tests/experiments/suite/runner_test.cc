@@ -493,6 +493,42 @@ TEST(RunnerInProcess, AnExceptionBecomesABackendErrorRowAndTheSweepGoesOn) {
 
 // Variants added after loading (the Python runner's) are numbered after the file's runs, run alone
 // with RunnerOptions::labels, and merge with a run of the file's own variants.
+// A seed-independent method (DIRECT-L) runs once per instance, the manifest says so, and the
+// report counts its runs as instances and marks it.
+TEST(RunnerInProcess, SeedIndependentVariantRunsOncePerInstanceAndIsMarked) {
+  TempDir d;
+  Suite suite = LoadSuite(kSmoke);
+  suite.variants.resize(1);
+  OptimizerVariant direct;
+  direct.label = "direct";
+  direct.optimizer = "nlopt.gn_direct_l";
+  direct.seed_independent = FindOptimizer(direct.optimizer).seed_independent;
+  ASSERT_TRUE(direct.seed_independent);
+  suite.variants.push_back(direct);
+  suite.file_variants = 2;
+  RunnerOptions o;
+  o.progress = false;
+  o.out_dir = (d / "r").string();
+  const int instances = static_cast<int>(suite.instances.size());
+  EXPECT_EQ(RunSweep(suite, o).finished, instances * suite.repetitions + instances);
+  EXPECT_NE(Slurp(d / "r/manifest.json").find("\"seed_independent\": true"), std::string::npos);
+  ReportOptions ro;
+  ro.figures = false;
+  WriteReport((d / "r").string(), ro);
+  const CsvTable s = ReadCsv((d / "r/summary.csv").string());
+  int marked = 0;
+  for (const auto& row : s.rows) {
+    const bool is_direct = row[s.Column("label")] == "direct";
+    EXPECT_EQ(row[s.Column("seed_independent")], is_direct ? "1" : "0");
+    if (is_direct) {
+      EXPECT_EQ(row[s.Column("runs")], row[s.Column("instances")]);
+      ++marked;
+    }
+  }
+  EXPECT_EQ(marked, 2);  // groups paper and targets
+  EXPECT_NE(Slurp(d / "r/summary.md").find("| direct (1 run per instance) | nlopt.gn_direct_l |"), std::string::npos);
+}
+
 TEST(RunnerInProcess, AddedVariantsFollowTheFilesRunsAndMerge) {
   TempDir d;
   const Suite file = LoadSuite(kSmoke);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include "experiments/suite/runner.h"
@@ -167,6 +168,27 @@ TEST(RunList, OrderSeedsAndShards) {
   EXPECT_THROW(ParseShard("0/3"), std::invalid_argument);
   EXPECT_THROW(ParseShard("4/3"), std::invalid_argument);
   EXPECT_THROW(ParseShard("1/3x"), std::invalid_argument);
+}
+
+// A seed-independent method (DIRECT-L) runs once per instance; the others `repetitions` times.
+TEST(RunList, SeedIndependentMethodRunsOncePerInstance) {
+  const SuiteFile f("repetitions = 3\n" + Header() +
+                    "[[cases]]\nfile = \"" + std::string(PENDUBENCH_SOURCE_DIR) +
+                    "/experiments/cases/case_b.toml\"\n[[optimizers]]\nname = \"pso\"\n"
+                    "[[optimizers]]\nname = \"nlopt.gn_direct_l\"\n");
+  const Suite s = LoadSuite(f.path());
+  ASSERT_EQ(s.variants.size(), 2u);
+  EXPECT_FALSE(s.variants[0].seed_independent);
+  EXPECT_TRUE(s.variants[1].seed_independent);
+  std::map<int, int> per_variant;
+  for (const RunSpec& r : MakeRunList(s)) {
+    ++per_variant[r.variant];
+    if (r.variant == 1) {
+      EXPECT_EQ(r.repetition, 0);
+    }
+  }
+  EXPECT_EQ(per_variant[0], 2 * 3);  // 2 cases x 3 repetitions
+  EXPECT_EQ(per_variant[1], 2);      // 2 cases x 1
 }
 
 TEST(SuiteErrors, UnknownKeyNamesItAndTheAllowedOnes) {
