@@ -45,8 +45,9 @@ struct IntegratorSettings {
                         // 8th-order RK of DOP853) over [0, tf]; 0: the built-in default
   double rtol = 1e-12;  // CVODES reference: relative tolerance (at most 1e-12 for verification)
   double atol = 1e-14;  // CVODES reference: absolute tolerance
-  // Case A's terminal error at the printed solution is about 2e-11 with 80 steps (criterion: at
-  // most 1e-8); see DefaultScheme in core/rollout.h for the accuracy across the case bounds.
+  // Chosen for a terminal error against the reference of at most 1e-8 on Case A (the figure is
+  // measured in results/performance/README.md); see DefaultScheme in core/rollout.h for the
+  // accuracy across the case bounds.
   static constexpr int kDefaultSteps = 80;
   // Load-time limits: the torque table holds steps x stage nodes x 2 D doubles (about 40 MB at the
   // product's limit) and a rollout's time grows with steps.

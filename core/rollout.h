@@ -126,9 +126,9 @@ struct Dop853Scheme {
 };
 
 // The scheme SteeringProblem integrates with; IntegratorSettings::kDefaultSteps is its step count.
-// Why DOP853 at 80 steps (bench/ and results/performance/): on Case A's printed solution its error
-// (2e-11) is below the reference's own; over uniform points of the bounds its median error is 100x
-// below 700 RK4 steps at 1/3 of the cost (RK6 matches RK4's tail better but costs more per median).
+// Why DOP853 at 80 steps: on Case A's printed solution its error is below the reference's own, and
+// over uniform points of the bounds it is more accurate than the RK4 and RK6 settings tried at a
+// fraction of their cost (results/performance/README.md and scaling.md have the figures).
 using DefaultScheme = Dop853Scheme;
 
 namespace rollout_detail {
@@ -398,8 +398,8 @@ ChainState<T, N> ChainRolloutBody(const ChainModel<N>& model, const TimeGrid& gr
   return x;
 }
 
-// The stages, the dynamics and SinCosNear inlined into one loop: for three links about 1.3x faster
-// than a call per stage (for double; the SIMD lanes of core/batch_lanes.h use it too).
+// The stages, the dynamics and SinCosNear inlined into one loop, faster than a call per stage
+// (bench/fitness_benchmark.cc measures the chains; the SIMD lanes of core/batch_lanes.h use it too).
 template <typename Scheme, int N, typename T, typename Visit>
 PENDUBENCH_FLATTEN ChainState<T, N> ChainRolloutFlat(const ChainModel<N>& model, const TimeGrid& grid,
                                                      const JointHarmonics<T>& h, const ChainState<T, N>& x0,

@@ -37,9 +37,8 @@ struct IpoptOptions {
   double rank_tol = 1e-6;                 // drop constraints dependent at the start (0: keep all);
                                           // never below the problem's structural rank
                                           // (optimizers/constraint_rank.h)
-  // How the L-BFGS term enters the KKT solve. "extended" takes about 1.3x less CPU per unit of cost
-  // here but solved 61 of 80 starts (Cases A and B, the time-to-solution set) against 66
-  // (results/performance/README.md): not the default.
+  // How the L-BFGS term enters the KKT solve. "extended" is cheaper per unit of cost here but solved
+  // fewer of the time-to-solution starts (results/performance/README.md): not the default.
   std::string limited_memory_aug_solver = "sherman-morrison";
 
   static const OptionFields<IpoptOptions>& Fields();
@@ -85,9 +84,9 @@ struct IpoptMultipleShootingOptions {
   int limited_memory_max_history = 6;    // L-BFGS pairs of the Hessian approximation
   // How the L-BFGS term enters the KKT solve: "extended" factorises one extended system instead of a
   // Sherman-Morrison update with 2 x history extra solves, each a MUMPS call with a large fixed cost
-  // (results/performance/ipopt_profile.md); as many successes (69 of 80 starts either way), about
-  // 1.5x less CPU per unit of cost. The default stays "sherman-morrison", with which the committed
-  // comparisons were made, so that their commands give their rows.
+  // (results/performance/ipopt_profile.md and README.md measure both). The default stays
+  // "sherman-morrison", with which the committed comparisons were made, so that their commands give
+  // their rows.
   std::string limited_memory_aug_solver = "sherman-morrison";
 
   static const OptionFields<IpoptMultipleShootingOptions>& Fields();

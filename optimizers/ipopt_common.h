@@ -12,8 +12,8 @@ namespace pendubench {
 std::mutex& IpoptMutex();
 // A new application for one solve (console output or none). The first call also keeps glibc from
 // returning freed heap to the kernel below 32 MiB: MUMPS allocates and frees its workspace at every
-// factorisation and solve, and trimming the heap and faulting the pages back in took about 30% of
-// an ipopt.shooting run's CPU time (Case A, 20 seeds; results/performance/README.md).
+// factorisation and solve, and trimming the heap and faulting the pages back in was a large share of
+// an ipopt.shooting run's CPU time (results/performance/README.md has the measurement).
 Ipopt::SmartPtr<Ipopt::IpoptApplication> NewIpoptApplication(bool console);
 const char* IpoptStatusName(Ipopt::ApplicationReturnStatus s);
 

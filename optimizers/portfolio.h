@@ -6,8 +6,8 @@
 //
 // The choices, each an option:
 //   methods        the local methods cycled through, cheapest first: NLopt's SLSQP on the constraints
-//                  (about 1 500 rollouts and 20 ms per solve where it succeeds), then Ipopt on multiple
-//                  shooting (more robust from poor starts, but about 5x the wall time per rollout).
+//                  (the cheapest per solve where it succeeds), then Ipopt on multiple shooting (more
+//                  robust from poor starts, dearer per rollout; results/comparison/all measures both).
 //   attempt_cost   the cost one attempt may spend (Objective::set_phase_cost_limit): a solve that has
 //                  not converged by then is rarely converging to a solution; the next start is cheaper.
 //   amplitude_floor  starts keep every amplitude (parameters named A...) at least this fraction of its

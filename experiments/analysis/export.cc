@@ -10,7 +10,8 @@
 #include "core/format.h"
 #include "experiments/cli/build_info.h"
 #include "experiments/io/files.h"
-#include "experiments/suite/runner.h"
+#include "experiments/record/csv.h"
+#include "experiments/suite/suite.h"
 
 namespace pendubench {
 namespace {
@@ -31,6 +32,34 @@ int Column(const CsvTable& t, const std::string& name, const std::string& path) 
 }
 
 double Number(const std::string& s) { return s.empty() ? 0.0 : std::stod(s); }
+
+// Each problem's ("FAMILY#K") free parameter names in theta's order: from the manifest's resolved
+// instances, or, in a manifest older than that key, from the suite file it names when that file
+// still has the recorded SHA-256.
+std::map<std::string, std::vector<std::string>> FreeParameters(const nlohmann::json& manifest,
+                                                                const std::string& where) {
+  std::map<std::string, std::vector<std::string>> out;
+  auto key = [](const std::string& family, int instance) { return family + "#" + std::to_string(instance); };
+  for (const auto& inst : manifest.value("resolved_instances", nlohmann::json::array()))
+    if (inst.contains("free_parameters"))
+      out[key(inst.value("family", std::string()), inst.value("instance", 0))] =
+          inst["free_parameters"].get<std::vector<std::string>>();
+  if (!out.empty()) return out;
+  const std::string path = manifest.value("/suite/path"_json_pointer, std::string()),
+                    sha = manifest.value("/suite/sha256"_json_pointer, std::string());
+  Suite suite;
+  try {
+    suite = LoadSuite(path);
+  } catch (const std::exception& e) {
+    throw std::invalid_argument("export: " + where + " records no free parameters and its suite file " + path +
+                                " cannot be read (" + e.what() + ")");
+  }
+  if (suite.sha256 != sha)
+    throw std::invalid_argument("export: " + where + " records no free parameters and its suite file " + path +
+                                " has changed since (SHA-256 " + suite.sha256 + ", recorded " + sha + ")");
+  for (const SuiteInstance& s : suite.instances) out[key(s.family, s.instance)] = s.problem_case.layout.free_names();
+  return out;
+}
 
 struct Run {
   const std::vector<std::string>* row;
@@ -58,8 +87,9 @@ ExportOutcome ExportIoh(const std::string& dir_text, const std::string& out_text
             c_instance = Column(runs, "instance", runs_path), c_label = Column(runs, "label", runs_path),
             c_optimizer = Column(runs, "optimizer", runs_path), c_dim = Column(runs, "dimension", runs_path),
             c_cost = Column(runs, "cost", runs_path), c_ft = Column(runs, "ft", runs_path),
-            c_verified = Column(runs, "verified_ft", runs_path), c_success = Column(runs, "success", runs_path),
-            c_w = Column(runs, "w", runs_path), c_rollouts = Column(runs, "rollouts", runs_path);
+            c_verified = Column(runs, "verified_ft", runs_path), c_success = Column(runs, "success", runs_path);
+  const std::map<std::string, std::vector<std::string>> free =
+      FreeParameters(manifest, (dir / "manifest.json").string());
   const int t_run = Column(trace, "run", trace_path), t_cost = Column(trace, "cost", trace_path),
             t_ft = Column(trace, "ft", trace_path);
 
@@ -125,9 +155,16 @@ ExportOutcome ExportIoh(const std::string& dir_text, const std::string& out_text
               best_evals = cost;
               break;
             }
+          // x: the free parameters, in theta's order (the run's dimension of them).
           std::vector<double> x;
-          for (int c = c_w; c < c_rollouts; ++c)
-            if (!row[c].empty()) x.push_back(std::stod(row[c]));
+          const auto names = free.find(family + "#" + row[c_instance]);
+          if (names != free.end())
+            for (const std::string& name : names->second)
+              if (const int c = runs.Column(name); c >= 0 && !row[c].empty()) x.push_back(std::stod(row[c]));
+          if (!x.empty() && static_cast<int>(x.size()) != std::stoi(row[c_dim]))
+            throw std::invalid_argument("export: " + runs_path + ": run " + row[c_run] + " has " +
+                                        std::to_string(x.size()) + " free parameter values for dimension " +
+                                        row[c_dim]);
           scenario["runs"].push_back(
               {{"instance", std::max(1, std::stoi(row[c_instance]))},
                {"evals", row[c_cost].empty() ? r.trace.back().first : std::stol(row[c_cost])},

@@ -10,7 +10,8 @@
 //   OUT/LABEL/data_fID_FAMILY/IOHprofiler_fID_DIMn.dat   per run a header "evaluations raw_y", then
 //                                                   the anytime trace: cost, best-so-far ft
 // Evaluations are the rollout cost (a Jacobian counts n + 1); raw_y is the fast integrator's ft
-// (minimised). best.x lists every harmonic parameter (w, A1..AD, phi1..phiD), fixed ones too. Runs
+// (minimised). best.x is the run's free parameters in theta's order (the scenario's dimension of
+// them; names from the manifest's resolved instances). Runs
 // without a trace point (an exception before the first evaluation) are left out and counted.
 #pragma once
 

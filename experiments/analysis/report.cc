@@ -17,26 +17,15 @@
 #include "core/problem.h"
 #include "experiments/analysis/statistics.h"
 #include "experiments/io/files.h"
-#include "experiments/suite/runner.h"
-#include "experiments/suite/suite.h"
+#include "experiments/record/csv.h"
+#include "experiments/record/run_record.h"
 
 namespace pendubench {
 namespace {
 
 namespace fs = std::filesystem;
 
-struct RunRecord {
-  int run = 0;
-  std::string group, case_name, label, optimizer, status;
-  int instance = 0, repetition = 0, dimension = 0;
-  bool success = false, marginal = false;
-  double verified_ft = kInf, tf_s = std::nan(""), peak_nm = std::nan(""), cost = 0, wall_s = 0;
-  double verified_ft_check = std::nan(""), eps0 = 0;
-  std::string ended_at;              // failure anatomy (experiments/analysis/anatomy.h); empty in older runs.csv
-  double fast_error = std::nan("");  // absent in runs.csv files older than the column
-  bool error() const { return status == "backend_error" || status == "numerical_failure"; }
-  std::string problem() const { return case_name + "#" + std::to_string(instance); }
-};
+using RunRecord = RecordedRun;
 
 double ToNumber(const std::string& s, double missing) {
   if (s.empty()) return missing;
@@ -190,45 +179,9 @@ void ReportJob::ReadRunFiles() {
       throw std::invalid_argument("report: " + (dir / "manifest.json").string() + ": " + e.what());
     }
   }
-  const CsvTable runs_csv = ReadCsv((dir / "runs.csv").string());
+  runs = ReadRunRecords((dir / "runs.csv").string());
+  has_check = HasCheckFigure((dir / "runs.csv").string());
   const CsvTable trace_csv = ReadCsv((dir / "trace.csv").string());
-  auto col = [&](const std::string& name) {
-    const int c = runs_csv.Column(name);
-    if (c < 0) throw std::invalid_argument("report: runs.csv has no column '" + name + "'");
-    return c;
-  };
-  const int c_run = col("run"), c_group = col("group"), c_case = col("case"), c_inst = col("instance"),
-            c_label = col("label"), c_opt = col("optimizer"), c_rep = col("repetition"), c_dim = col("dimension"),
-            c_status = col("status"), c_succ = col("success"), c_vft = col("verified_ft"), c_tf = col("tf_s"),
-            c_peak = col("peak_torque_nm"), c_cost = col("cost"), c_wall = col("wall_s"), c_eps0 = col("eps0");
-  // Columns that older runs.csv files lack.
-  const int c_check = runs_csv.Column("verified_ft_check"), c_marginal = runs_csv.Column("marginal"),
-            c_ended = runs_csv.Column("ended_at"), c_fast = runs_csv.Column("fast_error");
-  has_check = c_check >= 0;
-  for (const auto& r : runs_csv.rows) {
-    RunRecord x;
-    x.run = std::stoi(r[c_run]);
-    x.group = r[c_group];
-    x.case_name = r[c_case];
-    x.instance = std::stoi(r[c_inst]);
-    x.label = r[c_label];
-    x.optimizer = r[c_opt];
-    x.repetition = std::stoi(r[c_rep]);
-    x.dimension = std::stoi(r[c_dim]);
-    x.status = r[c_status];
-    x.success = r[c_succ] == "1";
-    x.verified_ft = ToNumber(r[c_vft], kInf);
-    x.tf_s = ToNumber(r[c_tf], std::nan(""));
-    x.peak_nm = ToNumber(r[c_peak], std::nan(""));
-    x.cost = ToNumber(r[c_cost], 0);
-    x.wall_s = ToNumber(r[c_wall], 0);
-    x.eps0 = ToNumber(r[c_eps0], 0);
-    if (c_check >= 0) x.verified_ft_check = ToNumber(r[c_check], std::nan(""));
-    if (c_marginal >= 0) x.marginal = r[c_marginal] == "1";
-    if (c_ended >= 0) x.ended_at = r[c_ended];
-    if (c_fast >= 0) x.fast_error = ToNumber(r[c_fast], std::nan(""));
-    runs.push_back(x);
-  }
   for (const auto& r : trace_csv.rows) trace[std::stoi(r[0])].push_back({ToNumber(r[3], 0), ToNumber(r[4], kInf)});
 
   targets = manifest.value("targets", std::vector<double>{});
@@ -531,7 +484,7 @@ void ReportJob::WriteTables() {
     std::ostringstream anatomy;
     anatomy << "Verified ft among successes, and where the failures ended (error: numerical failure or backend "
                "error; basin: w on its lower bound with small amplitudes; bound: a parameter on a box bound, the "
-               "most frequent set named; experiments/analysis/anatomy.h):\n\n"
+               "most frequent set named; experiments/record/anatomy.h):\n\n"
                "| variant | successes | verified ft median [q1, q3], successes | in (0.9 eps0, eps0] | failures | "
                "error | basin | bound | elsewhere |\n|---|---:|---|---:|---:|---:|---:|---|---:|\n";
     tex << "\\begin{table}\n\\centering\n\\caption{Suite " << LatexEscape(suite_name) << ", group " << LatexEscape(g)

@@ -14,5 +14,6 @@ void AddPaperCommand(CLI::App& app);       // paper.cc
 void AddOptimalCommand(CLI::App& app);     // optimal.cc
 void AddExportCommand(CLI::App& app);      // export.cc
 void AddInstancesCommand(CLI::App& app);   // instances.cc
+void AddFormatsCommand(CLI::App& app);     // formats.cc
 
 }  // namespace pendubench

@@ -6,6 +6,7 @@
 #include "experiments/analysis/report.h"
 #include "experiments/cli/commands.h"
 #include "experiments/io/files.h"
+#include "experiments/suite/merge.h"
 #include "experiments/suite/runner.h"
 #include "experiments/suite/suite.h"
 

@@ -67,6 +67,7 @@ nlohmann::json InstanceJson(const SuiteInstance& inst) {
           {"start_q", c.start_q},
           {"start_dq", c.start_dq},
           {"target_q", c.target_q},
+          {"free_parameters", c.layout.free_names()},  // theta's entries by name, in order
           {"sha256", ResolvedSha256(c)}};
 }
 

@@ -5,12 +5,14 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "experiments/record/csv.h"
 #include "experiments/suite/runner.h"
 #include "experiments/suite/suite.h"
 
@@ -96,8 +98,10 @@ TEST_F(ExportTest, FilesMatchRunsAndTrace) {
       EXPECT_EQ(run["verified_ft"].get<double>(), std::stod(row[runs.Column("verified_ft")]));
       EXPECT_EQ(run["success"].get<double>(), std::stod(row[runs.Column("success")]));
       EXPECT_EQ(run["instance"].get<int>(), std::max(1, std::stoi(row[runs.Column("instance")])));
-      EXPECT_EQ(run["best"]["x"].size(), 9u);  // w, A1..A4, phi1..phi4
+      // The free parameters: w, A1..A4, phi2..phi4 (phi1 = 0 is fixed), the scenario's dimension.
+      ASSERT_EQ(run["best"]["x"].size(), 8u);
       EXPECT_EQ(run["best"]["x"][0].get<double>(), std::stod(row[runs.Column("w")]));
+      EXPECT_EQ(run["best"]["x"][5].get<double>(), std::stod(row[runs.Column("phi2")]));
       // The .dat block is the run's trace, exactly; cost rises, best-so-far ft falls.
       const auto& want = by_run.at(std::stoi(row[runs.Column("run")]));
       EXPECT_EQ(blocks[k], want);
@@ -112,6 +116,48 @@ TEST_F(ExportTest, FilesMatchRunsAndTrace) {
     }
   }
   EXPECT_EQ(seen, static_cast<int>(runs.rows.size()));
+}
+
+// A chain suite (a series per active joint, named parameter columns, err_q3 and dq3 among them):
+// every run's x has the scenario's dimension and holds the free parameters by name.
+TEST(ExportChains, EveryRunsXHasTheScenariosDimension) {
+  const fs::path root = fs::temp_directory_path() / ("pendubench_export_chain_" + std::to_string(::getpid()));
+  fs::remove_all(root);
+  fs::create_directories(root);
+  const std::string cases = std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/";
+  std::ofstream(root / "suite.toml") << "name = \"chains\"\n[budget]\nmax_cost = 300\n"
+                                        "[[cases]]\nfile = \"" + cases + "three_link_passive_middle.toml\"\n"
+                                        "[[cases]]\nfile = \"" + cases + "four_link_passive_third.toml\"\n"
+                                        "[[optimizers]]\nname = \"pso\"\n";
+  const Suite suite = LoadSuite((root / "suite.toml").string());
+  RunnerOptions o;
+  o.out_dir = (root / "runs").string();
+  o.progress = false;
+  RunSweep(suite, o);
+  ExportIoh(o.out_dir, (root / "ioh").string());
+  const CsvTable runs = ReadCsv(o.out_dir + "/runs.csv");
+  int checked = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(root / "ioh")) {
+    if (entry.path().extension() != ".json") continue;
+    std::ifstream in(entry.path());
+    const nlohmann::json j = nlohmann::json::parse(in);
+    for (const auto& scenario : j["scenarios"])
+      for (const auto& run : scenario["runs"]) {
+        const auto& row = *std::find_if(runs.rows.begin(), runs.rows.end(), [&](const auto& r) {
+          return r[runs.Column("case")] == j["function_name"].get<std::string>();
+        });
+        const SuiteInstance& inst =
+            suite.instances[row[runs.Column("case")] == suite.instances[0].family ? 0 : 1];
+        const std::vector<std::string> names = inst.problem_case.layout.free_names();
+        ASSERT_EQ(run["best"]["x"].size(), static_cast<size_t>(scenario["dimension"].get<int>()));
+        ASSERT_EQ(names.size(), run["best"]["x"].size());
+        for (size_t k = 0; k < names.size(); ++k)
+          EXPECT_EQ(run["best"]["x"][k].get<double>(), std::stod(row[runs.Column(names[k])])) << names[k];
+        ++checked;
+      }
+  }
+  EXPECT_EQ(checked, 2);
+  fs::remove_all(root);
 }
 
 TEST_F(ExportTest, RefusesBadInput) {

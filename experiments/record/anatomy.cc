@@ -1,4 +1,4 @@
-#include "experiments/analysis/anatomy.h"
+#include "experiments/record/anatomy.h"
 
 #include <algorithm>
 #include <cmath>

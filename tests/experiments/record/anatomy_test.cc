@@ -1,5 +1,5 @@
 // Failure anatomy on the paper's layout (w in [2, 10], A in [-10, 10], phi in [0, 2 pi]).
-#include "experiments/analysis/anatomy.h"
+#include "experiments/record/anatomy.h"
 
 #include <gtest/gtest.h>
 
