@@ -150,7 +150,7 @@ RunRecordColumns::RunRecordColumns(const std::vector<const Case*>& cases) {
     add("dq" + std::to_string(j), T::kReal, "rad/s", "joint " + std::to_string(j) + "'s q'(tf) (chains)",
         R::kOutcome, Joint(&TerminalReport::dq, static_cast<size_t>(j - 1)));
   for (const std::string& name : named)
-    add(name, T::kReal, name[0] == 'A' ? "N m" : "rad", "a parameter of a series per active joint (harmonic_joint)",
+    add(name, T::kReal, name[0] == 'A' ? "N m" : "rad", "a parameter of a series per active joint (Aj_i, phij_i: joint j, harmonic i)",
         R::kParameter, FullValue([name, one_series](const ControllerLayout& l) {
           if (one_series(l)) return -1;
           const auto& ps = l.parameters();
