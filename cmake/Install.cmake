@@ -28,7 +28,7 @@ set(PENDUBENCH_PUBLIC_HEADERS
     core/reference.h core/rollout.h core/toml_view.h
     optimizers/collocation_ipopt.h optimizers/optimizer.h optimizers/options.h
     experiments/analysis/export.h experiments/analysis/report.h experiments/analysis/statistics.h
-    experiments/io/files.h experiments/io/theta_input.h
+    experiments/io/files.h experiments/io/theta_input.h experiments/optimal/free_control.h
     experiments/record/csv.h experiments/record/run_record.h
     experiments/suite/instances.h experiments/suite/merge.h experiments/suite/run_list.h
     experiments/suite/runner.h experiments/suite/suite.h)

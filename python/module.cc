@@ -11,6 +11,7 @@
 #include "core/case.h"
 #include "core/problem.h"
 #include "experiments/io/files.h"
+#include "experiments/optimal/free_control.h"
 #include "experiments/suite/instances.h"
 #include "experiments/suite/runner.h"
 #include "experiments/suite/suite.h"
@@ -360,6 +361,31 @@ void BindSuite(py::module_& m) {
         return out;
       },
       py::arg("suite"), "The suite's run list with each run's seed, as the C++ runner makes it.");
+  m.def(
+      "free_control",
+      [](const Case& c, const std::string& objective, double tf, double umax, int knots, int max_knots,
+         std::optional<std::vector<double>> start_theta, const std::string& hessian) {
+        FreeControlRequest r;
+        r.objective = CollocationObjectiveFromString(objective);
+        r.tf_s = tf;
+        r.umax_nm = umax;
+        r.intervals = knots;
+        r.max_intervals = max_knots;
+        r.fourier_theta = std::move(start_theta);
+        r.hessian = hessian;
+        py::gil_scoped_release release;
+        const FreeControlResult result = SolveFreeControl(c, r);
+        py::gil_scoped_acquire gil;
+        py::dict out = ToPython(result.Json(c, r)).cast<py::dict>();
+        out["controls_csv"] = result.ControlsCsv();
+        return out;
+      },
+      py::arg("case"), py::arg("objective"), py::arg("tf") = 0.0, py::arg("umax") = 0.0, py::arg("knots") = 100,
+      py::arg("max_knots") = 1600, py::arg("start_theta") = py::none(), py::arg("hessian") = "auto",
+      "The free-control optimum of a case (experiments/optimal/free_control.h), as `pendubench optimal` "
+      "computes it: objective 'effort' (at fixed tf), 'time' (under |u| <= umax) or 'feasible'; start_theta: "
+      "a Fourier solution's free parameters to start from. Returns the report of `optimal --json` as a dict, "
+      "with the torques as controls_csv; success is both CVODES figures at or below eps0.");
 }
 
 }  // namespace pendubench::python

@@ -1,0 +1,228 @@
+#include "experiments/optimal/free_control.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/format.h"
+#include "core/problem_interface.h"
+#include "core/reference.h"
+#include "experiments/io/files.h"
+
+namespace pendubench {
+
+namespace {
+
+constexpr double kDefaultTimeGuessS = 2.0;
+constexpr int kCoarseIntervals = 25;  // the straight-line guess is first solved on this mesh
+
+// What the collocation functions take from a case: the chain, start and target states (q then q',
+// the target at rest) and beta per joint.
+struct CollocationInputs {
+  ChainParams chain;
+  std::vector<double> start, target, beta;
+};
+
+CollocationInputs InputsOf(const Case& c) {
+  CollocationInputs in;
+  in.chain = c.model;
+  in.start = c.start_q;
+  in.start.insert(in.start.end(), c.start_dq.begin(), c.start_dq.end());
+  in.target = c.target_q;
+  in.target.resize(2 * c.target_q.size(), 0.0);  // rest at qd (eq. 8)
+  in.beta = c.beta;
+  return in;
+}
+
+// The 2N problem's guess: the N solution's own interpolants on the finer grid.
+std::vector<double> Refine(const HermiteSimpson& coarse, const std::vector<double>& z, const HermiteSimpson& fine) {
+  const double end = std::nextafter(coarse.tf(z.data()), 0.0);
+  return fine.Pack([&](double t, double* x) { coarse.StateAt(z.data(), t, x); },
+                   std::function<void(double, double*)>([&](double t, double* u) {
+                     for (int j = 0; j < coarse.controls(); ++j) u[j] = coarse.Torque(z.data(), std::min(t, end), j);
+                   }),
+                   coarse.tf(z.data()));
+}
+
+const char* ObjectiveName(CollocationObjective o) {
+  switch (o) {
+    case CollocationObjective::kEffort: return "effort";
+    case CollocationObjective::kTime: return "time";
+    case CollocationObjective::kFeasible: return "feasible";
+  }
+  return "?";
+}
+
+}  // namespace
+
+void FreeControlRequest::Validate() const {
+  if (intervals < 2 || intervals > 5000) throw std::invalid_argument("intervals: must lie in [2, 5000]");
+  if (max_intervals < 2 || max_intervals > 5000) throw std::invalid_argument("max_intervals: must lie in [2, 5000]");
+  if (!(tf_s >= 0) || !std::isfinite(tf_s)) throw std::invalid_argument("tf: must be a finite number >= 0");
+  if (!(umax_nm >= 0) || !std::isfinite(umax_nm)) throw std::invalid_argument("umax: must be a finite number >= 0");
+  if (hessian != "auto" && hessian != "staged" && hessian != "differenced" && hessian != "limited-memory")
+    throw std::invalid_argument("hessian: '" + hessian + "'; allowed: auto, staged, differenced, limited-memory");
+  if (objective == CollocationObjective::kTime && !(umax_nm > 0))
+    throw std::invalid_argument("umax: the time objective needs a torque bound (the minimum time is zero without one)");
+  if (objective != CollocationObjective::kTime && !(tf_s > 0) && !fourier_theta)
+    throw std::invalid_argument(std::string("tf: the ") + ObjectiveName(objective) +
+                                " objective needs a final time (or a Fourier start whose period it takes)");
+}
+
+FreeControlResult SolveFreeControl(const Case& c, const FreeControlRequest& request) {
+  request.Validate();
+  const auto started = std::chrono::steady_clock::now();
+  const CollocationInputs in = InputsOf(c);
+  std::optional<JointHarmonics<double>> fourier;
+  if (request.fourier_theta) {
+    if (static_cast<int>(request.fourier_theta->size()) != c.layout.num_free())
+      throw std::invalid_argument("fourier_theta: " + std::to_string(request.fourier_theta->size()) +
+                                  " values, the case has " + std::to_string(c.layout.num_free()) + " free parameters");
+    fourier = c.layout.ExpandJoints(request.fourier_theta->data());
+  }
+  CollocationSpec spec;
+  spec.intervals = request.intervals;
+  spec.objective = request.objective;
+  if (request.umax_nm > 0) spec.umax_nm = request.umax_nm;
+  spec.tf_s = request.tf_s > 0 ? request.tf_s
+              : fourier        ? 2 * M_PI / fourier->joint[0].w  // the warm start's own period
+                               : kDefaultTimeGuessS;
+  if (spec.objective == CollocationObjective::kTime) spec.tf_max_s = std::max(spec.tf_max_s, 4 * spec.tf_s);
+  spec.start = in.start;
+  spec.target = in.target;
+  HermiteSimpson transcription = ChainTranscription(in.chain, spec);
+
+  // Newton steps from a feasible Fourier trajectory stay near it; L-BFGS from there can climb to a
+  // worse local optimum. From the straight line Newton can land on a spurious high-effort one.
+  CollocationSolverOptions solver, near;
+  solver.print_level = near.print_level = request.print ? 5 : 0;
+  near.hessian = request.hessian == "auto" ? "differenced" : request.hessian;
+  solver.hessian = request.hessian != "auto" ? request.hessian : fourier ? "differenced" : "staged";
+  std::vector<double> guess;
+  std::string guess_name;
+  if (fourier) {
+    guess = ChainFourierGuess(in.chain, transcription, *fourier, spec.tf_s);
+    guess_name = request.fourier_name;
+  } else if (spec.intervals > kCoarseIntervals) {
+    // From the straight line, L-BFGS needs hundreds of iterations at fine meshes: solve a coarse
+    // mesh first and start from its interpolants.
+    CollocationSpec coarse_spec = spec;
+    coarse_spec.intervals = kCoarseIntervals;
+    const HermiteSimpson coarse = ChainTranscription(in.chain, coarse_spec);
+    const CollocationSolution first =
+        SolveCollocation(coarse, ChainStraightLineGuess(in.chain, coarse, spec.tf_s), solver);
+    guess = Refine(coarse, first.z, transcription);
+    guess_name = "straight_line, solved on " + std::to_string(kCoarseIntervals) + " intervals first";
+  } else {
+    guess = ChainStraightLineGuess(in.chain, transcription, spec.tf_s);
+    guess_name = "straight_line";
+  }
+  CollocationSolution sol = SolveCollocation(transcription, guess, solver);
+  std::string hessian_used = solver.hessian;
+  // Mesh refinement: the 2N solve is the mesh check of the N solution; when the N solution's
+  // torques miss eps0 in the CVODES check, the 2N solution is checked in its place.
+  std::vector<int> tried;
+  HermiteSimpson fine = transcription;
+  CollocationSolution mesh;
+  CollocationCheck check;
+  bool success = false, marginal = false;
+  while (true) {
+    CollocationSpec fine_spec = transcription.spec();
+    fine_spec.intervals = 2 * transcription.intervals();
+    fine = ChainTranscription(in.chain, fine_spec);
+    mesh = SolveCollocation(fine, Refine(transcription, sol.z, fine), near);
+    check = VerifyChainCollocation(in.chain, transcription, sol.z, in.beta, 0.005, ReferenceOptions{});
+    const Verdict verdict = Judge(check.report, c.eps0);  // both reference figures, as for every run
+    success = sol.converged && verdict == Verdict::kSuccess;
+    marginal = sol.converged && verdict == Verdict::kMarginal;
+    tried.push_back(transcription.intervals());
+    if (success || !mesh.converged || fine.intervals() > request.max_intervals) break;
+    transcription = fine;
+    sol = mesh;
+    hessian_used = near.hessian;
+  }
+  const double difference = std::abs(mesh.objective - sol.objective) / std::max(std::abs(sol.objective), 1e-300);
+  const bool feasible_only = spec.objective == CollocationObjective::kFeasible;
+  std::vector<std::string> names;
+  for (int joint : in.chain.active()) names.push_back("tau" + std::to_string(joint) + "_nm");
+  return FreeControlResult{
+      .transcription = transcription,
+      .solution = sol,
+      .mesh_transcription = fine,
+      .mesh = mesh,
+      .intervals_tried = tried,
+      .mesh_difference = difference,
+      .mesh_agrees = sol.converged && mesh.converged &&
+                     (feasible_only || difference <= FreeControlResult::kMeshTolerance),
+      .check = check,
+      .success = success,
+      .marginal = marginal,
+      .hessian_used = hessian_used,
+      .guess = guess_name,
+      .control_names = names,
+      .wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()};
+}
+
+std::string FreeControlResult::ControlsCsv() const {
+  const HermiteSimpson& t = transcription;
+  const std::vector<double>& z = solution.z;
+  std::ostringstream s;
+  s << "# interpolation: " << HermiteSimpson::kInterpolation
+    << " (on each interval the quadratic through u at its knots and midpoint; zero from tf on)\n";
+  s << "t_s";
+  for (const std::string& name : control_names) s << "," << name;
+  s << ",node\n";
+  const double h = t.tf(z.data()) / t.intervals();
+  for (int k = 0; k <= t.intervals(); ++k) {
+    s << FormatNumber(k * h);
+    for (int j = 0; j < t.controls(); ++j) s << "," << FormatNumber(z[t.torque_index(k, j)]);
+    s << ",knot\n";
+    if (k < t.intervals()) {
+      s << FormatNumber((k + 0.5) * h);
+      for (int j = 0; j < t.controls(); ++j) s << "," << FormatNumber(z[t.midpoint_torque_index(k, j)]);
+      s << ",midpoint\n";
+    }
+  }
+  return s.str();
+}
+
+nlohmann::json FreeControlResult::Json(const Case& c, const FreeControlRequest& request) const {
+  const double umax = transcription.spec().umax_nm;
+  nlohmann::json j;
+  j["case"] = c.name;
+  j["links"] = c.model.links;
+  j["active_joints"] = c.model.active();
+  j["objective"] = ObjectiveName(request.objective);
+  j["intervals"] = transcription.intervals();
+  j["intervals_tried"] = intervals_tried;
+  j["interpolation"] = HermiteSimpson::kInterpolation;
+  j["tf_s"] = transcription.tf(solution.z.data());
+  j["umax_nm"] = std::isfinite(umax) ? nlohmann::json(umax) : nlohmann::json(nullptr);
+  j["guess"] = guess;
+  j["objective_value"] = solution.objective;
+  j["effort"] = transcription.Effort(solution.z.data());
+  j["peak_torque_nm"] = transcription.PeakTorque(solution.z.data());
+  j["ipopt"] = {{"status", solution.status},         {"hessian", hessian_used},
+                {"converged", solution.converged},   {"iterations", solution.iterations},
+                {"max_defect", solution.max_defect}, {"wall_s", solution.wall_s}};
+  j["mesh"] = {{"intervals", mesh_transcription.intervals()},
+               {"objective_value", mesh.objective},
+               {"tf_s", mesh_transcription.tf(mesh.z.data())},
+               {"status", mesh.status},
+               {"relative_difference", mesh_difference},
+               {"agrees", mesh_agrees}};
+  j["verified"] = ReportJson(check.report);
+  j["verified"]["ft_check"] = check.report.ft_check;
+  j["verified"]["check_method"] = "adams";
+  j["eps0"] = c.eps0;
+  j["success"] = success;
+  j["marginal"] = marginal;
+  j["wall_s"] = wall_s;
+  return j;
+}
+
+}  // namespace pendubench
