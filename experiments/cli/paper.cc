@@ -11,14 +11,13 @@ namespace pendubench {
 void AddPaperCommand(CLI::App& app) {
   auto o = std::make_shared<PaperJobOptions>();
   CLI::App* cmd = app.add_subcommand("paper", "reproduce the paper: Cases A, B and C into results/paper/");
-  cmd->add_option("--cases", o->cases_dir, "folder with case_a.toml, case_b.toml, case_c.toml");
-  cmd->add_option("--out", o->out_dir, "output folder");
-  cmd->add_option("--seeds", o->seeds, "PSO runs per case with the paper's settings")->check(IntegerIn(1, 100000));
-  cmd->add_option("--budget", o->budget, "rollouts per PSO run")->check(IntegerIn(1, INT64_MAX));
-  cmd->add_option("--sweep-seeds", o->sweep_seeds, "runs per setting of the Case A settings sweep; 0 = no sweep")
-      ->check(IntegerIn(0, 100000));
-  cmd->add_option("--sweep-budget", o->sweep_budget, "rollouts per sweep run")->check(IntegerIn(1, INT64_MAX));
+  cmd->add_option("--suite", o->suite_file,
+                  "the PSO runs: a suite file listing case_a and case_b with a variant labelled paper "
+                  "(default experiments/suites/paper.toml)");
+  cmd->add_option("--cases", o->cases_dir, "folder with case_c.toml");
+  cmd->add_option("--out", o->out_dir, "output folder (a run folder of the suite, plus the paper's tables)");
   cmd->add_option("--threads", o->threads, "runs in parallel (each run is single-threaded)")->check(IntegerIn(1, 1024));
+  cmd->add_flag("--resume", o->resume, "finish the suite's runs of an interrupted job, then write everything");
   cmd->add_option("--sample-dt", o->sample_dt_s, "spacing of the trajectory CSVs in s")
       ->check(FiniteNumber(0, true, 0.1));
   cmd->callback([o, cmd] {

@@ -21,6 +21,9 @@
 #include "experiments/analysis/statistics.h"
 #include "experiments/cli/build_info.h"
 #include "experiments/io/files.h"
+#include "experiments/record/csv.h"
+#include "experiments/suite/runner.h"
+#include "experiments/suite/suite.h"
 #include "optimizers/optimizer.h"
 
 namespace pendubench {
@@ -123,18 +126,12 @@ struct Run {
   std::string error;  // an exception escaped the run (should not happen; reported, never hidden)
 };
 
-void Solve(Run* run) {
-  try {
-    const std::unique_ptr<Optimizer> pso = MakeOptimizer("pso", run->setting->options);
-    Objective objective(*run->problem, Budget{run->setting->budget, 0, run->problem->problem_case().eps0}, nullptr);
-    RunContext ctx;
-    ctx.seed = run->seed;
-    run->result = pso->Run(objective, ctx);
-    objective.CloseTrace();
-    run->trace = objective.trace();
-  } catch (const std::exception& e) {
-    run->error = e.what();
-  }
+// The listed case of the suite named `name` (the paper's tables are about Cases A and B).
+Case ListedCase(const Suite& suite, const std::string& name) {
+  for (const SuiteInstance& inst : suite.instances)
+    if (inst.instance == 0 && inst.family == name) return inst.problem_case;
+  throw std::invalid_argument("paper: " + suite.path + " lists no case named " + name +
+                              "; the paper's suite needs case_a and case_b");
 }
 
 // Distance between two controllers over the full parameters (w, A1..AD, phi1..phiD): phase
@@ -224,8 +221,9 @@ struct PaperJob {
         t_start(std::chrono::steady_clock::now()),
         cases(opt.cases_dir),
         out(opt.out_dir),
-        case_a(LoadCase((cases / "case_a.toml").string())),
-        case_b(LoadCase((cases / "case_b.toml").string())),
+        suite(LoadSuite(opt.suite_file)),
+        case_a(ListedCase(suite, "case_a")),
+        case_b(ListedCase(suite, "case_b")),
         case_c(LoadCase((cases / "case_c.toml").string())),
         problem_a(case_a),
         problem_b(case_b),
@@ -236,6 +234,7 @@ struct PaperJob {
   std::ostream& log;
   const std::chrono::steady_clock::time_point t_start;
   const fs::path cases, out;
+  const Suite suite;  // the PSO runs
   const Case case_a, case_b, case_c;
   const SteeringProblem problem_a, problem_b, problem_c;
   const std::vector<double> printed;  // eq. 24
@@ -263,7 +262,6 @@ struct PaperJob {
   std::vector<CaseCHeadline> c_head;
 
   void RunPso();
-  void WriteRuns() const;
   void Summarise();
   void StudyPrintedSolution();
   void WriteTrajectories() const;
@@ -271,91 +269,78 @@ struct PaperJob {
   void WriteReadme() const;
 };
 
-// PSO runs: the paper's settings on A and B, and the Case A settings sweep.
+// The PSO runs: the suite run by the suite runner into the output folder, then its rows read back
+// (the best points exactly: round-trip decimals) for what only the paper job does with them.
 void PaperJob::RunPso() {
-  paper_setting = {"paper", "paper: swarm 40, clamp, no velocity limit", {}, opt.budget, opt.seeds};
-  if (opt.sweep_seeds > 0) {
-    auto add = [&](std::string name, std::string description, OptionMap o, long budget) {
-      sweep.push_back({std::move(name), std::move(description), std::move(o), budget, opt.sweep_seeds});
-    };
-    add("swarm20", "swarm 20", {{"swarm_size", "20"}}, opt.sweep_budget);
-    add("swarm100", "swarm 100", {{"swarm_size", "100"}}, opt.sweep_budget);
-    add("reflect", "boundary reflect", {{"boundary", "reflect"}}, opt.sweep_budget);
-    add("vlimit0.02", "velocity limit 0.02 of the box", {{"velocity_limit", "0.02"}}, opt.sweep_budget);
-    add("budget3x", "paper settings, 3x budget", {}, 3 * opt.sweep_budget);
-  }
-  for (const Setting& s : sweep) MakeOptimizer("pso", s.options);  // bad options fail before any run
+  RunnerOptions o;
+  o.out_dir = opt.out_dir;
+  o.jobs = opt.threads;
+  o.resume = opt.resume;
+  o.progress = false;
+  o.command_line = opt.command;
+  log << "paper: the runs of " << suite.path << " on " << opt.threads << " threads\n";
+  const SweepOutcome sweep_outcome = RunSweep(suite, o);
+  log << "paper: " << sweep_outcome.finished << " PSO runs done (" << sweep_outcome.already_done
+      << " already there) after " << FormatNumber(Seconds(t_start), NumberStyle::kFixed, 1) << " s\n";
+  if (sweep_outcome.interrupted) throw std::runtime_error("paper: interrupted; --resume finishes the runs");
 
-  auto queue = [&](const SteeringProblem& p, const Setting& s) {
-    for (int k = 0; k < s.seeds; ++k) {
-      Run r;
-      r.problem = &p;
-      r.setting = &s;
-      r.seed = static_cast<uint64_t>(k + 1);
-      runs.push_back(std::move(r));
-    }
+  // One setting per variant, the paper's first.
+  for (const OptimizerVariant& v : suite.variants) {
+    std::vector<std::string> parts;
+    for (const auto& [key, value] : v.options) parts.push_back(key + " = " + value);
+    Setting s{v.label, v.label + (parts.empty() ? "" : ": " + Join(parts, ", ")), v.options,
+              v.max_cost.value_or(suite.max_cost), v.RepetitionsIn(suite.repetitions)};
+    if (v.label == "paper") s.description = "paper: swarm 40, clamp, no velocity limit";
+    (v.label == "paper" ? paper_setting : sweep.emplace_back()) = s;
+  }
+  const CsvTable rows = ReadCsv((out / "runs.csv").string()), trace = ReadCsv((out / "trace.csv").string());
+  std::map<int, std::vector<TracePoint>> traces;
+  for (const auto& t : trace.rows) {
+    TracePoint p;
+    p.rollouts = std::stol(t[trace.Column("rollouts")]);
+    p.ft = std::stod(t[trace.Column("ft")]);
+    traces[std::stoi(t[trace.Column("run")])].push_back(p);
+  }
+  auto cell = [&](const std::vector<std::string>& r, const std::string& name) {
+    const int k = rows.Column(name);
+    if (k < 0) throw std::runtime_error("paper: " + (out / "runs.csv").string() + " has no column " + name);
+    return r[static_cast<size_t>(k)];
   };
-  queue(problem_a, paper_setting);
-  queue(problem_b, paper_setting);
-  for (const Setting& s : sweep) queue(problem_a, s);
-  // Longest runs first keeps both threads busy to the end; results stay in their own slots.
-  std::vector<int> order(runs.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return runs[a].setting->budget > runs[b].setting->budget; });
-  log << "paper: " << runs.size() << " PSO runs on " << opt.threads << " threads\n";
-  {
-    ThreadPool pool(opt.threads);
-    pool.ParallelFor(static_cast<int>(runs.size()), [&](int i) { Solve(&runs[order[i]]); });
+  auto number = [&](const std::vector<std::string>& r, const std::string& name) {
+    const std::string v = cell(r, name);
+    return v.empty() ? std::nan("") : std::stod(v);
+  };
+  for (const auto& r : rows.rows) {
+    Run run;
+    const std::string family = cell(r, "case"), label = cell(r, "label");
+    run.problem = family == "case_a" ? &problem_a : family == "case_b" ? &problem_b : nullptr;
+    run.setting = label == paper_setting.name ? &paper_setting : nullptr;
+    for (const Setting& s : sweep)
+      if (s.name == label) run.setting = &s;
+    if (!run.problem || !run.setting) continue;  // a case or variant the paper's tables do not use
+    run.seed = std::stoull(cell(r, "seed"));
+    Result& x = run.result;
+    x.status = StatusFromString(cell(r, "status"));
+    x.message = cell(r, "message");
+    x.success = cell(r, "success") == "1";
+    x.marginal = cell(r, "marginal") == "1";
+    x.ft = number(r, "ft");
+    x.rollouts = std::stol(cell(r, "rollouts"));
+    x.cost = std::stol(cell(r, "cost"));
+    x.wall_s = number(r, "wall_s");
+    if (cell(r, "status") == "backend_error")
+      throw std::runtime_error("paper: run " + cell(r, "run") + " (" + family + ", " + label + ", seed " +
+                               cell(r, "seed") + ") threw: " + x.message);
+    for (const std::string& name : run.problem->layout().free_names()) x.theta.push_back(number(r, name));
+    // The full terminal report (q, E) of the best point: the reference again, which must give the
+    // row's figures to the bit (the reference is deterministic).
+    x.verified = run.problem->Verify(x.theta);
+    if (FormatNumber(x.verified.ft) != cell(r, "verified_ft"))
+      throw std::runtime_error("paper: run " + cell(r, "run") + ": the reference now gives ft " +
+                               FormatNumber(x.verified.ft) + ", runs.csv has " + cell(r, "verified_ft"));
+    run.trace = traces[std::stoi(cell(r, "run"))];
+    runs.push_back(std::move(run));
   }
-  log << "paper: PSO runs done after " << FormatNumber(Seconds(t_start), NumberStyle::kFixed, 1) << " s\n";
-  for (const Run& r : runs)
-    if (!r.error.empty())
-      throw std::runtime_error("paper: run " + r.problem->problem_case().name + " " + r.setting->name + " seed " +
-                               std::to_string(r.seed) + " threw: " + r.error);
-}
-
-// runs.csv and convergence.csv.
-void PaperJob::WriteRuns() const {
-  Table runs_table;
-  runs_table.header = {"case",       "setting",       "seed",
-                       "status",     "success",       "marginal",
-                       "ft_fast",    "ft_cvodes_bdf", "ft_cvodes_adams",
-                       "err_q1_rad", "err_q2_rad",    "dq1_rad_s",
-                       "dq2_rad_s",  "tf_s",          "peak_torque_nm",
-                       "rollouts",   "wall_s",        "distance_to_printed"};
-  for (const ParameterSpec& p : case_a.layout.parameters()) runs_table.header.push_back(p.name);
-  std::ostringstream conv;
-  conv << "case,setting,seed,rollouts,ft\n";
-  for (const Run& r : runs) {
-    const Result& x = r.result;
-    const bool is_a = r.problem == &problem_a;
-    std::vector<std::string> row = {r.problem->problem_case().name,
-                                    r.setting->name,
-                                    std::to_string(r.seed),
-                                    ToString(x.status),
-                                    x.success ? "1" : "0",
-                                    x.marginal ? "1" : "0",
-                                    FormatNumber(x.ft),
-                                    FormatNumber(x.verified.ft),
-                                    FormatNumber(x.verified.ft_check),
-                                    FormatNumber(x.verified.err_q[0]),
-                                    FormatNumber(x.verified.err_q[1]),
-                                    FormatNumber(x.verified.dq[0]),
-                                    FormatNumber(x.verified.dq[1]),
-                                    FormatNumber(x.verified.tf_s),
-                                    FormatNumber(x.verified.peak_torque_nm),
-                                    std::to_string(x.rollouts),
-                                    FormatNumber(x.wall_s, NumberStyle::kFixed, 4),
-                                    is_a ? FormatNumber(ThetaDistance(case_a.layout, x.theta, printed)) : ""};
-    for (double v : r.problem->layout().FullValues(x.theta)) row.push_back(FormatNumber(v));
-    runs_table.rows.push_back(row);
-    for (const TracePoint& t : r.trace)
-      conv << r.problem->problem_case().name << ',' << r.setting->name << ',' << r.seed << ',' << t.rollouts << ','
-           << FormatNumber(t.ft) << '\n';
-  }
-  Write(out / "runs.csv", runs_table.Csv());
-  Write(out / "convergence.csv", conv.str());
 }
 
 // The summary per (case, setting).
@@ -406,9 +391,9 @@ void PaperJob::Summarise() {
                                 (m.marginal ? " (" + std::to_string(m.marginal) + " marginal)" : ""),
                             MedianIqr(m.rollouts, NumberStyle::kFixed, 0), MedianIqr(m.wall, NumberStyle::kFixed, 2),
                             MedianIqr(m.ft), Range(m.tf), Range(m.peak, NumberStyle::kFixed, 2)});
-  Write(out / "summary.csv", summary.Csv());
-  Write(out / "summary.md", summary.Markdown());
-  Write(out / "summary.tex",
+  Write(out / "settings.csv", summary.Csv());
+  Write(out / "settings.md", summary.Markdown());
+  Write(out / "settings.tex",
         summary.Latex("The paper's PSO over seeds: success at eps0 = 1e-10 (verified by CVODES); medians "
                       "[quartiles] over successful runs; verified ft over all runs"));
   log << "paper: case A " << summaries[0].successes << "/" << summaries[0].runs << ", case B " << summaries[1].successes
@@ -579,17 +564,22 @@ void PaperJob::WriteReadme() const {
   md << "# Paper reproduction: results\n\n"
      << "Generated by `pendubench paper` (" << build.version << ", " << build.compiler << ", " << build.build_type
      << "). Regenerate everything, figures included, with `scripts/reproduce`; this job alone: `" << command << "`.\n\n"
-     << "Budgets: " << opt.seeds << " PSO runs (seeds 1.." << opt.seeds << ") per case with the paper's settings, "
-     << opt.budget << " rollouts each; settings sweep on Case A: " << opt.sweep_seeds << " seeds x " << opt.sweep_budget
-     << " rollouts per setting (3x for the budget row). Success: ft <= eps0 = 1e-10 re-simulated "
+     << "The PSO runs are the suite `" << suite.path << "` (SHA-256 `" << suite.sha256 << "`): "
+     << paper_setting.seeds << " runs (seeds 1.." << paper_setting.seeds << ") per case with the paper's settings, "
+     << paper_setting.budget << " rollouts each; settings sweep on Case A: "
+     << (sweep.empty() ? 0 : sweep.front().seeds) << " seeds per setting, the budgets in settings.csv. "
+     << "Success: ft <= eps0 = 1e-10 re-simulated "
      << "by CVODES with BDF and again with Adams-Moulton (rtol 1e-12 both); a run whose two figures straddle eps0 is "
-     << "marginal, counted apart. In `runs.csv`, `ft_fast` is by the case's fast scheme (" << printed_fast.integrator
-     << "), `ft_cvodes_bdf` and `ft_cvodes_adams` by the two reference settings. Runs in parallel over " << opt.threads
+     << "marginal, counted apart. This folder is a run folder of that suite: `runs.csv` (one row per run, "
+     << "docs/file-formats.md: `ft` by the case's fast scheme, " << printed_fast.integrator
+     << ", `verified_ft` and `verified_ft_check` by the two reference settings), `trace.csv` and `manifest.json`, "
+     << "so `pendubench report results/paper` writes its statistics (summary.*, the ECDF and profile CSVs) and "
+     << "`pendubench.load_runs` reads it. Runs in parallel over " << opt.threads
      << " threads, each run single-threaded and deterministic in its seed. One rollout = one fixed-step "
      << printed_fast.integrator << " simulation over [0, tf] (" << problem_a.steps() << " steps). This job took "
      << FormatNumber(total_s, NumberStyle::kFixed, 0) << " s.\n\n"
-     << "Files: `runs.csv` (one row per run), `summary.{csv,md,tex}`, `convergence.csv` (best ft against "
-     << "rollouts, per run), `case_a_printed.{csv,md,tex}`, `case_a_theta.{csv,md}`, `case_c.{csv,md,tex}`, "
+     << "Files besides those: `settings.{csv,md,tex}` (per case and setting), "
+     << "`case_a_printed.{csv,md,tex}`, `case_a_theta.{csv,md}`, `case_c.{csv,md,tex}`, "
      << "`case_c_gain_sweep.{csv,md}`, `trajectories/*.csv` (CVODES, every " << opt.sample_dt_s << " s), "
      << "`figures/` (by `experiments/plots/paper_figures.py`, from these CSV files only).\n\n";
 
@@ -605,7 +595,7 @@ void PaperJob::WriteReadme() const {
      << FormatNumber(printed_cv.err_q[1], NumberStyle::kFixed, 4) << " rad (" << printed_fast.integrator << ": ft "
      << FormatNumber(printed_fast.ft, NumberStyle::kScientific, 2) << "): rounded to two decimals, it misses eps0 |\n"
      << "| PSO success at eps0 | not reported | " << summaries[0].successes << "/" << summaries[0].runs
-     << " runs within " << opt.budget << " rollouts; verified ft median [quartiles] " << MedianIqr(summaries[0].ft)
+     << " runs within " << paper_setting.budget << " rollouts; verified ft median [quartiles] " << MedianIqr(summaries[0].ft)
      << " |\n"
      << "| cost to eps0 | not reported | "
      << (summaries[0].successes ? MedianIqr(summaries[0].rollouts, NumberStyle::kFixed, 0) + " rollouts, " +
@@ -641,7 +631,7 @@ void PaperJob::WriteReadme() const {
      << (summaries[1].successes ? Range(summaries[1].tf) + " s (min/median/max among solutions)" : "-")
      << "; the comparison cannot be quantified without the cut numbers |\n"
      << "| PSO success at eps0 | not reported | " << summaries[1].successes << "/" << summaries[1].runs
-     << " runs within " << opt.budget << " rollouts; verified ft median [quartiles] " << MedianIqr(summaries[1].ft)
+     << " runs within " << paper_setting.budget << " rollouts; verified ft median [quartiles] " << MedianIqr(summaries[1].ft)
      << " |\n"
      << "| cost to eps0 | not reported | "
      << (summaries[1].successes ? MedianIqr(summaries[1].rollouts, NumberStyle::kFixed, 0) + " rollouts, " +
@@ -690,10 +680,7 @@ void PaperJobOptions::Validate() const {
   auto need = [](bool ok, const std::string& what) {
     if (!ok) throw std::invalid_argument("paper: " + what);
   };
-  need(seeds >= 1, "--seeds must be >= 1");
-  need(budget >= 1, "--budget must be >= 1");
-  need(sweep_seeds >= 0, "--sweep-seeds must be >= 0");
-  need(sweep_budget >= 1, "--sweep-budget must be >= 1");
+  need(!suite_file.empty(), "--suite must name a suite file");
   need(threads >= 1, "--threads must be >= 1");
   need(sample_dt_s > 0 && sample_dt_s <= 0.1, "--sample-dt must be in (0, 0.1] s");
   need(!out_dir.empty(), "--out must not be empty");
@@ -704,7 +691,6 @@ void RunPaperJob(const PaperJobOptions& options, std::ostream& log) {
   PaperJob job(options, log);
   fs::create_directories(job.out / "trajectories");
   job.RunPso();
-  job.WriteRuns();
   job.Summarise();
   job.StudyPrintedSolution();
   job.WriteTrajectories();

@@ -1,7 +1,10 @@
-// The paper reproduction job (`pendubench paper`): Cases A and B solved by the paper's PSO over many
-// seeds, a small sweep of the settings the paper leaves open, the printed solution (eq. 24)
-// replayed and refined, Case C's closed loop with the disturbance observer (eqs. 20-22), and every
-// table, trajectory and the README of results/paper/ written from those numbers.
+// The paper reproduction job (`pendubench paper`): the paper's PSO runs are a suite
+// (experiments/suites/paper.toml: Cases A and B over seeds 1..30, a sweep of the settings the
+// paper leaves open) run by the suite runner into the output folder, so it holds runs.csv,
+// trace.csv and manifest.json like any run folder (`report`, `--resume`, `merge` and the Python
+// loaders read it); then what only the paper has: the printed solution (eq. 24) replayed and
+// refined, Case C's closed loop with the disturbance observer (eqs. 20-22), the per-setting table
+// (settings.{csv,md,tex}), the trajectories and the README.
 #pragma once
 
 #include <cstdint>
@@ -11,13 +14,11 @@
 namespace pendubench {
 
 struct PaperJobOptions {
-  std::string cases_dir = "experiments/cases";  // case_a.toml, case_b.toml, case_c.toml
+  std::string suite_file = "experiments/suites/paper.toml";  // the PSO runs; lists case_a and case_b
+  std::string cases_dir = "experiments/cases";               // case_c.toml
   std::string out_dir = "results/paper";
-  int seeds = 30;             // PSO runs per case with the paper's settings (seeds 1..seeds)
-  long budget = 80000;        // rollouts per PSO run, Cases A and B
-  int sweep_seeds = 6;        // runs per alternative setting in the Case A settings sweep (0: no sweep)
-  long sweep_budget = 80000;  // rollouts per sweep run
-  int threads = 2;            // runs in parallel (each run is single-threaded)
+  int threads = 2;      // runs in parallel (each run is single-threaded)
+  bool resume = false;  // finish the suite's runs of an interrupted job (the runner's --resume)
   double sample_dt_s = 0.01;  // spacing of the trajectory CSVs
   std::string command;        // the command line that regenerates the outputs, for the README
 

@@ -101,13 +101,17 @@ def closed_loop(out, figs, observer, name, title, tfs):
 
 
 def convergence(out, figs):
-    """Best ft against rollouts: median and quartiles over seeds, log scale."""
-    with open(os.path.join(out, "convergence.csv"), newline="") as f:
+    """Best ft against rollouts: median and quartiles over seeds, log scale (runs.csv names each run's
+    case, variant label and seed; trace.csv holds its anytime trace)."""
+    with open(os.path.join(out, "runs.csv"), newline="") as f:
+        runs = {r["run"]: r for r in csv.DictReader(f)}
+    with open(os.path.join(out, "trace.csv"), newline="") as f:
         rows = list(csv.DictReader(f))
     fig, ax = plt.subplots(figsize=(7, 4.5))
     groups = {}
     for r in rows:
-        groups.setdefault((r["case"], r["setting"]), {}).setdefault(r["seed"], []).append(
+        run = runs[r["run"]]
+        groups.setdefault((run["case"], run["label"]), {}).setdefault(run["seed"], []).append(
             (float(r["rollouts"]), float(r["ft"])))
     for i, ((case, setting), seeds) in enumerate(sorted(groups.items())):
         if setting != "paper" and case != "case_a":

@@ -30,12 +30,16 @@ std::string InstancesDiffer(const nlohmann::json& recorded, const Suite& suite) 
 
 nlohmann::json VariantsJson(const Suite& suite) {
   nlohmann::json variants = nlohmann::json::array();
-  for (const OptimizerVariant& v : suite.variants)
-    variants.push_back({{"label", v.label},
+  for (const OptimizerVariant& v : suite.variants) {
+    nlohmann::json j = {{"label", v.label},
                         {"optimizer", v.optimizer},
                         {"options", v.options},
                         {"seed_independent", v.seed_independent},
-                        {"repetitions", v.seed_independent ? 1 : suite.repetitions}});
+                        {"repetitions", v.RepetitionsIn(suite.repetitions)}};
+    if (v.max_cost) j["max_cost"] = *v.max_cost;
+    if (!v.cases.empty()) j["cases"] = v.cases;
+    variants.push_back(std::move(j));
+  }
   return variants;
 }
 
@@ -69,6 +73,7 @@ nlohmann::json Manifest(const Suite& suite, const RunnerOptions& o, const std::s
   m["targets"] = suite.targets;
   m["bootstrap"] = suite.bootstrap;
   m["repetitions"] = suite.repetitions;
+  m["seeds"] = suite.numbered_seeds ? "numbered" : "hashed";
   m["instances"] = suite.instances.size();
   m["resolved_instances"] = InstancesJson(suite);  // every instance's start, target and model, hashed
   m["variants"] = VariantsJson(suite);

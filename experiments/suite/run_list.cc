@@ -19,17 +19,20 @@ std::vector<RunSpec> MakeRunList(const Suite& suite) {
   const size_t file_variants = std::min<size_t>(std::max(0, suite.file_variants), suite.variants.size());
   for (auto [first, last] : {std::pair<size_t, size_t>{0, file_variants}, {file_variants, suite.variants.size()}})
     for (size_t i = 0; i < suite.instances.size(); ++i)
-      for (size_t v = first; v < last; ++v)
-        for (int r = 0; r < (suite.variants[v].seed_independent ? 1 : suite.repetitions); ++r) {
+      for (size_t v = first; v < last; ++v) {
+        if (!suite.variants[v].RunsOn(suite.instances[i])) continue;
+        for (int r = 0; r < suite.variants[v].RepetitionsIn(suite.repetitions); ++r) {
           RunSpec s;
           s.index = static_cast<int>(runs.size());
           s.instance = static_cast<int>(i);
           s.variant = static_cast<int>(v);
           s.repetition = r;
-          s.seed =
-              RunSeed(suite.name, suite.instances[i].family, suite.instances[i].instance, suite.variants[v].label, r);
+          s.seed = suite.numbered_seeds ? static_cast<uint64_t>(r + 1)
+                                        : RunSeed(suite.name, suite.instances[i].family, suite.instances[i].instance,
+                                                  suite.variants[v].label, r);
           runs.push_back(s);
         }
+      }
   return runs;
 }
 

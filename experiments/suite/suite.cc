@@ -222,10 +222,11 @@ namespace {
 // Set-up errors of the run contract, found before any run: every variant's CheckSetup on every
 // instance's problem with the suite's budget (e.g. multiple shooting on a grid with too few steps).
 void CheckSetups(const Suite& s, const TomlView& root) {
-  const Budget budget{s.max_cost, s.max_wall_s, 0};
   for (const SuiteInstance& inst : s.instances) {
     const SteeringProblem problem(inst.problem_case);
     for (size_t i = 0; i < s.variants.size(); ++i) {
+      if (!s.variants[i].RunsOn(inst)) continue;
+      const Budget budget{s.variants[i].max_cost.value_or(s.max_cost), s.max_wall_s, 0};
       try {
         MakeOptimizer(s.variants[i].optimizer, s.variants[i].options)->CheckSetup(problem, budget);
       } catch (const std::invalid_argument& e) {
@@ -238,19 +239,24 @@ void CheckSetups(const Suite& s, const TomlView& root) {
 
 }  // namespace
 
+bool OptimizerVariant::RunsOn(const SuiteInstance& instance) const {
+  return cases.empty() || std::find(cases.begin(), cases.end(), instance.family) != cases.end();
+}
+
 Suite LoadSuite(const std::string& path) {
   std::string bytes;
   const toml::table table = ParseTomlFile(path, "suite", &bytes);
   const std::string dir = std::filesystem::path(path).parent_path().string();
   const TomlView root(table, "", path);
-  root.AllowOnly({"name", "description", "repetitions", "threads", "output", "eps0", "budget", "statistics", "cases",
-                  "generators", "optimizers"});
+  root.AllowOnly({"name", "description", "repetitions", "seeds", "threads", "output", "eps0", "budget", "statistics",
+                  "cases", "generators", "optimizers"});
   Suite s;
   s.path = path;
   s.sha256 = Sha256Hex(bytes);
   s.name = Id(root, "name");
   s.description = root.OptString("description").value_or("");
   s.repetitions = static_cast<int>(root.OptInteger("repetitions", 1, 1000000).value_or(1));
+  s.numbered_seeds = Choice(root, "seeds", {"hashed", "numbered"}, "hashed") == "numbered";
   s.threads = static_cast<int>(root.OptInteger("threads", 1, 1024).value_or(1));
   s.output = root.OptString("output").value_or("results/" + s.name);
   if (s.output.empty()) root.Fail("output", "must be a non-empty folder path");
@@ -307,7 +313,7 @@ Suite LoadSuite(const std::string& path) {
 
   std::set<std::string> labels;
   for (const TomlView& o : root.Tables("optimizers")) {
-    o.AllowOnly({"label", "name", "options", "start"});
+    o.AllowOnly({"label", "name", "options", "start", "repetitions", "max_cost", "cases"});
     OptimizerVariant v;
     v.optimizer = o.OptString("name").value_or("");
     if (v.optimizer.empty()) o.Fail("name", "missing; required: a registered optimizer (see `pendubench optimizers`)");
@@ -316,6 +322,22 @@ Suite LoadSuite(const std::string& path) {
     // Every method that takes a start gets the run's seeded uniform point (DrawUniformStart), as
     // `solve --seed` does; "random" is the one value, accepted so that older suite files load.
     Choice(o, "start", {"random"}, "random");
+    if (const auto r = o.OptInteger("repetitions", 1, 1000000)) v.repetitions = static_cast<int>(*r);
+    if (const auto m = o.OptInteger("max_cost", 1, INT64_MAX)) v.max_cost = static_cast<long>(*m);
+    if (const toml::node* n = o.Get("cases")) {
+      const toml::array* a = n->as_array();
+      std::set<std::string> families;
+      for (const SuiteInstance& inst : s.instances) families.insert(inst.family);
+      const std::string allowed = "a non-empty array of the suite's case and generator names (" +
+                                  Join(std::vector<std::string>(families.begin(), families.end())) + ")";
+      if (!a || a->empty()) o.Fail("cases", "must be " + allowed);
+      for (size_t i = 0; i < a->size(); ++i) {
+        const auto name = a->get(i)->value<std::string>();
+        if (!name || !families.count(*name))
+          o.Fail("cases", "element " + std::to_string(i) + " is not one of the suite's names; allowed: " + allowed);
+        v.cases.push_back(*name);
+      }
+    }
     if (const auto opts = o.OptTable("options")) {
       for (const auto& [key, node] : opts->raw()) {
         const std::string text = OptionText(node);
@@ -338,12 +360,14 @@ Suite LoadSuite(const std::string& path) {
     s.variants.push_back(std::move(v));
   }
   if (s.variants.empty()) root.Fail("optimizers", "the suite has no optimizer: give [[optimizers]] entries");
-  const long long runs = static_cast<long long>(s.instances.size()) * static_cast<long long>(s.variants.size()) *
-                         s.repetitions;  // at most 1e5 x 1e6 x (a file's worth of variants): no overflow
+  long long runs = 0;  // at most 1e5 instances x 1e6 repetitions per variant: no overflow
+  for (const OptimizerVariant& v : s.variants)
+    for (const SuiteInstance& inst : s.instances)
+      if (v.RunsOn(inst)) runs += v.RepetitionsIn(s.repetitions);
   if (runs > kMaxSuiteRuns)
     root.Fail("repetitions", "the suite expands to " + std::to_string(runs) + " runs (" +
-                                 std::to_string(s.instances.size()) + " instances x " +
-                                 std::to_string(s.variants.size()) + " optimizers x " + std::to_string(s.repetitions) +
+                                 std::to_string(s.instances.size()) + " instances, " +
+                                 std::to_string(s.variants.size()) + " optimizers, " + std::to_string(s.repetitions) +
                                  " repetitions); allowed: at most " + std::to_string(kMaxSuiteRuns));
   CheckSetups(s, root);
 

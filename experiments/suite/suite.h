@@ -7,6 +7,8 @@
 //   description = "..."            optional, one line for reports
 //   repetitions = 3                runs per (instance, variant), >= 1; a seed-independent method
 //                                  (OptimizerInfo::seed_independent) runs once per instance
+//   seeds = "hashed"               run seeds: "hashed" (default; a hash of names, run_list.h) or
+//                                  "numbered" (repetition + 1: seeds 1..N, as a study published them)
 //   threads = 2                    default for `run --jobs`, >= 1
 //   output = "results/smoke"       default for `run --out`, relative to the working directory
 //   eps0 = 1e-10                   optional: overrides every case's success threshold
@@ -30,7 +32,9 @@
 //   [[optimizers]]                 label (unique id), name (a registered optimizer), options = { ... }
 //                                  (checked by the optimizer's factory and, for every case, by its
 //                                  set-up check); start = "random" (optional, the only value: a method
-//                                  that takes a start gets the seeded uniform point of the box)
+//                                  that takes a start gets the seeded uniform point of the box);
+//                                  optional per variant: repetitions, max_cost (its own budget) and
+//                                  cases = ["case_a", ...] (the listed cases and generators it runs on)
 #pragma once
 
 #include <cstdint>
@@ -59,6 +63,14 @@ struct OptimizerVariant {
   OptionMap options;
   bool serial_only = false;  // from the registry: at most one such run at a time per process
   bool seed_independent = false;  // from the registry: one run per instance whatever `repetitions` says
+  std::optional<int> repetitions;  // the variant's own repetitions (else the suite's)
+  std::optional<long> max_cost;    // the variant's own rollout budget (else the suite's)
+  std::vector<std::string> cases;  // the families (listed case or generator names) it runs on; empty: all
+
+  int RepetitionsIn(int suite_repetitions) const {
+    return seed_independent ? 1 : repetitions.value_or(suite_repetitions);
+  }
+  bool RunsOn(const SuiteInstance& instance) const;
 };
 
 struct Suite {
@@ -72,6 +84,9 @@ struct Suite {
   // its optimizers): their runs are numbered after the file's, so the file's runs keep their indices.
   int file_variants = 0;
   int repetitions = 1;
+  // Run seeds: a hash of (suite, case, instance, label, repetition) ("hashed"), or repetition + 1
+  // ("numbered": to re-run a study that published its seeds as 1..N, as the paper job does).
+  bool numbered_seeds = false;
   long max_cost = 0;            // rollout cost budget per run; 0: none
   double max_wall_s = 0;        // wall budget per run; 0: none
   std::optional<double> eps0;   // override of every case's eps0

@@ -56,40 +56,57 @@ TEST(SolveCli, JsonHasTheDocumentedKeys) {
   EXPECT_EQ(j["verified"]["integrator"], "cvodes");
 }
 
-TEST(PaperJob, TinyRunWritesEveryFile) {
+// A tiny suite of the paper's shape: the job writes a run folder of it (report reads it) and every
+// table of its own.
+TEST(PaperJob, TinyRunWritesARunFolderAndEveryTable) {
   const fs::path dir = fs::temp_directory_path() / ("pendubench_paper_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string cases = std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases";
+  const fs::path suite = dir / "paper.toml";
+  std::ofstream(suite) << "name = \"paper\"\nseeds = \"numbered\"\nrepetitions = 2\n[budget]\nmax_cost = 400\n"
+                          "[[cases]]\nfile = \"" << cases << "/case_a.toml\"\n[[cases]]\nfile = \"" << cases
+                       << "/case_b.toml\"\n[[optimizers]]\nlabel = \"paper\"\nname = \"pso\"\n"
+                          "[[optimizers]]\nlabel = \"swarm20\"\nname = \"pso\"\noptions = { swarm_size = 20 }\n"
+                          "repetitions = 1\nmax_cost = 200\ncases = [\"case_a\"]\n";
+  const fs::path out = dir / "out";
   int code = 0;
-  RunCli(std::string("paper --cases ") + PENDUBENCH_SOURCE_DIR + "/experiments/cases --out " + dir.string() +
-             " --seeds 2 --budget 400 --sweep-seeds 1 --sweep-budget 200 --threads 2 --sample-dt 0.05",
+  RunCli("paper --suite " + suite.string() + " --cases " + cases + " --out " + out.string() +
+             " --threads 2 --sample-dt 0.05",
          &code);
   ASSERT_EQ(code, 0);
   for (const char* f :
-       {"README.md", "runs.csv", "summary.csv", "summary.md", "summary.tex", "convergence.csv", "case_a_printed.csv",
-        "case_a_printed.tex", "case_a_theta.csv", "case_c.csv", "case_c.tex", "case_c_gain_sweep.csv",
-        "trajectories/case_a_pso.csv", "trajectories/case_a_printed.csv", "trajectories/case_b_pso.csv",
-        "trajectories/case_c_printed_off.csv", "trajectories/case_c_printed_on.csv", "trajectories/case_c_pso_on.csv"})
-    EXPECT_TRUE(fs::exists(dir / f)) << f;
-  // 2 seeds x 2 cases + 5 sweep settings x 1 seed, plus the header.
-  const std::string runs = ReadFile(dir / "runs.csv");
-  EXPECT_EQ(std::count(runs.begin(), runs.end(), '\n'), 1 + 4 + 5);
-  EXPECT_EQ(runs.rfind("case,setting,seed,status,success,", 0), 0u);
-  EXPECT_NE(ReadFile(dir / "summary.tex").find("\\toprule"), std::string::npos);
-  const std::string readme = ReadFile(dir / "README.md");
+       {"README.md", "runs.csv", "trace.csv", "manifest.json", "settings.csv", "settings.md", "settings.tex",
+        "case_a_printed.csv", "case_a_printed.tex", "case_a_theta.csv", "case_c.csv", "case_c.tex",
+        "case_c_gain_sweep.csv", "trajectories/case_a_pso.csv", "trajectories/case_a_printed.csv",
+        "trajectories/case_b_pso.csv", "trajectories/case_c_printed_off.csv", "trajectories/case_c_printed_on.csv",
+        "trajectories/case_c_pso_on.csv"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  // 2 seeds x 2 cases + 1 sweep run, plus the header; seeds 1 and 2 as numbered.
+  const std::string runs = ReadFile(out / "runs.csv");
+  EXPECT_EQ(std::count(runs.begin(), runs.end(), '\n'), 1 + 4 + 1);
+  EXPECT_EQ(runs.rfind("run,suite,group,case,", 0), 0u);
+  EXPECT_NE(runs.find(",paper,pso,1,2,"), std::string::npos) << runs;  // repetition 1, seed 2
+  EXPECT_NE(ReadFile(out / "settings.tex").find("\\toprule"), std::string::npos);
+  const std::string readme = ReadFile(out / "README.md");
   EXPECT_NE(readme.find("## Case C"), std::string::npos);
-  EXPECT_NE(readme.find("--seeds 2"), std::string::npos) << "names the command that made it";
+  EXPECT_NE(readme.find("--suite " + suite.string()), std::string::npos) << "names the command that made it";
   // Case C states where its observer gain came from.
-  const std::string c = ReadFile(dir / "case_c.csv");
+  const std::string c = ReadFile(out / "case_c.csv");
   EXPECT_NE(c.find("rule c = 2 a3 max abs(q2')"), std::string::npos);
+  // The folder is a run folder: report reads it.
+  RunCli("report " + out.string() + " --no-figures", &code);
+  EXPECT_EQ(code, 0);
+  EXPECT_TRUE(fs::exists(out / "summary.csv"));
   fs::remove_all(dir);
 }
 
 TEST(PaperJob, RejectsBadOptions) {
   PaperJobOptions o;
-  o.seeds = 0;
+  o.threads = 0;
   EXPECT_THROW(o.Validate(), std::invalid_argument);
   int code = 0;
-  RunCli("paper --seeds 0 --out /nonexistent/never", &code);
+  RunCli("paper --threads 0 --out /nonexistent/never", &code);
   EXPECT_EQ(code, 2);
 }
 
