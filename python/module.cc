@@ -73,6 +73,12 @@ void BindCase(py::module_& m) {
       .def_property_readonly("links", &Case::links, "n, the number of links (2 for the Pendubot)")
       .def_property_readonly(
           "passive", [](const Case& c) { return c.model.passive; }, "the passive joints, 1-based")
+      .def_property_readonly(
+          "length_m",
+          [](const Case& c) {
+            return std::vector<double>(c.model.length_m.begin(), c.model.length_m.begin() + c.model.links);
+          },
+          "each link's length in m (the arm's drawing; the dynamics use mu)")
       .def_readonly("beta", &Case::beta, "eq. 19's weights, one per joint")
       .def_property_readonly(
           "start", [](const Case& c) { return py::make_tuple(ToArray(c.start_q), ToArray(c.start_dq)); },
