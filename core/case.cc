@@ -458,6 +458,7 @@ Case ParseCase(const toml::table& table, const std::string& source, const std::s
   c.disturbance = ParseDisturbance(root);
   if (const auto o = root.OptTable("observer")) {
     o->AllowOnly({"gain", "margin"});
+    c.observer.enabled = true;
     c.observer.gain = o->OptNumber("gain", kPositive);
     const NumberRule margin{"a finite number > 1 (the rule c > a3 max|q2'| needs a margin)",
                             [](double v) { return std::isfinite(v) && v > 1; }};

@@ -36,6 +36,7 @@ struct Disturbance {
 
 // The nonlinear disturbance observer of eqs. 20-22.
 struct ObserverSettings {
+  bool enabled = false;        // the case has an [observer] section: the closed loop runs with it on
   std::optional<double> gain;  // c; unset: c = margin * a3 * max|q2'| over the nominal trajectory
   double margin = 2.0;         // for the rule c > a3 max|q2'|
 };

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "core/format.h"
+
 namespace pendubench {
 
 double TerminalReport::max_angle_error() const {
@@ -48,6 +50,64 @@ TerminalReport SteeringProblem::Verify(std::span<const double> theta) const {
   const TerminalReport second = Verify(theta, check);
   rep.ft_check = second.ok ? second.ft : kFailureFitness;
   return rep;
+}
+
+// --- The closed loop of Case C ---------------------------------------------------------------------
+
+SteeringProblem::ClosedLoopRun SteeringProblem::SimulateClosedLoop(std::span<const double> theta,
+                                                                   const ClosedLoopOptions& options) const {
+  if (!case_.model.IsPaperArm())
+    throw std::invalid_argument("the closed loop with the disturbance observer is the paper's arm's only (two links, "
+                                "joint 2 passive: eqs. 20-22); this arm has " + std::to_string(links()) + " links");
+  const TerminalReport fast = Evaluate(theta);  // checks theta; tf, peak torque and effort are theta's
+  if (fast.q.empty()) throw std::invalid_argument("theta: " + fast.message);
+  const PendubotModel arm(LumpedFromChain(case_.model));
+  const Harmonics<double> h = case_.layout.Expand(theta.data());
+  const State<double> start{case_.start_q[0], case_.start_q[1], case_.start_dq[0], case_.start_dq[1]};
+  const ReferenceOptions ref = reference_options();
+  ClosedLoopRun out;
+  out.horizon_s = options.horizon_s > 0 ? options.horizon_s : case_.horizon_s > 0 ? case_.horizon_s : fast.tf_s;
+  out.disturbance = options.disturbance && !case_.disturbance.empty();
+  out.observer = options.observer;
+  if (out.observer) {
+    if (options.gain) {
+      out.gain = *options.gain;
+      out.gain_from = "given";
+    } else if (case_.observer.gain) {
+      out.gain = *case_.observer.gain;
+      out.gain_from = "case file observer.gain";
+    } else {
+      out.gain = ObserverGainByRule(arm, h, start, out.horizon_s, case_.observer.margin, ref);
+      out.gain_from = "rule c = " + FormatNumber(case_.observer.margin, NumberStyle::kGeneral, 6) + " a3 max abs(q2')";
+    }
+  }
+  const ReferenceRun run = pendubench::SimulateClosedLoop(arm, h, start, out.disturbance ? case_.disturbance : Disturbance{},
+                                                          out.observer ? out.gain : 0.0, out.horizon_s, options.sample_dt,
+                                                          ref);
+  if (!run.ok) throw std::runtime_error("closed loop: the reference failed: " + run.message);
+  auto report = [&](const State<double>& x) {
+    TerminalReport r = fast;
+    r.integrator = "cvodes";
+    r.q = {x.q1, x.q2};
+    r.dq = {x.dq1, x.dq2};
+    r.err_q = {x.q1 - case_.target_q[0], x.q2 - case_.target_q[1]};
+    const double state[4] = {x.q1, x.q2, x.dq1, x.dq2};
+    r.energy = impl_->KineticEnergy(state);
+    r.ft = r.energy;
+    for (int j = 0; j < 2; ++j) r.ft += case_.beta[j] * r.err_q[j] * r.err_q[j];
+    r.ft_check = std::numeric_limits<double>::quiet_NaN();
+    r.ok = std::isfinite(r.ft);
+    r.message = r.ok ? "" : "non-finite state";
+    return r;
+  };
+  out.at_tf = report(run.at_tf);
+  out.at_horizon = report(run.at_end);
+  for (const Sample& s : run.samples)
+    if (s.t >= fast.tf_s - 1e-12)
+      for (int j = 0; j < 2; ++j)
+        out.max_angle_error_after_tf = std::max(out.max_angle_error_after_tf, std::abs(s.q[j] - case_.target_q[j]));
+  out.samples = run.samples;
+  return out;
 }
 
 // --- Closed forms -----------------------------------------------------------------------------------

@@ -110,6 +110,32 @@ class SteeringProblem final : public Problem {
     return impl_->Trajectory(theta, reference, horizon_s, sample_dt, reference_options());
   }
 
+  // The case's [disturbance] and [observer] (Case C): true when it gives either. They are the
+  // paper's arm's only (eqs. 20-22 are its joint-1 observer); LoadCase refuses them elsewhere.
+  bool disturbed() const { return !case_.disturbance.empty() || case_.observer.enabled; }
+  // The closed loop by the reference over [0, max(horizon_s, tf)]: d1(t) of the case (or none) and,
+  // when the observer is on, the observer of eqs. 20-22 at the given gain, or the case's, or the
+  // rule's (c = margin a3 max|q2'| over the undisturbed trajectory). horizon_s 0: the case's
+  // [simulation] horizon, else tf. Throws std::invalid_argument for a bad theta or an arm other
+  // than the paper's, std::runtime_error when the reference fails.
+  struct ClosedLoopOptions {
+    bool disturbance = true;
+    bool observer = true;
+    std::optional<double> gain;
+    double horizon_s = 0;
+    double sample_dt = 0.01;
+  };
+  struct ClosedLoopRun {
+    TerminalReport at_tf, at_horizon;  // CVODES; ft at the horizon is eq. 19 of that state
+    double horizon_s = 0;
+    bool disturbance = false, observer = false;
+    double gain = 0;                 // the observer's c (0 when off)
+    std::string gain_from;           // "case file observer.gain", "given", or the rule
+    double max_angle_error_after_tf = 0;  // over the samples in [tf, horizon], the largest |q_j - qd_j|
+    std::vector<Sample> samples;     // every sample_dt, with d1 and the estimates
+  };
+  ClosedLoopRun SimulateClosedLoop(std::span<const double> theta, const ClosedLoopOptions& options) const;
+
  private:
   Case case_;
   std::shared_ptr<const ChainSteering> impl_;

@@ -269,6 +269,49 @@ void BindProblem(py::module_& m) {
           py::arg("theta"), py::arg("reference") = false, py::arg("horizon") = 0.0, py::arg("sample_dt") = 0.005,
           "the open-loop trajectory as a dict of arrays t (k), q, dq, tau (k x n): by the fast integrator at every "
           "step over [0, tf], or by CVODES every sample_dt over [0, max(horizon, tf)]")
+      .def_property_readonly("disturbed", &SteeringProblem::disturbed,
+                             "whether the case gives a [disturbance] or an [observer] (Case C)")
+      .def(
+          "simulate_closed_loop",
+          [](const SteeringProblem& p, const Vector& theta, bool disturbance, bool observer, std::optional<double> gain,
+             double horizon_s, double sample_dt) {
+            const auto t = ThetaSpan(theta, p.num_parameters());
+            SteeringProblem::ClosedLoopRun run;
+            {
+              py::gil_scoped_release release;
+              run = p.SimulateClosedLoop(t, {disturbance, observer, gain, horizon_s, sample_dt});
+            }
+            const py::ssize_t k = static_cast<py::ssize_t>(run.samples.size());
+            py::array_t<double> time(k), q({k, py::ssize_t{2}}), d1(k), d_hat1(k);
+            auto tq = q.mutable_unchecked<2>();
+            for (py::ssize_t i = 0; i < k; ++i) {
+              const Sample& s = run.samples[i];
+              time.mutable_data()[i] = s.t;
+              tq(i, 0) = s.q[0];
+              tq(i, 1) = s.q[1];
+              d1.mutable_data()[i] = s.d1;
+              d_hat1.mutable_data()[i] = s.d_hat1;
+            }
+            py::dict out;
+            out["at_tf"] = ReportDict(run.at_tf);
+            out["at_horizon"] = ReportDict(run.at_horizon);
+            out["horizon_s"] = run.horizon_s;
+            out["disturbance"] = run.disturbance;
+            out["observer"] = run.observer;
+            out["gain"] = run.gain;
+            out["gain_from"] = run.gain_from;
+            out["max_angle_error_after_tf"] = run.max_angle_error_after_tf;
+            out["t"] = time;
+            out["q"] = q;
+            out["d1"] = d1;
+            out["d_hat1"] = d_hat1;
+            return out;
+          },
+          py::arg("theta"), py::arg("disturbance") = true, py::arg("observer") = true, py::arg("gain") = py::none(),
+          py::arg("horizon") = 0.0, py::arg("sample_dt") = 0.01,
+          "the closed loop of Case C by CVODES, as `simulate` runs it: the case's d1(t) (disturbance=False: none) "
+          "and the observer of eqs. 20-22 (gain None: the case's, else the rule's); the reports at tf and at the "
+          "horizon, the largest angle error after tf, and the samples t, q, d1, d_hat1")
       .def(
           "full_values",
           [](const SteeringProblem& p, const Vector& theta) {

@@ -17,12 +17,48 @@ namespace {
 constexpr double kMaxHorizonS = 1000;
 constexpr double kMaxSamples = 1e6;
 
+// The closed loop of the case's disturbance and observer (SteeringProblem::SimulateClosedLoop).
+void PrintClosedLoop(const SteeringProblem& problem, const std::vector<double>& theta, bool observer,
+                     bool disturbance, double horizon_s, double sample_dt, const std::string& out, bool json) {
+  const Case& c = problem.problem_case();
+  const SteeringProblem::ClosedLoopRun run =
+      problem.SimulateClosedLoop(theta, {disturbance, observer, std::nullopt, horizon_s, sample_dt});
+  if (!out.empty()) WriteFileAtomic(out, TrajectoryCsv(run.samples, problem));
+  if (json) {
+    nlohmann::json j = ReportJson(run.at_tf);
+    j["case"] = c.name;
+    j["theta"] = ThetaJson(c.layout, theta);
+    j["closed_loop"] = {{"disturbance", run.disturbance},
+                        {"observer", run.observer},
+                        {"gain", run.observer ? nlohmann::json(run.gain) : nlohmann::json(nullptr)},
+                        {"gain_from", run.gain_from},
+                        {"horizon_s", run.horizon_s},
+                        {"at_horizon", ReportJson(run.at_horizon)},
+                        {"max_angle_error_after_tf", run.max_angle_error_after_tf}};
+    std::cout << j.dump() << "\n";
+    return;
+  }
+  std::cout << ReportText(run.at_tf, c);
+  std::cout << "closed loop d1 " << (run.disturbance ? "on" : "off") << ", observer "
+            << (run.observer ? "on, c = " + FormatNumber(run.gain, NumberStyle::kGeneral, 4) + " (" + run.gain_from + ")"
+                             : std::string("off"))
+            << "\n";
+  std::cout << "horizon     " << FormatNumber(run.horizon_s, NumberStyle::kFixed, 3) << " s: q";
+  for (double q : run.at_horizon.q) std::cout << " " << FormatNumber(q, NumberStyle::kFixed, 6);
+  std::cout << " rad, q'";
+  for (double dq : run.at_horizon.dq) std::cout << " " << FormatNumber(dq, NumberStyle::kScientific, 3);
+  std::cout << " rad/s, ft " << FormatNumber(run.at_horizon.ft, NumberStyle::kScientific, 3) << "\n"
+            << "after tf    largest angle error " << FormatNumber(run.max_angle_error_after_tf, NumberStyle::kFixed, 4)
+            << " rad\n";
+  if (!out.empty()) std::cout << "trajectory  " << out << "\n";
+}
+
 }  // namespace
 
 void AddSimulateCommand(CLI::App& app) {
   struct Args {
-    std::string case_file, instance, theta, theta_file, out;
-    bool reference = false, json = false;
+    std::string case_file, instance, theta, theta_file, out, observer = "case";
+    bool reference = false, json = false, no_disturbance = false;
     double horizon_s = 0, sample_dt = 0.01;
   };
   auto args = std::make_shared<Args>();
@@ -42,6 +78,15 @@ void AddSimulateCommand(CLI::App& app) {
                   "trajectory sample spacing in s for the reference (at most 1e6 samples)")
       ->check(FiniteNumber(0, true, kMaxHorizonS));
   cmd->add_option("--out", args->out, "write the trajectory to this CSV file");
+  cmd->add_option("--observer", args->observer,
+                  "the disturbance observer of eqs. 20-22 (the paper's arm): on, off, or case (default: on where "
+                  "the case has an [observer] section)")
+      ->check(CLI::IsMember({"case", "on", "off"}));
+  cmd->add_flag("--no-disturbance", args->no_disturbance, "leave out the case's [disturbance] d1(t)");
+  cmd->footer(
+      "A case with [disturbance] or [observer] (Case C), or --observer on, is simulated in closed loop by the "
+      "reference: the report at tf, then the state at the horizon (--horizon, else the case's [simulation] horizon) "
+      "and the largest angle error after tf; the trajectory has d1 and the observer's estimates.");
   cmd->callback([args] {
     if (!args->out.empty()) CheckOutputFile(args->out, "--out");
     const Case c = LoadCaseOrInstance(args->case_file, args->instance);
@@ -56,6 +101,12 @@ void AddSimulateCommand(CLI::App& app) {
       theta = c.layout.ThetaFromFull(*c.paper_solution);  // checked against the bounds at load
     } else {
       throw std::invalid_argument("simulate: give --theta or --theta-file (the case has no paper solution)");
+    }
+    const bool observer = args->observer == "on" || (args->observer == "case" && c.observer.enabled);
+    if (problem.disturbed() || observer) {
+      PrintClosedLoop(problem, theta, observer, !args->no_disturbance, args->horizon_s, args->sample_dt, args->out,
+                      args->json);
+      return;
     }
     // A horizon past tf needs the reference integrator: the fast one covers exactly [0, tf].
     const bool reference = args->reference || args->horizon_s > 0;

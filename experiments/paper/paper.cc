@@ -163,9 +163,9 @@ Result Refine(const SteeringProblem& problem, const std::vector<double>& start) 
 }
 
 // The largest |q - qd| over the samples from tf on.
-double MaxAngleErrorAfter(const ReferenceRun& run, double tf_s, const std::vector<double>& target) {
+double MaxAngleErrorAfter(const std::vector<Sample>& samples, double tf_s, const std::vector<double>& target) {
   double e = 0;
-  for (const Sample& s : run.samples)
+  for (const Sample& s : samples)
     if (s.t >= tf_s - 1e-12)
       for (size_t j = 0; j < target.size(); ++j) e = std::max(e, std::abs(s.q[j] - target[j]));
   return e;
@@ -514,36 +514,36 @@ void PaperJob::RunCaseC() {
         case_c.observer.gain
             ? "case file observer.gain"
             : "rule c = " + FormatNumber(case_c.observer.margin, NumberStyle::kGeneral, 6) + " a3 max abs(q2')";
-    const ReferenceRun nominal = SimulateClosedLoop(arm, h, start, Disturbance{}, 0.0, horizon, opt.sample_dt_s, ref);
-    const ReferenceRun off = SimulateClosedLoop(arm, h, start, case_c.disturbance, 0.0, horizon, opt.sample_dt_s, ref);
-    const ReferenceRun on = SimulateClosedLoop(arm, h, start, case_c.disturbance, used, horizon, opt.sample_dt_s, ref);
-    for (const ReferenceRun* r : {&nominal, &off, &on})
-      if (!r->ok) throw std::runtime_error("paper: case C closed loop failed: " + r->message);
-    auto row = [&](const std::string& observer, const ReferenceRun& r, const std::string& gain, const std::string& f) {
-      c_table.rows.push_back({k.name, observer, gain, f, FormatNumber(r.at_end.q1, NumberStyle::kFixed, 4),
-                              FormatNumber(r.at_end.q2, NumberStyle::kFixed, 4),
-                              FormatNumber(r.at_end.dq1, NumberStyle::kGeneral, 3),
-                              FormatNumber(r.at_end.dq2, NumberStyle::kGeneral, 3),
-                              FormatNumber(MaxAngleErrorAfter(r, tf, case_c.target_q), NumberStyle::kFixed, 4)});
+    using Options = SteeringProblem::ClosedLoopOptions;
+    auto closed_loop = [&](bool disturbance, bool observer, double gain) {
+      return problem_c.SimulateClosedLoop(k.theta, Options{disturbance, observer, gain, horizon, opt.sample_dt_s});
+    };
+    const SteeringProblem::ClosedLoopRun nominal = closed_loop(false, false, 0), off = closed_loop(true, false, 0),
+                                         on = closed_loop(true, true, used);
+    auto row = [&](const std::string& observer, const SteeringProblem::ClosedLoopRun& r, const std::string& gain,
+                   const std::string& f) {
+      const TerminalReport& e = r.at_horizon;
+      c_table.rows.push_back({k.name, observer, gain, f, FormatNumber(e.q[0], NumberStyle::kFixed, 4),
+                              FormatNumber(e.q[1], NumberStyle::kFixed, 4), FormatNumber(e.dq[0], NumberStyle::kGeneral, 3),
+                              FormatNumber(e.dq[1], NumberStyle::kGeneral, 3),
+                              FormatNumber(MaxAngleErrorAfter(r.samples, tf, case_c.target_q), NumberStyle::kFixed, 4)});
     };
     row("no disturbance, off", nominal, "-", "-");
     row("off", off, "-", "-");
     row("on", on, FormatNumber(used, NumberStyle::kGeneral, 3), from);
-    c_head.push_back({rule, used, MaxAngleErrorAfter(nominal, tf, case_c.target_q),
-                      MaxAngleErrorAfter(off, tf, case_c.target_q), MaxAngleErrorAfter(on, tf, case_c.target_q), from});
+    c_head.push_back({rule, used, MaxAngleErrorAfter(nominal.samples, tf, case_c.target_q),
+                      MaxAngleErrorAfter(off.samples, tf, case_c.target_q),
+                      MaxAngleErrorAfter(on.samples, tf, case_c.target_q), from});
     Write(out / "trajectories" / ("case_c_" + k.file + "_off.csv"), TrajectoryCsv(off.samples, problem_c));
     Write(out / "trajectories" / ("case_c_" + k.file + "_on.csv"), TrajectoryCsv(on.samples, problem_c));
     std::vector<double> gains = {rule};
     gains.insert(gains.end(), gain_sweep.begin(), gain_sweep.end());
     for (double c : gains) {
-      const ReferenceRun r = SimulateClosedLoop(arm, h, start, case_c.disturbance, c, horizon, opt.sample_dt_s, ref);
-      if (!r.ok)
-        throw std::runtime_error("paper: case C gain sweep failed at c = " + FormatNumber(c, NumberStyle::kGeneral, 3) +
-                                 ": " + r.message);
-      const double end_err =
-          std::max(std::abs(r.at_end.q1 - case_c.target_q[0]), std::abs(r.at_end.q2 - case_c.target_q[1]));
+      const SteeringProblem::ClosedLoopRun r = closed_loop(true, true, c);  // throws with the reference's reason
+      const double end_err = std::max(std::abs(r.at_horizon.q[0] - case_c.target_q[0]),
+                                      std::abs(r.at_horizon.q[1] - case_c.target_q[1]));
       c_sweep.rows.push_back({k.name, FormatNumber(c, NumberStyle::kGeneral, 3) + (c == rule ? " (rule)" : ""),
-                              FormatNumber(MaxAngleErrorAfter(r, tf, case_c.target_q), NumberStyle::kFixed, 4),
+                              FormatNumber(MaxAngleErrorAfter(r.samples, tf, case_c.target_q), NumberStyle::kFixed, 4),
                               FormatNumber(end_err, NumberStyle::kFixed, 4)});
     }
   }

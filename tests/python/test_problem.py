@@ -141,3 +141,23 @@ def test_fast_error_and_trajectory_on_every_arm(problem_a, case_a):
     np.testing.assert_array_equal(x_tf, [report[f"q{j}"] for j in range(1, 5)] + [report[f"dq{j}"] for j in range(1, 5)])
     ref = chain.trajectory(theta, reference=True, sample_dt=0.01)
     assert ref["t"][0] == 0.0 and np.all(np.diff(ref["t"]) > 0)
+
+
+def test_closed_loop_is_the_cli_s(case_a):
+    """Case C's closed loop from Python: the numbers `simulate` prints, d1 and the estimate sampled."""
+    import json
+    from conftest import SOURCE, cli
+    import pendubench
+    path = SOURCE / "experiments" / "cases" / "case_c.toml"
+    problem = pendubench.SteeringProblem(pendubench.load_case(str(path)))
+    assert problem.disturbed
+    theta = problem.case.paper_theta
+    run = problem.simulate_closed_loop(theta)
+    printed = json.loads(cli("simulate", path, "--json").stdout)
+    assert run["gain"] == printed["closed_loop"]["gain"]
+    assert run["max_angle_error_after_tf"] == printed["closed_loop"]["max_angle_error_after_tf"]
+    assert run["at_horizon"]["q1"] == printed["closed_loop"]["at_horizon"]["q1"]
+    assert abs(run["d1"][0] - 0.2) < 1e-12  # d1(0) = 0.2 + 0.1 sin 0
+    off = problem.simulate_closed_loop(theta, observer=False)
+    assert off["gain"] == 0 and not off["observer"]
+    assert off["max_angle_error_after_tf"] > run["max_angle_error_after_tf"]

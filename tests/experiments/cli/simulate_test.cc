@@ -41,6 +41,40 @@ TEST(CliSimulate, JsonReportHasTheDocumentedKeys) {
   EXPECT_LT(std::abs(j["err_q2"].get<double>()), 0.05);
 }
 
+// Case C's [disturbance] and [observer] act in simulate: the closed loop, not Case A's replay.
+TEST(CliSimulate, CaseCIsSimulatedInClosedLoopWithItsDisturbanceAndObserver) {
+  const CliRun a = Pendubench("simulate " + CaseFile("case_a") + " --reference --json");
+  const CliRun on = Pendubench("simulate " + CaseFile("case_c") + " --json");
+  const CliRun off = Pendubench("simulate " + CaseFile("case_c") + " --observer off --json");
+  const CliRun calm = Pendubench("simulate " + CaseFile("case_c") + " --observer off --no-disturbance --json");
+  for (const CliRun* r : {&a, &on, &off, &calm}) ASSERT_EQ(r->exit_code, 0) << r->err;
+  const auto ja = nlohmann::json::parse(a.out), jon = nlohmann::json::parse(on.out),
+             joff = nlohmann::json::parse(off.out), jcalm = nlohmann::json::parse(calm.out);
+  EXPECT_FALSE(ja.contains("closed_loop"));
+  ASSERT_TRUE(jon.contains("closed_loop"));
+  EXPECT_TRUE(jon["closed_loop"]["observer"].get<bool>());
+  EXPECT_TRUE(jon["closed_loop"]["disturbance"].get<bool>());
+  EXPECT_EQ(jon["closed_loop"]["horizon_s"].get<double>(), 3.0);  // the case's [simulation] horizon
+  EXPECT_NE(jon["closed_loop"]["gain_from"].get<std::string>().find("rule"), std::string::npos);
+  EXPECT_FALSE(joff["closed_loop"]["observer"].get<bool>());
+  // The disturbance moves the arm off Case A's undisturbed path; without it the closed loop is
+  // that path (one reference, the same arm) to the reference's tolerance.
+  EXPECT_GT(std::abs(joff["q1"].get<double>() - ja["q1"].get<double>()), 1e-3);
+  EXPECT_NEAR(jcalm["q1"].get<double>(), ja["q1"].get<double>(), 1e-8);
+  EXPECT_NEAR(jcalm["q2"].get<double>(), ja["q2"].get<double>(), 1e-8);
+  // The observer reduces the largest angle error after tf (results/paper/case_c.csv: 2.31 and 1.31 rad).
+  const double e_on = jon["closed_loop"]["max_angle_error_after_tf"], e_off = joff["closed_loop"]["max_angle_error_after_tf"];
+  EXPECT_LT(e_on, e_off);
+  EXPECT_NEAR(e_off, 2.3111, 1e-4);
+  EXPECT_NEAR(e_on, 1.3092, 1e-4);
+  // Another arm has no observer: refused with the reason, exit code 2.
+  const CliRun chain = Pendubench("simulate " + CaseFile("three_link_passive_middle") + " --observer on --theta-file " +
+                                  std::string(PENDUBENCH_SOURCE_DIR) +
+                                  "/results/nlink/solutions/three_link_passive_middle.toml");
+  EXPECT_EQ(chain.exit_code, 2);
+  EXPECT_NE(chain.err.find("paper's arm's only"), std::string::npos) << chain.err;
+}
+
 TEST(CliSimulate, ReferenceAndFastAgreeAndTrajectoryIsWritten) {
   const auto dir = std::filesystem::temp_directory_path() / ("pendubench_sim_" + std::to_string(::getpid()));
   const std::string csv = (dir / "traj.csv").string();
