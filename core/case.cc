@@ -72,6 +72,9 @@
 //   [observer]
 //     gain       c > 0; absent: c = margin * a3 * max|q2'| over the nominal trajectory.
 //     margin     > 1, default 2.0.
+//   [mismatch]   the paper's arm only: relative errors of the true model's a1, a2, a3 (each in
+//                (-1, 1), default 0): the closed loop integrates the true arm, the controller and
+//                the observer are the nominal one's.
 //   [simulation]
 //     horizon    s, > 0; absent: simulate to tf only. Goes to Case::horizon_s.
 //   [paper]      what the paper printed; never used as an input to the optimisers.
@@ -400,7 +403,7 @@ std::vector<double> ParseBeta(const TomlView& root, size_t n) {
 Case ParseCase(const toml::table& table, const std::string& source, const std::string& key) {
   const TomlView root(table, key, source);
   root.AllowOnly({"name", "title", "notes", "model", "start", "target", "controller", "fitness", "integrator",
-                  "disturbance", "observer", "simulation", "paper"});
+                  "disturbance", "observer", "mismatch", "simulation", "paper"});
   Case c;
   c.source = key.empty() ? source : source + ": " + key;
 
@@ -429,7 +432,7 @@ Case ParseCase(const toml::table& table, const std::string& source, const std::s
   c.beta = ParseBeta(root, c.model.links);
   if (const auto f = root.OptTable("fitness")) c.eps0 = f->Number("eps0", kPositive, c.eps0);
   if (!c.model.IsPaperArm())
-    for (const char* k : {"disturbance", "observer"})
+    for (const char* k : {"disturbance", "observer", "mismatch"})
       if (root.Has(k))
         root.Fail(k,
                   "defined for the paper's arm only (two links, joint 2 passive: the observer of eqs. 20-22 "
@@ -463,6 +466,20 @@ Case ParseCase(const toml::table& table, const std::string& source, const std::s
     const NumberRule margin{"a finite number > 1 (the rule c > a3 max|q2'| needs a margin)",
                             [](double v) { return std::isfinite(v) && v > 1; }};
     c.observer.margin = o->Number("margin", margin, c.observer.margin);
+  }
+  if (const auto m = root.OptTable("mismatch")) {
+    m->AllowOnly({"a1", "a2", "a3"});
+    const NumberRule relative{"a finite number in (-1, 1) (a relative error of the true model's parameter)",
+                              [](double v) { return std::isfinite(v) && v > -1 && v < 1; }};
+    const char* names[3] = {"a1", "a2", "a3"};
+    for (int k = 0; k < 3; ++k) c.mismatch[k] = m->Number(names[k], relative, 0.0);
+    const ModelParams nominal = LumpedFromChain(c.model);
+    ModelParams truth = nominal;
+    truth.a1 *= 1 + c.mismatch[0];
+    truth.a2 *= 1 + c.mismatch[1];
+    truth.a3 *= 1 + c.mismatch[2];
+    if (!(truth.a1 * truth.a2 > truth.a3 * truth.a3))
+      m->Fail("a3", "the true model must keep a1 a2 > a3^2 (its inertia matrix positive definite)");
   }
   if (const auto s = root.OptTable("simulation")) {
     s->AllowOnly({"horizon"});

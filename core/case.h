@@ -2,6 +2,7 @@
 // (experiments/cases/*.toml) and validated once. Immutable after loading.
 #pragma once
 
+#include <array>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -80,6 +81,11 @@ struct Case {
   // (two links, joint 2 passive); a case with another model that gives them is refused at load.
   Disturbance disturbance;
   ObserverSettings observer;
+  // Model mismatch: the true arm's lumped parameters are the nominal ones times (1 + r) for
+  // r = (a1, a2, a3) relative errors; the controller and the observer stay designed on the nominal
+  // model, the closed loop integrates the true one. All zero: no mismatch.
+  std::array<double, 3> mismatch{0, 0, 0};
+  bool has_mismatch() const { return mismatch[0] != 0 || mismatch[1] != 0 || mismatch[2] != 0; }
   double horizon_s = 0;  // simulated horizon for closed-loop reports; 0: tf only
 
   std::optional<std::vector<double>> paper_solution;  // full (w, A1..AD, phi1..phiD), as printed

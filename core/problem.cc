@@ -81,9 +81,15 @@ SteeringProblem::ClosedLoopRun SteeringProblem::SimulateClosedLoop(std::span<con
       out.gain_from = "rule c = " + FormatNumber(case_.observer.margin, NumberStyle::kGeneral, 6) + " a3 max abs(q2')";
     }
   }
-  const ReferenceRun run = pendubench::SimulateClosedLoop(arm, h, start, out.disturbance ? case_.disturbance : Disturbance{},
-                                                          out.observer ? out.gain : 0.0, out.horizon_s, options.sample_dt,
-                                                          ref);
+  out.mismatch = options.mismatch && case_.has_mismatch();
+  ModelParams truth = LumpedFromChain(case_.model);
+  truth.a1 *= 1 + case_.mismatch[0];
+  truth.a2 *= 1 + case_.mismatch[1];
+  truth.a3 *= 1 + case_.mismatch[2];
+  const PendubotModel plant(truth);
+  const ReferenceRun run = pendubench::SimulateClosedLoop(
+      arm, h, start, out.disturbance ? case_.disturbance : Disturbance{}, out.observer ? out.gain : 0.0, out.horizon_s,
+      options.sample_dt, ref, out.mismatch ? &plant : nullptr);
   if (!run.ok) throw std::runtime_error("closed loop: the reference failed: " + run.message);
   auto report = [&](const State<double>& x) {
     TerminalReport r = fast;
@@ -91,8 +97,7 @@ SteeringProblem::ClosedLoopRun SteeringProblem::SimulateClosedLoop(std::span<con
     r.q = {x.q1, x.q2};
     r.dq = {x.dq1, x.dq2};
     r.err_q = {x.q1 - case_.target_q[0], x.q2 - case_.target_q[1]};
-    const double state[4] = {x.q1, x.q2, x.dq1, x.dq2};
-    r.energy = impl_->KineticEnergy(state);
+    r.energy = (out.mismatch ? plant : arm).KineticEnergy(x);  // the energy of the arm that moved
     r.ft = r.energy;
     for (int j = 0; j < 2; ++j) r.ft += case_.beta[j] * r.err_q[j] * r.err_q[j];
     r.ft_check = std::numeric_limits<double>::quiet_NaN();

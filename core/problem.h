@@ -112,7 +112,7 @@ class SteeringProblem final : public Problem {
 
   // The case's [disturbance] and [observer] (Case C): true when it gives either. They are the
   // paper's arm's only (eqs. 20-22 are its joint-1 observer); LoadCase refuses them elsewhere.
-  bool disturbed() const { return !case_.disturbance.empty() || case_.observer.enabled; }
+  bool disturbed() const { return !case_.disturbance.empty() || case_.observer.enabled || case_.has_mismatch(); }
   // The closed loop by the reference over [0, max(horizon_s, tf)]: d1(t) of the case (or none) and,
   // when the observer is on, the observer of eqs. 20-22 at the given gain, or the case's, or the
   // rule's (c = margin a3 max|q2'| over the undisturbed trajectory). horizon_s 0: the case's
@@ -124,11 +124,12 @@ class SteeringProblem final : public Problem {
     std::optional<double> gain;
     double horizon_s = 0;
     double sample_dt = 0.01;
+    bool mismatch = true;  // integrate the case's true arm ([mismatch]); false: the nominal one
   };
   struct ClosedLoopRun {
     TerminalReport at_tf, at_horizon;  // CVODES; ft at the horizon is eq. 19 of that state
     double horizon_s = 0;
-    bool disturbance = false, observer = false;
+    bool disturbance = false, observer = false, mismatch = false;
     double gain = 0;                 // the observer's c (0 when off)
     std::string gain_from;           // "case file observer.gain", "given", or the rule
     double max_angle_error_after_tf = 0;  // over the samples in [tf, horizon], the largest |q_j - qd_j|

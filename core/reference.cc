@@ -74,7 +74,8 @@ bool Finite(const State<double>& x) {
 
 // Everything the right-hand side needs. The segment fields change at every re-initialisation.
 struct Problem {
-  const PendubotModel* model = nullptr;
+  const PendubotModel* model = nullptr;  // the model the controller and the observer are designed on
+  const PendubotModel* plant = nullptr;  // the true arm (model mismatch); null: model
   const Harmonics<double>* h = nullptr;
   // Instead of h: any torque on [0, tf_s) with the times where it jumps (SimulateReferenceTorque).
   const std::function<double(double)>* torque = nullptr;
@@ -136,7 +137,7 @@ int Rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
   const Forces f = EvalForces(pr, t, x, z1, z2, pr.torque_on, pr.segment_start_s);
 
   // Plant: M q'' + H = (tau1 + d1, 0) (eq. 1).
-  const State<double> dx = pr.model->Derivative(x, f.tau1 + f.d1);
+  const State<double> dx = (pr.plant ? pr.plant : pr.model)->Derivative(x, f.tau1 + f.d1);
   dv[0] = dx.q1;
   dv[1] = dx.q2;
   dv[2] = dx.dq1;
@@ -451,9 +452,10 @@ ReferenceRun SimulateReferenceTorque(const PendubotModel& model, const std::func
 
 ReferenceRun SimulateClosedLoop(const PendubotModel& model, const Harmonics<double>& h, const State<double>& x0,
                                 const Disturbance& d, double observer_gain, double horizon_s, double sample_dt,
-                                const ReferenceOptions& options) {
+                                const ReferenceOptions& options, const PendubotModel* plant) {
   Problem pr;
   pr.model = &model;
+  pr.plant = plant;
   pr.h = &h;
   pr.disturbance = d.empty() ? nullptr : &d;
   // A NaN gain would fail "> 0" and quietly switch the observer off: report it instead.

@@ -274,12 +274,12 @@ void BindProblem(py::module_& m) {
       .def(
           "simulate_closed_loop",
           [](const SteeringProblem& p, const Vector& theta, bool disturbance, bool observer, std::optional<double> gain,
-             double horizon_s, double sample_dt) {
+             double horizon_s, double sample_dt, bool mismatch) {
             const auto t = ThetaSpan(theta, p.num_parameters());
             SteeringProblem::ClosedLoopRun run;
             {
               py::gil_scoped_release release;
-              run = p.SimulateClosedLoop(t, {disturbance, observer, gain, horizon_s, sample_dt});
+              run = p.SimulateClosedLoop(t, {disturbance, observer, gain, horizon_s, sample_dt, mismatch});
             }
             const py::ssize_t k = static_cast<py::ssize_t>(run.samples.size());
             py::array_t<double> time(k), q({k, py::ssize_t{2}}), d1(k), d_hat1(k);
@@ -298,6 +298,7 @@ void BindProblem(py::module_& m) {
             out["horizon_s"] = run.horizon_s;
             out["disturbance"] = run.disturbance;
             out["observer"] = run.observer;
+            out["mismatch"] = run.mismatch;
             out["gain"] = run.gain;
             out["gain_from"] = run.gain_from;
             out["max_angle_error_after_tf"] = run.max_angle_error_after_tf;
@@ -308,8 +309,9 @@ void BindProblem(py::module_& m) {
             return out;
           },
           py::arg("theta"), py::arg("disturbance") = true, py::arg("observer") = true, py::arg("gain") = py::none(),
-          py::arg("horizon") = 0.0, py::arg("sample_dt") = 0.01,
-          "the closed loop of Case C by CVODES, as `simulate` runs it: the case's d1(t) (disturbance=False: none) "
+          py::arg("horizon") = 0.0, py::arg("sample_dt") = 0.01, py::arg("mismatch") = true,
+          "the closed loop of Case C by CVODES, as `simulate` runs it: the case's d1(t) (disturbance=False: none), "
+          "its true arm where it gives a [mismatch] (mismatch=False: the nominal one) "
           "and the observer of eqs. 20-22 (gain None: the case's, else the rule's); the reports at tf and at the "
           "horizon, the largest angle error after tf, and the samples t, q, d1, d_hat1")
       .def(

@@ -19,16 +19,18 @@ constexpr double kMaxSamples = 1e6;
 
 // The closed loop of the case's disturbance and observer (SteeringProblem::SimulateClosedLoop).
 void PrintClosedLoop(const SteeringProblem& problem, const std::vector<double>& theta, bool observer,
-                     bool disturbance, double horizon_s, double sample_dt, const std::string& out, bool json) {
+                     bool disturbance, bool mismatch, double horizon_s, double sample_dt, const std::string& out,
+                     bool json) {
   const Case& c = problem.problem_case();
   const SteeringProblem::ClosedLoopRun run =
-      problem.SimulateClosedLoop(theta, {disturbance, observer, std::nullopt, horizon_s, sample_dt});
+      problem.SimulateClosedLoop(theta, {disturbance, observer, std::nullopt, horizon_s, sample_dt, mismatch});
   if (!out.empty()) WriteFileAtomic(out, TrajectoryCsv(run.samples, problem));
   if (json) {
     nlohmann::json j = ReportJson(run.at_tf);
     j["case"] = c.name;
     j["theta"] = ThetaJson(c.layout, theta);
     j["closed_loop"] = {{"disturbance", run.disturbance},
+                        {"mismatch", run.mismatch ? nlohmann::json(c.mismatch) : nlohmann::json(nullptr)},
                         {"observer", run.observer},
                         {"gain", run.observer ? nlohmann::json(run.gain) : nlohmann::json(nullptr)},
                         {"gain_from", run.gain_from},
@@ -42,6 +44,9 @@ void PrintClosedLoop(const SteeringProblem& problem, const std::vector<double>& 
   std::cout << "closed loop d1 " << (run.disturbance ? "on" : "off") << ", observer "
             << (run.observer ? "on, c = " + FormatNumber(run.gain, NumberStyle::kGeneral, 4) + " (" + run.gain_from + ")"
                              : std::string("off"))
+            << (run.mismatch ? ", true arm a1, a2, a3 x (1 + " + FormatNumber(c.mismatch[0]) + ", " +
+                                   FormatNumber(c.mismatch[1]) + ", " + FormatNumber(c.mismatch[2]) + ")"
+                             : std::string())
             << "\n";
   std::cout << "horizon     " << FormatNumber(run.horizon_s, NumberStyle::kFixed, 3) << " s: q";
   for (double q : run.at_horizon.q) std::cout << " " << FormatNumber(q, NumberStyle::kFixed, 6);
@@ -58,7 +63,7 @@ void PrintClosedLoop(const SteeringProblem& problem, const std::vector<double>& 
 void AddSimulateCommand(CLI::App& app) {
   struct Args {
     std::string case_file, instance, theta, theta_file, out, observer = "case";
-    bool reference = false, json = false, no_disturbance = false;
+    bool reference = false, json = false, no_disturbance = false, no_mismatch = false;
     double horizon_s = 0, sample_dt = 0.01;
   };
   auto args = std::make_shared<Args>();
@@ -83,8 +88,9 @@ void AddSimulateCommand(CLI::App& app) {
                   "the case has an [observer] section)")
       ->check(CLI::IsMember({"case", "on", "off"}));
   cmd->add_flag("--no-disturbance", args->no_disturbance, "leave out the case's [disturbance] d1(t)");
+  cmd->add_flag("--no-mismatch", args->no_mismatch, "integrate the nominal arm, not the case's [mismatch] true one");
   cmd->footer(
-      "A case with [disturbance] or [observer] (Case C), or --observer on, is simulated in closed loop by the "
+      "A case with [disturbance], [observer] or [mismatch] (Case C), or --observer on, is simulated in closed loop by the "
       "reference: the report at tf, then the state at the horizon (--horizon, else the case's [simulation] horizon) "
       "and the largest angle error after tf; the trajectory has d1 and the observer's estimates.");
   cmd->callback([args] {
@@ -104,8 +110,8 @@ void AddSimulateCommand(CLI::App& app) {
     }
     const bool observer = args->observer == "on" || (args->observer == "case" && c.observer.enabled);
     if (problem.disturbed() || observer) {
-      PrintClosedLoop(problem, theta, observer, !args->no_disturbance, args->horizon_s, args->sample_dt, args->out,
-                      args->json);
+      PrintClosedLoop(problem, theta, observer, !args->no_disturbance, !args->no_mismatch, args->horizon_s,
+                      args->sample_dt, args->out, args->json);
       return;
     }
     // A horizon past tf needs the reference integrator: the fast one covers exactly [0, tf].

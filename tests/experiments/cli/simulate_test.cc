@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include "cli_run.h"
@@ -73,6 +74,37 @@ TEST(CliSimulate, CaseCIsSimulatedInClosedLoopWithItsDisturbanceAndObserver) {
                                   "/results/nlink/solutions/three_link_passive_middle.toml");
   EXPECT_EQ(chain.exit_code, 2);
   EXPECT_NE(chain.err.find("paper's arm's only"), std::string::npos) << chain.err;
+}
+
+// [mismatch]: the true arm differs from the nominal one the controller and observer were designed on.
+TEST(CliSimulate, AModelMismatchMovesTheTrueArmAndIsRefusedOnAChain) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("pendubench_mismatch_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ifstream in(CaseFile("case_c"));
+  const std::string c((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::ofstream(dir / "mismatch.toml") << c << "\n[mismatch]\na1 = 0.05\na3 = -0.1\n";
+  const std::string file = (dir / "mismatch.toml").string();
+  const CliRun truth = Pendubench("simulate " + file + " --observer off --no-disturbance --json");
+  const CliRun nominal = Pendubench("simulate " + file + " --observer off --no-disturbance --no-mismatch --json");
+  ASSERT_EQ(truth.exit_code, 0) << truth.err;
+  ASSERT_EQ(nominal.exit_code, 0) << nominal.err;
+  const auto jt = nlohmann::json::parse(truth.out), jn = nlohmann::json::parse(nominal.out);
+  EXPECT_EQ(jt["closed_loop"]["mismatch"], nlohmann::json({0.05, 0.0, -0.1}));
+  EXPECT_TRUE(jn["closed_loop"]["mismatch"].is_null());
+  EXPECT_GT(std::abs(jt["q1"].get<double>() - jn["q1"].get<double>()), 1e-4);  // the true arm ends elsewhere
+  // Not positive definite, out of range, and on another arm: refused at load, naming the field.
+  std::ofstream(dir / "singular.toml") << c << "\n[mismatch]\na3 = 0.99\na1 = -0.5\n";
+  const CliRun singular = Pendubench("simulate " + (dir / "singular.toml").string());
+  EXPECT_EQ(singular.exit_code, 2);
+  EXPECT_NE(singular.err.find("mismatch.a3"), std::string::npos) << singular.err;
+  std::ifstream chain_in(CaseFile("three_link_passive_middle"));
+  const std::string chain((std::istreambuf_iterator<char>(chain_in)), std::istreambuf_iterator<char>());
+  std::ofstream(dir / "chain.toml") << chain << "\n[mismatch]\na1 = 0.05\n";
+  const CliRun refused = Pendubench("simulate " + (dir / "chain.toml").string());
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.err.find("mismatch"), std::string::npos) << refused.err;
+  std::filesystem::remove_all(dir);
 }
 
 TEST(CliSimulate, ReferenceAndFastAgreeAndTrajectoryIsWritten) {
