@@ -292,16 +292,8 @@ void BindProblem(py::module_& m) {
               d1.mutable_data()[i] = s.d1;
               d_hat1.mutable_data()[i] = s.d_hat1;
             }
-            py::dict out;
+            py::dict out = ToPython(ClosedLoopJson(p.problem_case(), run)).cast<py::dict>();  // simulate's keys
             out["at_tf"] = ReportDict(run.at_tf);
-            out["at_horizon"] = ReportDict(run.at_horizon);
-            out["horizon_s"] = run.horizon_s;
-            out["disturbance"] = run.disturbance;
-            out["observer"] = run.observer;
-            out["mismatch"] = run.mismatch;
-            out["gain"] = run.gain;
-            out["gain_from"] = run.gain_from;
-            out["max_angle_error_after_tf"] = run.max_angle_error_after_tf;
             out["t"] = time;
             out["q"] = q;
             out["d1"] = d1;

@@ -29,14 +29,7 @@ void PrintClosedLoop(const SteeringProblem& problem, const std::vector<double>& 
     nlohmann::json j = ReportJson(run.at_tf);
     j["case"] = c.name;
     j["theta"] = ThetaJson(c.layout, theta);
-    j["closed_loop"] = {{"disturbance", run.disturbance},
-                        {"mismatch", run.mismatch ? nlohmann::json(c.mismatch) : nlohmann::json(nullptr)},
-                        {"observer", run.observer},
-                        {"gain", run.observer ? nlohmann::json(run.gain) : nlohmann::json(nullptr)},
-                        {"gain_from", run.gain_from},
-                        {"horizon_s", run.horizon_s},
-                        {"at_horizon", ReportJson(run.at_horizon)},
-                        {"max_angle_error_after_tf", run.max_angle_error_after_tf}};
+    j["closed_loop"] = ClosedLoopJson(c, run);
     std::cout << j.dump() << "\n";
     return;
   }

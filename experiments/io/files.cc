@@ -14,6 +14,17 @@
 
 namespace pendubench {
 
+nlohmann::json ClosedLoopJson(const Case& c, const SteeringProblem::ClosedLoopRun& run) {
+  return {{"disturbance", run.disturbance},
+          {"mismatch", run.mismatch ? nlohmann::json(c.mismatch) : nlohmann::json(nullptr)},
+          {"observer", run.observer},
+          {"gain", run.observer ? nlohmann::json(run.gain) : nlohmann::json(nullptr)},
+          {"gain_from", run.gain_from},
+          {"horizon_s", run.horizon_s},
+          {"at_horizon", ReportJson(run.at_horizon)},
+          {"max_angle_error_after_tf", run.max_angle_error_after_tf}};
+}
+
 nlohmann::json ReportJson(const TerminalReport& r) {
   nlohmann::json j;
   j["ok"] = r.ok;

@@ -43,5 +43,9 @@ std::string SolutionToml(const Case& c, const std::string& optimizer, uint64_t s
 // theta as a JSON object keyed by parameter name, fixed ones included.
 nlohmann::json ThetaJson(const ControllerLayout& layout, std::span<const double> theta);
 nlohmann::json ResultJson(const Result& r, const ControllerLayout& layout);
+// A closed-loop run (SteeringProblem::SimulateClosedLoop) without its samples: disturbance, observer
+// (gain and where it came from), mismatch, horizon, the report at the horizon and the largest angle
+// error after tf (`simulate --json`'s closed_loop, Python's simulate_closed_loop).
+nlohmann::json ClosedLoopJson(const Case& c, const SteeringProblem::ClosedLoopRun& run);
 
 }  // namespace pendubench

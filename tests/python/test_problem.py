@@ -159,5 +159,5 @@ def test_closed_loop_is_the_cli_s(case_a):
     assert run["at_horizon"]["q1"] == printed["closed_loop"]["at_horizon"]["q1"]
     assert abs(run["d1"][0] - 0.2) < 1e-12  # d1(0) = 0.2 + 0.1 sin 0
     off = problem.simulate_closed_loop(theta, observer=False)
-    assert off["gain"] == 0 and not off["observer"]
+    assert off["gain"] is None and not off["observer"]
     assert off["max_angle_error_after_tf"] > run["max_angle_error_after_tf"]
