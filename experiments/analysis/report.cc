@@ -466,9 +466,12 @@ void ReportJob::WriteTables() {
      << draws
      << " draws). Success intervals: 95% Wilson. At 100 eps0 and eps0/100 a success is a verified ft "
         "at or below that target, and it costs up to its first trace point there. tf and peak torque: medians "
-        "over successes. A variant marked \"1 run per instance\" reads no seed (OptimizerInfo::seed_independent): "
-        "the suite ran it once per instance, since its repetitions would be copies of one run, so its runs count "
-        "instances and its intervals rest on those alone.\n\n";
+        "over successes.";
+  if (std::any_of(cells.begin(), cells.end(), [](const Cell& c) { return c.seed_independent; }))
+    md << " A variant marked \"1 run per instance\" reads no seed (OptimizerInfo::seed_independent): the suite ran "
+          "it once per instance, since its repetitions would be copies of one run, so its runs count instances and "
+          "its intervals rest on those alone.";
+  md << "\n\n";
   tex << "% pendubench report of suite " << LatexEscape(suite_name) << " (SHA-256 " << hash
       << "); needs \\usepackage{booktabs}\n";
   for (const std::string& g : groups) {
