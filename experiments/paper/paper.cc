@@ -662,8 +662,11 @@ void PaperJob::WriteReadme() const {
        << FormatNumber(h.err_nominal, NumberStyle::kFixed, 3) << " rad |\n";
   }
   md << "\nWith the rule's gain the observer reduces the error but does not remove it: the estimate d_hat1 lags "
-        "d1 with time constant about 1/c, and every lag is integrated twice into the angles. The error falls "
-        "roughly as 1/c (gain sweep below); `observer.gain` in the case file sets c. The printed solution is "
+        "d1 with time constant about 1/c, and every lag is integrated twice into the angles. The error shrinks "
+        "as c grows from the rule's value (gain sweep below), but not without end: after tf the observer holds "
+        "the arm where the transient left it, and that offset is smallest at some gain and grows again beyond "
+        "it. results/robustness/README.md maps the closed loop over disturbance magnitude, frequency and gain "
+        "for both controllers. `observer.gain` in the case file sets c. The printed solution is "
         "rounded and misses the target even without disturbance, so the PSO solution (refined by LM) is shown "
         "too.\n\n"
      << case_c.title << ". Assumptions (from `experiments/cases/case_c.toml`):\n\n"
