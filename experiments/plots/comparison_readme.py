@@ -67,6 +67,42 @@ def sweep(manifest):
     return text + f" (git {manifest.get('git_commit', '?')[:10]})"
 
 
+def sensitivity_figures(root, cases_dir):
+    """The figures the text quotes from results/sensitivity (its ranking, tau and runs files)."""
+    sens = root.parent / "sensitivity"
+    changes = ["periodic", "w1", "beta1", "eps0_1e-8", "eps0_1e-12", "budget5000", "budget80000"]
+
+    def ranking(name):
+        return list(csv.DictReader(open(sens / f"ranking_{name}.csv")))
+
+    def successes(folder):
+        rows = list(csv.DictReader(open(folder / "runs.csv")))
+        return sum(r["success"] == "1" for r in rows), rows
+
+    def rank_of(rows, label, key="rank"):
+        return next(r[key] for r in rows if r["label"] == label)
+
+    tau = {r["change"]: r for r in csv.DictReader(open(sens / "tau.csv"))}
+    p5000 = [r for r in successes(sens / "budget5000")[1] if r["label"] == "portfolio"]
+    r80000 = ranking("budget80000")
+    return {
+        "changes": len(changes),
+        "portfolio_first": sum(rank_of(ranking(c), "portfolio") == "1" for c in changes),
+        "portfolio_5000": f"{sum(r['success'] == '1' for r in p5000)} of {len(p5000)}",
+        # A seed-independent method ran once per instance: its rank rests on that many runs.
+        "top_80000": ", ".join(r["label"] + (f" ({r['runs']} runs)" if int(r["runs"]) < max(int(x["runs"]) for x in r80000)
+                                             else "") for r in r80000[:5]),
+        "tau_80000": f"{float(tau['budget80000']['kendall_tau_b']):.2f} [{float(tau['budget80000']['lo95']):.2f}, "
+                     f"{float(tau['budget80000']['hi95']):.2f}]",
+        "floor": f"[{float(tau['base, resampled']['lo95']):.2f}, {float(tau['base, resampled']['hi95']):.2f}]",
+        "ms_base": rank_of(r80000, "ipopt.multiple_shooting", "base_rank"),
+        "ms_w1": rank_of(ranking("w1"), "ipopt.multiple_shooting"),
+        "ms_80000": rank_of(r80000, "ipopt.multiple_shooting"),
+        "total_base": successes(cases_dir)[0],
+        "total_periodic": successes(sens / "periodic")[0],
+    }
+
+
 def main(root):
     root = Path(root)
     cases, labels = load(root / "cases")
@@ -91,6 +127,7 @@ def main(root):
     bound = on_bound_counts(root / "cases" / "runs.csv", Path("experiments/cases/case_a.toml"), local)
     bound_text = ", ".join(f"{bound[o][1]} of {bound[o][0]} for {o}" for o in local)
     ma = json.load(open(root / "all" / "manifest.json"))
+    s = sensitivity_figures(root, root / "cases")
     out = [
         "# Optimizer comparison",
         "",
@@ -151,17 +188,16 @@ def main(root):
         "repeats Cases A and B with one of our assumptions changed at a time and says which of these hold):",
         "",
         "- `portfolio` (short constrained local solves from seeded space-filling starts, optimizers/portfolio.h)",
-        "  solves every run here and ranks first under every change tried (periodic phases, w down to 1 rad/s,",
-        "  beta = 1, eps0 1e-8 and 1e-12, a 5 000-rollout budget, where it solves 35 of 40, and 80 000).",
+        f"  solves every run here and ranks first under {s['portfolio_first']} of the {s['changes']} changes tried",
+        f"  (periodic phases, w down to 1 rad/s, beta = 1, eps0 1e-8 and 1e-12, budgets 5 000 and 80 000; at",
+        f"  5 000 rollouts it solves {s['portfolio_5000']}).",
         "- Among single methods the equality-constrained shooting formulations and the exact-gradient local",
         "  methods are the most reliable at this budget: Ipopt on the terminal constraints (single and multiple",
         "  shooting), NLopt's SLSQP and AUGLAG on the same constraints, and L-BFGS / SLSQP on the least-squares",
-        "  fitness. As a group this holds under every change of the model's assumptions, but only at this",
-        "  budget and below: with 80 000 rollouts a run, MLSL-LDS (a multistart global method) solves 40 of",
-        "  40 and ranks second, and derivative-free and population methods gain most (the ranking's Kendall",
-        "  tau against this one falls to 0.60 [0.53, 0.66], the only change outside the noise floor). Their",
-        "  order does not hold either (multiple shooting is second here, eighth with w bounds [1, 10], fifth",
-        "  at 80 000).",
+        f"  fitness. At 80 000 rollouts a run the top five are {s['top_80000']} (results/sensitivity/",
+        f"  ranking_budget80000.csv; Kendall tau against this ranking {s['tau_80000']}, noise floor {s['floor']}).",
+        f"  Their order moves with every change (multiple shooting ranks {s['ms_base']} here, {s['ms_w1']} with w",
+        f"  bounds [1, 10], {s['ms_80000']} at 80 000).",
         "- The paper's PSO rarely reaches 1e-10 within 20 000 rollouts (results/paper: 2/30 on Case A at",
         "  80 000); it gets close (median ft ~1e-7) but refines slowly. The hybrid (PSO, then Ceres LM) keeps",
         "  the global search and fixes part of the refinement.",
@@ -171,7 +207,8 @@ def main(root):
         "- Unsuccessful local runs end with a parameter on a box bound (Cases A and B, which share the",
         f"  bounds: {bound_text}). The phase bounds [0, 2 pi] are ours and artificial for a",
         "  periodic parameter: with `controller.phases = \"periodic\"` the successes over all methods rise",
-        "  from 344 to 383 and the failed least-squares runs stop on the amplitude bound instead.",
+        f"  from {s['total_base']} to {s['total_periodic']} and the failed least-squares runs stop on the amplitude bound",
+        "  instead (results/sensitivity/bound_endings.csv).",
         "- DIRECT-L, MLSL-LDS and scipy's DIRECT read no seed (`seed_independent` in the registry, checked both",
         "  ways by the conformance suites): every repetition would be a copy of one run, so each ran once per",
         "  instance and its cells count instances (1 run on Case A, 1 on Case B, 20 on the random targets).",
