@@ -57,8 +57,10 @@ TerminalReport SteeringProblem::Verify(std::span<const double> theta) const {
 SteeringProblem::ClosedLoopRun SteeringProblem::SimulateClosedLoop(std::span<const double> theta,
                                                                    const ClosedLoopOptions& options) const {
   if (!case_.model.IsPaperArm())
-    throw std::invalid_argument("the closed loop with the disturbance observer is the paper's arm's only (two links, "
-                                "joint 2 passive: eqs. 20-22); this arm has " + std::to_string(links()) + " links");
+    throw std::invalid_argument(
+        "the closed loop with the disturbance observer is the paper's arm's only (two links, "
+        "joint 2 passive: eqs. 20-22); this arm has " +
+        std::to_string(links()) + " links");
   const TerminalReport fast = Evaluate(theta);  // checks theta; tf, peak torque and effort are theta's
   if (fast.q.empty()) throw std::invalid_argument("theta: " + fast.message);
   const PendubotModel arm(LumpedFromChain(case_.model));

@@ -130,10 +130,10 @@ class SteeringProblem final : public Problem {
     TerminalReport at_tf, at_horizon;  // CVODES; ft at the horizon is eq. 19 of that state
     double horizon_s = 0;
     bool disturbance = false, observer = false, mismatch = false;
-    double gain = 0;                 // the observer's c (0 when off)
-    std::string gain_from;           // "case file observer.gain", "given", or the rule
+    double gain = 0;                      // the observer's c (0 when off)
+    std::string gain_from;                // "case file observer.gain", "given", or the rule
     double max_angle_error_after_tf = 0;  // over the samples in [tf, horizon], the largest |q_j - qd_j|
-    std::vector<Sample> samples;     // every sample_dt, with d1 and the estimates
+    std::vector<Sample> samples;          // every sample_dt, with d1 and the estimates
   };
   ClosedLoopRun SimulateClosedLoop(std::span<const double> theta, const ClosedLoopOptions& options) const;
 

@@ -37,7 +37,7 @@ double Number(const std::string& s) { return s.empty() ? 0.0 : std::stod(s); }
 // instances, or, in a manifest older than that key, from the suite file it names when that file
 // still has the recorded SHA-256.
 std::map<std::string, std::vector<std::string>> FreeParameters(const nlohmann::json& manifest,
-                                                                const std::string& where) {
+                                                               const std::string& where) {
   std::map<std::string, std::vector<std::string>> out;
   auto key = [](const std::string& family, int instance) { return family + "#" + std::to_string(instance); };
   for (const auto& inst : manifest.value("resolved_instances", nlohmann::json::array()))

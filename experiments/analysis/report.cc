@@ -27,16 +27,6 @@ namespace fs = std::filesystem;
 
 using RunRecord = RecordedRun;
 
-double ToNumber(const std::string& s, double missing) {
-  if (s.empty()) return missing;
-  if (s == "inf") return kInf;
-  try {
-    return std::stod(s);
-  } catch (const std::exception&) {
-    return missing;
-  }
-}
-
 // CSV cells: empty where there is no value.
 std::string CsvNumber(double v) { return std::isnan(v) ? "" : FormatNumber(v); }
 
@@ -182,7 +172,8 @@ void ReportJob::ReadRunFiles() {
   runs = ReadRunRecords((dir / "runs.csv").string());
   has_check = HasCheckFigure((dir / "runs.csv").string());
   const CsvTable trace_csv = ReadCsv((dir / "trace.csv").string());
-  for (const auto& r : trace_csv.rows) trace[std::stoi(r[0])].push_back({ToNumber(r[3], 0), ToNumber(r[4], kInf)});
+  for (const auto& r : trace_csv.rows)
+    trace[std::stoi(r[0])].push_back({ParseCsvNumber(r[3], 0), ParseCsvNumber(r[4], kInf)});
 
   targets = manifest.value("targets", std::vector<double>{});
   if (targets.empty()) targets = {1e2, 1e-10};
@@ -523,13 +514,13 @@ void ReportJob::WriteTables() {
               << " | " << ended("error") << " | " << ended("low_energy_basin") << " | " << bound << " | "
               << ended("elsewhere") << " |\n";
       const std::string shown_label = c.label + (c.seed_independent ? kOneRunMark : "");
-      md << "| " << shown_label << " | " << c.optimizer << " | " << s.n << " | " << s.instances << " | " << succ << " | "
-         << s.marginal << " | " << ert << " | " << ert_s << " | " << other(0) << " | " << other(1) << " | "
+      md << "| " << shown_label << " | " << c.optimizer << " | " << s.n << " | " << s.instances << " | " << succ
+         << " | " << s.marginal << " | " << ert << " | " << ert_s << " | " << other(0) << " | " << other(1) << " | "
          << Shown(s.ft.median, NumberStyle::kGeneral, 3) << " [" << Shown(s.ft.q1, NumberStyle::kGeneral, 3) << ", "
          << Shown(s.ft.q3, NumberStyle::kGeneral, 3) << "] | " << Shown(s.tf.median, NumberStyle::kFixed, 4) << " | "
          << Shown(s.peak.median, NumberStyle::kFixed, 3) << " |\n";
-      tex << LatexEscape(shown_label) << " & " << LatexEscape(c.optimizer) << " & " << s.n << " & " << s.instances << " & "
-          << LatexEscape(succ) << " & " << s.marginal << " & " << LatexEscape(ert) << " & "
+      tex << LatexEscape(shown_label) << " & " << LatexEscape(c.optimizer) << " & " << s.n << " & " << s.instances
+          << " & " << LatexEscape(succ) << " & " << s.marginal << " & " << LatexEscape(ert) << " & "
           << LatexEscape(Shown(s.ft.median, NumberStyle::kGeneral, 3)) << " & "
           << Shown(s.tf.median, NumberStyle::kFixed, 4) << " \\\\\n";
     }

@@ -13,8 +13,8 @@
 #include "core/format.h"
 #include "experiments/cli/commands.h"
 #include "experiments/io/files.h"
-#include "experiments/suite/instances.h"
 #include "experiments/optimal/free_control.h"
+#include "experiments/suite/instances.h"
 
 namespace pendubench {
 namespace {
@@ -109,8 +109,8 @@ void AddOptimalCommand(CLI::App& app) {
               << ", " << sol.wall_s << " s\n"
               << "  optimum    " << sol.objective << " (tf " << j["tf_s"].get<double>() << " s, effort "
               << j["effort"].get<double>() << ", peak |u| " << j["peak_torque_nm"].get<double>() << " N m)\n"
-              << "  mesh 2N    " << mesh.objective << " (" << mesh.status << "), relative difference " << result.mesh_difference
-              << (result.mesh_agrees ? " (agrees)" : " (does NOT agree to 1%)") << "\n"
+              << "  mesh 2N    " << mesh.objective << " (" << mesh.status << "), relative difference "
+              << result.mesh_difference << (result.mesh_agrees ? " (agrees)" : " (does NOT agree to 1%)") << "\n"
               << "  verified   ft " << v.ft << " by CVODES BDF, " << v.ft_check << " by Adams (errors "
               << Joined(v.err_q) << " rad; dq " << Joined(v.dq) << " rad/s): "
               << (success    ? "success"

@@ -18,9 +18,8 @@ constexpr double kMaxHorizonS = 1000;
 constexpr double kMaxSamples = 1e6;
 
 // The closed loop of the case's disturbance and observer (SteeringProblem::SimulateClosedLoop).
-void PrintClosedLoop(const SteeringProblem& problem, const std::vector<double>& theta, bool observer,
-                     bool disturbance, bool mismatch, double horizon_s, double sample_dt, const std::string& out,
-                     bool json) {
+void PrintClosedLoop(const SteeringProblem& problem, const std::vector<double>& theta, bool observer, bool disturbance,
+                     bool mismatch, double horizon_s, double sample_dt, const std::string& out, bool json) {
   const Case& c = problem.problem_case();
   const SteeringProblem::ClosedLoopRun run =
       problem.SimulateClosedLoop(theta, {disturbance, observer, std::nullopt, horizon_s, sample_dt, mismatch});
@@ -35,8 +34,9 @@ void PrintClosedLoop(const SteeringProblem& problem, const std::vector<double>& 
   }
   std::cout << ReportText(run.at_tf, c);
   std::cout << "closed loop d1 " << (run.disturbance ? "on" : "off") << ", observer "
-            << (run.observer ? "on, c = " + FormatNumber(run.gain, NumberStyle::kGeneral, 4) + " (" + run.gain_from + ")"
-                             : std::string("off"))
+            << (run.observer
+                    ? "on, c = " + FormatNumber(run.gain, NumberStyle::kGeneral, 4) + " (" + run.gain_from + ")"
+                    : std::string("off"))
             << (run.mismatch ? ", true arm a1, a2, a3 x (1 + " + FormatNumber(c.mismatch[0]) + ", " +
                                    FormatNumber(c.mismatch[1]) + ", " + FormatNumber(c.mismatch[2]) + ")"
                              : std::string())
@@ -83,7 +83,8 @@ void AddSimulateCommand(CLI::App& app) {
   cmd->add_flag("--no-disturbance", args->no_disturbance, "leave out the case's [disturbance] d1(t)");
   cmd->add_flag("--no-mismatch", args->no_mismatch, "integrate the nominal arm, not the case's [mismatch] true one");
   cmd->footer(
-      "A case with [disturbance], [observer] or [mismatch] (Case C), or --observer on, is simulated in closed loop by the "
+      "A case with [disturbance], [observer] or [mismatch] (Case C), or --observer on, is simulated in closed loop by "
+      "the "
       "reference: the report at tf, then the state at the horizon (--horizon, else the case's [simulation] horizon) "
       "and the largest angle error after tf; the trajectory has d1 and the observer's estimates.");
   cmd->callback([args] {

@@ -48,15 +48,6 @@ std::vector<double> Refine(const HermiteSimpson& coarse, const std::vector<doubl
                    coarse.tf(z.data()));
 }
 
-const char* ObjectiveName(CollocationObjective o) {
-  switch (o) {
-    case CollocationObjective::kEffort: return "effort";
-    case CollocationObjective::kTime: return "time";
-    case CollocationObjective::kFeasible: return "feasible";
-  }
-  return "?";
-}
-
 }  // namespace
 
 void FreeControlRequest::Validate() const {
@@ -69,7 +60,7 @@ void FreeControlRequest::Validate() const {
   if (objective == CollocationObjective::kTime && !(umax_nm > 0))
     throw std::invalid_argument("umax: the time objective needs a torque bound (the minimum time is zero without one)");
   if (objective != CollocationObjective::kTime && !(tf_s > 0) && !fourier_theta)
-    throw std::invalid_argument(std::string("tf: the ") + ObjectiveName(objective) +
+    throw std::invalid_argument(std::string("tf: the ") + ToString(objective) +
                                 " objective needs a final time (or a Fourier start whose period it takes)");
 }
 
@@ -149,22 +140,21 @@ FreeControlResult SolveFreeControl(const Case& c, const FreeControlRequest& requ
   const bool feasible_only = spec.objective == CollocationObjective::kFeasible;
   std::vector<std::string> names;
   for (int joint : in.chain.active()) names.push_back("tau" + std::to_string(joint) + "_nm");
-  return FreeControlResult{
-      .transcription = transcription,
-      .solution = sol,
-      .mesh_transcription = fine,
-      .mesh = mesh,
-      .intervals_tried = tried,
-      .mesh_difference = difference,
-      .mesh_agrees = sol.converged && mesh.converged &&
-                     (feasible_only || difference <= FreeControlResult::kMeshTolerance),
-      .check = check,
-      .success = success,
-      .marginal = marginal,
-      .hessian_used = hessian_used,
-      .guess = guess_name,
-      .control_names = names,
-      .wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()};
+  return FreeControlResult{.transcription = transcription,
+                           .solution = sol,
+                           .mesh_transcription = fine,
+                           .mesh = mesh,
+                           .intervals_tried = tried,
+                           .mesh_difference = difference,
+                           .mesh_agrees = sol.converged && mesh.converged &&
+                                          (feasible_only || difference <= FreeControlResult::kMeshTolerance),
+                           .check = check,
+                           .success = success,
+                           .marginal = marginal,
+                           .hessian_used = hessian_used,
+                           .guess = guess_name,
+                           .control_names = names,
+                           .wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()};
 }
 
 std::string FreeControlResult::ControlsCsv() const {
@@ -196,7 +186,7 @@ nlohmann::json FreeControlResult::Json(const Case& c, const FreeControlRequest& 
   j["case"] = c.name;
   j["links"] = c.model.links;
   j["active_joints"] = c.model.active();
-  j["objective"] = ObjectiveName(request.objective);
+  j["objective"] = ToString(request.objective);
   j["intervals"] = transcription.intervals();
   j["intervals_tried"] = intervals_tried;
   j["interpolation"] = HermiteSimpson::kInterpolation;
@@ -209,12 +199,9 @@ nlohmann::json FreeControlResult::Json(const Case& c, const FreeControlRequest& 
   j["ipopt"] = {{"status", solution.status},         {"hessian", hessian_used},
                 {"converged", solution.converged},   {"iterations", solution.iterations},
                 {"max_defect", solution.max_defect}, {"wall_s", solution.wall_s}};
-  j["mesh"] = {{"intervals", mesh_transcription.intervals()},
-               {"objective_value", mesh.objective},
-               {"tf_s", mesh_transcription.tf(mesh.z.data())},
-               {"status", mesh.status},
-               {"relative_difference", mesh_difference},
-               {"agrees", mesh_agrees}};
+  j["mesh"] = {{"intervals", mesh_transcription.intervals()},  {"objective_value", mesh.objective},
+               {"tf_s", mesh_transcription.tf(mesh.z.data())}, {"status", mesh.status},
+               {"relative_difference", mesh_difference},       {"agrees", mesh_agrees}};
   j["verified"] = ReportJson(check.report);
   j["verified"]["ft_check"] = check.report.ft_check;
   j["verified"]["check_method"] = "adams";

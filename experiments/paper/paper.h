@@ -17,8 +17,8 @@ struct PaperJobOptions {
   std::string suite_file = "experiments/suites/paper.toml";  // the PSO runs; lists case_a and case_b
   std::string cases_dir = "experiments/cases";               // case_c.toml
   std::string out_dir = "results/paper";
-  int threads = 2;      // runs in parallel (each run is single-threaded)
-  bool resume = false;  // finish the suite's runs of an interrupted job (the runner's --resume)
+  int threads = 2;            // runs in parallel (each run is single-threaded)
+  bool resume = false;        // finish the suite's runs of an interrupted job (the runner's --resume)
   double sample_dt_s = 0.01;  // spacing of the trajectory CSVs
   std::string command;        // the command line that regenerates the outputs, for the README
 

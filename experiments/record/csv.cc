@@ -1,6 +1,7 @@
 #include "experiments/record/csv.h"
 
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -37,6 +38,16 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
   }
   out.push_back(cur);
   return out;
+}
+
+double ParseCsvNumber(const std::string& cell, double missing) {
+  if (cell.empty()) return missing;
+  if (cell == "inf") return std::numeric_limits<double>::infinity();
+  try {
+    return std::stod(cell);
+  } catch (const std::exception&) {
+    return missing;
+  }
 }
 
 int CsvTable::Column(const std::string& name) const {

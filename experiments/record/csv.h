@@ -10,6 +10,9 @@ namespace pendubench {
 std::string CsvField(const std::string& s);                      // quotes when needed
 std::vector<std::string> SplitCsvLine(const std::string& line);  // one line, RFC 4180 quoting
 
+// A numeric cell: the number, "inf" as infinity, `missing` for an empty or unreadable cell.
+double ParseCsvNumber(const std::string& cell, double missing);
+
 struct CsvTable {
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;

@@ -107,7 +107,8 @@ RunRecordColumns::RunRecordColumns(const std::vector<const Case*>& cases) {
       [](const RunFacts& f) { return f.id.family; });
   add("instance", T::kInteger, "", "0 for a listed case, k for the generator's instance NAME#k", R::kIdentity,
       [](const RunFacts& f) { return std::to_string(f.id.instance); });
-  add("label", T::kText, "", "the optimizer variant's label", R::kIdentity, [](const RunFacts& f) { return f.id.label; });
+  add("label", T::kText, "", "the optimizer variant's label", R::kIdentity,
+      [](const RunFacts& f) { return f.id.label; });
   add("optimizer", T::kText, "", "the registered optimizer", R::kIdentity,
       [](const RunFacts& f) { return f.id.optimizer; });
   add("repetition", T::kInteger, "", "0-based repetition", R::kIdentity,
@@ -134,10 +135,10 @@ RunRecordColumns::RunRecordColumns(const std::vector<const Case*>& cases) {
   add("w", T::kReal, "rad/s", "the best point's frequency", R::kParameter,
       FullValue([](const ControllerLayout&) { return 0; }));
   for (int i = 0; i < harmonics; ++i)
-    add("A" + std::to_string(i + 1), T::kReal, "N m", "amplitude of harmonic " + std::to_string(i + 1) +
-        " (one series; empty where the case has fewer)", R::kParameter, FullValue([=](const ControllerLayout& l) {
-          return one_series(l) && i < l.harmonics() ? 1 + i : -1;
-        }));
+    add("A" + std::to_string(i + 1), T::kReal, "N m",
+        "amplitude of harmonic " + std::to_string(i + 1) + " (one series; empty where the case has fewer)",
+        R::kParameter,
+        FullValue([=](const ControllerLayout& l) { return one_series(l) && i < l.harmonics() ? 1 + i : -1; }));
   for (int i = 0; i < harmonics; ++i)
     add("phi" + std::to_string(i + 1), T::kReal, "rad", "phase of harmonic " + std::to_string(i + 1) + " (one series)",
         R::kParameter, FullValue([=](const ControllerLayout& l) {
@@ -147,11 +148,12 @@ RunRecordColumns::RunRecordColumns(const std::vector<const Case*>& cases) {
     add("err_q" + std::to_string(j), T::kReal, "rad", "joint " + std::to_string(j) + "'s q(tf) - qd (chains)",
         R::kOutcome, Joint(&TerminalReport::err_q, static_cast<size_t>(j - 1)));
   for (int j = 3; j <= links; ++j)
-    add("dq" + std::to_string(j), T::kReal, "rad/s", "joint " + std::to_string(j) + "'s q'(tf) (chains)",
-        R::kOutcome, Joint(&TerminalReport::dq, static_cast<size_t>(j - 1)));
+    add("dq" + std::to_string(j), T::kReal, "rad/s", "joint " + std::to_string(j) + "'s q'(tf) (chains)", R::kOutcome,
+        Joint(&TerminalReport::dq, static_cast<size_t>(j - 1)));
   for (const std::string& name : named)
-    add(name, T::kReal, name[0] == 'A' ? "N m" : "rad", "a parameter of a series per active joint (Aj_i, phij_i: joint j, harmonic i)",
-        R::kParameter, FullValue([name, one_series](const ControllerLayout& l) {
+    add(name, T::kReal, name[0] == 'A' ? "N m" : "rad",
+        "a parameter of a series per active joint (Aj_i, phij_i: joint j, harmonic i)", R::kParameter,
+        FullValue([name, one_series](const ControllerLayout& l) {
           if (one_series(l)) return -1;
           const auto& ps = l.parameters();
           for (size_t k = 0; k < ps.size(); ++k)
@@ -164,17 +166,17 @@ RunRecordColumns::RunRecordColumns(const std::vector<const Case*>& cases) {
   add("cost", T::kCount, "", "rollouts + (n + 1) derivative_rollouts", R::kOutcome, Count(&Result::cost));
   add("peak_torque_nm", T::kReal, "N m", "max |u| over [0, tf] (the largest over the active joints)", R::kOutcome,
       Verified(&TerminalReport::peak_torque_nm));
-  add("effort", T::kReal, "N^2 m^2 s", "the integral of u^2 over [0, tf] (summed over the active joints)",
-      R::kOutcome, Verified(&TerminalReport::effort));
+  add("effort", T::kReal, "N^2 m^2 s", "the integral of u^2 over [0, tf] (summed over the active joints)", R::kOutcome,
+      Verified(&TerminalReport::effort));
   add("backend_code", T::kCount, "", "the library's own return code", R::kOutcome,
       [](const RunFacts& f) { return f.result ? std::to_string(f.result->backend_code) : std::string(); });
   add("verified_ft_check", T::kReal, "", "ft by the reference's check setting (CVODES Adams-Moulton)", R::kOutcome,
       [](const RunFacts& f) {
         return HasPoint(f) && !std::isnan(f.result->verified.ft_check) ? FormatNumber(f.result->verified.ft_check)
-                                                                        : std::string();
+                                                                       : std::string();
       });
-  add("marginal", T::kFlag, "", "1 if verified_ft and verified_ft_check straddle eps0 (then success is 0)",
-      R::kOutcome, [](const RunFacts& f) { return f.result && f.result->marginal ? "1" : "0"; });
+  add("marginal", T::kFlag, "", "1 if verified_ft and verified_ft_check straddle eps0 (then success is 0)", R::kOutcome,
+      [](const RunFacts& f) { return f.result && f.result->marginal ? "1" : "0"; });
   add("ended_at", T::kText, "",
       "where an unsuccessful run ended (experiments/record/anatomy.h): error, low_energy_basin, bound:NAMES or "
       "elsewhere; empty for a success or a marginal run",
@@ -183,9 +185,8 @@ RunRecordColumns::RunRecordColumns(const std::vector<const Case*>& cases) {
         const Result& r = *f.result;
         return EndedAt(f.problem_case->layout, r.theta, r.success || r.marginal, IsError(StatusOf(f)));
       });
-  add("message", T::kText, "", "the stop reason", R::kOutcome, [](const RunFacts& f) {
-    return OneLine(f.result ? f.result->message : "exception: " + f.error);
-  });
+  add("message", T::kText, "", "the stop reason", R::kOutcome,
+      [](const RunFacts& f) { return OneLine(f.result ? f.result->message : "exception: " + f.error); });
   add("fast_error", T::kReal, "",
       "SteeringProblem::FastError at the best point: above 1e-6 the fast figure the optimizer saw is not trusted "
       "there (the verified one decides)",
@@ -237,8 +238,11 @@ bool RunRecordColumns::Identifies(const std::vector<std::string>& row, const Run
 nlohmann::json RunRecordColumns::Schema() const {
   nlohmann::json out = nlohmann::json::array();
   for (const RunColumn& c : columns_)
-    out.push_back(
-        {{"name", c.name}, {"type", ToString(c.type)}, {"unit", c.unit}, {"meaning", c.meaning}, {"role", ToString(c.role)}});
+    out.push_back({{"name", c.name},
+                   {"type", ToString(c.type)},
+                   {"unit", c.unit},
+                   {"meaning", c.meaning},
+                   {"role", ToString(c.role)}});
   return out;
 }
 
@@ -249,20 +253,6 @@ std::string TraceRows(int run, const std::vector<TracePoint>& trace) {
            std::to_string(p.cost) + "," + FormatNumber(p.ft) + "," + FormatNumber(p.wall_s) + "\n";
   return out;
 }
-
-namespace {
-
-double ToNumber(const std::string& s, double missing) {
-  if (s.empty()) return missing;
-  if (s == "inf") return std::numeric_limits<double>::infinity();
-  try {
-    return std::stod(s);
-  } catch (const std::exception&) {
-    return missing;
-  }
-}
-
-}  // namespace
 
 std::vector<RecordedRun> ReadRunRecords(const std::string& path) {
   const CsvTable t = ReadCsv(path);
@@ -292,16 +282,16 @@ std::vector<RecordedRun> ReadRunRecords(const std::string& path) {
     x.dimension = std::stoi(r[c_dim]);
     x.status = r[c_status];
     x.success = r[c_succ] == "1";
-    x.verified_ft = ToNumber(r[c_vft], std::numeric_limits<double>::infinity());
-    x.tf_s = ToNumber(r[c_tf], nan);
-    x.peak_nm = ToNumber(r[c_peak], nan);
-    x.cost = ToNumber(r[c_cost], 0);
-    x.wall_s = ToNumber(r[c_wall], 0);
-    x.eps0 = ToNumber(r[c_eps0], 0);
-    if (c_check >= 0) x.verified_ft_check = ToNumber(r[c_check], nan);
+    x.verified_ft = ParseCsvNumber(r[c_vft], std::numeric_limits<double>::infinity());
+    x.tf_s = ParseCsvNumber(r[c_tf], nan);
+    x.peak_nm = ParseCsvNumber(r[c_peak], nan);
+    x.cost = ParseCsvNumber(r[c_cost], 0);
+    x.wall_s = ParseCsvNumber(r[c_wall], 0);
+    x.eps0 = ParseCsvNumber(r[c_eps0], 0);
+    if (c_check >= 0) x.verified_ft_check = ParseCsvNumber(r[c_check], nan);
     if (c_marginal >= 0) x.marginal = r[c_marginal] == "1";
     if (c_ended >= 0) x.ended_at = r[c_ended];
-    if (c_fast >= 0) x.fast_error = ToNumber(r[c_fast], nan);
+    if (c_fast >= 0) x.fast_error = ParseCsvNumber(r[c_fast], nan);
     runs.push_back(std::move(x));
   }
   return runs;

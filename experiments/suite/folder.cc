@@ -28,7 +28,6 @@ std::string Now() {
   return buf;
 }
 
-
 std::string FirstLine(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read " + path);
@@ -36,7 +35,6 @@ std::string FirstLine(const std::string& path) {
   if (!std::getline(in, line) || in.eof()) return "";  // no line, or one without its '\n'
   return line;
 }
-
 
 AppendFile::AppendFile(const std::string& path) : path_(path) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);

@@ -87,5 +87,4 @@ void MergeRuns(const std::vector<std::string>& dirs, const std::string& out_dir)
   WriteFileAtomic((out / "manifest.json").string(), first.dump(2) + "\n");
 }
 
-
 }  // namespace pendubench

@@ -47,12 +47,11 @@ Shard ParseShard(const std::string& text) {
   return s;
 }
 
-
 RunIdentity IdentityOf(const Suite& suite, const RunSpec& spec) {
   const SuiteInstance& inst = suite.instances[spec.instance];
   const OptimizerVariant& var = suite.variants[spec.variant];
-  return {spec.index, suite.name, inst.group, inst.family, inst.instance, var.label, var.optimizer, spec.repetition,
-          spec.seed};
+  return {spec.index, suite.name,    inst.group,      inst.family, inst.instance,
+          var.label,  var.optimizer, spec.repetition, spec.seed};
 }
 
 RunRecordColumns RecordColumnsOf(const Suite& suite) {

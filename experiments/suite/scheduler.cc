@@ -67,7 +67,8 @@ void Progress::Add(bool unsuccessful, bool error) {
 }
 
 void Progress::Interrupted() {
-  if (enabled_) std::fprintf(stderr, "%sinterrupted: finishing the running runs, starting no new ones\n", tty_ ? "\n" : "");
+  if (enabled_)
+    std::fprintf(stderr, "%sinterrupted: finishing the running runs, starting no new ones\n", tty_ ? "\n" : "");
 }
 
 double Progress::Elapsed() const {

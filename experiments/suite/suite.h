@@ -61,8 +61,8 @@ struct OptimizerVariant {
   std::string label;      // unique in the suite; enters the seed
   std::string optimizer;  // registered name
   OptionMap options;
-  bool serial_only = false;  // from the registry: at most one such run at a time per process
-  bool seed_independent = false;  // from the registry: one run per instance whatever `repetitions` says
+  bool serial_only = false;        // from the registry: at most one such run at a time per process
+  bool seed_independent = false;   // from the registry: one run per instance whatever `repetitions` says
   std::optional<int> repetitions;  // the variant's own repetitions (else the suite's)
   std::optional<long> max_cost;    // the variant's own rollout budget (else the suite's)
   std::vector<std::string> cases;  // the families (listed case or generator names) it runs on; empty: all

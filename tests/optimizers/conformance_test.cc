@@ -259,8 +259,9 @@ TEST_P(Conformance, SeedChangesTheRunUnlessDeclaredSeedIndependent) {
   const Result b = Solve(GetParam(), testing::CaseAProblem(), budget, 6).result;
   const bool same = a.theta == b.theta && a.cost == b.cost && a.ft == b.ft;
   EXPECT_EQ(same, FindOptimizer(GetParam()).seed_independent)
-      << GetParam() << (same ? ": seeds 5 and 6 gave the same run but the registry does not say seed_independent"
-                             : ": the registry says seed_independent but seeds 5 and 6 differ");
+      << GetParam()
+      << (same ? ": seeds 5 and 6 gave the same run but the registry does not say seed_independent"
+               : ": the registry says seed_independent but seeds 5 and 6 differ");
 }
 
 // (5) failing everywhere: a status, no exception, no success.

@@ -126,9 +126,13 @@ TEST(ExportChains, EveryRunsXHasTheScenariosDimension) {
   fs::create_directories(root);
   const std::string cases = std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/";
   std::ofstream(root / "suite.toml") << "name = \"chains\"\n[budget]\nmax_cost = 300\n"
-                                        "[[cases]]\nfile = \"" + cases + "three_link_passive_middle.toml\"\n"
-                                        "[[cases]]\nfile = \"" + cases + "four_link_passive_third.toml\"\n"
-                                        "[[optimizers]]\nname = \"pso\"\n";
+                                        "[[cases]]\nfile = \"" +
+                                            cases +
+                                            "three_link_passive_middle.toml\"\n"
+                                            "[[cases]]\nfile = \"" +
+                                            cases +
+                                            "four_link_passive_third.toml\"\n"
+                                            "[[optimizers]]\nname = \"pso\"\n";
   const Suite suite = LoadSuite((root / "suite.toml").string());
   RunnerOptions o;
   o.out_dir = (root / "runs").string();
@@ -146,8 +150,7 @@ TEST(ExportChains, EveryRunsXHasTheScenariosDimension) {
         const auto& row = *std::find_if(runs.rows.begin(), runs.rows.end(), [&](const auto& r) {
           return r[runs.Column("case")] == j["function_name"].get<std::string>();
         });
-        const SuiteInstance& inst =
-            suite.instances[row[runs.Column("case")] == suite.instances[0].family ? 0 : 1];
+        const SuiteInstance& inst = suite.instances[row[runs.Column("case")] == suite.instances[0].family ? 0 : 1];
         const std::vector<std::string> names = inst.problem_case.layout.free_names();
         ASSERT_EQ(run["best"]["x"].size(), static_cast<size_t>(scenario["dimension"].get<int>()));
         ASSERT_EQ(names.size(), run["best"]["x"].size());

@@ -64,14 +64,15 @@ TEST(CliSimulate, CaseCIsSimulatedInClosedLoopWithItsDisturbanceAndObserver) {
   EXPECT_NEAR(jcalm["q1"].get<double>(), ja["q1"].get<double>(), 1e-8);
   EXPECT_NEAR(jcalm["q2"].get<double>(), ja["q2"].get<double>(), 1e-8);
   // The observer reduces the largest angle error after tf (results/paper/case_c.csv: 2.31 and 1.31 rad).
-  const double e_on = jon["closed_loop"]["max_angle_error_after_tf"], e_off = joff["closed_loop"]["max_angle_error_after_tf"];
+  const double e_on = jon["closed_loop"]["max_angle_error_after_tf"],
+               e_off = joff["closed_loop"]["max_angle_error_after_tf"];
   EXPECT_LT(e_on, e_off);
   EXPECT_NEAR(e_off, 2.3111, 1e-4);
   EXPECT_NEAR(e_on, 1.3092, 1e-4);
   // Another arm has no observer: refused with the reason, exit code 2.
-  const CliRun chain = Pendubench("simulate " + CaseFile("three_link_passive_middle") + " --observer on --theta-file " +
-                                  std::string(PENDUBENCH_SOURCE_DIR) +
-                                  "/results/nlink/solutions/three_link_passive_middle.toml");
+  const CliRun chain =
+      Pendubench("simulate " + CaseFile("three_link_passive_middle") + " --observer on --theta-file " +
+                 std::string(PENDUBENCH_SOURCE_DIR) + "/results/nlink/solutions/three_link_passive_middle.toml");
   EXPECT_EQ(chain.exit_code, 2);
   EXPECT_NE(chain.err.find("paper's arm's only"), std::string::npos) << chain.err;
 }

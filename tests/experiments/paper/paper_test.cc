@@ -65,7 +65,8 @@ TEST(PaperJob, TinyRunWritesARunFolderAndEveryTable) {
   const std::string cases = std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases";
   const fs::path suite = dir / "paper.toml";
   std::ofstream(suite) << "name = \"paper\"\nseeds = \"numbered\"\nrepetitions = 2\n[budget]\nmax_cost = 400\n"
-                          "[[cases]]\nfile = \"" << cases << "/case_a.toml\"\n[[cases]]\nfile = \"" << cases
+                          "[[cases]]\nfile = \""
+                       << cases << "/case_a.toml\"\n[[cases]]\nfile = \"" << cases
                        << "/case_b.toml\"\n[[optimizers]]\nlabel = \"paper\"\nname = \"pso\"\n"
                           "[[optimizers]]\nlabel = \"swarm20\"\nname = \"pso\"\noptions = { swarm_size = 20 }\n"
                           "repetitions = 1\nmax_cost = 200\ncases = [\"case_a\"]\n";

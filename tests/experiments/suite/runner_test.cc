@@ -1,8 +1,8 @@
 // The runner end to end, through the CLI binary where the process matters (exit codes, kill -9,
 // SIGINT) and in-process where a test optimizer is needed (exceptions, serial-only scheduling).
+#include "experiments/suite/runner.h"
 #include "experiments/record/csv.h"
 #include "experiments/suite/merge.h"
-#include "experiments/suite/runner.h"
 
 #include <fcntl.h>
 #include <gtest/gtest.h>

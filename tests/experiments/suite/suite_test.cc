@@ -172,8 +172,7 @@ TEST(RunList, OrderSeedsAndShards) {
 
 // A seed-independent method (DIRECT-L) runs once per instance; the others `repetitions` times.
 TEST(RunList, SeedIndependentMethodRunsOncePerInstance) {
-  const SuiteFile f("repetitions = 3\n" + Header() +
-                    "[[cases]]\nfile = \"" + std::string(PENDUBENCH_SOURCE_DIR) +
+  const SuiteFile f("repetitions = 3\n" + Header() + "[[cases]]\nfile = \"" + std::string(PENDUBENCH_SOURCE_DIR) +
                     "/experiments/cases/case_b.toml\"\n[[optimizers]]\nname = \"pso\"\n"
                     "[[optimizers]]\nname = \"nlopt.gn_direct_l\"\n");
   const Suite s = LoadSuite(f.path());
