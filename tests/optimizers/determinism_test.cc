@@ -24,6 +24,7 @@
 #include "experiments/suite/suite.h"
 #include "optimizers/optimizer.h"
 #include "tests/core/test_cases.h"
+#include "tests/temp_dir.h"
 
 extern "C" {
 double dnrm2_(const int* n, const double* x, const int* incx);
@@ -53,7 +54,9 @@ std::string TestName(const ::testing::TestParamInfo<std::string>& info) {
 // Instance 3 of a random tip-target generator on Case A, as a suite builds it.
 const SteeringProblem& RandomTargetCaseA() {
   static const SteeringProblem* problem = [] {
-    const std::filesystem::path path = std::filesystem::path(::testing::TempDir()) / "determinism_suite.toml";
+    // A folder of this process's own: ctest runs the tests of this file side by side.
+    const testing::TempDir dir;
+    const std::filesystem::path path = dir / "determinism_suite.toml";
     std::ofstream(path) << "name = \"determinism\"\nrepetitions = 1\n[budget]\nmax_cost = 600\n"
                         << "[[generators]]\nkind = \"random_target\"\nname = \"targets\"\nbase = \""
                         << testing::CasePath("case_a") << "\"\ninstances = 4\nseed = 2019\ntarget = \"tip\"\n"
