@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <random>
 #include <sstream>
 
@@ -35,6 +36,12 @@ std::vector<int> FirstPrimes(size_t count) {
   return primes;
 }
 
+// An arm's joints: half its state (q, q'); 0 for a problem that offers no shooting segments (no arm).
+int Joints(const Problem& problem) {
+  const ShootingSegments* s = problem.segments();
+  return s ? s->state_size() / 2 : 0;
+}
+
 }  // namespace
 
 const OptionFields<PortfolioOptions>& PortfolioOptions::Fields() {
@@ -42,7 +49,12 @@ const OptionFields<PortfolioOptions>& PortfolioOptions::Fields() {
   static const auto* fields = [] {
     auto* f = new OptionFields<O>;
     f->Add("methods", &O::methods, "registered local methods cycled through, comma-separated, cheapest first")
-        .Add("attempt_cost", &O::attempt_cost, "rollout cost one local solve may spend before the next start")
+        .Add("attempt_cost", &O::attempt_cost,
+             "rollout cost one local solve may spend before the next start, per free parameter")
+        .Add("segments", &O::segments,
+             "shooting segments of the multiple-shooting methods per joint (rounded; METHOD.segments wins)")
+        .Add("single_shooting_joints", &O::single_shooting_joints,
+             "methods without shooting segments take part only on arms of at most this many joints")
         .Add("amplitude_floor", &O::amplitude_floor,
              "starts keep every amplitude at least this fraction of its bound from zero (0: anywhere)")
         .Add("starts", &O::starts, "the start sequence: Halton with a seeded rotation, or seeded uniform",
@@ -54,21 +66,62 @@ const OptionFields<PortfolioOptions>& PortfolioOptions::Fields() {
 
 void PortfolioOptions::Validate() const {
   Require(!SplitList(methods).empty(), "portfolio", "methods", "must name at least one registered local method");
-  Require(attempt_cost >= 10, "portfolio", "attempt_cost", "must be >= 10");
+  Require(std::isfinite(attempt_cost) && attempt_cost >= 1, "portfolio", "attempt_cost",
+          "must be a number >= 1 (rollout cost per free parameter)");
+  Require(std::isfinite(segments) && segments > 0 && segments <= 100, "portfolio", "segments",
+          "must be a number in (0, 100] (segments per joint)");
+  Require(single_shooting_joints >= 0, "portfolio", "single_shooting_joints", "must be >= 0");
   Require(amplitude_floor >= 0 && amplitude_floor < 1, "portfolio", "amplitude_floor", "must be in [0, 1)");
 }
 
-Portfolio::Portfolio(PortfolioOptions options) : options_(std::move(options)) {
+Portfolio::Portfolio(PortfolioOptions options, OptionMap method_options) : options_(std::move(options)) {
   options_.Validate();
   names_ = SplitList(options_.methods);
-  for (const std::string& name : names_) methods_.push_back(MakeInner("portfolio", "methods", name, {}, true));
+  for (const std::string& name : names_) MakeInner("portfolio", "methods", name, {}, true);  // names checked
+  std::vector<std::string> longest_first = names_;
+  std::sort(longest_first.begin(), longest_first.end(),
+            [](const std::string& a, const std::string& b) { return a.size() > b.size(); });
+  std::map<std::string, OptionMap> own;
+  for (const std::string& name : longest_first)
+    if (!own.count(name)) own[name] = TakePrefixed(&method_options, name);
+  if (!method_options.empty())
+    throw OptionError("portfolio: unknown option '" + method_options.begin()->first +
+                      "'; allowed: methods, attempt_cost, segments, single_shooting_joints, amplitude_floor, starts, or METHOD.KEY for a "
+                      "METHOD in methods (" +
+                      options_.methods + ")");
+  for (const std::string& name : names_) {
+    method_options_.push_back(own[name]);
+    methods_.push_back(MakeInner("portfolio", name, name, own[name], true));
+  }
 }
 
-std::vector<size_t> Portfolio::Usable(const Problem& problem, const Budget& budget) const {
+int Portfolio::SegmentsFor(int joints) const {
+  return std::max(1, static_cast<int>(std::lround(options_.segments * joints)));
+}
+
+std::vector<std::unique_ptr<Optimizer>> Portfolio::MethodsFor(int joints) const {
+  std::vector<std::unique_ptr<Optimizer>> methods;
+  for (size_t m = 0; m < names_.size(); ++m) {
+    OptionMap o = method_options_[m];
+    const auto& docs = FindOptimizer(names_[m]).options;
+    const bool shoots = std::any_of(docs.begin(), docs.end(), [](const OptionDoc& d) { return d.name == "segments"; });
+    if (!shoots && joints > options_.single_shooting_joints) {
+      methods.push_back(nullptr);
+      continue;
+    }
+    if (shoots && !o.count("segments")) o["segments"] = std::to_string(SegmentsFor(joints));
+    methods.push_back(MakeInner("portfolio", names_[m], names_[m], o, true));
+  }
+  return methods;
+}
+
+std::vector<size_t> Portfolio::Usable(const std::vector<std::unique_ptr<Optimizer>>& methods, const Problem& problem,
+                                      const Budget& budget) const {
   std::vector<size_t> usable;
-  for (size_t m = 0; m < methods_.size(); ++m) {
+  for (size_t m = 0; m < methods.size(); ++m) {
+    if (!methods[m]) continue;
     try {
-      methods_[m]->CheckSetup(problem, budget);
+      methods[m]->CheckSetup(problem, budget);
       usable.push_back(m);
     } catch (const OptionError&) {
       // this problem lacks what the method needs (e.g. shooting segments): the others go on
@@ -80,8 +133,9 @@ std::vector<size_t> Portfolio::Usable(const Problem& problem, const Budget& budg
 void Portfolio::CheckSetup(const Problem& problem, const Budget& budget) const {
   Require(budget.max_cost > 0 || budget.max_wall_s > 0, "portfolio", "attempt_cost",
           "needs a cost or wall budget (nothing else ends the attempts)");
-  Require(!Usable(problem, budget).empty(), "portfolio", "methods",
-          "none of " + options_.methods + " can take this problem");
+  Require(!Usable(MethodsFor(Joints(problem)), problem, budget).empty(), "portfolio", "methods",
+          "none of " + options_.methods + " can take this problem (methods without shooting segments: on arms of at most " +
+              std::to_string(options_.single_shooting_joints) + " joints, option single_shooting_joints)");
 }
 
 long Portfolio::MaxBatchCost(int dimension) const {
@@ -120,9 +174,12 @@ std::vector<double> Portfolio::Start(const Problem& problem, uint64_t seed, long
 }
 
 SearchOutcome Portfolio::Search(Objective& objective, const RunContext& run) const {
-  const std::vector<size_t> usable = Usable(objective.problem(), objective.budget());
+  const int dimension = objective.problem().num_parameters();
+  const std::vector<std::unique_ptr<Optimizer>> methods = MethodsFor(Joints(objective.problem()));
+  const std::vector<size_t> usable = Usable(methods, objective.problem(), objective.budget());
+  const long attempt_cost = std::max(1L, std::lround(options_.attempt_cost * dimension));
   long attempts = 0;
-  std::vector<long> per_method(methods_.size(), 0);
+  std::vector<long> per_method(methods.size(), 0);
   Result last;
   while (!objective.Stop()) {
     const size_t m = usable[static_cast<size_t>(attempts) % usable.size()];
@@ -131,8 +188,8 @@ SearchOutcome Portfolio::Search(Objective& objective, const RunContext& run) con
     inner.verify = false;
     inner.start = attempts == 0 ? *run.start : Start(objective.problem(), run.seed, attempts - 1);
     const long cost_before = objective.cost();
-    objective.set_phase_cost_limit(cost_before + options_.attempt_cost);
-    last = methods_[m]->Run(objective, inner);
+    objective.set_phase_cost_limit(cost_before + attempt_cost);
+    last = methods[m]->Run(objective, inner);
     objective.set_phase_cost_limit(0);
     ++attempts;
     ++per_method[m];
@@ -140,7 +197,7 @@ SearchOutcome Portfolio::Search(Objective& objective, const RunContext& run) con
       return {Status::kBackendError, names_[m] + " made no evaluation: " + last.message};
   }
   std::string message = std::to_string(attempts) + " attempts (";
-  for (size_t m = 0; m < methods_.size(); ++m)
+  for (size_t m = 0; m < methods.size(); ++m)
     message += (m ? ", " : "") + std::to_string(per_method[m]) + " " + names_[m];
   message += "); last: " + last.message;
   return {Status::kBudgetExhausted, message, static_cast<int>(attempts), last.backend_reason};
@@ -155,7 +212,21 @@ void RegisterPortfolio() {
   info.uses_constraints = true;
   info.local = true;
   info.serial_only = true;  // its default methods include Ipopt (MUMPS: one solve at a time per process)
-  RegisterWithOptions<PortfolioOptions, Portfolio>(info);
+  info.options = PortfolioOptions::Fields().Describe(PortfolioOptions{});
+  RegisterOptimizer(info, [](const OptionMap& values) {
+    OptionMap own = values, methods;
+    for (auto it = own.begin(); it != own.end();) {  // METHOD.KEY entries: every key with a dot
+      if (it->first.find('.') != std::string::npos) {
+        methods.insert(*it);
+        it = own.erase(it);
+      } else {
+        ++it;
+      }
+    }
+    PortfolioOptions o;
+    PortfolioOptions::Fields().Apply("portfolio", own, &o);
+    return std::make_unique<Portfolio>(o, methods);
+  });
 }
 
 }  // namespace pendubench

@@ -8,11 +8,23 @@
 //   methods        the local methods cycled through, cheapest first: NLopt's SLSQP on the constraints
 //                  (the cheapest per solve where it succeeds), then Ipopt on multiple shooting (more
 //                  robust from poor starts, dearer per rollout; results/comparison/all measures both).
-//   attempt_cost   the cost one attempt may spend (Objective::set_phase_cost_limit): a solve that has
-//                  not converged by then is rarely converging to a solution; the next start is cheaper.
+//   attempt_cost   the cost one attempt may spend (Objective::set_phase_cost_limit) per free parameter
+//                  (3000 on the Pendubot's 8): a solve that has not converged by then is rarely
+//                  converging to a solution; the next start is cheaper. Per parameter because a
+//                  Jacobian costs n + 1 rollouts, so a chain's solve needs more cost per iteration.
+//   segments       the shooting segments of the multiple-shooting methods per joint (2: 4 on the
+//                  Pendubot, 6 on a three-link arm, 8 on a four-link one; METHOD.segments overrides
+//                  it): a chain's terminal state is 10 to 60 times as sensitive to theta as the
+//                  Pendubot's (median |dr/dtheta| at uniform starts), and shorter segments keep each
+//                  one's sensitivity, and the basin of a local solve, moderate.
+//   single_shooting_joints  methods without shooting segments (NLopt's SLSQP) take part only on arms
+//                  of at most this many joints (2): on chains their attempts almost never succeed
+//                  (1 in 200 on three links, joint 1 passive, and on four links) and halve the
+//                  attempts of the method that does.
 //   amplitude_floor  starts keep every amplitude (parameters named A...) at least this fraction of its
 //                  bound away from zero, with a seeded sign: the low-energy basin of the fitness (all
 //                  amplitudes near zero, w on its lower bound) is where failed runs end.
+//   METHOD.KEY     an option of one of the methods, e.g. ipopt.multiple_shooting.segments = 8.
 //   starts         "halton": a Halton sequence with a seeded rotation (Cranley-Patterson), so the
 //                  starts of one run fill the box and two seeds give different runs; "uniform": plain
 //                  seeded uniform points.
@@ -31,7 +43,9 @@ namespace pendubench {
 
 struct PortfolioOptions {
   std::string methods = "nlopt.ld_slsqp.eq,ipopt.multiple_shooting";  // cycled, comma-separated
-  long attempt_cost = 3000;                                           // cost cap of one local solve
+  double attempt_cost = 375;  // cost cap of one local solve, per free parameter
+  double segments = 2;        // multiple-shooting segments per joint (rounded, >= 1)
+  int single_shooting_joints = 2;  // methods without segments run only on arms of at most this many joints
   double amplitude_floor = 0.2;   // |A_i| >= floor * bound at the starts; 0: anywhere in the box
   std::string starts = "halton";  // halton | uniform
 
@@ -41,7 +55,9 @@ struct PortfolioOptions {
 
 class Portfolio : public Optimizer {
  public:
-  explicit Portfolio(PortfolioOptions options);
+  // method_options: the METHOD.KEY=VALUE entries, METHOD one of options.methods (the longest name
+  // that prefixes a key takes it, so nlopt.ld_slsqp.eq.KEY is not nlopt.ld_slsqp's).
+  explicit Portfolio(PortfolioOptions options, OptionMap method_options = {});
   // Needs a cost budget or a wall budget (nothing else ends it) and one method that takes the
   // problem; the methods that do not (e.g. multiple shooting without segments) are skipped.
   void CheckSetup(const Problem& problem, const Budget& budget) const override;
@@ -50,14 +66,21 @@ class Portfolio : public Optimizer {
 
   // The k-th start of the sequence (k = 0, 1, ...) of a run with this seed: public for the tests.
   std::vector<double> Start(const Problem& problem, uint64_t seed, long k) const;
+  // The shooting segments the multiple-shooting methods get on an arm of this many joints.
+  int SegmentsFor(int joints) const;
 
  private:
+  // The methods (all of options.methods) as they run on an arm of this many joints; null for a method
+  // without segments past single_shooting_joints.
+  std::vector<std::unique_ptr<Optimizer>> MethodsFor(int joints) const;
   SearchOutcome Search(Objective& objective, const RunContext& run) const override;
   // The methods (indices into methods_) whose set-up check accepts the problem and budget.
-  std::vector<size_t> Usable(const Problem& problem, const Budget& budget) const;
+  std::vector<size_t> Usable(const std::vector<std::unique_ptr<Optimizer>>& methods, const Problem& problem,
+                             const Budget& budget) const;
   PortfolioOptions options_;
   std::vector<std::string> names_;
-  std::vector<std::unique_ptr<Optimizer>> methods_;
+  std::vector<OptionMap> method_options_;  // each method's METHOD.KEY entries
+  std::vector<std::unique_ptr<Optimizer>> methods_;  // as constructed from them (MaxBatchCost)
 };
 
 }  // namespace pendubench

@@ -118,6 +118,7 @@ ExportOutcome ExportIoh(const std::string& dir_text, const std::string& out_text
 
   const std::string suite = manifest.value("/suite/name"_json_pointer, std::string("?"));
   const long max_cost = manifest.value("/budget/max_cost"_json_pointer, 0L);
+  const long per_parameter = manifest.value("/budget/max_cost_per_parameter"_json_pointer, 0L);
   for (const std::string& label : labels) {
     const fs::path algorithm_dir = out / FileName(label);
     for (const auto& [family, by_dim] : groups[label]) {
@@ -132,7 +133,8 @@ ExportOutcome ExportIoh(const std::string& dir_text, const std::string& out_text
       j["algorithm"] = {{"name", label}, {"info", "optimizer " + optimizer_of[label]}};
       j["experiment_attributes"] =
           nlohmann::json::array({{{"optimizer", optimizer_of[label]}},
-                                 {{"budget_cost", std::to_string(max_cost)}},
+                                 {{"budget_cost", std::to_string(per_parameter > 0 ? per_parameter * by_dim.begin()->first
+                                                                                   : max_cost)}},
                                  {{"evaluations", "rollout cost: rollouts + (n + 1) derivative rollouts"}},
                                  {{"raw_y", "best-so-far ft (eq. 19), fast integrator"}}});
       j["run_attributes"] = {"verified_ft", "success"};

@@ -443,7 +443,11 @@ void ReportJob::WriteTables() {
   const std::string hash = manifest.value("/suite/sha256"_json_pointer, std::string());
   md << "# Suite " << suite_name << "\n\n";
   md << "Suite file `" << manifest.value("/suite/path"_json_pointer, std::string()) << "` (SHA-256 `" << hash << "`), "
-     << runs.size() << " runs; budget " << manifest.value("/budget/max_cost"_json_pointer, 0L) << " rollout cost";
+     << runs.size() << " runs; budget ";
+  if (const long per = manifest.value("/budget/max_cost_per_parameter"_json_pointer, 0L); per > 0)
+    md << per << " rollout cost per free parameter";
+  else
+    md << manifest.value("/budget/max_cost"_json_pointer, 0L) << " rollout cost";
   const double wall = manifest.value("/budget/max_wall_s"_json_pointer, 0.0);
   if (wall > 0) md << " and " << wall << " s wall";
   md << " per run. "

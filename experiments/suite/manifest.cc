@@ -70,6 +70,7 @@ nlohmann::json Manifest(const Suite& suite, const RunnerOptions& o, const std::s
   m["shard"] = o.shard.ToString();
   m["jobs"] = o.jobs;
   m["budget"] = {{"max_cost", suite.max_cost}, {"max_wall_s", suite.max_wall_s}};
+  if (suite.max_cost_per_parameter > 0) m["budget"]["max_cost_per_parameter"] = suite.max_cost_per_parameter;
   m["targets"] = suite.targets;
   m["bootstrap"] = suite.bootstrap;
   m["repetitions"] = suite.repetitions;

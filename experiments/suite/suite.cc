@@ -226,7 +226,7 @@ void CheckSetups(const Suite& s, const TomlView& root) {
     const SteeringProblem problem(inst.problem_case);
     for (size_t i = 0; i < s.variants.size(); ++i) {
       if (!s.variants[i].RunsOn(inst)) continue;
-      const Budget budget{s.variants[i].max_cost.value_or(s.max_cost), s.max_wall_s, 0};
+      const Budget budget{s.MaxCost(s.variants[i], static_cast<int>(problem.bounds().lower.size())), s.max_wall_s, 0};
       try {
         MakeOptimizer(s.variants[i].optimizer, s.variants[i].options)->CheckSetup(problem, budget);
       } catch (const std::invalid_argument& e) {
@@ -264,14 +264,17 @@ Suite LoadSuite(const std::string& path) {
 
   const auto budget = root.OptTable("budget");
   if (!budget) root.Fail("budget", "missing; required: [budget] with max_cost (rollouts) and/or max_wall_s");
-  budget->AllowOnly({"max_cost", "max_wall_s"});
+  budget->AllowOnly({"max_cost", "max_cost_per_parameter", "max_wall_s"});
   s.max_cost = budget->OptInteger("max_cost", 0, INT64_MAX).value_or(0);
+  s.max_cost_per_parameter = budget->OptInteger("max_cost_per_parameter", 0, INT64_MAX / 1000).value_or(0);
+  if (s.max_cost > 0 && s.max_cost_per_parameter > 0)
+    budget->Fail("max_cost_per_parameter", "give max_cost or max_cost_per_parameter, not both");
   s.max_wall_s = budget
                      ->OptNumber("max_wall_s", {"a finite number >= 0 (seconds; 0: none)",
                                                 [](double v) { return std::isfinite(v) && v >= 0; }})
                      .value_or(0);
-  if (s.max_cost == 0 && s.max_wall_s == 0)
-    budget->Fail("max_cost", "give max_cost > 0 and/or max_wall_s > 0 (a run must stop)");
+  if (s.max_cost == 0 && s.max_cost_per_parameter == 0 && s.max_wall_s == 0)
+    budget->Fail("max_cost", "give max_cost > 0 (or max_cost_per_parameter > 0) and/or max_wall_s > 0 (a run must stop)");
 
   // Cases, then generators (which may name a listed case as their base).
   std::set<std::string> names;

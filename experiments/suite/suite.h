@@ -12,7 +12,9 @@
 //   threads = 2                    default for `run --jobs`, >= 1
 //   output = "results/smoke"       default for `run --out`, relative to the working directory
 //   eps0 = 1e-10                   optional: overrides every case's success threshold
-//   [budget]                       max_cost (rollouts, Jacobians n + 1) and/or max_wall_s; one > 0
+//   [budget]                       max_cost (rollouts, Jacobians n + 1) or max_cost_per_parameter (each
+//                                  run's max_cost is it times the instance's free parameters: a budget
+//                                  scaled for the dimension), and/or max_wall_s; one > 0
 //   [statistics]                   targets = [1e2, ..., eps0] strictly decreasing (default: one per
 //                                  decade from 1e2 down to the smallest eps0); bootstrap = 1000 (>= 1000)
 //   [[cases]]                      file = "../cases/case_a.toml" (relative to the suite file) or
@@ -88,12 +90,20 @@ struct Suite {
   // ("numbered": to re-run a study that published its seeds as 1..N, as the paper job does).
   bool numbered_seeds = false;
   long max_cost = 0;            // rollout cost budget per run; 0: none
+  long max_cost_per_parameter = 0;  // or this times the instance's free parameters; 0: none
   double max_wall_s = 0;        // wall budget per run; 0: none
   std::optional<double> eps0;   // override of every case's eps0
   std::vector<double> targets;  // fixed-target statistics, strictly decreasing
   int bootstrap = 1000;
   std::string output;
   int threads = 1;
+
+  // A run's rollout budget: the variant's own max_cost, else the suite's per-parameter budget times
+  // the problem's dimension, else the suite's max_cost (0: none).
+  long MaxCost(const OptimizerVariant& v, int dimension) const {
+    if (v.max_cost) return *v.max_cost;
+    return max_cost_per_parameter > 0 ? max_cost_per_parameter * dimension : max_cost;
+  }
 };
 
 // The most runs a suite may expand to (instances x optimizers x repetitions), checked at load: the

@@ -142,6 +142,26 @@ TEST(Suite, RandomStartsAreAtRestInsideTheRanges) {
   }
 }
 
+// A budget scaled for the dimension: each run's max_cost is the per-parameter budget times its
+// instance's free parameters (8 on Case A, 16 on a three-link chain); a variant's own wins.
+TEST(Suite, PerParameterBudgetScalesWithTheDimension) {
+  const std::string cases = std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/";
+  const SuiteFile f("name = \"t\"\n[budget]\nmax_cost_per_parameter = 1000\n[[cases]]\nfile = \"" + cases +
+                    "case_a.toml\"\n[[cases]]\nfile = \"" + cases +
+                    "three_link_passive_middle.toml\"\n[[optimizers]]\nname = \"pso\"\n[[optimizers]]\n"
+                    "name = \"pagmo.de\"\nmax_cost = 77\n");
+  const Suite s = LoadSuite(f.path());
+  ASSERT_EQ(s.instances.size(), 2u);
+  EXPECT_EQ(s.max_cost, 0);
+  EXPECT_EQ(s.MaxCost(s.variants[0], 8), 8000);
+  EXPECT_EQ(s.MaxCost(s.variants[0], 16), 16000);
+  EXPECT_EQ(s.MaxCost(s.variants[1], 16), 77);
+  EXPECT_NE(ErrorOf("name = \"t\"\n[budget]\nmax_cost = 10\nmax_cost_per_parameter = 10\n"
+                    "[[optimizers]]\nname = \"pso\"\n")
+                .find("budget.max_cost_per_parameter: give max_cost or max_cost_per_parameter, not both"),
+            std::string::npos);
+}
+
 TEST(RunList, OrderSeedsAndShards) {
   const Suite s = LoadSuite(SuitePath("smoke"));
   const std::vector<RunSpec> runs = MakeRunList(s);
