@@ -56,7 +56,7 @@ nlohmann::json InstanceJson(const SuiteInstance& inst) {
   const ChainParams& m = c.model;
   nlohmann::json mu = nlohmann::json::array();
   for (int i = 0; i < m.links; ++i) mu.push_back(std::vector<double>(m.mu[i].begin(), m.mu[i].begin() + m.links));
-  return {{"name", c.name},
+  nlohmann::json j = {{"name", c.name},
           {"group", inst.group},
           {"family", inst.family},
           {"instance", inst.instance},
@@ -69,6 +69,8 @@ nlohmann::json InstanceJson(const SuiteInstance& inst) {
           {"target_q", c.target_q},
           {"free_parameters", c.layout.free_names()},  // theta's entries by name, in order
           {"sha256", ResolvedSha256(c)}};
+  if (inst.repetitions) j["repetitions"] = *inst.repetitions;  // its generator's runs per variant
+  return j;
 }
 
 nlohmann::json InstancesJson(const Suite& suite) {

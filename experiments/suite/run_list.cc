@@ -21,7 +21,7 @@ std::vector<RunSpec> MakeRunList(const Suite& suite) {
     for (size_t i = 0; i < suite.instances.size(); ++i)
       for (size_t v = first; v < last; ++v) {
         if (!suite.variants[v].RunsOn(suite.instances[i])) continue;
-        for (int r = 0; r < suite.variants[v].RepetitionsIn(suite.repetitions); ++r) {
+        for (int r = 0; r < suite.RepetitionsOf(suite.variants[v], suite.instances[i]); ++r) {
           RunSpec s;
           s.index = static_cast<int>(runs.size());
           s.instance = static_cast<int>(i);

@@ -56,7 +56,7 @@ std::vector<SuiteInstance> Generate(const TomlView& g, const std::vector<SuiteIn
                                     const std::string& suite_dir, std::map<std::string, std::string>* case_files) {
   const std::string kind = Choice(g, "kind", {"random_target", "random_start", "model_variation"}, "");
   if (kind.empty()) g.Fail("kind", "missing; allowed: random_target, random_start, model_variation");
-  std::vector<std::string> allowed = {"kind", "name", "base", "instances", "seed", "group"};
+  std::vector<std::string> allowed = {"kind", "name", "base", "instances", "seed", "group", "repetitions"};
   if (kind == "random_target") allowed.insert(allowed.end(), {"target", "q1", "q2", "radius", "direction", "elbow"});
   if (kind == "random_start") allowed.insert(allowed.end(), {"q1", "q2"});
   if (kind == "model_variation") allowed.insert(allowed.end(), {"relative"});
@@ -129,7 +129,7 @@ std::vector<SuiteInstance> Generate(const TomlView& g, const std::vector<SuiteIn
         const int b = elbow == "positive" ? 0 : elbow == "negative" ? 1 : (u < 0.5 ? 0 : 1);
         c.target_q = {branches[b].q1, branches[b].q2};
       }
-      out.push_back({group, name, k, std::move(c)});
+      out.push_back({group, name, k, std::move(c), std::nullopt});
     }
   } else if (kind == "random_start") {
     const auto q1 = OptRange(g, "q1").value_or(Range{-pi, pi});
@@ -138,7 +138,7 @@ std::vector<SuiteInstance> Generate(const TomlView& g, const std::vector<SuiteIn
       Case c = base;
       draw_angles(q1, q2, &c.start_q);
       c.start_dq.assign(c.start_dq.size(), 0.0);
-      out.push_back({group, name, k, std::move(c)});
+      out.push_back({group, name, k, std::move(c), std::nullopt});
     }
   } else {
     // The lumped coefficients (a1, a2, a3) = (mu_11, mu_22, mu_21) of a two-link arm; a longer chain's
@@ -163,7 +163,7 @@ std::vector<SuiteInstance> Generate(const TomlView& g, const std::vector<SuiteIn
       c.model.mu[0][0] = v.a1;
       c.model.mu[1][1] = v.a2;
       c.model.mu[0][1] = c.model.mu[1][0] = v.a3;
-      out.push_back({group, name, k, std::move(c)});
+      out.push_back({group, name, k, std::move(c), std::nullopt});
     }
   }
   for (SuiteInstance& s : out) {
@@ -300,11 +300,13 @@ Suite LoadSuite(const std::string& path) {
       c.Fail("file", "case name \"" + loaded.name + "\" appears twice in the suite");
     const std::string group = c.OptString("group").value_or(loaded.name);
     const std::string family = loaded.name;
-    s.instances.push_back({group, family, 0, std::move(loaded)});
+    s.instances.push_back({group, family, 0, std::move(loaded), std::nullopt});
   }
   const std::vector<SuiteInstance> listed = s.instances;
   for (const TomlView& g : root.Tables("generators")) {
+    const auto repetitions = g.OptInteger("repetitions", 1, 1000000);
     for (SuiteInstance& inst : Generate(g, listed, dir, &s.case_files)) {
+      if (repetitions) inst.repetitions = static_cast<int>(*repetitions);
       if (!names.insert(inst.problem_case.name).second)
         g.Fail("name", "instance name \"" + inst.problem_case.name + "\" appears twice in the suite");
       s.instances.push_back(std::move(inst));
@@ -366,7 +368,7 @@ Suite LoadSuite(const std::string& path) {
   long long runs = 0;  // at most 1e5 instances x 1e6 repetitions per variant: no overflow
   for (const OptimizerVariant& v : s.variants)
     for (const SuiteInstance& inst : s.instances)
-      if (v.RunsOn(inst)) runs += v.RepetitionsIn(s.repetitions);
+      if (v.RunsOn(inst)) runs += s.RepetitionsOf(v, inst);
   if (runs > kMaxSuiteRuns)
     root.Fail("repetitions", "the suite expands to " + std::to_string(runs) + " runs (" +
                                  std::to_string(s.instances.size()) + " instances, " +

@@ -21,7 +21,10 @@
 //                                  inline = { name = ..., model = ..., ... } (a case table); group = "..."
 //   [[generators]]                 kind = "random_target" | "random_start" | "model_variation";
 //                                  name (id; instances are NAME#1..NAME#N), base (a listed case's name
-//                                  or a case file), instances (>= 1), seed, group; per kind:
+//                                  or a case file), instances (>= 1), seed, group, repetitions
+//                                  (optional: runs of every variant on each instance, e.g. 1 when
+//                                  the instances themselves are the sample; a seed-independent
+//                                  method still runs once); per kind:
 //       random_target:   target = "angles" (q1 = [lo, hi], q2 = [lo, hi] rad; an n-link base draws joint 1
 //                        from q1 and joints 2..n from q2, its only generator) or "tip" (radius = [lo, hi]
 //                        m inside the reachable annulus, direction = [lo, hi] rad measured from +y,
@@ -57,6 +60,7 @@ struct SuiteInstance {
   std::string family;  // the listed case's or the generator's name
   int instance = 0;    // 0: a listed case; k >= 1: the generator's k-th instance
   Case problem_case;   // its name is the family for listed cases and FAMILY#k for generated ones
+  std::optional<int> repetitions;  // its generator's: runs per variant on it, whatever the variant says
 };
 
 struct OptimizerVariant {
@@ -98,6 +102,12 @@ struct Suite {
   std::string output;
   int threads = 1;
 
+  // Runs of a variant on an instance: once for a seed-independent method, else the instance's
+  // generator's repetitions, else the variant's, else the suite's.
+  int RepetitionsOf(const OptimizerVariant& v, const SuiteInstance& instance) const {
+    if (v.seed_independent) return 1;
+    return instance.repetitions.value_or(v.repetitions.value_or(repetitions));
+  }
   // A run's rollout budget: the variant's own max_cost, else the suite's per-parameter budget times
   // the problem's dimension, else the suite's max_cost (0: none).
   long MaxCost(const OptimizerVariant& v, int dimension) const {

@@ -38,7 +38,7 @@ def test_free_optimum_below_a_verified_fourier_solution():
     base = fc.base_job(CASE, "", "three_link_passive_last", 3, [3])
     job = {**base, "tf_from": "fourier", "tf_s": fourier["tf_s"], "fourier_run": 7, "fourier_optimizer": "x",
            "fourier_effort": fourier["effort"], "source": "fourier", "theta": theta, "fallback": False}
-    rows = fc.solve(job, 30, 120)
+    rows = fc.solve(job, 100, 800)  # verifies at 800 intervals (refined from 100)
     assert len(rows) == 1
     r = rows[0]
     assert r["success"] and r["ipopt_converged"]
@@ -46,7 +46,7 @@ def test_free_optimum_below_a_verified_fourier_solution():
     assert r["tf_s"] == fourier["tf_s"] and r["pattern"] == "3 links, passive 3"
     assert 0 < r["effort"] < fourier["effort"]
     assert r["ratio"] == fourier["effort"] / r["effort"] and r["ratio"] > 1
-    assert list(r) == fc.COLUMNS
+    assert list(r) == [c for c in fc.COLUMNS if c != "timeout_s"]  # main adds the --timeout in force
 
 
 def test_failed_effort_solve_falls_back_to_feasibility():
@@ -114,3 +114,13 @@ def test_classes_and_summary_on_synthetic_rows(tmp_path):
     fc.write_tables(tmp_path, rows, facts, tmp_path, 1)
     assert (tmp_path / "README.md").read_text() == text
     assert (tmp_path / "summary.tex").read_text().startswith("\\begin{tabular}")
+
+
+def test_a_solve_past_the_timeout_is_recorded_not_dropped():
+    fc = load_script()
+    base = fc.base_job(CASE, "", "three_link_passive_last", 3, [3])
+    job = {**base, "tf_from": "w_lower", "tf_s": math.pi, "fourier_run": -1, "fourier_optimizer": "",
+           "fourier_effort": math.nan, "source": "straight", "theta": None, "fallback": True}
+    [rows] = fc.run_all([(job, 100, 800)], 1, 0.3)  # the solve takes seconds: stopped in its first
+    assert [(r["objective"], r["ipopt_status"], r["success"]) for r in rows] == [("effort", "timeout", False)]
+    assert math.isnan(rows[0]["verified_ft"]) and list(rows[0]) == [c for c in fc.COLUMNS if c != "timeout_s"]

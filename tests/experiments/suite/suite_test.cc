@@ -190,6 +190,24 @@ TEST(RunList, OrderSeedsAndShards) {
   EXPECT_THROW(ParseShard("1/3x"), std::invalid_argument);
 }
 
+// A generator's repetitions: every variant runs that often on its instances (the instances are the
+// sample), the listed cases keep the variant's or the suite's.
+TEST(RunList, GeneratorRepetitionsApplyToItsInstances) {
+  const SuiteFile f("repetitions = 3\n" + Header() +
+                    "[[generators]]\nkind = \"random_target\"\nname = \"g\"\nbase = \"case_a\"\ninstances = 4\n"
+                    "seed = 1\ntarget = \"tip\"\nrepetitions = 1\n[[optimizers]]\nname = \"pso\"\n"
+                    "[[optimizers]]\nname = \"pagmo.de\"\nrepetitions = 5\n");
+  const Suite s = LoadSuite(f.path());
+  std::map<std::pair<int, int>, int> runs;  // (instance, variant) -> runs
+  for (const RunSpec& r : MakeRunList(s)) ++runs[{r.instance, r.variant}];
+  EXPECT_EQ(runs.at({0, 0}), 3);  // case_a: the suite's
+  EXPECT_EQ(runs.at({0, 1}), 5);  // the variant's
+  for (int i = 1; i <= 4; ++i) {
+    EXPECT_EQ(runs.at({i, 0}), 1);
+    EXPECT_EQ(runs.at({i, 1}), 1);
+  }
+}
+
 // A seed-independent method (DIRECT-L) runs once per instance; the others `repetitions` times.
 TEST(RunList, SeedIndependentMethodRunsOncePerInstance) {
   const SuiteFile f("repetitions = 3\n" + Header() + "[[cases]]\nfile = \"" + std::string(PENDUBENCH_SOURCE_DIR) +
