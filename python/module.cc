@@ -382,6 +382,7 @@ void BindSuite(py::module_& m) {
       .def_readonly("variants", &Suite::variants)
       .def_readonly("repetitions", &Suite::repetitions)
       .def_readonly("max_cost", &Suite::max_cost)
+      .def_readonly("max_cost_per_parameter", &Suite::max_cost_per_parameter)
       .def_readonly("max_wall_s", &Suite::max_wall_s);
   m.def("load_suite", &LoadSuite, py::arg("path"));
   m.def("load_instance", &LoadCaseOrInstance, py::arg("suite_path"), py::arg("name"),

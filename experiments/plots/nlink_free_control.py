@@ -67,7 +67,18 @@ def base_job(suite, name, group, links, passive):
             "passive": "+".join(str(j) for j in passive), "pattern": pattern_of(links, passive)}
 
 
-def plan(runs_folder):
+SELECTIONS = ("all", "committed", "unsolved", "committed+unsolved")
+
+
+def selected(selection, instance_number, fourier_successes):
+    """Whether an instance takes part: every one, the listed cases (instance 0), those no run of the
+    folder solved, or both of the last two."""
+    committed, unsolved = instance_number == 0, fourier_successes == 0
+    return {"all": True, "committed": committed, "unsolved": unsolved,
+            "committed+unsolved": committed or unsolved}[selection]
+
+
+def plan(runs_folder, selection="all"):
     """Every solve the study makes, as picklable dicts, and the per-instance facts of the runs."""
     import pendubench
     from pendubench.analysis import load_runs
@@ -87,6 +98,8 @@ def plan(runs_folder):
         base = base_job(suite, name, inst["group"], inst["links"], inst["passive"])
         mine = runs[(runs.case == case_name) & (runs.instance == int(inst["instance"]))]
         best = fourier_best(runs, case_name, int(inst["instance"]), names)
+        if not selected(selection, int(inst["instance"]), best["successes"] if best else 0):
+            continue
         facts.append({**{k: base[k] for k in ("instance", "group", "pattern")}, "runs": len(mine),
                       "fourier_successes": best["successes"] if best else 0,
                       "fourier_run": best["run"] if best else -1,
@@ -320,18 +333,18 @@ def display_path(folder):
         return str(folder)
 
 
-def write_tables(out, rows, facts, runs_folder, jobs):
+def write_tables(out, rows, facts, runs_folder, jobs, only="all"):
     inst = instances_table(rows, facts)
     inst.to_csv(out / "instances.csv", index=False, float_format="%.17g")
     summary = summarise(inst)
     summary.to_csv(out / "summary.csv", index=False, float_format="%.17g")
     (out / "summary.md").write_text(markdown(summary))
     (out / "summary.tex").write_text(latex(summary))
-    write_readme(out, rows, inst, summary, runs_folder, jobs)
+    write_readme(out, rows, inst, summary, runs_folder, jobs, only)
     return inst, summary
 
 
-def write_readme(out, rows, inst, summary, runs_folder, jobs):
+def write_readme(out, rows, inst, summary, runs_folder, jobs, only="all"):
     knots, max_knots = int(rows.knots.iloc[0]), int(rows.max_knots.iloc[0])
     timeout = float(rows.timeout_s.iloc[0])
     stopped = rows[rows.ipopt_status == "timeout"]
@@ -350,9 +363,12 @@ def write_readme(out, rows, inst, summary, runs_folder, jobs):
         "Regenerate with (from the repository root; `--tables-only` rewrites the tables and this file from",
         "`free_control.csv` without solving):",
         "",
-        f"    PYTHONPATH=build/python nice -n 10 /usr/bin/python3 experiments/plots/nlink_free_control.py {folder} --jobs {jobs} --knots {knots} --max-knots {max_knots} --timeout {timeout:g}",
+        f"    PYTHONPATH=build/python nice -n 10 /usr/bin/python3 experiments/plots/nlink_free_control.py {folder} --jobs {jobs} --knots {knots} --max-knots {max_knots} --timeout {timeout:g}" + (f" --only {only}" if only != "all" else ""),
         "",
-        f"For every instance of `{folder}/manifest.json`, the torque of each active joint free (`pendubench",
+        (f"For every instance of `{folder}/manifest.json`" if only == "all" else
+         f"For the instances of `{folder}/manifest.json` selected by `--only {only}` (" +
+         {"committed": "the committed cases", "unsolved": "those no run of the folder solved",
+          "committed+unsolved": "the committed cases and those no run of the folder solved"}[only] + ")") + ", the torque of each active joint free (`pendubench",
         "optimal`: Hermite-Simpson collocation on Ipopt, mesh refined from N = " f"{knots} up to {max_knots} intervals while the",
         "interpolated torques miss eps0, a 2N mesh check, and the interpolated torques re-simulated by CVODES,",
         "BDF and the Adams check). A free solve counts as verified (`success`) only when Ipopt converged and both",
@@ -419,12 +435,14 @@ def main(argv=None):
     ap.add_argument("--max-knots", type=int, default=1600, help="mesh refinement up to this many intervals")
     ap.add_argument("--timeout", type=float, default=600,
                     help="stop an instance-tf task (its solves) after this many seconds (0: never); recorded as timeout")
+    ap.add_argument("--only", choices=SELECTIONS, default="all",
+                    help="the instances: all, the committed cases, those no run solved, or both of the last two")
     ap.add_argument("--tables-only", action="store_true",
                     help="rewrite instances.csv, the summaries and README.md from free_control.csv, no solves")
     a = ap.parse_args(argv)
     out = Path(a.runs_folder) / "free_control"
     out.mkdir(parents=True, exist_ok=True)
-    jobs, facts = plan(a.runs_folder)
+    jobs, facts = plan(a.runs_folder, a.only)
     if a.tables_only:
         rows = pd.read_csv(out / "free_control.csv", keep_default_na=False, na_values={c: [""] for c in COLUMNS},
                            float_precision="round_trip", dtype={"fourier_optimizer": str, "passive": str})
@@ -438,7 +456,7 @@ def main(argv=None):
         rows = sort_rows(pd.DataFrame(rows, columns=COLUMNS))
         rows.to_csv(out / "free_control.csv", index=False, float_format="%.17g")
         print(f"{len(rows)} solves in {time.monotonic() - t:.0f} s", file=sys.stderr)
-    write_tables(out, rows, facts, a.runs_folder, a.jobs)
+    write_tables(out, rows, facts, a.runs_folder, a.jobs, a.only)
 
 
 if __name__ == "__main__":

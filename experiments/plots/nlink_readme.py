@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Writes results/nlink/README.md from the n-link suite's runs.csv, summary.csv and manifest.json:
-which optimizers solve the three-link arm with its middle joint passive (the paper's open problem)
-and at what cost, and how success falls with the number of links and with the passive pattern.
+how often the default (portfolio) and the leading methods of results/comparison steer planar arms
+with any passive joint, with 95% intervals, per passive pattern and per number of links; which
+random targets the default missed (and, where free_control/instances.csv exists, whether free
+control reaches them); every other optimizer's first look.
 Usage: /usr/bin/python3 experiments/plots/nlink_readme.py results/nlink"""
 import csv
 import json
@@ -15,7 +17,8 @@ PATTERNS = [  # (group, links, label for the tables)
     ("three_link_passive_first", 3, "3 links, joint 1 passive"),
     ("four_link_passive_third", 4, "4 links, joint 3 passive"),
 ]
-OPEN_PROBLEM = "three_link_passive_middle"
+DEFAULT = "portfolio"
+CAP = 50000  # the rollout budget the default is held to (success by this cost is read off each run)
 
 
 def fmt(x):
@@ -30,6 +33,22 @@ def median(xs):
     return xs[m] if len(xs) % 2 else 0.5 * (xs[m - 1] + xs[m])
 
 
+def wilson(k, n, z=1.959964):
+    """The Wilson score interval of a success rate k / n at 95%."""
+    if n == 0:
+        return (math.nan, math.nan)
+    p = k / n
+    d = 1 + z * z / n
+    c = (p + z * z / (2 * n)) / d
+    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
+    return (max(0.0, c - h), min(1.0, c + h))
+
+
+def rate(k, n):
+    lo, hi = wilson(k, n)
+    return f"{k}/{n} = {100 * k / n:.0f}% [{100 * lo:.0f}, {100 * hi:.0f}]" if n else "-"
+
+
 def load(folder):
     for name in ("runs.csv", "summary.csv", "manifest.json"):
         if not (folder / name).is_file():
@@ -37,7 +56,8 @@ def load(folder):
     runs = list(csv.DictReader(open(folder / "runs.csv")))
     summary = list(csv.DictReader(open(folder / "summary.csv")))
     manifest = json.load(open(folder / "manifest.json"))
-    for need, rows, cols in (("runs.csv", runs, ("group", "case", "label", "success", "status", "cost", "wall_s")),
+    for need, rows, cols in (("runs.csv", runs, ("group", "case", "instance", "label", "success", "status", "cost",
+                                                 "wall_s", "dimension")),
                              ("summary.csv", summary, ("group", "label", "runs", "successes", "ert_cost"))):
         missing = [c for c in cols if rows and c not in rows[0]]
         if missing:
@@ -62,7 +82,17 @@ def fitness_timings(folder):
             "",
             "    build/bench/bench_case_a --benchmark_filter='BM_Fitness(CaseA|ThreeLink)$' \\",
             "        --benchmark_repetitions=5 --benchmark_out=results/nlink/fitness_benchmark.json",
-            ""]
+            "",
+            "(the four-link case and the three-link arm with joint 1 passive step 240 times, 3x as dear per",
+            "rollout).", ""]
+
+
+def free_control_classes(folder):
+    """instance -> class from free_control/instances.csv (experiments/plots/nlink_free_control.py)."""
+    path = folder / "free_control" / "instances.csv"
+    if not path.is_file():
+        return None
+    return {r["instance"]: r for r in csv.DictReader(open(path))}
 
 
 def main(folder):
@@ -70,31 +100,45 @@ def main(folder):
     runs, summary, manifest = load(folder)
     by = {(r["group"], r["label"]): r for r in summary}
     labels = list(dict.fromkeys(r["label"] for r in summary))
-    budget = manifest.get("budget", {}).get("max_cost", "?")
+    per_parameter = manifest.get("budget", {}).get("max_cost_per_parameter")
+    dims = {g: int(r["dimension"]) for r in runs for g, _, _ in PATTERNS if r["group"] == g}
+    budget = (f"{per_parameter} rollouts per free parameter ("
+              + ", ".join(f"{per_parameter * d} on {n}" for g, _, n in PATTERNS for gg, d in dims.items() if gg == g)
+              + ")") if per_parameter else f"{manifest.get('budget', {}).get('max_cost', '?')} rollouts"
     done = manifest.get("runs", {}).get("completed", len(runs))
     wall_s = manifest.get("sweep_wall_s")
     jobs = manifest.get("jobs", "?")
     commit = str(manifest.get("git_commit", "?"))[:10]
+    reps = {v["label"]: v.get("repetitions") for v in manifest.get("variants", [])}
 
     def ok(r):
         return r["success"] == "1"
 
+    def ok_by_cap(r):
+        return ok(r) and float(r["cost"]) <= CAP
+
     def marginal(r):
         return r["status"] == "marginal" or r.get("marginal", "0") == "1"
 
-    out = ["# n-link chains: which optimizers steer a planar arm with any passive joint", ""]
+    def committed(r):
+        return r["instance"] == "0"
+
+    out = ["# n-link chains: steering planar arms with any passive joint, as statistics", ""]
     out += [
-        "Every registered optimizer with its default options on planar chains of uniform rods (no",
-        "gravity) with one passive joint: three links with the passive joint last, in the middle (the",
-        "paper's open problem) and first, and four links with joint 3 passive; per pattern the listed",
-        "case and 1 seeded random target (experiments/suites/nlink.toml). A modest budget of",
-        f"{budget} rollouts per run (a Jacobian counts n + 1) and 1 repetition: a first look, not yet",
-        "statistics (one run per optimizer and instance; a success rate here is 0 or 1 per instance).",
+        "Planar chains of uniform rods (no gravity) with one passive joint: three links with the passive",
+        "joint last, in the middle (the paper's open problem) and first, and four links with joint 3",
+        "passive (experiments/suites/nlink.toml). Per pattern: the committed case, on which the default",
+        f"(`{DEFAULT}`) and the leading methods of results/comparison run 10 times each, and 20 seeded",
+        f"random targets (joint angles in [-0.6, 0.6] rad) on which `{DEFAULT}` runs once each; every other",
+        "registered optimizer runs once per committed case (a first look, one run: 0 or 1).",
+        f"Budget scaled for the dimension: {budget}, a Jacobian counting n + 1;",
+        f"`{DEFAULT}` is also read at {CAP} rollouts (a run's course does not depend on its budget",
+        "until the budget stops it, so a success at cost <= 50 000 is one at that budget).",
         "Success = ft <= eps0 = 1e-10 re-simulated by CVODES (BDF and Adams-Moulton both; a run where",
-        "they straddle eps0 is marginal, not a success). Generated from runs.csv, summary.csv and",
-        "manifest.json by experiments/plots/nlink_readme.py; regenerate with:",
+        "they straddle eps0 is marginal, not a success). Intervals: Wilson 95%. Generated from runs.csv,",
+        "summary.csv and manifest.json by experiments/plots/nlink_readme.py; regenerate with:",
         "",
-        "    nice build/pendubench run experiments/suites/nlink.toml --jobs 1 --out results/nlink",
+        "    nice build/pendubench run experiments/suites/nlink.toml --jobs 2 --out results/nlink",
         "    build/pendubench report results/nlink",
         "    /usr/bin/python3 experiments/plots/nlink_readme.py results/nlink",
         "",
@@ -104,45 +148,63 @@ def main(folder):
         "",
     ]
 
-    wins = [r for r in runs if ok(r)]
-    solved = [name for g, _, name in PATTERNS if any(r["group"] == g for r in wins)]
-    out += [f"In short: {len(wins)} of {len(runs)} runs reach a verified ft <= eps0 at this budget"
-            + (f", on {'; '.join(solved)}" if solved else "")
-            + f"; by {', '.join(sorted({r['label'] for r in wins})) or 'no optimizer'}.", ""]
-
-    # The open problem: every instance of the passive-middle group, run by run.
-    out += ["## The passive-middle arm (the open problem)", ""]
-    middle = [r for r in runs if r["group"] == OPEN_PROBLEM]
-    for case in dict.fromkeys(r["case"] for r in middle):
-        rs = [r for r in middle if r["case"] == case]
-        wins = sorted((r for r in rs if ok(r)), key=lambda r: float(r["cost"]))
-        out += [f"Instance `{case}`: {len(wins)} of {len(rs)} runs (one per optimizer) reach a verified ft <= eps0"
-                + (f", {sum(map(marginal, rs))} marginal." if any(map(marginal, rs)) else "."), ""]
-        if wins:
-            out += ["| optimizer | rollout cost | wall s | verified ft |", "|---|---|---|---|"]
-            out += [f"| {r['label']} | {int(float(r['cost']))} | {fmt(float(r['wall_s']))} | "
-                    f"{fmt(float(r['verified_ft'])) if r.get('verified_ft') else '-'} |" for r in wins]
-            out.append("")
-
-    # Success by pattern and by n, over all optimizers.
-    out += ["## Success by pattern and by number of links", "",
-            "Successes / runs over all optimizers and instances, the optimizers with any success, and",
-            "the median rollout cost of the successful runs:", "",
-            "| pattern | successes / runs | marginal | optimizers with a success | median cost of a success |",
-            "|---|---|---|---|---|"]
+    # The default, per pattern and per n.
+    d = [r for r in runs if r["label"] == DEFAULT]
+    out += [f"## The default: `{DEFAULT}`", "",
+            "| pattern | committed case | random targets | all | all, by 50 000 rollouts | median wall s | "
+            "median cost of a success |", "|---|---|---|---|---|---|---|"]
     for g, _, name in PATTERNS:
-        rs = [r for r in runs if r["group"] == g]
-        wins = [r for r in rs if ok(r)]
-        winners = len({r["label"] for r in wins})
-        out.append(f"| {name} | {len(wins)}/{len(rs)} | {sum(map(marginal, rs))} | {winners} of "
-                   f"{len({r['label'] for r in rs})} | {fmt(median([float(r['cost']) for r in wins]))} |")
+        rs = [r for r in d if r["group"] == g]
+        c, t = [r for r in rs if committed(r)], [r for r in rs if not committed(r)]
+        out.append(f"| {name} | {rate(sum(map(ok, c)), len(c))} | {rate(sum(map(ok, t)), len(t))} | "
+                   f"{rate(sum(map(ok, rs)), len(rs))} | {rate(sum(map(ok_by_cap, rs)), len(rs))} | "
+                   f"{fmt(median([float(r['wall_s']) for r in rs]))} | "
+                   f"{fmt(median([float(r['cost']) for r in rs if ok(r)]))} |")
     out.append("")
     for n in sorted({n for _, n, _ in PATTERNS}):
-        rs = [r for r in runs if any(r["group"] == g for g, k, _ in PATTERNS if k == n)]
-        out.append(f"- {n} links: {sum(map(ok, rs))}/{len(rs)} runs succeed.")
+        rs = [r for r in d if any(r["group"] == g for g, k, _ in PATTERNS if k == n)]
+        out.append(f"- {n} links: {rate(sum(map(ok, rs)), len(rs))} at the run's budget, "
+                   f"{rate(sum(map(ok_by_cap, rs)), len(rs))} by {CAP} rollouts; median wall "
+                   f"{fmt(median([float(r['wall_s']) for r in rs]))} s per run.")
     out.append("")
 
-    # Every optimizer, from summary.csv.
+    # The random targets the default missed: counted apart, with free control's verdict where known.
+    missed = [r for r in d if not committed(r) and not ok(r)]
+    classes = free_control_classes(folder)
+    out += ["### Random targets the default missed", ""]
+    if not missed:
+        out += ["None.", ""]
+    else:
+        out += ["Each one listed, never dropped; " +
+                ("the last column is free control's verdict (free_control/instances.csv)."
+                 if classes is not None else
+                 "free control has not been run on this folder (experiments/plots/nlink_free_control.py "
+                 "results/nlink writes free_control/, and this table then says whether free control reaches "
+                 "each). None was re-run at ten times the budget."), "",
+                "| instance | status | best fast ft | verified ft | cost | free control |", "|---|---|---|---|---|---|"]
+        for r in missed:
+            fc = classes.get(r["case"], {}).get("class", "not run") if classes is not None else "not run"
+            vf = fmt(float(r["verified_ft"])) if r.get("verified_ft") else "-"
+            out.append(f"| {r['case']} | {r['status']} | {fmt(float(r['ft'])) if r.get('ft') else '-'} | {vf} | "
+                       f"{int(float(r['cost']))} | {fc} |")
+        out.append("")
+
+    # The leading methods on the committed cases, 10 repetitions each.
+    lead = [l for l in labels if reps.get(l, 1) and reps.get(l, 1) >= 10]
+    out += ["## The leading methods on the committed cases", "",
+            "Successes / runs (10 seeded repetitions per case) with 95% intervals; in brackets the ERT, all",
+            "runs' cost over the successes, in rollouts:", "",
+            "| optimizer | " + " | ".join(n for _, _, n in PATTERNS) + " |", "|---|" + "---|" * len(PATTERNS)]
+    for l in lead:
+        cells = []
+        for g, _, _ in PATTERNS:
+            rs = [r for r in runs if r["label"] == l and r["group"] == g and committed(r)]
+            k, cost = sum(map(ok, rs)), sum(float(r["cost"]) for r in rs)
+            cells.append(f"{rate(k, len(rs))} ({fmt(cost / k) if k else '-'})")
+        out.append(f"| {l} | " + " | ".join(cells) + " |")
+    out.append("")
+
+    # Every optimizer, from summary.csv (its groups pool a pattern's committed case and its targets).
     def cell(r):
         if r is None:
             return "-"
@@ -150,11 +212,12 @@ def main(folder):
         return f"{s}/{n} ({fmt(ert)})"
 
     out += ["## Every optimizer", "",
-            "Successes / runs per pattern (summary.csv; in brackets the ERT, all runs' cost over the",
-            "successes, in rollouts; - when none):", "",
+            "Successes / runs per pattern (summary.csv; the default's include its random targets; in brackets",
+            "the ERT in rollouts; - when none), and the marginal runs of the sweep:", "",
             "| optimizer | " + " | ".join(n for _, _, n in PATTERNS) + " |", "|---|" + "---|" * len(PATTERNS)]
     for l in labels:
         out.append(f"| {l} | " + " | ".join(cell(by.get((g, l))) for g, _, _ in PATTERNS) + " |")
+    out += ["", f"Marginal runs: {sum(map(marginal, runs))} of {len(runs)}."]
     out += fitness_timings(folder)
     out += ["", "Full tables: summary.csv, summary.md, summary.tex; figures in figures/; the verified",
             "solutions of the listed cases in solutions/ (the commands are in the case files' notes).", ""]

@@ -79,11 +79,35 @@ TEST(Portfolio, SameSeedSameRunOnOneAndTwoThreads) {
   EXPECT_EQ(a.message, b.message);
 }
 
+// Scaled for the arm: 2 segments per joint (4 on the Pendubot, as ipopt.multiple_shooting's own
+// default, 6 and 8 on three and four links); on a chain only the methods with segments take part.
+TEST(Portfolio, ScalesItsSolvesWithTheArm) {
+  const Portfolio portfolio{PortfolioOptions{}};
+  EXPECT_EQ(portfolio.SegmentsFor(2), 4);
+  EXPECT_EQ(portfolio.SegmentsFor(3), 6);
+  EXPECT_EQ(portfolio.SegmentsFor(4), 8);
+  const SteeringProblem chain(testing::LoadNamedCase("three_link_passive_middle"));
+  Objective objective(chain, Budget{20000, 0, chain.eps0()});
+  RunContext run;
+  run.seed = 3;
+  const Result r = MakeOptimizer("portfolio", {})->Run(objective, run);
+  EXPECT_NE(r.message.find("(0 nlopt.ld_slsqp.eq"), std::string::npos) << r.message;  // no single-shooting turn
+  EXPECT_TRUE(r.success) << r.BriefReport();
+  // With single shooting allowed on three joints, SLSQP takes every other attempt.
+  Objective again(chain, Budget{20000, 0, chain.eps0()});
+  const Result s = MakeOptimizer("portfolio", {{"single_shooting_joints", "3"}})->Run(again, run);
+  EXPECT_EQ(s.message.find("(0 nlopt.ld_slsqp.eq"), std::string::npos) << s.message;
+}
+
 TEST(Portfolio, RefusesBadOptions) {
   EXPECT_THROW(MakeOptimizer("portfolio", {{"methods", "pso"}}), OptionError);        // takes no start
   EXPECT_THROW(MakeOptimizer("portfolio", {{"methods", "portfolio"}}), OptionError);  // a meta
   EXPECT_THROW(MakeOptimizer("portfolio", {{"amplitude_floor", "1"}}), OptionError);
   EXPECT_THROW(MakeOptimizer("portfolio", {{"attempt_cost", "0"}}), OptionError);
+  EXPECT_THROW(MakeOptimizer("portfolio", {{"segments", "0"}}), OptionError);
+  EXPECT_THROW(MakeOptimizer("portfolio", {{"ipopt.multiple_shooting.bogus", "1"}}), OptionError);  // its own table
+  EXPECT_THROW(MakeOptimizer("portfolio", {{"ceres.lm.max_iterations", "9"}}), OptionError);  // not in methods
+  EXPECT_NO_THROW(MakeOptimizer("portfolio", {{"ipopt.multiple_shooting.segments", "6"}}));
   Objective unbounded(testing::CaseAProblem(), Budget{0, 0, testing::CaseAProblem().eps0()});
   EXPECT_THROW(MakeOptimizer("portfolio", {})->Run(unbounded, RunContext{}), OptionError);
 }

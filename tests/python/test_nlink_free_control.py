@@ -124,3 +124,12 @@ def test_a_solve_past_the_timeout_is_recorded_not_dropped():
     [rows] = fc.run_all([(job, 100, 800)], 1, 0.3)  # the solve takes seconds: stopped in its first
     assert [(r["objective"], r["ipopt_status"], r["success"]) for r in rows] == [("effort", "timeout", False)]
     assert math.isnan(rows[0]["verified_ft"]) and list(rows[0]) == [c for c in fc.COLUMNS if c != "timeout_s"]
+
+
+def test_only_selects_committed_and_unsolved_instances():
+    fc = load_script()
+    assert fc.selected("all", 3, 5)
+    assert fc.selected("committed", 0, 5) and not fc.selected("committed", 3, 0)
+    assert fc.selected("unsolved", 3, 0) and not fc.selected("unsolved", 0, 2)
+    assert fc.selected("committed+unsolved", 0, 2) and fc.selected("committed+unsolved", 4, 0)
+    assert not fc.selected("committed+unsolved", 4, 1)
