@@ -54,66 +54,132 @@ TerminalReport SteeringProblem::Verify(std::span<const double> theta) const {
 
 // --- The closed loop of Case C ---------------------------------------------------------------------
 
+namespace {
+
+template <int N>
+double ChainEnergyOf(const ChainParams& p, std::span<const double> x) {
+  const ChainModel<N> model(p);
+  ChainState<double, N> s;
+  for (int j = 0; j < N; ++j) {
+    s.q[j] = x[j];
+    s.dq[j] = x[N + j];
+  }
+  return model.KineticEnergy(s);
+}
+
+// The kinetic energy of the chain p in the state x = (q, q').
+double ChainEnergy(const ChainParams& p, std::span<const double> x) {
+  switch (p.links) {
+    case 2: return ChainEnergyOf<2>(p, x);
+    case 3: return ChainEnergyOf<3>(p, x);
+    case 4: return ChainEnergyOf<4>(p, x);
+    case 5: return ChainEnergyOf<5>(p, x);
+    case 6: return ChainEnergyOf<6>(p, x);
+    default: throw std::invalid_argument("chain must have 2 to " + std::to_string(kMaxLinks) + " links");
+  }
+}
+
+}  // namespace
+
 SteeringProblem::ClosedLoopRun SteeringProblem::SimulateClosedLoop(std::span<const double> theta,
                                                                    const ClosedLoopOptions& options) const {
-  if (!case_.model.IsPaperArm())
+  const bool paper_arm = case_.model.IsPaperArm();
+  if (!paper_arm && options.observer)
     throw std::invalid_argument(
         "the closed loop with the disturbance observer is the paper's arm's only (two links, "
         "joint 2 passive: eqs. 20-22); this arm has " +
         std::to_string(links()) + " links");
+  if (!paper_arm && options.disturbance && options.disturbance_override == nullptr && !case_.disturbance.empty())
+    throw std::invalid_argument("the case's [disturbance] is the paper's arm's only");
+  if (paper_arm && options.disturbed_joint != 1)
+    throw std::invalid_argument("the paper's arm's closed loop takes the disturbance at joint 1 only (d1), got joint " +
+                                std::to_string(options.disturbed_joint));
+  if (options.plant_override != nullptr &&
+      (options.plant_override->links != case_.model.links || options.plant_override->passive != case_.model.passive))
+    throw std::invalid_argument("closed loop: the true arm must have the case's links and passive joints");
   const TerminalReport fast = Evaluate(theta);  // checks theta; tf, peak torque and effort are theta's
   if (fast.q.empty()) throw std::invalid_argument("theta: " + fast.message);
-  const PendubotModel arm(LumpedFromChain(case_.model));
-  const Harmonics<double> h = case_.layout.Expand(theta.data());
-  const State<double> start{case_.start_q[0], case_.start_q[1], case_.start_dq[0], case_.start_dq[1]};
+  const Disturbance& disturbance =
+      options.disturbance_override != nullptr ? *options.disturbance_override : case_.disturbance;
   const ReferenceOptions ref = reference_options();
+  const int n = links();
   ClosedLoopRun out;
   out.horizon_s = options.horizon_s > 0 ? options.horizon_s : case_.horizon_s > 0 ? case_.horizon_s : fast.tf_s;
-  out.disturbance = options.disturbance && !case_.disturbance.empty();
+  out.disturbance = options.disturbance && !disturbance.empty();
   out.observer = options.observer;
-  if (out.observer) {
-    if (options.gain) {
-      out.gain = *options.gain;
-      out.gain_from = "given";
-    } else if (case_.observer.gain) {
-      out.gain = *case_.observer.gain;
-      out.gain_from = "case file observer.gain";
-    } else {
-      out.gain = ObserverGainByRule(arm, h, start, out.horizon_s, case_.observer.margin, ref);
-      out.gain_from = "rule c = " + FormatNumber(case_.observer.margin, NumberStyle::kGeneral, 6) + " a3 max abs(q2')";
-    }
+  out.mismatch = options.mismatch && (options.plant_override != nullptr || case_.has_mismatch());
+  // The true arm: the given one, or the case's [mismatch] of the lumped parameters (paper's arm).
+  ChainParams truth = case_.model;
+  if (options.plant_override != nullptr) {
+    truth = *options.plant_override;
+  } else if (paper_arm) {
+    ModelParams p = LumpedFromChain(case_.model);
+    p.a1 *= 1 + case_.mismatch[0];
+    p.a2 *= 1 + case_.mismatch[1];
+    p.a3 *= 1 + case_.mismatch[2];
+    truth = ChainFromLumped(p);
   }
-  out.mismatch = options.mismatch && case_.has_mismatch();
-  ModelParams truth = LumpedFromChain(case_.model);
-  truth.a1 *= 1 + case_.mismatch[0];
-  truth.a2 *= 1 + case_.mismatch[1];
-  truth.a3 *= 1 + case_.mismatch[2];
-  const PendubotModel plant(truth);
-  const ReferenceRun run = pendubench::SimulateClosedLoop(
-      arm, h, start, out.disturbance ? case_.disturbance : Disturbance{}, out.observer ? out.gain : 0.0, out.horizon_s,
-      options.sample_dt, ref, out.mismatch ? &plant : nullptr);
-  if (!run.ok) throw std::runtime_error("closed loop: the reference failed: " + run.message);
-  auto report = [&](const State<double>& x) {
+  if (!out.mismatch) truth = case_.model;
+
+  std::vector<double> at_tf, at_end;
+  if (paper_arm) {
+    const PendubotModel arm(LumpedFromChain(case_.model));
+    const Harmonics<double> h = case_.layout.Expand(theta.data());
+    const State<double> start{case_.start_q[0], case_.start_q[1], case_.start_dq[0], case_.start_dq[1]};
+    if (out.observer) {
+      if (options.gain) {
+        out.gain = *options.gain;
+        out.gain_from = "given";
+      } else if (case_.observer.gain) {
+        out.gain = *case_.observer.gain;
+        out.gain_from = "case file observer.gain";
+      } else {
+        out.gain = ObserverGainByRule(arm, h, start, out.horizon_s, case_.observer.margin, ref);
+        out.gain_from =
+            "rule c = " + FormatNumber(case_.observer.margin, NumberStyle::kGeneral, 6) + " a3 max abs(q2')";
+      }
+    }
+    const PendubotModel plant(LumpedFromChain(truth));
+    const ReferenceRun run = pendubench::SimulateClosedLoop(
+        arm, h, start, out.disturbance ? disturbance : Disturbance{}, out.observer ? out.gain : 0.0, out.horizon_s,
+        options.sample_dt, ref, out.mismatch ? &plant : nullptr);
+    if (!run.ok) throw std::runtime_error("closed loop: the reference failed: " + run.message);
+    at_tf = {run.at_tf.q1, run.at_tf.q2, run.at_tf.dq1, run.at_tf.dq2};
+    at_end = {run.at_end.q1, run.at_end.q2, run.at_end.dq1, run.at_end.dq2};
+    out.samples = run.samples;
+  } else {
+    const JointHarmonics<double> h = case_.layout.ExpandJoints(theta.data());
+    std::vector<double> x0 = case_.start_q;
+    x0.insert(x0.end(), case_.start_dq.begin(), case_.start_dq.end());
+    const ChainReferenceRun run =
+        SimulateChainClosedLoop(truth, h, x0, out.disturbance ? disturbance : Disturbance{}, options.disturbed_joint,
+                                out.horizon_s, options.sample_dt, ref);
+    if (!run.ok) throw std::runtime_error("closed loop: the reference failed: " + run.message);
+    at_tf = run.at_tf;
+    at_end = run.at_end;
+    out.samples = run.samples;
+  }
+  auto report = [&](const std::vector<double>& x) {
     TerminalReport r = fast;
     r.integrator = "cvodes";
-    r.q = {x.q1, x.q2};
-    r.dq = {x.dq1, x.dq2};
-    r.err_q = {x.q1 - case_.target_q[0], x.q2 - case_.target_q[1]};
-    r.energy = (out.mismatch ? plant : arm).KineticEnergy(x);  // the energy of the arm that moved
+    r.q.assign(x.begin(), x.begin() + n);
+    r.dq.assign(x.begin() + n, x.end());
+    r.err_q.resize(n);
+    for (int j = 0; j < n; ++j) r.err_q[j] = x[j] - case_.target_q[j];
+    r.energy = ChainEnergy(truth, x);  // the energy of the arm that moved
     r.ft = r.energy;
-    for (int j = 0; j < 2; ++j) r.ft += case_.beta[j] * r.err_q[j] * r.err_q[j];
+    for (int j = 0; j < n; ++j) r.ft += case_.beta[j] * r.err_q[j] * r.err_q[j];
     r.ft_check = std::numeric_limits<double>::quiet_NaN();
     r.ok = std::isfinite(r.ft);
     r.message = r.ok ? "" : "non-finite state";
     return r;
   };
-  out.at_tf = report(run.at_tf);
-  out.at_horizon = report(run.at_end);
-  for (const Sample& s : run.samples)
+  out.at_tf = report(at_tf);
+  out.at_horizon = report(at_end);
+  for (const Sample& s : out.samples)
     if (s.t >= fast.tf_s - 1e-12)
-      for (int j = 0; j < 2; ++j)
+      for (int j = 0; j < n; ++j)
         out.max_angle_error_after_tf = std::max(out.max_angle_error_after_tf, std::abs(s.q[j] - case_.target_q[j]));
-  out.samples = run.samples;
   return out;
 }
 

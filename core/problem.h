@@ -117,7 +117,8 @@ class SteeringProblem final : public Problem {
   // when the observer is on, the observer of eqs. 20-22 at the given gain, or the case's, or the
   // rule's (c = margin a3 max|q2'| over the undisturbed trajectory). horizon_s 0: the case's
   // [simulation] horizon, else tf. Throws std::invalid_argument for a bad theta or an arm other
-  // than the paper's, std::runtime_error when the reference fails.
+  // than the paper's with the observer on, std::runtime_error when the reference fails. Another
+  // chain runs open loop on its (possibly mismatched) true arm with a given disturbance.
   struct ClosedLoopOptions {
     bool disturbance = true;
     bool observer = true;
@@ -125,6 +126,12 @@ class SteeringProblem final : public Problem {
     double horizon_s = 0;
     double sample_dt = 0.01;
     bool mismatch = true;  // integrate the case's true arm ([mismatch]); false: the nominal one
+    // In place of the case's sections (both null: the case's): the disturbance (with `disturbance`
+    // true) at joint `disturbed_joint`, and the true arm (with `mismatch` true; same links and passive
+    // joints). On a chain other than the paper's arm the closed loop runs with the observer off only.
+    const Disturbance* disturbance_override = nullptr;
+    const ChainParams* plant_override = nullptr;
+    int disturbed_joint = 1;  // 1-based; the paper's arm takes joint 1 only (d1 of eqs. 20-22)
   };
   struct ClosedLoopRun {
     TerminalReport at_tf, at_horizon;  // CVODES; ft at the horizon is eq. 19 of that state

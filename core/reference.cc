@@ -484,8 +484,15 @@ struct ChainTorqueRhsData {
   std::span<const std::function<double(double)>> torques;
   int active[kMaxLinks] = {};  // 0-based joint of each torque
   bool torque_on = true;
+  const Disturbance* disturbance = nullptr;  // added at disturbed_joint at every time (null: none)
+  int disturbed_joint = 0;                   // 0-based
+  double segment_start_s = 0;                // the current segment's left end (a step there is on)
   std::string last_error;
 };
+
+double ChainDisturbance(const ChainTorqueRhsData& pr, double t) {
+  return pr.disturbance != nullptr ? pr.disturbance->At(t, pr.segment_start_s + kSameTimeS) : 0.0;
+}
 
 template <int N>
 std::array<double, N> ChainFunctionTorques(const ChainTorqueRhsData& pr, double t, bool on) {
@@ -506,7 +513,9 @@ int ChainTorqueRhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
     x.q[j] = yv[j];
     x.dq[j] = yv[N + j];
   }
-  const auto ddq = model.Accelerations(x, ChainFunctionTorques<N>(pr, t, pr.torque_on));
+  auto tau = ChainFunctionTorques<N>(pr, t, pr.torque_on);
+  if (pr.disturbance != nullptr) tau[pr.disturbed_joint] += ChainDisturbance(pr, t);
+  const auto ddq = model.Accelerations(x, tau);
   bool finite = true;
   for (int j = 0; j < N; ++j) {
     dv[j] = x.dq[j];
@@ -520,12 +529,21 @@ template <int N>
 ChainReferenceRun IntegrateChainTorque(const ChainParams& chain, std::span<const std::function<double(double)>> torques,
                                        double tf_s, const std::vector<double>& torque_breaks,
                                        std::span<const double> x0, double horizon_s, double sample_dt,
-                                       const ReferenceOptions& options) {
+                                       const ReferenceOptions& options, const Disturbance* disturbance = nullptr,
+                                       int disturbed_joint = 1) {
   ChainReferenceRun run;
   const ChainModel<N> model(chain);
   ChainTorqueRhsData pr;
   pr.model = &model;
   pr.torques = torques;
+  if (disturbance != nullptr && !disturbance->empty()) {
+    if (disturbed_joint < 1 || disturbed_joint > N) {
+      run.message = "invalid disturbance: joint " + std::to_string(disturbed_joint) + " of " + std::to_string(N);
+      return run;
+    }
+    pr.disturbance = disturbance;
+    pr.disturbed_joint = disturbed_joint - 1;
+  }
   const std::vector<int> active = chain.active();
   if (torques.size() != active.size()) {
     run.message = "invalid torques: " + std::to_string(torques.size()) + " functions for " +
@@ -565,6 +583,9 @@ ChainReferenceRun IntegrateChainTorque(const ChainParams& chain, std::span<const
   std::vector<double> breaks{tf, t_end};
   for (double b : torque_breaks)
     if (b > kSameTimeS && b < tf - kSameTimeS) breaks.push_back(b);
+  if (pr.disturbance != nullptr)
+    for (const DisturbanceTerm& term : pr.disturbance->terms)
+      if (term.start_s > kSameTimeS && term.start_s < t_end - kSameTimeS) breaks.push_back(term.start_s);
   std::vector<double> merged;
   for (double b : breaks)
     if (std::none_of(merged.begin(), merged.end(), [&](double m) { return std::abs(m - b) <= kSameTimeS; }))
@@ -591,10 +612,16 @@ ChainReferenceRun IntegrateChainTorque(const ChainParams& chain, std::span<const
     s.dq.assign(yv + N, yv + 2 * N);
     const auto tau = ChainFunctionTorques<N>(pr, t, t < tf);  // right-continuous at tf
     s.tau.assign(tau.begin(), tau.end());
+    s.d1 = ChainDisturbance(pr, t);
     run.samples.push_back(std::move(s));
   };
   run.message = March(
-      cv, breaks, times, options, &pr.last_error, [&](double t_a) { pr.torque_on = t_a < tf; }, record);
+      cv, breaks, times, options, &pr.last_error,
+      [&](double t_a) {
+        pr.torque_on = t_a < tf;
+        pr.segment_start_s = t_a;
+      },
+      record);
   run.ok = run.message.empty() && run.at_tf.size() == 2 * N;
   if (run.message.empty() && !run.ok) run.message = "internal error: not every sample time was reached";
   return run;
@@ -612,6 +639,33 @@ ChainReferenceRun SimulateChainReferenceTorque(const ChainParams& chain,
     case 4: return IntegrateChainTorque<4>(chain, torques, tf_s, breaks, x0, horizon_s, sample_dt, options);
     case 5: return IntegrateChainTorque<5>(chain, torques, tf_s, breaks, x0, horizon_s, sample_dt, options);
     case 6: return IntegrateChainTorque<6>(chain, torques, tf_s, breaks, x0, horizon_s, sample_dt, options);
+    default: {
+      ChainReferenceRun run;
+      run.message = "chain must have 2 to " + std::to_string(kMaxLinks) + " links";
+      return run;
+    }
+  }
+}
+
+// The Fourier series as torque functions (zero from tf = 2 pi / w on) plus the disturbance at one joint.
+ChainReferenceRun SimulateChainClosedLoop(const ChainParams& plant, const JointHarmonics<double>& h,
+                                          std::span<const double> x0, const Disturbance& d, int joint, double horizon_s,
+                                          double sample_dt, const ReferenceOptions& options) {
+  const double w = h.joints > 0 ? h.joint[0].w : 0.0;
+  if (!(std::isfinite(w) && w > 0)) {
+    ChainReferenceRun run;
+    run.message = "invalid harmonics: w must be finite and positive";
+    return run;
+  }
+  std::vector<std::function<double(double)>> torques;
+  for (int s = 0; s < h.joints; ++s) torques.push_back([&h, s](double t) { return HarmonicSum(h.joint[s], t); });
+  const double tf = 2.0 * M_PI / w;
+  switch (plant.links) {
+    case 2: return IntegrateChainTorque<2>(plant, torques, tf, {}, x0, horizon_s, sample_dt, options, &d, joint);
+    case 3: return IntegrateChainTorque<3>(plant, torques, tf, {}, x0, horizon_s, sample_dt, options, &d, joint);
+    case 4: return IntegrateChainTorque<4>(plant, torques, tf, {}, x0, horizon_s, sample_dt, options, &d, joint);
+    case 5: return IntegrateChainTorque<5>(plant, torques, tf, {}, x0, horizon_s, sample_dt, options, &d, joint);
+    case 6: return IntegrateChainTorque<6>(plant, torques, tf, {}, x0, horizon_s, sample_dt, options, &d, joint);
     default: {
       ChainReferenceRun run;
       run.message = "chain must have 2 to " + std::to_string(kMaxLinks) + " links";

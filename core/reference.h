@@ -91,6 +91,14 @@ ChainReferenceRun SimulateChainReference(const ChainParams& chain, const JointHa
                                          std::span<const double> x0, double horizon_s, double sample_dt,
                                          const ReferenceOptions& options);
 
+// The chain `plant` from x0 under one series per active joint (zero from tf on) plus the disturbance
+// d(t) at `joint` (1-based; at every time, also after tf) over [0, max(horizon_s, tf)]: the open loop
+// on a true arm that may differ from the one the series were designed on. No observer (eqs. 20-22 are
+// the paper's arm's). Samples carry d(t) in d1.
+ChainReferenceRun SimulateChainClosedLoop(const ChainParams& plant, const JointHarmonics<double>& h,
+                                          std::span<const double> x0, const Disturbance& d, int joint, double horizon_s,
+                                          double sample_dt, const ReferenceOptions& options);
+
 // The chain from x0 under any torque per active joint on [0, tf_s) (torques[s] drives the s-th
 // active joint of chain.active(); zero at passive joints and from tf_s on), over
 // [0, max(horizon_s, tf_s)]: a collocation solution's interpolants. `breaks` are times in

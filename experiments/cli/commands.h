@@ -15,5 +15,6 @@ void AddOptimalCommand(CLI::App& app);     // optimal.cc
 void AddExportCommand(CLI::App& app);      // export.cc
 void AddInstancesCommand(CLI::App& app);   // instances.cc
 void AddFormatsCommand(CLI::App& app);     // formats.cc
+void AddRobustnessCommand(CLI::App& app);  // robustness.cc
 
 }  // namespace pendubench

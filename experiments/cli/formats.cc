@@ -5,6 +5,7 @@
 
 #include "experiments/cli/commands.h"
 #include "experiments/record/run_record.h"
+#include "experiments/robustness/robustness.h"
 #include "experiments/suite/run_list.h"
 #include "experiments/suite/suite.h"
 
@@ -47,6 +48,7 @@ std::string FormatsMarkdown(const RunRecordColumns& record, const std::string& s
       std::string(kTraceCsvHeader) +
       "`: the Objective's anytime trace of each run, a point at every improvement of the best fast ft by\n"
       "at least 10% and at the end; cost = rollouts + (n + 1) derivative_rollouts; wall_s is timing.\n";
+  out += RobustnessFormatsMarkdown();
   return out;
 }
 

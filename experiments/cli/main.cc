@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   pendubench::AddExportCommand(app);
   pendubench::AddInstancesCommand(app);
   pendubench::AddFormatsCommand(app);
+  pendubench::AddRobustnessCommand(app);
   try {
     app.parse(argc, argv);
     // A report lost on the way out (a full disk, a closed pipe) is a failure, not a success.

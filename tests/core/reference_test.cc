@@ -576,3 +576,54 @@ TEST(Reference, AnyTorqueWithBreaksMatchesTheHarmonics) {
 
 }  // namespace
 }  // namespace pendubench
+
+TEST(ChainReference, ClosedLoopWithoutDisturbanceIsTheOpenLoopAndAJointDisturbanceMovesIt) {
+  const Case c = LoadCase(std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/three_link_passive_middle.toml");
+  const std::vector<double> theta = ChainTheta(c);
+  const JointHarmonics<double> h = c.layout.ExpandJoints(theta.data());
+  std::vector<double> x0(c.start_q);
+  x0.insert(x0.end(), c.start_dq.begin(), c.start_dq.end());
+  const ChainReferenceRun open = SimulateChainReference(c.model, h, x0, 4.0, 0.1, ReferenceOptions{});
+  const ChainReferenceRun none =
+      SimulateChainClosedLoop(c.model, h, x0, Disturbance{}, 1, 4.0, 0.1, ReferenceOptions{});
+  ASSERT_TRUE(open.ok && none.ok) << open.message << none.message;
+  EXPECT_EQ(open.at_tf, none.at_tf);  // bit for bit
+  EXPECT_EQ(open.at_end, none.at_end);
+  // A pulse at joint 3 after tf: the state at tf is unchanged, the end is not, and d is sampled.
+  const double tf = 2 * M_PI / h.joint[0].w;
+  Disturbance pulse;
+  pulse.terms = {{DisturbanceTerm::Kind::kStep, 0.5}, {DisturbanceTerm::Kind::kStep, -0.5}};
+  pulse.terms[0].start_s = tf + 0.2;
+  pulse.terms[1].start_s = tf + 0.4;
+  const ChainReferenceRun hit = SimulateChainClosedLoop(c.model, h, x0, pulse, 3, tf + 1.0, 0.1, ReferenceOptions{});
+  ASSERT_TRUE(hit.ok) << hit.message;
+  const ChainReferenceRun base = SimulateChainReference(c.model, h, x0, tf + 1.0, 0.1, ReferenceOptions{});
+  ASSERT_TRUE(base.ok) << base.message;
+  EXPECT_EQ(hit.at_tf, base.at_tf);
+  EXPECT_GT(std::abs(hit.at_end[2] - base.at_end[2]), 1e-3);
+  bool sampled = false;
+  for (const Sample& s : hit.samples) sampled = sampled || s.d1 == 0.5;
+  EXPECT_TRUE(sampled);
+  EXPECT_FALSE(SimulateChainClosedLoop(c.model, h, x0, pulse, 4, 4.0, 0.1, ReferenceOptions{}).ok);
+}
+
+TEST(ChainReference, ClosedLoopOnAMismatchedTwoLinkChainMatchesThePaperArmsClosedLoop) {
+  const Case c = LoadCase(std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/case_a.toml");
+  const std::vector<double> theta = c.layout.midpoint();
+  ModelParams truth = LumpedFromChain(c.model);
+  truth.a1 *= 1.03;
+  truth.a2 *= 0.96;
+  truth.a3 *= 1.05;
+  const PendubotModel arm(LumpedFromChain(c.model)), plant(truth);
+  Disturbance d;
+  d.terms = {{DisturbanceTerm::Kind::kConstant, 0.2}, {DisturbanceTerm::Kind::kStep, 0.5}};
+  d.terms[1].start_s = 0.7;
+  const ReferenceRun paper = SimulateClosedLoop(arm, c.layout.Expand(theta.data()), State<double>{}, d, 0.0, 3.0, 0.0,
+                                                ReferenceOptions{}, &plant);
+  const ChainReferenceRun chain =
+      SimulateChainClosedLoop(ChainFromLumped(truth), c.layout.ExpandJoints(theta.data()), std::vector<double>(4, 0.0),
+                              d, 1, 3.0, 0.0, ReferenceOptions{});
+  ASSERT_TRUE(paper.ok && chain.ok) << paper.message << chain.message;
+  const double paper_end[] = {paper.at_end.q1, paper.at_end.q2, paper.at_end.dq1, paper.at_end.dq2};
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(chain.at_end[k], paper_end[k], 1e-8) << k;
+}
