@@ -573,6 +573,21 @@ std::string RobustnessFormatsMarkdown() {
          "setting), and manifest.json (the spec's path and SHA-256, the build with its git commit, the\n"
          "command, the solutions with their theta, the settings, `complete`). While it runs, the rows go to\n"
          "samples.partial.csv; --resume keeps that file's complete rows. Numbers are round-trip decimal text.\n\n"
+         "The spec (TOML; relative paths from the spec's folder; experiments/robustness/example.toml):\n\n"
+         "| key | meaning |\n|---|---|\n"
+         "| runs | a `pendubench run` folder: every row with success = 1, its case the instance (group, instance) "
+         "of manifest.json's resolved_instances loaded from the suite file (checked by its SHA-256), theta its "
+         "parameter columns |\n"
+         "| [[solutions]] | case (a case file, or a suite file with instance = \"NAME#K\"), theta_file (as `solve "
+         "--out` writes), id (default: the theta file's stem) |\n"
+         "| samples, seed, horizon_s, sample_dt_s | 200, 1, 10 s (0: tf), 0.01 s by default |\n"
+         "| [mismatch] relative | each mu_ik (i >= k) of the true arm times 1 + r, r uniform in [-relative, "
+         "relative], at most 0.5; the series and the observer keep the nominal arm |\n"
+         "| [[disturbances]] | family = none, constant, sinusoid (frequency_rad_s, phase_rad), noise (cutoff_rad_s, "
+         "components K = 32: K sinusoids at cutoff k / K, seeded phases, rms the magnitude) or impulse (time_s, "
+         "width_s: a rectangular pulse); magnitudes = [N m, ...]; joint = 1 (the paper's arm: 1 only) |\n"
+         "| observer, gains | [\"off\"] by default; \"on\" (the paper's arm only, refused at load for a chain) "
+         "at each of gains (0: the rule's c = margin a3 max abs(q2')) |\n\n"
          "| samples.csv column | meaning |\n|---|---|\n"
          "| loop | the closed loop's index: (solution x settings + setting) x samples + sample |\n"
          "| solution | CASE/LABEL/REPETITION for a runs folder's run, else the [[solutions]] id (default: the "
@@ -622,7 +637,8 @@ long RunRobustness(const RobustnessSpec& spec, const RobustnessOptions& o) {
     if (!fs::exists(manifest_path))
       throw std::invalid_argument("--resume: " + manifest_path.string() + " does not exist");
     const nlohmann::json old = nlohmann::json::parse(ReadFile(manifest_path.string()));
-    const bool same_spec = old.contains("spec") && old["spec"].contains("sha256") && old["spec"]["sha256"] == spec.sha256;
+    const bool same_spec =
+        old.contains("spec") && old["spec"].contains("sha256") && old["spec"]["sha256"] == spec.sha256;
     if (!same_spec)
       throw std::invalid_argument("--resume: " + manifest_path.string() +
                                   " was written for another spec (its sha256 differs); use another --out folder");
