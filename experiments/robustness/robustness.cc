@@ -193,13 +193,85 @@ std::string SettingLabel(const DisturbanceFamily& f, double m, bool observer, do
   return s;
 }
 
+// The links of a chain case as its file gives them, I about the centre of mass, checked to rebuild
+// the case's model. A generated instance's source is "FILE (kind NAME#K)": its file is read.
+std::vector<LinkParams> RecoverLinks(const TomlView& v, const std::string& key, const Case& c) {
+  std::string file = c.source;
+  if (const size_t cut = file.find(" ("); cut != std::string::npos && !fs::exists(file)) file = file.substr(0, cut);
+  auto refuse = [&](const std::string& why) {
+    v.FailAt(key, "[mismatch] on the chain of case " + c.name + " draws each link's m, L, Lc and I, but " + why +
+                      "; give relative = 0 or a case file with [[model.links]]");
+  };
+  if (!fs::exists(file)) refuse("its case file " + file + " is not readable");
+  const toml::table t = ParseTomlFile(file, "case");
+  const toml::array* arr = t.at_path("model.links").as_array();
+  if (arr == nullptr || static_cast<int>(arr->size()) != c.links()) refuse(file + " has no [[model.links]] for it");
+  std::vector<LinkParams> links;
+  for (const toml::node& n : *arr) {
+    const toml::table* lt = n.as_table();
+    if (lt == nullptr) refuse(file + ": model.links holds a non-table");
+    LinkParams l;
+    l.m = (*lt)["m"].value<double>().value_or(NAN);
+    l.l = (*lt)["L"].value<double>().value_or(NAN);
+    l.lc = (*lt)["Lc"].value<double>().value_or(NAN);
+    l.i = (*lt)["I"].value<double>().value_or(NAN);
+    if ((*lt)["inertia_about"].value<std::string>().value_or("") == "joint")
+      l.i = std::max(0.0, l.i - l.m * l.lc * l.lc);
+    l.about = InertiaAbout::kCentreOfMass;
+    links.push_back(l);
+  }
+  ChainParams rebuilt;
+  try {
+    rebuilt = ChainFromLinks(links, c.model.passive);
+  } catch (const std::exception& e) {
+    refuse(file + "'s links are not valid: " + e.what());
+  }
+  for (int i = 0; i < c.links(); ++i) {
+    bool same = std::abs(rebuilt.length_m[i] - c.model.length_m[i]) <= 1e-12 * c.model.length_m[i];
+    for (int k = 0; k < c.links(); ++k)
+      same = same && std::abs(rebuilt.mu[i][k] - c.model.mu[i][k]) <= 1e-12 * std::max(1.0, std::abs(c.model.mu[i][k]));
+    if (!same) refuse(file + "'s [[model.links]] do not give the model of the instance (a generated one?)");
+  }
+  return links;
+}
+
 }  // namespace robustness_impl
 
-std::vector<std::string> MismatchNames(int links) {
+std::vector<std::string> MismatchNames(const RobustSolution& s) {
+  if (s.problem_case.model.IsPaperArm()) return {"a1", "a2", "a3"};
   std::vector<std::string> names;
-  for (int i = 1; i <= links; ++i)
-    for (int k = 1; k <= i; ++k) names.push_back("mu" + std::to_string(i) + std::to_string(k));
+  for (int k = 1; k <= s.problem_case.links(); ++k)
+    for (const char* p : {"m", "L", "Lc", "I"}) names.push_back(p + std::to_string(k));
   return names;
+}
+
+std::vector<std::string> MismatchColumns(const RobustnessSpec& spec) {
+  std::vector<std::string> names;
+  if (spec.any_paper_arm) names = {"a1", "a2", "a3"};
+  for (int k = 1; k <= spec.widest_chain; ++k)
+    for (const char* p : {"m", "L", "Lc", "I"}) names.push_back(p + std::to_string(k));
+  return names;
+}
+
+ChainParams TrueArm(const RobustSolution& s, const std::vector<double>& r) {
+  const Case& c = s.problem_case;
+  if (c.model.IsPaperArm()) {
+    ModelParams p = LumpedFromChain(c.model);
+    p.a1 *= 1 + r[0];
+    p.a2 *= 1 + r[1];
+    p.a3 *= 1 + r[2];
+    return ChainFromLumped(p);
+  }
+  if (s.links.size() != static_cast<size_t>(c.links()))
+    throw std::invalid_argument("the links of case " + c.name + " were not recovered");
+  std::vector<LinkParams> links = s.links;
+  for (size_t k = 0; k < links.size(); ++k) {
+    links[k].m *= 1 + r[4 * k];
+    links[k].l *= 1 + r[4 * k + 1];
+    links[k].lc *= 1 + r[4 * k + 2];
+    links[k].i *= 1 + r[4 * k + 3];
+  }
+  return ChainFromLinks(links, c.model.passive);
 }
 
 RobustnessSpec LoadRobustnessSpec(const std::string& path) {
@@ -230,10 +302,16 @@ RobustnessSpec LoadRobustnessSpec(const std::string& path) {
   }
   int links_lo = kMaxLinks;
   bool all_paper = true;
-  for (const RobustSolution& s : spec.solutions) {
+  for (size_t i = 0; i < spec.solutions.size(); ++i) {
+    RobustSolution& s = spec.solutions[i];
     links_lo = std::min(links_lo, s.problem_case.links());
-    spec.widest = std::max(spec.widest, s.problem_case.links());
-    all_paper = all_paper && s.problem_case.model.IsPaperArm();
+    const bool paper = s.problem_case.model.IsPaperArm();
+    all_paper = all_paper && paper;
+    spec.any_paper_arm = spec.any_paper_arm || paper;
+    if (!paper) {
+      spec.widest_chain = std::max(spec.widest_chain, s.problem_case.links());
+      if (spec.relative > 0) s.links = RecoverLinks(v, "mismatch.relative", s.problem_case);
+    }
   }
   for (const TomlView& d : v.Tables("disturbances")) spec.disturbances.push_back(ParseFamily(d, links_lo, all_paper));
   if (spec.disturbances.empty()) spec.disturbances.push_back(DisturbanceFamily{"none", {0}});
@@ -288,11 +366,10 @@ RobustnessSpec LoadRobustnessSpec(const std::string& path) {
 }
 
 std::vector<double> DrawMismatch(const RobustnessSpec& spec, int solution, int sample) {
-  const int links = spec.solutions[solution].problem_case.links();
   std::mt19937_64 rng(HashStrings(
       {"robustness-mismatch", std::to_string(spec.seed), spec.solutions[solution].id, std::to_string(sample)}));
   std::vector<double> r;
-  for (size_t i = 0; i < MismatchNames(links).size(); ++i) {
+  for (size_t i = 0; i < MismatchNames(spec.solutions[solution]).size(); ++i) {
     const double u = Uniform01(rng());
     r.push_back(spec.relative > 0 ? spec.relative * (2 * u - 1) : 0.0);
   }
@@ -342,7 +419,7 @@ namespace fs = std::filesystem;
 std::vector<std::string> SamplesHeader(const RobustnessSpec& spec) {
   std::vector<std::string> h{"loop",   "solution", "optimizer", "case",     "links", "setting",
                              "family", "joint",    "magnitude", "observer", "gain",  "sample"};
-  for (const std::string& n : MismatchNames(spec.widest)) h.push_back("r_" + n);
+  for (const std::string& n : MismatchColumns(spec)) h.push_back("r_" + n);
   h.insert(h.end(), kFigures.begin(), kFigures.end());
   h.insert(h.end(), {"status", "message"});
   return h;
@@ -389,8 +466,11 @@ std::vector<std::string> LoopRow(const RobustnessSpec& spec, const std::vector<P
                                set.observer ? "on" : "off",
                                "",
                                std::to_string(l.sample)};
-  const size_t n_mu = MismatchNames(spec.widest).size();
-  for (size_t k = 0; k < n_mu; ++k) row.push_back(k < r.size() ? FormatNumber(r[k]) : "");
+  const std::vector<std::string> names = MismatchNames(sol);
+  for (const std::string& column : MismatchColumns(spec)) {
+    const auto it = std::find(names.begin(), names.end(), column);
+    row.push_back(it == names.end() ? "" : FormatNumber(r[it - names.begin()]));
+  }
   std::string status = "ok", message;
   std::vector<std::string> figures(kFigures.size());
   try {
@@ -401,13 +481,7 @@ std::vector<std::string> LoopRow(const RobustnessSpec& spec, const std::vector<P
       gain = p.rule_gain;
     }
     if (set.observer) row[10] = FormatNumber(gain);
-    ChainParams plant = c.model;
-    int k = 0;
-    for (int i = 0; i < c.links(); ++i)
-      for (int j = 0; j <= i; ++j, ++k) {
-        plant.mu[i][j] = c.model.mu[i][j] * (1 + r[k]);
-        plant.mu[j][i] = plant.mu[i][j];
-      }
+    const ChainParams plant = spec.relative > 0 ? TrueArm(sol, r) : c.model;
     const Disturbance d = MakeDisturbance(spec, l.solution, set, l.sample);
     SteeringProblem::ClosedLoopOptions o;
     o.disturbance = true;
@@ -547,7 +621,7 @@ nlohmann::json ManifestJson(const RobustnessSpec& spec, const RobustnessOptions&
   m["horizon_s"] = spec.horizon_s;
   m["mismatch_relative"] = spec.relative;
   m["loops"] = spec.loops();
-  m["mismatch_columns"] = MismatchNames(spec.widest);
+  m["mismatch_columns"] = MismatchColumns(spec);
   nlohmann::json sols = nlohmann::json::array();
   for (const RobustSolution& s : spec.solutions)
     sols.push_back({{"id", s.id},
@@ -581,8 +655,10 @@ std::string RobustnessFormatsMarkdown() {
          "| [[solutions]] | case (a case file, or a suite file with instance = \"NAME#K\"), theta_file (as `solve "
          "--out` writes), id (default: the theta file's stem) |\n"
          "| samples, seed, horizon_s, sample_dt_s | 200, 1, 10 s (0: tf), 0.01 s by default |\n"
-         "| [mismatch] relative | each mu_ik (i >= k) of the true arm times 1 + r, r uniform in [-relative, "
-         "relative], at most 0.5; the series and the observer keep the nominal arm |\n"
+         "| [mismatch] relative | the true arm's parameters times 1 + r, r uniform in [-relative, relative] (at "
+         "most 0.5) and drawn per (seed, solution, sample): the paper's arm's a1, a2, a3; another chain's m, L, Lc "
+         "and I about the centre of mass of each link (from the case file's [[model.links]]); the series and the "
+         "observer keep the nominal arm |\n"
          "| [[disturbances]] | family = none, constant, sinusoid (frequency_rad_s, phase_rad), noise (cutoff_rad_s, "
          "components K = 32: K sinusoids at cutoff k / K, seeded phases, rms the magnitude) or impulse (time_s, "
          "width_s: a rectangular pulse); magnitudes = [N m, ...]; joint = 1 (the paper's arm: 1 only) |\n"
@@ -600,8 +676,9 @@ std::string RobustnessFormatsMarkdown() {
          "(1-based), N m |\n"
          "| observer, gain | off or on; the observer's c (the rule's value where the spec gives 0), empty when off |\n"
          "| sample | 0..samples-1: the mismatch draw and the noise phases are seeded by (seed, solution, sample) |\n"
-         "| r_muIK | the true arm's relative error of the inertia coefficient mu_IK (I >= K; a1 = mu11, a3 = mu21, "
-         "a2 = mu22 for two links), up to the widest arm; empty beyond a solution's links |\n"
+         "| r_a1, r_a2, r_a3 | the paper's arm's relative errors (present when a solution is on it) |\n"
+         "| r_mK, r_LK, r_LcK, r_IK | another chain's relative errors of link K's m, L, Lc and I about the centre "
+         "of mass, up to the widest chain; empty where a solution has no such parameter |\n"
          "| angle_error_tf, speed_tf, ft_tf | at tf: the largest abs(q_j - qd_j) (rad), the largest abs(q_j') "
          "(rad/s), ft of eq. 19 with the true arm's energy |\n"
          "| angle_error_h, speed_h, ft_h | the same at the horizon (horizon_s; tf when 0 or shorter) |\n"

@@ -32,6 +32,10 @@ struct RobustSolution {
   std::string source;     // the runs.csv row or the solution file it came from
   Case problem_case;
   std::vector<double> theta;
+  // A chain other than the paper's arm: its links as the case file gives them ([[model.links]]), with
+  // I about the centre of mass; ChainFromLinks of them is the case's model. Empty for the paper's arm
+  // and when the spec has no mismatch.
+  std::vector<LinkParams> links;
 };
 
 // One setting: a disturbance family at one magnitude, the observer off or on at one gain.
@@ -55,7 +59,8 @@ struct RobustnessSpec {
   std::vector<bool> observers;  // off, on
   std::vector<double> gains;    // 0: the rule's
   std::vector<RobustSetting> settings;
-  int widest = 2;  // links of the widest solution's arm (the mismatch columns)
+  bool any_paper_arm = false;  // some solution is on the paper's arm (columns r_a1..r_a3)
+  int widest_chain = 0;        // links of the widest other chain (columns r_m1, r_L1, r_Lc1, r_I1, ...)
   long loops() const { return static_cast<long>(solutions.size()) * settings.size() * samples; }
 };
 
@@ -63,11 +68,17 @@ struct RobustnessSpec {
 // code 2) for anything wrong, including observer "on" with a solution whose arm is not the paper's.
 RobustnessSpec LoadRobustnessSpec(const std::string& path);
 
-// The inertia coefficients a mismatch draws: mu_ik for i >= k (1-based), named "muIK"; for the paper's
-// arm a1 = mu11, a3 = mu21, a2 = mu22.
-std::vector<std::string> MismatchNames(int links);
+// The parameters a mismatch draws for a case: the paper's arm's lumped a1, a2, a3; another chain's
+// m, L, Lc and I (about the centre of mass) of each link, "m1", "L1", "Lc1", "I1", "m2", ...
+std::vector<std::string> MismatchNames(const RobustSolution& s);
+// The mismatch columns of samples.csv (without the "r_" prefix): a1..a3 if any solution is on the
+// paper's arm, then the link parameters up to the widest other chain.
+std::vector<std::string> MismatchColumns(const RobustnessSpec& spec);
 // The relative errors of (solution, sample), uniform in [-relative, relative], one per MismatchNames.
 std::vector<double> DrawMismatch(const RobustnessSpec& spec, int solution, int sample);
+// The true arm of a solution for those relative errors. Throws std::invalid_argument for a link
+// that becomes invalid (ChainFromLinks, ValidateModel).
+ChainParams TrueArm(const RobustSolution& s, const std::vector<double>& r);
 // The disturbance of (solution, setting, sample): noise phases are seeded by (solution, family, sample).
 Disturbance MakeDisturbance(const RobustnessSpec& spec, int solution, const RobustSetting& setting, int sample);
 

@@ -574,9 +574,6 @@ TEST(Reference, AnyTorqueWithBreaksMatchesTheHarmonics) {
   EXPECT_FALSE(SimulateReferenceTorque(model, u, -1.0, {}, kRest, 0.0, 0.0, ReferenceOptions{}).ok);
 }
 
-}  // namespace
-}  // namespace pendubench
-
 TEST(ChainReference, ClosedLoopWithoutDisturbanceIsTheOpenLoopAndAJointDisturbanceMovesIt) {
   const Case c = LoadCase(std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/three_link_passive_middle.toml");
   const std::vector<double> theta = ChainTheta(c);
@@ -627,3 +624,6 @@ TEST(ChainReference, ClosedLoopOnAMismatchedTwoLinkChainMatchesThePaperArmsClose
   const double paper_end[] = {paper.at_end.q1, paper.at_end.q2, paper.at_end.dq1, paper.at_end.dq2};
   for (int k = 0; k < 4; ++k) EXPECT_NEAR(chain.at_end[k], paper_end[k], 1e-8) << k;
 }
+
+}  // namespace
+}  // namespace pendubench

@@ -76,7 +76,8 @@ TEST_F(Robustness, SameSpecSameFilesWhateverTheJobs) {
   const pendubench::CsvTable t = pendubench::ReadCsv((dir_ / "a" / "samples.csv").string());
   ASSERT_EQ(t.rows.size(), 24u);
   const int status = t.Column("status"), gain = t.Column("gain"), observer = t.Column("observer");
-  ASSERT_GE(t.Column("r_mu21"), 0);
+  ASSERT_GE(t.Column("r_a3"), 0);
+  EXPECT_LT(t.Column("r_m1"), 0);  // no chain in the study
   for (const auto& row : t.rows) {
     EXPECT_EQ(row[status], "ok") << row.back();
     EXPECT_EQ(row[gain].empty(), row[observer] == "off");
@@ -155,7 +156,8 @@ TEST_F(Robustness, AChainSolutionRunsUnderMismatchAndADisturbanceAtAnyJoint) {
   for (const auto& row : t.rows) {
     EXPECT_EQ(row[t.Column("status")], "ok") << row.back();
     EXPECT_EQ(row[t.Column("links")], "3");
-    EXPECT_FALSE(row[t.Column("r_mu33")].empty());
+    EXPECT_FALSE(row[t.Column("r_I3")].empty());
+    EXPECT_LT(t.Column("r_a1"), 0);                               // no paper arm in the study
     EXPECT_GT(std::stod(row[t.Column("angle_error_tf")]), 1e-4);  // the perturbed arm misses the target
   }
   EXPECT_EQ(t.rows[2][t.Column("joint")], "3");
