@@ -1,6 +1,8 @@
 // `pendubench robustness SPEC`: the seeded Monte Carlo of closed loops over model mismatch,
 // disturbance families and observer settings (experiments/robustness/robustness.h), from the command
 // line into a study folder.
+#include <atomic>
+#include <csignal>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -10,6 +12,12 @@
 #include "experiments/robustness/robustness.h"
 
 namespace pendubench {
+namespace {
+
+std::atomic<bool> g_robustness_stop{false};
+void OnRobustnessSignal(int) { g_robustness_stop.store(true); }
+
+}  // namespace
 
 void AddRobustnessCommand(CLI::App& app) {
   struct Args {
@@ -37,7 +45,9 @@ void AddRobustnessCommand(CLI::App& app) {
       "                   components) | impulse (time_s, width_s); magnitudes = [...] N m; joint = 1\n"
       "  observer = [\"off\", \"on\"]           on: the paper's arm only (eqs. 20-22)\n"
       "  gains = [0]                        observer gains c; 0: the rule's, c = margin a3 max|q2'|\n"
-      "Same spec, same seed: the same samples.csv and summaries byte for byte, whatever --jobs.");
+      "Same spec, same seed: the same samples.csv and summaries byte for byte, whatever --jobs. Ctrl-C lets the\n"
+      "running closed loops finish and exits 130; --resume (or --max-loops, then --resume) completes the folder to\n"
+      "the same bytes.");
   cmd->add_option("spec", a->spec, "robustness spec file (TOML)")->required();
   cmd->add_option("--out", a->out, "output folder (default: results of the spec's stem under ./robustness_out)");
   cmd->add_option("--jobs", a->jobs, "worker threads, one closed loop each")->check(CLI::Range(1, 1024));
@@ -58,7 +68,14 @@ void AddRobustnessCommand(CLI::App& app) {
     o.command = "pendubench robustness " + a->spec + " --out " + o.out + " --jobs " + std::to_string(o.jobs) +
                 (a->resume ? " --resume" : "") +
                 (a->max_loops > 0 ? " --max-loops " + std::to_string(a->max_loops) : std::string());
-    RunRobustness(spec, o);
+    o.stop = &g_robustness_stop;
+    g_robustness_stop.store(false);
+    std::signal(SIGINT, OnRobustnessSignal);
+    std::signal(SIGTERM, OnRobustnessSignal);
+    const long missing = RunRobustness(spec, o);
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+    if (missing > 0 && g_robustness_stop.load()) throw CLI::RuntimeError("interrupted", 130);
   });
 }
 

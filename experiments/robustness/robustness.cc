@@ -783,6 +783,7 @@ long RunRobustness(const RobustnessSpec& spec, const RobustnessOptions& o) {
   {
     AppendFile append(partial_path.string());
     pool.ParallelFor(static_cast<int>(pending.size()), [&](int k) {
+      if (o.stop != nullptr && o.stop->load()) return;
       const long i = pending[k];
       std::vector<std::string> row = LoopRow(spec, prepared, i);
       const std::string line = CsvLine(row);

@@ -4,6 +4,7 @@
 // manifest.json) written in parallel, deterministically for a seed and resumably.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -88,6 +89,7 @@ struct RobustnessOptions {
   bool resume = false, quiet = false;
   long max_loops = 0;  // > 0: stop after this many closed loops, the folder left to --resume
   std::string command;
+  const std::atomic<bool>* stop = nullptr;  // set (Ctrl-C): no new closed loop starts; the folder is left to --resume
 };
 // The "## Robustness folders" section of docs/file-formats.md (`pendubench formats` prints it).
 std::string RobustnessFormatsMarkdown();
