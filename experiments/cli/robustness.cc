@@ -49,7 +49,8 @@ void AddRobustnessCommand(CLI::App& app) {
       "running closed loops finish and exits 130; --resume (or --max-loops, then --resume) completes the folder to\n"
       "the same bytes.");
   cmd->add_option("spec", a->spec, "robustness spec file (TOML)")->required();
-  cmd->add_option("--out", a->out, "output folder (default: results of the spec's stem under ./robustness_out)");
+  cmd->add_option("--out", a->out,
+                  "output folder (default: robustness_out/STEM, STEM the spec file's name without .toml)");
   cmd->add_option("--jobs", a->jobs, "worker threads, one closed loop each")->check(CLI::Range(1, 1024));
   cmd->add_flag("--resume", a->resume, "keep the closed loops already in OUT, run the rest");
   cmd->add_flag("--quiet", a->quiet, "no progress or summary line");
