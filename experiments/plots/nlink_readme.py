@@ -102,8 +102,12 @@ def main(folder):
     labels = list(dict.fromkeys(r["label"] for r in summary))
     per_parameter = manifest.get("budget", {}).get("max_cost_per_parameter")
     dims = {g: int(r["dimension"]) for r in runs for g, _, _ in PATTERNS if r["group"] == g}
+    by_links = {}
+    for g, n, _ in PATTERNS:
+        if g in dims:
+            by_links[n] = dims[g]
     budget = (f"{per_parameter} rollouts per free parameter ("
-              + ", ".join(f"{per_parameter * d} on {n}" for g, _, n in PATTERNS for gg, d in dims.items() if gg == g)
+              + ", ".join(f"{per_parameter * d} on {n} links ({d} parameters)" for n, d in sorted(by_links.items()))
               + ")") if per_parameter else f"{manifest.get('budget', {}).get('max_cost', '?')} rollouts"
     done = manifest.get("runs", {}).get("completed", len(runs))
     wall_s = manifest.get("sweep_wall_s")
@@ -144,7 +148,7 @@ def main(folder):
         "",
         "(the fitness timings at the end come from bench/bench_case_a, command there).",
         "",
-        f"{done} runs, {jobs} job(s), sweep wall time {fmt(wall_s)} s; git {commit}.",
+        f"{done} runs, {jobs} job(s), sweep wall time {fmt(wall_s)} s on 2 shared cores; git {commit}.",
         "",
     ]
 
@@ -183,9 +187,10 @@ def main(folder):
                  "each). None was re-run at ten times the budget."), "",
                 "| instance | status | best fast ft | verified ft | cost | free control |", "|---|---|---|---|---|---|"]
         for r in missed:
-            fc = classes.get(r["case"], {}).get("class", "not run") if classes is not None else "not run"
+            name = f"{r['case']}#{r['instance']}"
+            fc = classes.get(name, {}).get("class", "not run") if classes is not None else "not run"
             vf = fmt(float(r["verified_ft"])) if r.get("verified_ft") else "-"
-            out.append(f"| {r['case']} | {r['status']} | {fmt(float(r['ft'])) if r.get('ft') else '-'} | {vf} | "
+            out.append(f"| {name} | {r['status']} | {fmt(float(r['ft'])) if r.get('ft') else '-'} | {vf} | "
                        f"{int(float(r['cost']))} | {fc} |")
         out.append("")
 
