@@ -194,6 +194,18 @@ def main(folder):
                        f"{int(float(r['cost']))} | {fc} |")
         out.append("")
 
+    # Is it the controller or the arm? free_control/ (experiments/plots/nlink_free_control.py).
+    if classes is not None:
+        fc_readme = (folder / "free_control" / "README.md").read_text().splitlines()
+        command = next((l.strip() for l in fc_readme if "nlink_free_control.py" in l and l.startswith("    ")), "")
+        out += ["## The controller or the arm? Free control on the instances", "",
+                f"The torques free (`pendubench optimal`, verified by CVODES) on {len(classes)} instances; "
+                "free_control/README.md says which and how. Regenerated with",
+                "", f"    {command}", "",
+                "Per pattern: the instances, how many the Fourier family solved, how many only free control",
+                "reached, and the Fourier/free minimum-effort ratio at the Fourier solution's tf:", ""]
+        out += (folder / "free_control" / "summary.md").read_text().strip().splitlines() + [""]
+
     # The leading methods on the committed cases, 10 repetitions each.
     lead = [l for l in labels if reps.get(l, 1) and reps.get(l, 1) >= 10]
     out += ["## The leading methods on the committed cases", "",
