@@ -1,5 +1,7 @@
 #include "core/collocation.h"
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -120,6 +122,11 @@ void CollocationSpec::Validate(int states, int controls) const {
     if (!std::isfinite(umax_nm)) fail("umax_nm", "the time objective needs a finite torque bound");
   }
   if (!(umax_nm > 0)) fail("umax_nm", "must be > 0 N m (infinity: unbounded), got " + Text(umax_nm));
+  if (!(std::isfinite(effort_weight) && effort_weight >= 0))
+    fail("effort_weight", "must be a finite number >= 0, got " + Text(effort_weight));
+  if (effort_weight > 0 && objective != CollocationObjective::kTime)
+    fail("effort_weight",
+         "regularises the time objective only, got " + Text(effort_weight) + " for " + ToString(objective));
   if (static_cast<int>(start.size()) != states || static_cast<int>(target.size()) != states)
     fail("start, target", "need " + std::to_string(states) + " components each");
   for (size_t i = 0; i < start.size(); ++i)
@@ -176,20 +183,30 @@ double HermiteSimpson::Effort(const double* z) const {
 double HermiteSimpson::Objective(const double* z) const {
   switch (spec_.objective) {
     case CollocationObjective::kFeasible: return 0.0;
-    case CollocationObjective::kTime: return tf(z);
+    case CollocationObjective::kTime:
+      return spec_.effort_weight > 0 ? tf(z) + TimeRegularisationFactor() * Effort(z) : tf(z);
     case CollocationObjective::kEffort: return Effort(z);
   }
   return 0.0;
 }
 
+double HermiteSimpson::TimeRegularisationFactor() const {
+  return spec_.objective == CollocationObjective::kTime ? spec_.effort_weight / (spec_.umax_nm * spec_.umax_nm) : 0.0;
+}
+
 void HermiteSimpson::ObjectiveGradient(const double* z, double* grad) const {
   std::fill(grad, grad + num_variables(), 0.0);
   if (spec_.objective == CollocationObjective::kFeasible) return;
+  // The effort's gradient, times `factor` (1 for effort; the regularisation's for time, where the
+  // effort also grows with tf: d/dtf = effort / tf).
+  double factor = 1.0;
   if (spec_.objective == CollocationObjective::kTime) {
     grad[tf_index()] = 1.0;
-    return;
+    factor = TimeRegularisationFactor();
+    if (factor == 0.0) return;
+    grad[tf_index()] += factor * Effort(z) / tf(z);
   }
-  const double s = tf(z) / spec_.intervals / 15.0;
+  const double s = factor * tf(z) / spec_.intervals / 15.0;
   for (int k = 0; k < spec_.intervals; ++k)
     for (int j = 0; j < m_; ++j) {
       const double u0 = z[torque_index(k, j)], uc = z[midpoint_torque_index(k, j)], u1 = z[torque_index(k + 1, j)];
@@ -353,8 +370,9 @@ bool HermiteSimpson::LagrangianHessianWith(const double* z, double objective_fac
       for (int i = 0; i < n_; ++i) g[j] += lambda[i] * d[i].v[j];
     }
   };
-  const double effort_scale =
-      spec_.objective == CollocationObjective::kEffort ? objective_factor * spec_.tf_s / spec_.intervals / 15.0 : 0.0;
+  // The effort's weight: 1 for effort, the regularisation's for time (0 without one).
+  const double weight = spec_.objective == CollocationObjective::kEffort ? 1.0 : TimeRegularisationFactor();
+  const int tf_local = 2 * n_ + 3 * m_;  // tf's local position when it is free
   int e = 0;
   bool finite = true;
   for (int k = 0; k < spec_.intervals; ++k) {
@@ -373,14 +391,22 @@ bool HermiteSimpson::LagrangianHessianWith(const double* z, double objective_fac
       for (int i = 0; i < m; ++i) hess[i][j] = (gp[i] - gm[i]) / (2 * step);
     }
     // The effort's quadratic form h/15 (2 u0^2 + 8 uc^2 + 2 u1^2 + 2 u0 uc + 2 uc u1 - u0 u1), per
-    // control j on its local positions u0 = 2n + j, uc = 2n + m + j, u1 = 2n + 2m + j.
+    // control j on its local positions u0 = 2n + j, uc = 2n + m + j, u1 = 2n + 2m + j; with tf free
+    // (the time objective's regularisation) h = tf / N also couples tf with each torque.
     const double q[3][3] = {{4, 2, -1}, {2, 16, 2}, {-1, 2, 4}};
+    const double tf_k = free_tf() ? w[tf_local] : spec_.tf_s;
+    const double effort_scale = objective_factor * weight * tf_k / spec_.intervals / 15.0;
+    const double cross_scale = objective_factor * weight / spec_.intervals / 15.0;  // d/dtf of effort_scale
     for (int a = 0; a < m; ++a)
       for (int b = 0; b <= a; ++b) {
         double v = 0.5 * (hess[a][b] + hess[b][a]);
         const int ra = a - 2 * n_, rb = b - 2 * n_;  // offsets into the controls' block
-        if (effort_scale != 0.0 && ra >= 0 && rb >= 0 && ra < 3 * m_ && rb < 3 * m_ && ra % m_ == rb % m_)
+        if (weight != 0.0 && ra >= 0 && rb >= 0 && ra < 3 * m_ && rb < 3 * m_ && ra % m_ == rb % m_)
           v += effort_scale * q[ra / m_][rb / m_];
+        if (weight != 0.0 && free_tf() && a == tf_local && rb >= 0 && rb < 3 * m_) {
+          const int j = rb % m_, row = rb / m_;  // d^2 effort / dtf du_b: the form's row times (u0, uc, u1)
+          for (int col = 0; col < 3; ++col) v += cross_scale * q[row][col] * w[2 * n_ + col * m_ + j];
+        }
         values[e++] = v;
         finite = finite && std::isfinite(v);
       }
@@ -448,6 +474,47 @@ double HermiteSimpson::PeakTorque(const double* z) const {
       if (k < spec_.intervals) peak = std::max(peak, std::abs(z[midpoint_torque_index(k, j)]));
     }
   return peak;
+}
+
+// Knots and midpoints in time order: u_0, u_{1/2}, u_1, ..., u_N.
+double HermiteSimpson::NodeVariation(const double* z, int j) const {
+  double sum = 0;
+  for (int k = 0; k < spec_.intervals; ++k) {
+    const double u0 = z[torque_index(k, j)], uc = z[midpoint_torque_index(k, j)], u1 = z[torque_index(k + 1, j)];
+    sum += std::abs(uc - u0) + std::abs(u1 - uc);
+  }
+  return sum;
+}
+
+int HermiteSimpson::NodeReversals(const double* z, int j, double min_step_nm) const {
+  std::vector<double> u;
+  for (int k = 0; k < spec_.intervals; ++k) {
+    u.push_back(z[torque_index(k, j)]);
+    u.push_back(z[midpoint_torque_index(k, j)]);
+  }
+  u.push_back(z[torque_index(spec_.intervals, j)]);
+  int reversals = 0;
+  for (size_t i = 1; i + 1 < u.size(); ++i) {
+    const double before = u[i] - u[i - 1], after = u[i + 1] - u[i];
+    if (before * after < 0 && std::abs(before) > min_step_nm && std::abs(after) > min_step_nm) ++reversals;
+  }
+  return reversals;
+}
+
+int HermiteSimpson::NodeSignChanges(const double* z, int j) const {
+  int changes = 0;
+  double last = 0;  // the last nonzero node
+  auto visit = [&](double u) {
+    if (u == 0) return;
+    if (last != 0 && (u > 0) != (last > 0)) ++changes;
+    last = u;
+  };
+  for (int k = 0; k < spec_.intervals; ++k) {
+    visit(z[torque_index(k, j)]);
+    visit(z[midpoint_torque_index(k, j)]);
+  }
+  visit(z[torque_index(spec_.intervals, j)]);
+  return changes;
 }
 
 HermiteSimpson ChainTranscription(const ChainParams& chain, CollocationSpec spec) {
@@ -595,6 +662,138 @@ CollocationCheck VerifyChainCollocation(const ChainParams& chain, const HermiteS
       r.peak_torque_nm = std::max(r.peak_torque_nm, std::abs(torques[a](tf_s * k / fine)));
   check.samples = run.samples;
   return check;
+}
+
+void CollocationPolishOptions::Validate() const {
+  auto require = [](bool ok, const char* name, const std::string& what) {
+    if (!ok) throw std::invalid_argument(std::string("collocation polish: ") + name + ": " + what);
+  };
+  require(max_steps >= 0 && max_steps <= 100, "max_steps", "must be in 0..100");
+  require(modes >= 0 && modes <= 64, "modes", "must be in 0..64 (0: 2 n + 2)");
+  require(std::isfinite(target_ft) && target_ft > 0, "target_ft", "must be a finite number > 0");
+  require(std::isfinite(saturation_band) && saturation_band > 0 && saturation_band <= 1, "saturation_band",
+          "must lie in (0, 1]");
+}
+
+CollocationPolish PolishChainCollocation(const ChainParams& chain, const HermiteSimpson& t,
+                                         const std::vector<double>& z, std::span<const double> beta,
+                                         const CollocationPolishOptions& options) {
+  options.Validate();
+  if (t.states() != 2 * chain.links || static_cast<int>(chain.active().size()) != t.controls())
+    throw std::invalid_argument("collocation polish: the transcription is not this chain's");
+  if (static_cast<int>(beta.size()) != chain.links)
+    throw std::invalid_argument("collocation polish: beta needs one entry per joint");
+  if (static_cast<int>(z.size()) != t.num_variables())
+    throw std::invalid_argument("collocation polish: z has " + std::to_string(z.size()) +
+                                " values, the transcription " + std::to_string(t.num_variables()));
+  const int n = t.states(), m = t.controls(), big_n = t.intervals();
+  const int modes = options.modes > 0 ? options.modes : n + 2;  // n states: 2 links + 2
+  const bool free_tf = t.free_tf();
+  const int columns = modes * m + (free_tf ? 1 : 0);
+  const double umax = t.spec().umax_nm;
+  const double tf0 = t.tf(z.data());
+  const double scale_u = std::max(1.0, t.PeakTorque(z.data()));
+
+  // The nodes in time order (knot k: 2k, midpoint k: 2k + 1) with their index in z, their time in
+  // units of tf and the weight of the correction there.
+  struct Node {
+    int index;
+    double s, weight;
+  };
+  std::vector<Node> nodes;
+  for (int k = 0; k <= big_n; ++k)
+    for (int half = 0; half < (k < big_n ? 2 : 1); ++half)
+      for (int j = 0; j < m; ++j) {
+        const int index = half ? t.midpoint_torque_index(k, j) : t.torque_index(k, j);
+        const double margin = std::isfinite(umax) ? (umax - std::abs(z[index])) / (options.saturation_band * umax) : 1;
+        nodes.push_back({index, (k + 0.5 * half) / big_n, std::clamp(margin, 0.0, 1.0)});
+      }
+  // z moved by the coefficients c (torque modes per control in units of scale_u, then tf relative).
+  auto moved = [&](const Eigen::VectorXd& c) {
+    std::vector<double> out = z;
+    for (size_t e = 0; e < nodes.size(); ++e) {
+      const Node& node = nodes[e];
+      const int j = static_cast<int>(e % m);
+      double du = 0;
+      for (int i = 0; i < modes; ++i) du += c[j * modes + i] * std::sin((i + 1) * M_PI * node.s);
+      out[node.index] = z[node.index] + node.weight * scale_u * du;
+      if (std::isfinite(umax)) out[node.index] = std::clamp(out[node.index], -umax, umax);
+    }
+    if (free_tf) out[t.tf_index()] = tf0 * (1 + c[columns - 1]);
+    return out;
+  };
+  CollocationPolish result;
+  const std::vector<double>& target = t.spec().target;
+  // The BDF run's terminal residual and ft; false when the run fails.
+  auto evaluate = [&](const std::vector<double>& x, Eigen::VectorXd* r, double* ft) {
+    std::vector<std::function<double(double)>> torques;
+    for (int a = 0; a < m; ++a) torques.push_back([&, a](double time) { return t.Torque(x.data(), time, a); });
+    const double tf_s = t.tf(x.data());
+    const ChainReferenceRun run = SimulateChainReferenceTorque(chain, torques, tf_s, t.KnotTimes(x.data()),
+                                                               t.spec().start, 0.0, 0.0, options.reference);
+    ++result.reference_runs;
+    if (!run.ok) return false;
+    r->resize(n);
+    for (int i = 0; i < n; ++i) (*r)[i] = run.at_tf[i] - target[i];
+    *ft = ChainReport(chain, t, run, beta, tf_s).ft;
+    return std::isfinite(*ft) && r->allFinite();
+  };
+
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(columns), r;
+  double ft = 0;
+  result.z = z;
+  if (!evaluate(z, &r, &ft)) {
+    result.ft_before = result.ft_after = Problem::kFailureFitness;
+    result.stopped = "reference_failed";
+    return result;
+  }
+  result.ft_before = ft;
+  result.stopped = "max_steps";
+  for (int step = 0; step < options.max_steps; ++step) {
+    if (ft <= options.target_ft) {
+      result.stopped = "target";
+      break;
+    }
+    Eigen::MatrixXd jac(n, columns);
+    const double delta = 1e-6;  // in units of scale_u (torque) and of tf (relative)
+    bool ok = true;
+    for (int col = 0; col < columns && ok; ++col) {
+      Eigen::VectorXd cp = c, rp;
+      cp[col] += delta;
+      double ftp = 0;
+      ok = evaluate(moved(cp), &rp, &ftp);
+      if (ok) jac.col(col) = (rp - r) / delta;
+    }
+    if (!ok) {
+      result.stopped = "reference_failed";
+      break;
+    }
+    const Eigen::VectorXd dc = jac.completeOrthogonalDecomposition().solve(-r);  // least norm
+    bool accepted = false;
+    for (double fraction = 1.0; fraction >= 0.125 && !accepted; fraction *= 0.5) {
+      const Eigen::VectorXd trial = c + fraction * dc;
+      Eigen::VectorXd rt;
+      double ftt = 0;
+      if (evaluate(moved(trial), &rt, &ftt) && ftt < ft) {
+        c = trial;
+        r = rt;
+        ft = ftt;
+        accepted = true;
+      }
+    }
+    if (!accepted) {
+      result.stopped = "no_progress";
+      break;
+    }
+    ++result.steps;
+  }
+  if (result.stopped == "max_steps" && ft <= options.target_ft) result.stopped = "target";
+  result.z = moved(c);
+  result.ft_after = ft;
+  for (const Node& node : nodes)
+    result.max_change_nm = std::max(result.max_change_nm, std::abs(result.z[node.index] - z[node.index]));
+  result.tf_change_s = t.tf(result.z.data()) - tf0;
+  return result;
 }
 
 }  // namespace pendubench

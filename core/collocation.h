@@ -90,7 +90,13 @@ struct CollocationSpec {
   double tf_min_s = 0.05;  // time: bounds of the free tf
   double tf_max_s = 20.0;
   double umax_nm = std::numeric_limits<double>::infinity();  // |u_j| <= umax at knots and midpoints, every j
-  std::vector<double> start, target;                         // full states at t = 0 and t = tf (bounds of x_0 and x_N)
+  // Time only: the objective becomes tf + effort_weight * sum_j integral (u_j / umax)^2 dt, a
+  // regularisation of the singular arcs (where the minimum-time torque is not unique and the
+  // discretisation's knots and midpoints chatter). Each control adds at most effort_weight * tf,
+  // so the regularised optimum's tf exceeds the unregularised one by at most a factor
+  // 1 + controls * effort_weight. 0: plain minimum time.
+  double effort_weight = 0;
+  std::vector<double> start, target;  // full states at t = 0 and t = tf (bounds of x_0 and x_N)
 
   // Throws std::invalid_argument naming the field and what is allowed.
   void Validate(int states, int controls = 1) const;
@@ -124,7 +130,8 @@ class HermiteSimpson {
 
   // The integral of sum_j u_j^2 over [0, tf] of the interpolated controls, exact.
   double Effort(const double* z) const;
-  // effort: the exact integral of the interpolated controls' squares; time: tf; feasible: 0.
+  // effort: the exact integral of the interpolated controls' squares; time: tf (plus the
+  // regularisation, spec().effort_weight); feasible: 0.
   double Objective(const double* z) const;
   void ObjectiveGradient(const double* z, double* grad) const;
 
@@ -159,6 +166,13 @@ class HermiteSimpson {
   // The knot times t_k, k = 0..N.
   std::vector<double> KnotTimes(const double* z) const;
   double PeakTorque(const double* z) const;  // max |u_j| over every control at knots and midpoints
+  // The chattering measures of control j's node sequence (knots and midpoints in time order): its
+  // total variation sum |u_{i+1} - u_i| in N m and the number of strict sign changes.
+  double NodeVariation(const double* z, int j = 0) const;
+  int NodeSignChanges(const double* z, int j = 0) const;
+  // Zigzag: the nodes where the sequence turns (u_i - u_{i-1} and u_{i+1} - u_i of opposite signs)
+  // with both steps larger than min_step_nm.
+  int NodeReversals(const double* z, int j, double min_step_nm) const;
 
   // A literal name of the interpolation, for reports and file headers.
   static constexpr const char* kInterpolation = "hermite_simpson_quadratic";
@@ -174,6 +188,7 @@ class HermiteSimpson {
   bool DefectJacobianWith(const double* z, double* values) const;
   template <int W>
   bool LagrangianHessianWith(const double* z, double objective_factor, const double* multipliers, double* values) const;
+  double TimeRegularisationFactor() const;  // effort_weight / umax^2 for time, else 0
   template <typename T>
   void IntervalDefect(const T* xk, const T* xk1, const T* uk, const T* uc, const T* uk1, const T& h, T* d) const;
 
@@ -216,5 +231,36 @@ struct CollocationCheck {
 CollocationCheck VerifyChainCollocation(const ChainParams& chain, const HermiteSimpson& t, const std::vector<double>& z,
                                         std::span<const double> beta, double sample_dt,
                                         const ReferenceOptions& options);
+
+// Shooting against the reference: Gauss-Newton on the terminal residual (q(tf) - q_target,
+// q'(tf) - q'_target) of the CVODES run of a solution's interpolated torques, with respect to a
+// smooth correction of its torque nodes (and tf where it is free). The correction of control j is
+// sum_i c_ij sin(i pi t / tf), i = 1..modes, at every knot and midpoint, scaled down to nothing at
+// nodes within saturation_band * umax of the bound (so |u| <= umax holds and bang arcs stay at
+// the bound); each step is the least-norm one (relative tf and torque over its scale alike),
+// halved until ft falls. The states in z are left as they are: what changes is the torque that
+// is re-simulated, reported and written. Finite differences of the reference (one run per column)
+// give the Jacobian: (modes * controls + free tf + 1) runs a step.
+struct CollocationPolishOptions {
+  int max_steps = 6;     // Gauss-Newton steps
+  int modes = 0;         // sine modes per control; 0: 2 n + 2 for an n-link chain
+  double target_ft = 0;  // stop once the BDF figure is at or below this (> 0)
+  double saturation_band = 0.05;
+  ReferenceOptions reference;  // the runs' settings (the verification's)
+
+  void Validate() const;  // throws std::invalid_argument naming the field
+};
+struct CollocationPolish {
+  std::vector<double> z;               // the solution with its polished torque nodes (and tf)
+  int steps = 0;                       // accepted Gauss-Newton steps
+  int reference_runs = 0;              // CVODES runs spent
+  double ft_before = 0, ft_after = 0;  // the BDF figure of the torque given and of the one returned
+  double max_change_nm = 0;            // the largest change of any torque node
+  double tf_change_s = 0;              // tf returned - tf given (0 unless tf is free)
+  std::string stopped;                 // "target", "no_progress", "max_steps", "reference_failed"
+};
+CollocationPolish PolishChainCollocation(const ChainParams& chain, const HermiteSimpson& t,
+                                         const std::vector<double>& z, std::span<const double> beta,
+                                         const CollocationPolishOptions& options);
 
 }  // namespace pendubench

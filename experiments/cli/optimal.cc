@@ -11,6 +11,7 @@
 #include "core/chain_problem.h"
 #include "core/collocation.h"
 #include "core/format.h"
+#include "experiments/cli/checks.h"
 #include "experiments/cli/commands.h"
 #include "experiments/io/files.h"
 #include "experiments/optimal/free_control.h"
@@ -30,9 +31,9 @@ std::string Joined(const std::vector<double>& v) {
 void AddOptimalCommand(CLI::App& app) {
   struct Args {
     std::string case_file, objective, start_from, instance, out, hessian = "auto";
-    double tf_s = 0, umax_nm = 0;
+    double tf_s = 0, umax_nm = 0, regularisation = FreeControlRequest::kDefaultTimeRegularisation;
     int intervals = 100, max_intervals = 1600;
-    bool json = false, print = false;
+    bool json = false, print = false, no_polish = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -41,10 +42,20 @@ void AddOptimalCommand(CLI::App& app) {
   cmd->add_option("--objective", args->objective, "effort (integral of u^2 at fixed tf), time (min tf), feasible")
       ->required()
       ->check(CLI::IsMember({"effort", "time", "feasible"}));
-  cmd->add_option("--tf", args->tf_s, "final time in s (effort, feasible; time: the initial guess)")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--umax", args->umax_nm, "torque bound |u| <= umax in N m (required for time)")
-      ->check(CLI::PositiveNumber);
+  // Limits checked before any work, as for `simulate --horizon`: the request's own (free_control.h).
+  cmd->add_option("--tf", args->tf_s, "final time in s, at most 1000 (effort, feasible; time: the initial guess)")
+      ->check(FiniteNumber(0, true, FreeControlRequest::kMaxTimeS));
+  cmd->add_option("--umax", args->umax_nm, "torque bound |u| <= umax in N m, at most 1e6 (required for time)")
+      ->check(FiniteNumber(0, true, FreeControlRequest::kMaxTorqueNm));
+  cmd->add_option(
+         "--regularisation", args->regularisation,
+         "time: the objective is tf + W sum_j integral (u_j / umax)^2 dt, reached by continuation from 0.1 "
+         "down to W, kept at the last weight whose torque does not zigzag (it smooths the singular arcs, whose "
+         "torque chatters from node to node; tf grows by at most a factor 1 + W per control); 0: the plain "
+         "minimum time (default 1e-3)")
+      ->check(FiniteNumber(0, false, 1));
+  cmd->add_flag("--no-polish", args->no_polish,
+                "do not polish a converged solution that misses eps0 by shooting against the reference");
   cmd->add_option("--knots", args->intervals, "collocation intervals N (N + 1 knots); the mesh check uses 2N")
       ->check(CLI::Range(2, 5000));
   cmd->add_option("--max-knots", args->max_intervals,
@@ -67,6 +78,8 @@ void AddOptimalCommand(CLI::App& app) {
     request.objective = CollocationObjectiveFromString(args->objective);
     request.tf_s = args->tf_s;
     request.umax_nm = args->umax_nm;
+    request.time_regularisation = args->regularisation;
+    request.polish = !args->no_polish;
     request.intervals = args->intervals;
     request.max_intervals = args->max_intervals;
     if (!args->start_from.empty()) {
@@ -109,8 +122,22 @@ void AddOptimalCommand(CLI::App& app) {
               << ", " << sol.wall_s << " s\n"
               << "  optimum    " << sol.objective << " (tf " << j["tf_s"].get<double>() << " s, effort "
               << j["effort"].get<double>() << ", peak |u| " << j["peak_torque_nm"].get<double>() << " N m)\n"
+              << (result.regularisation ? "  regularised w " + FormatNumber(result.regularisation->effort_weight) +
+                                              " (" + result.regularisation->stopped + ")" + ": tf " +
+                                              FormatNumber(transcription.tf(sol.z.data())) + " s, unregularised " +
+                                              FormatNumber(result.regularisation->unregularised_tf_s) + " s (" +
+                                              result.regularisation->unregularised.status + ", relative difference " +
+                                              FormatNumber(result.regularisation->relative_tf_difference) + ")\n"
+                                        : std::string())
               << "  mesh 2N    " << mesh.objective << " (" << mesh.status << "), relative difference "
               << result.mesh_difference << (result.mesh_agrees ? " (agrees)" : " (does NOT agree to 1%)") << "\n"
+              << (result.polished
+                      ? "  polish     ft " + FormatNumber(result.polish.ft_before) + " -> " +
+                            FormatNumber(result.polish.ft_after) + " in " + std::to_string(result.polish.steps) +
+                            " Gauss-Newton steps (" + std::to_string(result.polish.reference_runs) +
+                            " reference runs, largest torque change " + FormatNumber(result.polish.max_change_nm) +
+                            " N m): " + result.polish.stopped + "\n"
+                      : std::string())
               << "  verified   ft " << v.ft << " by CVODES BDF, " << v.ft_check << " by Adams (errors "
               << Joined(v.err_q) << " rad; dq " << Joined(v.dq) << " rad/s): "
               << (success    ? "success"

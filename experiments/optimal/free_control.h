@@ -3,11 +3,20 @@
 // (optimizers/collocation_ipopt.h). One strategy for `pendubench optimal`, Python and any caller:
 //   guess      a Fourier solution's trajectory (warm start), else the straight line, first solved on
 //              a coarse mesh when the requested one is fine;
+//   regularise the time objective's singular arcs (where its torque is not unique and the knots and
+//              midpoints chatter): tf + w sum_j integral (u_j / umax)^2 dt, solved by continuation
+//              w = 0.1, 0.05, 0.02, 0.01, ... towards time_regularisation, each from the last, kept
+//              at the last weight whose torque does not zigzag (kMaxReversals); the unregularised
+//              transcription is solved once from the result, to report how far its tf is (at most a
+//              factor 1 + controls w above, CollocationSpec::effort_weight);
 //   solve      at N intervals, then at 2N from the N solution's interpolants as the mesh check;
 //   verify     the interpolated torques re-simulated by CVODES (BDF and the Adams check), judged by
 //              the one verdict (core/problem_interface.h: Judge);
-//   refine     while the N solution's torques miss eps0 (the scheme's O(h^4) error, not Ipopt's),
-//              the 2N solution is checked in its place, up to max_intervals.
+//   polish     where a converged solution's torques miss eps0 (the scheme's O(h^4) error, not
+//              Ipopt's), Gauss-Newton shooting on the reference's terminal residual with respect to
+//              a smooth correction of the torque nodes (PolishChainCollocation), then verify again;
+//   refine     while that still misses eps0, the 2N solution is checked (and polished) in its
+//              place, up to max_intervals.
 // Any arm: the Pendubot and the n-link chains go through one chain transcription.
 #pragma once
 
@@ -28,6 +37,10 @@ struct FreeControlRequest {
   // Time: the initial guess (0: the warm start's period, else 2 s).
   double tf_s = 0;
   double umax_nm = 0;  // |u_j| <= umax; > 0 required for the time objective
+  // Time: the smallest weight of the effort regularisation the continuation may reach from
+  // kRegularisationStart (0: none, the plain minimum time, whose singular arcs chatter).
+  double time_regularisation = kDefaultTimeRegularisation;
+  bool polish = true;  // shooting polish of a converged solution whose torques miss eps0
   int intervals = 100;
   int max_intervals = 1600;  // mesh refinement up to this many intervals (intervals: none)
   // A Fourier solution of the case (its free parameters) to start from, and a name for it in the
@@ -39,7 +52,29 @@ struct FreeControlRequest {
   std::string hessian = "auto";
   bool print = false;  // Ipopt's iteration log
 
+  static constexpr double kDefaultTimeRegularisation = 1e-3;
+  static constexpr double kRegularisationStart = 0.1;
+  // A torque zigzags when some control's node sequence turns more often than this with steps above
+  // kReversalStep * umax (HermiteSimpson::NodeReversals); bang-bang arcs and smooth ones turn a few
+  // times, a chattering arc at nearly every node.
+  static constexpr int kMaxReversals = 8;
+  static constexpr double kReversalStep = 0.01;
+  static constexpr double kMaxTimeS = 1000;    // tf (and the time objective's guess) at most this
+  static constexpr double kMaxTorqueNm = 1e6;  // umax at most this (no bound: leave it 0)
+
   void Validate() const;  // throws std::invalid_argument naming the field
+};
+
+// The time objective's regularisation as solved: the continuation's weights and the plain
+// minimum time solved once from the regularised optimum.
+struct TimeRegularisation {
+  std::vector<double> weights;  // in the order solved
+  double effort_weight = 0;     // the reported solution's (the last kept)
+  std::string stopped;          // "floor", or why the next weight was not kept ("zigzag at 0.02")
+  CollocationSolution unregularised;
+  double unregularised_tf_s = 0;
+  int unregularised_sign_changes = 0;  // the largest over the controls (NodeSignChanges)
+  double relative_tf_difference = 0;   // (tf - unregularised tf) / unregularised tf
 };
 
 struct FreeControlResult {
@@ -50,13 +85,21 @@ struct FreeControlResult {
   std::vector<int> intervals_tried;
   double mesh_difference = 0;  // |mesh objective - objective| / |objective|
   bool mesh_agrees = false;    // both converged and (feasibility, or within kMeshTolerance)
-  CollocationCheck check;      // CVODES re-simulation of the interpolated torques
+  // The torque reported, written and verified: the solution's, polished where it missed eps0
+  // (polish.steps > 0; polish.z is then the solution with corrected torque nodes).
+  CollocationPolish polish;
+  bool polished = false;                             // the polish ran on the reported mesh
+  std::optional<TimeRegularisation> regularisation;  // the time objective with a weight > 0
+  CollocationCheck check;                            // CVODES re-simulation of the interpolated torques (polish.z)
   bool success = false, marginal = false;
   std::string hessian_used, guess;
   std::vector<std::string> control_names;  // tauJ_nm per active joint
   double wall_s = 0;
 
   static constexpr double kMeshTolerance = 0.01;  // N and 2N optima must agree to 1%
+  static constexpr double kPolishTarget = 1e-3;   // the polish aims at this fraction of eps0
+
+  const std::vector<double>& torque_z() const { return polish.z; }  // the reported torque's z
 
   // One column per control (the quadratic interpolation's knots and midpoints).
   std::string ControlsCsv() const;
@@ -65,7 +108,8 @@ struct FreeControlResult {
 };
 
 // Throws std::invalid_argument for a request the objective cannot take (no tf for effort, no umax
-// for time) or a warm start of the wrong size; never for a solver failure (the result says).
+// for time, either beyond its limit) or a warm start of the wrong size; never for a solver failure
+// (the result says).
 FreeControlResult SolveFreeControl(const Case& c, const FreeControlRequest& request);
 
 }  // namespace pendubench
