@@ -407,8 +407,11 @@ void BindSuite(py::module_& m) {
   m.def(
       "free_control",
       [](const Case& c, const std::string& objective, double tf, double umax, int knots, int max_knots,
-         std::optional<std::vector<double>> start_theta, const std::string& hessian) {
+         std::optional<std::vector<double>> start_theta, const std::string& hessian, double regularisation,
+         bool polish) {
         FreeControlRequest r;
+        r.time_regularisation = regularisation;
+        r.polish = polish;
         r.objective = CollocationObjectiveFromString(objective);
         r.tf_s = tf;
         r.umax_nm = umax;
@@ -425,9 +428,12 @@ void BindSuite(py::module_& m) {
       },
       py::arg("case"), py::arg("objective"), py::arg("tf") = 0.0, py::arg("umax") = 0.0, py::arg("knots") = 100,
       py::arg("max_knots") = 1600, py::arg("start_theta") = py::none(), py::arg("hessian") = "auto",
+      py::arg("regularisation") = FreeControlRequest::kDefaultTimeRegularisation, py::arg("polish") = true,
       "The free-control optimum of a case (experiments/optimal/free_control.h), as `pendubench optimal` "
       "computes it: objective 'effort' (at fixed tf), 'time' (under |u| <= umax) or 'feasible'; start_theta: "
-      "a Fourier solution's free parameters to start from. Returns the report of `optimal --json` as a dict, "
+      "a Fourier solution's free parameters to start from; regularisation: the time objective's smallest "
+      "effort weight (0: none); polish: shooting polish where the interpolant misses eps0. Returns the report of "
+      "`optimal --json` as a dict, "
       "with the torques as controls_csv; success is both CVODES figures at or below eps0.");
 }
 

@@ -1,9 +1,10 @@
 // The Hermite-Simpson transcription checked against what it must get right: the analytic optimum
 // of a double integrator, zero defects on exactly integrated trajectories (and fifth-order decay on
 // the Pendubot's and a chain's reference trajectories), the Jet Jacobian and the Lagrangian Hessian
-// against central differences for two- to four-link chains, the chain dynamics against ChainModel
-// and the Pendubot's closed form, and Case A and three-link optima that the CVODES reference
-// (BDF and Adams) confirms at eps0.
+// against central differences for two- to four-link chains (the time objective's effort
+// regularisation included), the chattering measures, the chain dynamics against ChainModel and
+// the Pendubot's closed form, Case A and three-link optima that the CVODES reference (BDF and
+// Adams) confirms at eps0, and the shooting polish that makes a coarse chain solution verify.
 #include "core/collocation.h"
 
 #include <gtest/gtest.h>
@@ -246,6 +247,14 @@ TEST(Collocation, LagrangianHessianMatchesDifferencesOfTheGradient) {
     std::vector<double> z = ChainStraightLineGuess(c.chain, t, 1.3);
     for (size_t j = 0; j < z.size(); ++j) z[j] += 0.2 * std::cos(2.3 * j);
     ExpectHessianMatchesDifferences(t, z);
+    // The regularised time objective: the effort couples tf with every torque.
+    spec.objective = CollocationObjective::kTime;
+    spec.umax_nm = 3.0;
+    spec.effort_weight = 0.7;
+    const HermiteSimpson timed = Transcribe(c, spec);
+    std::vector<double> zt = ChainStraightLineGuess(c.chain, timed, 1.3);
+    for (size_t j = 0; j < zt.size(); ++j) zt[j] += 0.2 * std::cos(2.3 * j);
+    ExpectHessianMatchesDifferences(timed, zt);
   }
 }
 
@@ -257,7 +266,12 @@ TEST(Collocation, ObjectiveGradientMatchesCentralDifferences) {
   spec.tf_s = 1.7;
   const HermiteSimpson three =
       Transcribe(CollocationCaseOf(LoadCase(testing::CasePath("four_link_passive_third"))), spec);
-  for (const HermiteSimpson* t : {&one, &three}) {
+  spec.objective = CollocationObjective::kTime;
+  spec.umax_nm = 2.0;
+  spec.effort_weight = 0.3;
+  const HermiteSimpson timed =
+      Transcribe(CollocationCaseOf(LoadCase(testing::CasePath("four_link_passive_third"))), spec);
+  for (const HermiteSimpson* t : {&one, &three, &timed}) {
     std::vector<double> z(t->num_variables());
     for (size_t j = 0; j < z.size(); ++j) z[j] = std::cos(1.3 * j);
     std::vector<double> g(z.size());
@@ -269,6 +283,72 @@ TEST(Collocation, ObjectiveGradientMatchesCentralDifferences) {
       EXPECT_NEAR(g[j], (t->Objective(zp.data()) - t->Objective(zm.data())) / 2e-6, 1e-8) << j;
     }
   }
+}
+
+TEST(Collocation, TimeRegularisationAddsTheWeightedNormalisedEffortAndOnlyToTime) {
+  HermiteSimpson plain = DoubleIntegratorTranscription(6, 1.5, CollocationObjective::kTime, 2.0);
+  CollocationSpec spec = plain.spec();
+  spec.effort_weight = 0.25;
+  const HermiteSimpson regularised(MakeDynamics(2, 1, DoubleIntegrator{}), spec);
+  std::vector<double> z = LinearGuess(regularised, 1.5);
+  for (int k = 0; k <= 6; ++k) z[regularised.torque_index(k)] = 0.3 * k - 0.5;
+  EXPECT_NEAR(regularised.Objective(z.data()), 1.5 + 0.25 * regularised.Effort(z.data()) / 4.0, 1e-15);
+  EXPECT_EQ(plain.Objective(z.data()), 1.5);
+  spec.objective = CollocationObjective::kEffort;
+  EXPECT_THROW(HermiteSimpson(MakeDynamics(2, 1, DoubleIntegrator{}), spec), std::invalid_argument);
+  spec.objective = CollocationObjective::kTime;
+  spec.effort_weight = -1;
+  EXPECT_THROW(HermiteSimpson(MakeDynamics(2, 1, DoubleIntegrator{}), spec), std::invalid_argument);
+}
+
+TEST(Collocation, NodeMeasuresCountChatteringNotSwitches) {
+  const HermiteSimpson t = DoubleIntegratorTranscription(4, 1.0, CollocationObjective::kEffort);
+  std::vector<double> z(t.num_variables(), 0.0);
+  // Nodes u_0, u_1/2, ..., u_4: a bang-bang switch, then a zigzag of knots against midpoints.
+  const double nodes[9] = {-1, -1, -1, 1, 1, 0.5, 1, 0.5, 1};
+  for (int k = 0; k <= 4; ++k) {
+    z[t.torque_index(k)] = nodes[2 * k];
+    if (k < 4) z[t.midpoint_torque_index(k)] = nodes[2 * k + 1];
+  }
+  EXPECT_EQ(t.NodeSignChanges(z.data()), 1);
+  EXPECT_DOUBLE_EQ(t.NodeVariation(z.data()), 2 + 4 * 0.5);
+  EXPECT_EQ(t.NodeReversals(z.data(), 0, 0.1), 3);  // the zigzag's turns at u_2, u_5/2 and u_3
+  EXPECT_EQ(t.NodeReversals(z.data(), 0, 0.6), 0);  // steps of 0.5 are below that
+}
+
+TEST(Collocation, PolishVerifiesACoarseChainSolutionAndLeavesTheTargetAlone) {
+  // Three links, joint 2 passive, 40 intervals: the converged transcription's interpolant misses
+  // eps0 by orders of magnitude (ft near 4e-3); the polish corrects its torque nodes until the
+  // reference meets it. (At 30 intervals, ft 0.04, the Gauss-Newton step finds no descent.)
+  const CollocationCase c = CollocationCaseOf(LoadCase(testing::CasePath("three_link_passive_middle")));
+  CollocationSpec spec;
+  spec.intervals = 40;
+  spec.objective = CollocationObjective::kEffort;
+  spec.tf_s = 2.868;
+  const HermiteSimpson t = Transcribe(c, spec);
+  CollocationSolverOptions solver;
+  const CollocationSolution sol = SolveCollocation(t, ChainStraightLineGuess(c.chain, t, spec.tf_s), solver);
+  ASSERT_TRUE(sol.converged) << sol.status;
+  const CollocationCheck before = VerifyChainCollocation(c.chain, t, sol.z, c.beta, 0.0, ReferenceOptions{});
+  ASSERT_GT(before.report.ft, 1e-8);
+  CollocationPolishOptions options;
+  options.target_ft = 1e-13;
+  const CollocationPolish p = PolishChainCollocation(c.chain, t, sol.z, c.beta, options);
+  EXPECT_EQ(p.stopped, "target");
+  EXPECT_GE(p.steps, 1);
+  EXPECT_DOUBLE_EQ(p.ft_before, before.report.ft);
+  EXPECT_LE(p.ft_after, 1e-13);
+  EXPECT_EQ(p.tf_change_s, 0.0);  // tf is fixed for effort
+  const CollocationCheck after = VerifyChainCollocation(c.chain, t, p.z, c.beta, 0.0, ReferenceOptions{});
+  EXPECT_LE(after.report.ft, 1e-12);
+  EXPECT_LE(after.report.ft_check, 1e-12);
+  // Only torque nodes moved, and not far.
+  for (int k = 0; k <= t.intervals(); ++k)
+    for (int i = 0; i < t.states(); ++i) EXPECT_EQ(p.z[t.state_index(k) + i], sol.z[t.state_index(k) + i]);
+  EXPECT_GT(p.max_change_nm, 0.0);
+  EXPECT_LT(p.max_change_nm, 0.1 * t.PeakTorque(sol.z.data()));
+  options.target_ft = 0;
+  EXPECT_THROW(PolishChainCollocation(c.chain, t, sol.z, c.beta, options), std::invalid_argument);
 }
 
 TEST(Collocation, EffortSumsEveryControlsExactIntegral) {
