@@ -122,13 +122,14 @@ void AddOptimalCommand(CLI::App& app) {
               << ", " << sol.wall_s << " s\n"
               << "  optimum    " << sol.objective << " (tf " << j["tf_s"].get<double>() << " s, effort "
               << j["effort"].get<double>() << ", peak |u| " << j["peak_torque_nm"].get<double>() << " N m)\n"
-              << (result.regularisation ? "  regularised w " + FormatNumber(result.regularisation->effort_weight) +
-                                              " (" + result.regularisation->stopped + ")" + ": tf " +
-                                              FormatNumber(transcription.tf(sol.z.data())) + " s, unregularised " +
-                                              FormatNumber(result.regularisation->unregularised_tf_s) + " s (" +
-                                              result.regularisation->unregularised.status + ", relative difference " +
-                                              FormatNumber(result.regularisation->relative_tf_difference) + ")\n"
-                                        : std::string())
+              << (result.regularisation
+                      ? "  regularised w " + FormatNumber(result.regularisation->effort_weight) + " (" +
+                            result.regularisation->stopped + ")" + ": regularised tf " +
+                            FormatNumber(result.regularisation->regularised_tf_s) + " s, unregularised " +
+                            FormatNumber(result.regularisation->unregularised_tf_s) + " s (" +
+                            result.regularisation->unregularised.status + ", relative difference " +
+                            FormatNumber(result.regularisation->relative_tf_difference) + ")\n"
+                      : std::string())
               << "  mesh 2N    " << mesh.objective << " (" << mesh.status << "), relative difference "
               << result.mesh_difference << (result.mesh_agrees ? " (agrees)" : " (does NOT agree to 1%)") << "\n"
               << (result.polished

@@ -168,7 +168,15 @@ FreeControlResult SolveFreeControl(const Case& c, const FreeControlRequest& requ
     for (int j = 0; j < unregularised.controls(); ++j)
       r.unregularised_sign_changes =
           std::max(r.unregularised_sign_changes, unregularised.NodeSignChanges(r.unregularised.z.data(), j));
-    r.relative_tf_difference = (transcription.tf(sol.z.data()) - r.unregularised_tf_s) / r.unregularised_tf_s;
+    r.regularised_tf_s = transcription.tf(sol.z.data());
+    r.relative_tf_difference = (r.regularised_tf_s - r.unregularised_tf_s) / r.unregularised_tf_s;
+    // No singular arc to smooth (a plain bang-bang torque): the unregularised optimum is reported.
+    if (r.unregularised.converged && !zigzags(unregularised, r.unregularised.z)) {
+      transcription = unregularised;
+      sol = r.unregularised;
+      r.effort_weight = 0;
+      r.stopped = "unregularised does not zigzag";
+    }
     regularisation = std::move(r);
   }
   // Mesh refinement: the 2N solve is the mesh check of the N solution; when the N solution's
@@ -294,7 +302,7 @@ nlohmann::json FreeControlResult::Json(const Case& c, const FreeControlRequest& 
     j["regularisation"] = {{"effort_weight", r.effort_weight},
                            {"continuation", r.weights},
                            {"stopped", r.stopped},
-                           {"tf_s", transcription.tf(solution.z.data())},
+                           {"regularised_tf_s", r.regularised_tf_s},
                            {"unregularised_tf_s", r.unregularised_tf_s},
                            {"unregularised_status", r.unregularised.status},
                            {"unregularised_converged", r.unregularised.converged},

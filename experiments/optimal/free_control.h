@@ -8,7 +8,8 @@
 //              w = 0.1, 0.05, 0.02, 0.01, ... towards time_regularisation, each from the last, kept
 //              at the last weight whose torque does not zigzag (kMaxReversals); the unregularised
 //              transcription is solved once from the result, to report how far its tf is (at most a
-//              factor 1 + controls w above, CollocationSpec::effort_weight);
+//              factor 1 + controls w above, CollocationSpec::effort_weight), and is reported in its
+//              place where it does not zigzag (no singular arc: nothing to smooth);
 //   solve      at N intervals, then at 2N from the N solution's interpolants as the mesh check;
 //   verify     the interpolated torques re-simulated by CVODES (BDF and the Adams check), judged by
 //              the one verdict (core/problem_interface.h: Judge);
@@ -69,8 +70,11 @@ struct FreeControlRequest {
 // minimum time solved once from the regularised optimum.
 struct TimeRegularisation {
   std::vector<double> weights;  // in the order solved
-  double effort_weight = 0;     // the reported solution's (the last kept)
-  std::string stopped;          // "floor", or why the next weight was not kept ("zigzag at 0.02")
+  double effort_weight = 0;     // the reported solution's (the last kept; 0: the unregularised one)
+  // "floor", or why the next weight was not kept ("zigzag at 0.02"), or "unregularised does not
+  // zigzag" (the unregularised solution is the one reported)
+  std::string stopped;
+  double regularised_tf_s = 0;  // at the last weight kept
   CollocationSolution unregularised;
   double unregularised_tf_s = 0;
   int unregularised_sign_changes = 0;  // the largest over the controls (NodeSignChanges)

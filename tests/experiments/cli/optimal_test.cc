@@ -210,6 +210,25 @@ TEST(CliOptimal, ChainMissingEps0AtItsMeshIsPolishedUntilVerified) {
   EXPECT_LE(j["verified"]["ft_check"].get<double>(), 1e-12);
 }
 
+TEST(CliOptimal, ChainMinimumTimeWithoutASingularArcIsReportedUnregularisedAndVerified) {
+  // Three links at |u| <= 6: the minimum-time torques are plain bang-bang (nothing to smooth); the
+  // regularised solution would cost 2% in tf, so the unregularised one is reported, polished from
+  // ft 3e-5 until verified at 100 intervals.
+  const CliRun r = Pendubench("optimal " + std::string(PENDUBENCH_SOURCE_DIR) +
+                              "/experiments/cases/three_link_passive_middle.toml --objective time --umax 6 "
+                              "--max-knots 100 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["success"].get<bool>());
+  EXPECT_EQ(j["intervals"], 100);
+  EXPECT_EQ(j["regularisation"]["effort_weight"], 0.0);
+  EXPECT_EQ(j["regularisation"]["stopped"], "unregularised does not zigzag");
+  EXPECT_NEAR(j["tf_s"].get<double>(), j["regularisation"]["unregularised_tf_s"].get<double>(), 1e-3);
+  for (const auto& reversals : j["torque_reversals"]) EXPECT_LE(reversals.get<int>(), 8);
+  EXPECT_LE(j["verified"]["ft"].get<double>(), 1e-10);
+  EXPECT_LE(j["verified"]["ft_check"].get<double>(), 1e-10);
+}
+
 TEST(CliOptimal, BadOptionsExitWithCode2AndWriteNothing) {
   const auto dir = std::filesystem::temp_directory_path() / ("pendubench_optimal_bad_" + std::to_string(::getpid()));
   const std::string out = " --out " + dir.string();
