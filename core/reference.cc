@@ -647,19 +647,34 @@ ChainReferenceRun SimulateChainReferenceTorque(const ChainParams& chain,
   }
 }
 
+namespace {
+
+// The Fourier series as one torque function per active joint, cut at tf = 2 pi / w (the torque-
+// function integrator's own cut); empty with *tf = 0 for a w that is not finite and positive.
+std::vector<std::function<double(double)>> FourierTorques(const JointHarmonics<double>& h, double* tf) {
+  const double w = h.joints > 0 ? h.joint[0].w : 0.0;
+  *tf = std::isfinite(w) && w > 0 ? 2.0 * M_PI / w : 0.0;
+  std::vector<std::function<double(double)>> torques;
+  if (*tf > 0)
+    for (int s = 0; s < h.joints; ++s) torques.push_back([&h, s](double t) { return HarmonicSum(h.joint[s], t); });
+  return torques;
+}
+
+ChainReferenceRun InvalidHarmonics() {
+  ChainReferenceRun run;
+  run.message = "invalid harmonics: w must be finite and positive";
+  return run;
+}
+
+}  // namespace
+
 // The Fourier series as torque functions (zero from tf = 2 pi / w on) plus the disturbance at one joint.
 ChainReferenceRun SimulateChainClosedLoop(const ChainParams& plant, const JointHarmonics<double>& h,
                                           std::span<const double> x0, const Disturbance& d, int joint, double horizon_s,
                                           double sample_dt, const ReferenceOptions& options) {
-  const double w = h.joints > 0 ? h.joint[0].w : 0.0;
-  if (!(std::isfinite(w) && w > 0)) {
-    ChainReferenceRun run;
-    run.message = "invalid harmonics: w must be finite and positive";
-    return run;
-  }
-  std::vector<std::function<double(double)>> torques;
-  for (int s = 0; s < h.joints; ++s) torques.push_back([&h, s](double t) { return HarmonicSum(h.joint[s], t); });
-  const double tf = 2.0 * M_PI / w;
+  double tf = 0;
+  const std::vector<std::function<double(double)>> torques = FourierTorques(h, &tf);
+  if (tf == 0) return InvalidHarmonics();
   switch (plant.links) {
     case 2: return IntegrateChainTorque<2>(plant, torques, tf, {}, x0, horizon_s, sample_dt, options, &d, joint);
     case 3: return IntegrateChainTorque<3>(plant, torques, tf, {}, x0, horizon_s, sample_dt, options, &d, joint);
@@ -679,15 +694,10 @@ ChainReferenceRun SimulateChainClosedLoop(const ChainParams& plant, const JointH
 ChainReferenceRun SimulateChainReference(const ChainParams& chain, const JointHarmonics<double>& h,
                                          std::span<const double> x0, double horizon_s, double sample_dt,
                                          const ReferenceOptions& options) {
-  const double w = h.joints > 0 ? h.joint[0].w : 0.0;
-  if (!(std::isfinite(w) && w > 0)) {
-    ChainReferenceRun run;
-    run.message = "invalid harmonics: w must be finite and positive";
-    return run;
-  }
-  std::vector<std::function<double(double)>> torques;
-  for (int s = 0; s < h.joints; ++s) torques.push_back([&h, s](double t) { return HarmonicSum(h.joint[s], t); });
-  return SimulateChainReferenceTorque(chain, torques, 2.0 * M_PI / w, {}, x0, horizon_s, sample_dt, options);
+  double tf = 0;
+  const std::vector<std::function<double(double)>> torques = FourierTorques(h, &tf);
+  if (tf == 0) return InvalidHarmonics();
+  return SimulateChainReferenceTorque(chain, torques, tf, {}, x0, horizon_s, sample_dt, options);
 }
 
 }  // namespace pendubench

@@ -86,7 +86,8 @@ Portfolio::Portfolio(PortfolioOptions options, OptionMap method_options) : optio
     if (!own.count(name)) own[name] = TakePrefixed(&method_options, name);
   if (!method_options.empty())
     throw OptionError("portfolio: unknown option '" + method_options.begin()->first +
-                      "'; allowed: methods, attempt_cost, segments, single_shooting_joints, amplitude_floor, starts, or METHOD.KEY for a "
+                      "'; allowed: methods, attempt_cost, segments, single_shooting_joints, amplitude_floor, starts, "
+                      "or METHOD.KEY for a "
                       "METHOD in methods (" +
                       options_.methods + ")");
   for (const std::string& name : names_) {
@@ -134,7 +135,8 @@ void Portfolio::CheckSetup(const Problem& problem, const Budget& budget) const {
   Require(budget.max_cost > 0 || budget.max_wall_s > 0, "portfolio", "attempt_cost",
           "needs a cost or wall budget (nothing else ends the attempts)");
   Require(!Usable(MethodsFor(Joints(problem)), problem, budget).empty(), "portfolio", "methods",
-          "none of " + options_.methods + " can take this problem (methods without shooting segments: on arms of at most " +
+          "none of " + options_.methods +
+              " can take this problem (methods without shooting segments: on arms of at most " +
               std::to_string(options_.single_shooting_joints) + " joints, option single_shooting_joints)");
 }
 

@@ -14,13 +14,12 @@
 //                  Jacobian costs n + 1 rollouts, so a chain's solve needs more cost per iteration.
 //   segments       the shooting segments of the multiple-shooting methods per joint (2: 4 on the
 //                  Pendubot, 6 on a three-link arm, 8 on a four-link one; METHOD.segments overrides
-//                  it): a chain's terminal state is 10 to 60 times as sensitive to theta as the
-//                  Pendubot's (median |dr/dtheta| at uniform starts), and shorter segments keep each
-//                  one's sensitivity, and the basin of a local solve, moderate.
+//                  it): a chain's terminal state is far more sensitive to theta than the
+//                  Pendubot's, and shorter segments keep each one's sensitivity, and the basin of a
+//                  local solve, moderate.
 //   single_shooting_joints  methods without shooting segments (NLopt's SLSQP) take part only on arms
-//                  of at most this many joints (2): on chains their attempts almost never succeed
-//                  (1 in 200 on three links, joint 1 passive, and on four links) and halve the
-//                  attempts of the method that does.
+//                  of at most this many joints (2): on chains their attempts rarely succeed and
+//                  would take every other attempt from the method that does (results/nlink).
 //   amplitude_floor  starts keep every amplitude (parameters named A...) at least this fraction of its
 //                  bound away from zero, with a seeded sign: the low-energy basin of the fitness (all
 //                  amplitudes near zero, w on its lower bound) is where failed runs end.
@@ -43,11 +42,11 @@ namespace pendubench {
 
 struct PortfolioOptions {
   std::string methods = "nlopt.ld_slsqp.eq,ipopt.multiple_shooting";  // cycled, comma-separated
-  double attempt_cost = 375;  // cost cap of one local solve, per free parameter
-  double segments = 2;        // multiple-shooting segments per joint (rounded, >= 1)
+  double attempt_cost = 375;                                          // cost cap of one local solve, per free parameter
+  double segments = 2;             // multiple-shooting segments per joint (rounded, >= 1)
   int single_shooting_joints = 2;  // methods without segments run only on arms of at most this many joints
-  double amplitude_floor = 0.2;   // |A_i| >= floor * bound at the starts; 0: anywhere in the box
-  std::string starts = "halton";  // halton | uniform
+  double amplitude_floor = 0.2;    // |A_i| >= floor * bound at the starts; 0: anywhere in the box
+  std::string starts = "halton";   // halton | uniform
 
   static const OptionFields<PortfolioOptions>& Fields();
   void Validate() const;  // throws OptionError naming the option
@@ -79,7 +78,7 @@ class Portfolio : public Optimizer {
                              const Budget& budget) const;
   PortfolioOptions options_;
   std::vector<std::string> names_;
-  std::vector<OptionMap> method_options_;  // each method's METHOD.KEY entries
+  std::vector<OptionMap> method_options_;            // each method's METHOD.KEY entries
   std::vector<std::unique_ptr<Optimizer>> methods_;  // as constructed from them (MaxBatchCost)
 };
 

@@ -131,12 +131,11 @@ ExportOutcome ExportIoh(const std::string& dir_text, const std::string& out_text
       j["function_name"] = FileName(family);
       j["maximization"] = false;
       j["algorithm"] = {{"name", label}, {"info", "optimizer " + optimizer_of[label]}};
-      j["experiment_attributes"] =
-          nlohmann::json::array({{{"optimizer", optimizer_of[label]}},
-                                 {{"budget_cost", std::to_string(per_parameter > 0 ? per_parameter * by_dim.begin()->first
-                                                                                   : max_cost)}},
-                                 {{"evaluations", "rollout cost: rollouts + (n + 1) derivative rollouts"}},
-                                 {{"raw_y", "best-so-far ft (eq. 19), fast integrator"}}});
+      j["experiment_attributes"] = nlohmann::json::array(
+          {{{"optimizer", optimizer_of[label]}},
+           {{"budget_cost", std::to_string(per_parameter > 0 ? per_parameter * by_dim.begin()->first : max_cost)}},
+           {{"evaluations", "rollout cost: rollouts + (n + 1) derivative rollouts"}},
+           {{"raw_y", "best-so-far ft (eq. 19), fast integrator"}}});
       j["run_attributes"] = {"verified_ft", "success"};
       j["attributes"] = {"evaluations", "raw_y"};
       j["scenarios"] = nlohmann::json::array();

@@ -57,18 +57,18 @@ nlohmann::json InstanceJson(const SuiteInstance& inst) {
   nlohmann::json mu = nlohmann::json::array();
   for (int i = 0; i < m.links; ++i) mu.push_back(std::vector<double>(m.mu[i].begin(), m.mu[i].begin() + m.links));
   nlohmann::json j = {{"name", c.name},
-          {"group", inst.group},
-          {"family", inst.family},
-          {"instance", inst.instance},
-          {"links", m.links},
-          {"passive", m.passive},
-          {"mu", mu},
-          {"length_m", std::vector<double>(m.length_m.begin(), m.length_m.begin() + m.links)},
-          {"start_q", c.start_q},
-          {"start_dq", c.start_dq},
-          {"target_q", c.target_q},
-          {"free_parameters", c.layout.free_names()},  // theta's entries by name, in order
-          {"sha256", ResolvedSha256(c)}};
+                      {"group", inst.group},
+                      {"family", inst.family},
+                      {"instance", inst.instance},
+                      {"links", m.links},
+                      {"passive", m.passive},
+                      {"mu", mu},
+                      {"length_m", std::vector<double>(m.length_m.begin(), m.length_m.begin() + m.links)},
+                      {"start_q", c.start_q},
+                      {"start_dq", c.start_dq},
+                      {"target_q", c.target_q},
+                      {"free_parameters", c.layout.free_names()},  // theta's entries by name, in order
+                      {"sha256", ResolvedSha256(c)}};
   if (inst.repetitions) j["repetitions"] = *inst.repetitions;  // its generator's runs per variant
   return j;
 }

@@ -54,7 +54,9 @@ RunRows ExecuteRun(const Suite& suite, const RunRecordColumns& record, const Run
   try {
     const SteeringProblem problem(c);
     const std::unique_ptr<Optimizer> optimizer = MakeOptimizer(var.optimizer, var.options);
-    Objective objective(problem, Budget{suite.MaxCost(var, static_cast<int>(problem.bounds().lower.size())), suite.max_wall_s, c.eps0}, nullptr);
+    Objective objective(
+        problem, Budget{suite.MaxCost(var, static_cast<int>(problem.bounds().lower.size())), suite.max_wall_s, c.eps0},
+        nullptr);
     RunContext run;  // a method that takes a start gets DrawUniformStart(seed) from the run contract
     run.seed = spec.seed;
     const double cpu0 = ThreadCpuSeconds();

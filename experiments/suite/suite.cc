@@ -274,7 +274,8 @@ Suite LoadSuite(const std::string& path) {
                                                 [](double v) { return std::isfinite(v) && v >= 0; }})
                      .value_or(0);
   if (s.max_cost == 0 && s.max_cost_per_parameter == 0 && s.max_wall_s == 0)
-    budget->Fail("max_cost", "give max_cost > 0 (or max_cost_per_parameter > 0) and/or max_wall_s > 0 (a run must stop)");
+    budget->Fail("max_cost",
+                 "give max_cost > 0 (or max_cost_per_parameter > 0) and/or max_wall_s > 0 (a run must stop)");
 
   // Cases, then generators (which may name a listed case as their base).
   std::set<std::string> names;

@@ -56,10 +56,10 @@ namespace pendubench {
 
 // One problem of the suite: a listed case (instance 0) or a generated instance (1..N).
 struct SuiteInstance {
-  std::string group;   // statistics are aggregated per group
-  std::string family;  // the listed case's or the generator's name
-  int instance = 0;    // 0: a listed case; k >= 1: the generator's k-th instance
-  Case problem_case;   // its name is the family for listed cases and FAMILY#k for generated ones
+  std::string group;               // statistics are aggregated per group
+  std::string family;              // the listed case's or the generator's name
+  int instance = 0;                // 0: a listed case; k >= 1: the generator's k-th instance
+  Case problem_case;               // its name is the family for listed cases and FAMILY#k for generated ones
   std::optional<int> repetitions;  // its generator's: runs per variant on it, whatever the variant says
 };
 
@@ -93,11 +93,11 @@ struct Suite {
   // Run seeds: a hash of (suite, case, instance, label, repetition) ("hashed"), or repetition + 1
   // ("numbered": to re-run a study that published its seeds as 1..N, as the paper job does).
   bool numbered_seeds = false;
-  long max_cost = 0;            // rollout cost budget per run; 0: none
+  long max_cost = 0;                // rollout cost budget per run; 0: none
   long max_cost_per_parameter = 0;  // or this times the instance's free parameters; 0: none
-  double max_wall_s = 0;        // wall budget per run; 0: none
-  std::optional<double> eps0;   // override of every case's eps0
-  std::vector<double> targets;  // fixed-target statistics, strictly decreasing
+  double max_wall_s = 0;            // wall budget per run; 0: none
+  std::optional<double> eps0;       // override of every case's eps0
+  std::vector<double> targets;      // fixed-target statistics, strictly decreasing
   int bootstrap = 1000;
   std::string output;
   int threads = 1;

@@ -106,7 +106,7 @@ TEST(Portfolio, RefusesBadOptions) {
   EXPECT_THROW(MakeOptimizer("portfolio", {{"attempt_cost", "0"}}), OptionError);
   EXPECT_THROW(MakeOptimizer("portfolio", {{"segments", "0"}}), OptionError);
   EXPECT_THROW(MakeOptimizer("portfolio", {{"ipopt.multiple_shooting.bogus", "1"}}), OptionError);  // its own table
-  EXPECT_THROW(MakeOptimizer("portfolio", {{"ceres.lm.max_iterations", "9"}}), OptionError);  // not in methods
+  EXPECT_THROW(MakeOptimizer("portfolio", {{"ceres.lm.max_iterations", "9"}}), OptionError);        // not in methods
   EXPECT_NO_THROW(MakeOptimizer("portfolio", {{"ipopt.multiple_shooting.segments", "6"}}));
   Objective unbounded(testing::CaseAProblem(), Budget{0, 0, testing::CaseAProblem().eps0()});
   EXPECT_THROW(MakeOptimizer("portfolio", {})->Run(unbounded, RunContext{}), OptionError);
