@@ -93,6 +93,12 @@ def study_row(binary, knots, time_knots, row, tmp):
         "time_mesh_agrees": tim["mesh"]["agrees"], "time_ipopt": tim["ipopt"]["status"],
         "time_peak_nm": tim["verified"]["peak_torque_nm"], "time_verified_ft": tim["verified"]["ft"],
         "time_success": tim["success"], "time_ratio": row["tf_s"] / tim["tf_s"],
+        # The singular arc's regularisation (optimal --objective time): the effort weight kept, the
+        # unregularised minimum tf beside it, and the kept torque's sign changes at the nodes.
+        "time_effort_weight": (tim.get("regularisation") or {}).get("effort_weight", 0.0),
+        "time_unregularised_tf_s": (tim.get("regularisation") or {}).get("unregularised_tf_s", tim["tf_s"]),
+        "time_regularisation_cost": (tim["tf_s"] / (tim.get("regularisation") or {}).get("unregularised_tf_s", tim["tf_s"])) - 1,
+        "time_sign_changes": max(tim.get("torque_sign_changes") or [0]),
     }
 
 
@@ -293,14 +299,15 @@ def write_readme(out, a, summary, per_d, free_sweep, rows, made):
         "optimum elsewhere would only raise the ratios. A free optimum counts only if Ipopt converged, its",
         "torque re-simulated by CVODES reaches ft <= 1e-10 and the N and 2N optima agree to 1%.",
         "",
-        "Caveat on time: the minimum-time torque is bang-bang with a singular arc, and on that arc the",
-        "collocated torque chatters from node to node (`figures/torque_profiles.png`), the usual sign of a",
-        "singular arc in direct collocation. The bound holds at the knots and midpoints only: inside the",
-        "chattering intervals the quadratic interpolant overshoots it (median peak of the interpolant /",
-        f"bound: {al.time_peak_over_bound_median:.3g}, column `time_peak_nm` of `fourier_vs_free.csv`), and the CVODES check re-simulates",
-        "that interpolant. The N and 2N minimum times differ by at most",
-        f"{rows.time_mesh_difference.max():.2g} (relative), so the time ratios are mesh-converged, but they are measured against a",
-        "torque that is not strictly within the bound between nodes; the arc itself is not resolved.",
+        "On time: the minimum-time torque is bang-bang with a singular arc, on which a collocated torque",
+        "chatters from node to node. `optimal --objective time` therefore adds a small effort penalty",
+        "w sum int (u / umax)^2 dt, lowered by continuation (0.1, 0.05, 0.02, ...) to the last weight whose",
+        "torque does not zigzag, polishes the torque by shooting against CVODES where it misses eps0, and",
+        "reports the unregularised minimum tf beside it. The time ratios use the verified regularised tf;",
+        f"it lies at most {100 * rows.time_regularisation_cost.max():.2g}% above the unregularised one (column `time_regularisation_cost` of",
+        f"`fourier_vs_free.csv`; the largest sign changes of a kept torque at the nodes: {int(rows.time_sign_changes.max())}), and the N and 2N",
+        f"minimum times differ by at most {rows.time_mesh_difference.max():.2g} (relative). The bound holds at the knots and midpoints",
+        f"(median peak of the interpolant / bound: {al.time_peak_over_bound_median:.3g}, column `time_peak_nm`).",
         "",
         "Effort against D below: w fixed, few starts per D and a local method, so the best effort need not",
         "fall with D; every point is a verified Fourier solution above the free-control line.",
