@@ -105,8 +105,7 @@ struct Suite {
   // Runs of a variant on an instance: once for a seed-independent method, else the instance's
   // generator's repetitions, else the variant's, else the suite's.
   int RepetitionsOf(const OptimizerVariant& v, const SuiteInstance& instance) const {
-    if (v.seed_independent) return 1;
-    return instance.repetitions.value_or(v.repetitions.value_or(repetitions));
+    return instance.repetitions && !v.seed_independent ? *instance.repetitions : v.RepetitionsIn(repetitions);
   }
   // A run's rollout budget: the variant's own max_cost, else the suite's per-parameter budget times
   // the problem's dimension, else the suite's max_cost (0: none).
