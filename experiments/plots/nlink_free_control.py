@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Is it the controller or the arm? Free control on every instance of an n-link run folder.
 
-Owns RUNS_FOLDER/free_control/: free_control.csv, instances.csv, summary.{csv,md,tex} and README.md.
+Owns RUNS_FOLDER/free_control/: free_control.csv, instances.csv, summary.{csv,md,tex} and run.json
+(the --jobs and --only of the solving run); its README.md is made from these files by
+/usr/bin/python3 experiments/readme/readme.py results/nlink/free_control.
 Reads RUNS_FOLDER/runs.csv and RUNS_FOLDER/manifest.json (a folder written by `pendubench run`,
 e.g. results/nlink) and never writes outside RUNS_FOLDER/free_control/.
 
@@ -21,7 +23,7 @@ Run (from the repository root; one solve per process, --jobs processes):
   PYTHONPATH=build/python nice -n 10 /usr/bin/python3 experiments/plots/nlink_free_control.py \\
       results/nlink --jobs 1 [--knots 100] [--max-knots 1600] [--timeout 600] [--tables-only]
 --timeout stops an instance-tf task after that many seconds (recorded as a timeout row, not verified);
---tables-only rewrites instances.csv, the summaries and README.md from free_control.csv, no solves.
+--tables-only rewrites instances.csv and the summaries from free_control.csv, no solves.
 """
 import argparse
 import json
@@ -325,106 +327,15 @@ def latex(df):
     return "\n".join(lines + ["\\end{tabular}", ""])
 
 
-def display_path(folder):
-    p = Path(folder).resolve()
-    try:
-        return str(p.relative_to(REPO))
-    except ValueError:
-        return str(folder)
-
-
-def write_tables(out, rows, facts, runs_folder, jobs, only="all"):
+def write_tables(out, rows, facts):
+    """instances.csv and summary.{csv,md,tex} from the solves' rows and the instances' facts."""
     inst = instances_table(rows, facts)
     inst.to_csv(out / "instances.csv", index=False, float_format="%.17g")
     summary = summarise(inst)
     summary.to_csv(out / "summary.csv", index=False, float_format="%.17g")
     (out / "summary.md").write_text(markdown(summary))
     (out / "summary.tex").write_text(latex(summary))
-    write_readme(out, rows, inst, summary, runs_folder, jobs, only)
     return inst, summary
-
-
-def write_readme(out, rows, inst, summary, runs_folder, jobs, only="all"):
-    knots, max_knots = int(rows.knots.iloc[0]), int(rows.max_knots.iloc[0])
-    timeout = float(rows.timeout_s.iloc[0])
-    stopped = rows[rows.ipopt_status == "timeout"]
-    folder = display_path(runs_folder)
-    al = summary.set_index("group").loc["all"]
-    grid = rows[rows.tf_from != "fourier"]
-    eff_grid = grid[grid.objective == "effort"]
-    odd = inst[(inst["class"] == SOLVED) & ~inst.instance.isin(rows[rows.success.astype(bool)].instance)]
-    short = inst[["instance", "pattern", "fourier_successes", "fourier_effort", "free_effort_warm",
-                  "free_effort_best", "ratio", "grid_verified", "grid_feasible", "timeouts", "class"]]
-    per_tf = rows[["instance", "tf_from", "tf_s", "source", "objective", "success", "intervals",
-                   "verified_ft", "verified_ft_check", "effort", "ratio"]]
-    lines = [
-        "# Free control on the n-link instances: the controller or the arm?",
-        "",
-        "Regenerate with (from the repository root; `--tables-only` rewrites the tables and this file from",
-        "`free_control.csv` without solving):",
-        "",
-        f"    PYTHONPATH=build/python nice -n 10 /usr/bin/python3 experiments/plots/nlink_free_control.py {folder} --jobs {jobs} --knots {knots} --max-knots {max_knots} --timeout {timeout:g}" + (f" --only {only}" if only != "all" else ""),
-        "",
-        (f"For every instance of `{folder}/manifest.json`" if only == "all" else
-         f"For the instances of `{folder}/manifest.json` selected by `--only {only}` (" +
-         {"committed": "the committed cases", "unsolved": "those no run of the folder solved",
-          "committed+unsolved": "the committed cases and those no run of the folder solved"}[only] + ")") + ", the torque of each active joint free (`pendubench",
-        "optimal`: Hermite-Simpson collocation on Ipopt, mesh refined from N = " f"{knots} up to {max_knots} intervals while the",
-        "interpolated torques miss eps0, a 2N mesh check, and the interpolated torques re-simulated by CVODES,",
-        "BDF and the Adams check). A free solve counts as verified (`success`) only when Ipopt converged and both",
-        "CVODES figures are at or below eps0 = 1e-10.",
-        "",
-        "- Fourier tf (`tf_from` = fourier): where some run of the folder is a verified success, the",
-        "  minimum effort at the tf of the successful Fourier solution with the lowest effort, warm-started",
-        "  from its theta (`source` fourier) and from the straight line (`source` straight). The ratio is",
-        "  the Fourier effort over the lowest verified free effort at that tf (either start): both free",
-        "  optima are local ones, so the ratio is a lower bound on the true one.",
-        "- Grid (`tf_from` = w_upper, w_mid, w_lower): from the straight line, the minimum effort at the",
-        "  Fourier family's periods tf = 2 pi / w for w at the upper bound, the midpoint and the lower bound",
-        "  of the case's w range (shortest tf first); where the effort optimum does not verify, a",
-        "  feasibility solve (`objective` feasible) at the same tf.",
-        f"- Each instance-tf task is stopped after {timeout:g} s (`--timeout`; 0: never): its unfinished solve is a",
-        "  row with `ipopt_status` timeout, not verified. Timeouts depend on the machine, so a row that",
-        "  timed out is the one figure of this folder that another machine may not reproduce.",
-        "",
-        "Classes: *" + SOLVED + "* (a verified run in the folder); *" + FREE_ONLY + "*",
-        "(no verified run, some free solve verified: the search's limit, not the controller's); *" + NEITHER + "*",
-        "(no verified run and no verified free solve: not evidence that the arm cannot reach the target, only",
-        "that neither method found a way at these tf).",
-        "",
-        "## Per pattern (from `summary.csv`)",
-        "",
-        markdown(summary),
-        f"Over all {int(al.instances)} instances: {int(al.solved_by_fourier)} solved by the Fourier family, "
-        f"{int(al.free_control_only)} reached by free control only, {int(al.neither)} by neither; median Fourier/free "
-        f"effort ratio {fmt(float(al.ratio_median))} (quartiles {fmt(float(al.ratio_q1))}-{fmt(float(al.ratio_q3))}, "
-        f"{int(al.ratios)} ratios). Grid effort optima verified: {int(eff_grid.success.sum())}/{len(eff_grid)}.",
-        "",
-    ]
-    if len(stopped):
-        lines += ["Stopped at the timeout (no verdict; counted as not verified): " + ", ".join(
-            f"{r.instance} at tf {r.tf_s:.4g} s ({r.tf_from}, {r.objective})" for r in stopped.itertuples()) + ".", ""]
-    if len(odd):
-        lines += [f"Solved by the Fourier family but no free solve verified: {', '.join(odd.instance)}.", ""]
-    lines += [
-        "## Per instance (from `instances.csv`)",
-        "",
-        "`grid_verified`: effort optima verified / tried on the grid; `grid_feasible`: grid tf with some",
-        "verified free solve (effort or feasibility) / grid tf.",
-        "",
-        markdown(short),
-        "## Every solve (from `free_control.csv`)",
-        "",
-        markdown(per_tf),
-        f"Timing (varies run to run, column `timing_wall_s`): {rows.timing_wall_s.sum():.0f} s of solves in all,"
-        f" longest {rows.timing_wall_s.max():.1f} s.",
-        "",
-        "Files: `free_control.csv` (one row per instance, tf and solve: the Ipopt status, mesh check, verified",
-        "figures, effort and ratio), `instances.csv` (one row per instance and its class), `summary.{csv,md,tex}`",
-        "(per pattern).",
-        "",
-    ]
-    (out / "README.md").write_text("\n".join(lines))
 
 
 def main(argv=None):
@@ -438,7 +349,7 @@ def main(argv=None):
     ap.add_argument("--only", choices=SELECTIONS, default="all",
                     help="the instances: all, the committed cases, those no run solved, or both of the last two")
     ap.add_argument("--tables-only", action="store_true",
-                    help="rewrite instances.csv, the summaries and README.md from free_control.csv, no solves")
+                    help="rewrite instances.csv and the summaries from free_control.csv, no solves")
     a = ap.parse_args(argv)
     out = Path(a.runs_folder) / "free_control"
     out.mkdir(parents=True, exist_ok=True)
@@ -455,8 +366,12 @@ def main(argv=None):
         rows = [{**r, "timeout_s": a.timeout} for rs in results for r in rs]
         rows = sort_rows(pd.DataFrame(rows, columns=COLUMNS))
         rows.to_csv(out / "free_control.csv", index=False, float_format="%.17g")
+        # The options the README's command states that free_control.csv does not hold.
+        (out / "run.json").write_text(json.dumps({"jobs": a.jobs, "only": a.only}, indent=2) + "\n")
         print(f"{len(rows)} solves in {time.monotonic() - t:.0f} s", file=sys.stderr)
-    write_tables(out, rows, facts, a.runs_folder, a.jobs, a.only)
+    write_tables(out, rows, facts)
+    print(f"{out}: data written; README.md is made from it (in results/nlink/free_control) by"
+          " /usr/bin/python3 experiments/readme/readme.py results/nlink/free_control", file=sys.stderr)
 
 
 if __name__ == "__main__":

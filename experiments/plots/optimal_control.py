@@ -14,7 +14,10 @@ ipopt.shooting with the effort objective from --starts seeded uniform points of 
 Usage: /usr/bin/python3 experiments/plots/optimal_control.py [--binary build/pendubench]
        [--out results/optimal_control] [--jobs 2] [--per-case 5] [--per-target 3] [--targets 20] [--knots 200]
        [--time-knots 400] [--starts 6]
-Writes fourier_vs_free.csv, effort_vs_harmonics.csv, summary.{csv,md,tex}, figures/*.png and README.md.
+Writes fourier_vs_free.csv, effort_vs_harmonics.csv, free_case_a.json, summary.{csv,md,tex},
+effort_vs_harmonics.{md,tex}, figures/*.png and run.json (the options above); --tables-only rewrites
+the summaries from the CSV and JSON files, no solves. README.md is made from these files by
+/usr/bin/python3 experiments/readme/readme.py results/optimal_control.
 """
 import argparse
 import concurrent.futures
@@ -33,6 +36,8 @@ import pandas as pd
 CASE_FILES = {"case_a": "experiments/cases/case_a.toml", "case_b": "experiments/cases/case_b.toml"}
 SUITE = "experiments/suites/comparison.toml"
 TF_SWEEP_S = 2 * math.pi / 4.57  # the printed solution's period (eq. 24)
+SWEEP_BUDGET = 20000  # rollouts of each effort-against-D run
+OPTIONS = ("jobs", "per_case", "per_target", "targets", "knots", "time_knots", "starts")  # run.json
 
 
 def exact(v):
@@ -118,7 +123,7 @@ def sweep_row(binary, d, start_index, tmp):
     rng = random.Random(1000 * d + start_index)  # the start of each (D, start) pair, reproducibly
     start = [rng.uniform(-10, 10) for _ in range(d)] + [rng.uniform(0, 2 * math.pi) for _ in range(d - 1)]
     args = [binary, "solve", str(case), "--optimizer", "ipopt.shooting", "--set", "objective=effort",
-            "--budget", "20000", "--json"]
+            "--budget", str(SWEEP_BUDGET), "--json"]
     if start:
         args += ["--start", ",".join(exact(v) for v in start)]
     p = subprocess.run(args, capture_output=True, text=True)
@@ -236,18 +241,20 @@ def main():
                     help="intervals for the time optima (bang-bang: the switches inside intervals need a finer mesh)")
     ap.add_argument("--starts", type=int, default=6)
     ap.add_argument("--tables-only", action="store_true",
-                    help="rewrite the summaries and README.md from the committed CSV and JSON files")
+                    help="rewrite the summaries from the committed CSV and JSON files, no solves")
     a = ap.parse_args()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
-    picked = pd.concat([select("results/comparison/cases/runs.csv", a.per_case, ["case_a", "case_b"]),
-                        select("results/comparison/all/runs.csv", a.per_target, ["targets"], a.targets)])
     if a.tables_only:  # the committed CSVs and JSON, no solves
-        rows = pd.read_csv(out / "fourier_vs_free.csv")
-        sweep = pd.read_csv(out / "effort_vs_harmonics.csv")
+        rows = pd.read_csv(out / "fourier_vs_free.csv", float_precision="round_trip")
+        sweep = pd.read_csv(out / "effort_vs_harmonics.csv", float_precision="round_trip")
         free_sweep = json.load(open(out / "free_case_a.json"))
-        made = sorted(str(p.relative_to(out)) for p in (out / "figures").glob("*.png"))
     else:
+        picked = pd.concat([select("results/comparison/cases/runs.csv", a.per_case, ["case_a", "case_b"]),
+                            select("results/comparison/all/runs.csv", a.per_target, ["targets"], a.targets)])
+        # The options the README's command states (the sweep's budget beside them).
+        (out / "run.json").write_text(json.dumps({k: getattr(a, k) for k in OPTIONS} | {"sweep_budget": SWEEP_BUDGET},
+                                                 indent=2) + "\n")
         with tempfile.TemporaryDirectory() as tmp, concurrent.futures.ThreadPoolExecutor(a.jobs) as pool:
             rows = list(pool.map(lambda r: study_row(a.binary, a.knots, a.time_knots, r, tmp), [r for _, r in picked.iterrows()]))
             rows = pd.DataFrame(rows)
@@ -257,7 +264,7 @@ def main():
             sweep.to_csv(out / "effort_vs_harmonics.csv", index=False, float_format="%.17g")
             free_sweep = run(a.binary, [CASE_FILES["case_a"], "--objective", "effort", "--tf", exact(TF_SWEEP_S), "--knots", str(a.knots)])
             (out / "free_case_a.json").write_text(json.dumps(free_sweep, indent=2) + "\n")
-            made = figures(out, a.binary, a.knots, a.time_knots, rows, sweep, free_sweep, tmp)
+            figures(out, a.binary, a.knots, a.time_knots, rows, sweep, free_sweep, tmp)
     summary = summarise(rows)
     summary.to_csv(out / "summary.csv", index=False, float_format="%.17g")
     (out / "summary.md").write_text(markdown(summary))
@@ -268,73 +275,9 @@ def main():
     per_d = per_d.reset_index()
     (out / "effort_vs_harmonics.md").write_text(markdown(per_d))
     (out / "effort_vs_harmonics.tex").write_text(latex(per_d))
-    write_readme(out, a, summary, per_d, free_sweep, rows, made)
+    print(f"{out}: data written; README.md is made from it (in results/optimal_control) by"
+          " /usr/bin/python3 experiments/readme/readme.py results/optimal_control", file=sys.stderr)
 
-
-def write_readme(out, a, summary, per_d, free_sweep, rows, made):
-    s = summary.set_index("group")
-    al = s.loc["all"]
-    lines = [
-        "# Free control against the Fourier family",
-        "",
-        "The paper's torque is one period of a Fourier series. With the torque free (any function of time,",
-        "`pendubench optimal`: Hermite-Simpson collocation on Ipopt, the torque's interpolant re-simulated by",
-        "CVODES), the same rest-to-rest problem has a minimum effort at a given tf and a minimum tf at a given",
-        "torque bound: lower bounds for every Fourier solution. Regenerate with (add `--tables-only` to",
-        "rewrite the tables and this file from the committed CSV and JSON without solving):",
-        "",
-        f"    /usr/bin/python3 experiments/plots/optimal_control.py --jobs {a.jobs} --per-case {a.per_case} --per-target {a.per_target} --targets {a.targets} --knots {a.knots} --time-knots {a.time_knots} --starts {a.starts}",
-        "",
-        "Inputs: the verified (ft <= 1e-10 by CVODES) Fourier solutions (D = 4, phi1 = 0) of",
-        "`results/comparison/cases/runs.csv` (Cases A and B) and `results/comparison/all/runs.csv` (the random",
-        f"tip targets), the first {a.per_case} distinct solutions of Cases A and B each and {a.per_target} of each of the first {a.targets} targets, in run",
-        f"order: {int(al.solutions)} solutions (a sample: the 2-core machine's budget). For each,",
-        f"warm-started from it, at N = {a.knots} intervals (effort) and N = {a.time_knots} (time: its bang-bang switches",
-        "fall inside intervals, so the interpolated torque needs the finer mesh to verify), each with a 2N mesh check:",
-        "",
-        "- effort ratio = the Fourier solution's effort / the minimum effort at its tf;",
-        "- time ratio = its tf / the minimum tf with |u| bounded by its peak |u| at the knots and midpoints.",
-        "",
-        "Both free optima are local ones, found from the Fourier solution (a feasible point): a better free",
-        "optimum elsewhere would only raise the ratios. A free optimum counts only if Ipopt converged, its",
-        "torque re-simulated by CVODES reaches ft <= 1e-10 and the N and 2N optima agree to 1%.",
-        "",
-        "On time: the minimum-time torque is bang-bang with a singular arc, on which a collocated torque",
-        "chatters from node to node. `optimal --objective time` therefore adds a small effort penalty",
-        "w sum int (u / umax)^2 dt, lowered by continuation (0.1, 0.05, 0.02, ...) to the last weight whose",
-        "torque does not zigzag, polishes the torque by shooting against CVODES where it misses eps0, and",
-        "reports the unregularised minimum tf beside it. The time ratios use the verified regularised tf;",
-        f"it lies at most {100 * rows.time_regularisation_cost.max():.2g}% above the unregularised one (column `time_regularisation_cost` of",
-        f"`fourier_vs_free.csv`; the largest sign changes of a kept torque at the nodes: {int(rows.time_sign_changes.max())}), and the N and 2N",
-        f"minimum times differ by at most {rows.time_mesh_difference.max():.2g} (relative). The bound holds at the knots and midpoints",
-        f"(median peak of the interpolant / bound: {al.time_peak_over_bound_median:.3g}, column `time_peak_nm`).",
-        "",
-        "Effort against D below: w fixed, few starts per D and a local method, so the best effort need not",
-        "fall with D; every point is a verified Fourier solution above the free-control line.",
-        "",
-        "## Headline (from `summary.csv`)",
-        "",
-        f"- Median effort ratio Fourier/free: **{al.effort_ratio_median:.3g}** (quartiles {al.effort_ratio_q1:.3g}-{al.effort_ratio_q3:.3g},"
-        f" smallest {al.effort_ratio_min:.3g}; {int(al.effort_verified)}/{int(al.solutions)} free optima verified).",
-        f"- Median time ratio Fourier/free: **{al.time_ratio_median:.3g}** (quartiles {al.time_ratio_q1:.3g}-{al.time_ratio_q3:.3g},"
-        f" smallest {al.time_ratio_min:.3g}; {int(al.time_verified)}/{int(al.solutions)} verified).",
-        "",
-        "Per group:",
-        "",
-        (out / "summary.md").read_text(),
-        f"## Effort against D (Case A, tf = 2 pi / 4.57 = {TF_SWEEP_S:.4f} s, from `effort_vs_harmonics.csv`)",
-        "",
-        f"w fixed, phi1 = 0, `ipopt.shooting` with the effort objective from {a.starts} seeded uniform starts per D,",
-        "20 000 rollouts each; best verified effort per D against the free-control minimum "
-        f"{free_sweep['objective_value']:.6g} N^2 m^2 s (verified ft {free_sweep['verified']['ft']:.2g}, mesh difference {free_sweep['mesh']['relative_difference']:.2g}).",
-        "",
-        (out / "effort_vs_harmonics.md").read_text(),
-        "Files: `fourier_vs_free.csv` (one row per Fourier solution, both optima, their Ipopt status, mesh",
-        "check and verified ft), `effort_vs_harmonics.csv` (every sweep run), `summary.{csv,md,tex}`,",
-        "`effort_vs_harmonics.{md,tex}`" + (", " + ", ".join(f"`{m}`" for m in made) if made else "") + ".",
-        "",
-    ]
-    (out / "README.md").write_text("\n".join(lines))
 
 
 if __name__ == "__main__":

@@ -1,14 +1,21 @@
 """experiments/plots/nlink_free_control.py: a verified free-control optimum on a chain lies below a
 verified Fourier solution's effort at the same tf, the rows say what was solved, and the classes
-follow the rule (Fourier success first, then any verified free solve, else neither)."""
+follow the rule (Fourier success first, then any verified free solve, else neither); the README
+that experiments/readme/nlink_free_control.py makes from the script's files states its command."""
 import importlib.util
+import json
 import math
+import sys
 import tomllib
 
 import pandas as pd
 
 import pendubench
 from conftest import SOURCE
+
+sys.path.insert(0, str(SOURCE / "experiments" / "readme"))
+import nlink_free_control as readme_figures  # noqa: E402 (the README's figures module)
+import readme  # noqa: E402
 
 CASE = SOURCE / "experiments" / "cases" / "three_link_passive_last.toml"
 SOLUTION = SOURCE / "results" / "nlink" / "solutions" / "three_link_passive_last.toml"
@@ -106,14 +113,69 @@ def test_classes_and_summary_on_synthetic_rows(tmp_path):
     summary = fc.summarise(fc.instances_table(rows, facts)).set_index("group")
     assert summary.loc["g1", ["instances", "solved_by_fourier", "free_control_only", "neither"]].tolist() == [2, 1, 1, 0]
     assert summary.loc["all", ["instances", "solved_by_fourier", "free_control_only", "neither", "ratios"]].tolist() == [3, 1, 1, 1, 1]
-    # The generated README starts with the command that regenerates it, and is the same twice.
-    fc.write_tables(tmp_path, rows, facts, tmp_path, 1)
-    text = (tmp_path / "README.md").read_text()
-    assert "experiments/plots/nlink_free_control.py" in text.split("\n## ")[0]
-    assert "--knots 30 --max-knots 120 --timeout 0" in text
-    fc.write_tables(tmp_path, rows, facts, tmp_path, 1)
-    assert (tmp_path / "README.md").read_text() == text
+    fc.write_tables(tmp_path, rows, facts)
     assert (tmp_path / "summary.tex").read_text().startswith("\\begin{tabular}")
+    assert not (tmp_path / "README.md").exists()  # the README is experiments/readme/readme.py's
+
+
+def render(folder):
+    """The README experiments/readme/readme.py makes from a free_control/ folder's files."""
+    template = (SOURCE / "experiments" / "readme" / "nlink_free_control.md").read_text()
+    return readme.render(template, readme_figures.figures(folder), "nlink_free_control.md")
+
+
+def data_folder(folder, rows, facts, run=None):
+    """What main() writes: free_control.csv, run.json (unless None) and the tables."""
+    fc = load_script()
+    folder.mkdir(parents=True, exist_ok=True)
+    rows.to_csv(folder / "free_control.csv", index=False, float_format="%.17g")
+    if run is not None:
+        (folder / "run.json").write_text(json.dumps(run))
+    fc.write_tables(folder, rows, facts)
+    return folder
+
+
+def test_readme_from_the_scripts_files_states_its_command(tmp_path):
+    rows, facts = synthetic()
+    folder = data_folder(tmp_path / "free_control", rows, facts, {"jobs": 3, "only": "committed+unsolved"})
+    text = render(folder)
+    head = text.split("\n## ")[0]
+    assert "experiments/plots/nlink_free_control.py" in head and "experiments/readme/readme.py" in head
+    assert "--jobs 3 --knots 30 --max-knots 120 --timeout 0 --only committed+unsolved" in head
+    assert f"`{tmp_path}/manifest.json` selected by `--only committed+unsolved`" in head
+    assert "Over all 3 instances: 1 solved by the Fourier family, 1 reached by free control only, 1 by neither" in text
+    assert "Grid effort optima verified: 0/3." in text
+    assert "| a | g1 | 2 | 40 | 10 | 8 | 5 | 0/1 | 0/1 | 0 | solved by the Fourier family |" in text
+    assert "| b | w_mid | 1 | straight | feasible | True | 30 | 1e-12 | 1e-12 | 6 | - |" in text
+    assert "Stopped at the timeout" not in text and "no free solve verified" not in text
+    assert render(folder) == text  # the same files, the same README
+    # Every figure of the README from the folder's files: the summary is summary.md as written.
+    assert (folder / "summary.md").read_text().strip() in text
+
+
+def test_readme_lists_timeouts_and_fourier_solutions_no_free_solve_verified(tmp_path):
+    rows, facts = synthetic()
+    rows.loc[rows.instance == "a", "success"] = False
+    rows.loc[7, ["ipopt_status", "verified_ft"]] = ["timeout", math.nan]
+    text = render(data_folder(tmp_path / "free_control", rows, facts, {"jobs": 1, "only": "all"}))
+    assert f"For every instance of `{tmp_path}/manifest.json`" in text and "--only" not in text.split("\n\n")[2]
+    assert "Stopped at the timeout (no verdict; counted as not verified): c at tf 1 s (w_mid, feasible)." in text
+    assert "Solved by the Fourier family but no free solve verified: a." in text
+
+
+def test_readme_without_run_json_infers_the_selection(tmp_path):
+    # A free_control/ written before the script wrote run.json: --only as the instances show it,
+    # --jobs left out of the command.
+    rows, facts = synthetic()
+    text = render(data_folder(tmp_path / "free_control", rows, facts))
+    command = text.split("\n\n")[2]
+    assert "--jobs" not in command and "--only committed" in command  # a, b and c: no generated instance
+    assert "no run.json" in text and "`run.json`" not in text
+    assert readme_figures.inferred_selection([{"instance": "x#1", "fourier_successes": "0"},
+                                              {"instance": "x", "fourier_successes": "3"}]) == "committed+unsolved"
+    assert readme_figures.inferred_selection([{"instance": "x#1", "fourier_successes": "0"}]) == "unsolved"
+    assert readme_figures.inferred_selection([{"instance": "x#1", "fourier_successes": "2"},
+                                              {"instance": "x", "fourier_successes": "3"}]) == "all"
 
 
 def test_a_solve_past_the_timeout_is_recorded_not_dropped():
