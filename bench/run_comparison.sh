@@ -3,6 +3,8 @@
 # Benchmark suite and the scipy baseline (the comparison, with the accuracy of each, the scaling
 # tables and the plots), then the suite-scale memory figures, the time to a verified solution and
 # the Ipopt profiles. The load average at the start and the end of each part goes to load.txt.
+# It writes data only: results/performance/README.md is made from these files afterwards by
+# /usr/bin/python3 experiments/readme/readme.py results/performance (its "Regenerate" block).
 #   bench/run_comparison.sh            (BUILD=build by default; BENCH_ARGS adds benchmark flags)
 set -eu
 cd "$(dirname "$0")/.."
