@@ -5,8 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -19,7 +17,6 @@
 #include "core/problem.h"
 #include "core/reference.h"
 #include "experiments/analysis/statistics.h"
-#include "experiments/cli/build_info.h"
 #include "experiments/io/files.h"
 #include "experiments/record/csv.h"
 #include "experiments/suite/runner.h"
@@ -174,12 +171,6 @@ std::vector<double> PrintedTheta(const Case& c) {
 
 void Write(const fs::path& path, const std::string& content) { WriteFileAtomic(path.string(), content); }
 
-std::string Notes(const Case& c) {
-  std::string s;
-  for (const std::string& n : c.notes) s += "- " + n + "\n";
-  return s;
-}
-
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
@@ -199,12 +190,8 @@ struct Controller {
   std::vector<double> theta;
 };
 
-struct CaseCHeadline {
-  double rule_gain = 0, used_gain = 0, err_nominal = 0, err_off = 0, err_on = 0;
-  std::string gain_from;
-};
-
-// The state of one paper job, filled step by step; each step writes its own files.
+// The state of one paper job, filled step by step; each step writes its own files (README.md is
+// made from them by experiments/readme/readme.py, not here).
 struct PaperJob {
   PaperJob(const PaperJobOptions& options, std::ostream& log_stream)
       : opt(options),
@@ -236,28 +223,16 @@ struct PaperJob {
   std::vector<Run> runs;
   // Summarise
   std::vector<Summary> summaries;  // [0] Case A, [1] Case B with the paper's settings, then the sweep
-  Table summary;
   // StudyPrintedSolution
-  TerminalReport printed_fast, printed_cv;
-  Result refined_printed, refined_best_a;
-  double refined_distance = 0;
+  Result refined_best_a;
   const Run* best_a = nullptr;
-  const Run* nearest = nullptr;
-  double nearest_distance = INFINITY;
-  bool nearest_is_solution = false;
-  Table printed_table;
-  // RunCaseC
-  double horizon = 0;
-  std::vector<Controller> controllers;
-  Table c_table, c_sweep;
-  std::vector<CaseCHeadline> c_head;
 
   void RunPso();
   void Summarise();
   void StudyPrintedSolution();
   void WriteTrajectories() const;
   void RunCaseC();
-  void WriteReadme() const;
+  void WriteJobTime() const;
 };
 
 // The PSO runs: the suite run by the suite runner into the output folder, then its rows read back
@@ -367,6 +342,7 @@ void PaperJob::Summarise() {
   summarise(problem_b, paper_setting);
   for (const Setting& s : sweep) summarise(problem_a, s);
 
+  Table summary;
   summary.header = {"case",
                     "setting",
                     "budget",
@@ -393,12 +369,14 @@ void PaperJob::Summarise() {
 
 // The printed solution (eq. 24): replayed with both integrators, refined, and the nearest PSO solution.
 void PaperJob::StudyPrintedSolution() {
-  printed_fast = problem_a.Evaluate(printed);
-  printed_cv = problem_a.Verify(printed);
-  refined_printed = Refine(problem_a, printed);
-  refined_distance = ThetaDistance(case_a.layout, refined_printed.theta, printed);
+  const TerminalReport printed_fast = problem_a.Evaluate(printed), printed_cv = problem_a.Verify(printed);
+  const Result refined_printed = Refine(problem_a, printed);
+  const double refined_distance = ThetaDistance(case_a.layout, refined_printed.theta, printed);
   best_a = summaries[0].best;
   refined_best_a = Refine(problem_a, best_a->result.theta);
+  const Run* nearest = nullptr;
+  double nearest_distance = INFINITY;
+  bool nearest_is_solution = false;
   for (int pass = 0; pass < 2 && !nearest; ++pass)  // successful runs first; else any run
     for (const Run& r : runs)
       if (r.problem == &problem_a && (pass == 1 || r.result.success)) {
@@ -410,6 +388,7 @@ void PaperJob::StudyPrintedSolution() {
         }
       }
 
+  Table printed_table;
   printed_table.header = {"controller",          "integrator",  "q1(tf) rad", "q2(tf) rad", "dq1(tf) rad/s",
                           "dq2(tf) rad/s",       "E(tf) J",     "ft",         "tf s",       "peak torque N m",
                           "distance to printed", "rollout cost"};
@@ -484,12 +463,13 @@ void PaperJob::WriteTrajectories() const {
 // Case C: the closed loop with the disturbance observer (eqs. 20-22).
 void PaperJob::RunCaseC() {
   const ReferenceOptions ref = problem_c.reference_options();
-  horizon = case_c.horizon_s > 0 ? case_c.horizon_s : 3.0;
-  controllers = {
+  const double horizon = case_c.horizon_s > 0 ? case_c.horizon_s : 3.0;
+  const std::vector<Controller> controllers = {
       {"printed (eq. 24)", "printed", PrintedTheta(case_c)},
       {"best PSO for Case A, refined by LM", "pso", refined_best_a.theta},
   };
   const std::vector<double> gain_sweep = {10, 20, 50, 100, 200, 400};
+  Table c_table, c_sweep;
   c_table.header = {"controller",         "observer",           "gain c",
                     "gain from",          "q1(horizon) rad",    "q2(horizon) rad",
                     "dq1(horizon) rad/s", "dq2(horizon) rad/s", "max angle error after tf rad"};
@@ -522,8 +502,6 @@ void PaperJob::RunCaseC() {
     row("no disturbance, off", nominal, "-", "-");
     row("off", off, "-", "-");
     row("on", on, FormatNumber(used, NumberStyle::kGeneral, 3), from);
-    c_head.push_back({rule, used, nominal.max_angle_error_after_tf, off.max_angle_error_after_tf,
-                      on.max_angle_error_after_tf, from});
     Write(out / "trajectories" / ("case_c_" + k.file + "_off.csv"), TrajectoryCsv(off.samples, problem_c));
     Write(out / "trajectories" / ("case_c_" + k.file + "_on.csv"), TrajectoryCsv(on.samples, problem_c));
     std::vector<double> gains = {rule};
@@ -545,125 +523,10 @@ void PaperJob::RunCaseC() {
   log << "paper: case C done after " << FormatNumber(Seconds(t_start), NumberStyle::kFixed, 1) << " s\n";
 }
 
-// README.md: the paper's claims against ours, every number from the tables above.
-void PaperJob::WriteReadme() const {
+// job.csv: the job's wall time, every step included (manifest.json has the suite's runs' alone).
+void PaperJob::WriteJobTime() const {
   const double total_s = Seconds(t_start);
-  const BuildInfo& build = GetBuildInfo();
-  std::ostringstream md;
-  const std::string command = opt.command.empty() ? "scripts/reproduce" : opt.command;
-  md << "# Paper reproduction: results\n\n"
-     << "Generated by `pendubench paper` (" << build.version << ", " << build.compiler << ", " << build.build_type
-     << "). Regenerate everything, figures included, with `scripts/reproduce`; this job alone: `" << command << "`.\n\n"
-     << "The PSO runs are the suite `" << suite.path << "` (SHA-256 `" << suite.sha256 << "`): " << paper_setting.seeds
-     << " runs (seeds 1.." << paper_setting.seeds << ") per case with the paper's settings, " << paper_setting.budget
-     << " rollouts each; settings sweep on Case A: " << (sweep.empty() ? 0 : sweep.front().seeds)
-     << " seeds per setting, the budgets in settings.csv. "
-     << "Success: ft <= eps0 = 1e-10 re-simulated "
-     << "by CVODES with BDF and again with Adams-Moulton (rtol 1e-12 both); a run whose two figures straddle eps0 is "
-     << "marginal, counted apart. This folder is a run folder of that suite: `runs.csv` (one row per run, "
-     << "docs/file-formats.md: `ft` by the case's fast scheme, " << printed_fast.integrator
-     << ", `verified_ft` and `verified_ft_check` by the two reference settings), `trace.csv` and `manifest.json`, "
-     << "so `pendubench report results/paper` writes its statistics (summary.*, the ECDF and profile CSVs) and "
-     << "`pendubench.load_runs` reads it. Runs in parallel over " << opt.threads
-     << " threads, each run single-threaded and deterministic in its seed. One rollout = one fixed-step "
-     << printed_fast.integrator << " simulation over [0, tf] (" << problem_a.steps() << " steps). This job took "
-     << FormatNumber(total_s, NumberStyle::kFixed, 0) << " s.\n\n"
-     << "Files besides those: `settings.{csv,md,tex}` (per case and setting), "
-     << "`case_a_printed.{csv,md,tex}`, `case_a_theta.{csv,md}`, `case_c.{csv,md,tex}`, "
-     << "`case_c_gain_sweep.{csv,md}`, `trajectories/*.csv` (CVODES, every " << opt.sample_dt_s << " s), "
-     << "`figures/` (by `experiments/plots/paper_figures.py`, from these CSV files only).\n\n";
-
-  md << "## Case A (Section 4.1, Fig. 2)\n\n| | paper | ours |\n|---|---|---|\n"
-     << "| control time tf | about 1.4 s (2 pi / 4.57 = " << FormatNumber(2 * M_PI / 4.57, NumberStyle::kFixed, 4)
-     << " s) | "
-     << (summaries[0].successes ? "solutions found: " + Range(summaries[0].tf) + " s (min/median/max)"
-                                : "no run reached eps0")
-     << "; best run " << FormatNumber(best_a->result.verified.tf_s, NumberStyle::kFixed, 4) << " s |\n"
-     << "| printed solution (eq. 24) | meets the target | CVODES: ft "
-     << FormatNumber(printed_cv.ft, NumberStyle::kScientific, 2) << ", errors "
-     << FormatNumber(printed_cv.err_q[0], NumberStyle::kFixed, 4) << ", "
-     << FormatNumber(printed_cv.err_q[1], NumberStyle::kFixed, 4) << " rad (" << printed_fast.integrator << ": ft "
-     << FormatNumber(printed_fast.ft, NumberStyle::kScientific, 2) << "): rounded to two decimals, it misses eps0 |\n"
-     << "| PSO success at eps0 | not reported | " << summaries[0].successes << "/" << summaries[0].runs
-     << " runs within " << paper_setting.budget << " rollouts; verified ft median [quartiles] "
-     << MedianIqr(summaries[0].ft) << " |\n"
-     << "| cost to eps0 | not reported | "
-     << (summaries[0].successes ? MedianIqr(summaries[0].rollouts, NumberStyle::kFixed, 0) + " rollouts, " +
-                                      MedianIqr(summaries[0].wall, NumberStyle::kFixed, 2) + " s"
-                                : "-")
-     << " |\n"
-     << "| peak torque | Fig. 2 | "
-     << (summaries[0].successes ? Range(summaries[0].peak, NumberStyle::kFixed, 2) + " N m among solutions" : "-")
-     << "; printed " << FormatNumber(printed_cv.peak_torque_nm, NumberStyle::kFixed, 2) << " N m |\n"
-     << "| nearest exact solution to eq. 24 | - | LM from eq. 24: ft "
-     << FormatNumber(refined_printed.verified.ft, NumberStyle::kScientific, 2) << " at distance "
-     << FormatNumber(refined_distance, NumberStyle::kGeneral, 3) << " (cost " << refined_printed.cost
-     << " rollouts); nearest PSO " << (nearest_is_solution ? "solution" : "run") << ": distance "
-     << FormatNumber(nearest_distance, NumberStyle::kGeneral, 3) << " |\n"
-     << "| best PSO run polished by LM | - | ft "
-     << FormatNumber(best_a->result.verified.ft, NumberStyle::kScientific, 2) << " -> "
-     << FormatNumber(refined_best_a.verified.ft, NumberStyle::kScientific, 2) << " (" << refined_best_a.cost
-     << " more rollouts) |\n\n"
-     << "Distances are Euclidean in (w, A1..A4, phi1..phi4), phase differences wrapped to (-pi, pi] and left out "
-        "where both amplitudes are below 0.05 N m (eq. 24 prints A4 = 0, so phi4 has no effect).\n\n"
-     << case_a.title << ". Assumptions (from `experiments/cases/case_a.toml`):\n\n"
-     << Notes(case_a) << "\n"
-     << printed_table.Markdown() << "\n"
-     << "Controllers:\n\n";
-  {
-    std::ifstream in((out / "case_a_theta.md").string());
-    md << std::string(std::istreambuf_iterator<char>(in), {}) << "\n";
-  }
-
-  md << "## Case B (Section 4.2, Fig. 3)\n\n| | paper | ours |\n|---|---|---|\n"
-     << "| speed | faster than the nilpotent-approximation method of its reference [8] (its time is cut from our "
-        "copy) | tf "
-     << (summaries[1].successes ? Range(summaries[1].tf) + " s (min/median/max among solutions)" : "-")
-     << "; the comparison cannot be quantified without the cut numbers |\n"
-     << "| PSO success at eps0 | not reported | " << summaries[1].successes << "/" << summaries[1].runs
-     << " runs within " << paper_setting.budget << " rollouts; verified ft median [quartiles] "
-     << MedianIqr(summaries[1].ft) << " |\n"
-     << "| cost to eps0 | not reported | "
-     << (summaries[1].successes ? MedianIqr(summaries[1].rollouts, NumberStyle::kFixed, 0) + " rollouts, " +
-                                      MedianIqr(summaries[1].wall, NumberStyle::kFixed, 2) + " s"
-                                : "-")
-     << " |\n"
-     << "| peak torque | Fig. 3 | "
-     << (summaries[1].successes ? Range(summaries[1].peak, NumberStyle::kFixed, 2) + " N m among solutions" : "-")
-     << " |\n\n"
-     << case_b.title << ". Assumptions (from `experiments/cases/case_b.toml`):\n\n"
-     << Notes(case_b) << "\n";
-
-  md << "## PSO settings (Cases A and B)\n\nThe paper gives gamma = 0.5, C1 = 2.8, C2 = 1.3 (eq. 23) and nothing "
-        "else; swarm size, boundary rule, velocity limit and budget are ours. C1 + C2 = 4.1 with gamma = 0.5 lies "
-        "just outside the usual second-order stability region of PSO: the swarm keeps oscillating around its best "
-        "points, which explores well but refines slowly near eps0. Medians [quartiles] over successful runs; "
-        "verified ft over all runs.\n\n"
-     << summary.Markdown() << "\n";
-
-  md << "## Case C (Section 4.3, Figs. 4 and 5)\n\n| | paper | ours |\n|---|---|---|\n";
-  for (size_t i = 0; i < controllers.size(); ++i) {
-    const CaseCHeadline& h = c_head[i];
-    md << "| " << controllers[i].name << " | diverges without the observer (Fig. 4), converges with it (Fig. 5); "
-       << "gain cut | largest angle error after tf: " << FormatNumber(h.err_off, NumberStyle::kFixed, 3) << " rad off, "
-       << FormatNumber(h.err_on, NumberStyle::kFixed, 3)
-       << " rad on with c = " << FormatNumber(h.used_gain, NumberStyle::kGeneral, 3) << " (" << h.gain_from
-       << ", margin " << FormatNumber(case_c.observer.margin, NumberStyle::kGeneral, 6) << "); undisturbed "
-       << FormatNumber(h.err_nominal, NumberStyle::kFixed, 3) << " rad |\n";
-  }
-  md << "\nWith the rule's gain the observer reduces the error but does not remove it: the estimate d_hat1 lags "
-        "d1 with time constant about 1/c, and every lag is integrated twice into the angles. The error shrinks "
-        "as c grows from the rule's value (gain sweep below), but not without end: after tf the observer holds "
-        "the arm where the transient left it, and that offset is smallest at some gain and grows again beyond "
-        "it. results/robustness/README.md maps the closed loop over disturbance magnitude, frequency and gain "
-        "for both controllers. `observer.gain` in the case file sets c. The printed solution is "
-        "rounded and misses the target even without disturbance, so the PSO solution (refined by LM) is shown "
-        "too.\n\n"
-     << case_c.title << ". Assumptions (from `experiments/cases/case_c.toml`):\n\n"
-     << Notes(case_c) << "\n"
-     << c_table.Markdown() << "\nGain sweep (horizon " << FormatNumber(horizon, NumberStyle::kGeneral, 6) << " s):\n\n"
-     << c_sweep.Markdown();
-  Write(out / "README.md", md.str());
+  Write(out / "job.csv", "wall_s\n" + FormatNumber(total_s) + "\n");
   log << "paper: wrote " << out.string() << " in " << FormatNumber(total_s, NumberStyle::kFixed, 1) << " s\n";
 }
 
@@ -688,7 +551,7 @@ void RunPaperJob(const PaperJobOptions& options, std::ostream& log) {
   job.StudyPrintedSolution();
   job.WriteTrajectories();
   job.RunCaseC();
-  job.WriteReadme();
+  job.WriteJobTime();
 }
 
 }  // namespace pendubench

@@ -4,7 +4,8 @@
 // trace.csv and manifest.json like any run folder (`report`, `--resume`, `merge` and the Python
 // loaders read it); then what only the paper has: the printed solution (eq. 24) replayed and
 // refined, Case C's closed loop with the disturbance observer (eqs. 20-22), the per-setting table
-// (settings.{csv,md,tex}), the trajectories and the README.
+// (settings.{csv,md,tex}), the trajectories and the job's wall time (job.csv). README.md is made
+// from these files by experiments/readme/readme.py results/paper (scripts/reproduce runs it).
 #pragma once
 
 #include <cstdint>
@@ -20,7 +21,7 @@ struct PaperJobOptions {
   int threads = 2;            // runs in parallel (each run is single-threaded)
   bool resume = false;        // finish the suite's runs of an interrupted job (the runner's --resume)
   double sample_dt_s = 0.01;  // spacing of the trajectory CSVs
-  std::string command;        // the command line that regenerates the outputs, for the README
+  std::string command;        // the command line that regenerates the outputs, for manifest.json
 
   void Validate() const;  // throws std::invalid_argument naming the option
 };

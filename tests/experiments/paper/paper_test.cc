@@ -57,7 +57,7 @@ TEST(SolveCli, JsonHasTheDocumentedKeys) {
 }
 
 // A tiny suite of the paper's shape: the job writes a run folder of it (report reads it) and every
-// table of its own.
+// table of its own, the files its README is made from (experiments/readme/paper.py), not the README.
 TEST(PaperJob, TinyRunWritesARunFolderAndEveryTable) {
   const fs::path dir = fs::temp_directory_path() / ("pendubench_paper_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);
@@ -77,24 +77,32 @@ TEST(PaperJob, TinyRunWritesARunFolderAndEveryTable) {
          &code);
   ASSERT_EQ(code, 0);
   for (const char* f :
-       {"README.md", "runs.csv", "trace.csv", "manifest.json", "settings.csv", "settings.md", "settings.tex",
-        "case_a_printed.csv", "case_a_printed.tex", "case_a_theta.csv", "case_c.csv", "case_c.tex",
-        "case_c_gain_sweep.csv", "trajectories/case_a_pso.csv", "trajectories/case_a_printed.csv",
-        "trajectories/case_b_pso.csv", "trajectories/case_c_printed_off.csv", "trajectories/case_c_printed_on.csv",
-        "trajectories/case_c_pso_on.csv"})
+       {"runs.csv", "trace.csv", "manifest.json", "settings.csv", "settings.md", "settings.tex", "case_a_printed.csv",
+        "case_a_printed.tex", "case_a_theta.csv", "case_c.csv", "case_c.tex", "case_c_gain_sweep.csv", "job.csv",
+        "trajectories/case_a_pso.csv", "trajectories/case_a_printed.csv", "trajectories/case_b_pso.csv",
+        "trajectories/case_c_printed_off.csv", "trajectories/case_c_printed_on.csv", "trajectories/case_c_pso_on.csv"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
+  EXPECT_FALSE(fs::exists(out / "README.md")) << "experiments/readme/readme.py makes it from the files";
   // 2 seeds x 2 cases + 1 sweep run, plus the header; seeds 1 and 2 as numbered.
   const std::string runs = ReadFile(out / "runs.csv");
   EXPECT_EQ(std::count(runs.begin(), runs.end(), '\n'), 1 + 4 + 1);
   EXPECT_EQ(runs.rfind("run,suite,group,case,", 0), 0u);
   EXPECT_NE(runs.find(",paper,pso,1,2,"), std::string::npos) << runs;  // repetition 1, seed 2
   EXPECT_NE(ReadFile(out / "settings.tex").find("\\toprule"), std::string::npos);
-  const std::string readme = ReadFile(out / "README.md");
-  EXPECT_NE(readme.find("## Case C"), std::string::npos);
-  EXPECT_NE(readme.find("--suite " + suite.string()), std::string::npos) << "names the command that made it";
-  // Case C states where its observer gain came from.
+  // The manifest names the command that made the folder (the README's regenerate block quotes it).
+  const nlohmann::json manifest = nlohmann::json::parse(ReadFile(out / "manifest.json"));
+  EXPECT_NE(manifest.value("command", "").find("--suite " + suite.string()), std::string::npos) << manifest["command"];
+  // Case C: both controllers undisturbed, observer off and on, and where the observer gain came from.
   const std::string c = ReadFile(out / "case_c.csv");
+  EXPECT_EQ(std::count(c.begin(), c.end(), '\n'), 1 + 2 * 3) << c;
+  for (const char* row : {"printed (eq. 24),\"no disturbance, off\",", "printed (eq. 24),off,", "printed (eq. 24),on,",
+                          "\"best PSO for Case A, refined by LM\",on,"})
+    EXPECT_NE(c.find(row), std::string::npos) << row << " in\n" << c;
   EXPECT_NE(c.find("rule c = 2 a3 max abs(q2')"), std::string::npos);
+  // The job's wall time, which the README states beside the suite's.
+  const std::string job = ReadFile(out / "job.csv");
+  ASSERT_EQ(job.rfind("wall_s\n", 0), 0u) << job;
+  EXPECT_GT(std::stod(job.substr(7)), 0.0) << job;
   // The folder is a run folder: report reads it.
   RunCli("report " + out.string() + " --no-figures", &code);
   EXPECT_EQ(code, 0);
