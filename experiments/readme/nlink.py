@@ -2,7 +2,11 @@
 results/comparison steer planar arms with any passive joint, with 95% intervals, per passive
 pattern and per number of links; the random targets the default missed, with free control's
 verdict where free_control/ has one; every other optimizer's first look; the fitness timings."""
-from common import MissingInput, fmt, median, rate, read_csv, read_json, read_text, table
+import hashlib
+import tomllib
+from pathlib import Path
+
+from common import MissingInput, fmt, median, rate, read_csv, read_json, read_text, rel, table
 
 PATTERNS = [  # (group, links, label for the tables)
     ("three_link_passive_last", 3, "3 links, joint 3 passive"),
@@ -130,6 +134,21 @@ def fitness_timings(folder):
     return tuple(b["cpu_time"] * us[b["time_unit"]] for b in (two, three))
 
 
+def case_steps(manifest):
+    """Each committed case's fast-integrator steps, from the case files the runs were made from
+    (manifest.json names them relative to the suite and records their SHA-256)."""
+    suite_dir = (Path(__file__).resolve().parents[2] / manifest["suite"]["path"]).parent
+    steps = {}
+    for key, sha in manifest["case_files"].items():
+        path = (suite_dir / key).resolve()
+        data = path.read_bytes() if path.is_file() else b""
+        if hashlib.sha256(data).hexdigest() != sha:
+            raise MissingInput(f"{rel(path)} is not the case file the runs were made from (manifest.json's SHA-256)")
+        case = tomllib.loads(data.decode())
+        steps[case["name"]] = case.get("integrator", {}).get("steps")
+    return ", ".join(f"{g} {steps[g] if steps.get(g) else 'the default'}" for g, _, _ in PATTERNS if g in steps)
+
+
 def figures(folder):
     runs = read_csv(folder / "runs.csv", ("group", "case", "instance", "label", "success", "status", "cost",
                                           "wall_s", "dimension", "ft", "verified_ft"))
@@ -158,4 +177,5 @@ def figures(folder):
         "fitness_three_link_us": f"{t3:.1f}",
         "fitness_ratio": f"{t3 / t2:.2f}",
         "fitness_case_a_us": f"{t2:.1f}",
+        "case_steps": case_steps(manifest),
     }
