@@ -1,18 +1,19 @@
 #!/usr/bin/env python3
-"""The sensitivity of the comparison's ranking to our assumptions (results/sensitivity/).
+"""The sensitivity of the comparison's ranking to our assumptions: the data files of results/sensitivity/.
 
 Reads runs.csv of the base folder (results/comparison/cases) and of each variant folder (one suite of
 experiments/suites/sensitivity/ run into results/sensitivity/NAME), ranks the optimizer variants in
 each by success rate (successes over runs, pooled over the groups, higher is better: a
 seed-independent method runs once per instance, so counts would not compare), then ERT in rollout
-cost (all runs' cost over the successes, less is better), and compares each ranking with the base one by Kendall's tau-b,
-with a 95% percentile bootstrap interval (runs resampled with replacement within every (group,
-label) cell of both folders, `--draws` times, seeded). The interval is of tau between two
-independently resampled rankings, so even the base against itself gives an interval below 1: that
-row ("base, resampled") is the noise floor, and a change matters where its interval lies below it. Writes OUT/ranking_NAME.csv and OUT/tau.csv,
-and prints the Markdown tables for OUT/README.md; OUT/successes_NAME.csv has each variant's successes per
-case group beside the base's; OUT/bound_endings.csv where the failed runs of ceres.lm, ceres.dogleg and
-nlopt.ld_lbfgs ended.
+cost (all runs' cost over the successes, less is better), and compares each ranking with the base one
+by Kendall's tau-b, with a 95% percentile bootstrap interval (runs resampled with replacement within
+every (group, label) cell of both folders, `--draws` times, seeded). The interval is of tau between
+two independently resampled rankings, so even the base against itself gives an interval below 1: that
+row ("base, resampled") is the noise floor, and a change matters where its interval lies below it.
+Writes OUT/ranking_NAME.csv and OUT/tau.csv; OUT/successes_NAME.csv has each variant's successes per
+case group beside the base's; OUT/bound_endings.csv where the failed runs of ceres.lm, ceres.dogleg
+and nlopt.ld_lbfgs ended. results/sensitivity/README.md is made from these files by
+experiments/readme/readme.py (experiments/readme/sensitivity.py).
 
 Usage: python3 experiments/plots/sensitivity.py BASE OUT NAME=FOLDER [NAME=FOLDER ...] [--draws 1000]
 """
@@ -37,18 +38,19 @@ BOUND_METHODS = ("ceres.lm", "ceres.dogleg", "nlopt.ld_lbfgs")
 
 
 def bound_endings(folder):
-    """(failed runs of BOUND_METHODS, those with a phase on its bound, those with an amplitude on its
-    bound), from runs.csv's ended_at (bound:NAME+NAME...)."""
-    failed = phase = amplitude = 0
+    """(failed runs of BOUND_METHODS, those with any parameter on its bound, those with a phase on its
+    bound, those with an amplitude on its bound), from runs.csv's ended_at (bound:NAME+NAME...)."""
+    failed = on_bound = phase = amplitude = 0
     with open(f"{folder}/runs.csv", newline="") as f:
         for r in csv.DictReader(f):
             if r["label"] not in BOUND_METHODS or r["success"] == "1":
                 continue
             failed += 1
             names = r["ended_at"][len("bound:"):].split("+") if r["ended_at"].startswith("bound:") else []
+            on_bound += bool(names)
             phase += any(n.startswith("phi") for n in names)
             amplitude += any(n.startswith("A") for n in names)
-    return failed, phase, amplitude
+    return failed, on_bound, phase, amplitude
 
 
 def scores(cells):
@@ -141,10 +143,10 @@ def main(argv):
                 w.writerow([l, g, sum(ok for ok, _ in base_runs) if base_runs else "", sum(ok for ok, _ in v), len(v)])
         t = tau(base, var)
         lo, hi = interval(name, base, var)
-        rows.append((name, folder, t, lo, hi, rank[:5]))
+        rows.append((name, folder, t, lo, hi))
     with open(f"{out}/bound_endings.csv", "w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["change", "folder", "failed_runs", "phase_on_bound", "amplitude_on_bound"])
+        w.writerow(["change", "folder", "failed_runs", "on_bound", "phase_on_bound", "amplitude_on_bound"])
         w.writerow(["base", base_dir, *bound_endings(base_dir)])
         for spec in argv[2:]:
             name, folder = spec.split("=", 1)
@@ -153,13 +155,8 @@ def main(argv):
         w = csv.writer(f)
         w.writerow(["change", "folder", "kendall_tau_b", "lo95", "hi95", "draws"])
         w.writerow(["base, resampled", base_dir, "1.0", repr(floor[0]), repr(floor[1]), draws])
-        for name, folder, t, lo, hi, _ in rows:
+        for name, folder, t, lo, hi in rows:
             w.writerow([name, folder, repr(t), repr(lo), repr(hi), draws])
-    print("| change | Kendall tau-b against the base ranking [95% bootstrap CI] | top 5 |")
-    print("|---|---|---|")
-    print(f"| base, resampled ({base_dir}) | 1 [{floor[0]:.3f}, {floor[1]:.3f}] | {', '.join(base_rank[:5])} |")
-    for name, _, t, lo, hi, top in rows:
-        print(f"| {name} | {t:.3f} [{lo:.3f}, {hi:.3f}] | {', '.join(top)} |")
 
 
 if __name__ == "__main__":

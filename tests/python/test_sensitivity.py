@@ -1,5 +1,6 @@
-"""The ranking comparison of experiments/plots/sensitivity.py: Kendall's tau-b on known orders and the
-ranking rule (successes, then ERT)."""
+"""The data of experiments/plots/sensitivity.py: Kendall's tau-b on known orders, the ranking rule
+(successes, then ERT) and where failed runs ended (bound_endings.csv). The README made from these files
+is tested with its figures module (test_readme_sensitivity.py)."""
 import importlib.util
 import math
 
@@ -27,3 +28,14 @@ def test_ranking_prefers_successes_then_ert():
     reordered = {("g", "a"): cells[("g", "b")], ("g", "b"): cells[("g", "a")], ("g", "c"): cells[("g", "c")]}
     assert sensitivity.tau(cells, cells) == 1
     assert sensitivity.tau(cells, reordered) < 1
+
+
+def test_bound_endings_counts_any_phase_and_amplitude_bound(tmp_path):
+    rows = ["label,success,ended_at",
+            "ceres.lm,0,bound:phi2+A3",     # on a bound: a phase and an amplitude
+            "ceres.lm,0,bound:w",           # on a bound, neither a phase nor an amplitude
+            "ceres.dogleg,0,low_energy_basin",
+            "nlopt.ld_lbfgs,1,bound:phi3",  # a success: not counted
+            "pso,0,bound:A1"]               # not one of BOUND_METHODS
+    (tmp_path / "runs.csv").write_text("\n".join(rows) + "\n")
+    assert sensitivity.bound_endings(tmp_path) == (3, 2, 1, 1)
