@@ -108,8 +108,12 @@ std::string NotARegularFile(const fs::path& p) {
 std::string FolderProblem(const fs::path& dir) {
   fs::path p = dir.empty() ? fs::path(".") : dir;
   std::error_code ec;
-  while (!fs::exists(p, ec)) {  // the nearest existing ancestor decides
-    if (!p.has_parent_path() || p.parent_path() == p) return "no existing folder above it";
+  while (!fs::exists(p, ec)) {   // the nearest existing ancestor decides
+    if (!p.has_parent_path()) {  // a relative name ("out"): the working folder is above it
+      p = fs::path(".");
+      break;
+    }
+    if (p.parent_path() == p) return "no existing folder above it";
     p = p.parent_path();
   }
   if (!fs::is_directory(p, ec)) return p.string() + " is not a folder";

@@ -88,6 +88,30 @@ TEST_F(Robustness, SameSpecSameFilesWhateverTheJobs) {
   EXPECT_EQ(pendubench::ReadCsv((dir_ / "a" / "summary.csv").string()).rows.size(), 8u);
 }
 
+// A closed loop the reference cannot integrate (a constant d1 of 1e150 N m) is a row with status
+// numerical_failure, CVODES's reason and empty figures; the study completes, the other loops are
+// unaffected and summary.csv counts the failure in its setting.
+TEST_F(Robustness, AClosedLoopThatFailsIsAStatusInItsRowNotACrash) {
+  const std::string spec =
+      Spec("fail.toml", "samples = 1\nseed = 1\nhorizon_s = 3\nobserver = [\"off\"]\n" + kCaseA +
+                            "[[disturbances]]\nfamily = \"constant\"\nmagnitudes = [0.1, 1e150]\n");
+  const CliRun r = Pendubench("robustness " + spec + " --out " + Out("f") + " --jobs 2 --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const pendubench::CsvTable t = pendubench::ReadCsv((dir_ / "f" / "samples.csv").string());
+  ASSERT_EQ(t.rows.size(), 2u);
+  const int status = t.Column("status"), message = t.Column("message"), error = t.Column("angle_error_tf");
+  EXPECT_EQ(t.rows[0][status], "ok");
+  EXPECT_FALSE(t.rows[0][error].empty());
+  EXPECT_EQ(t.rows[1][status], "numerical_failure");
+  EXPECT_NE(t.rows[1][message].find("CVODES"), std::string::npos) << t.rows[1][message];
+  EXPECT_TRUE(t.rows[1][error].empty());
+  const pendubench::CsvTable summary = pendubench::ReadCsv((dir_ / "f" / "summary.csv").string());
+  ASSERT_EQ(summary.rows.size(), 2u);
+  EXPECT_EQ(summary.rows[0][summary.Column("failed")], "0");
+  EXPECT_EQ(summary.rows[1][summary.Column("failed")], "1");
+  EXPECT_EQ(nlohmann::json::parse(Slurp(dir_ / "f" / "manifest.json"))["complete"], true);
+}
+
 TEST_F(Robustness, AStudyCutShortCompletesWithResumeToTheSameBytes) {
   const std::string spec = Spec("study.toml", kStudy);
   ASSERT_EQ(Pendubench("robustness " + spec + " --out " + Out("full") + " --jobs 2 --quiet").exit_code, 0);

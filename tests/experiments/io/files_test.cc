@@ -75,5 +75,16 @@ TEST(CheckOutputFile, RefusesWhatWouldBeReplacedWrongly) {
   EXPECT_NO_THROW(CheckOutputFolder((dir.path() / "new").string(), "--out"));
 }
 
+// A relative name that does not exist yet ("--out out") is a new entry of the working folder.
+TEST(CheckOutputFile, ARelativeNewNameIsInTheWorkingFolder) {
+  const TempDir dir;
+  const fs::path before = fs::current_path();
+  fs::current_path(dir.path());
+  EXPECT_NO_THROW(CheckOutputFolder("out", "--out"));
+  EXPECT_NO_THROW(CheckOutputFolder("out/deeper", "--out"));
+  EXPECT_NO_THROW(CheckOutputFile("t.csv", "--out"));
+  fs::current_path(before);
+}
+
 }  // namespace
 }  // namespace pendubench
