@@ -75,6 +75,11 @@
 //   [mismatch]   the paper's arm only: relative errors of the true model's a1, a2, a3 (each in
 //                (-1, 1), default 0): the closed loop integrates the true arm, the controller and
 //                the observer are the nominal one's.
+//   [verification]
+//     closed_loop  true | false (default): a run's verification (run contract, confirmed target
+//                stop) is the CVODES closed loop at tf under the case's [disturbance], [observer] and
+//                [mismatch] (BDF, and Adams-Moulton as the check), not the nominal reference; true
+//                needs one of those sections.
 //   [simulation]
 //     horizon    s, > 0; absent: simulate to tf only. Goes to Case::horizon_s.
 //   [paper]      what the paper printed; never used as an input to the optimisers.
@@ -403,7 +408,7 @@ std::vector<double> ParseBeta(const TomlView& root, size_t n) {
 Case ParseCase(const toml::table& table, const std::string& source, const std::string& key) {
   const TomlView root(table, key, source);
   root.AllowOnly({"name", "title", "notes", "model", "start", "target", "controller", "fitness", "integrator",
-                  "disturbance", "observer", "mismatch", "simulation", "paper"});
+                  "disturbance", "observer", "mismatch", "verification", "simulation", "paper"});
   Case c;
   c.source = key.empty() ? source : source + ": " + key;
 
@@ -480,6 +485,14 @@ Case ParseCase(const toml::table& table, const std::string& source, const std::s
     truth.a3 *= 1 + c.mismatch[2];
     if (!(truth.a1 * truth.a2 > truth.a3 * truth.a3))
       m->Fail("a3", "the true model must keep a1 a2 > a3^2 (its inertia matrix positive definite)");
+  }
+  if (const auto v = root.OptTable("verification")) {
+    v->AllowOnly({"closed_loop"});
+    c.verify_closed_loop = v->OptBool("closed_loop").value_or(false);
+    if (c.verify_closed_loop && c.disturbance.empty() && !c.observer.enabled && !c.has_mismatch())
+      v->Fail("closed_loop",
+              "true needs a [disturbance], [observer] or [mismatch] section: without one the closed loop is the "
+              "nominal reference");
   }
   if (const auto s = root.OptTable("simulation")) {
     s->AllowOnly({"horizon"});

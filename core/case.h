@@ -85,6 +85,10 @@ struct Case {
   // r = (a1, a2, a3) relative errors; the controller and the observer stay designed on the nominal
   // model, the closed loop integrates the true one. All zero: no mismatch.
   std::array<double, 3> mismatch{0, 0, 0};
+  // [verification] closed_loop: a run's verification (run contract, confirmed target stop, Python's
+  // verify) is the closed loop at tf under the disturbance, observer and mismatch above, not the
+  // nominal reference. Requires one of them.
+  bool verify_closed_loop = false;
   bool has_mismatch() const { return mismatch[0] != 0 || mismatch[1] != 0 || mismatch[2] != 0; }
   double horizon_s = 0;  // simulated horizon for closed-loop reports; 0: tf only
 

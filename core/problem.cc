@@ -43,6 +43,7 @@ ReferenceOptions SteeringProblem::reference_options() const {
 }
 
 TerminalReport SteeringProblem::Verify(std::span<const double> theta) const {
+  if (case_.verify_closed_loop) return VerifyClosedLoop(theta);
   TerminalReport rep = Verify(theta, reference_options());
   if (!rep.ok) return rep;
   ReferenceOptions check = reference_options();
@@ -50,6 +51,37 @@ TerminalReport SteeringProblem::Verify(std::span<const double> theta) const {
   const TerminalReport second = Verify(theta, check);
   rep.ft_check = second.ok ? second.ft : kFailureFitness;
   return rep;
+}
+
+// The run's verification where the case asks for it ([verification] closed_loop): the closed loop
+// at tf under the case's disturbance, observer and true arm, by BDF and again by Adams-Moulton at
+// the same observer gain. A failure of either is the report's status, never an exception.
+TerminalReport SteeringProblem::VerifyClosedLoop(std::span<const double> theta) const {
+  TerminalReport fast = Evaluate(theta);
+  if (fast.q.empty()) return fast;  // a bad theta: Evaluate says why
+  ClosedLoopOptions options;
+  options.observer = case_.observer.enabled;
+  options.horizon_s = fast.tf_s;
+  options.sample_dt = 0;
+  try {
+    const ClosedLoopRun bdf = SimulateClosedLoop(theta, options);
+    TerminalReport rep = bdf.at_tf;
+    rep.integrator = "cvodes closed loop";
+    options.method = ReferenceMethod::kAdams;
+    if (bdf.observer) options.gain = bdf.gain;
+    try {
+      rep.ft_check = SimulateClosedLoop(theta, options).at_tf.ft;
+    } catch (const std::runtime_error&) {
+      rep.ft_check = kFailureFitness;
+    }
+    return rep;
+  } catch (const std::runtime_error& e) {
+    fast.ok = false;
+    fast.integrator = "cvodes closed loop";
+    fast.ft = kFailureFitness;
+    fast.message = e.what();
+    return fast;
+  }
 }
 
 // --- The closed loop of Case C ---------------------------------------------------------------------
@@ -101,7 +133,8 @@ SteeringProblem::ClosedLoopRun SteeringProblem::SimulateClosedLoop(std::span<con
   if (fast.q.empty()) throw std::invalid_argument("theta: " + fast.message);
   const Disturbance& disturbance =
       options.disturbance_override != nullptr ? *options.disturbance_override : case_.disturbance;
-  const ReferenceOptions ref = reference_options();
+  ReferenceOptions ref = reference_options();
+  ref.method = options.method;
   const int n = links();
   ClosedLoopRun out;
   out.horizon_s = options.horizon_s > 0 ? options.horizon_s : case_.horizon_s > 0 ? case_.horizon_s : fast.tf_s;

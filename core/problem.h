@@ -97,6 +97,9 @@ class SteeringProblem final : public Problem {
   // The terminal report from the fast integrator and from the CVODES reference (BDF, and Adams-
   // Moulton at the same tolerances as ft_check).
   TerminalReport Evaluate(std::span<const double> theta) const override { return impl_->Evaluate(theta); }
+  // The run's verification: the CVODES reference by BDF (ft) and Adams-Moulton (ft_check) at the
+  // case's tolerances; where the case asks for it ([verification] closed_loop), the closed loop at
+  // tf under the case's disturbance, observer and true arm instead (SimulateClosedLoop).
   TerminalReport Verify(std::span<const double> theta) const override;
   TerminalReport Verify(std::span<const double> theta, const ReferenceOptions& options) const {
     return impl_->Verify(theta, options);
@@ -131,7 +134,8 @@ class SteeringProblem final : public Problem {
     // joints). On a chain other than the paper's arm the closed loop runs with the observer off only.
     const Disturbance* disturbance_override = nullptr;
     const ChainParams* plant_override = nullptr;
-    int disturbed_joint = 1;  // 1-based; the paper's arm takes joint 1 only (d1 of eqs. 20-22)
+    int disturbed_joint = 1;                         // 1-based; the paper's arm takes joint 1 only (d1 of eqs. 20-22)
+    ReferenceMethod method = ReferenceMethod::kBdf;  // the reference's method, at the case's tolerances
   };
   struct ClosedLoopRun {
     TerminalReport at_tf, at_horizon;  // CVODES; ft at the horizon is eq. 19 of that state
@@ -145,6 +149,8 @@ class SteeringProblem final : public Problem {
   ClosedLoopRun SimulateClosedLoop(std::span<const double> theta, const ClosedLoopOptions& options) const;
 
  private:
+  TerminalReport VerifyClosedLoop(std::span<const double> theta) const;
+
   Case case_;
   std::shared_ptr<const ChainSteering> impl_;
 };

@@ -112,6 +112,13 @@ std::optional<std::string> TomlView::OptString(std::string_view k) const {
   return std::string(n->as_string()->get());
 }
 
+std::optional<bool> TomlView::OptBool(std::string_view k) const {
+  const toml::node* n = Get(k);
+  if (!n) return std::nullopt;
+  if (!n->is_boolean()) Fail(k, "must be true or false, got " + Describe(*n));
+  return n->as_boolean()->get();
+}
+
 std::optional<std::string> TomlView::OptChoice(std::string_view k, const std::vector<std::string>& choices) const {
   const toml::node* n = Get(k);
   if (!n) return std::nullopt;

@@ -68,6 +68,8 @@ class TomlView {
   std::optional<int64_t> OptInteger(std::string_view k, int64_t lo, int64_t hi, const std::string& what = "") const;
 
   std::optional<std::string> OptString(std::string_view k) const;
+  // true or false; anything else is refused with what it was.
+  std::optional<bool> OptBool(std::string_view k) const;
   // A string that must be one of `choices`.
   std::optional<std::string> OptChoice(std::string_view k, const std::vector<std::string>& choices) const;
   // A required id: non-empty, only characters of `charset` (described as `charset_text`).

@@ -211,6 +211,18 @@ TEST(Case, DisturbanceTerms) {
   EXPECT_DOUBLE_EQ(c.disturbance(1.0), -0.25 + 1.5 + 2 * std::sin(3 * 1.0 + 0.5));
 }
 
+TEST(Case, ClosedLoopVerificationNeedsSomethingToCloseTheLoopOn) {
+  const std::string disturbed = kValid + "[disturbance]\nterms = [{ kind = \"constant\", value = 0.2 }]\n";
+  EXPECT_FALSE(FromString(disturbed).verify_closed_loop);
+  EXPECT_TRUE(FromString(disturbed + "[verification]\nclosed_loop = true\n").verify_closed_loop);
+  EXPECT_FALSE(FromString(disturbed + "[verification]\nclosed_loop = false\n").verify_closed_loop);
+  EXPECT_ERROR(kValid + "[verification]\nclosed_loop = true\n",
+               "t.toml: verification.closed_loop: true needs a [disturbance], [observer] or [mismatch] section");
+  EXPECT_ERROR(disturbed + "[verification]\nclosed_loop = 1\n",
+               "verification.closed_loop: must be true or false, got integer 1");
+  EXPECT_ERROR(disturbed + "[verification]\nclosed = true\n", "verification.closed: unknown key; allowed: closed_loop");
+}
+
 TEST(CaseErrors, UnknownKeys) {
   EXPECT_ERROR("colour = 1\n" + kValid, "t.toml: colour: unknown key; allowed: name, title");
   EXPECT_ERROR(kValid + "[fitness]\nbeta3 = 1\n",

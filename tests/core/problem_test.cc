@@ -203,6 +203,38 @@ namespace {
 
 // The one success rule: both figures at or below the threshold; straddling it is marginal; a
 // failed report or a NaN first figure is a failure; a NaN check figure means there is none.
+// A case that asks for it is verified in the closed loop at tf under its disturbance and observer:
+// Verify (what the run contract and the confirmed target stop call) is SimulateClosedLoop's report
+// at tf, by BDF, with the Adams-Moulton figure beside it at the same gain; without the request
+// the same case is verified on the nominal reference.
+TEST(SteeringProblem, ACaseAskingForItIsVerifiedInTheClosedLoop) {
+  Case c = LoadNamedCase("case_c");
+  const SteeringProblem nominal(c);
+  c.verify_closed_loop = true;
+  const SteeringProblem closed(c);
+  const std::vector<double> theta = PaperThetaCaseA();
+  SteeringProblem::ClosedLoopOptions options;
+  options.horizon_s = nominal.Evaluate(theta).tf_s;
+  options.sample_dt = 0;
+  const SteeringProblem::ClosedLoopRun loop = closed.SimulateClosedLoop(theta, options);
+  ASSERT_TRUE(loop.observer && loop.disturbance);
+  const TerminalReport v = closed.Verify(theta);
+  ASSERT_TRUE(v.ok) << v.message;
+  EXPECT_EQ(v.ft, loop.at_tf.ft);
+  EXPECT_EQ(v.q, loop.at_tf.q);
+  EXPECT_NEAR(v.ft_check, v.ft, 1e-8 * v.ft);  // Adams and BDF at rtol 1e-12 agree far below the figure
+  EXPECT_NE(v.ft_check, v.ft);                 // ... and are two integrations
+  const TerminalReport n = nominal.Verify(theta);
+  ASSERT_TRUE(n.ok) << n.message;
+  EXPECT_GT(std::abs(v.ft - n.ft), 1e-3 * n.ft);  // the disturbance moves the terminal state
+  // The observer off (no [observer]): the open loop under d1.
+  Case off = c;
+  off.observer.enabled = false;
+  SteeringProblem::ClosedLoopOptions open = options;
+  open.observer = false;
+  EXPECT_EQ(SteeringProblem(off).Verify(theta).ft, closed.SimulateClosedLoop(theta, open).at_tf.ft);
+}
+
 TEST(Verdict, BothFiguresDecideAndStraddlingIsMarginal) {
   EXPECT_EQ(Judge(0.5e-10, 0.9e-10, 1e-10), Verdict::kSuccess);
   EXPECT_EQ(Judge(1e-10, 1e-10, 1e-10), Verdict::kSuccess);  // at the threshold counts
