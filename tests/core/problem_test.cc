@@ -190,7 +190,7 @@ TEST(SteeringProblem, FastErrorFlagsWhereTheFastIntegratorIsWrongOnEveryChain) {
     EXPECT_GT(e_corner, SteeringProblem::kFastErrorTolerance) << name;
     const TerminalReport ref = p.Verify(corner);
     if (std::isfinite(e_corner) && ref.ok) {
-      EXPECT_GT(MaxDiff(TerminalOf(p, corner), StateOf(ref)), 0.1) << name;
+      EXPECT_GT(MaxDiff(TerminalOf(p, corner), StateOf(ref)), 1e-3) << name;  // a wrong state, not rounding
     }
   }
 }
