@@ -1,11 +1,12 @@
 """Figures of results/robustness/README.md: Case C as a map, from case_c_map.csv (one CVODES closed
 loop per row, written by experiments/plots/case_c_map.py): per controller, disturbance magnitude and
 frequency, the error late in the horizon with the observer off and on at the rule's gain, the gains
-at which a run converges, and how the observer acts after tf. (robust_solutions.md, beside it, is
-robust_solutions.py's own table and not read here.)"""
+at which a run converges, and how the observer acts after tf. Then which optimizer's solutions are
+robust, from by_optimizer.csv (experiments/plots/robust_solutions.py) and the study it aggregates,
+comparison_cases/ (`pendubench robustness`: its manifest.json and summary.csv)."""
 import re
 
-from common import MissingInput, read_csv, table
+from common import MissingInput, read_csv, read_json, table
 
 CONVERGED_RAD = 0.01  # "converged": the largest angle error over the late window below this
 HELD = 0.01  # an observer-on run "holds" its offset: the late error within this fraction of the one after tf
@@ -28,6 +29,55 @@ def load(folder):
             raise MissingInput(f"results/robustness/case_c_map.csv: a run's converged flag disagrees with its {LATE} "
                                f"against {CONVERGED_RAD} rad, the threshold the README states")
     return rows
+
+
+def robust_solutions(folder):
+    """The by-optimizer section: the study's set-up from its manifest, the table and the verdicts."""
+    study = read_json(folder / "comparison_cases" / "manifest.json")
+    if not study.get("complete"):
+        raise MissingInput("results/robustness/comparison_cases/manifest.json: the study is not complete")
+    rows = read_csv(folder / "by_optimizer.csv", ("case", "label", "setting", "metric", "solutions", "tf_s_median",
+                                                  "peak_torque_nm_median", "median", "lo95", "hi95"))
+    settings = study["settings"]
+    cases = list(dict.fromkeys(r["case"] for r in rows))
+    at_tf = [r for r in rows if r["metric"] == "angle_error_tf"]
+
+    def get(case, label, setting):
+        return next(r for r in at_tf if (r["case"], r["label"], r["setting"]) == (case, label, setting))
+
+    def cell(r):
+        return f"{float(r['median']):.3g} [{float(r['lo95']):.3g}, {float(r['hi95']):.3g}]"
+
+    tables, verdicts = [], []
+    for case in cases:
+        labels = list(dict.fromkeys(r["label"] for r in at_tf if r["case"] == case))
+        lines = []
+        for label in labels:
+            first = get(case, label, settings[0])
+            lines.append([label, first["solutions"], f"{float(first['tf_s_median']):.3f}",
+                          f"{float(first['peak_torque_nm_median']):.2f}"]
+                         + [cell(get(case, label, s)) for s in settings])
+        tables.append(f"{case}:\n\n" + table(["optimizer", "solutions", "tf s", "peak N m"] + settings, lines))
+        for setting in settings:
+            es = [get(case, label, setting) for label in labels]
+            best = min(es, key=lambda e: float(e["median"]))
+            worst = max(es, key=lambda e: float(e["median"]))
+            apart = float(best["hi95"]) < float(worst["lo95"])
+            verdicts.append(f"- {case}, {setting}: most robust {best['label']} ({float(best['median']):.3g} rad), "
+                            f"least {worst['label']} ({float(worst['median']):.3g} rad); their intervals "
+                            f"{'do not overlap' if apart else 'overlap'}.")
+    used = {r["label"] for r in rows}
+    return {
+        "study_solutions": len(study["solutions"]),
+        "study_optimizers": len(used),
+        "study_samples": study["samples"],
+        "study_relative": f"{100 * study['mismatch_relative']:g}",
+        "study_horizon_s": f"{study['horizon_s']:g}",
+        "study_loops": study["loops"],
+        "study_settings": ", ".join(f"`{s}`" for s in settings),
+        "robust_tables": "\n\n".join(tables),
+        "robust_verdicts": "\n".join(verdicts),
+    }
 
 
 def figures(folder):
@@ -69,6 +119,7 @@ def figures(folder):
     held = sum(1 for r in on if r[late] >= (1 - HELD) * r["max_angle_error_after_tf_rad"])
     rule_conv = sum(r["converged"] for r in rules)
     return {
+        **robust_solutions(folder),
         "rule": f"c = {margin.group(1)} a3 max|q2'|" if margin else rules[0]["gain_from"],
         "converged_rad": f"{CONVERGED_RAD:g}",
         "map": table(["controller", "disturbance", "observer off: error over [2.5, 3] s",
