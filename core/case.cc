@@ -72,6 +72,8 @@
 //   [observer]
 //     gain       c > 0; absent: c = margin * a3 * max|q2'| over the nominal trajectory.
 //     margin     > 1, default 2.0.
+//     components 2 (default): both components of d_hat (eq. 21); 1: d_hat2 held at zero, as the
+//                paper has it (d2 = 0), only d_hat1 estimated. Only d_hat1 enters the control.
 //   [mismatch]   the paper's arm only: relative errors of the true model's a1, a2, a3 (each in
 //                (-1, 1), default 0): the closed loop integrates the true arm, the controller and
 //                the observer are the nominal one's.
@@ -465,12 +467,15 @@ Case ParseCase(const toml::table& table, const std::string& source, const std::s
   }
   c.disturbance = ParseDisturbance(root);
   if (const auto o = root.OptTable("observer")) {
-    o->AllowOnly({"gain", "margin"});
+    o->AllowOnly({"gain", "margin", "components"});
     c.observer.enabled = true;
     c.observer.gain = o->OptNumber("gain", kPositive);
     const NumberRule margin{"a finite number > 1 (the rule c > a3 max|q2'| needs a margin)",
                             [](double v) { return std::isfinite(v) && v > 1; }};
     c.observer.margin = o->Number("margin", margin, c.observer.margin);
+    c.observer.estimate_d2 =
+        o->OptInteger("components", 1, 2, "1 (d_hat2 held at zero) or 2 (both estimated, the default)").value_or(2) ==
+        2;
   }
   if (const auto m = root.OptTable("mismatch")) {
     m->AllowOnly({"a1", "a2", "a3"});

@@ -40,6 +40,9 @@ struct ObserverSettings {
   bool enabled = false;        // the case has an [observer] section: the closed loop runs with it on
   std::optional<double> gain;  // c; unset: c = margin * a3 * max|q2'| over the nominal trajectory
   double margin = 2.0;         // for the rule c > a3 max|q2'|
+  // components = 2: both estimates of eq. 21 (d_hat2 converges to d2 = 0 but moves on the way);
+  // 1: d_hat2 held at zero, as the paper has it (d2 is zero), only d_hat1 estimated.
+  bool estimate_d2 = true;
 };
 
 struct IntegratorSettings {

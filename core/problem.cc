@@ -175,7 +175,7 @@ SteeringProblem::ClosedLoopRun SteeringProblem::SimulateClosedLoop(std::span<con
     const PendubotModel plant(LumpedFromChain(truth));
     const ReferenceRun run = pendubench::SimulateClosedLoop(
         arm, h, start, out.disturbance ? disturbance : Disturbance{}, out.observer ? out.gain : 0.0, out.horizon_s,
-        options.sample_dt, ref, out.mismatch ? &plant : nullptr);
+        options.sample_dt, ref, out.mismatch ? &plant : nullptr, case_.observer.estimate_d2);
     if (!run.ok) throw std::runtime_error("closed loop: the reference failed: " + run.message);
     at_tf = {run.at_tf.q1, run.at_tf.q2, run.at_tf.dq1, run.at_tf.dq2};
     at_end = {run.at_end.q1, run.at_end.q2, run.at_end.dq1, run.at_end.dq2};

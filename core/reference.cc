@@ -83,6 +83,7 @@ struct Problem {
   const std::vector<double>* torque_breaks = nullptr;
   const Disturbance* disturbance = nullptr;  // null: none
   double observer_gain = 0;                  // c; <= 0: observer off and z not integrated
+  bool estimate_d2 = true;                   // false: d_hat2 held at zero, z2 constant
   bool observer_on() const { return observer_gain > 0; }
   int size() const { return observer_on() ? 6 : 4; }
 
@@ -98,12 +99,13 @@ struct ObserverValues {
   double d_hat1 = 0, d_hat2 = 0;
   double p1 = 0, p2 = 0;
 };
-ObserverValues Observe(double c, const State<double>& x, double z1, double z2) {
+// With estimate_d2 false, d_hat2 is zero whatever z2.
+ObserverValues Observe(double c, const State<double>& x, double z1, double z2, bool estimate_d2) {
   ObserverValues o;
   o.p1 = c * x.dq1;
   o.p2 = c * (x.dq1 + x.dq2);
   o.d_hat1 = z1 + o.p1;
-  o.d_hat2 = z2 + o.p2;
+  o.d_hat2 = estimate_d2 ? z2 + o.p2 : 0.0;
   return o;
 }
 
@@ -119,7 +121,7 @@ Forces EvalForces(const Problem& pr, double t, const State<double>& x, double z1
   // Breakpoints are merged within kSameTimeS: a start that close to the segment's left end counts.
   if (pr.disturbance != nullptr) f.d1 = pr.disturbance->At(t, active_from_s + kSameTimeS);
   if (pr.observer_on()) {
-    f.obs = Observe(pr.observer_gain, x, z1, z2);
+    f.obs = Observe(pr.observer_gain, x, z1, z2, pr.estimate_d2);
     f.tau1 = u - f.obs.d_hat1;  // eq. 22, also after tf where u = 0
   } else {
     f.tau1 = u;
@@ -146,17 +148,18 @@ int Rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
 
   if (pr.observer_on()) {
     // z' = -G z + G (H - tau - p), G = c [[1, 0], [1, 1]] M^-1 (eq. 21), tau = (tau1, 0) the torque
-    // actually applied. With the plant above, d/dt d_hat = G (d - d_hat).
+    // actually applied: z' = G (H - tau - d_hat). With the plant above, d/dt d_hat = G (d - d_hat).
+    // With d_hat2 held at zero only z1's row is integrated, with d_hat2 = 0 in r2.
     const double c = pr.observer_gain;
     const auto m = pr.model->Inertia(x.q2);
     const auto hc = pr.model->Coriolis(x);
     const double r1 = hc[0] - f.tau1 - f.obs.p1 - z1;  // (H - tau - p) - z
-    const double r2 = hc[1] - f.obs.p2 - z2;
+    const double r2 = pr.estimate_d2 ? hc[1] - f.obs.p2 - z2 : hc[1];
     const double inv_det = 1.0 / (m[0] * m[2] - m[1] * m[1]);
     const double s1 = (m[2] * r1 - m[1] * r2) * inv_det;  // M^-1 r
     const double s2 = (m[0] * r2 - m[1] * r1) * inv_det;
     dv[4] = c * s1;
-    dv[5] = c * (s1 + s2);
+    dv[5] = pr.estimate_d2 ? c * (s1 + s2) : 0.0;
     finite = finite && std::isfinite(dv[4]) && std::isfinite(dv[5]);
   }
   // Recoverable: CVODES retries with a smaller step, then reports a named RHS failure.
@@ -387,7 +390,7 @@ ReferenceRun Integrate(Problem& pr, const State<double>& x0, double horizon_s, d
   std::vector<double> y0{x0.q1, x0.q2, x0.dq1, x0.dq2};
   if (pr.observer_on()) {
     // z(0) = -p(q'(0)) so that d_hat(0) = 0.
-    const ObserverValues o = Observe(pr.observer_gain, x0, 0.0, 0.0);
+    const ObserverValues o = Observe(pr.observer_gain, x0, 0.0, 0.0, pr.estimate_d2);
     y0.push_back(-o.p1);
     y0.push_back(-o.p2);
   }
@@ -452,10 +455,11 @@ ReferenceRun SimulateReferenceTorque(const PendubotModel& model, const std::func
 
 ReferenceRun SimulateClosedLoop(const PendubotModel& model, const Harmonics<double>& h, const State<double>& x0,
                                 const Disturbance& d, double observer_gain, double horizon_s, double sample_dt,
-                                const ReferenceOptions& options, const PendubotModel* plant) {
+                                const ReferenceOptions& options, const PendubotModel* plant, bool estimate_d2) {
   Problem pr;
   pr.model = &model;
   pr.plant = plant;
+  pr.estimate_d2 = estimate_d2;
   pr.h = &h;
   pr.disturbance = d.empty() ? nullptr : &d;
   // A NaN gain would fail "> 0" and quietly switch the observer off: report it instead.

@@ -64,10 +64,12 @@ ReferenceRun SimulateReferenceTorque(const PendubotModel& model, const std::func
 // disturbance observer of eqs. 20-22 (state z integrated with the plant; tau1' = tau1 - d_hat1, also
 // after tf, where it is the only torque). observer_gain <= 0: observer off, tau1 = u(t) + nothing.
 // `plant`: the true arm when it differs from `model` (model mismatch: the observer's M and H are
-// the nominal model's, the motion the plant's); null: the plant is `model`.
+// the nominal model's, the motion the plant's); null: the plant is `model`. `estimate_d2` false:
+// d_hat2 held at zero (the paper: d2 = 0), only d_hat1's state integrated.
 ReferenceRun SimulateClosedLoop(const PendubotModel& model, const Harmonics<double>& h, const State<double>& x0,
                                 const Disturbance& d, double observer_gain, double horizon_s, double sample_dt,
-                                const ReferenceOptions& options, const PendubotModel* plant = nullptr);
+                                const ReferenceOptions& options, const PendubotModel* plant = nullptr,
+                                bool estimate_d2 = true);
 
 // The gain rule of the paper: c = margin * a3 * max|q2'| over the nominal (open-loop, undisturbed)
 // trajectory up to the horizon, sampled every 1 ms. Throws std::runtime_error carrying the

@@ -223,6 +223,13 @@ TEST(Case, ClosedLoopVerificationNeedsSomethingToCloseTheLoopOn) {
   EXPECT_ERROR(disturbed + "[verification]\nclosed = true\n", "verification.closed: unknown key; allowed: closed_loop");
 }
 
+TEST(Case, ObserverComponents) {
+  EXPECT_TRUE(FromString(kValid + "[observer]\n").observer.estimate_d2);
+  EXPECT_TRUE(FromString(kValid + "[observer]\ncomponents = 2\n").observer.estimate_d2);
+  EXPECT_FALSE(FromString(kValid + "[observer]\ncomponents = 1\n").observer.estimate_d2);
+  EXPECT_ERROR(kValid + "[observer]\ncomponents = 3\n", "observer.components: must be 1 (d_hat2 held at zero) or 2");
+}
+
 TEST(CaseErrors, UnknownKeys) {
   EXPECT_ERROR("colour = 1\n" + kValid, "t.toml: colour: unknown key; allowed: name, title");
   EXPECT_ERROR(kValid + "[fitness]\nbeta3 = 1\n",

@@ -295,6 +295,29 @@ TEST(Reference, ObserverConvergesToConstantDisturbance) {
   EXPECT_NEAR(run.samples.back().tau[0], -0.2, 1e-10);
 }
 
+// The paper's reading (d2 = 0, so d_hat2 is held at zero): d_hat2 stays 0, d_hat1 still converges
+// to d1, by another path than with both components (the joint-1 row of G no longer sees d_hat2).
+TEST(Reference, ObserverWithDHat2HeldAtZeroConvergesToo) {
+  const PendubotModel model = CaseAModel();
+  const Harmonics<double> h = PaperHarmonics();
+  const ReferenceRun both = SimulateClosedLoop(model, h, kRest, Constant(0.2), 20.0, 3.0, 1e-3, ReferenceOptions{});
+  const ReferenceRun one =
+      SimulateClosedLoop(model, h, kRest, Constant(0.2), 20.0, 3.0, 1e-3, ReferenceOptions{}, nullptr, false);
+  ASSERT_TRUE(both.ok && one.ok) << one.message;
+  ASSERT_EQ(one.samples.size(), both.samples.size());
+  double apart = 0;
+  for (size_t k = 0; k < one.samples.size(); ++k) {
+    const Sample& x = one.samples[k];
+    EXPECT_EQ(x.d_hat2, 0.0) << "t = " << x.t;
+    apart = std::max(apart, std::abs(x.d_hat1 - both.samples[k].d_hat1));
+    if (x.t >= 1.5) {
+      EXPECT_LT(std::abs(x.d_hat1 - 0.2), 1e-6) << "t = " << x.t;
+    }
+  }
+  EXPECT_GT(apart, 1e-4);  // the two observers differ on the way
+  EXPECT_NEAR(one.samples.back().tau[0], -0.2, 1e-10);
+}
+
 // The same with the paper's gain rule: c = 2 a3 max|q2'| over the nominal run. The rule's gain is
 // small (about 5.7), so give it 5 s.
 TEST(Reference, ObserverWithRuleGainConverges) {
