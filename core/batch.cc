@@ -15,6 +15,16 @@ template <int N>
 void TerminalStatesAvx512(const ChainModel<N>& model, const TimeGrid& grid, std::span<const JointHarmonics<double>> h,
                           const ChainState<double, N>& x0, std::span<ChainState<double, N>> out);
 
+// The tangent lanes at K batches per pass (core/batch_lanes.h), for the K each file instantiates.
+template <int N, int K>
+bool TangentStatesAvx2(const ChainModel<N>& model, const TimeGrid& grid, const JointHarmonics<Seeded>& h,
+                       const ChainState<Seeded, N>& x0, int directions, int step_begin, int step_end,
+                       ChainState<double, N>* x, std::span<double> dx);
+template <int N, int K>
+bool TangentStatesAvx512(const ChainModel<N>& model, const TimeGrid& grid, const JointHarmonics<Seeded>& h,
+                         const ChainState<Seeded, N>& x0, int directions, int step_begin, int step_end,
+                         ChainState<double, N>* x, std::span<double> dx);
+
 const char* ToString(SimdPath path) {
   switch (path) {
     case SimdPath::kScalar: return "scalar";
@@ -96,10 +106,47 @@ void BatchTerminalStates(SimdPath path, const ChainModel<N>& model, const TimeGr
 #endif
 }
 
-#define PENDUBENCH_BATCH_CHAIN(N)                                                                             \
-  template void BatchTerminalStates<N>(SimdPath, const ChainModel<N>&, const TimeGrid&,                       \
-                                       std::span<const JointHarmonics<double>>, const ChainState<double, N>&, \
-                                       std::span<ChainState<double, N>>);
+template <int N>
+bool BatchTangentStates(SimdPath path, const ChainModel<N>& model, const TimeGrid& grid,
+                        const JointHarmonics<Seeded>& h, const ChainState<Seeded, N>& x0, int directions,
+                        int step_begin, int step_end, ChainState<double, N>* x, std::span<double> dx) {
+  if (dx.size() != static_cast<size_t>(2 * N) * directions)
+    throw std::invalid_argument("BatchTangentStates: dx must be 2 n x directions");
+  CheckBatch("BatchTangentStates", path, grid, 0, 0);
+  if (path == SimdPath::kScalar)
+    throw std::invalid_argument("BatchTangentStates: the scalar path is the problem's Jet rollout");
+#if defined(PENDUBENCH_HAVE_SIMD_PATHS)
+  // One pass where the directions fit the widest instantiation (for two links: the paper layout's
+  // segment, 7 + 4 directions), passes of 8 beyond; forward mode is exact per direction, so the
+  // passes change only the time.
+  if (path == SimdPath::kAvx512) {  // 8 directions per batch
+    if (directions <= 8) return TangentStatesAvx512<N, 1>(model, grid, h, x0, directions, step_begin, step_end, x, dx);
+    return TangentStatesAvx512<N, 2>(model, grid, h, x0, directions, step_begin, step_end, x, dx);
+  }
+  if (path == SimdPath::kAvx2) {  // 4 directions per batch
+    if constexpr (N == 2)
+      if (directions > 8 && directions <= 12)
+        return TangentStatesAvx2<N, 3>(model, grid, h, x0, directions, step_begin, step_end, x, dx);
+    return TangentStatesAvx2<N, 2>(model, grid, h, x0, directions, step_begin, step_end, x, dx);
+  }
+#else
+  (void)model;
+  (void)h;
+  (void)x0;
+  (void)step_begin;
+  (void)step_end;
+  (void)x;
+#endif
+  return false;
+}
+
+#define PENDUBENCH_BATCH_CHAIN(N)                                                                                     \
+  template void BatchTerminalStates<N>(SimdPath, const ChainModel<N>&, const TimeGrid&,                               \
+                                       std::span<const JointHarmonics<double>>, const ChainState<double, N>&,         \
+                                       std::span<ChainState<double, N>>);                                             \
+  template bool BatchTangentStates<N>(SimdPath, const ChainModel<N>&, const TimeGrid&, const JointHarmonics<Seeded>&, \
+                                      const ChainState<Seeded, N>&, int, int, int, ChainState<double, N>*,            \
+                                      std::span<double>);
 PENDUBENCH_BATCH_CHAIN(2)
 PENDUBENCH_BATCH_CHAIN(3)
 PENDUBENCH_BATCH_CHAIN(4)

@@ -40,4 +40,26 @@ void BatchTerminalStates(SimdPath path, const ChainModel<N>& model, const TimeGr
                          std::span<const JointHarmonics<double>> h, const ChainState<double, N>& x0,
                          std::span<ChainState<double, N>> out);
 
+// A number of a tangent rollout's input and the direction it is seeded with (-1: none, a constant).
+// ControllerLayout::ExpandJoints<Seeded> maps theta's seeds to the series as it maps Jets.
+struct Seeded {
+  double value = 0;
+  int direction = -1;
+  Seeded() = default;
+  Seeded(double v) : value(v) {}  // NOLINT: a fixed parameter, as T(value) makes it
+  Seeded(double v, int d) : value(v), direction(d) {}
+};
+
+// The tangent rollout in SIMD lanes: the state after grid steps [step_begin, step_end) of
+// ChainRolloutSteps<DefaultScheme> from x0 under h, and its derivatives with respect to the
+// `directions` seeded inputs (2N x directions row-major in dx), one direction per lane in passes of
+// the path's width. Each derivative and the state equal those of the ceres::Jet rollout with the
+// same seeds to the bit (core/batch_lanes.h says why). False when a pass meets a non-finite value
+// or derivative. SIMD paths only; throws std::invalid_argument on kScalar, a path this CPU cannot
+// run, a grid of another scheme or a dx of the wrong size.
+template <int N>
+bool BatchTangentStates(SimdPath path, const ChainModel<N>& model, const TimeGrid& grid,
+                        const JointHarmonics<Seeded>& h, const ChainState<Seeded, N>& x0, int directions,
+                        int step_begin, int step_end, ChainState<double, N>* x, std::span<double> dx);
+
 }  // namespace pendubench

@@ -33,11 +33,15 @@ class ChainSteeringOf final : public ChainSteering {
  public:
   using X = ChainState<double, N>;
 
-  explicit ChainSteeringOf(const Case& c)
+  ChainSteeringOf(const Case& c, SimdPath tangent_path)
       : case_(c),
+        tangent_path_(tangent_path),
         model_(c.model),
         grid_(DefaultScheme{}, c.integrator.resolved_steps(), c.layout.harmonics()),
         fine_grid_(DefaultScheme{}, 2 * c.integrator.resolved_steps(), c.layout.harmonics()) {
+    if (!SimdPathSupported(tangent_path_))
+      throw std::invalid_argument(std::string("chain: this CPU or build cannot run the ") + ToString(tangent_path_) +
+                                  " path");
     if (case_.layout.num_series() != static_cast<int>(case_.model.active().size()) ||
         case_.layout.active_joints() != case_.model.active())
       throw std::invalid_argument("chain: the controller needs one series per active joint");
@@ -188,11 +192,24 @@ class ChainSteeringOf final : public ChainSteering {
     return true;
   }
   // Forward mode is exact per direction, so the passes join without approximation and the width
-  // changes only the time: kChainJetWidth in general; for two links the wider pass that takes the
-  // paper layout's multiple-shooting segment (7 + 4 directions) at once.
+  // changes only the time. On a SIMD path the same rollout over tangent lanes (BatchTangentStates,
+  // one direction per lane, equal to the Jets to the bit); on the scalar path Jets of
+  // kChainJetWidth in general, for two links the wider pass that takes the paper layout's
+  // multiple-shooting segment (7 + 4 directions) at once.
   bool Tangent(std::span<const double> theta, const X& x0, bool with_start, int step_begin, int step_end, X* x,
                std::span<double> dx) const {
-    const int dirs = static_cast<int>(theta.size()) + (with_start ? 2 * N : 0);
+    const int n = static_cast<int>(theta.size()), dirs = n + (with_start ? 2 * N : 0);
+    if (tangent_path_ != SimdPath::kScalar) {
+      Seeded th[kMaxChainParameters<N>];
+      for (int j = 0; j < n; ++j) th[j] = Seeded(theta[j], j);
+      ChainState<Seeded, N> s0;
+      for (int j = 0; j < N; ++j) {
+        s0.q[j] = with_start ? Seeded(x0.q[j], n + j) : Seeded(x0.q[j]);
+        s0.dq[j] = with_start ? Seeded(x0.dq[j], n + N + j) : Seeded(x0.dq[j]);
+      }
+      return BatchTangentStates<N>(tangent_path_, model_, grid_, case_.layout.ExpandJoints(th), s0, dirs, step_begin,
+                                   step_end, x, dx.first(static_cast<size_t>(2 * N) * dirs));
+    }
     if constexpr (N == 2)
       if (dirs > kChainJetWidth && dirs <= kTwoLinkSegmentJetWidth)
         return TangentPasses<kTwoLinkSegmentJetWidth>(theta, x0, with_start, step_begin, step_end, x, dx);
@@ -439,6 +456,7 @@ class ChainSteeringOf final : public ChainSteering {
 
  private:
   Case case_;
+  SimdPath tangent_path_;  // of the Jacobians and segments
   ChainModel<N> model_;
   TimeGrid grid_;
   TimeGrid fine_grid_;  // twice the steps, for FastError
@@ -448,13 +466,13 @@ class ChainSteeringOf final : public ChainSteering {
 
 }  // namespace
 
-std::unique_ptr<const ChainSteering> MakeChainSteering(const Case& c) {
+std::unique_ptr<const ChainSteering> MakeChainSteering(const Case& c, SimdPath tangent_path) {
   switch (c.model.links) {
-    case 2: return std::make_unique<ChainSteeringOf<2>>(c);
-    case 3: return std::make_unique<ChainSteeringOf<3>>(c);
-    case 4: return std::make_unique<ChainSteeringOf<4>>(c);
-    case 5: return std::make_unique<ChainSteeringOf<5>>(c);
-    case 6: return std::make_unique<ChainSteeringOf<6>>(c);
+    case 2: return std::make_unique<ChainSteeringOf<2>>(c, tangent_path);
+    case 3: return std::make_unique<ChainSteeringOf<3>>(c, tangent_path);
+    case 4: return std::make_unique<ChainSteeringOf<4>>(c, tangent_path);
+    case 5: return std::make_unique<ChainSteeringOf<5>>(c, tangent_path);
+    case 6: return std::make_unique<ChainSteeringOf<6>>(c, tangent_path);
     default: throw std::invalid_argument("chain must have 2 to " + std::to_string(kMaxLinks) + " links");
   }
 }

@@ -60,7 +60,9 @@ class ChainSteering : public ShootingSegments {
 };
 
 // For any case (2..kMaxLinks links). The case's layout must have one series per active joint.
-// Throws std::invalid_argument otherwise.
-std::unique_ptr<const ChainSteering> MakeChainSteering(const Case& c);
+// tangent_path is where the Jacobians and the segments' derivatives run: SIMD tangent lanes or
+// (kScalar) ceres::Jets, the same bits either way. Throws std::invalid_argument if the layout does
+// not fit or this CPU cannot run the path.
+std::unique_ptr<const ChainSteering> MakeChainSteering(const Case& c, SimdPath tangent_path = BestSimdPath());
 
 }  // namespace pendubench

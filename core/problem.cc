@@ -21,7 +21,10 @@ double TerminalReport::max_speed() const {
   return m;
 }
 
-SteeringProblem::SteeringProblem(Case c) : case_(std::move(c)), impl_(MakeChainSteering(case_)) {}
+SteeringProblem::SteeringProblem(Case c) : SteeringProblem(std::move(c), BestSimdPath()) {}
+
+SteeringProblem::SteeringProblem(Case c, SimdPath tangent_path)
+    : case_(std::move(c)), impl_(MakeChainSteering(case_, tangent_path)) {}
 
 int SteeringProblem::batch_lanes() const { return SimdLanes(BestSimdPath()); }
 

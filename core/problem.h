@@ -31,6 +31,10 @@ namespace pendubench {
 class SteeringProblem final : public Problem {
  public:
   explicit SteeringProblem(Case c);
+  // With the Jacobians and the shooting segments' derivatives on a chosen path (the default is
+  // BestSimdPath(); every path gives the same bits, tests compare them). Throws
+  // std::invalid_argument on a path this CPU cannot run.
+  SteeringProblem(Case c, SimdPath tangent_path);
 
   const Case& problem_case() const { return case_; }
   int links() const { return case_.links(); }

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <filesystem>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -212,6 +215,141 @@ TEST(BatchTest, ChainEvaluateBatchEqualsEvaluate) {
   EXPECT_EQ(a.rollouts(), b.rollouts());
   EXPECT_EQ(a.best_theta(), b.best_theta());
   EXPECT_GE(p.batch_lanes(), 1);
+}
+
+// ---- the tangent rollout in SIMD lanes: the same bits as the ceres::Jet rollout ----
+
+// Equal to the bit (NaN payloads too): the derivatives are compared as their IEEE patterns.
+void ExpectSameBits(std::span<const double> lanes, std::span<const double> jets, const std::string& what) {
+  ASSERT_EQ(lanes.size(), jets.size()) << what;
+  for (size_t i = 0; i < lanes.size(); ++i)
+    EXPECT_EQ(std::bit_cast<uint64_t>(lanes[i]), std::bit_cast<uint64_t>(jets[i]))
+        << what << " entry " << i << ": " << lanes[i] << " vs " << jets[i];
+}
+
+// Jacobian, ConstraintJacobian and Segment (the whole period and a middle range, from the case's
+// start and from a moved one) of `lanes` equal `jets`' to the bit at theta. True when the Jacobian
+// succeeded (the comparison was of numbers, not of NaN fills).
+bool ExpectTangentsEqual(const SteeringProblem& lanes, const SteeringProblem& jets, std::span<const double> theta,
+                         const std::string& what) {
+  const int m = lanes.num_residuals(), n = lanes.num_parameters(), s = lanes.state_size();
+  std::vector<double> r1(m), r2(m), j1(m * n), j2(m * n);
+  const bool ok = lanes.Jacobian(theta, r1, j1);
+  EXPECT_EQ(ok, jets.Jacobian(theta, r2, j2)) << what;
+  ExpectSameBits(r1, r2, what + " residuals");
+  ExpectSameBits(j1, j2, what + " Jacobian");
+  double f1 = 0, f2 = 0;
+  EXPECT_EQ(lanes.ConstraintJacobian(theta, r1, j1, &f1), jets.ConstraintJacobian(theta, r2, j2, &f2)) << what;
+  ExpectSameBits(r1, r2, what + " constraints");
+  ExpectSameBits(j1, j2, what + " constraint Jacobian");
+  EXPECT_EQ(std::bit_cast<uint64_t>(f1), std::bit_cast<uint64_t>(f2)) << what;
+  std::vector<double> start = lanes.segments()->initial_state(), moved = start;
+  for (int i = 0; i < s; ++i) moved[i] += 0.1 * std::sin(1.0 + i);
+  const int steps = lanes.steps();
+  for (const auto& x0 : {start, moved})
+    for (const auto& [b, e] : {std::pair{0, steps}, std::pair{steps / 8, steps / 2}}) {
+      std::vector<double> e1(s), e2(s), d1(s * (n + s)), d2(s * (n + s));
+      EXPECT_EQ(lanes.segments()->Segment(theta, x0, b, e, e1, d1), jets.segments()->Segment(theta, x0, b, e, e2, d2));
+      const std::string seg = what + " segment [" + std::to_string(b) + ", " + std::to_string(e) + ")";
+      ExpectSameBits(e1, e2, seg + " end");
+      ExpectSameBits(d1, d2, seg + " Jacobian");
+    }
+  return ok;
+}
+
+// Every committed case file (experiments/cases/, the sensitivity variants too), at its box's
+// midpoint and at uniform points of its box (Case A also at the paper's printed solution), on
+// every SIMD path this CPU runs.
+TEST(BatchTest, TangentLanesEqualJetsOnEveryCommittedCase) {
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry :
+       std::filesystem::recursive_directory_iterator(std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases"))
+    if (entry.path().extension() == ".toml") files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  ASSERT_GE(files.size(), 8u);
+  int compared = 0;
+  for (const auto& file : files) {
+    const Case c = LoadCase(file.string());
+    const SteeringProblem jets(c, SimdPath::kScalar);
+    for (SimdPath path : {SimdPath::kAvx2, SimdPath::kAvx512}) {
+      if (!SimdPathSupported(path)) continue;
+      const SteeringProblem lanes(c, path);
+      std::vector<std::vector<double>> thetas{jets.layout().midpoint()};
+      for (int i = 0; i < 6; ++i) thetas.push_back(DrawUniformStart(500 + i, jets.bounds()));
+      if (file.stem() == "case_a") thetas.push_back(testing::PaperThetaCaseA());
+      for (size_t i = 0; i < thetas.size(); ++i)
+        compared += ExpectTangentsEqual(
+            lanes, jets, thetas[i], file.filename().string() + " " + ToString(path) + " point " + std::to_string(i));
+    }
+  }
+  if (BestSimdPath() != SimdPath::kScalar) {
+    EXPECT_GE(compared, 6 * static_cast<int>(files.size()));  // most points roll out to a Jacobian
+  }
+}
+
+// Every pass layout: Case A with D harmonics (2 D free parameters, + 4 start directions in a
+// segment) from one narrow pass to several wide ones, and a three-link chain with many directions;
+// failures (a non-finite parameter, w <= 0) alike.
+TEST(BatchTest, TangentLanesEqualJetsForEveryPassLayout) {
+  std::vector<Case> cases;
+  for (int d : {1, 2, 3, 4, 5, 6, 8, 16}) {
+    Case c = testing::LoadNamedCase("case_a");
+    c.layout = ControllerLayout::Paper(d, 2.0, 10.0, 2.0);
+    cases.push_back(c);
+  }
+  for (int d : {1, 5, 8}) {
+    Case c = testing::LoadNamedCase("three_link_passive_middle");
+    std::vector<ParameterSpec> full = c.layout.parameters();
+    const ParameterSpec w = full[0], a = full[1], phi = full.back();  // free entries
+    std::vector<ParameterSpec> spec{w};
+    for (int s = 0; s < c.layout.num_series(); ++s) {
+      for (int i = 0; i < d; ++i) spec.push_back(a);
+      for (int i = 0; i < d; ++i) spec.push_back(phi);
+    }
+    std::vector<std::string> names = ControllerLayout::ParameterNames(d, c.layout.active_joints());
+    for (size_t k = 0; k < spec.size(); ++k) spec[k].name = names[k];
+    c.layout = ControllerLayout(spec, c.layout.active_joints());
+    cases.push_back(c);
+  }
+  for (const Case& c : cases) {
+    const SteeringProblem jets(c, SimdPath::kScalar);
+    const std::string name = c.links() == 2 ? "case_a D " : "three_link D ";
+    for (SimdPath path : {SimdPath::kAvx2, SimdPath::kAvx512}) {
+      if (!SimdPathSupported(path)) continue;
+      const SteeringProblem lanes(c, path);
+      for (int i = 0; i < 3; ++i) {
+        std::vector<double> theta = DrawUniformStart(900 + i, jets.bounds());
+        EXPECT_TRUE(ExpectTangentsEqual(
+            lanes, jets, theta,
+            name + std::to_string(c.layout.harmonics()) + " " + ToString(path) + " " + std::to_string(i)));
+      }
+      std::vector<double> bad = DrawUniformStart(7, jets.bounds());
+      bad[1] = NAN;
+      EXPECT_FALSE(ExpectTangentsEqual(lanes, jets, bad, name + "NaN"));
+      bad[1] = 0.5;
+      bad[0] = -1.0;
+      EXPECT_FALSE(ExpectTangentsEqual(lanes, jets, bad, name + "w < 0"));
+    }
+  }
+}
+
+// BatchTangentStates refuses the scalar path and a dx of the wrong size.
+TEST(BatchTest, TangentStatesRefuseBadInput) {
+  const Case c = testing::LoadNamedCase("case_a");
+  const ChainModel<2> model(c.model);
+  const TimeGrid grid(DefaultScheme{}, 80, c.layout.harmonics());
+  std::vector<double> theta = testing::PaperThetaCaseA();
+  std::vector<Seeded> th;
+  for (size_t j = 0; j < theta.size(); ++j) th.emplace_back(theta[j], static_cast<int>(j));
+  const JointHarmonics<Seeded> h = c.layout.ExpandJoints(th.data());
+  ChainState<Seeded, 2> x0;
+  ChainState<double, 2> x;
+  std::vector<double> dx(4 * theta.size());
+  EXPECT_THROW(BatchTangentStates<2>(SimdPath::kScalar, model, grid, h, x0, 8, 0, 80, &x, dx), std::invalid_argument);
+  const SimdPath best = BestSimdPath();
+  if (best == SimdPath::kScalar) return;
+  EXPECT_THROW(BatchTangentStates<2>(best, model, grid, h, x0, 7, 0, 80, &x, dx), std::invalid_argument);
+  EXPECT_TRUE(BatchTangentStates<2>(best, model, grid, h, x0, 8, 0, 80, &x, dx));
 }
 
 }  // namespace
