@@ -116,19 +116,18 @@ bool BatchTangentStates(SimdPath path, const ChainModel<N>& model, const TimeGri
   if (path == SimdPath::kScalar)
     throw std::invalid_argument("BatchTangentStates: the scalar path is the problem's Jet rollout");
 #if defined(PENDUBENCH_HAVE_SIMD_PATHS)
-  // One pass where the directions fit the widest instantiation (for two links: the paper layout's
-  // segment, 7 + 4 directions), passes of 8 beyond; forward mode is exact per direction, so the
-  // passes change only the time.
-  if (path == SimdPath::kAvx512) {  // 8 directions per batch
-    if (directions <= 8) return TangentStatesAvx512<N, 1>(model, grid, h, x0, directions, step_begin, step_end, x, dx);
-    return TangentStatesAvx512<N, 2>(model, grid, h, x0, directions, step_begin, step_end, x, dx);
-  }
-  if (path == SimdPath::kAvx2) {  // 4 directions per batch
+  // Passes of 8 directions (AVX-512: one batch per number, AVX2: two); on AVX-512 two links take up
+  // to 16 in one pass (the paper layout's multiple-shooting segment, 8 + 4 directions, at once).
+  // Wider passes were slower where they are not taken: what they save in the value's arithmetic
+  // they lose in register spills. Forward mode is exact per direction, so the passes change only
+  // the time.
+  if (path == SimdPath::kAvx512) {
     if constexpr (N == 2)
-      if (directions > 8 && directions <= 12)
-        return TangentStatesAvx2<N, 3>(model, grid, h, x0, directions, step_begin, step_end, x, dx);
-    return TangentStatesAvx2<N, 2>(model, grid, h, x0, directions, step_begin, step_end, x, dx);
+      if (directions > 8) return TangentStatesAvx512<N, 2>(model, grid, h, x0, directions, step_begin, step_end, x, dx);
+    return TangentStatesAvx512<N, 1>(model, grid, h, x0, directions, step_begin, step_end, x, dx);
   }
+  if (path == SimdPath::kAvx2)
+    return TangentStatesAvx2<N, 2>(model, grid, h, x0, directions, step_begin, step_end, x, dx);
 #else
   (void)model;
   (void)h;

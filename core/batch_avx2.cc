@@ -35,7 +35,6 @@ bool TangentStatesAvx2(const ChainModel<N>& model, const TimeGrid& grid, const J
                                         const ChainState<Seeded, N>&, int, int, int, ChainState<double, N>*,  \
                                         std::span<double>);
 PENDUBENCH_TANGENT(2, 2)
-PENDUBENCH_TANGENT(2, 3)
 PENDUBENCH_TANGENT(3, 2)
 PENDUBENCH_TANGENT(4, 2)
 PENDUBENCH_TANGENT(5, 2)
