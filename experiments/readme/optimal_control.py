@@ -32,6 +32,12 @@ def figure_files(folder):
     return "".join(f", `figures/{n}`" for n in ordered)
 
 
+def cvodes_verified(rows, objective):
+    """How many free optima of `objective` reached eps0 in the CVODES check (both figures), mesh
+    agreement aside: fourier_vs_free.csv's {objective}_success."""
+    return sum(str(r[f"{objective}_success"]).lower() == "true" for r in rows)
+
+
 def figures(folder):
     run = options(folder)
     summary = {r["group"]: r for r in read_csv(folder / "summary.csv", (
@@ -42,7 +48,8 @@ def figures(folder):
         raise MissingInput(f"{rel(folder / 'summary.csv')} lacks the row of group all")
     al = {k: float(v) for k, v in summary["all"].items() if k != "group"}
     rows = read_csv(folder / "fourier_vs_free.csv",
-                    ("time_regularisation_cost", "time_sign_changes", "time_mesh_difference"))
+                    ("time_regularisation_cost", "time_sign_changes", "time_mesh_difference", "effort_success",
+                     "time_success"))
     free = read_json(folder / "free_case_a.json")
     tf = float(free["tf_s"])
     return {
@@ -55,10 +62,13 @@ def figures(folder):
         "peak_over_bound": f"{al['time_peak_over_bound_median']:.3g}",
         "effort_headline": (f"**{al['effort_ratio_median']:.3g}** (quartiles {al['effort_ratio_q1']:.3g}-"
                             f"{al['effort_ratio_q3']:.3g}, smallest {al['effort_ratio_min']:.3g}; "
-                            f"{int(al['effort_verified'])}/{int(al['solutions'])} free optima verified)"),
+                            f"{int(al['effort_verified'])}/{int(al['solutions'])} free optima counted, "
+                            f"{cvodes_verified(rows, 'effort')}/{len(rows)} verified by CVODES)"),
         "time_headline": (f"**{al['time_ratio_median']:.3g}** (quartiles {al['time_ratio_q1']:.3g}-"
                           f"{al['time_ratio_q3']:.3g}, smallest {al['time_ratio_min']:.3g}; "
-                          f"{int(al['time_verified'])}/{int(al['solutions'])} verified)"),
+                          f"{int(al['time_verified'])}/{int(al['solutions'])} counted, "
+                          f"{cvodes_verified(rows, 'time')}/{len(rows)} verified by CVODES; a verified optimum "
+                          "whose N and 2N meshes differ by more than 1% is not counted)"),
         "per_group": read_text(folder / "summary.md").strip(),
         "sweep_w": f"{2 * math.pi / tf:.3g}",
         "sweep_tf_s": f"{tf:.4f}",
