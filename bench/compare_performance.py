@@ -111,7 +111,7 @@ def main():
     L.append("")
     L.append("| figure | value |")
     L.append("|---|---:|")
-    L.append(f"| Jacobian (4 x 8, forward-mode Jet<8>) | {jac['cpu_us']:.2f} us = {res['jacobian']['ratio_to_fitness']:.2f} x fitness |")
+    L.append(f"| Jacobian (4 x 8, forward mode, one direction per SIMD lane) | {jac['cpu_us']:.2f} us = {res['jacobian']['ratio_to_fitness']:.2f} x fitness |")
     L.append(f"| heap allocations per fitness / Jacobian | {fit['allocs_per_iter']:.0f} / {jac['allocs_per_iter']:.0f} |")
     L.append(f"| CVODES verification (rtol 1e-12) | {res['verify']['cpu_us']:.0f} us, terminal_err {res['verify']['terminal_err']:.1e} |")
     L.append(f"| PSO generation, 40 particles, 1 / 2 threads (wall) | {pso1['real_us']:.0f} / {pso2['real_us']:.0f} us: "

@@ -329,12 +329,14 @@ def tts_section(folder):
     same_all, paired_all = sum(a for a, _ in paired), sum(t for _, t in paired)
     same_text = (f"Every run with a counterpart before ({paired_all}) is the same run, bit for bit\n(the methods' "
                  "paths do not depend on the load)" if same_all == paired_all else
-                 f"{same_all} of the {paired_all} runs with a counterpart before are the same run, bit for bit")
+                 f"{same_all} of the {paired_all} runs with a counterpart before are the same run, bit for bit\n(the others "
+                 "differ by what changed between the two runs' commits, not by the load)")
     s_same, s_total = sum(a for a, _ in shoot_same), sum(t for _, t in shoot_same)
     shoot_text = (f"Results unchanged bit for bit (the ipopt.shooting runs above: {s_same}/{s_total} with\n   the same "
                   "cost, ft and parameters)" if s_same == s_total else
-                  f"Results changed: {s_total - s_same} of the {s_total} ipopt.shooting runs above differ in cost, "
-                  "ft or parameters")
+                  f"Results changed between the two runs: {s_total - s_same} of the {s_total} ipopt.shooting runs "
+                  "above differ in cost, ft or parameters (every change between the before run's commit and this "
+                  "run's counts, not only this cut)")
     portfolio = [pick(now_by, g, "portfolio", here)["wall_over_target_median"] for g in groups]
     return {
         "tts_repetitions": repetitions(read_json(here / "bench.json"), here / "bench.json"),
