@@ -1,9 +1,13 @@
 """What the figures modules of experiments/readme share: reading a folder's files with a clear
 error when one is missing, and the few ways a number is written in a README."""
 import csv
+import hashlib
 import json
 import math
+import tomllib
 from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent.parent  # the repository root: relative suite paths start here
 
 
 class MissingInput(Exception):
@@ -13,8 +17,7 @@ class MissingInput(Exception):
 def rel(path):
     """A path as the READMEs and errors name it: from the repository root."""
     path = Path(path).resolve()
-    root = Path(__file__).resolve().parent.parent.parent
-    return str(path.relative_to(root)) if path.is_relative_to(root) else str(path)
+    return str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else str(path)
 
 
 def read_csv(path, columns=()):
@@ -43,6 +46,29 @@ def read_text(path):
     if not path.is_file():
         raise MissingInput(f"{rel(path)} is missing (the README is made from it)")
     return path.read_text()
+
+
+def read_toml(path):
+    path = Path(path)
+    if not path.is_file():
+        raise MissingInput(f"{rel(path)} is missing (the README is made from it)")
+    with open(path, "rb") as f:
+        return tomllib.load(f)
+
+
+def run_case_files(manifest):
+    """The case files a run folder was made from, path -> parsed TOML: manifest.json's case_files,
+    relative to its suite's folder, each checked against the SHA-256 the manifest records (a README
+    must describe the files that made the runs, not files edited since)."""
+    suite_dir = (ROOT / manifest["suite"]["path"]).parent
+    files = {}
+    for key, sha in manifest.get("case_files", {}).items():
+        path = (suite_dir / key).resolve()
+        data = path.read_bytes() if path.is_file() else b""
+        if hashlib.sha256(data).hexdigest() != sha:
+            raise MissingInput(f"{rel(path)} is not the case file the runs were made from (manifest.json's SHA-256)")
+        files[path] = tomllib.loads(data.decode())
+    return files
 
 
 def fmt(x, digits=3):

@@ -2,11 +2,7 @@
 results/comparison steer planar arms with any passive joint, with 95% intervals, per passive
 pattern and per number of links; the random targets the default missed, with free control's
 verdict where free_control/ has one; every other optimizer's first look; the fitness timings."""
-import hashlib
-import tomllib
-from pathlib import Path
-
-from common import MissingInput, fmt, median, rate, read_csv, read_json, read_text, rel, table
+from common import MissingInput, fmt, median, rate, read_csv, read_json, read_text, run_case_files, table
 
 PATTERNS = [  # (group, links, label for the tables)
     ("three_link_passive_last", 3, "3 links, joint 3 passive"),
@@ -135,17 +131,8 @@ def fitness_timings(folder):
 
 
 def case_steps(manifest):
-    """Each committed case's fast-integrator steps, from the case files the runs were made from
-    (manifest.json names them relative to the suite and records their SHA-256)."""
-    suite_dir = (Path(__file__).resolve().parents[2] / manifest["suite"]["path"]).parent
-    steps = {}
-    for key, sha in manifest["case_files"].items():
-        path = (suite_dir / key).resolve()
-        data = path.read_bytes() if path.is_file() else b""
-        if hashlib.sha256(data).hexdigest() != sha:
-            raise MissingInput(f"{rel(path)} is not the case file the runs were made from (manifest.json's SHA-256)")
-        case = tomllib.loads(data.decode())
-        steps[case["name"]] = case.get("integrator", {}).get("steps")
+    """Each committed case's fast-integrator steps, from the case files the runs were made from."""
+    steps = {case["name"]: case.get("integrator", {}).get("steps") for case in run_case_files(manifest).values()}
     return ", ".join(f"{g} {steps[g] if steps.get(g) else 'the default'}" for g, _, _ in PATTERNS if g in steps)
 
 

@@ -6,11 +6,9 @@ solution replayed and refined, the PSO solutions nearest it), case_c.csv and cas
 job.csv (the job's wall time; a folder without it states its suite's time only). Every figure is
 quoted as its file writes it."""
 import re
-import tomllib
-from pathlib import Path
 from decimal import Decimal
 
-from common import MissingInput, read_csv, read_json, read_text, rel, table
+from common import MissingInput, read_csv, read_json, read_toml, rel, run_case_files, table
 
 PAPER = "paper"  # the suite's variant with the paper's PSO settings
 SETTINGS = ("case", "setting", "budget", "success", "rollouts to eps0", "wall s to eps0", "verified ft",
@@ -158,13 +156,8 @@ def job_time(folder, manifest):
 
 
 def case_files(folder, manifest):
-    """Cases A, B and C's files: A and B as the suite names them (manifest.json), C beside A."""
-    # A relative suite path is the repository root's (the job runs from there).
-    suite_dir = (Path(__file__).resolve().parents[2] / manifest["suite"]["path"]).parent
-    files = {}
-    for key in manifest.get("case_files", {}):
-        path = Path(key) if Path(key).is_absolute() else (suite_dir / key).resolve()
-        files[path.stem] = path
+    """Cases A, B and C's files: A and B those the runs were made from (manifest.json), C beside A."""
+    files = {path.stem: path for path in run_case_files(manifest)}
     if "case_a" not in files or "case_b" not in files:
         raise MissingInput(f"{rel(folder / 'manifest.json')}: case_files names no case_a.toml and case_b.toml")
     files["case_c"] = files["case_a"].parent / "case_c.toml"
@@ -173,7 +166,7 @@ def case_files(folder, manifest):
 
 def assumptions(path):
     """'TITLE. Assumptions (from FILE):' and the case file's notes, one per line."""
-    case = tomllib.loads(read_text(path))
+    case = read_toml(path)
     return (f"{case['title']}. Assumptions (from `{rel(path)}`):\n\n"
             + "\n".join(f"- {note}" for note in case["notes"]))
 

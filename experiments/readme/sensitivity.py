@@ -7,10 +7,9 @@ base's runs.csv) and what each change does to each method's successes.
 The data files are written by experiments/plots/sensitivity.py. results/comparison's figures module
 quotes some of these figures through the helpers here (Study, short_change, rank_of, count, ...)."""
 import math
-import tomllib
 from pathlib import Path
 
-from common import MissingInput, fmt, read_csv, read_json, rel, table
+from common import MissingInput, fmt, read_csv, read_json, read_toml, rel, table
 
 # The methods the conclusions of results/comparison/README.md name.
 DEFAULT = "portfolio"
@@ -72,24 +71,16 @@ def flat(d, prefix=""):
     return out
 
 
-def load_toml(path):
-    path = Path(path)
-    if not path.is_file():
-        raise MissingInput(f"{rel(path)} is missing (the README is made from it)")
-    with open(path, "rb") as f:
-        return tomllib.load(f)
-
-
 def setting(root, run_folder):
     """What a run folder ran: its manifest, suite file, budget, eps0, case settings per group (from
     manifest.json and the suite and case files it names) and its seed-independent labels."""
     manifest = read_json(Path(run_folder) / "manifest.json")
     suite_path = root / manifest["suite"]["path"]
-    suite = load_toml(suite_path)
+    suite = read_toml(suite_path)
     cases = {}
     for c in suite.get("cases", []):
         path = (suite_path.parent / c["file"]).resolve()
-        case = flat(load_toml(path))
+        case = flat(read_toml(path))
         cases[c.get("group", case.get("name"))] = (path, {k: v for k, v in case.items()
                                                            if k.split(".")[0] not in NOT_SETTINGS})
     case_eps0 = [v.get("fitness.eps0") for _, v in cases.values()]
