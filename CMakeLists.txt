@@ -79,7 +79,7 @@ target_include_directories(pendubench_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SO
 target_compile_definitions(pendubench_core PUBLIC PENDUBENCH_VERSION="${PROJECT_VERSION}")
 target_link_libraries(pendubench_core
   PUBLIC Eigen3::Eigen Ceres::ceres tomlplusplus::tomlplusplus Threads::Threads
-  PRIVATE pendubench::sundials pendubench_warnings)
+  PRIVATE pendubench::sundials Boost::headers pendubench_warnings)
 
 # optimizers/: the interface, the registry and one file per backend.
 file(GLOB OPTIMIZER_SOURCES CONFIGURE_DEPENDS optimizers/*.cc)

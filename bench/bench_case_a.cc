@@ -234,21 +234,31 @@ void BM_VerifyCaseA(benchmark::State& state) {
   const SteeringProblem& p = ProblemA();
   TerminalReport rep;
   for (auto _ : state) benchmark::DoNotOptimize(rep = p.Verify(kPaperThetaA));
-  // Verification (BDF and Adams-Moulton at rtol 1e-12); BDF's terminal state against the tighter
-  // reference (rtol 1e-13).
+  // Verification (the pair: CVODES Adams-Moulton and Runge-Kutta-Fehlberg 7(8) at rtol 1e-12); the
+  // reported terminal state against the tighter reference (BDF at rtol 1e-13), and the two
+  // figures' disagreement.
+  std::vector<double> x(rep.q);
+  x.insert(x.end(), rep.dq.begin(), rep.dq.end());
+  state.counters["terminal_err"] = MaxDiff(x, ReferenceTerminal(p, kPaperThetaA));
+  state.counters["ft_rel_diff"] = std::abs(rep.ft - rep.ft_check) / rep.ft;
+}
+BENCHMARK(BM_VerifyCaseA)->Unit(benchmark::kMicrosecond);
+
+// One reference method at the case's tolerances (0 BDF, 1 Adams-Moulton, 2 Runge-Kutta-Fehlberg
+// 7(8)), with its terminal error against BDF at rtol 1e-13: what each figure of the pair costs, and
+// what BDF (the reference before the pair) would.
+void BM_VerifyCaseAMethod(benchmark::State& state) {
+  const SteeringProblem& p = ProblemA();
+  ReferenceOptions o = p.reference_options();
+  o.method = static_cast<ReferenceMethod>(state.range(0));
+  state.SetLabel(ToString(o.method));
+  TerminalReport rep;
+  for (auto _ : state) benchmark::DoNotOptimize(rep = p.Verify(kPaperThetaA, o));
   std::vector<double> x(rep.q);
   x.insert(x.end(), rep.dq.begin(), rep.dq.end());
   state.counters["terminal_err"] = MaxDiff(x, ReferenceTerminal(p, kPaperThetaA));
 }
-BENCHMARK(BM_VerifyCaseA)->Unit(benchmark::kMicrosecond);
-
-// One reference setting only (BDF): BM_VerifyCaseA over this is the cost of the margin's second figure.
-void BM_VerifyCaseABdfOnly(benchmark::State& state) {
-  const SteeringProblem& p = ProblemA();
-  TerminalReport rep;
-  for (auto _ : state) benchmark::DoNotOptimize(rep = p.Verify(kPaperThetaA, p.reference_options()));
-}
-BENCHMARK(BM_VerifyCaseABdfOnly)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_VerifyCaseAMethod)->DenseRange(0, 2)->Unit(benchmark::kMicrosecond);
 
 // One swarm evaluation of 40 particles through the Objective, on 1 or 2 threads.
 // Point by point (ScalarOnly below), as before the SIMD batches.

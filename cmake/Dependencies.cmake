@@ -19,6 +19,7 @@ find_package(CLI11 QUIET)            # header-only; Debian's package may ship no
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Pagmo 2.18 REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # header-only Boost.Odeint: the reference's Runge-Kutta engine
 find_package(PkgConfig REQUIRED)
 
 # NLopt: Debian ships two configs, one for the C library (target NLopt::nlopt) and one for the C++

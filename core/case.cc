@@ -80,7 +80,7 @@
 //   [verification]
 //     closed_loop  true | false (default): a run's verification (run contract, confirmed target
 //                stop) is the CVODES closed loop at tf under the case's [disturbance], [observer] and
-//                [mismatch] (BDF, and Adams-Moulton as the check), not the nominal reference; true
+//                [mismatch] (by the verification pair), not the nominal reference; true
 //                needs one of those sections.
 //   [simulation]
 //     horizon    s, > 0; absent: simulate to tf only. Goes to Case::horizon_s.

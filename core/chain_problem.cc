@@ -390,7 +390,8 @@ class ChainSteeringOf final : public ChainSteering {
   }
 
   TerminalReport Verify(std::span<const double> theta, const ReferenceOptions& options) const override {
-    if (!CheckTheta(theta)) return BadTheta("cvodes");
+    const char* integrator = options.method == ReferenceMethod::kRungeKutta78 ? "rk78" : "cvodes";
+    if (!CheckTheta(theta)) return BadTheta(integrator);
     const std::vector<double> x0 = Flat(start_);
     const ChainReferenceRun run =
         SimulateChainReference(case_.model, case_.layout.ExpandJoints(theta.data()), x0, 0.0, 0.0, options);
@@ -399,7 +400,7 @@ class ChainSteeringOf final : public ChainSteering {
       x.q[j] = run.ok ? run.at_tf[j] : std::nan("");
       x.dq[j] = run.ok ? run.at_tf[N + j] : std::nan("");
     }
-    TerminalReport rep = ReportFrom(x, theta, "cvodes");
+    TerminalReport rep = ReportFrom(x, theta, integrator);
     if (!run.ok) {
       rep.ok = false;
       rep.message = run.message;

@@ -647,7 +647,8 @@ CollocationCheck VerifyChainCollocation(const ChainParams& chain, const HermiteS
   CollocationCheck check;
   check.report = ChainReport(chain, t, run, beta, tf_s);
   TerminalReport& r = check.report;
-  // The check setting of SteeringProblem::Verify: Adams-Moulton at the same tolerances.
+  // The check figure: Adams-Moulton at the same tolerances (the free-control checks keep BDF and
+  // Adams-Moulton, the pair before VerificationPair; see docs/architecture.md).
   ReferenceOptions adams = options;
   adams.method = ReferenceMethod::kAdams;
   const ChainReferenceRun second = SimulateChainReferenceTorque(chain, torques, tf_s, knots, x0, 0.0, 0.0, adams);

@@ -221,7 +221,7 @@ std::vector<double> JointTorques(const ChainParams& chain, const HermiteSimpson&
 // The controls of a solution re-simulated by the CVODES chain reference from spec.start, restarted
 // at every knot (the interpolant's derivative jumps there): the terminal report of eq. 19
 // generalised (ft = E + sum_j beta_j (q_j - q_jd)^2, q_jd = spec.target's angles) by `options`
-// in ft, the same with the Adams check setting in ft_check (as SteeringProblem::Verify), the
+// in ft, the same with the Adams check setting in ft_check (the pair before VerificationPair), the
 // interpolant's exact effort and its peak |u| on a fine grid, and the first run's trajectory
 // every sample_dt.
 struct CollocationCheck {

@@ -47,18 +47,18 @@ ReferenceOptions SteeringProblem::reference_options() const {
 
 TerminalReport SteeringProblem::Verify(std::span<const double> theta) const {
   if (case_.verify_closed_loop) return VerifyClosedLoop(theta);
-  TerminalReport rep = Verify(theta, reference_options());
+  const VerificationSettings pair = VerificationPair(reference_options());
+  TerminalReport rep = Verify(theta, pair.reported);
   if (!rep.ok) return rep;
-  ReferenceOptions check = reference_options();
-  check.method = ReferenceMethod::kAdams;
-  const TerminalReport second = Verify(theta, check);
+  const TerminalReport second = Verify(theta, pair.check);
   rep.ft_check = second.ok ? second.ft : kFailureFitness;
   return rep;
 }
 
 // The run's verification where the case asks for it ([verification] closed_loop): the closed loop
-// at tf under the case's disturbance, observer and true arm, by BDF and again by Adams-Moulton at
-// the same observer gain. A failure of either is the report's status, never an exception.
+// at tf under the case's disturbance, observer and true arm, by the verification pair (Adams-
+// Moulton reported, Runge-Kutta-Fehlberg 7(8) the check) at the same observer gain. A failure of
+// either is the report's status, never an exception.
 TerminalReport SteeringProblem::VerifyClosedLoop(std::span<const double> theta) const {
   TerminalReport fast = Evaluate(theta);
   if (fast.q.empty()) return fast;  // a bad theta: Evaluate says why
@@ -66,12 +66,14 @@ TerminalReport SteeringProblem::VerifyClosedLoop(std::span<const double> theta) 
   options.observer = case_.observer.enabled;
   options.horizon_s = fast.tf_s;
   options.sample_dt = 0;
+  const VerificationSettings pair = VerificationPair(reference_options());
   try {
-    const ClosedLoopRun bdf = SimulateClosedLoop(theta, options);
-    TerminalReport rep = bdf.at_tf;
+    options.method = pair.reported.method;
+    const ClosedLoopRun reported = SimulateClosedLoop(theta, options);
+    TerminalReport rep = reported.at_tf;
     rep.integrator = "cvodes closed loop";
-    options.method = ReferenceMethod::kAdams;
-    if (bdf.observer) options.gain = bdf.gain;
+    options.method = pair.check.method;
+    if (reported.observer) options.gain = reported.gain;
     try {
       rep.ft_check = SimulateClosedLoop(theta, options).at_tf.ft;
     } catch (const std::runtime_error&) {

@@ -98,11 +98,10 @@ class SteeringProblem final : public Problem {
   // Above it the fast figure is not trusted: a tenth of the paper's velocity tolerance (1e-5 rad/s).
   static constexpr double kFastErrorTolerance = 1e-6;
 
-  // The terminal report from the fast integrator and from the CVODES reference (BDF, and Adams-
-  // Moulton at the same tolerances as ft_check).
+  // The terminal report from the fast integrator.
   TerminalReport Evaluate(std::span<const double> theta) const override { return impl_->Evaluate(theta); }
-  // The run's verification: the CVODES reference by BDF (ft) and Adams-Moulton (ft_check) at the
-  // case's tolerances; where the case asks for it ([verification] closed_loop), the closed loop at
+  // The run's verification: the verification pair at the case's tolerances, CVODES Adams-Moulton
+  // (ft) and Runge-Kutta-Fehlberg 7(8) (ft_check); where the case asks for it ([verification] closed_loop), the closed loop at
   // tf under the case's disturbance, observer and true arm instead (SimulateClosedLoop).
   TerminalReport Verify(std::span<const double> theta) const override;
   TerminalReport Verify(std::span<const double> theta, const ReferenceOptions& options) const {

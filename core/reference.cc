@@ -1,10 +1,13 @@
-// The CVODES reference integrator: BDF with Newton iterations and a dense direct linear solver.
-// Every discontinuity of the right-hand side (the torque cut at tf, eq. 9, and the start of each
-// disturbance term) is a segment boundary: CVODES stops there exactly and is re-initialised, so no
-// step straddles a jump and the error control stays honest at rtol = 1e-12.
+// The reference integrators: SUNDIALS CVODES (BDF or Adams-Moulton, Newton iterations with a
+// dense direct linear solver) and Boost.Odeint's Runge-Kutta-Fehlberg 7(8), behind one marching
+// loop. Every discontinuity of the right-hand side (the torque cut at tf, eq. 9, a torque
+// interpolant's knots, the start of each disturbance term) is a segment boundary: the engine stops
+// there exactly and restarts, so no step straddles a jump and the error control stays honest at
+// rtol = 1e-12.
 #include "core/reference.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <memory>
@@ -14,6 +17,16 @@
 #include <type_traits>
 #include <vector>
 
+// odeint's steppers hold fixed-size stage arrays that their copy constructors copy before the first
+// step fills them; GCC flags that copy when the controller is built (a false positive for arrays
+// that are always written before they are read).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+#include <boost/numeric/odeint.hpp>
+#pragma GCC diagnostic pop
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -22,6 +35,8 @@
 
 namespace pendubench {
 namespace {
+
+namespace odeint = boost::numeric::odeint;
 
 // Two times closer than this are the same sample (k * sample_dt landing on tf, or on the end).
 constexpr double kSameTimeS = 1e-12;
@@ -129,10 +144,12 @@ Forces EvalForces(const Problem& pr, double t, const State<double>& x, double z1
   return f;
 }
 
-int Rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
+// Right-hand sides take plain arrays: CVODES reaches them through CvodesRhs, the Runge-Kutta
+// engine directly. Nonzero return: not finite (recoverable; the engine retries smaller steps).
+using PlainRhs = int (*)(double t, const double* y, double* ydot, void* user_data);
+
+int Rhs(double t, const double* yv, double* dv, void* user_data) {
   const Problem& pr = *static_cast<const Problem*>(user_data);
-  const sunrealtype* yv = N_VGetArrayPointer(y);
-  sunrealtype* dv = N_VGetArrayPointer(ydot);
   const State<double> x{yv[0], yv[1], yv[2], yv[3]};
   const double z1 = pr.observer_on() ? yv[4] : 0.0;
   const double z2 = pr.observer_on() ? yv[5] : 0.0;
@@ -212,107 +229,232 @@ std::vector<double> SampleTimes(double tf, double t_end, double sample_dt, const
   return times;
 }
 
-// Integrates the (4 or 6 dimensional) system over [0, t_end] with breakpoints, filling `run`.
-// The CVODES objects of one reference run, two-link or chain, created and set up in one place:
-// y0.size() states, options.method, rtol and atol, a dense linear solver, rhs with user_data, and
-// CVODES's messages routed to *last_error. On failure mem is null: error says why, or failed_call
-// names the set-up call that returned failed_flag.
-struct Cvodes {
-  ContextPtr ctx;
-  VectorPtr y;
-  MatrixPtr a;
-  LinearSolverPtr ls;
-  CvodePtr mem;
-  std::string error;
-  const char* failed_call = nullptr;
-  int failed_flag = CV_SUCCESS;
+// ---------------------------------------------------------------------------------------------
+// The engines. Both integrate y' = rhs(t, y) segment by segment: Restart(t_a, t_b) begins a
+// segment at the current state (a force may jump at t_a; the engine must not step past t_b) and
+// Advance(tout) integrates to tout inside it, landing exactly. Work is counted per segment.
+class Engine {
+ public:
+  virtual ~Engine() = default;
+  virtual const double* y() const = 0;
+  // "" or the failure's message.
+  virtual std::string Restart(double t_a, double t_b) = 0;
+  // Integrates from the current time to tout (<= t_b) with at most `budget` steps in this segment;
+  // *segment_steps is the segment's count after the call. "" or the failure's message.
+  virtual std::string Advance(double tout, long budget, long* segment_steps) = 0;
 };
 
-Cvodes MakeCvodes(const std::vector<double>& y0, CVRhsFn rhs, void* user_data, std::string* last_error,
-                  const ReferenceOptions& options) {
-  Cvodes c;
-  const auto n = static_cast<sunindextype>(y0.size());
-  SUNContext raw_ctx = nullptr;
-  if (SUNContext_Create(nullptr, &raw_ctx) != 0 || raw_ctx == nullptr) {
-    c.error = "SUNContext_Create failed";
-    return c;
+// CVODES: BDF or Adams-Moulton, Newton iterations with a dense direct linear solver, rtol and atol,
+// its messages routed to *last_error. Destruction runs in reverse declaration order: CVODES memory,
+// linear solver, matrix, vector, and the context last.
+class CvodesEngine final : public Engine {
+ public:
+  // Set-up; on failure error() says why.
+  CvodesEngine(const std::vector<double>& y0, PlainRhs rhs, void* user_data, std::string* last_error,
+               const ReferenceOptions& options)
+      : user_{rhs, user_data}, last_error_(last_error) {
+    const auto n = static_cast<sunindextype>(y0.size());
+    SUNContext raw_ctx = nullptr;
+    if (SUNContext_Create(nullptr, &raw_ctx) != 0 || raw_ctx == nullptr) {
+      error_ = "SUNContext_Create failed";
+      return;
+    }
+    ctx_.reset(raw_ctx);
+    y_.reset(N_VNew_Serial(n, ctx_.get()));
+    a_.reset(y_ ? SUNDenseMatrix(n, n, ctx_.get()) : nullptr);
+    ls_.reset(a_ ? SUNLinSol_Dense(y_.get(), a_.get(), ctx_.get()) : nullptr);
+    mem_.reset(ls_ ? CVodeCreate(options.method == ReferenceMethod::kAdams ? CV_ADAMS : CV_BDF, ctx_.get()) : nullptr);
+    if (!mem_) {
+      error_ = "SUNDIALS allocation failed";
+      return;
+    }
+    std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(y_.get()));
+    void* mem = mem_.get();
+    auto ok = [&](const char* call, int flag) {  // false (and mem released) on the first failure
+      if (flag == CV_SUCCESS) return true;
+      error_ = Describe(call, flag, 0.0, *last_error_);
+      mem_.reset();
+      return false;
+    };
+    if (!ok("CVodeSetErrHandlerFn", CVodeSetErrHandlerFn(mem, ErrorHandler, last_error))) return;
+    if (!ok("CVodeInit", CVodeInit(mem, &CvodesRhs, 0.0, y_.get()))) return;
+    if (!ok("CVodeSStolerances", CVodeSStolerances(mem, options.rtol, options.atol))) return;
+    if (!ok("CVodeSetUserData", CVodeSetUserData(mem, &user_))) return;
+    ok("CVodeSetLinearSolver", CVodeSetLinearSolver(mem, ls_.get(), a_.get()));
   }
-  c.ctx.reset(raw_ctx);
-  c.y.reset(N_VNew_Serial(n, c.ctx.get()));
-  c.a.reset(c.y ? SUNDenseMatrix(n, n, c.ctx.get()) : nullptr);
-  c.ls.reset(c.a ? SUNLinSol_Dense(c.y.get(), c.a.get(), c.ctx.get()) : nullptr);
-  c.mem.reset(c.ls ? CVodeCreate(options.method == ReferenceMethod::kAdams ? CV_ADAMS : CV_BDF, c.ctx.get()) : nullptr);
-  if (!c.mem) {
-    c.error = "SUNDIALS allocation failed";
-    return c;
+  const std::string& error() const { return error_; }
+  bool ready() const { return mem_ != nullptr; }
+  const double* y() const override { return N_VGetArrayPointer(y_.get()); }
+
+  std::string Restart(double t_a, double t_b) override {
+    void* mem = mem_.get();
+    if (t_a > 0.0) {
+      const int flag = CVodeReInit(mem, t_a, y_.get());
+      if (flag != CV_SUCCESS) return Describe("CVodeReInit", flag, t_a, *last_error_);
+    }
+    t_ = t_a;
+    const int flag = CVodeSetStopTime(mem, t_b);
+    if (flag != CV_SUCCESS) return Describe("CVodeSetStopTime", flag, t_a, *last_error_);
+    return "";
   }
-  std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(c.y.get()));
-  auto ok = [&](const char* call, int flag) {  // false (and mem released) on the first failure
-    if (flag == CV_SUCCESS) return true;
-    c.failed_call = call;
-    c.failed_flag = flag;
-    c.mem.reset();
-    return false;
+
+  std::string Advance(double tout, long budget, long* segment_steps) override {
+    void* mem = mem_.get();
+    if (*segment_steps >= budget)
+      return Describe("CVode", CV_TOO_MUCH_WORK, t_, *last_error_) + ": the step budget (max_steps) is used up";
+    // CVODES's limit applies per CVode call; the budget is what the horizon has left.
+    int flag = CVodeSetMaxNumSteps(mem, budget - *segment_steps);
+    if (flag != CV_SUCCESS) return Describe("CVodeSetMaxNumSteps", flag, t_, *last_error_);
+    last_error_->clear();
+    flag = CVode(mem, tout, y_.get(), &t_, CV_NORMAL);
+    if (flag < 0) return Describe("CVode", flag, t_, *last_error_);
+    CVodeGetNumSteps(mem, segment_steps);  // restarts from zero at every CVodeReInit
+    return "";
+  }
+
+ private:
+  struct User {
+    PlainRhs rhs;
+    void* data;
   };
-  void* mem = c.mem.get();
-  if (!ok("CVodeSetErrHandlerFn", CVodeSetErrHandlerFn(mem, ErrorHandler, last_error))) return c;
-  if (!ok("CVodeInit", CVodeInit(mem, rhs, 0.0, c.y.get()))) return c;
-  if (!ok("CVodeSStolerances", CVodeSStolerances(mem, options.rtol, options.atol))) return c;
-  if (!ok("CVodeSetUserData", CVodeSetUserData(mem, user_data))) return c;
-  ok("CVodeSetLinearSolver", CVodeSetLinearSolver(mem, c.ls.get(), c.a.get()));
-  return c;
+  static int CvodesRhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
+    const User& u = *static_cast<const User*>(user);
+    return u.rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot), u.data);
+  }
+  User user_;
+  std::string* last_error_;
+  std::string error_;
+  double t_ = 0;
+  ContextPtr ctx_;
+  VectorPtr y_;
+  MatrixPtr a_;
+  LinearSolverPtr ls_;
+  CvodePtr mem_;
+};
+
+// Boost.Odeint's Runge-Kutta-Fehlberg 7(8), one-step, under odeint's controller at the same rtol
+// and atol (error per component against atol + rtol (|y| + h |y'|)). A step whose right-hand side
+// is not finite is rejected and retried at a quarter of the step, as CVODES treats a recoverable
+// failure.
+template <int Dim>
+class RungeKuttaEngine final : public Engine {
+ public:
+  RungeKuttaEngine(const std::vector<double>& y0, PlainRhs rhs, void* user_data, const ReferenceOptions& options)
+      : rhs_(rhs), data_(user_data), controlled_(odeint::make_controlled(options.atol, options.rtol, Stepper())) {
+    std::copy(y0.begin(), y0.end(), y_.begin());
+  }
+  const double* y() const override { return y_.data(); }
+
+  std::string Restart(double t_a, double t_b) override {
+    t_ = t_a;
+    // The first step's guess; the controller shrinks it within a few rejections if too long.
+    if (dt_ == 0.0) dt_ = 1e-3 * (t_b - t_a);
+    return "";
+  }
+
+  std::string Advance(double tout, long budget, long* segment_steps) override {
+    constexpr int kMaxRetries = 30;  // a quarter each: 4^-30 of the step
+    int retries = 0;
+    while (t_ < tout) {
+      if (*segment_steps >= budget) return Message("too much work: the step budget (max_steps) is used up");
+      const bool last = t_ + dt_ >= tout;  // lands exactly on tout
+      double t = t_, dt = last ? tout - t_ : dt_;
+      if (!(t + dt > t)) return Message("step size below the time's resolution");
+      finite_ = true;
+      std::copy(y_.begin(), y_.end(), saved_.begin());
+      const auto result = controlled_.try_step(System{this}, y_, t, dt);
+      ++*segment_steps;
+      if (!finite_ || !std::all_of(y_.begin(), y_.end(), [](double v) { return std::isfinite(v); })) {
+        std::copy(saved_.begin(), saved_.end(), y_.begin());
+        if (++retries > kMaxRetries) return Message("right-hand side not finite after repeated step cuts");
+        dt_ = 0.25 * (last ? tout - t_ : dt_);
+        continue;
+      }
+      retries = 0;
+      if (result == odeint::success) {
+        t_ = last ? tout : t;
+        dt_ = last ? std::max(dt_, dt) : dt;  // a clipped step keeps the longer suggestion
+      } else {
+        dt_ = dt;  // the controller's smaller step
+      }
+    }
+    return "";
+  }
+
+ private:
+  using Vec = std::array<double, Dim>;  // fixed size: no allocation in the steps
+  using Stepper = odeint::runge_kutta_fehlberg78<Vec>;
+  using Controlled = decltype(odeint::make_controlled(1.0, 1.0, Stepper()));
+  struct System {
+    RungeKuttaEngine* e;
+    void operator()(const Vec& x, Vec& dxdt, double t) const {
+      if (e->rhs_(t, x.data(), dxdt.data(), e->data_) != 0) e->finite_ = false;
+    }
+  };
+  std::string Message(const std::string& what) const {
+    std::ostringstream os;
+    os.precision(17);
+    os << "Runge-Kutta-Fehlberg 7(8): " << what << " at t = " << t_ << " s";
+    return os.str();
+  }
+  PlainRhs rhs_;
+  void* data_;
+  Controlled controlled_;
+  Vec y_, saved_;
+  double t_ = 0, dt_ = 0;
+  bool finite_ = true;
+};
+
+// The engine of options.method; null with *error saying why when set-up fails.
+std::unique_ptr<Engine> MakeEngine(const std::vector<double>& y0, PlainRhs rhs, void* user_data,
+                                   std::string* last_error, const ReferenceOptions& options, std::string* error) {
+  if (options.method == ReferenceMethod::kRungeKutta78) {
+    switch (y0.size()) {  // the paper's arm open (4) and closed loop (6), chains of 3 to kMaxLinks links
+      case 4: return std::make_unique<RungeKuttaEngine<4>>(y0, rhs, user_data, options);
+      case 6: return std::make_unique<RungeKuttaEngine<6>>(y0, rhs, user_data, options);
+      case 8: return std::make_unique<RungeKuttaEngine<8>>(y0, rhs, user_data, options);
+      case 10: return std::make_unique<RungeKuttaEngine<10>>(y0, rhs, user_data, options);
+      case 12: return std::make_unique<RungeKuttaEngine<12>>(y0, rhs, user_data, options);
+      default:
+        *error = "Runge-Kutta-Fehlberg 7(8): no engine for " + std::to_string(y0.size()) + " states";
+        return nullptr;
+    }
+  }
+  auto cv = std::make_unique<CvodesEngine>(y0, rhs, user_data, last_error, options);
+  if (cv->ready()) return cv;
+  *error = cv->error();
+  return nullptr;
 }
 
-// Integrates segment by segment up to breaks.back() (re-initialised at every break after the
-// first, where a force may jump), landing exactly on every sample time and every break, and
-// calls record(t) at each sample time (t = 0 included). begin_segment(t_a) runs before each
-// segment. Returns "" or the failure's message.
+// Integrates segment by segment up to breaks.back() (restarted at every break after the first,
+// where a force may jump), landing exactly on every sample time and every break, and calls
+// record(t) at each sample time (t = 0 included). begin_segment(t_a) runs before each segment.
+// Returns "" or the failure's message.
 template <typename BeginSegment, typename Record>
-std::string March(const Cvodes& c, const std::vector<double>& breaks, const std::vector<double>& times,
-                  const ReferenceOptions& options, std::string* last_error, BeginSegment&& begin_segment,
-                  Record&& record) {
-  void* mem = c.mem.get();
-  N_Vector y = c.y.get();
-  const sunrealtype* yv = N_VGetArrayPointer(y);
-  const sunindextype n = N_VGetLength(y);
+std::string March(Engine& engine, int n, const std::vector<double>& breaks, const std::vector<double>& times,
+                  const ReferenceOptions& options, BeginSegment&& begin_segment, Record&& record) {
+  const double* yv = engine.y();
   std::size_t next = 0;
   if (!times.empty() && times.front() == 0.0) {
     record(0.0);
     next = 1;
   }
-  long steps_before_segment = 0;  // CVodeGetNumSteps restarts from zero at every CVodeReInit
+  long steps_before_segment = 0;
   double t_a = 0.0;
-  int flag = CV_SUCCESS;
   for (const double t_b : breaks) {
     if (t_b <= t_a) continue;
-    if (t_a > 0.0) {
-      flag = CVodeReInit(mem, t_a, y);
-      if (flag != CV_SUCCESS) return Describe("CVodeReInit", flag, t_a, *last_error);
-    }
-    flag = CVodeSetStopTime(mem, t_b);
-    if (flag != CV_SUCCESS) return Describe("CVodeSetStopTime", flag, t_a, *last_error);
+    if (std::string e = engine.Restart(t_a, t_b); !e.empty()) return e;
     begin_segment(t_a);
 
     // Sample times inside (t_a, t_b], then t_b itself to land exactly on the boundary.
     long segment_steps = 0;
-    sunrealtype tret = t_a;
     while (true) {
-      // CVODES's limit applies per CVode call; max_steps is a budget for the whole horizon.
-      const long remaining = options.max_steps - steps_before_segment - segment_steps;
-      if (remaining <= 0)
-        return Describe("CVode", CV_TOO_MUCH_WORK, tret, *last_error) +
-               ": max_steps = " + std::to_string(options.max_steps) + " used up";
-      flag = CVodeSetMaxNumSteps(mem, remaining);
-      if (flag != CV_SUCCESS) return Describe("CVodeSetMaxNumSteps", flag, tret, *last_error);
-
+      const long budget = options.max_steps - steps_before_segment;
       const bool sample_here = next < times.size() && times[next] <= t_b;
       const double tout = sample_here ? times[next] : t_b;
-      last_error->clear();
-      flag = CVode(mem, tout, y, &tret, CV_NORMAL);
-      if (flag < 0) return Describe("CVode", flag, tret, *last_error);
-      CVodeGetNumSteps(mem, &segment_steps);
+      if (std::string e = engine.Advance(tout, budget, &segment_steps); !e.empty()) return e;
       if (!std::all_of(yv, yv + n, [](double v) { return std::isfinite(v); }))
-        return Describe("CVode", flag, tret, *last_error) + ": state not finite";
+        return "the reference's state is not finite at t = " + std::to_string(tout) + " s";
       if (sample_here) {
         record(tout);
         ++next;
@@ -394,12 +536,9 @@ ReferenceRun Integrate(Problem& pr, const State<double>& x0, double horizon_s, d
     y0.push_back(-o.p1);
     y0.push_back(-o.p2);
   }
-  const Cvodes cv = MakeCvodes(y0, Rhs, &pr, &pr.last_error, options);
-  if (!cv.mem) {
-    run.message = cv.failed_call ? Describe(cv.failed_call, cv.failed_flag, 0.0, pr.last_error) : cv.error;
-    return run;
-  }
-  const sunrealtype* yv = N_VGetArrayPointer(cv.y.get());
+  const std::unique_ptr<Engine> engine = MakeEngine(y0, Rhs, &pr, &pr.last_error, options, &run.message);
+  if (!engine) return run;
+  const double* yv = engine->y();
 
   // Records the sample at time t from the current solution vector (right-continuous forces).
   auto record = [&](double t) {
@@ -422,7 +561,7 @@ ReferenceRun Integrate(Problem& pr, const State<double>& x0, double horizon_s, d
   };
 
   run.message = March(
-      cv, breaks, times, options, &pr.last_error,
+      *engine, static_cast<int>(y0.size()), breaks, times, options,
       [&](double t_a) {
         pr.torque_on = t_a < tf;
         pr.segment_start_s = t_a;
@@ -433,6 +572,22 @@ ReferenceRun Integrate(Problem& pr, const State<double>& x0, double horizon_s, d
 }
 
 }  // namespace
+
+const char* ToString(ReferenceMethod m) {
+  switch (m) {
+    case ReferenceMethod::kBdf: return "bdf";
+    case ReferenceMethod::kAdams: return "adams";
+    case ReferenceMethod::kRungeKutta78: return "rk78";
+  }
+  return "unknown";
+}
+
+VerificationSettings VerificationPair(const ReferenceOptions& base) {
+  VerificationSettings v{base, base};
+  v.reported.method = ReferenceMethod::kAdams;
+  v.check.method = ReferenceMethod::kRungeKutta78;
+  return v;
+}
 
 ReferenceRun SimulateReference(const PendubotModel& model, const Harmonics<double>& h, const State<double>& x0,
                                double horizon_s, double sample_dt, const ReferenceOptions& options) {
@@ -507,11 +662,9 @@ std::array<double, N> ChainFunctionTorques(const ChainTorqueRhsData& pr, double 
 }
 
 template <int N>
-int ChainTorqueRhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
+int ChainTorqueRhs(double t, const double* yv, double* dv, void* user_data) {
   const ChainTorqueRhsData& pr = *static_cast<const ChainTorqueRhsData*>(user_data);
   const auto& model = *static_cast<const ChainModel<N>*>(pr.model);
-  const sunrealtype* yv = N_VGetArrayPointer(y);
-  sunrealtype* dv = N_VGetArrayPointer(ydot);
   ChainState<double, N> x;
   for (int j = 0; j < N; ++j) {
     x.q[j] = yv[j];
@@ -598,13 +751,10 @@ ChainReferenceRun IntegrateChainTorque(const ChainParams& chain, std::span<const
   std::sort(breaks.begin(), breaks.end());
   const std::vector<double> times = SampleTimes(tf, t_end, sample_dt, breaks);
 
-  const Cvodes cv =
-      MakeCvodes(std::vector<double>(x0.begin(), x0.end()), ChainTorqueRhs<N>, &pr, &pr.last_error, options);
-  if (!cv.mem) {
-    run.message = cv.failed_call ? Describe(cv.failed_call, cv.failed_flag, 0.0, pr.last_error) : cv.error;
-    return run;
-  }
-  const sunrealtype* yv = N_VGetArrayPointer(cv.y.get());
+  const std::unique_ptr<Engine> engine = MakeEngine(std::vector<double>(x0.begin(), x0.end()), ChainTorqueRhs<N>, &pr,
+                                                    &pr.last_error, options, &run.message);
+  if (!engine) return run;
+  const double* yv = engine->y();
 
   auto record = [&](double t) {
     if (t == tf) run.at_tf.assign(yv, yv + 2 * N);
@@ -620,7 +770,7 @@ ChainReferenceRun IntegrateChainTorque(const ChainParams& chain, std::span<const
     run.samples.push_back(std::move(s));
   };
   run.message = March(
-      cv, breaks, times, options, &pr.last_error,
+      *engine, 2 * N, breaks, times, options,
       [&](double t_a) {
         pr.torque_on = t_a < tf;
         pr.segment_start_s = t_a;

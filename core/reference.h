@@ -1,6 +1,8 @@
-// The SUNDIALS CVODES reference integrator (BDF, Newton with a dense linear solver, tight
-// tolerances). It verifies every reported result and simulates horizons past tf. Each call creates
-// its own SUNContext, so calls from several threads are safe.
+// The reference integrators, independent of the fast fixed-step one: SUNDIALS CVODES (BDF or
+// Adams-Moulton, Newton with a dense linear solver) and Boost.Odeint's adaptive Runge-Kutta-Fehlberg
+// 7(8), at tight tolerances. They verify every reported result (two of them, see
+// VerificationSettings) and simulate horizons past tf. Each call creates its own state, so calls
+// from several threads are safe.
 #pragma once
 
 #include <functional>
@@ -14,17 +16,32 @@
 
 namespace pendubench {
 
-// The multistep family of the reference. BDF verifies; Adams-Moulton is the check setting of
-// Problem::Verify: an independent family at the same tolerances, so the two figures' disagreement
-// estimates the reference's own error (a tighter BDF tolerance would share BDF's bias).
-enum class ReferenceMethod { kBdf, kAdams };
+// The reference's method. CVODES BDF simulates trajectories and closed-loop horizons by default;
+// a verification takes two figures from two independent methods at the same tolerances (see
+// VerificationSettings), so their disagreement estimates the reference's own error (a tighter
+// tolerance of one method would share its bias).
+enum class ReferenceMethod {
+  kBdf,           // CVODES, variable-order BDF (orders 1-5)
+  kAdams,         // CVODES, variable-order Adams-Moulton (orders 1-12)
+  kRungeKutta78,  // Boost.Odeint runge_kutta_fehlberg78 under its error controller (one-step)
+};
+const char* ToString(ReferenceMethod m);  // "bdf", "adams", "rk78"
 
 struct ReferenceOptions {
   ReferenceMethod method = ReferenceMethod::kBdf;
   double rtol = 1e-12;       // relative tolerance
   double atol = 1e-14;       // absolute tolerance, every component
-  long max_steps = 2000000;  // internal steps over the whole horizon before giving up
+  long max_steps = 2000000;  // internal steps over the whole horizon before giving up (RK78: attempted steps)
 };
+
+// The two settings of every verification, at `base`'s tolerances: the reported figure by CVODES
+// Adams-Moulton (ft) and the check figure by Runge-Kutta-Fehlberg 7(8) (ft_check). Two codes of
+// different families (multistep, one-step) that share neither the fast integrator's scheme nor
+// each other's error control; two figures straddling eps0 make a run marginal.
+struct VerificationSettings {
+  ReferenceOptions reported, check;
+};
+VerificationSettings VerificationPair(const ReferenceOptions& base);
 
 // One sampled point of a simulated trajectory, per joint. At a jump (tf, a step's start) the
 // recorded torques and d1 are the values from the jump on (right-continuous, like FourierTorque).

@@ -451,7 +451,8 @@ void ReportJob::WriteTables() {
   const double wall = manifest.value("/budget/max_wall_s"_json_pointer, 0.0);
   if (wall > 0) md << " and " << wall << " s wall";
   md << " per run. "
-     << (has_check ? "Success: verified ft <= eps0 by both reference settings (CVODES BDF and Adams-Moulton); "
+     << (has_check ? "Success: verified ft <= eps0 by both figures of the verification pair (CVODES Adams-Moulton and "
+                     "Runge-Kutta-Fehlberg 7(8)); "
                      "marginal: the two straddle eps0 (neither success nor failure); failure: both above eps0. "
                    : "Success: verified ft <= eps0 (CVODES reference; this runs.csv has one reference figure, so "
                      "no run is marginal). ")

@@ -67,7 +67,8 @@ void AddSimulateCommand(CLI::App& app) {
   auto* file = cmd->add_option("--theta-file", args->theta_file, "a solution file written by `solve`");
   theta->excludes(file);
   cmd->add_flag("--reference", args->reference,
-                "use the CVODES reference integrator (default: the fast fixed-step one)");
+                "use the reference: the report by the verification pair, the trajectory by CVODES BDF "
+                "(default: the fast fixed-step integrator)");
   cmd->add_flag("--json", args->json, "print the report as one JSON object");
   cmd->add_option("--horizon", args->horizon_s,
                   "simulate to this time in s, at most 1000 (torque zero after tf; reference)")

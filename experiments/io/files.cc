@@ -68,7 +68,7 @@ std::string ReportText(const TerminalReport& r, const Case& c) {
                 Judge(r, c.eps0) == Verdict::kSuccess ? "met" : "not met");
   s << "ft          " << buf << "\n";
   if (!std::isnan(r.ft_check)) {
-    std::snprintf(buf, sizeof buf, "%.3e   (Adams-Moulton at the same tolerances: %s)", r.ft_check,
+    std::snprintf(buf, sizeof buf, "%.3e   (Runge-Kutta-Fehlberg 7(8) at the same tolerances: %s)", r.ft_check,
                   ToString(Judge(r, c.eps0)));
     s << "ft check    " << buf << "\n";
   }

@@ -124,7 +124,7 @@ RunRecordColumns::RunRecordColumns(const std::vector<const Case*>& cases) {
       [](const RunFacts& f) { return f.result && f.result->success ? "1" : "0"; });
   add("ft", T::kReal, "", "best ft (eq. 19) by the fast integrator", R::kOutcome,
       [](const RunFacts& f) { return HasPoint(f) ? FormatNumber(f.result->ft) : std::string(); });
-  add("verified_ft", T::kReal, "", "ft of the best point by the reference (CVODES BDF)", R::kOutcome,
+  add("verified_ft", T::kReal, "", "ft of the best point by the reference (CVODES Adams-Moulton)", R::kOutcome,
       Verified(&TerminalReport::ft));
   add("err_q1", T::kReal, "rad", "q1(tf) - qd1 by the reference", R::kOutcome, Joint(&TerminalReport::err_q, 0));
   add("err_q2", T::kReal, "rad", "q2(tf) - qd2 by the reference", R::kOutcome, Joint(&TerminalReport::err_q, 1));
@@ -170,7 +170,7 @@ RunRecordColumns::RunRecordColumns(const std::vector<const Case*>& cases) {
       Verified(&TerminalReport::effort));
   add("backend_code", T::kCount, "", "the library's own return code", R::kOutcome,
       [](const RunFacts& f) { return f.result ? std::to_string(f.result->backend_code) : std::string(); });
-  add("verified_ft_check", T::kReal, "", "ft by the reference's check setting (CVODES Adams-Moulton)", R::kOutcome,
+  add("verified_ft_check", T::kReal, "", "ft by the reference's check figure (Runge-Kutta-Fehlberg 7(8))", R::kOutcome,
       [](const RunFacts& f) {
         return HasPoint(f) && !std::isnan(f.result->verified.ft_check) ? FormatNumber(f.result->verified.ft_check)
                                                                        : std::string();

@@ -205,8 +205,9 @@ namespace {
 // failed report or a NaN first figure is a failure; a NaN check figure means there is none.
 // A case that asks for it is verified in the closed loop at tf under its disturbance and observer:
 // Verify (what the run contract and the confirmed target stop call) is SimulateClosedLoop's report
-// at tf, by BDF, with the Adams-Moulton figure beside it at the same gain; without the request
-// the same case is verified on the nominal reference.
+// at tf by the verification pair's reported method (Adams-Moulton), with the Runge-Kutta-Fehlberg
+// 7(8) figure beside it at the same gain; without the request the same case is verified on the
+// nominal reference.
 TEST(SteeringProblem, ACaseAskingForItIsVerifiedInTheClosedLoop) {
   Case c = LoadNamedCase("case_c");
   const SteeringProblem nominal(c);
@@ -216,13 +217,14 @@ TEST(SteeringProblem, ACaseAskingForItIsVerifiedInTheClosedLoop) {
   SteeringProblem::ClosedLoopOptions options;
   options.horizon_s = nominal.Evaluate(theta).tf_s;
   options.sample_dt = 0;
+  options.method = VerificationPair(nominal.reference_options()).reported.method;
   const SteeringProblem::ClosedLoopRun loop = closed.SimulateClosedLoop(theta, options);
   ASSERT_TRUE(loop.observer && loop.disturbance);
   const TerminalReport v = closed.Verify(theta);
   ASSERT_TRUE(v.ok) << v.message;
   EXPECT_EQ(v.ft, loop.at_tf.ft);
   EXPECT_EQ(v.q, loop.at_tf.q);
-  EXPECT_NEAR(v.ft_check, v.ft, 1e-8 * v.ft);  // Adams and BDF at rtol 1e-12 agree far below the figure
+  EXPECT_NEAR(v.ft_check, v.ft, 1e-8 * v.ft);  // Adams and RK78 at rtol 1e-12 agree far below the figure
   EXPECT_NE(v.ft_check, v.ft);                 // ... and are two integrations
   const TerminalReport n = nominal.Verify(theta);
   ASSERT_TRUE(n.ok) << n.message;

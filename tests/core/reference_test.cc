@@ -17,6 +17,10 @@
 namespace pendubench {
 namespace {
 
+// Every reference method: each must pass the same physics.
+constexpr ReferenceMethod kEveryMethod[] = {ReferenceMethod::kBdf, ReferenceMethod::kAdams,
+                                            ReferenceMethod::kRungeKutta78};
+
 // A two-link sample's state as the closed-form model takes it.
 State<double> X(const Sample& s) { return {s.q[0], s.q[1], s.dq[0], s.dq[1]}; }
 
@@ -110,15 +114,21 @@ Drift FreeMotionDrift(const ReferenceOptions& options) {
 }
 
 TEST(Reference, FreeMotionConservesEnergyAndMomentum) {
-  ReferenceOptions tight;
-  tight.rtol = 1e-13;
-  tight.atol = 1e-15;
-  const Drift strict = FreeMotionDrift(tight);
-  EXPECT_LT(strict.energy, 1e-10);
-  EXPECT_LT(strict.momentum, 1e-10);
-  const Drift defaults = FreeMotionDrift(ReferenceOptions{});
-  EXPECT_LT(defaults.energy, 5e-10);
-  EXPECT_LT(defaults.momentum, 5e-10);
+  for (ReferenceMethod method : kEveryMethod) {
+    SCOPED_TRACE(ToString(method));
+    ReferenceOptions tight;
+    tight.method = method;
+    tight.rtol = 1e-13;
+    tight.atol = 1e-15;
+    const Drift strict = FreeMotionDrift(tight);
+    EXPECT_LT(strict.energy, 1e-10);
+    EXPECT_LT(strict.momentum, 1e-10);
+    ReferenceOptions defaults;
+    defaults.method = method;
+    const Drift at_defaults = FreeMotionDrift(defaults);
+    EXPECT_LT(at_defaults.energy, 5e-10);
+    EXPECT_LT(at_defaults.momentum, 5e-10);
+  }
 }
 
 // The paper's solution from rest on a uniform grid with tf on it: dt = tf / 20000.
@@ -459,8 +469,10 @@ std::vector<double> ChainTheta(const Case& c) {
 }
 
 template <int N>
-void CheckChainPhysics(const Case& c) {
-  SCOPED_TRACE(c.name);
+void CheckChainPhysics(const Case& c, ReferenceMethod method) {
+  SCOPED_TRACE(c.name + " by " + ToString(method));
+  ReferenceOptions defaults;
+  defaults.method = method;
   const ChainModel<N> model(c.model);
   auto state = [](const std::vector<double>& q, const std::vector<double>& dq) {
     ChainState<double, N> x;
@@ -472,7 +484,7 @@ void CheckChainPhysics(const Case& c) {
   };
   // 1. Free motion for 10 s: E and L constant.
   {
-    ReferenceOptions tight;
+    ReferenceOptions tight = defaults;
     tight.rtol = 1e-13;
     tight.atol = 1e-15;
     JointHarmonics<double> zero = c.layout.ExpandJoints(ChainTheta(c).data());
@@ -505,7 +517,7 @@ void CheckChainPhysics(const Case& c) {
   const double dt = tf / kIntervals;
   std::vector<double> x0(c.start_q);
   x0.insert(x0.end(), c.start_dq.begin(), c.start_dq.end());
-  const ChainReferenceRun run = SimulateChainReference(c.model, h, x0, 0.0, dt, ReferenceOptions{});
+  const ChainReferenceRun run = SimulateChainReference(c.model, h, x0, 0.0, dt, defaults);
   ASSERT_TRUE(run.ok) << run.message;
   ASSERT_EQ(run.samples.size(), size_t(kIntervals + 1));
   std::vector<double> power, tau1;
@@ -569,11 +581,79 @@ TEST(ChainReference, EnergyWorkMomentumAndPassiveJointsForEveryPattern) {
   for (const char* name : kChainCases) {
     const Case c = LoadCase(std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/" + name + ".toml");
     ASSERT_GE(c.links(), 2);
-    if (c.model.links == 3)
-      CheckChainPhysics<3>(c);
-    else
-      CheckChainPhysics<4>(c);
+    for (ReferenceMethod method : kEveryMethod) {
+      if (c.model.links == 3)
+        CheckChainPhysics<3>(c, method);
+      else
+        CheckChainPhysics<4>(c, method);
+    }
   }
+}
+
+// The verification pair's check figure: Runge-Kutta-Fehlberg 7(8), a one-step code of another
+// library, agrees with BDF and Adams-Moulton to the tolerance's order on the open loop, on the closed
+// loop with the observer and Case C's stepped disturbance (restarts at every step), and on a
+// chain, and is none of them run twice.
+TEST(Reference, RungeKuttaAgreesWithCvodesToTheTolerance) {
+  const PendubotModel m = CaseAModel();
+  auto max_diff = [](const State<double>& a, const State<double>& b) {
+    return std::max({std::abs(a.q1 - b.q1), std::abs(a.q2 - b.q2), std::abs(a.dq1 - b.dq1), std::abs(a.dq2 - b.dq2)});
+  };
+  ReferenceOptions rk;
+  rk.method = ReferenceMethod::kRungeKutta78;
+  for (ReferenceMethod cvodes : {ReferenceMethod::kBdf, ReferenceMethod::kAdams}) {
+    SCOPED_TRACE(ToString(cvodes));
+    ReferenceOptions cv;
+    cv.method = cvodes;
+    const ReferenceRun a = SimulateReference(m, PaperHarmonics(), kRest, 2.0, 0.01, cv);
+    const ReferenceRun b = SimulateReference(m, PaperHarmonics(), kRest, 2.0, 0.01, rk);
+    ASSERT_TRUE(a.ok && b.ok) << a.message << b.message;
+    ASSERT_EQ(a.samples.size(), b.samples.size());
+    EXPECT_LT(max_diff(a.at_tf, b.at_tf), 1e-8);
+    EXPECT_GT(max_diff(a.at_tf, b.at_tf), 0.0);
+    EXPECT_LT(max_diff(a.at_end, b.at_end), 1e-8);
+
+    const Case c = LoadCase(std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/case_c.toml");
+    ASSERT_FALSE(c.disturbance.empty());
+    const double gain = 20.0;
+    const ReferenceRun ca = SimulateClosedLoop(m, PaperHarmonics(), kRest, c.disturbance, gain, 5.0, 0.05, cv);
+    const ReferenceRun cb = SimulateClosedLoop(m, PaperHarmonics(), kRest, c.disturbance, gain, 5.0, 0.05, rk);
+    ASSERT_TRUE(ca.ok && cb.ok) << ca.message << cb.message;
+    EXPECT_LT(max_diff(ca.at_end, cb.at_end), 1e-7);
+    EXPECT_LT(std::abs(ca.samples.back().d_hat1 - cb.samples.back().d_hat1), 1e-7);
+  }
+  const Case chain = LoadCase(std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/three_link_passive_last.toml");
+  const JointHarmonics<double> h = chain.layout.ExpandJoints(ChainTheta(chain).data());
+  std::vector<double> x0(chain.start_q);
+  x0.insert(x0.end(), chain.start_dq.begin(), chain.start_dq.end());
+  const ChainReferenceRun a = SimulateChainReference(chain.model, h, x0, 0.0, 0.0, ReferenceOptions{});
+  const ChainReferenceRun b = SimulateChainReference(chain.model, h, x0, 0.0, 0.0, rk);
+  ASSERT_TRUE(a.ok && b.ok) << a.message << b.message;
+  double diff = 0;
+  for (size_t j = 0; j < a.at_tf.size(); ++j) diff = std::max(diff, std::abs(a.at_tf[j] - b.at_tf[j]));
+  EXPECT_LT(diff, 1e-8);
+  EXPECT_GT(diff, 0.0);
+}
+
+// The Runge-Kutta engine's failures are statuses with its name and the time, as CVODES's are.
+TEST(Reference, RungeKuttaFailuresAreReported) {
+  const PendubotModel model = CaseAModel();
+  ReferenceOptions rk;
+  rk.method = ReferenceMethod::kRungeKutta78;
+  Harmonics<double> h = PaperHarmonics();
+  h.a[1] = std::numeric_limits<double>::quiet_NaN();
+  const ReferenceRun nan_run = SimulateReference(model, h, kRest, 0.0, 0.01, rk);
+  EXPECT_FALSE(nan_run.ok);
+  EXPECT_NE(nan_run.message.find("Runge-Kutta-Fehlberg 7(8)"), std::string::npos) << nan_run.message;
+  EXPECT_NE(nan_run.message.find("t = "), std::string::npos) << nan_run.message;
+  ReferenceOptions few = rk;
+  few.max_steps = 5;
+  const ReferenceRun short_run = SimulateReference(model, PaperHarmonics(), kRest, 0.0, 0.0, few);
+  EXPECT_FALSE(short_run.ok);
+  EXPECT_NE(short_run.message.find("max_steps"), std::string::npos) << short_run.message;
+  const ReferenceRun closed = SimulateClosedLoop(model, PaperHarmonics(), kRest, Disturbance{}, 1e150, 1.0, 0.0, rk);
+  EXPECT_FALSE(closed.ok);  // a gain no step can follow: the step shrinks below the time's resolution
+  EXPECT_FALSE(closed.message.empty());
 }
 
 TEST(Reference, AnyTorqueWithBreaksMatchesTheHarmonics) {

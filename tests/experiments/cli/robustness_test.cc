@@ -136,7 +136,7 @@ TEST_F(Robustness, AStudyCutShortCompletesWithResumeToTheSameBytes) {
   EXPECT_EQ(Pendubench("robustness " + other + " --out " + Out("cut") + " --resume --quiet").exit_code, 2);
 }
 
-// The nominal figures of a solution: `simulate --reference --json` (CVODES, BDF).
+// The nominal figures of a solution: `simulate --reference --json` (the verification pair).
 nlohmann::json Nominal(const std::string& case_file, const std::string& theta_file) {
   const CliRun r = Pendubench("simulate " + case_file + " --theta-file " + theta_file + " --reference --json");
   EXPECT_EQ(r.exit_code, 0) << r.err;
@@ -163,7 +163,9 @@ TEST_F(Robustness, ZeroMismatchAndNoDisturbanceGiveTheNominalTerminalFigures) {
     double largest = 0;
     for (int j = 1; nominal.contains("err_q" + std::to_string(j)); ++j)
       largest = std::max(largest, std::abs(nominal["err_q" + std::to_string(j)].get<double>()));
-    EXPECT_NEAR(std::stod(t.rows[i][err]), largest, 1e-9);
+    // The samples are BDF closed loops, the nominal figure the verification's Adams-Moulton: two
+    // methods at rtol 1e-12, 4.5e-9 rad apart on the three-link arm.
+    EXPECT_NEAR(std::stod(t.rows[i][err]), largest, 2e-8);
   }
 }
 
