@@ -40,7 +40,13 @@ def main():
                     "steps": fit["steps"], "allocs_per_iter": fit["allocs_per_iter"], "ft": fit["ft"]},
         "jacobian": {"cpu_us": jac["cpu_us"], "terminal_err": jac["terminal_err"],
                      "ratio_to_fitness": jac["cpu_us"] / fit["cpu_us"], "allocs_per_iter": jac["allocs_per_iter"]},
-        "verify": {"cpu_us": b["BM_VerifyCaseA"]["cpu_us"], "terminal_err": b["BM_VerifyCaseA"]["terminal_err"]},
+        "verify": {"cpu_us": b["BM_VerifyCaseA"]["cpu_us"], "terminal_err": b["BM_VerifyCaseA"]["terminal_err"],
+                   "ratio_to_fitness": b["BM_VerifyCaseA"]["cpu_us"] / fit["cpu_us"],
+                   "ft_rel_diff": b["BM_VerifyCaseA"]["ft_rel_diff"],
+                   # each reference method alone at the case's tolerances (BM_VerifyCaseAMethod/0..2)
+                   "method": {name: {"cpu_us": b[f"BM_VerifyCaseAMethod/{i}"]["cpu_us"],
+                                     "terminal_err": b[f"BM_VerifyCaseAMethod/{i}"]["terminal_err"]}
+                              for i, name in enumerate(("bdf", "adams", "rk78"))}},
         "pso_generation": {"threads1_us": pso1["real_us"], "threads2_us": pso2["real_us"],
                            "speedup": pso1["real_us"] / pso2["real_us"],
                            "efficiency": pso1["real_us"] / pso2["real_us"] / 2,
@@ -113,7 +119,14 @@ def main():
     L.append("|---|---:|")
     L.append(f"| Jacobian (4 x 8, forward mode, one direction per SIMD lane) | {jac['cpu_us']:.2f} us = {res['jacobian']['ratio_to_fitness']:.2f} x fitness |")
     L.append(f"| heap allocations per fitness / Jacobian | {fit['allocs_per_iter']:.0f} / {jac['allocs_per_iter']:.0f} |")
-    L.append(f"| CVODES verification (rtol 1e-12) | {res['verify']['cpu_us']:.0f} us, terminal_err {res['verify']['terminal_err']:.1e} |")
+    v = res["verify"]
+    L.append(f"| verification (the pair at rtol 1e-12: CVODES Adams-Moulton + Runge-Kutta-Fehlberg 7(8); target <= 1 ms) | "
+             f"{v['cpu_us']:.0f} us = {v['ratio_to_fitness']:.0f} x fitness, terminal_err {v['terminal_err']:.1e}, "
+             f"the two ft {v['ft_rel_diff']:.1e} apart (relative) |")
+    for name, what in (("bdf", "CVODES BDF alone (the reference before the pair)"), ("adams", "CVODES Adams-Moulton alone"),
+                       ("rk78", "Runge-Kutta-Fehlberg 7(8) alone")):
+        L.append(f"| {what}, rtol 1e-12 | {v['method'][name]['cpu_us']:.0f} us, terminal_err "
+                 f"{v['method'][name]['terminal_err']:.1e} |")
     L.append(f"| PSO generation, 40 particles, 1 / 2 threads (wall) | {pso1['real_us']:.0f} / {pso2['real_us']:.0f} us: "
              f"speedup {res['pso_generation']['speedup']:.2f}, efficiency {res['pso_generation']['efficiency']:.2f} |")
     L.append(f"| suite throughput (independent streams), 1 / 2 threads | {st1['items_per_second']:.0f} / "

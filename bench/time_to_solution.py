@@ -61,7 +61,7 @@ def main():
     lines = [
         "# Time to a verified solution (one run of bench/time_to_solution.sh)", "",
         f"Load average: {load}. One Case A fitness evaluation in the same run (`BM_FitnessCaseA`, median of 5): "
-        f"{fit_wall * 1e6:.1f} us wall, {fit_cpu * 1e6:.1f} us CPU; one CVODES verification (`BM_VerifyCaseA`): "
+        f"{fit_wall * 1e6:.1f} us wall, {fit_cpu * 1e6:.1f} us CPU; one verification (`BM_VerifyCaseA`, the pair): "
         f"{ver_wall * 1e3:.2f} ms wall.", "",
         "Wall per run is `wall_s` of runs.csv: from the Objective's creation to the method's end, which "
         "includes the reference's check of a point reaching the target (`Budget::confirm_target`) but not a "

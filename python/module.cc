@@ -219,7 +219,8 @@ void BindProblem(py::module_& m) {
             }
             return ReportDict(r);
           },
-          py::arg("theta"), "the terminal report by the CVODES reference, as a dict (decides success)");
+          py::arg("theta"), "the terminal report by the verification pair (CVODES Adams-Moulton; ft_check by "
+                         "Runge-Kutta-Fehlberg 7(8)), as a dict (decides success)");
 
   py::class_<SteeringProblem, Problem>(m, "SteeringProblem",
                                        "The steering problem of a case, any arm (core/problem.h).")

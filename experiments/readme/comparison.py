@@ -99,7 +99,7 @@ def regenerate(mc, ma, ms):
              f"build/pendubench run {suite_a} --jobs {ma['jobs']} --out {out_a}", f"build/pendubench report {out_a}"]
     if ms is not None:
         text = scipy_command(ms)
-        lines += [text,
+        lines += [text, "build/pendubench report results/comparison/scipy",
                   "build/pendubench merge results/comparison/cases results/comparison/scipy --out "
                   "results/comparison/cases_scipy",
                   "build/pendubench report results/comparison/cases_scipy"]

@@ -150,6 +150,31 @@ def scheme_section(b, path):
     }
 
 
+# --- comparison.json: the verification ---------------------------------------------------------
+
+TARGET_VERIFY_US = 1000  # issue 25: a verification costs at most 1 ms on Case A
+
+
+def verify_section(c, path):
+    try:
+        v, fit = c["verify"], c["fitness"]["cpu_us"]
+        methods = {m: v["method"][m] for m in ("bdf", "adams", "rk78")}
+    except KeyError as e:
+        raise MissingInput(f"{rel(path)} lacks {e} of the verification")
+    met = "met" if v["cpu_us"] <= TARGET_VERIFY_US else f"missed by {pct(v['cpu_us'] / TARGET_VERIFY_US - 1)}"
+    rows = [["the pair (`BM_VerifyCaseA`)", f"{v['cpu_us']:.0f} us = {v['cpu_us'] / fit:.0f} fitness evaluations",
+             short(f"{v['terminal_err']:.2g}"), f"<= {TARGET_VERIFY_US} us ({met})"]]
+    for m, what in (("adams", "CVODES Adams-Moulton alone (reported figure)"),
+                    ("rk78", "Runge-Kutta-Fehlberg 7(8) alone (check figure)"),
+                    ("bdf", "CVODES BDF alone (the reported figure before the pair)")):
+        rows.append([what, f"{methods[m]['cpu_us']:.0f} us", short(f"{methods[m]['terminal_err']:.2g}"), "-"])
+    text = table(["figure", "CPU", "terminal_err", "issue 25's target"], rows).replace("|---|---|---|---|",
+                                                                                       "|---|---:|---:|---:|")
+    apart = short(f"{v['ft_rel_diff']:.2g}")
+    return {"verify_table": text + f"\n\nThe pair's two ft figures lie {apart} apart (relative) "
+                                   "on this point; terminal_err is against BDF at rtol 1e-13."}
+
+
 # --- comparison.json: the SIMD batches --------------------------------------------------------
 
 def target_cell(value, target, fraction):
@@ -455,7 +480,8 @@ def figures(folder):
     bench = folder / "bench.json"
     data, b = medians(bench)
     out = {"repetitions": repetitions(data, bench), "scipy_target_err": short(scipy["target_err"])}
-    for part in (scheme_section(b, bench), simd_section(c, folder / "comparison.json", b, bench),
+    for part in (scheme_section(b, bench), verify_section(c, folder / "comparison.json"),
+                 simd_section(c, folder / "comparison.json", b, bench),
                  run_log(folder), suite_scale(folder), tts_section(folder), profile_section(folder)):
         clash = out.keys() & part.keys()
         if clash:

@@ -35,6 +35,7 @@ FOLDERS = {
     "results/portfolio": "portfolio",
     "results/robustness": "robustness",
     "results/sensitivity": "sensitivity",
+    "results/verification": "verification",
 }
 
 KEY = re.compile(r"\{\{\s*([A-Za-z_][A-Za-z0-9_]*)\s*\}\}")
