@@ -172,7 +172,8 @@ def verify_section(c, path):
                                                                                        "|---|---:|---:|---:|")
     apart = short(f"{v['ft_rel_diff']:.2g}")
     return {"verify_table": text + f"\n\nThe pair's two ft figures lie {apart} apart (relative) "
-                                   "on this point; terminal_err is against BDF at rtol 1e-13."}
+                                   "on this point; terminal_err is against BDF at rtol 1e-13 (the same family as the last row, "
+                                   "which flatters that row)."}
 
 
 # --- comparison.json: the SIMD batches --------------------------------------------------------
