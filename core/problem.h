@@ -101,8 +101,8 @@ class SteeringProblem final : public Problem {
   // The terminal report from the fast integrator.
   TerminalReport Evaluate(std::span<const double> theta) const override { return impl_->Evaluate(theta); }
   // The run's verification: the verification pair at the case's tolerances, CVODES Adams-Moulton
-  // (ft) and Runge-Kutta-Fehlberg 7(8) (ft_check); where the case asks for it ([verification] closed_loop), the closed loop at
-  // tf under the case's disturbance, observer and true arm instead (SimulateClosedLoop).
+  // (ft) and Runge-Kutta-Fehlberg 7(8) (ft_check); where the case asks for it ([verification] closed_loop), the closed
+  // loop at tf under the case's disturbance, observer and true arm instead (SimulateClosedLoop).
   TerminalReport Verify(std::span<const double> theta) const override;
   TerminalReport Verify(std::span<const double> theta, const ReferenceOptions& options) const {
     return impl_->Verify(theta, options);

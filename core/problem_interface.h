@@ -25,7 +25,8 @@ struct TerminalReport {
   double energy = 0;  // E(tf), J
   double ft = 0;      // eq. 19
   // ft by the verification's check figure (Runge-Kutta-Fehlberg 7(8), same tolerances; see
-  // VerificationPair) where Verify has one; NaN elsewhere (the fast integrator, test problems). Two figures that straddle eps0 make a run marginal.
+  // VerificationPair) where Verify has one; NaN elsewhere (the fast integrator, test problems). Two figures that
+  // straddle eps0 make a run marginal.
   double ft_check = std::numeric_limits<double>::quiet_NaN();
   double tf_s = 0;
   double peak_torque_nm = 0;  // max |u(t)| over [0, tf), the largest over the active joints

@@ -236,6 +236,7 @@ std::vector<double> SampleTimes(double tf, double t_end, double sample_dt, const
 class Engine {
  public:
   virtual ~Engine() = default;
+  virtual int size() const = 0;  // the state's components
   virtual const double* y() const = 0;
   // "" or the failure's message.
   virtual std::string Restart(double t_a, double t_b) = 0;
@@ -284,6 +285,7 @@ class CvodesEngine final : public Engine {
   }
   const std::string& error() const { return error_; }
   bool ready() const { return mem_ != nullptr; }
+  int size() const override { return static_cast<int>(N_VGetLength(y_.get())); }
   const double* y() const override { return N_VGetArrayPointer(y_.get()); }
 
   std::string Restart(double t_a, double t_b) override {
@@ -343,6 +345,7 @@ class RungeKuttaEngine final : public Engine {
       : rhs_(rhs), data_(user_data), controlled_(odeint::make_controlled(options.atol, options.rtol, Stepper())) {
     std::copy(y0.begin(), y0.end(), y_.begin());
   }
+  int size() const override { return Dim; }
   const double* y() const override { return y_.data(); }
 
   std::string Restart(double t_a, double t_b) override {
@@ -431,9 +434,10 @@ std::unique_ptr<Engine> MakeEngine(const std::vector<double>& y0, PlainRhs rhs, 
 // record(t) at each sample time (t = 0 included). begin_segment(t_a) runs before each segment.
 // Returns "" or the failure's message.
 template <typename BeginSegment, typename Record>
-std::string March(Engine& engine, int n, const std::vector<double>& breaks, const std::vector<double>& times,
+std::string March(Engine& engine, const std::vector<double>& breaks, const std::vector<double>& times,
                   const ReferenceOptions& options, BeginSegment&& begin_segment, Record&& record) {
   const double* yv = engine.y();
+  const int n = engine.size();
   std::size_t next = 0;
   if (!times.empty() && times.front() == 0.0) {
     record(0.0);
@@ -561,7 +565,7 @@ ReferenceRun Integrate(Problem& pr, const State<double>& x0, double horizon_s, d
   };
 
   run.message = March(
-      *engine, static_cast<int>(y0.size()), breaks, times, options,
+      *engine, breaks, times, options,
       [&](double t_a) {
         pr.torque_on = t_a < tf;
         pr.segment_start_s = t_a;
@@ -770,7 +774,7 @@ ChainReferenceRun IntegrateChainTorque(const ChainParams& chain, std::span<const
     run.samples.push_back(std::move(s));
   };
   run.message = March(
-      *engine, 2 * N, breaks, times, options,
+      *engine, breaks, times, options,
       [&](double t_a) {
         pr.torque_on = t_a < tf;
         pr.segment_start_s = t_a;

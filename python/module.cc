@@ -219,8 +219,9 @@ void BindProblem(py::module_& m) {
             }
             return ReportDict(r);
           },
-          py::arg("theta"), "the terminal report by the verification pair (CVODES Adams-Moulton; ft_check by "
-                         "Runge-Kutta-Fehlberg 7(8)), as a dict (decides success)");
+          py::arg("theta"),
+          "the terminal report by the verification pair (CVODES Adams-Moulton; ft_check by "
+          "Runge-Kutta-Fehlberg 7(8)), as a dict (decides success)");
 
   py::class_<SteeringProblem, Problem>(m, "SteeringProblem",
                                        "The steering problem of a case, any arm (core/problem.h).")
@@ -386,6 +387,14 @@ void BindSuite(py::module_& m) {
       .def_readonly("max_cost_per_parameter", &Suite::max_cost_per_parameter)
       .def_readonly("max_wall_s", &Suite::max_wall_s);
   m.def("load_suite", &LoadSuite, py::arg("path"));
+  m.def(
+      "judge",
+      [](double ft, double ft_check, double threshold) {
+        return std::string(ToString(Judge(ft, ft_check, threshold)));
+      },
+      py::arg("ft"), py::arg("ft_check"), py::arg("threshold"),
+      "The one success rule (Judge, core/problem_interface.h) on two verification figures: 'success', "
+      "'marginal' (they straddle the threshold) or 'failure'; a NaN ft_check means there is none.");
   m.def("load_instance", &LoadCaseOrInstance, py::arg("suite_path"), py::arg("name"),
         "The Case of one instance of a suite file (e.g. 'targets#3'), as `simulate SUITE --instance NAME` "
         "runs it; an empty name loads suite_path as a case file.");

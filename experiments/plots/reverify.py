@@ -11,12 +11,11 @@ row per run) and OUT/run.json (the command, the revision, the folders read).
 
   PYTHONPATH=build/python python3 experiments/plots/reverify.py results --at REV --out results/verification
 """
-import hashlib
-import io
 import argparse
 import csv
+import hashlib
+import io
 import json
-import math
 import os
 import subprocess
 import sys
@@ -28,14 +27,6 @@ ROOT = Path(__file__).resolve().parents[2]
 COLUMNS = ["folder", "run", "group", "case", "instance", "label", "eps0", "recorded_verdict",
            "recorded_ft", "recorded_ft_check", "ft", "ft_check", "verdict", "rel_diff_ft",
            "rel_diff_check", "message"]
-
-
-def verdict(ft, check, eps0):
-    """The one success rule (core/problem_interface.h Judge): both figures at or below eps0."""
-    below = [v <= eps0 for v in (ft, check) if not math.isnan(v)]
-    if all(below):
-        return "success"
-    return "marginal" if any(below) else "failure"
 
 
 def rel(a, b):
@@ -100,7 +91,7 @@ def verify(task):
         "instance": row["instance"], "label": row["label"], "eps0": row["eps0"],
         "recorded_verdict": "success" if row["success"] == "1" else "marginal",
         "recorded_ft": repr(old_ft), "recorded_ft_check": repr(old_check), "ft": repr(ft), "ft_check": repr(check),
-        "verdict": verdict(ft, check, eps0) if rep["ok"] else "failure",
+        "verdict": pb.judge(ft, check, eps0) if rep["ok"] else "failure",
         "rel_diff_ft": repr(rel(ft, old_ft)), "rel_diff_check": repr(rel(check, old_check)),
         "message": "" if rep["ok"] else "the reference failed",
     }

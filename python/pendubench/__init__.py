@@ -12,10 +12,10 @@ suite runner for Python optimizers (python3 -m pendubench.suite), scipy adapters
 """
 from ._pendubench import (Case, CaseError, Objective, OptimizerVariant, OptionError, Problem, Result,
                           RunContext, RunStopped, SteeringProblem, Suite, SuiteInstance, complete_run,
-                          draw_uniform_start, free_control, load_case, load_instance, load_suite, run_list, run_seed, run_suite)
+                          draw_uniform_start, free_control, judge, load_case, load_instance, load_suite, run_list, run_seed, run_suite)
 from .analysis import load_runs, load_summary, load_trace
 
 __all__ = ["Case", "CaseError", "Objective", "OptimizerVariant", "OptionError", "Problem", "Result",
            "RunContext", "RunStopped", "SteeringProblem", "Suite", "SuiteInstance", "complete_run", "draw_uniform_start", "free_control",
-           "load_case", "load_instance", "load_suite", "run_list", "run_seed", "run_suite", "load_runs", "load_summary",
+           "judge", "load_case", "load_instance", "load_suite", "run_list", "run_seed", "run_suite", "load_runs", "load_summary",
            "load_trace"]

@@ -161,3 +161,15 @@ def test_closed_loop_is_the_cli_s(case_a):
     off = problem.simulate_closed_loop(theta, observer=False)
     assert off["gain"] is None and not off["observer"]
     assert off["max_angle_error_after_tf"] > run["max_angle_error_after_tf"]
+
+
+def test_judge_is_the_one_success_rule():
+    nan = float("nan")
+    assert pendubench.judge(5e-11, 9e-11, 1e-10) == "success"
+    assert pendubench.judge(1e-10, 1e-10, 1e-10) == "success"  # at the threshold counts
+    assert pendubench.judge(5e-11, 2e-10, 1e-10) == "marginal"  # the two straddle it
+    assert pendubench.judge(2e-10, 5e-11, 1e-10) == "marginal"
+    assert pendubench.judge(2e-10, 3e-10, 1e-10) == "failure"
+    assert pendubench.judge(5e-11, nan, 1e-10) == "success"  # no check figure: the first decides
+    assert pendubench.judge(2e-10, nan, 1e-10) == "failure"
+
