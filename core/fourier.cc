@@ -1,5 +1,6 @@
 #include "core/fourier.h"
 
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -64,6 +65,12 @@ std::vector<std::string> ControllerLayout::free_names() const {
   std::vector<std::string> names;
   for (int j : free_index_) names.push_back(full_[j].name);
   return names;
+}
+
+std::vector<double> ControllerLayout::free_periods() const {
+  std::vector<double> periods;
+  for (int j : free_index_) periods.push_back(j >= 1 && (j - 1) % (2 * d_) >= d_ ? 2 * std::numbers::pi : 0.0);
+  return periods;
 }
 
 Bounds ControllerLayout::bounds() const {

@@ -83,6 +83,8 @@ class ControllerLayout {
   const std::vector<int>& free_positions() const { return free_index_; }
   const std::vector<ParameterSpec>& parameters() const { return full_; }  // all 1 + 2D
   std::vector<std::string> free_names() const;
+  // Per free parameter, 2 pi for a phase (the torque is 2 pi-periodic in it), 0 for w and amplitudes.
+  std::vector<double> free_periods() const;
   Bounds bounds() const;  // of theta
   std::vector<double> midpoint() const;
 

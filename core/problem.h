@@ -48,6 +48,7 @@ class SteeringProblem final : public Problem {
   int steps() const { return impl_->steps(); }
 
   std::vector<std::string> parameter_names() const override { return case_.layout.free_names(); }
+  std::vector<double> periods() const override { return case_.layout.free_periods(); }
   // All of (q(tf) - qd, q'(tf)) but q1'(tf) when the start has no angular momentum about joint 1
   // (core/chain_problem.h says why); all 2 n rows otherwise.
   std::vector<int> independent_constraints() const override { return impl_->independent_constraints(); }

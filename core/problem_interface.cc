@@ -33,6 +33,8 @@ std::vector<std::string> Problem::parameter_names() const {
   return names;
 }
 
+std::vector<double> Problem::periods() const { return std::vector<double>(num_parameters(), 0.0); }
+
 std::vector<int> Problem::independent_constraints() const {
   std::vector<int> rows;
   for (int i = 0; i < num_constraints(); ++i) rows.push_back(i);

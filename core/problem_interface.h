@@ -103,6 +103,10 @@ class Problem {
   // The rows of Constraints that are independent for every theta (a structural fact of the
   // problem, not a numerical rank at one point); default all.
   virtual std::vector<int> independent_constraints() const;
+  // Per free parameter, the period of the fitness in it (2 pi for a Fourier phase), 0 where it has
+  // none; default none. A method may let a parameter whose box spans a whole period move freely and
+  // evaluate it wrapped into the box: the same point, and no bound to stall on.
+  virtual std::vector<double> periods() const;
 
   // Capabilities beyond the above; each absent unless a problem overrides it.
   // Multiple-shooting segments, or null.

@@ -14,6 +14,7 @@
 #include "optimizers/backends.h"
 #include "optimizers/constraint_rank.h"
 #include "optimizers/ipopt_common.h"
+#include "optimizers/multiple_shooting.h"
 
 namespace pendubench {
 namespace {
@@ -204,53 +205,31 @@ class ShootingNlp final : public Ipopt::TNLP {
   bool have_c_ = false, have_jac_ = false, ok_ = false, refused_ = false;
 };
 
-// Multiple shooting (see ipopt_adapter.h). z = (theta, s_1, ..., s_{K-1}), each s_k a state of the
-// problem's ShootingSegments (size S).
+// Ipopt on the multiple-shooting formulation (optimizers/multiple_shooting.h): Ipopt's view of it.
 class MultipleShootingNlp final : public Ipopt::TNLP {
  public:
-  static constexpr double kFeasibleCheck = 1e-6;  // max |g| below which the true point is evaluated
+  MultipleShootingNlp(Objective& objective, int segments) : objective_(objective), shooting_(objective, segments) {}
 
-  MultipleShootingNlp(Objective& objective, const ShootingSegments& segments, int count)
-      : objective_(objective),
-        box_(objective.bounds()),
-        n_(objective.dimension()),
-        s_(segments.state_size()),
-        k_(count),
-        nz_(n_ + s_ * (count - 1)),
-        initial_(segments.initial_state()),
-        target_(segments.target_state()),
-        terminal_rows_(segments.terminal_rows()) {
-    for (int k = 0; k <= k_; ++k) begin_.push_back(static_cast<int>(static_cast<long>(segments.steps()) * k / k_));
-    m_ = s_ * (k_ - 1) + static_cast<int>(terminal_rows_.size());
-    nnz_ = 0;
-    ForEachEntry([&](int, int, int) { ++nnz_; });
-  }
-
-  // The initial guess: theta, and the states at the segment boundaries of its single-shooting
-  // rollout (one rollout through the Objective). False if that rollout fails.
-  bool Initialise(const std::vector<double>& theta) {
-    std::vector<double> ends(static_cast<size_t>(k_) * s_);
-    const bool ok = objective_.ChainSegments(theta, begin_, ends);
-    z0_ = theta;
-    z0_.insert(z0_.end(), ends.begin(), ends.begin() + static_cast<long>(s_) * (k_ - 1));
-    return ok;
-  }
+  // The initial guess from theta's single-shooting rollout. False if that rollout fails.
+  bool Initialise(const std::vector<double>& theta) { return shooting_.Initialise(theta, &z0_); }
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag, IndexStyleEnum& style) override {
-    n = nz_;
-    m = m_;
-    nnz_jac_g = nnz_;
+    n = shooting_.variables();
+    m = shooting_.equalities();
+    nnz_jac_g = shooting_.nonzeros();
     nnz_h_lag = 0;  // limited-memory Hessian
     style = C_STYLE;
     return true;
   }
 
   bool get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_l, Number* g_u) override {
-    for (int j = 0; j < nz_; ++j) {
-      x_l[j] = j < n_ ? box_.lower[j] : -2e19;  // states unbounded (Ipopt: |bound| >= 1e19 is none)
-      x_u[j] = j < n_ ? box_.upper[j] : 2e19;
+    const Bounds box = objective_.bounds();
+    const int n = shooting_.parameters();
+    for (int j = 0; j < shooting_.variables(); ++j) {
+      x_l[j] = j < n ? box.lower[j] : -2e19;  // states unbounded (Ipopt: |bound| >= 1e19 is none)
+      x_u[j] = j < n ? box.upper[j] : 2e19;
     }
-    for (int i = 0; i < m_; ++i) g_l[i] = g_u[i] = 0.0;
+    for (int i = 0; i < shooting_.equalities(); ++i) g_l[i] = g_u[i] = 0.0;
     return true;
   }
 
@@ -265,20 +244,20 @@ class MultipleShootingNlp final : public Ipopt::TNLP {
   }
 
   bool eval_grad_f(Index, const Number*, bool, Number* g) override {
-    std::fill(g, g + nz_, 0.0);
+    std::fill(g, g + shooting_.variables(), 0.0);
     return true;
   }
 
   bool eval_g(Index, const Number* x, bool, Index, Number* g) override {
     if (!Have(x, false)) return false;
-    std::copy(g_.begin(), g_.end(), g);
+    std::copy(shooting_.g().begin(), shooting_.g().end(), g);
     return true;
   }
 
   bool eval_jac_g(Index, const Number* x, bool, Index, Index, Index* rows, Index* cols, Number* values) override {
+    int e = 0;
     if (values == nullptr) {
-      int e = 0;
-      ForEachEntry([&](int r, int c, int) {
+      shooting_.ForEachEntry(false, [&](int r, int c, double) {
         rows[e] = r;
         cols[e] = c;
         ++e;
@@ -286,8 +265,7 @@ class MultipleShootingNlp final : public Ipopt::TNLP {
       return true;
     }
     if (!Have(x, true)) return false;
-    int e = 0;
-    ForEachEntry([&](int, int, int idx) { values[e++] = idx >= 0 ? jac_[idx] : -1.0; });
+    shooting_.ForEachEntry(true, [&](int, int, double v) { values[e++] = v; });
     return true;
   }
 
@@ -302,90 +280,19 @@ class MultipleShootingNlp final : public Ipopt::TNLP {
     final_x_.assign(x, x + n);
   }
 
-  bool refused() const { return refused_; }
+  bool refused() const { return shooting_.refused(); }
   // theta of the final iterate (or of the last point evaluated, or of the start), inside the box.
-  std::vector<double> FinalTheta() const {
-    const std::vector<double>& z = !final_x_.empty() ? final_x_ : !z_.empty() ? z_ : z0_;
-    std::vector<double> theta(z.begin(), z.begin() + n_);
-    for (int j = 0; j < n_; ++j) theta[j] = std::clamp(theta[j], box_.lower[j], box_.upper[j]);
-    return theta;
-  }
+  std::vector<double> FinalTheta() const { return shooting_.Theta(!final_x_.empty() ? final_x_ : !last_.empty() ? last_ : z0_); }
 
  private:
-  // The Jacobian's nonzeros in one fixed order: f(row, column, index into jac_ or -1 for the -I
-  // entry of the next segment's start). Segment k's rows: its continuity rows (k < K-1) or the
-  // terminal rows; columns: theta, its start state (k >= 1), the next start (k < K-1).
-  template <typename F>
-  void ForEachEntry(F&& f) const {
-    const int w = n_ + s_;
-    for (int k = 0; k < k_; ++k) {
-      const bool last = k + 1 == k_;
-      const int count = last ? static_cast<int>(terminal_rows_.size()) : s_;
-      for (int t = 0; t < count; ++t) {
-        const int i = last ? terminal_rows_[t] : t;  // state component
-        const int row = s_ * k + t;
-        const int base = (k * s_ + i) * w;
-        for (int j = 0; j < n_; ++j) f(row, j, base + j);
-        if (k >= 1)
-          for (int c = 0; c < s_; ++c) f(row, n_ + s_ * (k - 1) + c, base + n_ + c);
-        if (!last) f(row, n_ + s_ * k + i, -1);
-      }
-    }
-  }
-
-  // Makes g_ (and jac_ when jacobian) current at raw, evaluating through the Objective if needed.
-  bool Have(const Number* raw, bool jacobian) {
-    std::vector<double> z(raw, raw + nz_);
-    for (int j = 0; j < n_; ++j) z[j] = std::clamp(z[j], box_.lower[j], box_.upper[j]);  // guards rounding
-    if (z != z_) {
-      z_ = std::move(z);
-      have_g_ = have_jac_ = checked_ = false;
-    }
-    if (have_jac_ || (have_g_ && !jacobian)) return ok_;
-    if (objective_.Stop()) {
-      refused_ = true;
-      return false;
-    }
-    const std::span<const double> theta(z_.data(), n_);
-    // Segment k starts from the initial state (k = 0) or from s_k.
-    std::vector<double> starts(initial_);
-    starts.insert(starts.end(), z_.begin() + n_, z_.end());
-    ends_.assign(static_cast<size_t>(k_) * s_, 0.0);
-    if (jacobian) jac_.assign(static_cast<size_t>(k_) * s_ * (n_ + s_), 0.0);
-    ok_ = objective_.Segments(theta, starts, begin_, ends_, jacobian ? std::span<double>(jac_) : std::span<double>());
-    have_g_ = true;
-    have_jac_ = jacobian;
-    if (!ok_) return false;
-    g_.assign(m_, 0.0);
-    double violation = 0;
-    for (int k = 0; k < k_; ++k) {
-      const double* e = &ends_[static_cast<size_t>(k) * s_];
-      if (k + 1 < k_) {
-        for (int i = 0; i < s_; ++i) g_[s_ * k + i] = e[i] - z_[n_ + s_ * k + i];
-      } else {
-        for (size_t t = 0; t < terminal_rows_.size(); ++t)
-          g_[s_ * k + t] = e[terminal_rows_[t]] - target_[terminal_rows_[t]];
-      }
-    }
-    for (double v : g_) violation = std::max(violation, std::abs(v));
-    ok_ = std::isfinite(violation);
-    // Near feasibility: the true single-shooting point, so the Objective records it (and the eps0
-    // target can stop the solve). Once per point.
-    if (ok_ && violation < kFeasibleCheck && !checked_ && !objective_.Stop()) {
-      checked_ = true;
-      objective_.Evaluate(theta);
-    }
-    return ok_;
+  bool Have(const Number* x, bool jacobian) {
+    last_.assign(x, x + shooting_.variables());
+    return shooting_.At(last_, jacobian);
   }
 
   Objective& objective_;
-  Bounds box_;
-  int n_, s_, k_, nz_, m_ = 0, nnz_ = 0;
-  std::vector<double> initial_, target_;
-  std::vector<int> terminal_rows_;  // state components constrained at tf
-  std::vector<int> begin_;          // segment k covers steps [begin_[k], begin_[k + 1])
-  std::vector<double> z0_, z_, g_, jac_, final_x_, ends_;
-  bool have_g_ = false, have_jac_ = false, checked_ = false, ok_ = false, refused_ = false;
+  MultipleShooting shooting_;
+  std::vector<double> z0_, last_, final_x_;
 };
 
 }  // namespace
@@ -523,7 +430,7 @@ SearchOutcome IpoptMultipleShooting::Search(Objective& objective, const RunConte
     return {Status::kBackendError, "ipopt: initialisation failed", status, IpoptStatusName(status)};
 
   Ipopt::SmartPtr<MultipleShootingNlp> nlp =
-      new MultipleShootingNlp(objective, *objective.problem().segments(), options_.segments);
+      new MultipleShootingNlp(objective, options_.segments);
   if (!nlp->Initialise(start)) {
     objective.Evaluate(start);
     return {Status::kNumericalFailure, "ipopt.multiple_shooting: the rollout of the start failed"};

@@ -3,8 +3,8 @@
 // points of its box: |r|^2 = Fitness; the residual and constraint Jacobians against central
 // differences; the constraints consistent with the terminal report and with Fitness; the rows
 // independent_constraints() names independent; shooting segments, where offered, chain to the
-// single-shooting terminal state and have the right Jacobian; and the failure contract for
-// non-finite theta.
+// single-shooting terminal state and have the right Jacobian; periods() are periods; and the
+// failure contract for non-finite theta.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -94,6 +94,26 @@ TEST_P(ProblemConformance, SumOfSquaredResidualsIsTheFitness) {
     const double ft = problem_->Fitness(x);
     EXPECT_NEAR(s, ft, 1e-12 * std::max(1e-300, ft));
     EXPECT_DOUBLE_EQ(problem_->Evaluate(x).ft, ft);
+  }
+}
+
+// periods(): one entry per parameter; where it names a period the residuals repeat after it (to
+// roundoff: the rollout sees a shifted phase), and the Fourier series' phases are the ones with one.
+TEST_P(ProblemConformance, PeriodsArePeriodsOfTheResiduals) {
+  const std::vector<double> periods = problem_->periods();
+  ASSERT_EQ(static_cast<int>(periods.size()), problem_->num_parameters());
+  const std::vector<std::string> names = problem_->parameter_names();
+  std::vector<double> r(problem_->num_residuals()), shifted(r.size());
+  for (const auto& x : Points(2)) {
+    ASSERT_TRUE(problem_->Residuals(x, r));
+    for (size_t j = 0; j < periods.size(); ++j) {
+      EXPECT_EQ(periods[j] > 0, names[j].rfind("phi", 0) == 0) << names[j];
+      if (periods[j] == 0) continue;
+      std::vector<double> y = x;
+      y[j] -= periods[j];
+      ASSERT_TRUE(problem_->Residuals(y, shifted));
+      ExpectClose(shifted, r, 1e-9, names[j].c_str());
+    }
   }
 }
 

@@ -75,6 +75,8 @@ const std::map<std::string, ConformanceSettings>& SettingsTable() {
         "multiple shooting needs a problem that offers shooting segments "
         "(Problem::segments): it refuses the others at set-up",
         true}},
+      {"ceres.lm.multiple_shooting",
+       {{}, 20000, 4, 1e-10, "as ipopt.multiple_shooting: it refuses problems without shooting segments", true}},
   };
   return *table;
 }

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <optional>
 #include <span>
 #include <thread>
 #include <vector>
@@ -147,61 +146,6 @@ TEST(Ipopt, ConcurrentSolvesAreSerialisedAndAgree) {
   EXPECT_EQ(r1.theta, alone.theta);
   EXPECT_EQ(r2.theta, alone.theta);
   EXPECT_EQ(r1.cost, alone.cost);
-}
-
-// ---- Multiple shooting ("ipopt.multiple_shooting") and the segment rollouts it is built on ----
-
-std::vector<double> Midpoint() { return testing::CaseAProblem().layout().midpoint(); }
-
-Result SolveCaseAMultipleShooting(const OptionMap& options, std::optional<std::vector<double>> start,
-                                  long budget = 20000) {
-  const SteeringProblem& problem = testing::CaseAProblem();
-  RunContext run;
-  run.start = std::move(start);
-  Objective objective(problem, Budget{budget, 0, problem.eps0()});
-  return MakeOptimizer("ipopt.multiple_shooting", options)->Run(objective, run);
-}
-
-TEST(IpoptMultipleShooting, ReachesEps0OnCaseAFromPrintedSolution) {
-  for (const char* segments : {"4", "1"}) {
-    const Result r = SolveCaseAMultipleShooting({{"segments", segments}}, testing::PaperThetaCaseA());
-    EXPECT_TRUE(r.success) << segments << " segments: " << r.BriefReport();
-    EXPECT_EQ(r.status, Status::kTargetReached) << r.message;
-    EXPECT_LE(r.cost, 20000);
-  }
-}
-
-// From the box midpoint (the default start) single shooting converges to a useless stationary
-// point (verified ft 1.25e-3); multiple shooting's segment states give it a path to eps0 (about
-// 1000 of the 20000 allowed with 4 segments).
-TEST(IpoptMultipleShooting, ReachesEps0OnCaseAFromTheMidpoint) {
-  const Result r = SolveCaseAMultipleShooting({}, Midpoint());
-  EXPECT_TRUE(r.success) << r.BriefReport();
-  EXPECT_EQ(r.status, Status::kTargetReached) << r.message;
-  EXPECT_LE(r.cost, 20000);
-}
-
-TEST(IpoptMultipleShooting, BudgetOvershootIsBoundedAndOptionsAreChecked) {
-  const auto optimizer = MakeOptimizer("ipopt.multiple_shooting", {});
-  for (long budget : {1L, 15L, 60L}) {
-    const Result r = SolveCaseAMultipleShooting({}, Midpoint(), budget);  // needs ~1000
-    EXPECT_EQ(r.status, Status::kBudgetExhausted) << budget << " " << r.message;
-    EXPECT_LE(r.cost, budget + optimizer->MaxBatchCost(8)) << budget;
-    EXPECT_FALSE(r.theta.empty());
-  }
-  EXPECT_THROW(MakeOptimizer("ipopt.multiple_shooting", {{"segments", "0"}}), OptionError);
-  Case coarse = testing::LoadNamedCase("case_a");
-  coarse.integrator.steps = 40;  // fewer steps than segments
-  const SteeringProblem problem(coarse);
-  Objective objective(problem, Budget{1000, 0, problem.eps0()});
-  try {
-    MakeOptimizer("ipopt.multiple_shooting", {{"segments", "64"}})->Run(objective, RunContext{});
-    ADD_FAILURE() << "64 segments accepted on 40 steps";
-  } catch (const OptionError& e) {
-    EXPECT_NE(std::string(e.what()).find("segments"), std::string::npos) << e.what();
-  }
-  EXPECT_EQ(objective.cost(), 0);
-  EXPECT_TRUE(FindOptimizer("ipopt.multiple_shooting").serial_only);
 }
 
 }  // namespace

@@ -44,6 +44,7 @@ class RecordingProblem final : public Problem {
   // single-shooting evaluations the method makes too).
   std::vector<std::string> parameter_names() const override { return inner_.parameter_names(); }
   std::vector<int> independent_constraints() const override { return inner_.independent_constraints(); }
+  std::vector<double> periods() const override { return inner_.periods(); }
   const ShootingSegments* segments() const override { return inner_.segments(); }
   bool has_effort_and_duration() const override { return inner_.has_effort_and_duration(); }
   bool duration_is_free() const override { return inner_.duration_is_free(); }
