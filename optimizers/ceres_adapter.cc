@@ -201,8 +201,7 @@ SearchOutcome CeresOptimizer::Search(Objective& objective, const RunContext& run
   if (!summary.message.empty()) reason += ": " + summary.message;
   Status status;
   std::string message;
-  if (refused || summary.termination_type == ceres::USER_SUCCESS ||
-      summary.termination_type == ceres::USER_FAILURE) {
+  if (refused || summary.termination_type == ceres::USER_SUCCESS || summary.termination_type == ceres::USER_FAILURE) {
     status = Status::kBudgetExhausted;  // the run contract says target or budget
   } else {
     switch (summary.termination_type) {
@@ -235,7 +234,8 @@ void RegisterCeres() {
     F form;
     const char* description;
   } variants[] = {
-      {S::kLevenbergMarquardt, F::kSingleShooting, "Ceres Levenberg-Marquardt on r (|r|^2 = ft) with the exact Jacobian"},
+      {S::kLevenbergMarquardt, F::kSingleShooting,
+       "Ceres Levenberg-Marquardt on r (|r|^2 = ft) with the exact Jacobian"},
       {S::kDogleg, F::kSingleShooting, "Ceres dogleg trust region on r (|r|^2 = ft) with the exact Jacobian"},
       {S::kLevenbergMarquardt, F::kMultipleShooting,
        "Ceres Levenberg-Marquardt on the multiple-shooting equalities (continuity and terminal), dense"},

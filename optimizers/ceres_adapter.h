@@ -11,8 +11,9 @@
 // evaluation wraps them into the box, so a phase's bound is never where a solve stalls.
 //
 // Cost: each trial step is one rollout (residuals only); each accepted step adds one derivative
-// rollout (n + 1; in the multiple-shooting form n + 1 + S, as Objective::Segments counts it). The cost function refuses to evaluate once objective.Stop(), and an iteration
-// callback ends the solve, so a run overshoots its budget by at most one Jacobian.
+// rollout (n + 1; in the multiple-shooting form n + 1 + S, as Objective::Segments counts it). The cost function refuses
+// to evaluate once objective.Stop(), and an iteration callback ends the solve, so a run overshoots its budget by at
+// most one Jacobian.
 #pragma once
 
 #include <string>

@@ -282,7 +282,9 @@ class MultipleShootingNlp final : public Ipopt::TNLP {
 
   bool refused() const { return shooting_.refused(); }
   // theta of the final iterate (or of the last point evaluated, or of the start), inside the box.
-  std::vector<double> FinalTheta() const { return shooting_.Theta(!final_x_.empty() ? final_x_ : !last_.empty() ? last_ : z0_); }
+  std::vector<double> FinalTheta() const {
+    return shooting_.Theta(!final_x_.empty() ? final_x_ : !last_.empty() ? last_ : z0_);
+  }
 
  private:
   bool Have(const Number* x, bool jacobian) {
@@ -429,8 +431,7 @@ SearchOutcome IpoptMultipleShooting::Search(Objective& objective, const RunConte
   if (status != Ipopt::Solve_Succeeded)
     return {Status::kBackendError, "ipopt: initialisation failed", status, IpoptStatusName(status)};
 
-  Ipopt::SmartPtr<MultipleShootingNlp> nlp =
-      new MultipleShootingNlp(objective, options_.segments);
+  Ipopt::SmartPtr<MultipleShootingNlp> nlp = new MultipleShootingNlp(objective, options_.segments);
   if (!nlp->Initialise(start)) {
     objective.Evaluate(start);
     return {Status::kNumericalFailure, "ipopt.multiple_shooting: the rollout of the start failed"};

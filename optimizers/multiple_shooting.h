@@ -29,10 +29,10 @@ class MultipleShooting {
   // segments: K >= 1, at most the problem's steps (the methods' CheckSetup says so).
   MultipleShooting(Objective& objective, int segments);
 
-  int parameters() const { return n_; }   // n: theta's size
-  int variables() const { return nz_; }   // n + S (K - 1)
-  int equalities() const { return m_; }   // S (K - 1) + terminal rows
-  int nonzeros() const { return nnz_; }   // of dg/dz
+  int parameters() const { return n_; }  // n: theta's size
+  int variables() const { return nz_; }  // n + S (K - 1)
+  int equalities() const { return m_; }  // S (K - 1) + terminal rows
+  int nonzeros() const { return nnz_; }  // of dg/dz
 
   // z0: theta and the states at the segment boundaries of its single-shooting rollout (one rollout
   // through the Objective). False if that rollout fails.

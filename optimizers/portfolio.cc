@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <limits>
 #include <map>
 #include <random>
 #include <sstream>
@@ -36,6 +38,27 @@ std::vector<int> FirstPrimes(size_t count) {
   return primes;
 }
 
+// METHOD.joints: "N", "-N", "N-" or "A-B" -> [least, most]; throws OptionError naming the key.
+std::pair<int, int> ParseJoints(const std::string& key, const std::string& text) {
+  const auto fail = [&]() -> std::pair<int, int> {
+    throw OptionError("portfolio: option '" + key + "' = '" + text +
+                      "': expected N, -N (at most N), N- (at least N) or A-B: arm sizes in joints, >= 1");
+  };
+  const auto number = [&](const std::string& s) {
+    if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos || s.size() > 3) fail();
+    return std::stoi(s);
+  };
+  const size_t dash = text.find('-');
+  if (dash == std::string::npos) {
+    const int n = number(text);
+    return n >= 1 ? std::pair{n, n} : fail();
+  }
+  const std::string a = text.substr(0, dash), b = text.substr(dash + 1);
+  if (a.empty() && b.empty()) return fail();
+  const int least = a.empty() ? 1 : number(a), most = b.empty() ? std::numeric_limits<int>::max() : number(b);
+  return least >= 1 && least <= most ? std::pair{least, most} : fail();
+}
+
 // An arm's joints: half its state (q, q'); 0 for a problem that offers no shooting segments (no arm).
 int Joints(const Problem& problem) {
   const ShootingSegments* s = problem.segments();
@@ -44,17 +67,27 @@ int Joints(const Problem& problem) {
 
 }  // namespace
 
+const OptionMap& PortfolioOptions::DefaultMethodSettings() {
+  static const auto* settings = new OptionMap{
+      {"ceres.lm.multiple_shooting.joints", "-2"},
+      {"ceres.lm.multiple_shooting.attempt_cost", "100"},
+      {"ceres.lm.multiple_shooting.segments", "6"},
+      {"ceres.lm.multiple_shooting.turns", "6"},
+  };
+  return *settings;
+}
+
 const OptionFields<PortfolioOptions>& PortfolioOptions::Fields() {
   using O = PortfolioOptions;
   static const auto* fields = [] {
     auto* f = new OptionFields<O>;
-    f->Add("methods", &O::methods, "registered local methods cycled through, comma-separated, cheapest first")
+    f->Add("methods", &O::methods,
+           "registered local methods cycled through, comma-separated (the default comes with "
+           "ceres.lm.multiple_shooting.{joints = -2, turns = 6, attempt_cost = 100, segments = 6})")
         .Add("attempt_cost", &O::attempt_cost,
              "rollout cost one local solve may spend before the next start, per free parameter")
         .Add("segments", &O::segments,
              "shooting segments of the multiple-shooting methods per joint (rounded; METHOD.segments wins)")
-        .Add("single_shooting_joints", &O::single_shooting_joints,
-             "methods without shooting segments take part only on arms of at most this many joints")
         .Add("amplitude_floor", &O::amplitude_floor,
              "starts keep every amplitude at least this fraction of its bound from zero (0: anywhere)")
         .Add("starts", &O::starts, "the start sequence: Halton with a seeded rotation, or seeded uniform",
@@ -70,7 +103,6 @@ void PortfolioOptions::Validate() const {
           "must be a number >= 1 (rollout cost per free parameter)");
   Require(std::isfinite(segments) && segments > 0 && segments <= 100, "portfolio", "segments",
           "must be a number in (0, 100] (segments per joint)");
-  Require(single_shooting_joints >= 0, "portfolio", "single_shooting_joints", "must be >= 0");
   Require(amplitude_floor >= 0 && amplitude_floor < 1, "portfolio", "amplitude_floor", "must be in [0, 1)");
 }
 
@@ -86,13 +118,39 @@ Portfolio::Portfolio(PortfolioOptions options, OptionMap method_options) : optio
     if (!own.count(name)) own[name] = TakePrefixed(&method_options, name);
   if (!method_options.empty())
     throw OptionError("portfolio: unknown option '" + method_options.begin()->first +
-                      "'; allowed: methods, attempt_cost, segments, single_shooting_joints, amplitude_floor, starts, "
-                      "or METHOD.KEY for a "
+                      "'; allowed: methods, attempt_cost, segments, amplitude_floor, starts, or METHOD.KEY for a "
                       "METHOD in methods (" +
                       options_.methods + ")");
   for (const std::string& name : names_) {
-    method_options_.push_back(own[name]);
-    methods_.push_back(MakeInner("portfolio", name, name, own[name], true));
+    OptionMap o = own[name];
+    std::pair<int, int> joints{1, std::numeric_limits<int>::max()};
+    double cost = options_.attempt_cost;
+    if (const auto it = o.find("joints"); it != o.end()) {
+      joints = ParseJoints(name + ".joints", it->second);
+      o.erase(it);
+    }
+    if (const auto it = o.find("attempt_cost"); it != o.end()) {
+      char* end = nullptr;
+      cost = std::strtod(it->second.c_str(), &end);
+      Require(end != it->second.c_str() && *end == '\0' && std::isfinite(cost) && cost >= 1, "portfolio",
+              name + ".attempt_cost",
+              "must be a number >= 1 (rollout cost per free parameter), got '" + it->second + "'");
+      o.erase(it);
+    }
+    int turns = 1;
+    if (const auto it = o.find("turns"); it != o.end()) {
+      char* end = nullptr;
+      const long t = std::strtol(it->second.c_str(), &end, 10);
+      Require(end != it->second.c_str() && *end == '\0' && t >= 1 && t <= 1000, "portfolio", name + ".turns",
+              "must be an integer in 1..1000 (attempts in a row each cycle), got '" + it->second + "'");
+      turns = static_cast<int>(t);
+      o.erase(it);
+    }
+    turns_.push_back(turns);
+    joints_.push_back(joints);
+    attempt_cost_.push_back(cost);
+    method_options_.push_back(o);
+    methods_.push_back(MakeInner("portfolio", name, name, o, true));
   }
 }
 
@@ -106,7 +164,7 @@ std::vector<std::unique_ptr<Optimizer>> Portfolio::MethodsFor(int joints) const 
     OptionMap o = method_options_[m];
     const auto& docs = FindOptimizer(names_[m]).options;
     const bool shoots = std::any_of(docs.begin(), docs.end(), [](const OptionDoc& d) { return d.name == "segments"; });
-    if (!shoots && joints > options_.single_shooting_joints) {
+    if (joints > 0 && (joints < joints_[m].first || joints > joints_[m].second)) {  // 0: not an arm
       methods.push_back(nullptr);
       continue;
     }
@@ -135,9 +193,12 @@ void Portfolio::CheckSetup(const Problem& problem, const Budget& budget) const {
   Require(budget.max_cost > 0 || budget.max_wall_s > 0, "portfolio", "attempt_cost",
           "needs a cost or wall budget (nothing else ends the attempts)");
   Require(!Usable(MethodsFor(Joints(problem)), problem, budget).empty(), "portfolio", "methods",
-          "none of " + options_.methods +
-              " can take this problem (methods without shooting segments: on arms of at most " +
-              std::to_string(options_.single_shooting_joints) + " joints, option single_shooting_joints)");
+          "none of " + options_.methods + " can take this problem (" +
+              (Joints(problem) > 0 ? "an arm of " + std::to_string(Joints(problem)) +
+                                         " joints; METHOD.joints says on which arms a method takes part"
+                                   : std::string("it offers no shooting segments: name methods without them, e.g. "
+                                                 "nlopt.ld_slsqp.eq")) +
+              ")");
 }
 
 long Portfolio::MaxBatchCost(int dimension) const {
@@ -179,18 +240,19 @@ SearchOutcome Portfolio::Search(Objective& objective, const RunContext& run) con
   const int dimension = objective.problem().num_parameters();
   const std::vector<std::unique_ptr<Optimizer>> methods = MethodsFor(Joints(objective.problem()));
   const std::vector<size_t> usable = Usable(methods, objective.problem(), objective.budget());
-  const long attempt_cost = std::max(1L, std::lround(options_.attempt_cost * dimension));
   long attempts = 0;
   std::vector<long> per_method(methods.size(), 0);
+  std::vector<size_t> cycle;  // each usable method, as many turns in a row as it takes
+  for (size_t m : usable) cycle.insert(cycle.end(), static_cast<size_t>(turns_[m]), m);
   Result last;
   while (!objective.Stop()) {
-    const size_t m = usable[static_cast<size_t>(attempts) % usable.size()];
+    const size_t m = cycle[static_cast<size_t>(attempts) % cycle.size()];
     RunContext inner;
     inner.seed = HashStrings({"portfolio", std::to_string(run.seed), std::to_string(attempts)});
     inner.verify = false;
     inner.start = attempts == 0 ? *run.start : Start(objective.problem(), run.seed, attempts - 1);
     const long cost_before = objective.cost();
-    objective.set_phase_cost_limit(cost_before + attempt_cost);
+    objective.set_phase_cost_limit(cost_before + std::max(1L, std::lround(attempt_cost_[m] * dimension)));
     last = methods[m]->Run(objective, inner);
     objective.set_phase_cost_limit(0);
     ++attempts;
@@ -227,6 +289,8 @@ void RegisterPortfolio() {
     }
     PortfolioOptions o;
     PortfolioOptions::Fields().Apply("portfolio", own, &o);
+    if (!own.count("methods"))  // the default list comes with its settings, each overridable
+      for (const auto& [key, value] : PortfolioOptions::DefaultMethodSettings()) methods.emplace(key, value);
     return std::make_unique<Portfolio>(o, methods);
   });
 }

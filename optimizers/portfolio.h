@@ -5,21 +5,27 @@
 // target (a verified success is decided by the run contract as for every method) or the budget.
 //
 // The choices, each an option:
-//   methods        the local methods cycled through, cheapest first: NLopt's SLSQP on the constraints
-//                  (the cheapest per solve where it succeeds), then Ipopt on multiple shooting (more
-//                  robust from poor starts, dearer per rollout; results/comparison/all measures both).
+//   methods        the local methods cycled through (among those that take part on the arm). The
+//                  default: Ceres' Levenberg-Marquardt on multiple shooting, on the Pendubot only (2
+//                  joints), 6 attempts in a row with 6 segments and 100 per parameter each (short
+//                  dense solves of a few milliseconds, no interior-point fixed cost), then one of
+//                  Ipopt on multiple shooting, which succeeds from starts where the dense
+//                  least-squares method does not, and alone on chains (3 joints and more), where it
+//                  wins (results/performance/time_to_solution and results/nlink measure both). These
+//                  per-method settings come with the default list; a `methods` of one's own starts
+//                  without them.
 //   attempt_cost   the cost one attempt may spend (Objective::set_phase_cost_limit) per free parameter
-//                  (3000 on the Pendubot's 8): a solve that has not converged by then is rarely
-//                  converging to a solution; the next start is cheaper. Per parameter because a
-//                  Jacobian costs n + 1 rollouts, so a chain's solve needs more cost per iteration.
-//   segments       the shooting segments of the multiple-shooting methods per joint (2: 4 on the
-//                  Pendubot, 6 on a three-link arm, 8 on a four-link one; METHOD.segments overrides
-//                  it): a chain's terminal state is far more sensitive to theta than the
-//                  Pendubot's, and shorter segments keep each one's sensitivity, and the basin of a
-//                  local solve, moderate.
-//   single_shooting_joints  methods without shooting segments (NLopt's SLSQP) take part only on arms
-//                  of at most this many joints (2): on chains their attempts rarely succeed and
-//                  would take every other attempt from the method that does (results/nlink).
+//                  (375: 6000 on a three-link arm's 16): a solve that has not converged by then is
+//                  rarely converging to a solution; the next start is cheaper. Per parameter because
+//                  a Jacobian costs n + 1 rollouts, so a chain's solve needs more cost per iteration.
+//                  METHOD.attempt_cost overrides it for one method.
+//   segments       the shooting segments of the multiple-shooting methods per joint (2: 6 on a
+//                  three-link arm, 8 on a four-link one; METHOD.segments overrides it): a chain's
+//                  terminal state is far more sensitive to theta than the Pendubot's, and shorter
+//                  segments keep each one's sensitivity, and the basin of a local solve, moderate.
+//   METHOD.joints  the arms a method takes part on, by their joints: "2", "-2" (at most 2), "3-" (at
+//                  least 3) or "2-4"; every arm if absent (and every problem that is not an arm).
+//   METHOD.turns   the attempts a method takes in a row each cycle (1).
 //   amplitude_floor  starts keep every amplitude (parameters named A...) at least this fraction of its
 //                  bound away from zero, with a seeded sign: the low-energy basin of the fitness (all
 //                  amplitudes near zero, w on its lower bound) is where failed runs end.
@@ -41,13 +47,14 @@
 namespace pendubench {
 
 struct PortfolioOptions {
-  std::string methods = "nlopt.ld_slsqp.eq,ipopt.multiple_shooting";  // cycled, comma-separated
-  double attempt_cost = 375;                                          // cost cap of one local solve, per free parameter
-  double segments = 2;             // multiple-shooting segments per joint (rounded, >= 1)
-  int single_shooting_joints = 2;  // methods without segments run only on arms of at most this many joints
-  double amplitude_floor = 0.2;    // |A_i| >= floor * bound at the starts; 0: anywhere in the box
-  std::string starts = "halton";   // halton | uniform
+  std::string methods = "ceres.lm.multiple_shooting,ipopt.multiple_shooting";  // cycled, comma-separated
+  double attempt_cost = 375;      // cost cap of one local solve, per free parameter
+  double segments = 2;            // multiple-shooting segments per joint (rounded, >= 1)
+  double amplitude_floor = 0.2;   // |A_i| >= floor * bound at the starts; 0: anywhere in the box
+  std::string starts = "halton";  // halton | uniform
 
+  // The METHOD.KEY settings that come with the default `methods` (see above).
+  static const OptionMap& DefaultMethodSettings();
   static const OptionFields<PortfolioOptions>& Fields();
   void Validate() const;  // throws OptionError naming the option
 };
@@ -55,7 +62,8 @@ struct PortfolioOptions {
 class Portfolio : public Optimizer {
  public:
   // method_options: the METHOD.KEY=VALUE entries, METHOD one of options.methods (the longest name
-  // that prefixes a key takes it, so nlopt.ld_slsqp.eq.KEY is not nlopt.ld_slsqp's).
+  // that prefixes a key takes it, so nlopt.ld_slsqp.eq.KEY is not nlopt.ld_slsqp's); KEY joints and
+  // attempt_cost are the portfolio's, every other KEY the method's own option.
   explicit Portfolio(PortfolioOptions options, OptionMap method_options = {});
   // Needs a cost budget or a wall budget (nothing else ends it) and one method that takes the
   // problem; the methods that do not (e.g. multiple shooting without segments) are skipped.
@@ -70,7 +78,7 @@ class Portfolio : public Optimizer {
 
  private:
   // The methods (all of options.methods) as they run on an arm of this many joints; null for a method
-  // without segments past single_shooting_joints.
+  // that does not take part on it (METHOD.joints).
   std::vector<std::unique_ptr<Optimizer>> MethodsFor(int joints) const;
   SearchOutcome Search(Objective& objective, const RunContext& run) const override;
   // The methods (indices into methods_) whose set-up check accepts the problem and budget.
@@ -78,7 +86,10 @@ class Portfolio : public Optimizer {
                              const Budget& budget) const;
   PortfolioOptions options_;
   std::vector<std::string> names_;
-  std::vector<OptionMap> method_options_;            // each method's METHOD.KEY entries
+  std::vector<OptionMap> method_options_;            // each method's own METHOD.KEY entries
+  std::vector<std::pair<int, int>> joints_;          // each method's arms: [least, most] joints
+  std::vector<double> attempt_cost_;                 // each method's cost cap per free parameter
+  std::vector<int> turns_;                           // each method's attempts in a row per cycle
   std::vector<std::unique_ptr<Optimizer>> methods_;  // as constructed from them (MaxBatchCost)
 };
 

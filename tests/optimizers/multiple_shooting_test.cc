@@ -57,7 +57,8 @@ void ExpectJacobianMatchesDifferences(const SteeringProblem& problem, std::vecto
 }
 
 TEST(MultipleShootingForm, JacobianMatchesCentralDifferencesOnThePendubot) {
-  for (int segments : {1, 4, 7}) ExpectJacobianMatchesDifferences(testing::CaseAProblem(), testing::PaperThetaCaseA(), segments);
+  for (int segments : {1, 4, 7})
+    ExpectJacobianMatchesDifferences(testing::CaseAProblem(), testing::PaperThetaCaseA(), segments);
 }
 
 TEST(MultipleShootingForm, JacobianMatchesCentralDifferencesOnAThreeLinkChain) {
@@ -99,9 +100,9 @@ TEST(MultipleShootingForm, WrapsPhasesIntoTheBoxAndClampsTheRest) {
   ASSERT_TRUE(shooting.Initialise(testing::PaperThetaCaseA(), &z));
   EXPECT_EQ(shooting.Theta(z), testing::PaperThetaCaseA());
   std::vector<double> moved = z;
-  moved[0] = 1.0;                         // w below its bound 2
-  moved[5] += 2 * std::numbers::pi;       // phi2 one period up
-  moved[7] -= 4 * std::numbers::pi;       // phi4 two periods down
+  moved[0] = 1.0;                    // w below its bound 2
+  moved[5] += 2 * std::numbers::pi;  // phi2 one period up
+  moved[7] -= 4 * std::numbers::pi;  // phi4 two periods down
   const std::vector<double> theta = shooting.Theta(moved);
   EXPECT_EQ(theta[0], 2.0);
   EXPECT_NEAR(theta[5], z[5], 1e-14);

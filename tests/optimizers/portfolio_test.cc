@@ -1,15 +1,17 @@
-// portfolio: its start sequence, leaving the low-energy basin, and determinism. The conformance
-// suite covers it like every registered optimizer.
+// portfolio: its start sequence, leaving the low-energy basin, determinism, its methods' turns and
+// arms, and its options. The conformance suite covers it like every registered optimizer.
 #include "optimizers/portfolio.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <set>
 
 #include "core/objective.h"
 #include "core/problem.h"
 #include "tests/core/test_cases.h"
+#include "tests/optimizers/test_problems.h"
 
 namespace pendubench {
 namespace {
@@ -91,12 +93,45 @@ TEST(Portfolio, ScalesItsSolvesWithTheArm) {
   RunContext run;
   run.seed = 3;
   const Result r = MakeOptimizer("portfolio", {})->Run(objective, run);
-  EXPECT_NE(r.message.find("(0 nlopt.ld_slsqp.eq"), std::string::npos) << r.message;  // no single-shooting turn
+  EXPECT_NE(r.message.find("(0 ceres.lm.multiple_shooting"), std::string::npos) << r.message;  // Pendubot only
   EXPECT_TRUE(r.success) << r.BriefReport();
-  // With single shooting allowed on three joints, SLSQP takes every other attempt.
+  // With the least-squares method allowed on three joints, it takes its turns there too.
   Objective again(chain, Budget{20000, 0, chain.eps0()});
-  const Result s = MakeOptimizer("portfolio", {{"single_shooting_joints", "3"}})->Run(again, run);
-  EXPECT_EQ(s.message.find("(0 nlopt.ld_slsqp.eq"), std::string::npos) << s.message;
+  const Result s = MakeOptimizer("portfolio", {{"ceres.lm.multiple_shooting.joints", "-3"}})->Run(again, run);
+  EXPECT_EQ(s.message.find("(0 ceres.lm.multiple_shooting"), std::string::npos) << s.message;
+}
+
+// The default's turns on the Pendubot: 6 least-squares attempts, then one of Ipopt, in that order;
+// a method that does not take part on the arm (METHOD.joints) has no turn.
+TEST(Portfolio, TakesTurnsInTheDefaultOrder) {
+  Objective objective(testing::CaseAProblem(), Budget{20000, 0, 0});  // no target: the budget ends it
+  RunContext run;
+  run.seed = 5;
+  const Result r = MakeOptimizer("portfolio", {})->Run(objective, run);
+  long lm = 0, ipopt = 0;
+  ASSERT_EQ(std::sscanf(r.message.c_str(), "%*d attempts (%ld ceres.lm.multiple_shooting, %ld ipopt", &lm, &ipopt), 2)
+      << r.message;
+  EXPECT_GE(lm + ipopt, 7) << r.message;
+  EXPECT_EQ(ipopt, (lm + ipopt) / 7) << r.message;  // the 7th, 14th, ... attempt
+  Objective alone(testing::CaseAProblem(), Budget{3000, 0, 0});
+  const Result s = MakeOptimizer("portfolio", {{"ceres.lm.multiple_shooting.joints", "3-"}})->Run(alone, run);
+  EXPECT_NE(s.message.find("(0 ceres.lm.multiple_shooting"), std::string::npos) << s.message;
+}
+
+// A problem that offers no shooting segments (not an arm) is refused by the default methods, with a
+// message that says what takes it; single-shooting methods do.
+TEST(Portfolio, TakesAProblemWithoutSegments) {
+  const testing::ShiftedSphere sphere(4);
+  const Budget budget{20000, 0, sphere.eps0()};
+  try {
+    MakeOptimizer("portfolio", {})->CheckSetup(sphere, budget);
+    ADD_FAILURE() << "the default methods took a problem without segments";
+  } catch (const OptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("nlopt.ld_slsqp.eq"), std::string::npos) << e.what();
+  }
+  Objective objective(sphere, budget);
+  const Result r = MakeOptimizer("portfolio", {{"methods", "ceres.lm,nlopt.ld_lbfgs"}})->Run(objective, RunContext{});
+  EXPECT_TRUE(r.success) << r.BriefReport();
 }
 
 TEST(Portfolio, RefusesBadOptions) {
@@ -105,6 +140,14 @@ TEST(Portfolio, RefusesBadOptions) {
   EXPECT_THROW(MakeOptimizer("portfolio", {{"amplitude_floor", "1"}}), OptionError);
   EXPECT_THROW(MakeOptimizer("portfolio", {{"attempt_cost", "0"}}), OptionError);
   EXPECT_THROW(MakeOptimizer("portfolio", {{"segments", "0"}}), OptionError);
+  for (const char* joints : {"0", "", "-", "3-2", "a", "-0", "2-x"})
+    EXPECT_THROW(MakeOptimizer("portfolio", {{"ipopt.multiple_shooting.joints", joints}}), OptionError) << joints;
+  for (const char* joints : {"2", "-2", "3-", "2-4"})
+    EXPECT_NO_THROW(MakeOptimizer("portfolio", {{"ipopt.multiple_shooting.joints", joints}})) << joints;
+  EXPECT_THROW(MakeOptimizer("portfolio", {{"ipopt.multiple_shooting.turns", "0"}}), OptionError);
+  EXPECT_THROW(MakeOptimizer("portfolio", {{"ipopt.multiple_shooting.turns", "2.5"}}), OptionError);
+  EXPECT_THROW(MakeOptimizer("portfolio", {{"ipopt.multiple_shooting.attempt_cost", "0.5"}}), OptionError);
+  EXPECT_THROW(MakeOptimizer("portfolio", {{"ipopt.multiple_shooting.attempt_cost", "x"}}), OptionError);
   EXPECT_THROW(MakeOptimizer("portfolio", {{"ipopt.multiple_shooting.bogus", "1"}}), OptionError);  // its own table
   EXPECT_THROW(MakeOptimizer("portfolio", {{"ceres.lm.max_iterations", "9"}}), OptionError);        // not in methods
   EXPECT_NO_THROW(MakeOptimizer("portfolio", {{"ipopt.multiple_shooting.segments", "6"}}));
