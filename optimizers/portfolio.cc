@@ -69,10 +69,12 @@ int Joints(const Problem& problem) {
 
 const OptionMap& PortfolioOptions::DefaultMethodSettings() {
   static const auto* settings = new OptionMap{
+      {"nlopt.ld_slsqp.eq.joints", "-2"},
+      {"nlopt.ld_slsqp.eq.attempt_cost", "200"},
       {"ceres.lm.multiple_shooting.joints", "-2"},
+      {"ceres.lm.multiple_shooting.turns", "2"},
       {"ceres.lm.multiple_shooting.attempt_cost", "100"},
       {"ceres.lm.multiple_shooting.segments", "6"},
-      {"ceres.lm.multiple_shooting.turns", "6"},
   };
   return *settings;
 }
@@ -83,7 +85,8 @@ const OptionFields<PortfolioOptions>& PortfolioOptions::Fields() {
     auto* f = new OptionFields<O>;
     f->Add("methods", &O::methods,
            "registered local methods cycled through, comma-separated (the default comes with "
-           "ceres.lm.multiple_shooting.{joints = -2, turns = 6, attempt_cost = 100, segments = 6})")
+           "nlopt.ld_slsqp.eq.{joints = -2, attempt_cost = 200} and "
+           "ceres.lm.multiple_shooting.{joints = -2, turns = 2, attempt_cost = 100, segments = 6})")
         .Add("attempt_cost", &O::attempt_cost,
              "rollout cost one local solve may spend before the next start, per free parameter")
         .Add("segments", &O::segments,

@@ -6,14 +6,15 @@
 //
 // The choices, each an option:
 //   methods        the local methods cycled through (among those that take part on the arm). The
-//                  default: Ceres' Levenberg-Marquardt on multiple shooting, on the Pendubot only (2
-//                  joints), 6 attempts in a row with 6 segments and 100 per parameter each (short
-//                  dense solves of a few milliseconds, no interior-point fixed cost), then one of
-//                  Ipopt on multiple shooting, which succeeds from starts where the dense
-//                  least-squares method does not, and alone on chains (3 joints and more), where it
-//                  wins (results/performance/time_to_solution and results/nlink measure both). These
-//                  per-method settings come with the default list; a `methods` of one's own starts
-//                  without them.
+//                  default, on the Pendubot (2 joints): one attempt of NLopt's SLSQP on the terminal
+//                  constraints (200 per parameter), two of Ceres' Levenberg-Marquardt on multiple
+//                  shooting (6 segments, 100 per parameter each: dense solves of a few milliseconds,
+//                  no interior-point fixed cost), then one of Ipopt on multiple shooting, which
+//                  succeeds from starts where the cheaper two do not. On chains (3 joints and more)
+//                  Ipopt alone: there the other two rarely succeed and would take attempts from the
+//                  method that does (results/nlink). results/performance/time_to_solution measures
+//                  the methods alone and together. These per-method settings come with the default
+//                  list; a `methods` of one's own starts without them.
 //   attempt_cost   the cost one attempt may spend (Objective::set_phase_cost_limit) per free parameter
 //                  (375: 6000 on a three-link arm's 16): a solve that has not converged by then is
 //                  rarely converging to a solution; the next start is cheaper. Per parameter because
@@ -47,7 +48,7 @@
 namespace pendubench {
 
 struct PortfolioOptions {
-  std::string methods = "ceres.lm.multiple_shooting,ipopt.multiple_shooting";  // cycled, comma-separated
+  std::string methods = "nlopt.ld_slsqp.eq,ceres.lm.multiple_shooting,ipopt.multiple_shooting";  // cycled
   double attempt_cost = 375;      // cost cap of one local solve, per free parameter
   double segments = 2;            // multiple-shooting segments per joint (rounded, >= 1)
   double amplitude_floor = 0.2;   // |A_i| >= floor * bound at the starts; 0: anywhere in the box

@@ -475,6 +475,37 @@ def profile_section(folder):
     }
 
 
+TARGET_DEFAULT_MEDIAN = 1000  # issue 25: portfolio's median wall, in fitness evaluations
+TARGET_DEFAULT_P90 = 3000  # and its 90th percentile
+
+
+def default_section(folder):
+    here = folder / "time_to_solution"
+    _, by, _ = tts(here)
+    groups = ("case_a", "targets")
+    rows, missed = [], []
+    for g in groups:
+        p = pick(by, g, "portfolio", here)
+        med, p90 = p["wall_fitness_median"], p["wall_fitness_p90"]
+        ok_med, ok_p90 = med <= TARGET_DEFAULT_MEDIAN, p90 <= TARGET_DEFAULT_P90
+        missed += [f"the median on {g}"] * (not ok_med) + [f"the 90th percentile on {g}"] * (not ok_p90)
+        rows.append([g, "portfolio", f"{p['successes']}/{p['runs']}", f"{p['wall_ms_median']:.1f}", f"{p['wall_ms_p90']:.1f}",
+                     f"{med:.0f} ({'met' if ok_med else 'missed'})", f"{p90:.0f} ({'met' if ok_p90 else 'missed'})",
+                     f"{1e3 * p['wall_ms_median'] / p['cost_median']:.1f}"])
+        for m in ("ceres.lm.multiple_shooting", "ipopt.multiple_shooting"):
+            v = pick(by, g, m, here)
+            rows.append([g, m, f"{v['successes']}/{v['runs']}", f"{v['wall_ms_median']:.1f}", f"{v['wall_ms_p90']:.1f}",
+                         f"{v['wall_fitness_median']:.0f}", f"{v['wall_fitness_p90']:.0f}",
+                         f"{1e3 * v['wall_ms_median'] / v['cost_median']:.1f}"])
+    header = ["group", "method", "success", "median wall ms", "p90 wall ms", "median in fitness evals",
+              "p90 in fitness evals", "median wall per unit of cost, us"]
+    text = table(header, rows).replace("|---|---|---|---|---|---|---|---|", "|---|---|---:|---:|---:|---:|---:|---:|")
+    verdict = ("Both targets are met on both groups." if not missed else
+               "Missed: " + ", ".join(missed) + " (in fitness evaluations of the same run).")
+    return {"default_table": text, "default_verdict": verdict, "default_median_target": f"{TARGET_DEFAULT_MEDIAN:,}".replace(",", " "),
+            "default_p90_target": f"{TARGET_DEFAULT_P90:,}".replace(",", " ")}
+
+
 def figures(folder):
     c = read_json(folder / "comparison.json")
     scipy = read_json(folder / "scipy.json")
@@ -483,7 +514,8 @@ def figures(folder):
     out = {"repetitions": repetitions(data, bench), "scipy_target_err": short(scipy["target_err"])}
     for part in (scheme_section(b, bench), verify_section(c, folder / "comparison.json"),
                  simd_section(c, folder / "comparison.json", b, bench),
-                 run_log(folder), suite_scale(folder), tts_section(folder), profile_section(folder)):
+                 run_log(folder), suite_scale(folder), tts_section(folder), default_section(folder),
+                 profile_section(folder)):
         clash = out.keys() & part.keys()
         if clash:
             raise ValueError(f"performance.py: two parts give {', '.join(sorted(clash))}")

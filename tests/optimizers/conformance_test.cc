@@ -77,14 +77,6 @@ const std::map<std::string, ConformanceSettings>& SettingsTable() {
         true}},
       {"ceres.lm.multiple_shooting",
        {{}, 20000, 4, 1e-10, "as ipopt.multiple_shooting: it refuses problems without shooting segments", true}},
-      {"portfolio",
-       {{},
-        20000,
-        4,
-        1e-10,
-        "its default methods are the two multiple-shooting ones: it refuses problems without shooting "
-        "segments (a `methods` of single-shooting ones takes them: Portfolio.TakesAProblemWithoutSegments)",
-        true}},
   };
   return *table;
 }

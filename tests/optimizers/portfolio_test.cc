@@ -93,45 +93,57 @@ TEST(Portfolio, ScalesItsSolvesWithTheArm) {
   RunContext run;
   run.seed = 3;
   const Result r = MakeOptimizer("portfolio", {})->Run(objective, run);
-  EXPECT_NE(r.message.find("(0 ceres.lm.multiple_shooting"), std::string::npos) << r.message;  // Pendubot only
+  EXPECT_NE(r.message.find("(0 nlopt.ld_slsqp.eq, 0 ceres.lm.multiple_shooting"), std::string::npos)
+      << r.message;  // Pendubot only
   EXPECT_TRUE(r.success) << r.BriefReport();
   // With the least-squares method allowed on three joints, it takes its turns there too.
   Objective again(chain, Budget{20000, 0, chain.eps0()});
   const Result s = MakeOptimizer("portfolio", {{"ceres.lm.multiple_shooting.joints", "-3"}})->Run(again, run);
-  EXPECT_EQ(s.message.find("(0 ceres.lm.multiple_shooting"), std::string::npos) << s.message;
+  EXPECT_EQ(s.message.find(", 0 ceres.lm.multiple_shooting"), std::string::npos) << s.message;
 }
 
-// The default's turns on the Pendubot: 6 least-squares attempts, then one of Ipopt, in that order;
+// The default's turns on the Pendubot, in a cycle of four: SLSQP, Levenberg-Marquardt twice, Ipopt;
 // a method that does not take part on the arm (METHOD.joints) has no turn.
 TEST(Portfolio, TakesTurnsInTheDefaultOrder) {
   Objective objective(testing::CaseAProblem(), Budget{20000, 0, 0});  // no target: the budget ends it
   RunContext run;
   run.seed = 5;
   const Result r = MakeOptimizer("portfolio", {})->Run(objective, run);
-  long lm = 0, ipopt = 0;
-  ASSERT_EQ(std::sscanf(r.message.c_str(), "%*d attempts (%ld ceres.lm.multiple_shooting, %ld ipopt", &lm, &ipopt), 2)
+  long total = 0, slsqp = 0, lm = 0, ipopt = 0;
+  ASSERT_EQ(
+      std::sscanf(r.message.c_str(), "%ld attempts (%ld nlopt.ld_slsqp.eq, %ld ceres.lm.multiple_shooting, %ld ipopt",
+                  &total, &slsqp, &lm, &ipopt),
+      4)
       << r.message;
-  EXPECT_GE(lm + ipopt, 7) << r.message;
-  EXPECT_EQ(ipopt, (lm + ipopt) / 7) << r.message;  // the 7th, 14th, ... attempt
+  EXPECT_GE(total, 4) << r.message;
+  EXPECT_EQ(slsqp + lm + ipopt, total) << r.message;
+  EXPECT_EQ(slsqp, (total + 3) / 4) << r.message;  // attempts 1, 5, 9, ...
+  EXPECT_EQ(ipopt, total / 4) << r.message;        // attempts 4, 8, ...
+  EXPECT_EQ(lm, total - slsqp - ipopt) << r.message;
   Objective alone(testing::CaseAProblem(), Budget{3000, 0, 0});
   const Result s = MakeOptimizer("portfolio", {{"ceres.lm.multiple_shooting.joints", "3-"}})->Run(alone, run);
-  EXPECT_NE(s.message.find("(0 ceres.lm.multiple_shooting"), std::string::npos) << s.message;
+  EXPECT_NE(s.message.find(", 0 ceres.lm.multiple_shooting"), std::string::npos) << s.message;
 }
 
-// A problem that offers no shooting segments (not an arm) is refused by the default methods, with a
-// message that says what takes it; single-shooting methods do.
+// A problem that offers no shooting segments is not an arm: METHOD.joints does not apply, and the
+// default's single-shooting method takes it alone; multiple-shooting methods alone refuse it, with a
+// message that says what takes it.
 TEST(Portfolio, TakesAProblemWithoutSegments) {
   const testing::ShiftedSphere sphere(4);
   const Budget budget{20000, 0, sphere.eps0()};
+  Objective objective(sphere, budget);
+  const Result r = MakeOptimizer("portfolio", {})->Run(objective, RunContext{});
+  EXPECT_TRUE(r.success) << r.BriefReport();
+  EXPECT_NE(r.message.find(" nlopt.ld_slsqp.eq, 0 ceres.lm.multiple_shooting, 0 ipopt.multiple_shooting"),
+            std::string::npos)
+      << r.message;
   try {
-    MakeOptimizer("portfolio", {})->CheckSetup(sphere, budget);
-    ADD_FAILURE() << "the default methods took a problem without segments";
+    MakeOptimizer("portfolio", {{"methods", "ceres.lm.multiple_shooting,ipopt.multiple_shooting"}})
+        ->CheckSetup(sphere, budget);
+    ADD_FAILURE() << "multiple-shooting methods alone took a problem without segments";
   } catch (const OptionError& e) {
     EXPECT_NE(std::string(e.what()).find("nlopt.ld_slsqp.eq"), std::string::npos) << e.what();
   }
-  Objective objective(sphere, budget);
-  const Result r = MakeOptimizer("portfolio", {{"methods", "ceres.lm,nlopt.ld_lbfgs"}})->Run(objective, RunContext{});
-  EXPECT_TRUE(r.success) << r.BriefReport();
 }
 
 TEST(Portfolio, RefusesBadOptions) {
