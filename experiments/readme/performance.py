@@ -498,7 +498,7 @@ def default_section(folder):
                          f"{v['wall_fitness_median']:.0f}", f"{v['wall_fitness_p90']:.0f}",
                          f"{1e3 * v['wall_ms_median'] / v['cost_median']:.1f}"])
     header = ["group", "method", "success", "median wall ms", "p90 wall ms", "median in fitness evals",
-              "p90 in fitness evals", "median wall per unit of cost, us"]
+              "p90 in fitness evals", "median wall / median cost, us"]
     text = table(header, rows).replace("|---|---|---|---|---|---|---|---|", "|---|---|---:|---:|---:|---:|---:|---:|")
     verdict = ("Both targets are met on both groups." if not missed else
                "Missed: " + ", ".join(missed) + " (in fitness evaluations of the same run).")

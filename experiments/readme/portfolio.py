@@ -112,12 +112,16 @@ def figures(folder):
     met = all(ok[f] >= TARGET_SUCCESS[f] * n[f] for f in FOLDERS)
     costs = {c: statistics.median(int(r["cost"]) for r in rs)
              for rows in runs.values() for c, rs in per_case(rows).items()}
-    jac = {c: statistics.median(int(r["derivative_rollouts"]) / attempts(r) for r in rs if attempts(r))
-           for rows in runs.values() for c, rs in per_case(rows).items()}
     tries = {c: statistics.median(attempts(r) for r in rs if attempts(r))
              for rows in runs.values() for c, rs in per_case(rows).items()}
     t_us = fitness_us(root)
     lo, hi = min(costs.values()), max(costs.values())
+    walls = {c: [float(r["wall_s"]) * 1e6 / t_us for r in rs] for rows in runs.values() for c, rs in per_case(rows).items()}
+    med_evals = [statistics.median(w) for w in walls.values()]
+    p90_evals = [statistics.quantiles(w, n=10, method="inclusive")[-1] for w in walls.values()]
+    every = [r for rows in runs.values() for r in rows if attempts(r)]
+    first = sum(attempts(r) == 1 and r["success"] == "1" for r in every) / len(every)
+    past_three = sum(attempts(r) > 3 for r in every) / len(every)
     differ, matched = against_comparison(root, runs["targets"])
     regen = []
     for f in FOLDERS:
@@ -147,11 +151,13 @@ def figures(folder):
         "success_rates": (f"{100 * ok['cases'] / n['cases']:.0f}% on Cases A and B, "
                           f"{100 * ok['targets'] / n['targets']:.0f}% on the random targets"),
         "success_verdict": "met" if met else "missed",
-        "time_verdict": "met" if hi <= TARGET_EVALUATIONS else "missed" if lo > TARGET_EVALUATIONS else "met in part",
+        "time_verdict": ("met" if max(med_evals) <= TARGET_EVALUATIONS else
+                         "missed" if min(med_evals) > TARGET_EVALUATIONS else "met in part"),
+        "median_wall_evals": ", ".join(f"{x:,.0f}".replace(",", " ") for x in med_evals),
+        "p90_wall_evals": ", ".join(f"{x:,.0f}".replace(",", " ") for x in p90_evals),
         "median_costs": f"{lo:,.0f} to {hi:,.0f}".replace(",", " "),
-        "cost_ratio": f"{lo / TARGET_EVALUATIONS:.1f} to {hi / TARGET_EVALUATIONS:.1f}",
-        "median_cost_ms": f"{lo * t_us / 1000:.0f} to {hi * t_us / 1000:.0f}",
-        "jacobians": f"{fmt(min(jac.values()))} to {fmt(max(jac.values()))}",
+        "first_attempt": f"{100 * first:.0f}%",
+        "past_three": f"{100 * past_three:.0f}%",
         "jacobian_rollouts": dims[0] + 1,
         "attempts": f"{fmt(min(tries.values()))} to {fmt(max(tries.values()))}",
     }

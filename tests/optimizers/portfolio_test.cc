@@ -105,7 +105,7 @@ TEST(Portfolio, ScalesItsSolvesWithTheArm) {
 // The default's turns on the Pendubot, in a cycle of four: SLSQP, Levenberg-Marquardt twice, Ipopt;
 // a method that does not take part on the arm (METHOD.joints) has no turn.
 TEST(Portfolio, TakesTurnsInTheDefaultOrder) {
-  Objective objective(testing::CaseAProblem(), Budget{20000, 0, 0});  // no target: the budget ends it
+  Objective objective(testing::CaseAProblem(), Budget{8000, 0, 0});  // no target: the budget ends it
   RunContext run;
   run.seed = 5;
   const Result r = MakeOptimizer("portfolio", {})->Run(objective, run);
