@@ -11,10 +11,12 @@
 //                  shooting (6 segments, 100 per parameter each: dense solves of a few milliseconds,
 //                  no interior-point fixed cost), then one of Ipopt on multiple shooting, which
 //                  succeeds from starts where the cheaper two do not. On chains (3 joints and more)
-//                  Ipopt alone: there the other two rarely succeed and would take attempts from the
-//                  method that does (results/nlink). results/performance/time_to_solution measures
-//                  the methods alone and together. These per-method settings come with the default
-//                  list; a `methods` of one's own starts without them.
+//                  Ipopt alone: there the other two succeed less often than it and would take
+//                  attempts from it (results/nlink). results/performance/time_to_solution measures
+//                  the methods alone and together; at a budget of 5000 rollouts its short attempts
+//                  solve fewer runs than Ipopt alone (results/sensitivity/budget5000). These
+//                  per-method settings come with the default list; a `methods` of one's own starts
+//                  without them.
 //   attempt_cost   the cost one attempt may spend (Objective::set_phase_cost_limit) per free parameter
 //                  (375: 6000 on a three-link arm's 16): a solve that has not converged by then is
 //                  rarely converging to a solution; the next start is cheaper. Per parameter because
