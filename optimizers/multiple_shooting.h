@@ -12,7 +12,7 @@
 // cached by point, so asking twice at one point is charged once. The Objective sees the true
 // single-shooting point through Evaluate once per point whose continuity and terminal errors are all
 // below kFeasibleCheck (so the eps0 target can stop the solve); the method records its final
-// iterate (FinalTheta) itself. Needs a problem that offers shooting segments.
+// iterate itself (Objective::Evaluate of Theta(z)). Needs a problem that offers shooting segments.
 #pragma once
 
 #include <span>
