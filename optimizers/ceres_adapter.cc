@@ -134,9 +134,9 @@ void CeresOptimizer::CheckSetup(const Problem& problem, const Budget&) const {
 }
 
 long CeresOptimizer::MaxBatchCost(int dimension) const {
-  // One Jacobian past the budget (n + 1, and the start states' S extra Jet components in the
-  // multiple-shooting form: n + 5 on the Pendubot), plus the final evaluation.
-  return form_ == Form::kMultipleShooting ? dimension + 6 : dimension + 1;
+  // One Jacobian past the budget (n + 1; the multiple-shooting form adds its start states' extra Jet
+  // components and the final iterate's evaluation).
+  return form_ == Form::kMultipleShooting ? MultipleShooting::MaxOvershoot(dimension) : dimension + 1;
 }
 
 SearchOutcome CeresOptimizer::Search(Objective& objective, const RunContext& run) const {

@@ -416,6 +416,8 @@ IpoptMultipleShooting::IpoptMultipleShooting(IpoptMultipleShootingOptions option
   options_.Validate();
 }
 
+long IpoptMultipleShooting::MaxBatchCost(int dimension) const { return MultipleShooting::MaxOvershoot(dimension); }
+
 void IpoptMultipleShooting::CheckSetup(const Problem& problem, const Budget&) const {
   const ShootingSegments* segments = problem.segments();
   Require(segments != nullptr, "ipopt.multiple_shooting", "segments", "needs a problem that offers shooting segments");

@@ -99,8 +99,8 @@ class IpoptMultipleShooting : public Optimizer {
   // The problem must offer shooting segments (Problem::segments), at most one per integrator step.
   void CheckSetup(const Problem& problem, const Budget& budget) const override;
   bool takes_start() const override { return true; }
-  // One Jacobian of all segments past the budget (n + 5), plus the final evaluation.
-  long MaxBatchCost(int dimension) const override { return dimension + 6; }
+  // One Jacobian of all segments past the budget, plus the final evaluation.
+  long MaxBatchCost(int dimension) const override;
 
  private:
   SearchOutcome Search(Objective& objective, const RunContext& run) const override;

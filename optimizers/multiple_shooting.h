@@ -18,6 +18,7 @@
 #include <span>
 #include <vector>
 
+#include "core/model.h"
 #include "core/objective.h"
 
 namespace pendubench {
@@ -25,6 +26,10 @@ namespace pendubench {
 class MultipleShooting {
  public:
   static constexpr double kFeasibleCheck = 1e-6;  // max |g| below which the true point is evaluated
+  // The most one evaluation of the segments' Jacobians costs on any arm: n + 1 + S with S the
+  // largest arm's state (2 kMaxLinks); with the final iterate's evaluation, what a method's solve
+  // may spend past its budget (Optimizer::MaxBatchCost).
+  static constexpr long MaxOvershoot(int dimension) { return dimension + 1 + 2 * kMaxLinks + 1; }
 
   // segments: K >= 1, at most the problem's steps (the methods' CheckSetup says so).
   MultipleShooting(Objective& objective, int segments);
