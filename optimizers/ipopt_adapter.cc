@@ -283,18 +283,17 @@ class MultipleShootingNlp final : public Ipopt::TNLP {
   bool refused() const { return shooting_.refused(); }
   // theta of the final iterate (or of the last point evaluated, or of the start), inside the box.
   std::vector<double> FinalTheta() const {
-    return shooting_.Theta(!final_x_.empty() ? final_x_ : !last_.empty() ? last_ : z0_);
+    return shooting_.Theta(!final_x_.empty() ? final_x_ : !shooting_.last().empty() ? shooting_.last() : z0_);
   }
 
  private:
   bool Have(const Number* x, bool jacobian) {
-    last_.assign(x, x + shooting_.variables());
-    return shooting_.At(last_, jacobian);
+    return shooting_.At({x, static_cast<size_t>(shooting_.variables())}, jacobian);
   }
 
   Objective& objective_;
   MultipleShooting shooting_;
-  std::vector<double> z0_, last_, final_x_;
+  std::vector<double> z0_, final_x_;
 };
 
 }  // namespace

@@ -48,6 +48,8 @@ class MultipleShooting {
   // (then refused() is set and nothing is evaluated).
   bool At(std::span<const double> z, bool jacobian);
   const std::vector<double>& g() const { return g_; }
+  // The last z asked for (theta inside the box, as evaluated); empty before the first At.
+  const std::vector<double>& last() const { return z_; }
   // dg/dz of the last At(z, true), dense row-major equalities x variables.
   void DenseJacobian(std::span<double> out) const;
 

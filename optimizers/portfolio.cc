@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <map>
 #include <random>
 #include <sstream>
+#include <tuple>
 
 #include "core/format.h"
 #include "optimizers/backends.h"
@@ -59,6 +59,25 @@ std::pair<int, int> ParseJoints(const std::string& key, const std::string& text)
   return least >= 1 && least <= most ? std::pair{least, most} : fail();
 }
 
+// The portfolio's own keys of one method (METHOD.joints, METHOD.turns, METHOD.attempt_cost), parsed
+// as every option is; every other METHOD.KEY is the method's own.
+struct MethodKeys {
+  std::string joints;       // absent: every arm
+  int turns = 1;            // attempts in a row each cycle
+  double attempt_cost = 0;  // per free parameter; set to the portfolio's before the keys apply
+
+  static const OptionFields<MethodKeys>& Fields() {
+    static const auto* fields = [] {
+      auto* f = new OptionFields<MethodKeys>;
+      f->Add("joints", &MethodKeys::joints, "the arms the method takes part on")
+          .Add("turns", &MethodKeys::turns, "attempts in a row each cycle")
+          .Add("attempt_cost", &MethodKeys::attempt_cost, "cost cap of one attempt, per free parameter");
+      return f;
+    }();
+    return *fields;
+  }
+};
+
 // An arm's joints: half its state (q, q'); 0 for a problem that offers no shooting segments (no arm).
 int Joints(const Problem& problem) {
   const ShootingSegments* s = problem.segments();
@@ -83,10 +102,11 @@ const OptionFields<PortfolioOptions>& PortfolioOptions::Fields() {
   using O = PortfolioOptions;
   static const auto* fields = [] {
     auto* f = new OptionFields<O>;
+    std::string settings;
+    for (const auto& [key, value] : DefaultMethodSettings())
+      settings += (settings.empty() ? "" : ", ") + key + " = " + value;
     f->Add("methods", &O::methods,
-           "registered local methods cycled through, comma-separated (the default comes with "
-           "nlopt.ld_slsqp.eq.{joints = -2, attempt_cost = 200} and "
-           "ceres.lm.multiple_shooting.{joints = -2, turns = 2, attempt_cost = 100, segments = 6})")
+           "registered local methods cycled through, comma-separated (the default comes with " + settings + ")")
         .Add("attempt_cost", &O::attempt_cost,
              "rollout cost one local solve may spend before the next start, per free parameter")
         .Add("segments", &O::segments,
@@ -125,33 +145,21 @@ Portfolio::Portfolio(PortfolioOptions options, OptionMap method_options) : optio
                       "METHOD in methods (" +
                       options_.methods + ")");
   for (const std::string& name : names_) {
-    OptionMap o = own[name];
-    std::pair<int, int> joints{1, std::numeric_limits<int>::max()};
-    double cost = options_.attempt_cost;
-    if (const auto it = o.find("joints"); it != o.end()) {
-      joints = ParseJoints(name + ".joints", it->second);
-      o.erase(it);
-    }
-    if (const auto it = o.find("attempt_cost"); it != o.end()) {
-      char* end = nullptr;
-      cost = std::strtod(it->second.c_str(), &end);
-      Require(end != it->second.c_str() && *end == '\0' && std::isfinite(cost) && cost >= 1, "portfolio",
-              name + ".attempt_cost",
-              "must be a number >= 1 (rollout cost per free parameter), got '" + it->second + "'");
-      o.erase(it);
-    }
-    int turns = 1;
-    if (const auto it = o.find("turns"); it != o.end()) {
-      char* end = nullptr;
-      const long t = std::strtol(it->second.c_str(), &end, 10);
-      Require(end != it->second.c_str() && *end == '\0' && t >= 1 && t <= 1000, "portfolio", name + ".turns",
-              "must be an integer in 1..1000 (attempts in a row each cycle), got '" + it->second + "'");
-      turns = static_cast<int>(t);
-      o.erase(it);
-    }
-    turns_.push_back(turns);
-    joints_.push_back(joints);
-    attempt_cost_.push_back(cost);
+    OptionMap o = own[name], keys;
+    for (const OptionDoc& d : MethodKeys::Fields().Describe(MethodKeys{}))
+      if (const auto it = o.find(d.name); it != o.end()) {
+        keys.insert(*it);
+        o.erase(it);
+      }
+    MethodKeys k;
+    k.attempt_cost = options_.attempt_cost;
+    const std::string who = "portfolio." + name;
+    MethodKeys::Fields().Apply(who, keys, &k);
+    Require(k.turns >= 1 && k.turns <= 1000, who, "turns", "must be in 1..1000");
+    Require(k.attempt_cost >= 1, who, "attempt_cost", "must be >= 1 (rollout cost per free parameter)");
+    Plan plan{1, std::numeric_limits<int>::max(), k.turns, k.attempt_cost};
+    if (keys.count("joints")) std::tie(plan.least, plan.most) = ParseJoints(name + ".joints", k.joints);
+    plans_.push_back(plan);
     method_options_.push_back(o);
     methods_.push_back(MakeInner("portfolio", name, name, o, true));
   }
@@ -167,7 +175,7 @@ std::vector<std::unique_ptr<Optimizer>> Portfolio::MethodsFor(int joints) const 
     OptionMap o = method_options_[m];
     const auto& docs = FindOptimizer(names_[m]).options;
     const bool shoots = std::any_of(docs.begin(), docs.end(), [](const OptionDoc& d) { return d.name == "segments"; });
-    if (joints > 0 && (joints < joints_[m].first || joints > joints_[m].second)) {  // 0: not an arm
+    if (joints > 0 && (joints < plans_[m].least || joints > plans_[m].most)) {  // 0: not an arm
       methods.push_back(nullptr);
       continue;
     }
@@ -246,7 +254,7 @@ SearchOutcome Portfolio::Search(Objective& objective, const RunContext& run) con
   long attempts = 0;
   std::vector<long> per_method(methods.size(), 0);
   std::vector<size_t> cycle;  // each usable method, as many turns in a row as it takes
-  for (size_t m : usable) cycle.insert(cycle.end(), static_cast<size_t>(turns_[m]), m);
+  for (size_t m : usable) cycle.insert(cycle.end(), static_cast<size_t>(plans_[m].turns), m);
   Result last;
   while (!objective.Stop()) {
     const size_t m = cycle[static_cast<size_t>(attempts) % cycle.size()];
@@ -255,7 +263,7 @@ SearchOutcome Portfolio::Search(Objective& objective, const RunContext& run) con
     inner.verify = false;
     inner.start = attempts == 0 ? *run.start : Start(objective.problem(), run.seed, attempts - 1);
     const long cost_before = objective.cost();
-    objective.set_phase_cost_limit(cost_before + std::max(1L, std::lround(attempt_cost_[m] * dimension)));
+    objective.set_phase_cost_limit(cost_before + std::max(1L, std::lround(plans_[m].attempt_cost * dimension)));
     last = methods[m]->Run(objective, inner);
     objective.set_phase_cost_limit(0);
     ++attempts;

@@ -89,10 +89,13 @@ class Portfolio : public Optimizer {
                              const Budget& budget) const;
   PortfolioOptions options_;
   std::vector<std::string> names_;
-  std::vector<OptionMap> method_options_;            // each method's own METHOD.KEY entries
-  std::vector<std::pair<int, int>> joints_;          // each method's arms: [least, most] joints
-  std::vector<double> attempt_cost_;                 // each method's cost cap per free parameter
-  std::vector<int> turns_;                           // each method's attempts in a row per cycle
+  std::vector<OptionMap> method_options_;  // each method's own METHOD.KEY entries
+  struct Plan {
+    int least, most;      // the arms it takes part on, in joints
+    int turns;            // attempts in a row per cycle
+    double attempt_cost;  // cost cap per free parameter
+  };
+  std::vector<Plan> plans_;                          // each method's METHOD.joints, .turns, .attempt_cost
   std::vector<std::unique_ptr<Optimizer>> methods_;  // as constructed from them (MaxBatchCost)
 };
 

@@ -6,6 +6,7 @@ runs_*.csv); where the Ipopt methods' time goes (ipopt_profile.md, ipopt_profile
 import re
 
 from common import MissingInput, fmt, read_csv, read_json, read_text, rel, table
+from portfolio import TARGET_EVALUATIONS
 
 UNIT_US = {"ns": 1e-3, "us": 1.0, "ms": 1e3, "s": 1e6}
 
@@ -475,7 +476,7 @@ def profile_section(folder):
     }
 
 
-TARGET_DEFAULT_MEDIAN = 1000  # issue 25: portfolio's median wall, in fitness evaluations
+TARGET_DEFAULT_MEDIAN = TARGET_EVALUATIONS  # issue 25: portfolio's median wall, in fitness evaluations
 TARGET_DEFAULT_P90 = 3000  # and its 90th percentile
 
 

@@ -19,6 +19,7 @@ NAMES = {"case_a": "Case A", "case_b": "Case B", "targets": "random targets"}  #
 TARGET_SUCCESS = {"cases": 0.99, "targets": 0.97}
 TARGET_EVALUATIONS = 1000
 FITNESS_BENCHMARK = ("results/performance/bench.json", "BM_FitnessCaseA_median")
+JACOBIAN_BENCHMARK = ("results/performance/bench.json", "BM_JacobianCaseA_median")
 
 
 def p90(xs):
@@ -57,8 +58,9 @@ def command(manifest):
     return "build/" + " ".join(words)
 
 
-def fitness_us(root):
-    path, name = FITNESS_BENCHMARK
+def bench_us(root, benchmark):
+    """CPU time in us of one (file, name) entry of a Google Benchmark JSON file."""
+    path, name = benchmark
     rows = {b["name"]: b for b in read_json(root / path)["benchmarks"]}
     b = rows.get(name)
     if b is None:
@@ -114,11 +116,11 @@ def figures(folder):
              for rows in runs.values() for c, rs in per_case(rows).items()}
     tries = {c: statistics.median(attempts(r) for r in rs if attempts(r))
              for rows in runs.values() for c, rs in per_case(rows).items()}
-    t_us = fitness_us(root)
+    t_us = bench_us(root, FITNESS_BENCHMARK)
     lo, hi = min(costs.values()), max(costs.values())
     walls = {c: [float(r["wall_s"]) * 1e6 / t_us for r in rs] for rows in runs.values() for c, rs in per_case(rows).items()}
     med_evals = [statistics.median(w) for w in walls.values()]
-    p90_evals = [statistics.quantiles(w, n=10, method="inclusive")[-1] for w in walls.values()]
+    p90_evals = [p90(w) for w in walls.values()]
     every = [r for rows in runs.values() for r in rows if attempts(r)]
     first = sum(attempts(r) == 1 and r["success"] == "1" for r in every) / len(every)
     past_three = sum(attempts(r) > 3 for r in every) / len(every)
@@ -159,5 +161,6 @@ def figures(folder):
         "first_attempt": f"{100 * first:.0f}%",
         "past_three": f"{100 * past_three:.0f}%",
         "jacobian_rollouts": dims[0] + 1,
+        "jacobian_evals": f"{bench_us(root, JACOBIAN_BENCHMARK) / t_us:.1f}",
         "attempts": f"{fmt(min(tries.values()))} to {fmt(max(tries.values()))}",
     }

@@ -77,13 +77,21 @@ TEST(MultipleShootingForm, ContinuityHoldsOnTheSingleShootingTrajectory) {
   std::vector<double> z;
   ASSERT_TRUE(shooting.Initialise(testing::PaperThetaCaseA(), &z));
   EXPECT_EQ(shooting.variables(), 8 + 4 * 3);
+  EXPECT_EQ(objective.cost(), 1);  // the single-shooting rollout of the initial states
   ASSERT_TRUE(shooting.At(z, false));
+  EXPECT_EQ(objective.cost(), 2);
   for (int i = 0; i < 12; ++i) EXPECT_LT(std::abs(shooting.g()[i]), 1e-12) << i;
   const std::vector<double> terminal = testing::TerminalOf(problem, testing::PaperThetaCaseA());
+  const std::vector<int> rows = problem.segments()->terminal_rows();
+  const std::vector<double> target = problem.segments()->target_state();
+  ASSERT_EQ(shooting.equalities(), 12 + static_cast<int>(rows.size()));
   double ft = 0;
-  for (int i = 12; i < shooting.equalities(); ++i) ft += shooting.g()[i] * shooting.g()[i];
+  for (size_t t = 0; t < rows.size(); ++t) {
+    const double g = shooting.g()[12 + t];
+    EXPECT_NEAR(g, terminal[rows[t]] - target[rows[t]], 1e-12) << "terminal row " << rows[t];
+    ft += g * g;
+  }
   EXPECT_GT(ft, 0);
-  EXPECT_FALSE(terminal.empty());
 }
 
 // A phase past its box is the same point wrapped into it (Problem::periods); any other entry past
