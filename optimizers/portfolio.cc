@@ -90,8 +90,10 @@ const OptionMap& PortfolioOptions::DefaultMethodSettings() {
   static const auto* settings = new OptionMap{
       {"nlopt.ld_slsqp.eq.joints", "-2"},
       {"nlopt.ld_slsqp.eq.attempt_cost", "200"},
+      {"nlopt.ld_slsqp.eq.turns", "2"},
       {"ceres.lm.multiple_shooting.joints", "-2"},
-      {"ceres.lm.multiple_shooting.turns", "2"},
+      {"ceres.lm.multiple_shooting.turns", "6"},
+      {"ceres.lm.multiple_shooting.function_tolerance", "1e-2"},
       {"ceres.lm.multiple_shooting.attempt_cost", "100"},
       {"ceres.lm.multiple_shooting.segments", "6"},
   };
@@ -114,7 +116,11 @@ const OptionFields<PortfolioOptions>& PortfolioOptions::Fields() {
         .Add("amplitude_floor", &O::amplitude_floor,
              "starts keep every amplitude at least this fraction of its bound from zero (0: anywhere)")
         .Add("starts", &O::starts, "the start sequence: Halton with a seeded rotation, or seeded uniform",
-             {"halton", "uniform"});
+             {"halton", "uniform"})
+        .Add("frequency", &O::frequency, "starts uniform in the frequency w or in the period 2 pi / w", {"w", "period"})
+        .Add("screen", &O::screen,
+             "candidate starts per attempt, one batch of fitness evaluations: it starts from the least (1: no "
+             "screening)");
     return f;
   }();
   return *fields;
@@ -126,6 +132,7 @@ void PortfolioOptions::Validate() const {
           "must be a number >= 1 (rollout cost per free parameter)");
   Require(std::isfinite(segments) && segments > 0 && segments <= 100, "portfolio", "segments",
           "must be a number in (0, 100] (segments per joint)");
+  Require(screen >= 1 && screen <= 4096, "portfolio", "screen", "must be an integer in 1..4096");
   Require(amplitude_floor >= 0 && amplitude_floor < 1, "portfolio", "amplitude_floor", "must be in [0, 1)");
 }
 
@@ -140,10 +147,11 @@ Portfolio::Portfolio(PortfolioOptions options, OptionMap method_options) : optio
   for (const std::string& name : longest_first)
     if (!own.count(name)) own[name] = TakePrefixed(&method_options, name);
   if (!method_options.empty())
-    throw OptionError("portfolio: unknown option '" + method_options.begin()->first +
-                      "'; allowed: methods, attempt_cost, segments, amplitude_floor, starts, or METHOD.KEY for a "
-                      "METHOD in methods (" +
-                      options_.methods + ")");
+    throw OptionError(
+        "portfolio: unknown option '" + method_options.begin()->first +
+        "'; allowed: methods, attempt_cost, segments, amplitude_floor, starts, frequency, screen, or METHOD.KEY for a "
+        "METHOD in methods (" +
+        options_.methods + ")");
   for (const std::string& name : names_) {
     OptionMap o = own[name], keys;
     for (const OptionDoc& d : MethodKeys::Fields().Describe(MethodKeys{}))
@@ -236,6 +244,11 @@ std::vector<double> Portfolio::Start(const Problem& problem, uint64_t seed, long
   for (size_t j = 0; j < n; ++j) {
     const double lo = box.lower[j], hi = box.upper[j];
     const bool amplitude = !names[j].empty() && names[j][0] == 'A' && lo < 0 && hi > 0;
+    if (names[j] == "w" && options_.frequency == "period" && lo > 0) {
+      const double t_lo = 1 / hi, t_hi = 1 / lo;  // uniform in 1 / w
+      x[j] = std::clamp(1 / (t_lo + u[j] * (t_hi - t_lo)), lo, hi);
+      continue;
+    }
     if (!amplitude || options_.amplitude_floor == 0) {
       x[j] = lo + u[j] * (hi - lo);
       continue;
@@ -245,6 +258,20 @@ std::vector<double> Portfolio::Start(const Problem& problem, uint64_t seed, long
     x[j] = side * (options_.amplitude_floor + (1 - options_.amplitude_floor) * t);
   }
   return x;
+}
+
+std::vector<double> Portfolio::AttemptStart(Objective& objective, const RunContext& run, long attempt) const {
+  const long first = attempt * options_.screen;
+  std::vector<std::vector<double>> candidates;
+  for (long j = first; j < first + options_.screen; ++j)
+    candidates.push_back(j == 0 ? *run.start : Start(objective.problem(), run.seed, j - 1));
+  if (candidates.size() == 1) return candidates[0];
+  std::vector<double> ft(candidates.size());
+  objective.EvaluateBatch(candidates, ft);
+  size_t best = 0;
+  for (size_t i = 1; i < ft.size(); ++i)
+    if (ft[i] < ft[best] || (std::isnan(ft[best]) && !std::isnan(ft[i]))) best = i;
+  return candidates[best];
 }
 
 SearchOutcome Portfolio::Search(Objective& objective, const RunContext& run) const {
@@ -261,7 +288,8 @@ SearchOutcome Portfolio::Search(Objective& objective, const RunContext& run) con
     RunContext inner;
     inner.seed = HashStrings({"portfolio", std::to_string(run.seed), std::to_string(attempts)});
     inner.verify = false;
-    inner.start = attempts == 0 ? *run.start : Start(objective.problem(), run.seed, attempts - 1);
+    inner.start = AttemptStart(objective, run, attempts);
+    if (objective.Stop()) break;  // the screening spent the budget or reached the target
     const long cost_before = objective.cost();
     objective.set_phase_cost_limit(cost_before + std::max(1L, std::lround(plans_[m].attempt_cost * dimension)));
     last = methods[m]->Run(objective, inner);

@@ -6,15 +6,16 @@
 //
 // The choices, each an option:
 //   methods        the local methods cycled through (among those that take part on the arm). The
-//                  default, on the Pendubot (2 joints): one attempt of NLopt's SLSQP on the terminal
-//                  constraints (200 per parameter), two of Ceres' Levenberg-Marquardt on multiple
-//                  shooting (6 segments, 100 per parameter each: dense solves of a few milliseconds,
-//                  no interior-point fixed cost), then one of Ipopt on multiple shooting, which
-//                  succeeds from starts where the cheaper two do not. On chains (3 joints and more)
-//                  Ipopt alone: there the other two succeed less often than it and would take
-//                  attempts from it (results/nlink). results/performance/time_to_solution measures
-//                  the methods alone and together; at a budget of 5000 rollouts its short attempts
-//                  solve fewer runs than Ipopt alone (results/sensitivity/budget5000). These
+//                  default, on the Pendubot (2 joints): two attempts of NLopt's SLSQP on the terminal
+//                  constraints (200 per parameter each), six of Ceres' Levenberg-Marquardt on multiple
+//                  shooting (6 segments, 100 per parameter each, stopping once an iteration lowers
+//                  |g|^2 by less than 1%: dense solves of a few milliseconds, no interior-point fixed
+//                  cost), then one of Ipopt on multiple shooting, which succeeds from starts where the
+//                  cheaper two do not but costs tens of milliseconds an attempt. On chains (3 joints
+//                  and more) Ipopt alone: there the other two succeed less often than it and would
+//                  take attempts from it (results/nlink). results/performance/time_to_solution
+//                  measures the methods alone and together; at a budget of 5000 rollouts its short
+//                  attempts solve fewer runs than Ipopt alone (results/sensitivity/budget5000). These
 //                  per-method settings come with the default list; a `methods` of one's own starts
 //                  without them.
 //   attempt_cost   the cost one attempt may spend (Objective::set_phase_cost_limit) per free parameter
@@ -29,6 +30,14 @@
 //   METHOD.joints  the arms a method takes part on, by their joints: "2", "-2" (at most 2), "3-" (at
 //                  least 3) or "2-4"; every arm if absent (and every problem that is not an arm).
 //   METHOD.turns   the attempts a method takes in a row each cycle (1).
+//   screen         the candidates of one attempt (32): the next `screen` points of the start sequence
+//                  are evaluated as one batch of fitness evaluations (SIMD lanes, a few microseconds
+//                  each) and the attempt starts from the one of least fitness, from which a local
+//                  solve reaches eps0 more often (Levenberg-Marquardt alone: 0.17 of its attempts
+//                  against 0.11 unscreened on Cases A, B and 20 targets); 1: no screening.
+//   frequency      "period" (the default): starts uniform in the period 2 pi / w, so that the slow
+//                  motions that far targets need (w near its lower bound) are sampled as often as the
+//                  fast ones; "w": uniform in w.
 //   amplitude_floor  starts keep every amplitude (parameters named A...) at least this fraction of its
 //                  bound away from zero, with a seeded sign: the low-energy basin of the fitness (all
 //                  amplitudes near zero, w on its lower bound) is where failed runs end.
@@ -36,8 +45,8 @@
 //   starts         "halton": a Halton sequence with a seeded rotation (Cranley-Patterson), so the
 //                  starts of one run fill the box and two seeds give different runs; "uniform": plain
 //                  seeded uniform points.
-// The first attempt starts from the run's start (--start, or the seeded uniform point every method
-// that takes a start gets), the later ones from the sequence. It evaluates only through the
+// The run's start (--start, or the seeded uniform point every method that takes a start gets) is the
+// first attempt's first candidate, the sequence's points the others. It evaluates only through the
 // Objective (its inner methods' Run).
 #pragma once
 
@@ -51,10 +60,12 @@ namespace pendubench {
 
 struct PortfolioOptions {
   std::string methods = "nlopt.ld_slsqp.eq,ceres.lm.multiple_shooting,ipopt.multiple_shooting";  // cycled
-  double attempt_cost = 375;      // cost cap of one local solve, per free parameter
-  double segments = 2;            // multiple-shooting segments per joint (rounded, >= 1)
-  double amplitude_floor = 0.2;   // |A_i| >= floor * bound at the starts; 0: anywhere in the box
-  std::string starts = "halton";  // halton | uniform
+  double attempt_cost = 375;         // cost cap of one local solve, per free parameter
+  double segments = 2;               // multiple-shooting segments per joint (rounded, >= 1)
+  double amplitude_floor = 0.2;      // |A_i| >= floor * bound at the starts; 0: anywhere in the box
+  std::string starts = "halton";     // halton | uniform
+  std::string frequency = "period";  // w | period: starts uniform in w or in the period 2 pi / w
+  int screen = 32;                   // candidates per attempt: it starts from the one of least fitness
 
   // The METHOD.KEY settings that come with the default `methods` (see above).
   static const OptionMap& DefaultMethodSettings();
@@ -76,6 +87,10 @@ class Portfolio : public Optimizer {
 
   // The k-th start of the sequence (k = 0, 1, ...) of a run with this seed: public for the tests.
   std::vector<double> Start(const Problem& problem, uint64_t seed, long k) const;
+  // The start of attempt k (0, 1, ...): the candidate of least fitness among its `screen`, evaluated
+  // through the objective as one batch; candidate 0 is the run's start, candidate j > 0 the sequence's
+  // point j - 1, attempt k screens [k screen, (k + 1) screen). Public for the tests.
+  std::vector<double> AttemptStart(Objective& objective, const RunContext& run, long attempt) const;
   // The shooting segments the multiple-shooting methods get on an arm of this many joints.
   int SegmentsFor(int joints) const;
 

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <set>
 
 #include "core/objective.h"
@@ -32,14 +33,54 @@ TEST(Portfolio, StartsFillTheBoxAndKeepAmplitudesAwayFromZero) {
         EXPECT_GE(std::abs(x[j]), 0.2 * 10 - 1e-12) << names[j] << " start " << k;
       }
     }
-    (x[0] < 6 ? low_w : high_w)++;
+    (2 * M_PI / x[0] > 2 * M_PI / 3.3333333333 ? low_w : high_w)++;  // by the period: [0.2 pi, pi] s
     seen.insert(x);
   }
   EXPECT_EQ(seen.size(), 64u);
-  EXPECT_GE(low_w, 24);  // a Halton sequence halves the w range evenly (32 each)
+  EXPECT_GE(low_w, 24);  // a Halton sequence halves the period's range evenly (32 each)
   EXPECT_GE(high_w, 24);
+  PortfolioOptions by_w;
+  by_w.frequency = "w";
+  int below_6 = 0;
+  for (long k = 0; k < 64; ++k) below_6 += Portfolio(by_w).Start(testing::CaseAProblem(), 7, k)[0] < 6;
+  EXPECT_GE(below_6, 24);  // uniform in w: half of [2, 10] below 6 (uniform in the period: 5 in 6)
+  EXPECT_LE(below_6, 40);
   EXPECT_NE(portfolio.Start(testing::CaseAProblem(), 7, 0),
             portfolio.Start(testing::CaseAProblem(), 8, 0));  // the seed rotates it
+}
+
+// An attempt starts from the least fit of its `screen` candidates, evaluated through the objective;
+// attempt 0's first candidate is the run's start, and screen = 1 is the sequence itself.
+TEST(Portfolio, ScreensTheCandidatesOfEachAttempt) {
+  const SteeringProblem& problem = testing::CaseAProblem();
+  PortfolioOptions options;
+  options.screen = 8;
+  const Portfolio portfolio(options);
+  RunContext run;
+  run.seed = 9;
+  run.start = portfolio.Start(problem, 3, 0);  // any point of the box
+  for (long attempt = 0; attempt < 3; ++attempt) {
+    Objective objective(problem, Budget{1000, 0, 0});
+    const std::vector<double> chosen = portfolio.AttemptStart(objective, run, attempt);
+    EXPECT_EQ(objective.rollouts(), 8);
+    double least = std::numeric_limits<double>::infinity();
+    std::vector<double> expected;
+    for (long j = attempt * 8; j < (attempt + 1) * 8; ++j) {
+      const std::vector<double> c = j == 0 ? *run.start : portfolio.Start(problem, run.seed, j - 1);
+      if (const double ft = problem.Fitness(c); ft < least) {
+        least = ft;
+        expected = c;
+      }
+    }
+    EXPECT_EQ(chosen, expected) << "attempt " << attempt;
+    EXPECT_EQ(objective.best_ft(), least);
+  }
+  options.screen = 1;
+  const Portfolio unscreened(options);
+  Objective objective(problem, Budget{1000, 0, 0});
+  EXPECT_EQ(unscreened.AttemptStart(objective, run, 0), *run.start);
+  EXPECT_EQ(unscreened.AttemptStart(objective, run, 4), unscreened.Start(problem, run.seed, 3));
+  EXPECT_EQ(objective.rollouts(), 0);  // nothing to screen
 }
 
 // From a start in the low-energy basin (w on its lower bound, amplitudes near zero), where a local
@@ -102,10 +143,10 @@ TEST(Portfolio, ScalesItsSolvesWithTheArm) {
   EXPECT_EQ(s.message.find(", 0 ceres.lm.multiple_shooting"), std::string::npos) << s.message;
 }
 
-// The default's turns on the Pendubot, in a cycle of four: SLSQP, Levenberg-Marquardt twice, Ipopt;
-// a method that does not take part on the arm (METHOD.joints) has no turn.
+// The default's turns on the Pendubot, in a cycle of nine: SLSQP twice, Levenberg-Marquardt six
+// times, Ipopt; a method that does not take part on the arm (METHOD.joints) has no turn.
 TEST(Portfolio, TakesTurnsInTheDefaultOrder) {
-  Objective objective(testing::CaseAProblem(), Budget{8000, 0, 0});  // no target: the budget ends it
+  Objective objective(testing::CaseAProblem(), Budget{12000, 0, 0});  // no target: the budget ends it
   RunContext run;
   run.seed = 5;
   const Result r = MakeOptimizer("portfolio", {})->Run(objective, run);
@@ -115,10 +156,10 @@ TEST(Portfolio, TakesTurnsInTheDefaultOrder) {
                   &total, &slsqp, &lm, &ipopt),
       4)
       << r.message;
-  EXPECT_GE(total, 4) << r.message;
+  EXPECT_GE(total, 9) << r.message;  // one whole cycle
   EXPECT_EQ(slsqp + lm + ipopt, total) << r.message;
-  EXPECT_EQ(slsqp, (total + 3) / 4) << r.message;  // attempts 1, 5, 9, ...
-  EXPECT_EQ(ipopt, total / 4) << r.message;        // attempts 4, 8, ...
+  EXPECT_EQ(slsqp, 2 * (total / 9) + std::min(total % 9, 2L)) << r.message;  // attempts 1, 2, 10, 11, ...
+  EXPECT_EQ(ipopt, total / 9) << r.message;                                  // attempts 9, 18, ...
   EXPECT_EQ(lm, total - slsqp - ipopt) << r.message;
   Objective alone(testing::CaseAProblem(), Budget{3000, 0, 0});
   const Result s = MakeOptimizer("portfolio", {{"ceres.lm.multiple_shooting.joints", "3-"}})->Run(alone, run);
@@ -152,6 +193,10 @@ TEST(Portfolio, RefusesBadOptions) {
   EXPECT_THROW(MakeOptimizer("portfolio", {{"amplitude_floor", "1"}}), OptionError);
   EXPECT_THROW(MakeOptimizer("portfolio", {{"attempt_cost", "0"}}), OptionError);
   EXPECT_THROW(MakeOptimizer("portfolio", {{"segments", "0"}}), OptionError);
+  EXPECT_THROW(MakeOptimizer("portfolio", {{"screen", "0"}}), OptionError);
+  EXPECT_THROW(MakeOptimizer("portfolio", {{"screen", "5000"}}), OptionError);
+  EXPECT_THROW(MakeOptimizer("portfolio", {{"screen", "1.5"}}), OptionError);
+  EXPECT_THROW(MakeOptimizer("portfolio", {{"frequency", "log"}}), OptionError);
   for (const char* joints : {"0", "", "-", "3-2", "a", "-0", "2-x"})
     EXPECT_THROW(MakeOptimizer("portfolio", {{"ipopt.multiple_shooting.joints", joints}}), OptionError) << joints;
   for (const char* joints : {"2", "-2", "3-", "2-4"})
