@@ -35,9 +35,12 @@
 //                  each) and the attempt starts from the one of least fitness, from which a local
 //                  solve reaches eps0 more often (Levenberg-Marquardt alone: 0.17 of its attempts
 //                  against 0.11 unscreened on Cases A, B and 20 targets); 1: no screening.
-//   frequency      "period" (the default): starts uniform in the period 2 pi / w, so that the slow
-//                  motions that far targets need (w near its lower bound) are sampled as often as the
-//                  fast ones; "w": uniform in w.
+//   frequency      "w" (the default): starts uniform in w; "period": uniform in the period 2 pi / w,
+//                  which samples the slow motions that far targets need (w near its lower bound) as
+//                  often as the fast ones. Measured with the default otherwise (scratch suites, the
+//                  committed suites' seeds and two more): 596/600 random-target runs against 590/600
+//                  with "w", within the noise of that sample, but 115/120 on the chains of
+//                  results/nlink against 120/120, so not the default.
 //   amplitude_floor  starts keep every amplitude (parameters named A...) at least this fraction of its
 //                  bound away from zero, with a seeded sign: the low-energy basin of the fitness (all
 //                  amplitudes near zero, w on its lower bound) is where failed runs end.
@@ -60,12 +63,12 @@ namespace pendubench {
 
 struct PortfolioOptions {
   std::string methods = "nlopt.ld_slsqp.eq,ceres.lm.multiple_shooting,ipopt.multiple_shooting";  // cycled
-  double attempt_cost = 375;         // cost cap of one local solve, per free parameter
-  double segments = 2;               // multiple-shooting segments per joint (rounded, >= 1)
-  double amplitude_floor = 0.2;      // |A_i| >= floor * bound at the starts; 0: anywhere in the box
-  std::string starts = "halton";     // halton | uniform
-  std::string frequency = "period";  // w | period: starts uniform in w or in the period 2 pi / w
-  int screen = 32;                   // candidates per attempt: it starts from the one of least fitness
+  double attempt_cost = 375;      // cost cap of one local solve, per free parameter
+  double segments = 2;            // multiple-shooting segments per joint (rounded, >= 1)
+  double amplitude_floor = 0.2;   // |A_i| >= floor * bound at the starts; 0: anywhere in the box
+  std::string starts = "halton";  // halton | uniform
+  std::string frequency = "w";    // w | period: starts uniform in w or in the period 2 pi / w
+  int screen = 32;                // candidates per attempt: it starts from the one of least fitness
 
   // The METHOD.KEY settings that come with the default `methods` (see above).
   static const OptionMap& DefaultMethodSettings();

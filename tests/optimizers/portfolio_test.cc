@@ -33,18 +33,23 @@ TEST(Portfolio, StartsFillTheBoxAndKeepAmplitudesAwayFromZero) {
         EXPECT_GE(std::abs(x[j]), 0.2 * 10 - 1e-12) << names[j] << " start " << k;
       }
     }
-    (2 * M_PI / x[0] > 2 * M_PI / 3.3333333333 ? low_w : high_w)++;  // by the period: [0.2 pi, pi] s
+    (x[0] < 6 ? low_w : high_w)++;
     seen.insert(x);
   }
   EXPECT_EQ(seen.size(), 64u);
-  EXPECT_GE(low_w, 24);  // a Halton sequence halves the period's range evenly (32 each)
+  EXPECT_GE(low_w, 24);  // a Halton sequence halves the w range evenly (32 each)
   EXPECT_GE(high_w, 24);
-  PortfolioOptions by_w;
-  by_w.frequency = "w";
-  int below_6 = 0;
-  for (long k = 0; k < 64; ++k) below_6 += Portfolio(by_w).Start(testing::CaseAProblem(), 7, k)[0] < 6;
-  EXPECT_GE(below_6, 24);  // uniform in w: half of [2, 10] below 6 (uniform in the period: 5 in 6)
-  EXPECT_LE(below_6, 40);
+  PortfolioOptions by_period;
+  by_period.frequency = "period";
+  int long_period = 0, below_6 = 0;
+  for (long k = 0; k < 64; ++k) {
+    const double w = Portfolio(by_period).Start(testing::CaseAProblem(), 7, k)[0];
+    long_period += 2 * M_PI / w > 0.6 * M_PI;  // the middle of the periods [0.2 pi, pi] s
+    below_6 += w < 6;
+  }
+  EXPECT_GE(long_period, 24);  // uniform in the period: half of its range each side (32)
+  EXPECT_LE(long_period, 40);
+  EXPECT_GE(below_6, 46);  // w below 6 for 5 in 6 of the periods (53)
   EXPECT_NE(portfolio.Start(testing::CaseAProblem(), 7, 0),
             portfolio.Start(testing::CaseAProblem(), 8, 0));  // the seed rotates it
 }
