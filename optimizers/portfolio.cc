@@ -262,15 +262,17 @@ std::vector<double> Portfolio::Start(const Problem& problem, uint64_t seed, long
 
 std::vector<double> Portfolio::AttemptStart(Objective& objective, const RunContext& run, long attempt) const {
   const long first = attempt * options_.screen;
+  // Never past the budget: where less is left, fewer candidates (the budget is about to stop the run).
+  const long count = std::min<long>(options_.screen, std::max(1L, objective.remaining_cost()));
   std::vector<std::vector<double>> candidates;
-  for (long j = first; j < first + options_.screen; ++j)
+  for (long j = first; j < first + count; ++j)
     candidates.push_back(j == 0 ? *run.start : Start(objective.problem(), run.seed, j - 1));
   if (candidates.size() == 1) return candidates[0];
   std::vector<double> ft(candidates.size());
   objective.EvaluateBatch(candidates, ft);
   size_t best = 0;
   for (size_t i = 1; i < ft.size(); ++i)
-    if (ft[i] < ft[best] || (std::isnan(ft[best]) && !std::isnan(ft[i]))) best = i;
+    if (ft[i] < ft[best]) best = i;  // a failed rollout's fitness is kFailureFitness, never NaN
   return candidates[best];
 }
 

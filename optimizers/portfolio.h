@@ -92,7 +92,8 @@ class Portfolio : public Optimizer {
   std::vector<double> Start(const Problem& problem, uint64_t seed, long k) const;
   // The start of attempt k (0, 1, ...): the candidate of least fitness among its `screen`, evaluated
   // through the objective as one batch; candidate 0 is the run's start, candidate j > 0 the sequence's
-  // point j - 1, attempt k screens [k screen, (k + 1) screen). Public for the tests.
+  // point j - 1, attempt k screens [k screen, (k + 1) screen) (its first candidates alone where the
+  // budget has less left than screen). Public for the tests.
   std::vector<double> AttemptStart(Objective& objective, const RunContext& run, long attempt) const;
   // The shooting segments the multiple-shooting methods get on an arm of this many joints.
   int SegmentsFor(int joints) const;

@@ -85,7 +85,10 @@ TEST(Portfolio, ScreensTheCandidatesOfEachAttempt) {
   Objective objective(problem, Budget{1000, 0, 0});
   EXPECT_EQ(unscreened.AttemptStart(objective, run, 0), *run.start);
   EXPECT_EQ(unscreened.AttemptStart(objective, run, 4), unscreened.Start(problem, run.seed, 3));
-  EXPECT_EQ(objective.rollouts(), 0);  // nothing to screen
+  EXPECT_EQ(objective.rollouts(), 0);                // nothing to screen
+  Objective almost_spent(problem, Budget{5, 0, 0});  // never past the budget: 5 candidates of 8
+  portfolio.AttemptStart(almost_spent, run, 0);
+  EXPECT_EQ(almost_spent.rollouts(), 5);
 }
 
 // From a start in the low-energy basin (w on its lower bound, amplitudes near zero), where a local
