@@ -116,8 +116,35 @@ class ChainSteeringOf final : public ChainSteering {
       for (size_t i = 0; i < thetas.size(); ++i) ft[i] = Fitness(thetas[i]);
       return;
     }
-    // Chunks on the stack keep the call allocation-free; a point that fails CheckTheta rides in its
-    // lane as a harmless zero-torque series and gets kFailureFitness, as Fitness gives it.
+    ForEachTerminalState(thetas, path,
+                         [&](size_t i, const X* x) { ft[i] = x ? FitnessOf(*x) : Problem::kFailureFitness; });
+  }
+
+  void ConstraintsBatch(std::span<const std::vector<double>> thetas, std::span<double> c, std::span<double> ft,
+                        SimdPath path) const override {
+    if (ft.size() != thetas.size() || c.size() != 2 * N * thetas.size())
+      throw std::invalid_argument("ConstraintsBatch: one ft and 2 n constraints per point");
+    const auto of = [&](size_t i) { return c.subspan(2 * N * i, 2 * N); };
+    if (path == SimdPath::kScalar) {
+      for (size_t i = 0; i < thetas.size(); ++i) Constraints(thetas[i], of(i), &ft[i]);
+      return;
+    }
+    ForEachTerminalState(thetas, path, [&](size_t i, const X* x) {
+      if (x) {
+        ConstraintsOf(*x, of(i));
+      } else {
+        std::fill(of(i).begin(), of(i).end(), std::nan(""));
+      }
+      ft[i] = x ? FitnessOf(*x) : Problem::kFailureFitness;
+    });
+  }
+
+  // f(i, x) for every point i with its terminal state from SIMD lanes on path, x null where the
+  // point fails (CheckTheta or a non-finite state), as TerminalState decides. Chunks on the stack
+  // keep the call allocation-free; a point that fails CheckTheta rides in its lane as a harmless
+  // zero-torque series.
+  template <typename F>
+  void ForEachTerminalState(std::span<const std::vector<double>> thetas, SimdPath path, F&& f) const {
     constexpr size_t kChunk = 16;
     JointHarmonics<double> h[kChunk];
     X x[kChunk];
@@ -135,8 +162,7 @@ class ChainSteeringOf final : public ChainSteering {
         }
       }
       BatchTerminalStates<N>(path, model_, grid_, std::span(h, count), start_, std::span(x, count));
-      for (size_t i = 0; i < count; ++i)
-        ft[first + i] = valid[i] && Finite(x[i]) ? FitnessOf(x[i]) : Problem::kFailureFitness;
+      for (size_t i = 0; i < count; ++i) f(first + i, valid[i] && Finite(x[i]) ? &x[i] : nullptr);
     }
   }
 

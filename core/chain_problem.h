@@ -39,6 +39,9 @@ class ChainSteering : public ShootingSegments {
   // ft of each point, SIMD lanes at a time on path (kScalar: Fitness point by point); each equal to
   // Fitness to the bit.
   virtual void FitnessBatch(std::span<const std::vector<double>> thetas, std::span<double> ft, SimdPath path) const = 0;
+  // c (2n per point) and ft of each point the same way; each equal to Constraints' to the bit.
+  virtual void ConstraintsBatch(std::span<const std::vector<double>> thetas, std::span<double> c, std::span<double> ft,
+                                SimdPath path) const = 0;
   virtual bool Residuals(std::span<const double> theta, std::span<double> r) const = 0;
   virtual bool Jacobian(std::span<const double> theta, std::span<double> r, std::span<double> jacobian) const = 0;
   virtual bool Constraints(std::span<const double> theta, std::span<double> c, double* fitness) const = 0;

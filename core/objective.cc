@@ -161,27 +161,52 @@ double Objective::Evaluate(std::span<const double> theta) {
   return ft;
 }
 
-void Objective::EvaluateBatch(std::span<const std::vector<double>> thetas, std::span<double> ft) {
-  if (ft.size() != thetas.size()) throw std::invalid_argument("Objective::EvaluateBatch: ft and thetas differ in size");
-  const int n = static_cast<int>(thetas.size());
-  // Work items of one SIMD batch each (padded by the problem); every ft[i] equals Fitness(thetas[i]),
-  // so the grouping, the lane width and the thread count do not change a number.
-  const int lanes = std::max(1, problem_.batch_lanes());
-  const int items = (n + lanes - 1) / lanes;
+namespace {
+
+// batch(points, first) over work items of one SIMD batch each (padded by the problem), serially or on
+// the pool; every value equals the point's own, so the grouping, the lane width and the thread count
+// do not change a number.
+template <typename F>
+void InBatches(const Problem& problem, ThreadPool* pool, std::span<const std::vector<double>> thetas, F&& batch) {
+  const size_t n = thetas.size(), lanes = static_cast<size_t>(std::max(1, problem.batch_lanes()));
+  const int items = static_cast<int>((n + lanes - 1) / lanes);
   auto one = [&](int k) {
-    const size_t first = static_cast<size_t>(k) * lanes, count = std::min<size_t>(lanes, n - first);
-    if (lanes == 1) {
-      ft[first] = problem_.Fitness(thetas[first]);
-    } else {
-      problem_.FitnessBatch(thetas.subspan(first, count), ft.subspan(first, count));
-    }
+    const size_t first = static_cast<size_t>(k) * lanes;
+    batch(thetas.subspan(first, std::min(lanes, n - first)), first);
   };
-  if (pool_) {
-    pool_->ParallelFor(items, std::ref(one));  // a reference_wrapper: std::function stores it without a heap allocation
+  if (pool) {
+    pool->ParallelFor(items, std::ref(one));  // a reference_wrapper: std::function stores it without a heap allocation
   } else {
     for (int k = 0; k < items; ++k) one(k);
   }
-  for (int i = 0; i < n; ++i) {
+}
+
+}  // namespace
+
+void Objective::EvaluateBatch(std::span<const std::vector<double>> thetas, std::span<double> ft) {
+  if (ft.size() != thetas.size()) throw std::invalid_argument("Objective::EvaluateBatch: ft and thetas differ in size");
+  InBatches(problem_, pool_, thetas, [&](std::span<const std::vector<double>> some, size_t first) {
+    if (problem_.batch_lanes() <= 1) {
+      ft[first] = problem_.Fitness(some[0]);
+    } else {
+      problem_.FitnessBatch(some, ft.subspan(first, some.size()));
+    }
+  });
+  for (size_t i = 0; i < thetas.size(); ++i) {
+    ++rollouts_;
+    Record(thetas[i], ft[i]);
+  }
+}
+
+void Objective::ConstraintsBatch(std::span<const std::vector<double>> thetas, std::span<double> c,
+                                 std::span<double> ft) {
+  const size_t m = static_cast<size_t>(problem_.num_constraints());
+  if (ft.size() != thetas.size() || c.size() != m * thetas.size())
+    throw std::invalid_argument("Objective::ConstraintsBatch: one ft and num_constraints() c per point");
+  InBatches(problem_, pool_, thetas, [&](std::span<const std::vector<double>> some, size_t first) {
+    problem_.ConstraintsBatch(some, c.subspan(first * m, some.size() * m), ft.subspan(first, some.size()));
+  });
+  for (size_t i = 0; i < thetas.size(); ++i) {
     ++rollouts_;
     Record(thetas[i], ft[i]);
   }

@@ -55,6 +55,9 @@ class Objective {
   // Counts, best point and trace are updated in index order afterwards, so the result does not
   // depend on the thread count or the lane width.
   void EvaluateBatch(std::span<const std::vector<double>> thetas, std::span<double> ft);
+  // Constraints of each point (num_constraints() per point in c) and their fitness, the same way
+  // (Problem::ConstraintsBatch); one rollout per point.
+  void ConstraintsBatch(std::span<const std::vector<double>> thetas, std::span<double> c, std::span<double> ft);
   // Residuals (one rollout) and residuals with Jacobian (one derivative rollout); both update the
   // best point with |r|^2.
   bool Residuals(std::span<const double> theta, std::span<double> r);

@@ -38,6 +38,16 @@ void SteeringProblem::FitnessBatch(std::span<const std::vector<double>> thetas, 
   impl_->FitnessBatch(thetas, ft, path);
 }
 
+void SteeringProblem::ConstraintsBatch(std::span<const std::vector<double>> thetas, std::span<double> c,
+                                       std::span<double> ft) const {
+  ConstraintsBatch(thetas, c, ft, BestSimdPath());
+}
+
+void SteeringProblem::ConstraintsBatch(std::span<const std::vector<double>> thetas, std::span<double> c,
+                                       std::span<double> ft, SimdPath path) const {
+  impl_->ConstraintsBatch(thetas, c, ft, path);
+}
+
 ReferenceOptions SteeringProblem::reference_options() const {
   ReferenceOptions o;
   o.rtol = case_.integrator.rtol;

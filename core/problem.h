@@ -69,6 +69,11 @@ class SteeringProblem final : public Problem {
   // The same on a chosen path (tests and benchmarks compare them); throws std::invalid_argument on a
   // path this CPU cannot run or a size mismatch.
   void FitnessBatch(std::span<const std::vector<double>> thetas, std::span<double> ft, SimdPath path) const;
+  // c = (q(tf) - qd, q'(tf)) and ft of each point in SIMD lanes, each equal to Constraints' to the bit.
+  void ConstraintsBatch(std::span<const std::vector<double>> thetas, std::span<double> c,
+                        std::span<double> ft) const override;
+  void ConstraintsBatch(std::span<const std::vector<double>> thetas, std::span<double> c, std::span<double> ft,
+                        SimdPath path) const;
   // r with |r|^2 = ft: (sqrt(beta_j) (q_j(tf) - q_jd), then E's roots). False (r filled with NaN) on failure.
   bool Residuals(std::span<const double> theta, std::span<double> r) const override {
     return impl_->Residuals(theta, r);

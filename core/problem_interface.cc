@@ -54,4 +54,13 @@ void Problem::FitnessBatch(std::span<const std::vector<double>> thetas, std::spa
   for (size_t i = 0; i < thetas.size(); ++i) ft[i] = Fitness(thetas[i]);
 }
 
+void Problem::ConstraintsBatch(std::span<const std::vector<double>> thetas, std::span<double> c,
+                               std::span<double> ft) const {
+  const size_t m = static_cast<size_t>(num_constraints());
+  if (ft.size() != thetas.size() || c.size() != m * thetas.size())
+    throw std::invalid_argument("Problem::ConstraintsBatch: one ft and num_constraints() c per point");
+  for (size_t i = 0; i < thetas.size(); ++i)
+    if (!Constraints(thetas[i], c.subspan(i * m, m), &ft[i])) ft[i] = kFailureFitness;
+}
+
 }  // namespace pendubench

@@ -122,6 +122,11 @@ class Problem {
   // at a time (SIMD lanes) where the problem can. Default: one lane, Fitness point by point.
   virtual int batch_lanes() const { return 1; }
   virtual void FitnessBatch(std::span<const std::vector<double>> thetas, std::span<double> ft) const;
+  // Batched constraints: c(thetas[i]) in c[i m, (i + 1) m) (m = num_constraints()) and its fitness in
+  // ft[i], the numbers Constraints gives (NaN constraints and kFailureFitness where it fails), in SIMD
+  // lanes where the problem can. Default: Constraints point by point.
+  virtual void ConstraintsBatch(std::span<const std::vector<double>> thetas, std::span<double> c,
+                                std::span<double> ft) const;
 };
 
 }  // namespace pendubench

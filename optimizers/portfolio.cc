@@ -90,9 +90,9 @@ const OptionMap& PortfolioOptions::DefaultMethodSettings() {
   static const auto* settings = new OptionMap{
       {"nlopt.ld_slsqp.eq.joints", "-2"},
       {"nlopt.ld_slsqp.eq.attempt_cost", "200"},
-      {"nlopt.ld_slsqp.eq.turns", "2"},
+      {"nlopt.ld_slsqp.eq.turns", "4"},
       {"ceres.lm.multiple_shooting.joints", "-2"},
-      {"ceres.lm.multiple_shooting.turns", "6"},
+      {"ceres.lm.multiple_shooting.turns", "2"},
       {"ceres.lm.multiple_shooting.function_tolerance", "1e-2"},
       {"ceres.lm.multiple_shooting.attempt_cost", "100"},
       {"ceres.lm.multiple_shooting.segments", "6"},
@@ -119,8 +119,8 @@ const OptionFields<PortfolioOptions>& PortfolioOptions::Fields() {
              {"halton", "uniform"})
         .Add("frequency", &O::frequency, "starts uniform in the frequency w or in the period 2 pi / w", {"w", "period"})
         .Add("screen", &O::screen,
-             "candidate starts per attempt, one batch of fitness evaluations: it starts from the least (1: no "
-             "screening)");
+             "candidate starts per attempt, rolled out as one batch: it starts from the one of least |c|^2, the "
+             "terminal conditions (1: no screening)");
     return f;
   }();
   return *fields;
@@ -268,11 +268,19 @@ std::vector<double> Portfolio::AttemptStart(Objective& objective, const RunConte
   for (long j = first; j < first + count; ++j)
     candidates.push_back(j == 0 ? *run.start : Start(objective.problem(), run.seed, j - 1));
   if (candidates.size() == 1) return candidates[0];
-  std::vector<double> ft(candidates.size());
-  objective.EvaluateBatch(candidates, ft);
+  // Ranked by |c|^2, the terminal conditions at equal weight (the fitness weighs the angles' errors
+  // by beta, 1e-3 on the paper's cases, and would favour starts that end still but far away).
+  const size_t m = static_cast<size_t>(objective.problem().num_constraints());
+  std::vector<double> c(m * candidates.size()), ft(candidates.size()), score(candidates.size());
+  objective.ConstraintsBatch(candidates, c, ft);
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    double sum = 0;
+    for (size_t r = 0; r < m; ++r) sum += c[i * m + r] * c[i * m + r];
+    score[i] = std::isfinite(sum) ? sum : std::numeric_limits<double>::infinity();  // a failed rollout: last
+  }
   size_t best = 0;
-  for (size_t i = 1; i < ft.size(); ++i)
-    if (ft[i] < ft[best]) best = i;  // a failed rollout's fitness is kFailureFitness, never NaN
+  for (size_t i = 1; i < score.size(); ++i)
+    if (score[i] < score[best]) best = i;
   return candidates[best];
 }
 

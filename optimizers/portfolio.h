@@ -6,8 +6,8 @@
 //
 // The choices, each an option:
 //   methods        the local methods cycled through (among those that take part on the arm). The
-//                  default, on the Pendubot (2 joints): two attempts of NLopt's SLSQP on the terminal
-//                  constraints (200 per parameter each), six of Ceres' Levenberg-Marquardt on multiple
+//                  default, on the Pendubot (2 joints): four attempts of NLopt's SLSQP on the terminal
+//                  constraints (200 per parameter each), two of Ceres' Levenberg-Marquardt on multiple
 //                  shooting (6 segments, 100 per parameter each, stopping once an iteration lowers
 //                  |g|^2 by less than 1%: dense solves of a few milliseconds, no interior-point fixed
 //                  cost), then one of Ipopt on multiple shooting, which succeeds from starts where the
@@ -30,17 +30,22 @@
 //   METHOD.joints  the arms a method takes part on, by their joints: "2", "-2" (at most 2), "3-" (at
 //                  least 3) or "2-4"; every arm if absent (and every problem that is not an arm).
 //   METHOD.turns   the attempts a method takes in a row each cycle (1).
-//   screen         the candidates of one attempt (32): the next `screen` points of the start sequence
-//                  are evaluated as one batch of fitness evaluations (SIMD lanes, a few microseconds
-//                  each) and the attempt starts from the one of least fitness, from which a local
-//                  solve reaches eps0 more often (Levenberg-Marquardt alone: 0.17 of its attempts
-//                  against 0.11 unscreened on Cases A, B and 20 targets); 1: no screening.
-//   frequency      "w" (the default): starts uniform in w; "period": uniform in the period 2 pi / w,
-//                  which samples the slow motions that far targets need (w near its lower bound) as
-//                  often as the fast ones. Measured with the default otherwise (scratch suites, the
-//                  committed suites' seeds and two more): 596/600 random-target runs against 590/600
-//                  with "w", within the noise of that sample, but 115/120 on the chains of
-//                  results/nlink against 120/120, so not the default.
+//   screen         the candidates of one attempt (128): the next `screen` points of the start sequence
+//                  are rolled out as one batch (Objective::ConstraintsBatch, SIMD lanes) and the
+//                  attempt starts from the one of least |c|^2, the terminal conditions at equal weight
+//                  (the fitness weighs the angles' errors by beta, 1e-3 on the paper's cases, and
+//                  would favour starts that end still but far from the target); 1: no screening.
+//                  Measured with the rest of the default on 600 random-target runs (scratch suites:
+//                  the committed seeds and two more): 32 candidates screened by the fitness gave a
+//                  90th percentile of 7 400 fitness evaluations of wall time, 32 by |c|^2 (point by
+//                  point) 4 800, 128 by |c|^2 in a batch 2 900 (256: 2 700, with 595 successes against
+//                  599).
+//   frequency      "period" (the default): starts uniform in the period 2 pi / w, which samples the
+//                  slow motions that far targets need (w near its lower bound: the random targets'
+//                  solutions lie at w 2 to 3.5 of [2, 10]) as often as the fast ones; "w": uniform in
+//                  w. With the rest of the default, "w" solved 590 of 600 random-target runs against
+//                  599, at a 90th percentile of 7 300 fitness evaluations against 2 900; on the chains
+//                  of results/nlink the two solved 238 of 240 each.
 //   amplitude_floor  starts keep every amplitude (parameters named A...) at least this fraction of its
 //                  bound away from zero, with a seeded sign: the low-energy basin of the fitness (all
 //                  amplitudes near zero, w on its lower bound) is where failed runs end.
@@ -63,12 +68,12 @@ namespace pendubench {
 
 struct PortfolioOptions {
   std::string methods = "nlopt.ld_slsqp.eq,ceres.lm.multiple_shooting,ipopt.multiple_shooting";  // cycled
-  double attempt_cost = 375;      // cost cap of one local solve, per free parameter
-  double segments = 2;            // multiple-shooting segments per joint (rounded, >= 1)
-  double amplitude_floor = 0.2;   // |A_i| >= floor * bound at the starts; 0: anywhere in the box
-  std::string starts = "halton";  // halton | uniform
-  std::string frequency = "w";    // w | period: starts uniform in w or in the period 2 pi / w
-  int screen = 32;                // candidates per attempt: it starts from the one of least fitness
+  double attempt_cost = 375;         // cost cap of one local solve, per free parameter
+  double segments = 2;               // multiple-shooting segments per joint (rounded, >= 1)
+  double amplitude_floor = 0.2;      // |A_i| >= floor * bound at the starts; 0: anywhere in the box
+  std::string starts = "halton";     // halton | uniform
+  std::string frequency = "period";  // w | period: starts uniform in w or in the period 2 pi / w
+  int screen = 128;                  // candidates per attempt: it starts from the one of least |c|^2
 
   // The METHOD.KEY settings that come with the default `methods` (see above).
   static const OptionMap& DefaultMethodSettings();

@@ -186,6 +186,67 @@ TEST_P(BatchPathTest, ChainLanesMatchScalarRollout) {
   }
 }
 
+// ConstraintsBatch gives Constraints' c and ft point by point, to the bit, on every path and every
+// committed case (two links and the chains), failures included (NaN constraints, kFailureFitness).
+TEST_P(BatchPathTest, ConstraintsBatchEqualsConstraints) {
+  if (!SimdPathSupported(GetParam())) GTEST_SKIP() << ToString(GetParam()) << " not supported here";
+  for (const Case& c : ChainCases()) {
+    SCOPED_TRACE(c.name);
+    const SteeringProblem p(c);
+    const size_t m = static_cast<size_t>(p.num_constraints());
+    std::vector<std::vector<double>> thetas;
+    for (int i = 0; i < 19; ++i) thetas.push_back(DrawUniformStart(3000 + i, p.bounds()));
+    thetas[4][2] = NAN;
+    thetas[8][0] = -1.0;
+    std::vector<double> c_batch(m * thetas.size()), ft(thetas.size()), one(m);
+    p.ConstraintsBatch(thetas, c_batch, ft, GetParam());
+    for (size_t i = 0; i < thetas.size(); ++i) {
+      double ft_one = 0;
+      const bool ok = p.Constraints(thetas[i], one, &ft_one);
+      EXPECT_EQ(ft[i], ok ? ft_one : Problem::kFailureFitness) << "point " << i;
+      EXPECT_EQ(ft[i], p.Fitness(thetas[i])) << "point " << i;
+      for (size_t r = 0; r < m; ++r) {
+        if (ok) {
+          EXPECT_EQ(c_batch[i * m + r], one[r]) << "point " << i << " row " << r;
+        } else {
+          EXPECT_TRUE(std::isnan(c_batch[i * m + r])) << "point " << i << " row " << r;
+        }
+      }
+    }
+    EXPECT_EQ(ft[4], Problem::kFailureFitness);
+    EXPECT_EQ(ft[8], Problem::kFailureFitness);
+    std::vector<double> short_c(m);
+    EXPECT_THROW(p.ConstraintsBatch(thetas, short_c, ft, GetParam()), std::invalid_argument);
+  }
+}
+
+// Objective::ConstraintsBatch: the same numbers, counts and best point serially, on a pool, and point
+// by point through Constraints.
+TEST(BatchTest, ObjectiveConstraintsBatchIndependentOfThreads) {
+  const SteeringProblem p(testing::LoadNamedCase("case_a"));
+  const std::vector<std::vector<double>> thetas = UniformPoints(p, 37, 500);
+  const size_t m = static_cast<size_t>(p.num_constraints());
+  std::vector<double> c_serial(m * thetas.size()), c_pooled(c_serial.size()), ft_serial(thetas.size()),
+      ft_pooled(thetas.size()), one(m);
+  Objective a(p, {});
+  a.ConstraintsBatch(thetas, c_serial, ft_serial);
+  ThreadPool pool(2);
+  Objective b(p, {}, &pool);
+  b.ConstraintsBatch(thetas, c_pooled, ft_pooled);
+  Objective c(p, {});
+  for (size_t i = 0; i < thetas.size(); ++i) {
+    ASSERT_TRUE(c.Constraints(thetas[i], one));
+    for (size_t r = 0; r < m; ++r) EXPECT_EQ(c_serial[i * m + r], one[r]) << i;
+  }
+  EXPECT_EQ(c_serial, c_pooled);
+  EXPECT_EQ(ft_serial, ft_pooled);
+  EXPECT_EQ(a.rollouts(), 37);
+  EXPECT_EQ(b.rollouts(), 37);
+  EXPECT_EQ(a.best_theta(), b.best_theta());
+  EXPECT_EQ(a.best_theta(), c.best_theta());
+  EXPECT_EQ(a.best_ft(), c.best_ft());
+}
+
 TEST(BatchTest, BatchRejectsTheScalarPathAndMismatches) {
   const Case c = testing::LoadNamedCase("three_link_passive_middle");
   const ChainModel<3> model(c.model);

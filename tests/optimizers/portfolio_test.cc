@@ -22,7 +22,7 @@ TEST(Portfolio, StartsFillTheBoxAndKeepAmplitudesAwayFromZero) {
   const Bounds box = testing::CaseAProblem().bounds();
   const std::vector<std::string> names = testing::CaseAProblem().parameter_names();
   std::set<std::vector<double>> seen;
-  int low_w = 0, high_w = 0;
+  int long_period = 0, below_6 = 0;
   for (long k = 0; k < 64; ++k) {
     const std::vector<double> x = portfolio.Start(testing::CaseAProblem(), 7, k);
     ASSERT_EQ(x.size(), box.lower.size());
@@ -33,29 +33,27 @@ TEST(Portfolio, StartsFillTheBoxAndKeepAmplitudesAwayFromZero) {
         EXPECT_GE(std::abs(x[j]), 0.2 * 10 - 1e-12) << names[j] << " start " << k;
       }
     }
-    (x[0] < 6 ? low_w : high_w)++;
+    long_period += 2 * M_PI / x[0] > 0.6 * M_PI;  // the middle of the periods [0.2 pi, pi] s
+    below_6 += x[0] < 6;
     seen.insert(x);
   }
   EXPECT_EQ(seen.size(), 64u);
-  EXPECT_GE(low_w, 24);  // a Halton sequence halves the w range evenly (32 each)
-  EXPECT_GE(high_w, 24);
-  PortfolioOptions by_period;
-  by_period.frequency = "period";
-  int long_period = 0, below_6 = 0;
-  for (long k = 0; k < 64; ++k) {
-    const double w = Portfolio(by_period).Start(testing::CaseAProblem(), 7, k)[0];
-    long_period += 2 * M_PI / w > 0.6 * M_PI;  // the middle of the periods [0.2 pi, pi] s
-    below_6 += w < 6;
-  }
-  EXPECT_GE(long_period, 24);  // uniform in the period: half of its range each side (32)
+  EXPECT_GE(long_period, 24);  // uniform in the period: a Halton sequence halves its range evenly (32)
   EXPECT_LE(long_period, 40);
   EXPECT_GE(below_6, 46);  // w below 6 for 5 in 6 of the periods (53)
+  PortfolioOptions by_w;
+  by_w.frequency = "w";
+  int low_w = 0;
+  for (long k = 0; k < 64; ++k) low_w += Portfolio(by_w).Start(testing::CaseAProblem(), 7, k)[0] < 6;
+  EXPECT_GE(low_w, 24);  // uniform in w: half of [2, 10] below 6 (32)
+  EXPECT_LE(low_w, 40);
   EXPECT_NE(portfolio.Start(testing::CaseAProblem(), 7, 0),
             portfolio.Start(testing::CaseAProblem(), 8, 0));  // the seed rotates it
 }
 
-// An attempt starts from the least fit of its `screen` candidates, evaluated through the objective;
-// attempt 0's first candidate is the run's start, and screen = 1 is the sequence itself.
+// An attempt starts from the candidate of least |c|^2 (the terminal conditions) among its `screen`,
+// evaluated through the objective; attempt 0's first candidate is the run's start, and screen = 1 is
+// the sequence itself.
 TEST(Portfolio, ScreensTheCandidatesOfEachAttempt) {
   const SteeringProblem& problem = testing::CaseAProblem();
   PortfolioOptions options;
@@ -68,17 +66,21 @@ TEST(Portfolio, ScreensTheCandidatesOfEachAttempt) {
     Objective objective(problem, Budget{1000, 0, 0});
     const std::vector<double> chosen = portfolio.AttemptStart(objective, run, attempt);
     EXPECT_EQ(objective.rollouts(), 8);
-    double least = std::numeric_limits<double>::infinity();
-    std::vector<double> expected;
+    double least = std::numeric_limits<double>::infinity(), least_ft = least;
+    std::vector<double> expected, c(problem.num_constraints());
     for (long j = attempt * 8; j < (attempt + 1) * 8; ++j) {
-      const std::vector<double> c = j == 0 ? *run.start : portfolio.Start(problem, run.seed, j - 1);
-      if (const double ft = problem.Fitness(c); ft < least) {
-        least = ft;
-        expected = c;
+      const std::vector<double> x = j == 0 ? *run.start : portfolio.Start(problem, run.seed, j - 1);
+      double ft = 0, sum = 0;
+      ASSERT_TRUE(problem.Constraints(x, c, &ft));
+      for (double v : c) sum += v * v;
+      if (sum < least) {
+        least = sum;
+        expected = x;
       }
+      least_ft = std::min(least_ft, ft);
     }
     EXPECT_EQ(chosen, expected) << "attempt " << attempt;
-    EXPECT_EQ(objective.best_ft(), least);
+    EXPECT_EQ(objective.best_ft(), least_ft);  // every candidate is recorded
   }
   options.screen = 1;
   const Portfolio unscreened(options);
@@ -151,8 +153,8 @@ TEST(Portfolio, ScalesItsSolvesWithTheArm) {
   EXPECT_EQ(s.message.find(", 0 ceres.lm.multiple_shooting"), std::string::npos) << s.message;
 }
 
-// The default's turns on the Pendubot, in a cycle of nine: SLSQP twice, Levenberg-Marquardt six
-// times, Ipopt; a method that does not take part on the arm (METHOD.joints) has no turn.
+// The default's turns on the Pendubot, in a cycle of seven: SLSQP four times, Levenberg-Marquardt
+// twice, Ipopt; a method that does not take part on the arm (METHOD.joints) has no turn.
 TEST(Portfolio, TakesTurnsInTheDefaultOrder) {
   Objective objective(testing::CaseAProblem(), Budget{12000, 0, 0});  // no target: the budget ends it
   RunContext run;
@@ -164,10 +166,10 @@ TEST(Portfolio, TakesTurnsInTheDefaultOrder) {
                   &total, &slsqp, &lm, &ipopt),
       4)
       << r.message;
-  EXPECT_GE(total, 9) << r.message;  // one whole cycle
+  EXPECT_GE(total, 7) << r.message;  // one whole cycle
   EXPECT_EQ(slsqp + lm + ipopt, total) << r.message;
-  EXPECT_EQ(slsqp, 2 * (total / 9) + std::min(total % 9, 2L)) << r.message;  // attempts 1, 2, 10, 11, ...
-  EXPECT_EQ(ipopt, total / 9) << r.message;                                  // attempts 9, 18, ...
+  EXPECT_EQ(slsqp, 4 * (total / 7) + std::min(total % 7, 4L)) << r.message;  // attempts 1-4, 8-11, ...
+  EXPECT_EQ(ipopt, total / 7) << r.message;                                  // attempts 7, 14, ...
   EXPECT_EQ(lm, total - slsqp - ipopt) << r.message;
   Objective alone(testing::CaseAProblem(), Budget{3000, 0, 0});
   const Result s = MakeOptimizer("portfolio", {{"ceres.lm.multiple_shooting.joints", "3-"}})->Run(alone, run);
