@@ -99,7 +99,7 @@ def figures(folder):
     manifests = {f: read_json(folder / f / "manifest.json") for f in FOLDERS}
     runs = {f: read_csv(folder / f / "runs.csv", ("run", "case", "instance", "seed", "success", "marginal", "wall_s",
                                                    "cost", "derivative_rollouts", "dimension", "eps0", "status",
-                                                   "verified_ft", "message")) for f in FOLDERS}
+                                                   "verified_ft", "message", "w")) for f in FOLDERS}
     mc, mt = manifests["cases"], manifests["targets"]
     eps0 = sorted({r["eps0"] for rows in runs.values() for r in rows})
     budgets = sorted({m["budget"]["max_cost"] for m in manifests.values()})
@@ -125,6 +125,8 @@ def figures(folder):
     first = sum(attempts(r) == 1 and r["success"] == "1" for r in every) / len(every)
     past_three = sum(attempts(r) > 3 for r in every) / len(every)
     differ, matched = against_comparison(root, runs["targets"])
+    by_wall = sorted(runs["targets"], key=lambda r: float(r["wall_s"]))
+    slowest = by_wall[len(by_wall) - max(1, len(by_wall) // 10):]
     regen = []
     for f in FOLDERS:
         out = f"results/portfolio/{f}"
@@ -160,6 +162,8 @@ def figures(folder):
         "median_costs": f"{lo:,.0f} to {hi:,.0f}".replace(",", " "),
         "first_attempt": f"{100 * first:.0f}%",
         "past_three": f"{100 * past_three:.0f}%",
+        "slow_w": f"{statistics.median(float(r['w']) for r in slowest):.2f}",
+        "all_w": f"{statistics.median(float(r['w']) for r in by_wall):.2f}",
         "jacobian_rollouts": dims[0] + 1,
         "jacobian_evals": f"{bench_us(root, JACOBIAN_BENCHMARK) / t_us:.1f}",
         "attempts": f"{fmt(min(tries.values()))} to {fmt(max(tries.values()))}",
