@@ -1,6 +1,8 @@
 #include "core/problem_interface.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <stdexcept>
 
@@ -59,8 +61,13 @@ void Problem::ConstraintsBatch(std::span<const std::vector<double>> thetas, std:
   const size_t m = static_cast<size_t>(num_constraints());
   if (ft.size() != thetas.size() || c.size() != m * thetas.size())
     throw std::invalid_argument("Problem::ConstraintsBatch: one ft and num_constraints() c per point");
-  for (size_t i = 0; i < thetas.size(); ++i)
-    if (!Constraints(thetas[i], c.subspan(i * m, m), &ft[i])) ft[i] = kFailureFitness;
+  for (size_t i = 0; i < thetas.size(); ++i) {
+    const std::span<double> ci = c.subspan(i * m, m);
+    if (!Constraints(thetas[i], ci, &ft[i])) {
+      ft[i] = kFailureFitness;
+      std::fill(ci.begin(), ci.end(), std::numeric_limits<double>::quiet_NaN());
+    }
+  }
 }
 
 }  // namespace pendubench

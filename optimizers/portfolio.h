@@ -14,8 +14,8 @@
 //                  cheaper two do not but costs tens of milliseconds an attempt. On chains (3 joints
 //                  and more) Ipopt alone: there the other two succeed less often than it and would
 //                  take attempts from it (results/nlink). results/performance/time_to_solution
-//                  measures the methods alone and together; at a budget of 5000 rollouts its short
-//                  attempts solve fewer runs than Ipopt alone (results/sensitivity/budget5000). These
+//                  measures the methods alone and together; at a budget of 5000 rollouts it solves
+//                  35 of 40 runs, Ipopt alone 32 (results/sensitivity/budget5000). These
 //                  per-method settings come with the default list; a `methods` of one's own starts
 //                  without them.
 //   attempt_cost   the cost one attempt may spend (Objective::set_phase_cost_limit) per free parameter

@@ -33,6 +33,12 @@ def attempts(r):
     return int(m.group(1)) if m else None
 
 
+def ipopt_attempts(r):
+    """Attempts of ipopt.multiple_shooting in the run's message (0 where it names none)."""
+    m = re.search(r"(\d+) ipopt\.multiple_shooting", r["message"])
+    return int(m.group(1)) if m else 0
+
+
 def per_case(rows):
     """case -> its runs, in the order of the case names."""
     return {c: [r for r in rows if r["case"] == c] for c in sorted({r["case"] for r in rows})}
@@ -99,7 +105,7 @@ def figures(folder):
     manifests = {f: read_json(folder / f / "manifest.json") for f in FOLDERS}
     runs = {f: read_csv(folder / f / "runs.csv", ("run", "case", "instance", "seed", "success", "marginal", "wall_s",
                                                    "cost", "derivative_rollouts", "dimension", "eps0", "status",
-                                                   "verified_ft", "message", "w")) for f in FOLDERS}
+                                                   "verified_ft", "message")) for f in FOLDERS}
     mc, mt = manifests["cases"], manifests["targets"]
     eps0 = sorted({r["eps0"] for rows in runs.values() for r in rows})
     budgets = sorted({m["budget"]["max_cost"] for m in manifests.values()})
@@ -125,8 +131,9 @@ def figures(folder):
     first = sum(attempts(r) == 1 and r["success"] == "1" for r in every) / len(every)
     past_three = sum(attempts(r) > 3 for r in every) / len(every)
     differ, matched = against_comparison(root, runs["targets"])
-    by_wall = sorted(runs["targets"], key=lambda r: float(r["wall_s"]))
-    slowest = by_wall[len(by_wall) - max(1, len(by_wall) // 10):]
+    t_evals = lambda r: float(r["wall_s"]) * 1e6 / t_us
+    ipopt = [r for r in every if ipopt_attempts(r) > 0]
+    cheap = [r for r in every if ipopt_attempts(r) == 0]
     regen = []
     for f in FOLDERS:
         out = f"results/portfolio/{f}"
@@ -162,9 +169,12 @@ def figures(folder):
         "median_costs": f"{lo:,.0f} to {hi:,.0f}".replace(",", " "),
         "first_attempt": f"{100 * first:.0f}%",
         "past_three": f"{100 * past_three:.0f}%",
-        "slow_w": f"{statistics.median(float(r['w']) for r in slowest):.2f}",
-        "all_w": f"{statistics.median(float(r['w']) for r in by_wall):.2f}",
+        "reach_ipopt": f"{len(ipopt)} of the {len(every)}",
+        "ipopt_wall_evals": f"{statistics.median(map(t_evals, ipopt)):,.0f}".replace(",", " ") if ipopt else "-",
+        "cheap_wall_evals": f"{statistics.median(map(t_evals, cheap)):,.0f}".replace(",", " ") if cheap else "-",
         "jacobian_rollouts": dims[0] + 1,
         "jacobian_evals": f"{bench_us(root, JACOBIAN_BENCHMARK) / t_us:.1f}",
-        "attempts": f"{fmt(min(tries.values()))} to {fmt(max(tries.values()))}",
+        "attempts": (f"{fmt(min(tries.values()))} attempt" + ("" if min(tries.values()) == 1 else "s")
+                     if min(tries.values()) == max(tries.values()) else
+                     f"{fmt(min(tries.values()))} to {fmt(max(tries.values()))} attempts"),
     }
