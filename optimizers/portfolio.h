@@ -35,11 +35,11 @@
 //                  attempt starts from the one of least |c|^2, the terminal conditions at equal weight
 //                  (the fitness weighs the angles' errors by beta, 1e-3 on the paper's cases, and
 //                  would favour starts that end still but far from the target); 1: no screening.
-//                  Measured with the rest of the default on 600 random-target runs (scratch suites:
-//                  the committed seeds and two more): 32 candidates screened by the fitness gave a
-//                  90th percentile of 7 400 fitness evaluations of wall time, 32 by |c|^2 (point by
-//                  point) 4 800, 128 by |c|^2 in a batch 2 900 (256: 2 700, with 595 successes against
-//                  599).
+//                  Measured with the rest of the default on random-target runs (scratch suites: the
+//                  committed seeds and two more): 32 candidates screened by the fitness gave a 90th
+//                  percentile of 8 000 fitness evaluations of wall time (400 runs), 32 by |c|^2 point
+//                  by point 4 800, 128 by |c|^2 in a batch 2 900 (600 runs each; 256: 2 700, with 595
+//                  successes of 600 against 599).
 //   frequency      "period" (the default): starts uniform in the period 2 pi / w, which samples the
 //                  slow motions that far targets need (w near its lower bound: the random targets'
 //                  solutions lie at w 2 to 3.5 of [2, 10]) as often as the fast ones; "w": uniform in
