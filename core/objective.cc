@@ -185,8 +185,9 @@ void InBatches(const Problem& problem, ThreadPool* pool, std::span<const std::ve
 
 void Objective::EvaluateBatch(std::span<const std::vector<double>> thetas, std::span<double> ft) {
   if (ft.size() != thetas.size()) throw std::invalid_argument("Objective::EvaluateBatch: ft and thetas differ in size");
+  const bool scalar = problem_.batch_lanes() <= 1;  // then every work item is one point
   InBatches(problem_, pool_, thetas, [&](std::span<const std::vector<double>> some, size_t first) {
-    if (problem_.batch_lanes() <= 1) {
+    if (scalar) {
       ft[first] = problem_.Fitness(some[0]);
     } else {
       problem_.FitnessBatch(some, ft.subspan(first, some.size()));
