@@ -62,8 +62,12 @@ namespace {
 
 const std::vector<double> kPaperThetaA{4.57, 3.81, 4.65, 3.84, 0.0, 4.16, 2.41, 5.71};
 
+// A committed case at the base fidelity (80 steps, the cost unit): the benchmarks time one rollout
+// of the same work on every case, whatever fidelity the project would choose for it (core/fidelity.h).
 Case NamedCase(const std::string& name) {
-  return LoadCase(std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/" + name + ".toml");
+  Case c = LoadCase(std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/cases/" + name + ".toml");
+  if (c.integrator.steps == 0) c.integrator.steps = IntegratorSettings::kBaseSteps;
+  return c;
 }
 
 using X2 = ChainState<double, 2>;

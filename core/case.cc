@@ -59,7 +59,8 @@
 //     eps0       > 0, default 1e-10.
 //   [integrator]
 //     steps      integer in [0, 100000], fixed steps of the fast 8th-order scheme over [0, tf]; 0 or
-//                absent: the built-in default; steps x harmonics at most 200000 (memory).
+//                absent: chosen by the project from the error against the reference (ChooseFidelity,
+//                core/fidelity.h); set: an explicit override. steps x harmonics at most 200000 (memory).
 //     rtol       0 < rtol <= 1e-12, default 1e-12 (the CVODES reference verifies results).
 //     atol       > 0, default 1e-14.
 //   [disturbance]
@@ -438,6 +439,7 @@ Case ParseCase(const toml::table& table, const std::string& source, const std::s
   c.layout = ParseController(root, c.model.active());
   c.beta = ParseBeta(root, c.model.links);
   if (const auto f = root.OptTable("fitness")) c.eps0 = f->Number("eps0", kPositive, c.eps0);
+  if (const std::string why = UnreachableTarget(c); !why.empty()) root.Fail("target", why);
   if (!c.model.IsPaperArm())
     for (const char* k : {"disturbance", "observer", "mismatch"})
       if (root.Has(k))
@@ -450,7 +452,7 @@ Case ParseCase(const toml::table& table, const std::string& source, const std::s
     c.integrator.steps = static_cast<int>(
         t->OptInteger("steps", 0, IntegratorSettings::kMaxSteps,
                       "an integer >= 0 and <= " + std::to_string(IntegratorSettings::kMaxSteps) +
-                          " (0: the default of " + std::to_string(IntegratorSettings::kDefaultSteps) + ")")
+                          " (0: chosen automatically, core/fidelity.h)")
             .value_or(0));
     // The torque table holds (steps x stage nodes x 2 D) doubles: bound it so a case cannot exhaust memory.
     const long long table = static_cast<long long>(c.integrator.resolved_steps()) * c.layout.harmonics();
@@ -529,5 +531,22 @@ Case ParseCase(const toml::table& table, const std::string& source, const std::s
 }
 
 Case LoadCase(const std::string& path) { return ParseCase(ParseTomlFile(path, "case"), path); }
+
+std::string UnreachableTarget(const Case& c) {
+  if (c.model.links != 2 || c.model.passive != std::vector<int>{1}) return "";
+  if (c.start_dq.size() != 2 || c.start_q.size() != 2 || c.target_q.size() != 2 || c.beta.size() != 2) return "";
+  if (c.start_dq[0] != 0 || c.start_dq[1] != 0) return "";  // the law below is the one from rest
+  double slope = 0;
+  const double q1 = PassiveFirstReachableQ1(c.model, c.start_q[0], c.start_q[1], c.target_q[1], &slope);
+  const double e = q1 - c.target_q[0], b1 = c.beta[0], b2 = c.beta[1];
+  // min over d of b1 (e + slope d)^2 + b2 d^2 (q2(tf) = qd2 + d, q1 on the reachable curve).
+  const double least = b1 > 0 && b2 > 0 ? b1 * b2 * e * e / (b2 + b1 * slope * slope) : 0.0;
+  if (least <= c.eps0) return "";
+  return "unreachable: with joint 1 passive and the arm starting at rest, the angular momentum about the base "
+         "(M11 q1' + M12 q2') stays zero, so q1(tf) is fixed by q2(tf); for q2(tf) = " +
+         FormatNumber(c.target_q[1]) + " rad the reachable q1 is " + FormatNumber(q1) + " rad, the target asks " +
+         FormatNumber(c.target_q[0]) + " rad (no motion ends below ft " + FormatNumber(least) + " > eps0 " +
+         FormatNumber(c.eps0) + "); set target.q = [" + FormatNumber(q1) + ", " + FormatNumber(c.target_q[1]) + "]";
+}
 
 }  // namespace pendubench

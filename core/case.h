@@ -47,18 +47,19 @@ struct ObserverSettings {
 
 struct IntegratorSettings {
   int steps = 0;        // fixed steps of the fast scheme (DefaultScheme, core/rollout.h: the
-                        // 8th-order RK of DOP853) over [0, tf]; 0: the built-in default
+                        // 8th-order RK of DOP853) over [0, tf]; 0: chosen by the project
+                        // (ChooseFidelity, core/fidelity.h), which SteeringProblem then writes here
   double rtol = 1e-12;  // CVODES reference: relative tolerance (at most 1e-12 for verification)
   double atol = 1e-14;  // CVODES reference: absolute tolerance
-  // Chosen for a terminal error against the reference of at most 1e-8 on Case A (the figure is
-  // measured in results/performance/README.md); see DefaultScheme in core/rollout.h for the
-  // accuracy across the case bounds.
-  static constexpr int kDefaultSteps = 80;
+  // The base fidelity: the first rung of the automatic choice and the unit of cost (a rollout at
+  // k times these steps counts k base rollouts). On Case A its terminal error against the reference
+  // is at most 1e-8 (results/performance/README.md).
+  static constexpr int kBaseSteps = 80;
   // Load-time limits: the torque table holds steps x stage nodes x 2 D doubles (about 40 MB at the
   // product's limit) and a rollout's time grows with steps.
   static constexpr int kMaxSteps = 100000;
   static constexpr long long kMaxStepsTimesHarmonics = 200000;
-  int resolved_steps() const { return steps > 0 ? steps : kDefaultSteps; }
+  int resolved_steps() const { return steps > 0 ? steps : kBaseSteps; }
 };
 
 struct Case {
@@ -107,5 +108,12 @@ Case LoadCase(const std::string& path);
 Case ParseCase(const toml::table& table, const std::string& source, const std::string& key = "");
 
 using CaseError = InputError;
+
+// Why the case's target cannot be reached, or "" when nothing rules it out. Two links with joint 1
+// passive from rest: q1(tf) is fixed by q2(tf) (PassiveFirstReachableQ1), and a target is refused
+// when the least ft of any terminal state at rest on that curve (to first order around qd2) exceeds
+// eps0; the message names the reachable q1. With three or more links and joint 1 passive the
+// momentum law is not integrable (q1 depends on the path, not only its end): no target is refused.
+std::string UnreachableTarget(const Case& c);
 
 }  // namespace pendubench

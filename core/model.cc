@@ -180,6 +180,20 @@ ModelParams LumpedFromChain(const ChainParams& p) {
   return {p.mu[0][0], p.mu[1][1], p.mu[1][0], p.length_m[0], p.length_m[1]};
 }
 
+double PassiveFirstReachableQ1(const ChainParams& p, double q1_start, double q2_start, double q2_end,
+                               double* slope) {
+  if (p.links != 2 || p.passive != std::vector<int>{1})
+    throw std::invalid_argument("PassiveFirstReachableQ1: needs two links with joint 1 passive");
+  const double a1 = p.mu[0][0], a2 = p.mu[1][1], a3 = p.mu[1][0];
+  const auto g = [&](double q2) { return (a2 + a3 * std::cos(q2)) / (a1 + a2 + 2 * a3 * std::cos(q2)); };
+  constexpr int kIntervals = 4096;  // even
+  const double h = (q2_end - q2_start) / kIntervals;
+  double sum = g(q2_start) + g(q2_end);
+  for (int k = 1; k < kIntervals; ++k) sum += (k % 2 ? 4.0 : 2.0) * g(q2_start + k * h);
+  if (slope) *slope = -g(q2_end);
+  return q1_start - sum * h / 3;
+}
+
 std::array<Angles, 2> TwoLinkInverseKinematics(const ChainParams& p, Tip tip) {
   return PendubotModel(LumpedFromChain(p)).InverseKinematics(tip);
 }

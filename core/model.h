@@ -206,6 +206,14 @@ ChainParams ChainFromLumped(const ModelParams& p);
 // The inverse for two links: (a1, a2, a3) = (mu_11, mu_22, mu_21) and the lengths. Throws
 // std::invalid_argument unless p has two links.
 ModelParams LumpedFromChain(const ChainParams& p);
+// Two links with joint 1 passive, from rest: the angular momentum about the base,
+// M11(q2) q1' + M12(q2) q2', has no torque to change it, so it stays zero and q1 follows q2:
+// q1(tf) = q1(0) - integral from q2(0) to q2(tf) of M12 / M11 dq2 (M11 = mu11 + mu22 + 2 mu21 cos q2,
+// M12 = mu22 + mu21 cos q2). The q1 the arm reaches when q2 goes from q2_start to q2_end, by
+// composite Simpson (error far below 1e-12). Also the slope dq1/dq2 = -M12/M11 at q2_end in *slope.
+// Throws std::invalid_argument unless p has two links with joint 1 passive.
+double PassiveFirstReachableQ1(const ChainParams& p, double q1_start, double q2_start, double q2_end,
+                               double* slope = nullptr);
 // Both elbow branches of a two-link chain reaching `tip` (PendubotModel::InverseKinematics).
 std::array<Angles, 2> TwoLinkInverseKinematics(const ChainParams& p, Tip tip);
 

@@ -4,10 +4,14 @@
 //
 // Cost model: a derivative rollout (one forward-mode pass giving r and dr/dtheta) is charged as
 // n + 1 rollouts, what forward differences would cost, so gradient-based methods are not made to
-// look free. The budget is on that combined cost.
+// look free. Cost is in base rollouts (core/fidelity.h): a rollout of a problem whose fast
+// integrator takes k times the base steps counts Problem::rollout_weight() = k of them, so a budget
+// buys the same work at every fidelity. The budget is on that combined cost.
 #pragma once
 
 #include <chrono>
+#include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -15,6 +19,8 @@
 #include "core/problem_interface.h"
 
 namespace pendubench {
+
+struct PolishOutcome;  // core/polish.h
 
 struct Budget {
   long max_cost = 0;      // rollouts + (n + 1) * derivative rollouts; 0: unlimited
@@ -25,6 +31,10 @@ struct Budget {
   // holds; otherwise the search goes on and the fast figure must come a decade lower before the next
   // check (at most kMaxTargetChecks per run). Off: the fast figure alone stops the run.
   bool confirm_target = true;
+  // The reference polish (core/polish.h) of a point whose verification misses: at a rejected
+  // target check and at the run's end. Unset: the optimizer's default (Optimizer::polishes,
+  // on for `portfolio` only); Optimizer::Run resolves it before the search.
+  std::optional<bool> polish = std::nullopt;
 };
 
 enum class StopReason { kNone, kTargetReached, kCostExhausted, kWallTimeExhausted };
@@ -43,10 +53,28 @@ class Objective {
   // pool may be null (serial). The problem and pool must outlive the Objective.
   Objective(const Problem& problem, Budget budget, ThreadPool* pool = nullptr);
 
-  const Problem& problem() const { return problem_; }
-  int dimension() const { return problem_.num_parameters(); }
-  Bounds bounds() const { return problem_.bounds(); }
+  // The problem at its current fidelity: the one given, or its refinement after a false target
+  // (Problem::Refined; every evaluation goes to it from then on).
+  const Problem& problem() const { return *problem_; }
+  int refinements() const { return static_cast<int>(refined_.size()); }
+  // A target check whose fast and reference terminal states differ by more than this (rad, rad/s,
+  // any joint) refines the problem: the fast model is too coarse at that point (core/fidelity.h).
+  static constexpr double kRefineTolerance = 1e-7;
+  // Fidelity checks: when the best ft first falls to kFidelityCheckFt (and then every three decades
+  // lower, until the target), the best point's fast terminal state is compared with the reference's
+  // (one rollout and one reference solve, charged), and the problem refined where they differ by more
+  // than kRefineTolerance; at most kMaxFidelityChecks per run. Only with a confirmed target stop.
+  static constexpr double kFidelityCheckFt = 1e-4;
+  static constexpr int kMaxFidelityChecks = 6;
+  int fidelity_checks() const { return fidelity_checks_; }
+  // The largest difference between two reports' terminal states; 0 without states to compare.
+  static double Disagreement(const TerminalReport& fast, const TerminalReport& reference);
+  int dimension() const { return problem_->num_parameters(); }
+  Bounds bounds() const { return problem_->bounds(); }
   const Budget& budget() const { return budget_; }
+  // Whether the reference polish is on (Budget::polish, resolved; false when unset).
+  bool polish() const { return budget_.polish.value_or(false); }
+  void set_polish(bool on) { budget_.polish = on; }
   ThreadPool* pool() const { return pool_; }
 
   // ft of one point; one rollout. Not thread-safe: use EvaluateBatch for populations.
@@ -71,8 +99,11 @@ class Objective {
   // optimizers poll this and stop.
   bool Stop() const { return stop_reason() != StopReason::kNone; }
   StopReason stop_reason() const;
-  // Remaining cost (LONG_MAX when unlimited), within the phase limit when one is set.
+  // Remaining cost (LONG_MAX when unlimited), within the phase limit when one is set, in base
+  // rollouts (the unit of cost()).
   long remaining_cost() const;
+  // The same in the problem's rollouts: how many more fitness evaluations the budget allows.
+  long remaining_rollouts() const;
 
   // A temporary cap on the cost, for meta-optimizers that run phases on one Objective (a global
   // phase of a hybrid gets a share of the budget): while set (> 0), Stop() is true and stop_reason()
@@ -95,16 +126,39 @@ class Objective {
   bool ChainSegments(std::span<const double> theta, std::span<const int> boundaries, std::span<double> ends);
   // The problem's closed-form effort and duration (Problem::Effort, Duration): no rollout, not charged.
   double Effort(std::span<const double> theta, std::span<double> gradient) const {
-    return problem_.Effort(theta, gradient);
+    return problem_->Effort(theta, gradient);
   }
   double Duration(std::span<const double> theta, std::span<double> gradient) const {
-    return problem_.Duration(theta, gradient);
+    return problem_->Duration(theta, gradient);
   }
+
+  // A reference solve the polish makes (one verification: the pair of reference integrators) is
+  // charged this many base rollouts: Case A's verification takes about 54 fitness evaluations'
+  // time (results/performance, BM_VerifyCaseA against BM_FitnessCaseA). The run contract's own
+  // verification and the target checks stay uncharged.
+  static constexpr long kReferenceSolveCost = 50;
+  void ChargeReferenceSolve() { ++reference_solves_; }
+  long reference_solves() const { return reference_solves_; }
+  // Set while the polish runs: no target check starts inside it (it verifies its own points).
+  bool polishing() const { return polishing_; }
+  void set_polishing(bool on) { polishing_ = on; }
+  // A point the polish turned into a verified success (at a target check or the run's end), with
+  // its verification; null when none. The run contract reports it in place of the best fast point.
+  const std::vector<double>* polished_theta() const { return polished_ ? &polished_theta_ : nullptr; }
+  const TerminalReport& polished_report() const { return polished_report_; }
+  // Adds a polish's steps and cost to the run's and keeps its point if it is a success (the target
+  // check and the run contract's end call it).
+  void RecordPolish(const PolishOutcome& p);
+  int polish_steps() const { return polish_steps_; }
+  long polish_cost() const { return polish_cost_; }
 
   long rollouts() const { return rollouts_; }
   long derivative_rollouts() const { return derivative_rollouts_; }
-  long cost() const { return rollouts_ + derivative_weight_ * derivative_rollouts_; }
+  // In base rollouts: each rollout and (n + 1) per derivative rollout, times the rollout weight of
+  // the fidelity it ran at, plus the polish's reference solves times kReferenceSolveCost.
+  long cost() const { return cost_ + kReferenceSolveCost * reference_solves_; }
   long derivative_weight() const { return derivative_weight_; }
+  long rollout_weight() const { return rollout_weight_; }
   double wall_s() const;
   double cpu_s() const;  // process CPU time since construction (all threads)
 
@@ -129,13 +183,28 @@ class Objective {
  private:
   void Record(std::span<const double> theta, double ft);
   void CheckTarget();
+  void Charge(long rollouts, long derivative_rollouts);
+  bool Refine();  // false when the problem has no finer fidelity
+  void CheckFidelity();
 
-  const Problem& problem_;
+  const Problem* problem_;
+  std::vector<std::unique_ptr<const Problem>> refined_;
+  std::vector<int> coarse_grids_;  // the segments' steps of the fidelities refined away
   Budget budget_;
   ThreadPool* pool_;
   long derivative_weight_;
-  long rollouts_ = 0, derivative_rollouts_ = 0;
+  long rollout_weight_;
+  long rollouts_ = 0, derivative_rollouts_ = 0, cost_ = 0;
   long phase_cost_limit_ = 0;
+  long reference_solves_ = 0;
+  double fidelity_check_ft_ = kFidelityCheckFt;
+  int fidelity_checks_ = 0;
+  bool polishing_ = false;
+  bool polished_ = false;
+  std::vector<double> polished_theta_;
+  TerminalReport polished_report_;
+  int polish_steps_ = 0;
+  long polish_cost_ = 0;
   double best_ft_ = Problem::kFailureFitness;
   std::vector<double> best_theta_;
   std::vector<TracePoint> trace_;

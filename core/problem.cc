@@ -24,7 +24,24 @@ double TerminalReport::max_speed() const {
 SteeringProblem::SteeringProblem(Case c) : SteeringProblem(std::move(c), BestSimdPath()) {}
 
 SteeringProblem::SteeringProblem(Case c, SimdPath tangent_path)
-    : case_(std::move(c)), impl_(MakeChainSteering(case_, tangent_path)) {}
+    : SteeringProblem(c, tangent_path, ChooseFidelity(c)) {}
+
+SteeringProblem::SteeringProblem(Case c, SimdPath tangent_path, FidelityChoice fidelity)
+    : case_(std::move(c)), tangent_path_(tangent_path), fidelity_(std::move(fidelity)) {
+  case_.integrator.steps = fidelity_.steps;
+  impl_ = MakeChainSteering(case_, tangent_path);
+}
+
+std::unique_ptr<const Problem> SteeringProblem::Refined() const {
+  const int steps = 2 * fidelity_.steps;
+  if (!fidelity_.automatic || steps > fidelity::kMaxRefinedSteps ||
+      static_cast<long long>(steps) * case_.layout.harmonics() > IntegratorSettings::kMaxStepsTimesHarmonics)
+    return nullptr;
+  FidelityChoice finer = fidelity_;
+  finer.steps = steps;
+  ++finer.refinements;
+  return std::make_unique<SteeringProblem>(case_, tangent_path_, finer);
+}
 
 int SteeringProblem::batch_lanes() const { return SimdLanes(BestSimdPath()); }
 

@@ -18,6 +18,7 @@
 #include "core/batch.h"
 #include "core/case.h"
 #include "core/chain_problem.h"
+#include "core/fidelity.h"
 #include "core/fourier.h"
 #include "core/model.h"
 #include "core/problem_interface.h"
@@ -30,11 +31,14 @@ namespace pendubench {
 // state (q, q') of 2 n numbers. One path for every n: no method here asks which arm it holds.
 class SteeringProblem final : public Problem {
  public:
+  // The fast integrator takes the case's [integrator] steps, else the steps ChooseFidelity picks.
   explicit SteeringProblem(Case c);
   // With the Jacobians and the shooting segments' derivatives on a chosen path (the default is
   // BestSimdPath(); every path gives the same bits, tests compare them). Throws
   // std::invalid_argument on a path this CPU cannot run.
   SteeringProblem(Case c, SimdPath tangent_path);
+  // At a given fidelity (its steps), whatever the case file says.
+  SteeringProblem(Case c, SimdPath tangent_path, FidelityChoice fidelity);
 
   const Case& problem_case() const { return case_; }
   int links() const { return case_.links(); }
@@ -46,6 +50,13 @@ class SteeringProblem final : public Problem {
   int state_size() const { return 2 * links(); }
   double eps0() const override { return case_.eps0; }
   int steps() const { return impl_->steps(); }
+  // The fast integrator's fidelity: the case file's [integrator] steps, or the project's choice
+  // (core/fidelity.h), which problem_case().integrator.steps then holds.
+  const FidelityChoice& fidelity() const { return fidelity_; }
+  int rollout_weight() const override { return fidelity_.weight(); }
+  // Twice the steps, for an automatic fidelity below fidelity::kMaxRefinedSteps; null otherwise (an
+  // explicit [integrator] steps is the user's to keep).
+  std::unique_ptr<const Problem> Refined() const override;
 
   std::vector<std::string> parameter_names() const override { return case_.layout.free_names(); }
   std::vector<double> periods() const override { return case_.layout.free_periods(); }
@@ -161,6 +172,8 @@ class SteeringProblem final : public Problem {
   TerminalReport VerifyClosedLoop(std::span<const double> theta) const;
 
   Case case_;
+  SimdPath tangent_path_;
+  FidelityChoice fidelity_;
   std::shared_ptr<const ChainSteering> impl_;
 };
 

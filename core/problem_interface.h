@@ -4,6 +4,7 @@
 #pragma once
 
 #include <limits>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -107,6 +108,14 @@ class Problem {
   // none; default none. A method may let a parameter whose box spans a whole period move freely and
   // evaluate it wrapped into the box: the same point, and no bound to stall on.
   virtual std::vector<double> periods() const;
+
+  // A rollout's cost in base rollouts (core/fidelity.h): the fast integrator's steps over the base
+  // steps, rounded up. The Objective charges every evaluation this many times; default 1.
+  virtual int rollout_weight() const { return 1; }
+  // The same problem at a finer fidelity of its fast model (twice the steps), or null where there
+  // is none (the default; an explicit step count; the finest rung). The Objective moves to it when
+  // a target check finds the fast and reference terminal states apart.
+  virtual std::unique_ptr<const Problem> Refined() const { return nullptr; }
 
   // Capabilities beyond the above; each absent unless a problem overrides it.
   // Multiple-shooting segments, or null.

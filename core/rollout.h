@@ -125,7 +125,7 @@ struct Dop853Scheme {
                                             4.47106157277725905176885569043e-2};
 };
 
-// The scheme SteeringProblem integrates with; IntegratorSettings::kDefaultSteps is its step count.
+// The scheme SteeringProblem integrates with, at the steps ChooseFidelity gives (core/fidelity.h).
 // Why DOP853 at 80 steps: on Case A's printed solution its error is below the reference's own, and
 // over uniform points of the bounds it is more accurate than the RK4 and RK6 settings tried at a
 // fraction of their cost (results/performance/README.md and scaling.md have the figures).

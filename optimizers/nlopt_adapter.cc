@@ -261,7 +261,7 @@ int MaxEvaluations(const Objective& objective, int algorithm, bool equality, boo
     per_evaluation = objective.derivative_weight();
   else if (equality && !zero_objective)
     per_evaluation = 2;
-  const long remaining = objective.remaining_cost();
+  const long remaining = objective.remaining_rollouts();
   return remaining == LONG_MAX ? 0 : static_cast<int>(std::clamp(remaining / per_evaluation, 1L, long{INT_MAX}));
 }
 

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "core/format.h"
+#include "core/polish.h"
 
 #include "optimizers/backends.h"
 
@@ -107,6 +108,7 @@ void ValidateStart(const Problem& problem, std::span<const double> start) {
 
 Result Optimizer::Run(Objective& objective, const RunContext& run) const {
   CheckSetup(objective.problem(), objective.budget());
+  if (!objective.budget().polish) objective.set_polish(polishes());
   RunContext context = run;
   if (takes_start()) {
     if (context.start)
@@ -140,7 +142,7 @@ bool ProjectOntoBox(const Bounds& box, std::vector<double>* theta) {
   return moved;
 }
 
-Result CompleteRun(const Objective& objective, const RunContext& run, SearchOutcome outcome) {
+Result CompleteRun(Objective& objective, const RunContext& run, SearchOutcome outcome) {
   Result r;
   r.status = outcome.status;
   std::string message = std::move(outcome.message);
@@ -154,15 +156,16 @@ Result CompleteRun(const Objective& objective, const RunContext& run, SearchOutc
     case StopReason::kNone: break;
   }
   if (!error && r.status != outcome.status && message.empty()) message = ToString(objective.stop_reason());
-  r.rollouts = objective.rollouts();
-  r.derivative_rollouts = objective.derivative_rollouts();
-  r.cost = objective.cost();
-  r.wall_s = objective.wall_s();
-  r.cpu_s = objective.cpu_s();
   r.backend_code = outcome.backend_code;
   r.backend_reason = std::move(outcome.backend_reason);
   const Problem& problem = objective.problem();
-  if (outcome.reported_theta) {
+  const TerminalReport* polished = nullptr;
+  if (objective.polished_theta() && !outcome.reported_theta) {
+    // A target check's polish verified this point: it is the run's answer.
+    r.theta = *objective.polished_theta();
+    r.ft = problem.Fitness(r.theta);
+    polished = &objective.polished_report();
+  } else if (outcome.reported_theta) {
     r.theta = std::move(*outcome.reported_theta);
     r.ft = outcome.reported_ft;
     // The target stop was on another point: the reported one keeps the search's own status.
@@ -181,8 +184,17 @@ Result CompleteRun(const Objective& objective, const RunContext& run, SearchOutc
       if (r.status == Status::kTargetReached && !(r.ft <= objective.budget().target_ft)) r.status = outcome.status;
     }
     if (run.verify) {
-      const TerminalReport* checked = objective.checked_report(r.theta);
+      const TerminalReport* checked = polished ? polished : objective.checked_report(r.theta);
       r.verified = checked ? *checked : problem.Verify(r.theta);
+      if (objective.polish() && Judge(r.verified, problem.eps0()) != Verdict::kSuccess) {
+        const PolishOutcome p = PolishOnReference(objective, r.theta, r.verified);
+        objective.RecordPolish(p);
+        if (p.steps > 0) {
+          r.theta = p.theta;
+          r.verified = p.report;
+          r.ft = problem.Fitness(r.theta);
+        }
+      }
       // Both reference settings must agree; where they straddle eps0 the run is marginal.
       const Verdict verdict = Judge(r.verified, problem.eps0());
       r.success = verdict == Verdict::kSuccess;
@@ -193,6 +205,14 @@ Result CompleteRun(const Objective& objective, const RunContext& run, SearchOutc
   } else {
     r.verified.message = "no point was evaluated";
   }
+  r.rollouts = objective.rollouts();
+  r.derivative_rollouts = objective.derivative_rollouts();
+  r.cost = objective.cost();
+  r.wall_s = objective.wall_s();
+  r.cpu_s = objective.cpu_s();
+  r.polish = objective.polish();
+  r.polish_steps = objective.polish_steps();
+  r.polish_cost = objective.polish_cost();
   // A convergence test that fired away from a solution is a local minimum, and says how far it is.
   const bool solved = run.verify ? r.success : r.ft <= problem.eps0();
   if (r.status == Status::kConverged && !solved) {

@@ -68,6 +68,11 @@ struct Result {
   double wall_s = 0, cpu_s = 0;
   int backend_code = 0;        // the library's own return code, where it has one
   std::string backend_reason;  // ... and its name
+  // The reference polish (core/polish.h): whether it was on, the Gauss-Newton steps it took (at
+  // target checks and at the end) and their cost in base rollouts (part of `cost`).
+  bool polish = false;
+  int polish_steps = 0;
+  long polish_cost = 0;
 
   // One paragraph: status, verified ft, terminal errors, tf, counts, time.
   std::string BriefReport() const;
@@ -92,6 +97,8 @@ class Optimizer {
   // The most cost the method spends between two looks at objective.Stop(): a population, or one
   // Jacobian (n + 1). A run may overshoot its budget by at most this much.
   virtual long MaxBatchCost(int dimension) const { return dimension + 1; }
+  // The reference polish's default for this method when the budget leaves it unset (Budget::polish).
+  virtual bool polishes() const { return false; }
 
  private:
   // The backend's search: evaluates only through the Objective, polls objective.Stop().
@@ -147,7 +154,9 @@ std::unique_ptr<Optimizer> MakeOptimizer(std::string_view name, const OptionMap&
 // becomes kTargetReached or kBudgetExhausted when the Objective says so (error statuses stay), and
 // kConverged becomes kLocalMinimum unless the point is a solution. Optimizer::Run calls it; so may
 // code that runs a search outside the registry (the Python module).
-Result CompleteRun(const Objective& objective, const RunContext& run, SearchOutcome outcome);
+// With the polish on (Objective::polish) a verified point that misses eps0 is polished first
+// (core/polish.h), its cost charged to the run.
+Result CompleteRun(Objective& objective, const RunContext& run, SearchOutcome outcome);
 
 // Clamps each entry of theta into [lower, upper] (NaN entries are left as they are); true if any
 // moved. CompleteRun applies it to the reported point, so no reported theta lies outside the box.

@@ -263,7 +263,7 @@ std::vector<double> Portfolio::Start(const Problem& problem, uint64_t seed, long
 std::vector<double> Portfolio::AttemptStart(Objective& objective, const RunContext& run, long attempt) const {
   const long first = attempt * options_.screen;
   // Never past the budget: where less is left, fewer candidates (the budget is about to stop the run).
-  const long count = std::min<long>(options_.screen, std::max(1L, objective.remaining_cost()));
+  const long count = std::min<long>(options_.screen, std::max(1L, objective.remaining_rollouts()));
   std::vector<std::vector<double>> candidates;
   for (long j = first; j < first + count; ++j)
     candidates.push_back(j == 0 ? *run.start : Start(objective.problem(), run.seed, j - 1));
@@ -301,7 +301,10 @@ SearchOutcome Portfolio::Search(Objective& objective, const RunContext& run) con
     inner.start = AttemptStart(objective, run, attempts);
     if (objective.Stop()) break;  // the screening spent the budget or reached the target
     const long cost_before = objective.cost();
-    objective.set_phase_cost_limit(cost_before + std::max(1L, std::lround(plans_[m].attempt_cost * dimension)));
+    // An attempt's cap counts the problem's rollouts (attempt_cost per free parameter), so an attempt
+    // is the same search at every fidelity; the run's budget counts base rollouts.
+    objective.set_phase_cost_limit(
+        cost_before + objective.rollout_weight() * std::max(1L, std::lround(plans_[m].attempt_cost * dimension)));
     last = methods[m]->Run(objective, inner);
     objective.set_phase_cost_limit(0);
     ++attempts;

@@ -91,6 +91,7 @@ class Portfolio : public Optimizer {
   // problem; the methods that do not (e.g. multiple shooting without segments) are skipped.
   void CheckSetup(const Problem& problem, const Budget& budget) const override;
   bool takes_start() const override { return true; }
+  bool polishes() const override { return true; }  // the reference polish is on by default
   long MaxBatchCost(int dimension) const override;
 
   // The k-th start of the sequence (k = 0, 1, ...) of a run with this seed: public for the tests.

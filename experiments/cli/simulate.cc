@@ -136,9 +136,12 @@ void AddSimulateCommand(CLI::App& app) {
         j["fast_error"] = fast_error;
         j["fast_trusted"] = trusted;
       }
+      j["steps"] = problem.steps();
+      j["fidelity"] = problem.fidelity().Describe();
       std::cout << j.dump() << "\n";
     } else {
       std::cout << ReportText(report, c);
+      std::cout << "fidelity    " << problem.fidelity().Describe() << "\n";
       if (checked)
         std::cout << "fast check  " << FormatNumber(fast_error, NumberStyle::kScientific, 1)
                   << " against twice the steps (tolerance " << FormatNumber(SteeringProblem::kFastErrorTolerance)

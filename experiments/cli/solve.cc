@@ -29,7 +29,7 @@ OptionMap ParseSets(const std::vector<std::string>& sets) {
 
 void AddSolveCommand(CLI::App& app) {
   struct Args {
-    std::string case_file, instance, optimizer = "pso", out, start;
+    std::string case_file, instance, optimizer = "pso", out, start, polish = "default";
     std::vector<std::string> sets;
     uint64_t seed = 1;
     long budget = 200000;
@@ -57,6 +57,10 @@ void AddSolveCommand(CLI::App& app) {
       "starting point for methods that take one (theta, comma-separated, inside the box); refused by the others");
   cmd->add_option("--out", args->out, "folder for solution.toml, report.json and trajectory.csv");
   cmd->add_flag("--json", args->json, "print the result as one JSON object");
+  cmd->add_option("--polish", args->polish,
+                  "the reference polish of a point whose verification misses eps0 (core/polish.h): on, off, or "
+                  "default (the optimizer's: on for portfolio)")
+      ->check(CLI::IsMember({"on", "off", "default"}));
   cmd->footer(
       "theta: the case's free controller parameters in the order w, A1..AD, phi1..phiD, fixed ones left out\n"
       "(the paper's layout, D = 4 with phi1 = 0: w, A1, A2, A3, A4, phi2, phi3, phi4; `simulate --json`\n"
@@ -75,7 +79,8 @@ void AddSolveCommand(CLI::App& app) {
     const std::unique_ptr<Optimizer> optimizer = MakeOptimizer(args->optimizer, ParseSets(args->sets));
     if (args->budget == 0 && args->wall_s == 0)
       throw std::invalid_argument("solve: give a --budget or a --wall limit (both 0 would never stop)");
-    const Budget budget{args->budget, args->wall_s, c.eps0};
+    Budget budget{args->budget, args->wall_s, c.eps0};
+    if (args->polish != "default") budget.polish = args->polish == "on";
     optimizer->CheckSetup(problem, budget);  // set-up errors exit 2 before any work
     RunContext run;
     run.seed = args->seed;
@@ -106,7 +111,10 @@ void AddSolveCommand(CLI::App& app) {
       std::cout << ResultJson(result, c.layout).dump() << "\n";
     } else {
       std::cout << args->optimizer << " on " << c.name << " (seed " << args->seed << ")\n"
-                << result.BriefReport() << "\n";
+                << "fidelity " << static_cast<const SteeringProblem&>(objective.problem()).fidelity().Describe() << "\n"
+                << result.BriefReport() << "\n"
+                << "polish " << (result.polish ? "on" : "off") << ": " << result.polish_steps << " steps, cost "
+                << result.polish_cost << "\n";
     }
   });
 }

@@ -248,6 +248,7 @@ nlohmann::json ResultJson(const Result& r, const ControllerLayout& layout) {
   j["cpu_s"] = r.cpu_s;
   j["backend_code"] = r.backend_code;
   j["backend_reason"] = r.backend_reason;
+  j["polish"] = {{"on", r.polish}, {"steps", r.polish_steps}, {"cost", r.polish_cost}};
   return j;
 }
 

@@ -131,9 +131,15 @@ def fitness_timings(folder):
 
 
 def case_steps(manifest):
-    """Each committed case's fast-integrator steps, from the case files the runs were made from."""
-    steps = {case["name"]: case.get("integrator", {}).get("steps") for case in run_case_files(manifest).values()}
-    return ", ".join(f"{g} {steps[g] if steps.get(g) else 'the default'}" for g, _, _ in PATTERNS if g in steps)
+    """Each committed case's fast-integrator steps: the case file's [integrator] steps where it sets
+    them, else the automatic choice the manifest records for the instance (core/fidelity.h)."""
+    given = {case["name"]: case.get("integrator", {}).get("steps") for case in run_case_files(manifest).values()}
+    chosen = {i["name"]: i.get("steps") for i in manifest.get("resolved_instances", []) if i.get("instance") == 0}
+    def text(g):
+        if given.get(g):
+            return f"{g} {given[g]} (the case file's)"
+        return f"{g} {chosen[g]} (automatic)" if chosen.get(g) else f"{g} the default"
+    return ", ".join(text(g) for g, _, _ in PATTERNS if g in given)
 
 
 def figures(folder):

@@ -26,6 +26,7 @@ from common import MissingInput  # noqa: E402 (the figures modules sit beside th
 
 # results folder -> the name of its template (NAME.md) and figures module (NAME.py) here.
 FOLDERS = {
+    "results/arms": "arms",
     "results/comparison": "comparison",
     "results/nlink": "nlink",
     "results/nlink/free_control": "nlink_free_control",

@@ -163,7 +163,10 @@ RunRecordColumns::RunRecordColumns(const std::vector<const Case*>& cases) {
   add("rollouts", T::kCount, "", "the Objective's fitness rollouts", R::kOutcome, Count(&Result::rollouts));
   add("derivative_rollouts", T::kCount, "", "its derivative rollouts (a Jacobian: one)", R::kOutcome,
       Count(&Result::derivative_rollouts));
-  add("cost", T::kCount, "", "rollouts + (n + 1) derivative_rollouts", R::kOutcome, Count(&Result::cost));
+  add("cost", T::kCount, "",
+      "in base rollouts (80 steps): (rollouts + (n + 1) derivative_rollouts) x ceil(steps / 80), plus the polish's "
+      "reference solves",
+      R::kOutcome, Count(&Result::cost));
   add("peak_torque_nm", T::kReal, "N m", "max |u| over [0, tf] (the largest over the active joints)", R::kOutcome,
       Verified(&TerminalReport::peak_torque_nm));
   add("effort", T::kReal, "N^2 m^2 s", "the integral of u^2 over [0, tf] (summed over the active joints)", R::kOutcome,
@@ -191,6 +194,19 @@ RunRecordColumns::RunRecordColumns(const std::vector<const Case*>& cases) {
       "SteeringProblem::FastError at the best point: above 1e-6 the fast figure the optimizer saw is not trusted "
       "there (the verified one decides)",
       R::kOutcome, [](const RunFacts& f) { return HasPoint(f) ? FormatNumber(f.fast_error) : std::string(); });
+  add("steps", T::kCount, "",
+      "the fast integrator's steps over [0, tf] the run ended at (core/fidelity.h: the case file's, or the automatic "
+      "choice and its refinements); a rollout counts ceil(steps / 80) in cost",
+      R::kOutcome, [](const RunFacts& f) { return f.steps > 0 ? std::to_string(f.steps) : std::string(); });
+  add("refinements", T::kCount, "", "the doublings of the steps at false targets during the run", R::kOutcome,
+      [](const RunFacts& f) { return f.steps > 0 ? std::to_string(f.refinements) : std::string(); });
+  add("polish", T::kFlag, "", "1 if the reference polish was on (core/polish.h)", R::kOutcome,
+      [](const RunFacts& f) { return f.result && f.result->polish ? "1" : "0"; });
+  add("polish_steps", T::kCount, "", "the polish's accepted Gauss-Newton steps", R::kOutcome,
+      [](const RunFacts& f) { return f.result ? std::to_string(f.result->polish_steps) : std::string(); });
+  add("polish_cost", T::kCount, "",
+      "the polish's cost, part of cost: its Jacobians (n + 1 rollouts each) and reference solves (50 each)", R::kOutcome,
+      [](const RunFacts& f) { return f.result ? std::to_string(f.result->polish_cost) : std::string(); });
   add("wall_s", T::kReal, "s", "the run's wall time", R::kTiming,
       [](const RunFacts& f) { return FormatNumber(f.result ? f.result->wall_s : 0.0); });
   add("cpu_s", T::kReal, "s", "the worker thread's CPU time for the run, verification included", R::kTiming,

@@ -43,6 +43,8 @@ struct RunFacts {
   std::string error;                   // the exception's text when it did
   double fast_error = std::numeric_limits<double>::quiet_NaN();  // SteeringProblem::FastError at the best point
   double cpu_s = 0;                                              // the worker thread's CPU time for the run
+  int steps = 0;        // the fast integrator's steps the run ended at (0: the run threw before it had one)
+  int refinements = 0;  // the doublings of those steps during the run (Objective::refinements)
 };
 
 enum class ColumnType {

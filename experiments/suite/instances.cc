@@ -3,6 +3,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "core/fidelity.h"
 #include "core/format.h"
 #include "core/toml_view.h"
 
@@ -70,6 +71,15 @@ nlohmann::json InstanceJson(const SuiteInstance& inst) {
                       {"free_parameters", c.layout.free_names()},  // theta's entries by name, in order
                       {"sha256", ResolvedSha256(c)}};
   if (inst.repetitions) j["repetitions"] = *inst.repetitions;  // its generator's runs per variant
+  if (!inst.arm_links.empty()) {
+    nlohmann::json links = nlohmann::json::array();
+    for (const LinkParams& l : inst.arm_links)
+      links.push_back({{"m", l.m}, {"L", l.l}, {"Lc", l.lc}, {"I", l.i}, {"inertia_about", "com"}});
+    j["links_drawn"] = links;
+  }
+  const FidelityChoice f = ChooseFidelity(c);  // the fast integrator's steps its runs take
+  j["steps"] = f.steps;
+  j["fidelity"] = f.Describe();
   return j;
 }
 

@@ -54,9 +54,9 @@ RunRows ExecuteRun(const Suite& suite, const RunRecordColumns& record, const Run
   try {
     const SteeringProblem problem(c);
     const std::unique_ptr<Optimizer> optimizer = MakeOptimizer(var.optimizer, var.options);
-    Objective objective(
-        problem, Budget{suite.MaxCost(var, static_cast<int>(problem.bounds().lower.size())), suite.max_wall_s, c.eps0},
-        nullptr);
+    Budget budget{suite.MaxCost(var, static_cast<int>(problem.bounds().lower.size())), suite.max_wall_s, c.eps0};
+    budget.polish = var.polish;
+    Objective objective(problem, budget, nullptr);
     RunContext run;  // a method that takes a start gets DrawUniformStart(seed) from the run contract
     run.seed = spec.seed;
     const double cpu0 = ThreadCpuSeconds();
@@ -64,8 +64,12 @@ RunRows ExecuteRun(const Suite& suite, const RunRecordColumns& record, const Run
     objective.CloseTrace();
     facts.cpu_s = ThreadCpuSeconds() - cpu0;  // Result::cpu_s is the whole process's, other workers too
     facts.result = &r;
-    // Outside the run's cost and time: whether the fast figure the optimizer saw can be trusted there.
-    if (!r.theta.empty()) facts.fast_error = problem.FastError(r.theta);
+    // The fidelity the run ended at (the problem's, or its refinement after false targets), and,
+    // outside the run's cost and time, whether the fast figure the optimizer saw can be trusted there.
+    const auto& final_problem = static_cast<const SteeringProblem&>(objective.problem());
+    facts.steps = final_problem.steps();
+    facts.refinements = objective.refinements();
+    if (!r.theta.empty()) facts.fast_error = final_problem.FastError(r.theta);
     out.trace_rows = TraceRows(spec.index, objective.trace());
   } catch (const std::exception& e) {  // the sweep goes on; the row says what happened
     facts.result = nullptr;

@@ -52,10 +52,102 @@ std::string FileSha256(const std::string& path) {
   return Sha256Hex(buf.str());
 }
 
+// kind = "random_arm": arms drawn link by link, each instance a case of its own, parsed from the
+// table a user's case file would hold (ParseCase), so it is validated as one.
+std::vector<SuiteInstance> GenerateArms(const TomlView& g) {
+  g.AllowOnly({"kind", "name", "instances", "seed", "group", "repetitions", "links", "mass", "length", "com",
+               "inertia", "passive", "start", "move", "controller", "fitness", "integrator"});
+  const std::string name = Id(g, "name");
+  const int n = static_cast<int>(g.OptInteger("instances", 1, 100000).value_or(0));
+  if (n == 0) g.Fail("instances", "missing; required: an integer >= 1");
+  const uint64_t seed = static_cast<uint64_t>(g.OptInteger("seed", 0, INT64_MAX).value_or(1));
+  const std::string group = g.OptString("group").value_or(name);
+  std::pair<long, long> links{2, 6};
+  if (const toml::node* l = g.Get("links")) {
+    const toml::array* a = l->as_array();
+    if (!a || a->size() != 2 || !a->get(0)->is_integer() || !a->get(1)->is_integer())
+      g.Fail("links", "must be [least, most], integers with 2 <= least <= most <= " + std::to_string(kMaxLinks));
+    links = {a->get(0)->as_integer()->get(), a->get(1)->as_integer()->get()};
+    if (links.first < 2 || links.first > links.second || links.second > kMaxLinks)
+      g.Fail("links", "must be [least, most], integers with 2 <= least <= most <= " + std::to_string(kMaxLinks));
+  }
+  const auto positive = [&](const char* k, Range fallback) {
+    const Range r = OptRange(g, k).value_or(fallback);
+    if (!(r.first > 0)) g.Fail(k, "must be [lo, hi] with 0 < lo <= hi");
+    return r;
+  };
+  const Range mass = positive("mass", {0.3, 2.0}), length = positive("length", {0.4, 1.2});
+  const Range com = positive("com", {0.3, 0.7}), inertia = positive("inertia", {0.04, 0.12});
+  if (com.second > 1) g.Fail("com", "must lie in (0, 1]: the centre of mass as a fraction of the link's length");
+  const std::string passive = Choice(g, "passive", {"one", "first", "last"}, "one");
+  const Range start = OptRange(g, "start").value_or(Range{-0.5, 0.5});
+  const Range move = OptRange(g, "move").value_or(Range{-0.6, 0.6});
+  std::mt19937_64 rng(HashStrings({"generator", name, std::to_string(seed)}));
+  std::vector<SuiteInstance> out;
+  for (int k = 1; k <= n; ++k) {
+    const int count = static_cast<int>(links.first + static_cast<long>(Uniform01(rng()) * (links.second - links.first + 1)));
+    toml::array arm;
+    std::vector<LinkParams> drawn;
+    for (int j = 0; j < count; ++j) {
+      LinkParams p;
+      p.m = Draw(rng, mass);
+      p.l = Draw(rng, length);
+      p.lc = Draw(rng, com) * p.l;
+      p.i = Draw(rng, inertia) * p.m * p.l * p.l;
+      p.about = InertiaAbout::kCentreOfMass;
+      drawn.push_back(p);
+      arm.push_back(toml::table{{"m", p.m}, {"L", p.l}, {"Lc", p.lc}, {"I", p.i}, {"inertia_about", "com"}});
+    }
+    const int u = std::min(count, 1 + static_cast<int>(Uniform01(rng()) * count));
+    const int pj = passive == "first" ? 1 : passive == "last" ? count : u;
+    std::vector<double> q0(count), qd(count);
+    for (int j = 0; j < count; ++j) {
+      q0[j] = Draw(rng, start);
+      qd[j] = q0[j] + Draw(rng, move);
+    }
+    if (count == 2 && pj == 1) {  // q1 follows q2 (UnreachableTarget): draw only reachable targets
+      ChainParams chain = ChainFromLinks(drawn, {1});
+      qd[0] = PassiveFirstReachableQ1(chain, q0[0], q0[1], qd[1]);
+    }
+    toml::array q0a, qda;
+    for (int j = 0; j < count; ++j) {
+      q0a.push_back(q0[j]);
+      qda.push_back(qd[j]);
+    }
+    const std::string case_name = name + "#" + std::to_string(k);
+    toml::table t{{"name", name},
+                  {"title", std::to_string(count) + " links, joint " + std::to_string(pj) + " passive (random arm)"},
+                  {"model", toml::table{{"passive", toml::array{pj}}, {"links", std::move(arm)}}},
+                  {"start", toml::table{{"q", std::move(q0a)}}},
+                  {"target", toml::table{{"q", std::move(qda)}}}};
+    for (const char* section : {"controller", "fitness", "integrator"})
+      if (const toml::node* v = g.Get(section)) {
+        if (!v->is_table()) g.Fail(section, "must be a table, as in a case file");
+        t.insert(section, *v->as_table());
+      }
+    std::string key = g.Key("");
+    if (!key.empty() && key.back() == '.') key.pop_back();
+    Case c;
+    try {
+      c = ParseCase(t, g.source(), key);
+    } catch (const CaseError& e) {
+      throw std::invalid_argument(std::string(e.what()) + " (in the generator's instance " + case_name + ")");
+    }
+    c.name = case_name;
+    c.notes.push_back("ours: a random arm of the suite's random_arm generator '" + name + "', seed " +
+                      std::to_string(seed) + ", instance " + std::to_string(k));
+    SuiteInstance s{group, name, k, std::move(c), std::nullopt};
+    s.arm_links = std::move(drawn);
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
 std::vector<SuiteInstance> Generate(const TomlView& g, const std::vector<SuiteInstance>& listed,
                                     const std::string& suite_dir, std::map<std::string, std::string>* case_files) {
-  const std::string kind = Choice(g, "kind", {"random_target", "random_start", "model_variation"}, "");
-  if (kind.empty()) g.Fail("kind", "missing; allowed: random_target, random_start, model_variation");
+  const std::string kind = Choice(g, "kind", {"random_target", "random_start", "model_variation", "random_arm"}, "");
+  if (kind.empty()) g.Fail("kind", "missing; allowed: random_target, random_start, model_variation, random_arm");
+  if (kind == "random_arm") return GenerateArms(g);
   std::vector<std::string> allowed = {"kind", "name", "base", "instances", "seed", "group", "repetitions"};
   if (kind == "random_target") allowed.insert(allowed.end(), {"target", "q1", "q2", "radius", "direction", "elbow"});
   if (kind == "random_start") allowed.insert(allowed.end(), {"q1", "q2"});
@@ -122,6 +214,9 @@ std::vector<SuiteInstance> Generate(const TomlView& g, const std::vector<SuiteIn
       Case c = base;
       if (target == "angles") {
         draw_angles(q1, q2, &c.target_q);
+        // Two links with joint 1 passive reach one q1 per q2 from rest (UnreachableTarget): draw q2 only.
+        if (links == 2 && c.model.passive == std::vector<int>{1} && c.start_dq == std::vector<double>{0, 0})
+          c.target_q[0] = PassiveFirstReachableQ1(c.model, c.start_q[0], c.start_q[1], c.target_q[1]);
       } else {
         const double r = Draw(rng, radius), a = Draw(rng, direction);
         const double u = Uniform01(rng());
@@ -167,6 +262,8 @@ std::vector<SuiteInstance> Generate(const TomlView& g, const std::vector<SuiteIn
     }
   }
   for (SuiteInstance& s : out) {
+    if (const std::string why = UnreachableTarget(s.problem_case); !why.empty())
+      g.Fail(kind == "random_target" ? "target" : "kind", "instance " + std::to_string(s.instance) + ": " + why);
     s.problem_case.name = name + "#" + std::to_string(s.instance);
     s.problem_case.source = base.source + " (" + kind + " " + name + "#" + std::to_string(s.instance) + ")";
     s.problem_case.notes.push_back("ours: generated by the suite's " + kind + " generator '" + name + "', seed " +
@@ -221,9 +318,14 @@ namespace {
 
 // Set-up errors of the run contract, found before any run: every variant's CheckSetup on every
 // instance's problem with the suite's budget (e.g. multiple shooting on a grid with too few steps).
+// An automatic fidelity is checked at its base rung, the fewest steps it can take: loading a suite
+// does not calibrate (core/fidelity.h), its runs do.
 void CheckSetups(const Suite& s, const TomlView& root) {
   for (const SuiteInstance& inst : s.instances) {
-    const SteeringProblem problem(inst.problem_case);
+    FidelityChoice base;
+    base.steps = inst.problem_case.integrator.resolved_steps();
+    base.automatic = inst.problem_case.integrator.steps == 0;
+    const SteeringProblem problem(inst.problem_case, BestSimdPath(), base);
     for (size_t i = 0; i < s.variants.size(); ++i) {
       if (!s.variants[i].RunsOn(inst)) continue;
       const Budget budget{s.MaxCost(s.variants[i], static_cast<int>(problem.bounds().lower.size())), s.max_wall_s, 0};
@@ -319,7 +421,7 @@ Suite LoadSuite(const std::string& path) {
 
   std::set<std::string> labels;
   for (const TomlView& o : root.Tables("optimizers")) {
-    o.AllowOnly({"label", "name", "options", "start", "repetitions", "max_cost", "cases"});
+    o.AllowOnly({"label", "name", "options", "start", "repetitions", "max_cost", "cases", "polish"});
     OptimizerVariant v;
     v.optimizer = o.OptString("name").value_or("");
     if (v.optimizer.empty()) o.Fail("name", "missing; required: a registered optimizer (see `pendubench optimizers`)");
@@ -330,6 +432,11 @@ Suite LoadSuite(const std::string& path) {
     Choice(o, "start", {"random"}, "random");
     if (const auto r = o.OptInteger("repetitions", 1, 1000000)) v.repetitions = static_cast<int>(*r);
     if (const auto m = o.OptInteger("max_cost", 1, INT64_MAX)) v.max_cost = static_cast<long>(*m);
+    if (o.Has("polish")) {
+      const toml::node* n = o.Get("polish");
+      if (!n->is_boolean()) o.Fail("polish", "must be true or false (the reference polish, core/polish.h)");
+      v.polish = n->as_boolean()->get();
+    }
     if (const toml::node* n = o.Get("cases")) {
       const toml::array* a = n->as_array();
       std::set<std::string> families;

@@ -32,6 +32,14 @@
 //       random_start:    q1 = [lo, hi], q2 = [lo, hi] rad, at rest; target: the base's
 //       model_variation: relative = 0.1: each of a1, a2, a3 times 1 + relative (2u - 1), redrawn
 //                        until a1 a2 > a3^2
+//       random_arm:      no base; each instance a new arm: links = [2, 6] (count, uniform), per link
+//                        mass = [0.3, 2] kg, length = [0.4, 1.2] m, com = [0.3, 0.7] (the centre of
+//                        mass as a fraction of the length), inertia = [0.04, 0.12] (I about the centre
+//                        of mass over m L^2); passive = "one" (one passive joint, uniformly placed) |
+//                        "first" | "last"; start = [-0.5, 0.5] rad per joint, move = [-0.6, 0.6] rad
+//                        (target - start per joint; two links with joint 1 passive take the reachable
+//                        q1); controller, fitness: tables as in a case file (default: the case file's
+//                        defaults)
 //                                  `pendubench instances SUITE` lists the instances resolved, and
 //                                  `simulate SUITE --instance NAME#K` (solve, optimal) runs one
 //   [[optimizers]]                 label (unique id), name (a registered optimizer), options = { ... }
@@ -39,7 +47,9 @@
 //                                  set-up check); start = "random" (optional, the only value: a method
 //                                  that takes a start gets the seeded uniform point of the box);
 //                                  optional per variant: repetitions, max_cost (its own budget) and
-//                                  cases = ["case_a", ...] (the listed cases and generators it runs on)
+//                                  cases = ["case_a", ...] (the listed cases and generators it runs on),
+//                                  polish = true | false (the reference polish, core/polish.h; default:
+//                                  the optimizer's, on for portfolio only)
 #pragma once
 
 #include <cstdint>
@@ -61,6 +71,7 @@ struct SuiteInstance {
   int instance = 0;                // 0: a listed case; k >= 1: the generator's k-th instance
   Case problem_case;               // its name is the family for listed cases and FAMILY#k for generated ones
   std::optional<int> repetitions;  // its generator's: runs per variant on it, whatever the variant says
+  std::vector<LinkParams> arm_links = {};  // a random_arm instance's links as drawn (I about the centre of mass)
 };
 
 struct OptimizerVariant {
@@ -72,6 +83,7 @@ struct OptimizerVariant {
   std::optional<int> repetitions;  // the variant's own repetitions (else the suite's)
   std::optional<long> max_cost;    // the variant's own rollout budget (else the suite's)
   std::vector<std::string> cases;  // the families (listed case or generator names) it runs on; empty: all
+  std::optional<bool> polish;      // the reference polish (core/polish.h); unset: the optimizer's default
 
   int RepetitionsIn(int suite_repetitions) const {
     return seed_independent ? 1 : repetitions.value_or(suite_repetitions);

@@ -10,6 +10,8 @@
 #include <gtest/gtest.h>
 
 #include "core/problem.h"
+#include "core/format.h"
+#include "tests/core/test_cases.h"
 #include "tests/temp_dir.h"
 
 namespace pendubench {
@@ -122,7 +124,7 @@ TEST(Case, DefaultsWhenOptionalTablesAreAbsent) {
   EXPECT_EQ(c.layout.midpoint(), ControllerLayout::Paper(4).midpoint());
   EXPECT_EQ(c.beta[0], 1e-3);
   EXPECT_EQ(c.eps0, 1e-10);
-  EXPECT_EQ(c.integrator.resolved_steps(), IntegratorSettings::kDefaultSteps);
+  EXPECT_EQ(c.integrator.resolved_steps(), IntegratorSettings::kBaseSteps);
   EXPECT_EQ(c.integrator.rtol, 1e-12);
   EXPECT_TRUE(c.disturbance.empty());
   EXPECT_EQ(c.disturbance(1.0), 0.0);
@@ -461,6 +463,45 @@ TEST(CaseErrors, ChainModels) {
                "controller.fixed.A2_1: no such parameter; allowed: w, A1_1..A1_4, phi1_1..phi1_4, A3_1..A3_4");
   EXPECT_ERROR(ChainCase(3, "[2]") + "[observer]\ngain = 3\n",
                "observer: defined for the paper's arm only (two links, joint 2 passive");
+}
+
+}  // namespace
+}  // namespace pendubench
+
+namespace pendubench {
+namespace {
+
+// Two links, joint 1 passive, from rest: the angular momentum about the base stays zero, so q1(tf)
+// follows q2(tf) along one curve (core/model.h, PassiveFirstReachableQ1).
+const std::string kPassiveFirst =
+    "name = \"t\"\n[model]\npassive = [1]\n"
+    "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.5\nI = 0.3333333333333333\ninertia_about = \"joint\"\n"
+    "[[model.links]]\nm = 1.0\nL = 1.0\nLc = 0.5\nI = 0.3333333333333333\ninertia_about = \"joint\"\n"
+    "[start]\nq = [0.0, 0.0]\n";
+
+TEST(Reachability, APassiveFirstTwoLinkTargetOffTheMomentumCurveIsRefusedWithTheReachableQ1) {
+  const Case probe = FromString(kPassiveFirst + "[target]\nq = [0.0, 0.0]\n");  // the start is reachable
+  const double q1 = PassiveFirstReachableQ1(probe.model, 0.0, 0.0, 0.5);
+  EXPECT_LT(q1, 0);  // joint 1 turns against joint 2
+  const std::string message = ErrorOf(kPassiveFirst + "[target]\nq = [0.3, 0.5]\n");
+  EXPECT_NE(message.find("t.toml: target: unreachable"), std::string::npos) << message;
+  EXPECT_NE(message.find("the reachable q1 is " + FormatNumber(q1) + " rad"), std::string::npos) << message;
+  // The reachable one loads, and so does a three-link arm with joint 1 passive (not integrable there).
+  EXPECT_NO_THROW(FromString(kPassiveFirst + "[target]\nq = [" + FormatNumber(q1) + ", 0.5]\n"));
+  EXPECT_NO_THROW(LoadCase(kCases + "three_link_passive_first.toml"));
+}
+
+// The law itself, against the reference: any torque on joint 2 ends on the curve.
+TEST(Reachability, TheReferenceEndsOnTheMomentumCurveForAnyTorque) {
+  const Case c = FromString(kPassiveFirst + "[target]\nq = [0.0, 0.0]\n");
+  const SteeringProblem p(c);
+  for (const std::vector<double>& theta :
+       {std::vector<double>{3.0, 1.0, -2.0, 0.5, 1.5, 0.3, 2.0, 4.0}, std::vector<double>{7.0, -4.0, 2.0, 3.0, -1.0, 5.0, 1.0, 0.2}}) {
+    const TerminalReport r = p.Verify(theta);
+    ASSERT_TRUE(r.ok) << r.message;
+    EXPECT_NEAR(r.q[0], PassiveFirstReachableQ1(c.model, 0.0, 0.0, r.q[1]), 1e-8);
+    EXPECT_NEAR(p.AngularMomentum(testing::StateOf(r)), 0.0, 1e-9);
+  }
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "tests/optimizers/test_problems.h"
+#include "tests/core/test_cases.h"
 
 namespace pendubench {
 namespace {
@@ -89,6 +90,31 @@ TEST(CompleteRun, AReportedPointOutsideTheBoxIsProjectedOntoIt) {
   std::vector<double> inside = {0.5, -0.5};
   EXPECT_FALSE(ProjectOntoBox(p.bounds(), &inside));
   EXPECT_EQ(inside, (std::vector<double>{0.5, -0.5}));
+}
+
+// A verified Case A solution (results/portfolio/cases, a portfolio run: verified ft 5.4e-14).
+std::vector<double> CaseASolutionForPolish() {
+  return {5.174643288820498, 4.252862329674998, -4.230066877727575, 6.180142010035199,
+          5.486762655976863, 1.0897410498985098, 3.4209773746396577, 0.9254023040491292};
+}
+
+// The reference polish (core/polish.h) at the run's end: off, the near miss stays a failure; on,
+// it is verified, its cost part of the run's.
+TEST(Polish, TheRunContractPolishesTheBestPointWhenAsked) {
+  const SteeringProblem& p = testing::CaseAProblem();
+  std::vector<double> theta = CaseASolutionForPolish();
+  theta[1] += 2e-3;
+  for (const bool on : {false, true}) {
+    Budget budget{0, 0, 0};  // no target stop, so no fidelity check either: only the polish spends
+    budget.polish = on;
+    Objective obj(p, budget);
+    obj.Evaluate(theta);
+    const Result r = CompleteRun(obj, RunContext{}, SearchOutcome(Status::kStalled));
+    EXPECT_EQ(r.polish, on);
+    EXPECT_EQ(r.success, on) << "polish " << on;
+    EXPECT_EQ(r.polish_steps > 0, on);
+    EXPECT_EQ(r.cost, 1 + r.polish_cost);
+  }
 }
 
 }  // namespace

@@ -23,8 +23,8 @@ TEST(RunRecord, TwoLinkHeaderIsTheLegacyOne) {
   EXPECT_EQ(RunRecordColumns({&a}).HeaderLine(),
             "run,suite,group,case,instance,label,optimizer,repetition,seed,dimension,eps0,status,success,ft,"
             "verified_ft,err_q1,err_q2,dq1,dq2,tf_s,w,A1,A2,A3,A4,phi1,phi2,phi3,phi4,rollouts,derivative_rollouts,"
-            "cost,peak_torque_nm,effort,backend_code,verified_ft_check,marginal,ended_at,message,fast_error,wall_s,"
-            "cpu_s");
+            "cost,peak_torque_nm,effort,backend_code,verified_ft_check,marginal,ended_at,message,fast_error,steps,"
+            "refinements,polish,polish_steps,polish_cost,wall_s,cpu_s");
 }
 
 TEST(RunRecord, ChainsAddJointAndNamedParameterColumnsAfterThePhases) {

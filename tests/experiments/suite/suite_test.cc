@@ -11,6 +11,7 @@
 #include <map>
 #include <set>
 
+#include "experiments/suite/instances.h"
 #include "experiments/suite/runner.h"
 
 namespace pendubench {
@@ -278,6 +279,89 @@ TEST(SuiteErrors, InlineCaseErrorsNameTheSuiteAndKey) {
       "[[cases]]\ninline = { name = \"x\", model = { a = [1.0, 0.1, 2.0] }, "
       "start = { q = [0.0, 0.0], dq = [0.0, 0.0] }, target = { q = [0.5, -1.0] } }\n");
   EXPECT_NE(m.find("cases[0].inline"), std::string::npos) << m;
+}
+
+}  // namespace
+}  // namespace pendubench
+
+namespace pendubench {
+namespace {
+
+// random_arm: seeded arms drawn link by link inside the stated ranges, one passive joint, the
+// target within `move` of the start; two links with joint 1 passive get the reachable q1.
+TEST(Suite, RandomArmsAreSeededInsideTheirRangesAndReachable) {
+  const std::string body =
+      "name = \"t\"\n[budget]\nmax_cost = 100\n[[generators]]\nkind = \"random_arm\"\nname = \"arms\"\n"
+      "instances = 40\nseed = 5\nlinks = [2, 4]\nmass = [0.5, 1.5]\nlength = [0.5, 1.0]\ncom = [0.4, 0.6]\n"
+      "inertia = [0.05, 0.1]\nstart = [-0.2, 0.2]\nmove = [-0.4, 0.4]\n[[optimizers]]\nname = \"pso\"\n";
+  const SuiteFile f(body), g(body);
+  const Suite s = LoadSuite(f.path()), again = LoadSuite(g.path());
+  ASSERT_EQ(s.instances.size(), 40u);
+  int passive_first_pairs = 0;
+  for (size_t k = 0; k < s.instances.size(); ++k) {
+    const SuiteInstance& inst = s.instances[k];
+    const Case& c = inst.problem_case;
+    EXPECT_EQ(c.name, "arms#" + std::to_string(k + 1));
+    EXPECT_EQ(ResolvedText(c), ResolvedText(again.instances[k].problem_case));  // seeded
+    EXPECT_GE(c.links(), 2);
+    EXPECT_LE(c.links(), 4);
+    ASSERT_EQ(inst.arm_links.size(), static_cast<size_t>(c.links()));
+    for (const LinkParams& l : inst.arm_links) {
+      EXPECT_GE(l.m, 0.5);
+      EXPECT_LE(l.m, 1.5);
+      EXPECT_GE(l.l, 0.5);
+      EXPECT_LE(l.l, 1.0);
+      EXPECT_GE(l.lc / l.l, 0.4 - 1e-12);
+      EXPECT_LE(l.lc / l.l, 0.6 + 1e-12);
+      EXPECT_GE(l.i / (l.m * l.l * l.l), 0.05 - 1e-12);
+      EXPECT_LE(l.i / (l.m * l.l * l.l), 0.1 + 1e-12);
+    }
+    ASSERT_EQ(c.model.passive.size(), 1u);
+    EXPECT_EQ(c.integrator.steps, 0);  // the fidelity is the project's choice
+    EXPECT_EQ(c.layout.num_series(), c.links() - 1);
+    for (int j = 0; j < c.links(); ++j) {
+      EXPECT_GE(c.start_q[j], -0.2);
+      EXPECT_LE(c.start_q[j], 0.2);
+      if (c.links() == 2 && c.model.passive[0] == 1 && j == 0) continue;
+      EXPECT_LE(std::abs(c.target_q[j] - c.start_q[j]), 0.4);
+    }
+    if (c.links() == 2 && c.model.passive[0] == 1) {
+      ++passive_first_pairs;
+      EXPECT_EQ(UnreachableTarget(c), "");
+      EXPECT_DOUBLE_EQ(c.target_q[0], PassiveFirstReachableQ1(c.model, c.start_q[0], c.start_q[1], c.target_q[1]));
+    }
+  }
+  EXPECT_GT(passive_first_pairs, 0);
+}
+
+TEST(Suite, RandomArmRangesAreChecked) {
+  const std::string head = "name = \"t\"\n[budget]\nmax_cost = 100\n[[generators]]\nkind = \"random_arm\"\nname = \"a\"\ninstances = 2\n";
+  const std::string tail = "[[optimizers]]\nname = \"pso\"\n";
+  EXPECT_NE(ErrorOf(head + "links = [1, 3]\n" + tail).find("generators[0].links: must be [least, most]"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(head + "mass = [0.0, 1.0]\n" + tail).find("generators[0].mass: must be [lo, hi] with 0 < lo"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(head + "passive = \"middle\"\n" + tail).find("generators[0].passive"), std::string::npos);
+  EXPECT_NE(ErrorOf(head + "base = \"case_a\"\n" + tail).find("generators[0].base: unknown key"), std::string::npos);
+}
+
+// A generator on a two-link arm with joint 1 passive draws only reachable targets, and refuses one
+// it cannot make reachable.
+TEST(Suite, GeneratorsOnAPassiveFirstPairDrawOnlyReachableTargets) {
+  const std::string arm =
+      "[[cases]]\ninline = { name = \"pf\", model = { passive = [1], links = ["
+      "{ m = 1.0, L = 1.0, Lc = 0.5, I = 0.3333333333333333, inertia_about = \"joint\" },"
+      "{ m = 1.0, L = 1.0, Lc = 0.5, I = 0.3333333333333333, inertia_about = \"joint\" }] },"
+      " start = { q = [0.0, 0.0] }, target = { q = [0.0, 0.0] } }\n";
+  const SuiteFile f("name = \"t\"\n[budget]\nmax_cost = 100\n" + arm +
+                    "[[generators]]\nkind = \"random_target\"\nname = \"tg\"\nbase = \"pf\"\ninstances = 5\n"
+                    "q1 = [-0.5, 0.5]\nq2 = [-0.5, 0.5]\n[[optimizers]]\nname = \"pso\"\n");
+  const Suite s = LoadSuite(f.path());
+  for (size_t k = 1; k < s.instances.size(); ++k) EXPECT_EQ(UnreachableTarget(s.instances[k].problem_case), "");
+  const std::string m = ErrorOf("name = \"t\"\n[budget]\nmax_cost = 100\n" + arm +
+                                "[[generators]]\nkind = \"random_start\"\nname = \"st\"\nbase = \"pf\"\ninstances = 3\n"
+                                "q1 = [0.1, 0.5]\nq2 = [0.1, 0.5]\n[[optimizers]]\nname = \"pso\"\n");
+  EXPECT_NE(m.find("unreachable"), std::string::npos) << m;
 }
 
 }  // namespace
