@@ -2,7 +2,9 @@
 and after (the automatic fidelity, automatic/): success with Wilson intervals by link count and by
 passive pattern, the fidelity the arms took, the polish's rescues, time to a verified solution by
 size (cost in base rollouts, wall seconds, and wall in that arm's fitness evaluations from
-fitness_times.csv) and every miss with free control's verdict (automatic/free_control/instances.csv)."""
+fitness_times.csv), every miss with free control's verdict (automatic/free_control/instances.csv), and
+the choice of portfolio's cycle on chains from its variants on chains of a tuning seed (cycle/,
+cycle_screens/)."""
 import shlex
 import statistics
 from collections import Counter
@@ -24,7 +26,7 @@ def pattern(links, passive):
 
 def load(folder, sweep):
     runs = read_csv(folder / sweep / "runs.csv", ["instance", "success", "marginal", "cost", "wall_s", "steps",
-                                                  "refinements", "polish_steps", "verified_ft", "status", "ft"])
+                                                  "refinements", "polish_steps", "verified_ft", "status", "ft", "label", "polish_cost"])
     manifest = read_json(folder / sweep / "manifest.json")
     arms = {i["instance"]: i for i in manifest["resolved_instances"]}
     for r in runs:
@@ -106,6 +108,31 @@ def misses(runs, free):
         if rows else "None."
 
 
+CYCLES = ("cycle", "cycle_screens")
+
+
+def cycle_table(folder):
+    """portfolio's variants on the tuning chains: success by link count, and the cost of the solved runs."""
+    rows, links_all = [], set()
+    variants = {}
+    for sweep in CYCLES:
+        runs, _ = load(folder, sweep)
+        for r in runs:
+            variants.setdefault(r["label"], []).append(r)
+            links_all.add(r["links"])
+    links_all = sorted(links_all)
+    for label, runs in variants.items():
+        ok = [r for r in runs if r["success"] == "1"]
+        cost = [float(r["cost"]) for r in ok]
+        row = [label]
+        for links in links_all:
+            rs = [r for r in runs if r["links"] == links]
+            row.append(f"{sum(r['success'] == '1' for r in rs)}/{len(rs)}")
+        row += [rate(len(ok), len(runs)), fmt(statistics.median(cost)) if cost else "-", fmt(p90(cost)) if cost else "-"]
+        rows.append(row)
+    return table(["variant"] + [f"{n} links" for n in links_all] + ["all", "median cost (solved)", "90th pct"], rows)
+
+
 def command_of(manifest):
     words = shlex.split(manifest["command"])
     words[0] = "build/pendubench"
@@ -142,4 +169,7 @@ def figures(folder):
         "time_table": time_table(sweeps, fitness_s),
         "misses": misses(after, free),
         "misses_before": sum(r["success"] != "1" for r in sweeps["fixed80"]),
+        "cycle_table": cycle_table(folder),
+        "regenerate_cycle": command_of(read_json(folder / "cycle" / "manifest.json")),
+        "regenerate_cycle_screens": command_of(read_json(folder / "cycle_screens" / "manifest.json")),
     }

@@ -117,6 +117,10 @@ def differences(base, var):
     names = [[o["name"] for o in s["suite"].get("optimizers", [])] for s in (var, base)]
     if names[0] != names[1]:
         out.append(("optimizers", "another list", "the base's"))
+    polish = [sorted(o["name"] for o in s["suite"].get("optimizers", []) if o.get("polish")) for s in (var, base)]
+    if polish[0] != polish[1]:
+        out.append(("polish", "on for every method" if polish[0] == sorted(names[0]) else ", ".join(polish[0]),
+                    "portfolio's default only"))
     return out
 
 
@@ -129,6 +133,8 @@ def what_differs(base, var, diffs):
         elif key == "eps0":
             parts.append(f"eps0 = {number(new)} instead of {number(old)}"
                          + (" (suite override)" if var["eps0_override"] else ""))
+        elif key == "polish":
+            parts.append(f"the reference polish (core/polish.h) {new} instead of {old}")
         elif old is None:
             parts.append(f"`{key} = {value(new)}` (not set in the base)")
         elif new is None:
@@ -147,6 +153,8 @@ def short_change(diffs):
             parts.append(f"budget {count(new)}")
         elif key == "eps0":
             parts.append(f"eps0 {number(new)}")
+        elif key == "polish":
+            parts.append(f"polish {new}")
         else:
             parts.append(f"{key.split('.')[-1]} = {value(new).strip(chr(34))}")
     return " and ".join(parts)

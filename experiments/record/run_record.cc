@@ -164,8 +164,8 @@ RunRecordColumns::RunRecordColumns(const std::vector<const Case*>& cases) {
   add("derivative_rollouts", T::kCount, "", "its derivative rollouts (a Jacobian: one)", R::kOutcome,
       Count(&Result::derivative_rollouts));
   add("cost", T::kCount, "",
-      "in base rollouts (80 steps): (rollouts + (n + 1) derivative_rollouts) x ceil(steps / 80), plus the polish's "
-      "reference solves",
+      "in base rollouts (80 steps): each rollout, and n + 1 per derivative rollout, times ceil(steps / 80) of the "
+      "fidelity it ran at, plus 50 per reference solve of the polish and the fidelity checks",
       R::kOutcome, Count(&Result::cost));
   add("peak_torque_nm", T::kReal, "N m", "max |u| over [0, tf] (the largest over the active joints)", R::kOutcome,
       Verified(&TerminalReport::peak_torque_nm));
@@ -205,7 +205,9 @@ RunRecordColumns::RunRecordColumns(const std::vector<const Case*>& cases) {
   add("polish_steps", T::kCount, "", "the polish's accepted Gauss-Newton steps", R::kOutcome,
       [](const RunFacts& f) { return f.result ? std::to_string(f.result->polish_steps) : std::string(); });
   add("polish_cost", T::kCount, "",
-      "the polish's cost, part of cost: its Jacobians (n + 1 rollouts each) and reference solves (50 each)", R::kOutcome,
+      "the polish's cost in base rollouts, part of cost: its Jacobians (n + 1 rollouts each at the run's fidelity) "
+      "and reference solves (50 each)",
+      R::kOutcome,
       [](const RunFacts& f) { return f.result ? std::to_string(f.result->polish_cost) : std::string(); });
   add("wall_s", T::kReal, "s", "the run's wall time", R::kTiming,
       [](const RunFacts& f) { return FormatNumber(f.result ? f.result->wall_s : 0.0); });

@@ -182,3 +182,35 @@ TEST(Objective, TargetChecksAreCappedPerRun) {
 
 }  // namespace
 }  // namespace pendubench
+
+namespace pendubench {
+namespace {
+
+// After a refinement (a false target of a coarse model), segment boundaries a method set up on the
+// coarse grid are scaled to the fine one: the chain of segments is the fine rollout, charged at its
+// weight; boundaries of a grid the run never had are still refused.
+TEST(Objective, SegmentsSetUpBeforeARefinementRunOnTheFinerGrid) {
+  Case c = LoadNamedCase("case_a");
+  c.integrator.steps = 0;
+  FidelityChoice coarse;
+  coarse.steps = 10;
+  const SteeringProblem p(c, BestSimdPath(), coarse);
+  const std::vector<double> theta = PaperThetaCaseA();
+  const double ft = p.Fitness(theta);
+  ASSERT_GT(p.Verify(theta).ft, ft * (1 + 1e-9));
+  Objective obj(p, Budget{0, 0, ft * (1 + 1e-9)});
+  obj.Evaluate(theta);  // a false target: the run moves to 20 steps
+  ASSERT_EQ(obj.refinements(), 1);
+  const auto& fine = static_cast<const SteeringProblem&>(obj.problem());
+  const std::vector<int> coarse_cuts{0, 5, 10}, fine_cuts{0, 10, 20};
+  std::vector<double> a(2 * 4), b(2 * 4);
+  ASSERT_TRUE(obj.ChainSegments(theta, coarse_cuts, a));
+  ASSERT_TRUE(obj.ChainSegments(theta, fine_cuts, b));
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(std::vector<double>(a.begin() + 4, a.end()), testing::TerminalOf(fine, theta));
+  const std::vector<int> never{0, 2, 4};
+  EXPECT_THROW(obj.ChainSegments(theta, never, a), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace pendubench
