@@ -129,7 +129,11 @@ FidelityChoice Measure(const Case& base_case) {
     out.error = e;
     if (e <= fidelity::kTolerance) return out;
   }
+  // No rung agrees: the calibration points are motions no affordable step count follows (their
+  // error at the last rung is out.error), not the near-solution motions the choice is for. The base
+  // steps, and the run's refinement answers for the solutions that need more.
   out.met = false;
+  out.steps = IntegratorSettings::kBaseSteps;
   return out;
 }
 
@@ -146,9 +150,18 @@ std::string FidelityChoice::Describe() const {
   if (!automatic) {
     s += "case file [integrator] steps";
   } else {
-    s += "automatic: error " + FormatNumber(error, NumberStyle::kScientific, 1) + " against the reference at " +
-         std::to_string(fidelity::kQuantilePercent) + "% of " + std::to_string(points) + " calibration points" + (met ? "" : ", above the tolerance " + FormatNumber(fidelity::kTolerance)) + "; " +
-         FormatNumber(base_error, NumberStyle::kScientific, 1) + " at " + std::to_string(IntegratorSettings::kBaseSteps);
+    const std::string at = std::to_string(fidelity::kQuantilePercent) + "% of " + std::to_string(points) +
+                           " calibration points";
+    if (met)
+      s += "automatic: error " + FormatNumber(error, NumberStyle::kScientific, 1) + " against the reference at " + at +
+           "; " + FormatNumber(base_error, NumberStyle::kScientific, 1) + " at " +
+           std::to_string(IntegratorSettings::kBaseSteps);
+    else
+      s += "automatic: no rung within " + FormatNumber(fidelity::kTolerance) + " of the reference at " + at + " (" +
+           FormatNumber(error, NumberStyle::kScientific, 1) + " at " +
+           std::to_string(fidelity::kLadder.back() * IntegratorSettings::kBaseSteps) + ", " +
+           FormatNumber(base_error, NumberStyle::kScientific, 1) + " at " +
+           std::to_string(IntegratorSettings::kBaseSteps) + "): the base steps, refined in the run";
   }
   if (refinements > 0) s += "; refined " + std::to_string(refinements) + "x at false targets";
   return s + "; a rollout counts " + std::to_string(weight()) + ")";

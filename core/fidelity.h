@@ -13,10 +13,12 @@
 //      at the case's tolerances).
 //   3. The first rung of kLadder (multiples of kBaseSteps) whose fast terminal state agrees with the
 //      reference to within kTolerance (rad and rad/s, every joint) at kQuantilePercent of the
-//      calibration points; the last rung when none does (FidelityChoice::met says so). Not at all
-//      of them: among near-target points of a random sample some are violent motions that end near
-//      the target by chance, where no affordable step count agrees with the reference; the run's
-//      refinement (below) answers for the solutions that need more.
+//      calibration points. Not at all of them: among near-target points of a random sample some
+//      are violent motions that end near the target by chance, where no affordable step count
+//      agrees with the reference; the run's refinement (below) answers for the solutions that need
+//      more. When no rung agrees (FidelityChoice::met false), the base steps: the sample is of such
+//      motions, not of the solutions' (on 240 random arms the 11 unmet ones, run at the last rung,
+//      24 base rollouts each, solved none, 4 of which a fixed 80 steps solved), and the run refines.
 // Then, during a run: a target check whose point the reference rejects with the fast and reference
 // terminal states apart by more than Objective::kRefineTolerance moves the run to twice the steps
 // (Problem::Refined), up to kMaxRefinedSteps; an explicit [integrator] steps is never refined.
@@ -39,9 +41,9 @@ namespace pendubench {
 struct FidelityChoice {
   int steps = IntegratorSettings::kBaseSteps;  // the fast integrator's steps over [0, tf]
   bool automatic = true;                       // false: the case file's [integrator] steps
-  bool met = true;        // the chosen rung met kTolerance (always true for an explicit value)
+  bool met = true;        // a rung met kTolerance (always true for an explicit value); false: kBaseSteps
   int points = 0;         // calibration points measured (0 for an explicit value)
-  double error = std::numeric_limits<double>::quiet_NaN();       // the quantile's error at `steps`
+  double error = std::numeric_limits<double>::quiet_NaN();       // the quantile's error (unmet: at the last rung)
   double base_error = std::numeric_limits<double>::quiet_NaN();  // ... at kBaseSteps
   int refinements = 0;    // doublings by the Objective after false targets (Problem::Refined)
   int weight() const;     // RolloutWeight(steps)

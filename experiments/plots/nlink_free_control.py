@@ -21,8 +21,10 @@ Fourier run did / free control did not verify either at the tf tried.
 
 Run (from the repository root; one solve per process, --jobs processes):
   PYTHONPATH=build/python nice -n 10 /usr/bin/python3 experiments/plots/nlink_free_control.py \\
-      results/nlink --jobs 1 [--knots 100] [--max-knots 1600] [--timeout 600] [--tables-only]
+      results/nlink --jobs 1 [--knots 100] [--max-knots 1600] [--timeout 600]
+      [--periods w_upper,w_mid,w_lower] [--tables-only]
 --timeout stops an instance-tf task after that many seconds (recorded as a timeout row, not verified);
+--periods limits (b) to some of the three periods;
 --tables-only rewrites instances.csv and the summaries from free_control.csv, no solves.
 """
 import argparse
@@ -80,7 +82,7 @@ def selected(selection, instance_number, fourier_successes):
             "committed+unsolved": committed or unsolved}[selection]
 
 
-def plan(runs_folder, selection="all"):
+def plan(runs_folder, selection="all", periods=tuple(label for label, _ in W_POINTS)):
     """Every solve the study makes, as picklable dicts, and the per-instance facts of the runs."""
     import pendubench
     from pendubench.analysis import load_runs
@@ -115,6 +117,8 @@ def plan(runs_folder, selection="all"):
             jobs.append({**base, **fb, "source": "fourier", "theta": best["theta"], "fallback": False})
             jobs.append({**base, **fb, "source": "straight", "theta": None, "fallback": False})
         for label, at in W_POINTS:
+            if label not in periods:
+                continue
             w = w_lo + at * (w_hi - w_lo)
             jobs.append({**base, "tf_from": label, "tf_s": 2 * math.pi / w, "fourier_run": -1,
                          "fourier_optimizer": "", "fourier_effort": math.nan, "source": "straight",
@@ -348,12 +352,20 @@ def main(argv=None):
                     help="stop an instance-tf task (its solves) after this many seconds (0: never); recorded as timeout")
     ap.add_argument("--only", choices=SELECTIONS, default="all",
                     help="the instances: all, the committed cases, those no run solved, or both of the last two")
+    ap.add_argument("--periods", default=",".join(label for label, _ in W_POINTS),
+                    help="the Fourier family's periods tried from the straight line, comma-separated among "
+                         + ", ".join(label for label, _ in W_POINTS) + " (all three by default)")
     ap.add_argument("--tables-only", action="store_true",
                     help="rewrite instances.csv and the summaries from free_control.csv, no solves")
     a = ap.parse_args(argv)
+    periods = tuple(p for p in a.periods.split(",") if p)
+    unknown = [p for p in periods if p not in dict(W_POINTS)]
+    if unknown or not periods:
+        ap.error(f"--periods: unknown period {', '.join(unknown) or '(none given)'}; allowed: "
+                 + ", ".join(label for label, _ in W_POINTS))
     out = Path(a.runs_folder) / "free_control"
     out.mkdir(parents=True, exist_ok=True)
-    jobs, facts = plan(a.runs_folder, a.only)
+    jobs, facts = plan(a.runs_folder, a.only, periods)
     if a.tables_only:
         rows = pd.read_csv(out / "free_control.csv", keep_default_na=False, na_values={c: [""] for c in COLUMNS},
                            float_precision="round_trip", dtype={"fourier_optimizer": str, "passive": str})
@@ -367,7 +379,7 @@ def main(argv=None):
         rows = sort_rows(pd.DataFrame(rows, columns=COLUMNS))
         rows.to_csv(out / "free_control.csv", index=False, float_format="%.17g")
         # The options the README's command states that free_control.csv does not hold.
-        (out / "run.json").write_text(json.dumps({"jobs": a.jobs, "only": a.only}, indent=2) + "\n")
+        (out / "run.json").write_text(json.dumps({"jobs": a.jobs, "only": a.only, "periods": list(periods)}, indent=2) + "\n")
         print(f"{len(rows)} solves in {time.monotonic() - t:.0f} s", file=sys.stderr)
     write_tables(out, rows, facts)
     print(f"{out}: data written; README.md is made from it (in results/nlink/free_control) by"

@@ -11,6 +11,8 @@
 #include <map>
 #include <set>
 
+#include "core/fidelity.h"
+#include "core/problem.h"
 #include "experiments/suite/instances.h"
 #include "experiments/suite/runner.h"
 
@@ -362,6 +364,29 @@ TEST(Suite, GeneratorsOnAPassiveFirstPairDrawOnlyReachableTargets) {
                                 "[[generators]]\nkind = \"random_start\"\nname = \"st\"\nbase = \"pf\"\ninstances = 3\n"
                                 "q1 = [0.1, 0.5]\nq2 = [0.1, 0.5]\n[[optimizers]]\nname = \"pso\"\n");
   EXPECT_NE(m.find("unreachable"), std::string::npos) << m;
+}
+
+}  // namespace
+}  // namespace pendubench
+
+namespace pendubench {
+namespace {
+
+// An arm whose calibration no rung of the ladder meets (arms#68 of the committed random-arm study:
+// its near-target calibration points are motions the fast model follows to 1.5e-7 only at 1920
+// steps) runs at the base steps, which the run refines where its solutions need it, and says so.
+TEST(Suite, AnUnmetFidelityCalibrationRunsAtTheBaseSteps) {
+  const Suite s = LoadSuite(std::string(PENDUBENCH_SOURCE_DIR) + "/experiments/suites/arms/arms.toml");
+  ASSERT_GE(s.instances.size(), 68u);
+  const Case& c = s.instances[67].problem_case;
+  ASSERT_EQ(c.name, "arms#68");
+  const FidelityChoice f = ChooseFidelity(c);
+  EXPECT_TRUE(f.automatic);
+  EXPECT_FALSE(f.met);
+  EXPECT_EQ(f.steps, IntegratorSettings::kBaseSteps);
+  EXPECT_GT(f.error, fidelity::kTolerance);  // at the last rung
+  EXPECT_NE(f.Describe().find("no rung within 1e-07"), std::string::npos) << f.Describe();
+  EXPECT_EQ(SteeringProblem(c).steps(), IntegratorSettings::kBaseSteps);
 }
 
 }  // namespace
