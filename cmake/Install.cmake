@@ -18,13 +18,15 @@ install(TARGETS pendubench_core pendubench_optimizers pendubench_experiments pen
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS pendubench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-# The API: cases and problems, the Objective, the reference, collocation and SIMD batches; the run
-# contract and the registry (backends are made by name, their headers stay inside); suites, the
-# runner, merge, the run record, reports, export and the file helpers. Internals (SIMD lanes, the
+# The API: cases and problems, the fidelity, the Objective and the polish, the reference,
+# collocation and SIMD batches; the run contract and the registry (backends are made by name, their
+# headers stay inside); suites, the runner, merge, the run record, reports, export and the file
+# helpers. Internals (SIMD lanes, the
 # backends, Ipopt's shared set-up, the CLI, the runner's scheduler, lock and manifest) are not.
 set(PENDUBENCH_PUBLIC_HEADERS
     core/batch.h core/case.h core/chain_problem.h core/collocation.h core/format.h core/fourier.h
-    core/model.h core/objective.h core/parallel.h core/problem.h core/problem_interface.h core/random.h
+    core/fidelity.h core/model.h core/objective.h core/parallel.h core/polish.h core/problem.h
+    core/problem_interface.h core/random.h
     core/reference.h core/rollout.h core/toml_view.h
     optimizers/collocation_ipopt.h optimizers/optimizer.h optimizers/options.h
     experiments/analysis/export.h experiments/analysis/report.h experiments/analysis/statistics.h

@@ -13,10 +13,10 @@
 //                  cost), then one of Ipopt on multiple shooting, which succeeds from starts where the
 //                  cheaper two do not but costs tens of milliseconds an attempt. On chains (3 joints
 //                  and more) Ipopt alone, chosen on random chains (results/arms/cycle*: 40 chains of
-//                  3 to 6 links of a tuning seed, one change per variant): it solved 33 of 40, with
+//                  3 to 6 links of a tuning seed, one change per variant): it solved 34 of 40, with
 //                  SLSQP beside it 18, with Ceres' LM 29; an attempt cost of 200 or 750 solved 30,
-//                  a screen of 32 or 512 candidates 31, 3 or 4 segments per joint 33 and 32 (at half
-//                  the 90th-percentile cost of a solved run, but 5-8% more in median on the
+//                  a screen of 32 or 512 candidates 31 and 32, 3 or 4 segments per joint 33 (at
+//                  under half the 90th-percentile cost of a solved run, but 5-8% more in median on the
 //                  Pendubot's cases and random targets in scratch runs of portfolio.toml and
 //                  portfolio_targets.toml, so 2 stays). results/performance/time_to_solution
 //                  measures the methods alone and together; at a budget of 5000 rollouts it solves
