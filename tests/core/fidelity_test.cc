@@ -99,12 +99,7 @@ TEST(Fidelity, ARefinedProblemHasTwiceTheStepsAndTheSameReference) {
 // apart; the Objective's target check then moves the run to twice the steps and charges the rest at
 // that weight.
 TEST(Fidelity, ARejectedTargetWithTheStatesApartRefinesTheRun) {
-  Case c = LoadNamedCase("case_a");
-  c.integrator.steps = 0;
-  // A problem whose first rung is coarse: an automatic fidelity at 10 steps.
-  FidelityChoice coarse;
-  coarse.steps = 10;
-  const SteeringProblem p(c, BestSimdPath(), coarse);
+  const SteeringProblem p = testing::CoarseCaseA();  // a false target at 10 steps
   const std::vector<double> theta = PaperThetaCaseA();
   const double ft = p.Fitness(theta);
   const TerminalReport reference = p.Verify(theta);

@@ -190,11 +190,7 @@ namespace {
 // coarse grid are scaled to the fine one: the chain of segments is the fine rollout, charged at its
 // weight; boundaries of a grid the run never had are still refused.
 TEST(Objective, SegmentsSetUpBeforeARefinementRunOnTheFinerGrid) {
-  Case c = LoadNamedCase("case_a");
-  c.integrator.steps = 0;
-  FidelityChoice coarse;
-  coarse.steps = 10;
-  const SteeringProblem p(c, BestSimdPath(), coarse);
+  const SteeringProblem p = testing::CoarseCaseA();  // a false target at 10 steps
   const std::vector<double> theta = PaperThetaCaseA();
   const double ft = p.Fitness(theta);
   ASSERT_GT(p.Verify(theta).ft, ft * (1 + 1e-9));

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/case.h"
+#include "core/fidelity.h"
 #include "core/problem.h"
 #include "core/rollout.h"
 
@@ -23,6 +24,16 @@ inline Case LoadNamedCase(const std::string& name) { return LoadCase(CasePath(na
 inline const SteeringProblem& CaseAProblem() {
   static const SteeringProblem* problem = new SteeringProblem(LoadNamedCase("case_a"));
   return *problem;
+}
+
+// Case A as an automatic case whose fast model runs at 10 steps: there the paper's solution region
+// is badly integrated, so a point the coarse model calls a target is one the reference rejects.
+inline SteeringProblem CoarseCaseA() {
+  Case c = LoadNamedCase("case_a");
+  c.integrator.steps = 0;
+  FidelityChoice coarse;
+  coarse.steps = 10;
+  return SteeringProblem(c, BestSimdPath(), coarse);
 }
 
 // x = (q_1..q_n, q_1'..q_n') of a report.
