@@ -449,11 +449,11 @@ Case ParseCase(const toml::table& table, const std::string& source, const std::s
                       std::to_string(c.model.links) + " links");
   if (const auto t = root.OptTable("integrator")) {
     t->AllowOnly({"steps", "rtol", "atol"});
-    c.integrator.steps = static_cast<int>(
-        t->OptInteger("steps", 0, IntegratorSettings::kMaxSteps,
-                      "an integer >= 0 and <= " + std::to_string(IntegratorSettings::kMaxSteps) +
-                          " (0: chosen automatically, core/fidelity.h)")
-            .value_or(0));
+    c.integrator.steps =
+        static_cast<int>(t->OptInteger("steps", 0, IntegratorSettings::kMaxSteps,
+                                       "an integer >= 0 and <= " + std::to_string(IntegratorSettings::kMaxSteps) +
+                                           " (0: chosen automatically, core/fidelity.h)")
+                             .value_or(0));
     // The torque table holds (steps x stage nodes x 2 D) doubles: bound it so a case cannot exhaust memory.
     const long long table = static_cast<long long>(c.integrator.resolved_steps()) * c.layout.harmonics();
     if (table > IntegratorSettings::kMaxStepsTimesHarmonics)

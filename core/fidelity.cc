@@ -150,8 +150,8 @@ std::string FidelityChoice::Describe() const {
   if (!automatic) {
     s += "case file [integrator] steps";
   } else {
-    const std::string at = std::to_string(fidelity::kQuantilePercent) + "% of " + std::to_string(points) +
-                           " calibration points";
+    const std::string at =
+        std::to_string(fidelity::kQuantilePercent) + "% of " + std::to_string(points) + " calibration points";
     if (met)
       s += "automatic: error " + FormatNumber(error, NumberStyle::kScientific, 1) + " against the reference at " + at +
            "; " + FormatNumber(base_error, NumberStyle::kScientific, 1) + " at " +

@@ -41,12 +41,12 @@ namespace pendubench {
 struct FidelityChoice {
   int steps = IntegratorSettings::kBaseSteps;  // the fast integrator's steps over [0, tf]
   bool automatic = true;                       // false: the case file's [integrator] steps
-  bool met = true;        // a rung met kTolerance (always true for an explicit value); false: kBaseSteps
-  int points = 0;         // calibration points measured (0 for an explicit value)
+  bool met = true;  // a rung met kTolerance (always true for an explicit value); false: kBaseSteps
+  int points = 0;   // calibration points measured (0 for an explicit value)
   double error = std::numeric_limits<double>::quiet_NaN();       // the quantile's error (unmet: at the last rung)
   double base_error = std::numeric_limits<double>::quiet_NaN();  // ... at kBaseSteps
-  int refinements = 0;    // doublings by the Objective after false targets (Problem::Refined)
-  int weight() const;     // RolloutWeight(steps)
+  int refinements = 0;  // doublings by the Objective after false targets (Problem::Refined)
+  int weight() const;   // RolloutWeight(steps)
   // One line: "240 steps (automatic: error 3.1e-08 against the reference at 16 calibration points;
   // 2.2e-04 at 80; a rollout counts 3)" or "240 steps (case file [integrator] steps; a rollout counts 3)".
   std::string Describe() const;
@@ -57,7 +57,7 @@ inline constexpr int kScreened = 256;
 inline constexpr int kPoints = 16;
 inline constexpr double kTolerance = 1e-7;
 inline constexpr int kQuantilePercent = 75;
-inline constexpr std::array<int, 9> kLadder{1, 2, 3, 4, 6, 8, 12, 16, 24};  // times kBaseSteps
+inline constexpr std::array<int, 9> kLadder{1, 2, 3, 4, 6, 8, 12, 16, 24};    // times kBaseSteps
 inline constexpr int kMaxRefinedSteps = 32 * IntegratorSettings::kBaseSteps;  // refinement's last rung
 }  // namespace fidelity
 

@@ -180,8 +180,7 @@ ModelParams LumpedFromChain(const ChainParams& p) {
   return {p.mu[0][0], p.mu[1][1], p.mu[1][0], p.length_m[0], p.length_m[1]};
 }
 
-double PassiveFirstReachableQ1(const ChainParams& p, double q1_start, double q2_start, double q2_end,
-                               double* slope) {
+double PassiveFirstReachableQ1(const ChainParams& p, double q1_start, double q2_start, double q2_end, double* slope) {
   if (p.links != 2 || p.passive != std::vector<int>{1})
     throw std::invalid_argument("PassiveFirstReachableQ1: needs two links with joint 1 passive");
   const double a1 = p.mu[0][0], a2 = p.mu[1][1], a3 = p.mu[1][0];

@@ -194,8 +194,7 @@ void Objective::CheckTarget() {
 }
 
 double Objective::Disagreement(const TerminalReport& fast, const TerminalReport& reference) {
-  if (!reference.ok || fast.q.size() != reference.q.size() || fast.dq.size() != reference.dq.size() ||
-      fast.q.empty())
+  if (!reference.ok || fast.q.size() != reference.q.size() || fast.dq.size() != reference.dq.size() || fast.q.empty())
     return 0;  // no terminal states to compare (a test problem) or a failed reference: no evidence
   double e = 0;
   for (size_t j = 0; j < fast.q.size(); ++j)

@@ -27,7 +27,7 @@ struct PolishOutcome {
   int steps = 0;         // accepted Gauss-Newton steps
   int jacobians = 0;
   int verifications = 0;
-  long cost = 0;  // what it charged the Objective, in base rollouts
+  long cost = 0;              // what it charged the Objective, in base rollouts
   std::vector<double> theta;  // the polished point (the given one when no step was accepted)
   TerminalReport report;      // its verification
 };

@@ -23,8 +23,7 @@ double TerminalReport::max_speed() const {
 
 SteeringProblem::SteeringProblem(Case c) : SteeringProblem(std::move(c), BestSimdPath()) {}
 
-SteeringProblem::SteeringProblem(Case c, SimdPath tangent_path)
-    : SteeringProblem(c, tangent_path, ChooseFidelity(c)) {}
+SteeringProblem::SteeringProblem(Case c, SimdPath tangent_path) : SteeringProblem(c, tangent_path, ChooseFidelity(c)) {}
 
 SteeringProblem::SteeringProblem(Case c, SimdPath tangent_path, FidelityChoice fidelity)
     : case_(std::move(c)), tangent_path_(tangent_path), fidelity_(std::move(fidelity)) {

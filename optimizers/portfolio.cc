@@ -303,8 +303,8 @@ SearchOutcome Portfolio::Search(Objective& objective, const RunContext& run) con
     const long cost_before = objective.cost();
     // An attempt's cap counts the problem's rollouts (attempt_cost per free parameter), so an attempt
     // is the same search at every fidelity; the run's budget counts base rollouts.
-    objective.set_phase_cost_limit(
-        cost_before + objective.rollout_weight() * std::max(1L, std::lround(plans_[m].attempt_cost * dimension)));
+    objective.set_phase_cost_limit(cost_before + objective.rollout_weight() *
+                                                     std::max(1L, std::lround(plans_[m].attempt_cost * dimension)));
     last = methods[m]->Run(objective, inner);
     objective.set_phase_cost_limit(0);
     ++attempts;

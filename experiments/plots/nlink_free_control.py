@@ -43,6 +43,7 @@ FREE_ONLY = "free control reaches it, no Fourier run did"
 NEITHER = "free control did not verify either at the tf tried"
 # The Fourier family's periods tried from the straight line: tf = 2 pi / w at these points of w's range.
 W_POINTS = (("w_upper", 1.0), ("w_mid", 0.5), ("w_lower", 0.0))
+PERIODS = tuple(label for label, _ in W_POINTS)
 TF_FROM_ORDER = {"fourier": 0, "w_upper": 1, "w_mid": 2, "w_lower": 3}
 COLUMNS = ["instance", "group", "pattern", "links", "passive", "tf_from", "tf_s", "source", "objective",
            "knots", "max_knots", "timeout_s", "fourier_run", "fourier_optimizer", "success", "marginal", "ipopt_status",
@@ -82,7 +83,7 @@ def selected(selection, instance_number, fourier_successes):
             "committed+unsolved": committed or unsolved}[selection]
 
 
-def plan(runs_folder, selection="all", periods=tuple(label for label, _ in W_POINTS)):
+def plan(runs_folder, selection="all", periods=PERIODS):
     """Every solve the study makes, as picklable dicts, and the per-instance facts of the runs."""
     import pendubench
     from pendubench.analysis import load_runs
@@ -352,17 +353,16 @@ def main(argv=None):
                     help="stop an instance-tf task (its solves) after this many seconds (0: never); recorded as timeout")
     ap.add_argument("--only", choices=SELECTIONS, default="all",
                     help="the instances: all, the committed cases, those no run solved, or both of the last two")
-    ap.add_argument("--periods", default=",".join(label for label, _ in W_POINTS),
+    ap.add_argument("--periods", default=",".join(PERIODS),
                     help="the Fourier family's periods tried from the straight line, comma-separated among "
-                         + ", ".join(label for label, _ in W_POINTS) + " (all three by default)")
+                         + ", ".join(PERIODS) + " (all three by default)")
     ap.add_argument("--tables-only", action="store_true",
                     help="rewrite instances.csv and the summaries from free_control.csv, no solves")
     a = ap.parse_args(argv)
     periods = tuple(p for p in a.periods.split(",") if p)
-    unknown = [p for p in periods if p not in dict(W_POINTS)]
+    unknown = [p for p in periods if p not in PERIODS]
     if unknown or not periods:
-        ap.error(f"--periods: unknown period {', '.join(unknown) or '(none given)'}; allowed: "
-                 + ", ".join(label for label, _ in W_POINTS))
+        ap.error(f"--periods: unknown period {', '.join(unknown) or '(none given)'}; allowed: " + ", ".join(PERIODS))
     out = Path(a.runs_folder) / "free_control"
     out.mkdir(parents=True, exist_ok=True)
     jobs, facts = plan(a.runs_folder, a.only, periods)

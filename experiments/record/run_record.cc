@@ -207,8 +207,7 @@ RunRecordColumns::RunRecordColumns(const std::vector<const Case*>& cases) {
   add("polish_cost", T::kCount, "",
       "the polish's cost in base rollouts, part of cost: its Jacobians (n + 1 rollouts each at the run's fidelity) "
       "and reference solves (50 each)",
-      R::kOutcome,
-      [](const RunFacts& f) { return f.result ? std::to_string(f.result->polish_cost) : std::string(); });
+      R::kOutcome, [](const RunFacts& f) { return f.result ? std::to_string(f.result->polish_cost) : std::string(); });
   add("wall_s", T::kReal, "s", "the run's wall time", R::kTiming,
       [](const RunFacts& f) { return FormatNumber(f.result ? f.result->wall_s : 0.0); });
   add("cpu_s", T::kReal, "s", "the worker thread's CPU time for the run, verification included", R::kTiming,

@@ -55,8 +55,8 @@ std::string FileSha256(const std::string& path) {
 // kind = "random_arm": arms drawn link by link, each instance a case of its own, parsed from the
 // table a user's case file would hold (ParseCase), so it is validated as one.
 std::vector<SuiteInstance> GenerateArms(const TomlView& g) {
-  g.AllowOnly({"kind", "name", "instances", "seed", "group", "repetitions", "links", "mass", "length", "com",
-               "inertia", "passive", "start", "move", "controller", "fitness", "integrator"});
+  g.AllowOnly({"kind", "name", "instances", "seed", "group", "repetitions", "links", "mass", "length", "com", "inertia",
+               "passive", "start", "move", "controller", "fitness", "integrator"});
   const std::string name = Id(g, "name");
   const int n = static_cast<int>(g.OptInteger("instances", 1, 100000).value_or(0));
   if (n == 0) g.Fail("instances", "missing; required: an integer >= 1");
@@ -85,7 +85,8 @@ std::vector<SuiteInstance> GenerateArms(const TomlView& g) {
   std::mt19937_64 rng(HashStrings({"generator", name, std::to_string(seed)}));
   std::vector<SuiteInstance> out;
   for (int k = 1; k <= n; ++k) {
-    const int count = static_cast<int>(links.first + static_cast<long>(Uniform01(rng()) * (links.second - links.first + 1)));
+    const int count =
+        static_cast<int>(links.first + static_cast<long>(Uniform01(rng()) * (links.second - links.first + 1)));
     toml::array arm;
     std::vector<LinkParams> drawn;
     for (int j = 0; j < count; ++j) {

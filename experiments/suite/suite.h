@@ -66,11 +66,11 @@ namespace pendubench {
 
 // One problem of the suite: a listed case (instance 0) or a generated instance (1..N).
 struct SuiteInstance {
-  std::string group;               // statistics are aggregated per group
-  std::string family;              // the listed case's or the generator's name
-  int instance = 0;                // 0: a listed case; k >= 1: the generator's k-th instance
-  Case problem_case;               // its name is the family for listed cases and FAMILY#k for generated ones
-  std::optional<int> repetitions;  // its generator's: runs per variant on it, whatever the variant says
+  std::string group;                       // statistics are aggregated per group
+  std::string family;                      // the listed case's or the generator's name
+  int instance = 0;                        // 0: a listed case; k >= 1: the generator's k-th instance
+  Case problem_case;                       // its name is the family for listed cases and FAMILY#k for generated ones
+  std::optional<int> repetitions;          // its generator's: runs per variant on it, whatever the variant says
   std::vector<LinkParams> arm_links = {};  // a random_arm instance's links as drawn (I about the centre of mass)
 };
 

@@ -9,8 +9,8 @@
 
 #include <gtest/gtest.h>
 
-#include "core/problem.h"
 #include "core/format.h"
+#include "core/problem.h"
 #include "tests/core/test_cases.h"
 #include "tests/temp_dir.h"
 
@@ -495,8 +495,8 @@ TEST(Reachability, APassiveFirstTwoLinkTargetOffTheMomentumCurveIsRefusedWithThe
 TEST(Reachability, TheReferenceEndsOnTheMomentumCurveForAnyTorque) {
   const Case c = FromString(kPassiveFirst + "[target]\nq = [0.0, 0.0]\n");
   const SteeringProblem p(c);
-  for (const std::vector<double>& theta :
-       {std::vector<double>{3.0, 1.0, -2.0, 0.5, 1.5, 0.3, 2.0, 4.0}, std::vector<double>{7.0, -4.0, 2.0, 3.0, -1.0, 5.0, 1.0, 0.2}}) {
+  for (const std::vector<double>& theta : {std::vector<double>{3.0, 1.0, -2.0, 0.5, 1.5, 0.3, 2.0, 4.0},
+                                           std::vector<double>{7.0, -4.0, 2.0, 3.0, -1.0, 5.0, 1.0, 0.2}}) {
     const TerminalReport r = p.Verify(theta);
     ASSERT_TRUE(r.ok) << r.message;
     EXPECT_NEAR(r.q[0], PassiveFirstReachableQ1(c.model, 0.0, 0.0, r.q[1]), 1e-8);

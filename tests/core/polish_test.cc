@@ -20,7 +20,7 @@ using testing::PaperThetaCaseA;
 
 // A verified Case A solution (results/portfolio/cases, a portfolio run: verified ft 5.4e-14).
 std::vector<double> CaseASolution() {
-  return {5.174643288820498, 4.252862329674998, -4.230066877727575, 6.180142010035199,
+  return {5.174643288820498, 4.252862329674998,  -4.230066877727575, 6.180142010035199,
           5.486762655976863, 1.0897410498985098, 3.4209773746396577, 0.9254023040491292};
 }
 

@@ -7,8 +7,8 @@
 #include <cmath>
 #include <vector>
 
-#include "tests/optimizers/test_problems.h"
 #include "tests/core/test_cases.h"
+#include "tests/optimizers/test_problems.h"
 
 namespace pendubench {
 namespace {
@@ -94,7 +94,7 @@ TEST(CompleteRun, AReportedPointOutsideTheBoxIsProjectedOntoIt) {
 
 // A verified Case A solution (results/portfolio/cases, a portfolio run: verified ft 5.4e-14).
 std::vector<double> CaseASolutionForPolish() {
-  return {5.174643288820498, 4.252862329674998, -4.230066877727575, 6.180142010035199,
+  return {5.174643288820498, 4.252862329674998,  -4.230066877727575, 6.180142010035199,
           5.486762655976863, 1.0897410498985098, 3.4209773746396577, 0.9254023040491292};
 }
 

@@ -337,7 +337,8 @@ TEST(Suite, RandomArmsAreSeededInsideTheirRangesAndReachable) {
 }
 
 TEST(Suite, RandomArmRangesAreChecked) {
-  const std::string head = "name = \"t\"\n[budget]\nmax_cost = 100\n[[generators]]\nkind = \"random_arm\"\nname = \"a\"\ninstances = 2\n";
+  const std::string head =
+      "name = \"t\"\n[budget]\nmax_cost = 100\n[[generators]]\nkind = \"random_arm\"\nname = \"a\"\ninstances = 2\n";
   const std::string tail = "[[optimizers]]\nname = \"pso\"\n";
   EXPECT_NE(ErrorOf(head + "links = [1, 3]\n" + tail).find("generators[0].links: must be [least, most]"),
             std::string::npos);
